@@ -1,0 +1,74 @@
+// The edge-reconnection remesher (paper Sec. 4.2 steps 4-7), one engine for every sizing field:
+//
+//   for it in 1..iterations:
+//     split_long_edges(); collapse_short_edges(); flip_edges(); tangential_relaxation();
+//     project_to_surface();
+//
+// The sizing is a per-vertex target length on the INPUT mesh at scale 1 (from csf_field,
+// uniform_sizing or dunyach_sizing); run(scale) multiplies it by scale. New vertices take their
+// target length from the input surface at their closest point (Variant::Paper: barycentric
+// interpolation on the closest input face; Variant::AuthorsCode: the nearest input vertex).
+//
+// Preconditions: `input` cleaned (no duplicate vertices, no degenerate or duplicate faces),
+// edge- and vertex-manifold, consistently oriented; sizing.size() == input.nv(), all > 0.
+// Throws: InvalidInput (sizes, non-positive scale), TopologyError (non-manifold or inconsistently
+// oriented input, naming the edge or vertex).
+// Postconditions: output edge- and vertex-manifold, no duplicate or zero-area faces, same boundary
+// loops, components and genus as the input, no face flipped against the input surface's normal.
+// Deterministic: identical output for any `threads`.
+#pragma once
+#include <vector>
+
+#include "csf_field.h"
+#include "geometry.h"
+
+namespace rb {
+
+struct RemeshParams {
+  Variant variant = Variant::Paper;
+  int iterations = 5;
+  int threads = 0;
+  // Thresholds; a negative value means "the variant's default":
+  //   paper:        split if len > 5/3 * min(La, Lb); collapse if len < 4/5 * max(La, Lb)
+  //   authors-code: split if len >= 4/3 * min(La, Lb); collapse if len < 0.8 * min(La, Lb)
+  double split_ratio = -1;
+  double collapse_ratio = -1;
+  // Relocation step size (paper: 1.0 = move to the tangential centroid; authors-code: 0.6).
+  double relax_lambda = -1;
+  // Project moved/new vertices onto the input surface (paper: yes; authors-code: no, as released).
+  int project = -1;  // -1 default, 0 no, 1 yes
+  // Refuse flips that create an obtuse angle (paper's rule).
+  int reject_obtuse_flips = -1;
+  int max_split_passes = 10;
+  int max_collapse_passes = 10;
+};
+
+struct IterationStats {
+  int64_t splits = 0, collapses = 0, flips = 0;
+  int64_t vertices = 0, faces = 0;  // after the iteration
+  double seconds = 0;
+};
+
+struct RemeshResult {
+  TriMesh mesh;
+  std::vector<double> target_length;  // per output vertex, at the scale used
+  std::vector<IterationStats> iterations;
+  double seconds_split = 0, seconds_collapse = 0, seconds_flip = 0, seconds_relax = 0,
+         seconds_project = 0;
+};
+
+class Remesher {
+ public:
+  // Builds the halfedge check of the input, the AABB tree and the nearest-vertex tree once, so that
+  // run() can be called for several scales (the target-count search) without rebuilding them.
+  Remesher(TriMesh input, std::vector<double> sizing, RemeshParams params);
+  ~Remesher();
+  RemeshResult run(double scale) const;
+  const TriMesh& input() const;
+
+ private:
+  struct Impl;
+  Impl* impl_;
+};
+
+}  // namespace rb

@@ -1,0 +1,63 @@
+"""Typed errors of remeshbench.
+
+Every error the package raises on purpose is a :class:`RemeshError`, so a caller (or the benchmark
+runner, which must record a failure and go on) can catch them all in one place, and tell apart:
+
+- :class:`InvalidInputError` -- the input breaks a documented precondition (shape, dtype, NaN,
+  index range, empty mesh, bad parameter). Also a ``ValueError``.
+- :class:`TopologyError` -- the connectivity cannot be handled (non-manifold edge or vertex,
+  inconsistent orientation).
+- :class:`SolverError` -- a numerical procedure failed (no convergence, target count not reached).
+- :class:`MeshFileError` -- a mesh file is missing, unreadable, truncated or malformed.
+- :class:`ChecksumError` -- a file's bytes do not match the checksum recorded for it.
+
+The C++ core raises these same classes (see ``cpp/module.cpp``).
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "RemeshError",
+    "InvalidInputError",
+    "TopologyError",
+    "SolverError",
+    "MeshFileError",
+    "ChecksumError",
+    "MethodUnavailableError",
+]
+
+
+class RemeshError(Exception):
+    """Base class of every error raised on purpose by remeshbench."""
+
+
+class InvalidInputError(RemeshError, ValueError):
+    """The input breaks a documented precondition; the message names the problem and where."""
+
+
+class TopologyError(RemeshError):
+    """The mesh connectivity cannot be handled (non-manifold, inconsistent orientation)."""
+
+
+class SolverError(RemeshError, RuntimeError):
+    """A numerical procedure failed to converge or produced non-finite values."""
+
+
+class MeshFileError(InvalidInputError, OSError):
+    """A mesh file is missing, unreadable, truncated, malformed or of an unknown format."""
+
+    def __init__(self, path, problem: str):
+        self.path = str(path)
+        self.problem = problem
+        super().__init__(f"{self.path}: {problem}")
+
+    def __reduce__(self):  # keep picklable across process boundaries (isolated runs)
+        return (type(self), (self.path, self.problem))
+
+
+class ChecksumError(RemeshError):
+    """A file's SHA-256 differs from the one recorded for it."""
+
+
+class MethodUnavailableError(RemeshError):
+    """A method's optional dependency is not installed (the method is reported unavailable)."""
