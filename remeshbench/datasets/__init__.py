@@ -1,0 +1,1 @@
+"""Datasets: built-in and procedural meshes, loaders for user collections (see docs/datasets.md)."""
