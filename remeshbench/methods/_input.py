@@ -1,0 +1,165 @@
+"""Validation and cleaning of triangle-mesh input at the boundary of the C++ core.
+
+Validation raises :class:`~remeshbench.errors.InvalidInputError` naming the problem and where
+(which face, which vertex); cleaning is explicit and returns a report of what it changed, so that
+nothing is silently altered. Manifoldness is checked afterwards by the core (it needs the
+halfedge structure) and raises :class:`~remeshbench.errors.TopologyError`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import InvalidInputError
+
+__all__ = ["validate_mesh", "clean_mesh"]
+
+_INT32_MAX = np.iinfo(np.int32).max
+
+
+def _first(mask: np.ndarray) -> int:
+    return int(np.flatnonzero(mask)[0])
+
+
+def validate_mesh(vertices, faces) -> tuple[np.ndarray, np.ndarray]:
+    """Check shapes, dtypes, finiteness and index range; return contiguous core arrays.
+
+    Parameters
+    ----------
+    vertices : (n, 3) float
+        Vertex positions; any real dtype.
+    faces : (m, 3) int
+        Triangle vertex indices; any integer dtype (or integral floats).
+
+    Returns
+    -------
+    vertices : (n, 3) float64, C-contiguous
+    faces : (m, 3) int32, C-contiguous
+
+    Raises
+    ------
+    InvalidInputError
+        Empty mesh, wrong shape (including polygons), non-finite coordinates, non-integer,
+        negative or out-of-range indices, too many vertices for 32-bit indices.
+    """
+    try:
+        v = np.asarray(vertices)
+    except Exception as exc:  # ragged nested lists and the like
+        raise InvalidInputError(f"vertices cannot be read as an array: {exc}") from None
+    try:
+        f = np.asarray(faces)
+    except Exception as exc:
+        raise InvalidInputError(
+            f"faces cannot be read as an array ({exc}); polygons of mixed sizes must be "
+            "triangulated first") from None
+    if v.dtype == object or f.dtype == object:
+        raise InvalidInputError("vertices and faces must be numeric arrays (got ragged/object "
+                                "data; polygons of mixed sizes must be triangulated first)")
+    if v.size == 0 or v.shape[0] == 0:
+        raise InvalidInputError("empty mesh: no vertices")
+    if v.ndim != 2 or v.shape[1] != 3:
+        raise InvalidInputError(f"vertices must have shape (n, 3), got {v.shape}")
+    if f.size == 0:
+        raise InvalidInputError("empty mesh: no faces")
+    if f.ndim != 2 or f.shape[1] != 3:
+        hint = "; polygons must be triangulated first" if f.ndim == 2 and f.shape[1] > 3 else ""
+        raise InvalidInputError(f"faces must have shape (m, 3) (triangles), got {f.shape}{hint}")
+    if not np.issubdtype(v.dtype, np.number) or np.issubdtype(v.dtype, np.complexfloating):
+        raise InvalidInputError(f"vertices must be real numbers, got dtype {v.dtype}")
+    v = np.ascontiguousarray(v, dtype=np.float64)
+    bad = ~np.isfinite(v).all(axis=1)
+    if bad.any():
+        i = _first(bad)
+        raise InvalidInputError(
+            f"{int(bad.sum())} vertices have NaN or infinite coordinates (first: vertex {i} = "
+            f"{v[i].tolist()})")
+    if np.issubdtype(f.dtype, np.floating):
+        if not np.isfinite(f).all() or not (f == np.round(f)).all():
+            raise InvalidInputError("face indices must be integers (got non-integral values)")
+    elif not np.issubdtype(f.dtype, np.integer) or f.dtype == np.bool_:
+        raise InvalidInputError(f"face indices must be integers, got dtype {f.dtype}")
+    n = v.shape[0]
+    if n > _INT32_MAX:
+        raise InvalidInputError(f"{n} vertices exceed the core's 32-bit index range")
+    fi = f.astype(np.int64)
+    neg = (fi < 0).any(axis=1)
+    if neg.any():
+        i = _first(neg)
+        raise InvalidInputError(f"face {i} has a negative vertex index: {fi[i].tolist()}")
+    big = (fi >= n).any(axis=1)
+    if big.any():
+        i = _first(big)
+        raise InvalidInputError(
+            f"face {i} has vertex index {int(fi[i].max())} out of range for {n} vertices")
+    return v, np.ascontiguousarray(fi, dtype=np.int32)
+
+
+def clean_mesh(vertices: np.ndarray, faces: np.ndarray, *, area_eps: float = 1e-14):
+    """Merge duplicate vertices, drop degenerate and duplicate faces and unreferenced vertices.
+
+    Parameters
+    ----------
+    vertices : (n, 3) float64
+    faces : (m, 3) int32
+        As returned by :func:`validate_mesh`.
+    area_eps : float
+        A face is zero-area when twice its area is at most ``area_eps`` times its longest edge
+        squared (scale-free: a sliver that is merely thin is kept).
+
+    Returns
+    -------
+    vertices : (n', 3) float64
+    faces : (m', 3) int32
+    report : dict
+        ``duplicate_vertices``, ``repeated_index_faces``, ``zero_area_faces``,
+        ``duplicate_faces``, ``unreferenced_vertices`` (counts), and ``vertex_map`` : (n,) int64,
+        the cleaned index of every input vertex (-1 if dropped).
+
+    Raises
+    ------
+    InvalidInputError
+        When no face survives cleaning (all degenerate).
+    """
+    n_in, m_in = len(vertices), len(faces)
+    # exact duplicates: identical coordinates (a tolerance would change the geometry)
+    uniq, first_index, inverse = np.unique(vertices, axis=0, return_index=True, return_inverse=True)
+    inverse = inverse.reshape(-1)
+    # keep the first occurrence order so a clean mesh keeps its vertex order exactly
+    order = np.argsort(first_index, kind="stable")
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    merged_v = uniq[order]
+    f = rank[inverse][faces]
+    repeated = (f[:, 0] == f[:, 1]) | (f[:, 1] == f[:, 2]) | (f[:, 0] == f[:, 2])
+    tri = merged_v[f]
+    cross = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    edge2 = np.max(np.sum((tri - np.roll(tri, 1, axis=1)) ** 2, axis=2), axis=1)
+    zero_area = ~repeated & (np.linalg.norm(cross, axis=1) <= area_eps * edge2)
+    keep = ~repeated & ~zero_area
+    f = f[keep]
+    # duplicate faces: the same vertex set, whatever the order or orientation; keep the first
+    _, first_face = np.unique(np.sort(f, axis=1), axis=0, return_index=True)
+    dup_mask = np.ones(len(f), bool)
+    dup_mask[first_face] = False
+    f = f[~dup_mask]
+    if len(f) == 0:
+        raise InvalidInputError(f"all {m_in} faces are degenerate (repeated vertices or zero area)")
+    used = np.zeros(len(merged_v), bool)
+    used[f.ravel()] = True
+    remap = np.full(len(merged_v), -1, np.int64)
+    remap[used] = np.arange(int(used.sum()))
+    report = {
+        "duplicate_vertices": int(n_in - len(merged_v)),
+        "repeated_index_faces": int(repeated.sum()),
+        "zero_area_faces": int(zero_area.sum()),
+        "duplicate_faces": int(dup_mask.sum()),
+        "unreferenced_vertices": int((~used).sum()),
+        "vertex_map": remap[rank[inverse]],
+    }
+    return (np.ascontiguousarray(merged_v[used]), np.ascontiguousarray(remap[f], dtype=np.int32),
+            report)
+
+
+def cleaning_changed(report: dict) -> bool:
+    """True when :func:`clean_mesh` changed anything."""
+    return any(v for k, v in report.items() if k != "vertex_map")

@@ -1,0 +1,340 @@
+"""Our CSF remesher: "Adaptively Isotropic Remeshing based on Curvature Smoothed Field".
+
+The pipeline (docs/csf-method.md) is validate & clean -> sub-remeshing (Alg. 1) -> curvature field
+(Eq. 1) -> smoothing into the CSF (Eqs. 2-4) -> histogram classes (Eqs. 5-6) -> sizing ->
+edge reconnection loop. The compiled core (``remeshbench._core``) does the work; this module
+validates input, chooses the sizing, searches the global ``scale`` for a target vertex count and
+assembles the statistics.
+
+Variants
+--------
+``"paper"`` (default)
+    What the paper states.
+``"authors-code"``
+    What the authors' released code does (mean curvature per face, tan weights, rank thresholds,
+    nearest-vertex sizing, no projection); see docs/csf-method.md for every difference.
+
+Sizings (``sizing=``)
+---------------------
+``None`` / ``"csf"``
+    The curvature smoothed field of the chosen variant.
+``"uniform"``
+    All factors 1: isotropic remeshing on the same engine.
+``"dunyach"``
+    Dunyach et al. 2013 (max |principal curvature|), the paper's "Adaptive remeshing [13]".
+an array ``(n,)``
+    Target lengths per input vertex, at scale 1 (requires ``subremesh=False`` or no long edges).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from ..errors import InvalidInputError, SolverError
+from ._input import clean_mesh, cleaning_changed, validate_mesh
+
+__all__ = ["remesh", "csf_field", "VARIANTS", "SIZINGS"]
+
+VARIANTS = ("paper", "authors-code")
+SIZINGS = ("csf", "uniform", "dunyach")
+DEFAULT_FACTORS = (1.8, 1.4, 1.0, 0.8, 0.6)
+
+# Vertices of an isotropic mesh per unit of (area / target_length^2) at the equilibrium of the
+# split/collapse thresholds. An equilateral mesh with edge h has 2 / (sqrt(3) h^2) vertices per
+# unit area; the edges the loop settles on are longer than L (between 4/5 L and 5/3 L), hence
+# fewer vertices. Measured on the procedural suite (docs/csf-method.md, "target count"); it only
+# seeds the scale search, so its accuracy changes the number of trial runs, never the result.
+_EQUILIBRIUM_DENSITY = {"paper": 0.62, "authors-code": 0.75}
+
+
+def _core():
+    from .. import _core as core  # compiled extension; imported lazily for a clear error
+
+    return core
+
+
+def _check_variant(variant: str) -> str:
+    if variant not in VARIANTS:
+        raise InvalidInputError(f"unknown variant {variant!r}; choose one of {', '.join(VARIANTS)}")
+    return variant
+
+
+def _check_field_params(k, factors, mu, tol, max_iter):
+    if not isinstance(k, (int, np.integer)) or k < 1 or k % 2 == 0:
+        raise InvalidInputError(f"k must be a positive odd integer, got {k!r}")
+    factors = [float(x) for x in factors]
+    if len(factors) != k:
+        raise InvalidInputError(f"factors must have k = {k} entries, got {len(factors)}")
+    if not all(math.isfinite(x) and x > 0 for x in factors):
+        raise InvalidInputError(f"factors must be finite and positive, got {factors}")
+    if not 0.0 < mu < 1.0:
+        raise InvalidInputError(f"mu must lie in (0, 1), got {mu}")
+    if not tol > 0:
+        raise InvalidInputError(f"tol must be positive, got {tol}")
+    if not isinstance(max_iter, (int, np.integer)) or max_iter < 1:
+        raise InvalidInputError(f"max_iter must be a positive integer, got {max_iter!r}")
+    return factors
+
+
+def _prepare(vertices, faces, timings):
+    """Validate, clean and check manifoldness; returns core arrays and the cleaning report."""
+    t = time.perf_counter()
+    v, f = validate_mesh(vertices, faces)
+    v, f, report = clean_mesh(v, f)
+    timings["validate_clean"] = time.perf_counter() - t
+    t = time.perf_counter()
+    _core().check_manifold(v, f)
+    timings["check_manifold"] = time.perf_counter() - t
+    return v, f, report
+
+
+def _field(core, v, f, variant, k, factors, mu, tol, max_iter, threads):
+    return core.csf_field(v, f, variant=variant, k=k, factors=list(factors), mu=mu, tol=tol,
+                          max_iter=max_iter, eta=1e-4, bins=40, threads=threads)
+
+
+def csf_field(vertices, faces, *, variant: str = "paper", k: int = 5,
+              factors=DEFAULT_FACTORS, mu: float = 0.5, tol: float = 0.005,
+              max_iter: int = 100, threads: int | None = None) -> dict:
+    """Compute the curvature smoothed field without remeshing.
+
+    Parameters
+    ----------
+    vertices : (n, 3) float
+    faces : (m, 3) int
+    variant : {"paper", "authors-code"}
+    k : int
+        Number of histogram classes (odd).
+    factors : sequence of k float
+        Multiplication factors m_1..m_k, from low to high curvature.
+    mu : float
+        Update weight of Eq. 4, in (0, 1).
+    tol : float
+        Smoothing stops when the mean |ds| falls below it.
+    max_iter : int
+        Cap on smoothing iterations.
+    threads : int, optional
+        Worker threads (default: all cores). Results do not depend on it.
+
+    Returns
+    -------
+    dict
+        ``raw`` (n,) Eq. 1 per vertex; ``smoothed`` (n,) the CSF; ``trace`` (iterations,) mean
+        |ds| per iteration; ``thresholds`` (k-1,); ``class_counts`` (k,); ``vertex_class`` (n,);
+        ``factors`` (n,) m per vertex; ``target_length`` (n,) m * l; ``mean_edge``;
+        ``base_value``; ``histogram``; ``fixed_vertices``; ``iterations``; ``converged``; and
+        ``cleaning`` (what cleaning changed) plus the cleaned ``vertices``/``faces`` the arrays
+        refer to.
+    """
+    _check_variant(variant)
+    factors = _check_field_params(k, factors, mu, tol, max_iter)
+    timings: dict[str, float] = {}
+    v, f, report = _prepare(vertices, faces, timings)
+    t = time.perf_counter()
+    field = dict(_field(_core(), v, f, variant, k, factors, mu, tol, max_iter, threads or 0))
+    timings["field"] = time.perf_counter() - t
+    field["cleaning"] = report
+    field["vertices"], field["faces"] = v, f
+    field["seconds"] = timings
+    return field
+
+
+def _sizing(core, v, f, sizing, variant, field_args, threads, info):
+    """Per-vertex target lengths at scale 1 on the (sub-remeshed) input."""
+    if sizing is None or (isinstance(sizing, str) and sizing == "csf"):
+        field = _field(core, v, f, variant, *field_args, threads)
+        info["field"] = {key: field[key] for key in (
+            "trace", "thresholds", "class_counts", "mean_edge", "base_value", "iterations",
+            "converged", "fixed_vertices")}
+        return np.asarray(field["target_length"], dtype=np.float64)
+    if isinstance(sizing, str):
+        if sizing == "uniform":
+            return np.asarray(core.uniform_sizing(v, f), dtype=np.float64)
+        if sizing == "dunyach":
+            return np.asarray(core.dunyach_sizing(v, f, error=0.0, hmin=0.0, hmax=0.0,
+                                                  smoothing=1, threads=threads), dtype=np.float64)
+        raise InvalidInputError(f"unknown sizing {sizing!r}; choose one of {', '.join(SIZINGS)} "
+                                "or pass per-vertex target lengths")
+    lengths = np.asarray(sizing, dtype=np.float64)
+    if lengths.shape != (len(v),):
+        raise InvalidInputError(f"sizing array must have shape ({len(v)},) (one target length per "
+                                f"cleaned input vertex), got {lengths.shape}")
+    if not (np.isfinite(lengths).all() and (lengths > 0).all()):
+        raise InvalidInputError("sizing array must be finite and positive")
+    return np.ascontiguousarray(lengths)
+
+
+def _vertex_areas(v, f):
+    tri = v[f]
+    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+    out = np.zeros(len(v))
+    np.add.at(out, f.ravel(), np.repeat(area / 3.0, 3))
+    return out
+
+
+def _initial_scale(v, f, lengths, target, variant):
+    """Scale whose predicted vertex count is ``target`` (area estimate, spec "Target control")."""
+    density = (_vertex_areas(v, f) / lengths**2).sum()
+    return math.sqrt(_EQUILIBRIUM_DENSITY[variant] * 2.0 / math.sqrt(3.0) * density / target)
+
+
+def _search_scale(run, v, f, lengths, target, variant, tolerance, max_runs, attempts):
+    """Secant search on log(count) vs log(scale); returns the run closest to target."""
+    scale = _initial_scale(v, f, lengths, target, variant)
+    best = None
+    slope = -2.0  # count ~ scale^-2 for any sizing field
+    prev = None
+    for _ in range(max_runs):
+        result = run(scale)
+        count = len(result["vertices"])
+        attempts.append({"scale": scale, "vertices": count})
+        if best is None or abs(count - target) < abs(len(best[1]["vertices"]) - target):
+            best = (scale, result)
+        if abs(count - target) <= tolerance * target:
+            return best, True
+        if prev is not None and prev[1] != count and prev[0] != scale:
+            measured = (math.log(count) - math.log(prev[1])) / (math.log(scale) - math.log(prev[0]))
+            if -4.0 < measured < -0.5:  # keep the secant step sane on noisy counts
+                slope = measured
+        prev = (scale, count)
+        scale = scale * math.exp((math.log(target) - math.log(count)) / slope)
+    return best, False
+
+
+def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_vertices=None,
+           scale=None, iterations: int = 5, k: int = 5, factors=DEFAULT_FACTORS,
+           mu: float = 0.5, tol: float = 0.005, max_iter: int = 100, subremesh="auto",
+           threads: int | None = None, target_tolerance: float = 0.05, max_scale_runs: int = 8):
+    """Adaptively isotropic remeshing guided by the curvature smoothed field.
+
+    Parameters
+    ----------
+    vertices : (n, 3) float
+    faces : (m, 3) int
+        A triangle mesh: edge- and vertex-manifold, consistently oriented; open boundaries and
+        several components are fine. Duplicate vertices, degenerate and duplicate faces are
+        cleaned (counts in ``info["cleaning"]``).
+    variant : {"paper", "authors-code"}
+    sizing : None, {"csf", "uniform", "dunyach"} or (n,) float
+        Sizing field (module docstring). None is the CSF.
+    target_vertices : int, optional
+        Search ``scale`` until the output has this many vertices within ``target_tolerance``.
+    scale : float, optional
+        Global multiplier of the target edge lengths (default 1 when no target is given).
+    iterations : int
+        Edge-reconnection iterations (the paper gives none; the authors' code uses 5).
+    k, factors, mu, tol, max_iter
+        CSF parameters, see :func:`csf_field`.
+    subremesh : {"auto", True, False}
+        Sub-remeshing (Alg. 1): "auto" runs it when some edge exceeds 2 x the mean edge.
+    threads : int, optional
+        Worker threads (default: all cores); the output does not depend on it.
+    target_tolerance : float
+        Relative tolerance on ``target_vertices`` (default 5 %).
+    max_scale_runs : int
+        Cap on remeshing runs of the scale search.
+
+    Returns
+    -------
+    vertices : (n', 3) float64
+    faces : (m', 3) int64
+    info : dict
+        ``seconds`` per stage and ``total``; ``cleaning``; ``subremesh`` (whether it ran and what
+        it inserted); ``field`` (convergence ``trace``, ``thresholds``, ``class_counts``, ...);
+        ``iterations`` (operation counts per iteration); ``scale`` and ``scale_search`` (how it
+        was found: the attempts); ``variant``, ``sizing``, ``threads``.
+
+    Raises
+    ------
+    InvalidInputError
+        Bad arrays or parameters (names the problem and where).
+    TopologyError
+        Non-manifold or inconsistently oriented input (names the edge or vertex).
+    SolverError
+        ``target_vertices`` not reached within ``max_scale_runs``; the closest result so far is
+        attached as ``error.result`` = (vertices, faces, info), nothing computed is lost.
+    """
+    t_total = time.perf_counter()
+    _check_variant(variant)
+    factors = _check_field_params(k, factors, mu, tol, max_iter)
+    if not isinstance(iterations, (int, np.integer)) or iterations < 0:
+        raise InvalidInputError(f"iterations must be a non-negative integer, got {iterations!r}")
+    if target_vertices is not None and scale is not None:
+        raise InvalidInputError("give either target_vertices or scale, not both")
+    if target_vertices is not None and (not isinstance(target_vertices, (int, np.integer))
+                                        or target_vertices < 4):
+        raise InvalidInputError(f"target_vertices must be an integer >= 4, got {target_vertices!r}")
+    if scale is not None and not (isinstance(scale, (int, float)) and math.isfinite(scale)
+                                  and scale > 0):
+        raise InvalidInputError(f"scale must be a finite positive number, got {scale!r}")
+    if subremesh not in ("auto", True, False):
+        raise InvalidInputError(f"subremesh must be 'auto', True or False, got {subremesh!r}")
+    threads = int(threads or 0)
+    core = _core()
+    timings: dict[str, float] = {}
+    info: dict = {"variant": variant, "sizing": sizing if isinstance(sizing, str) or sizing is None
+                  else "array", "threads": threads, "seconds": timings}
+    v, f, report = _prepare(vertices, faces, timings)
+    info["cleaning"] = {key: val for key, val in report.items() if key != "vertex_map"}
+
+    t = time.perf_counter()
+    run_sub = subremesh is True or (subremesh == "auto" and core.has_long_edges(v, f, 2.0))
+    info["subremesh"] = {"ran": bool(run_sub)}
+    if run_sub:
+        if not (sizing is None or isinstance(sizing, str)):
+            raise InvalidInputError("a per-vertex sizing array refers to the input vertices; "
+                                    "pass subremesh=False to use it on a mesh with long edges")
+        sub = core.subremesh(v, f, variant=variant, ratio=2.0, max_passes=8)
+        v = np.ascontiguousarray(sub["vertices"], dtype=np.float64)
+        f = np.ascontiguousarray(sub["faces"], dtype=np.int32)
+        info["subremesh"].update({key: sub[key] for key in
+                                  ("e_ave", "long_edges", "inserted_vertices", "passes")})
+    timings["subremesh"] = time.perf_counter() - t
+
+    t = time.perf_counter()
+    lengths = _sizing(core, v, f, sizing, variant, (k, factors, mu, tol, max_iter), threads, info)
+    timings["sizing"] = time.perf_counter() - t
+
+    t = time.perf_counter()
+    remesher = core.Remesher(v, f, lengths, variant=variant, iterations=int(iterations),
+                             threads=threads)
+    timings["build"] = time.perf_counter() - t
+
+    attempts: list[dict] = []
+    info["scale_search"] = attempts
+    t = time.perf_counter()
+    reached = True
+    if target_vertices is not None:
+        (used_scale, result), reached = _search_scale(
+            remesher.run, v, f, lengths, int(target_vertices), variant, target_tolerance,
+            max_scale_runs, attempts)
+        info["scale_method"] = "secant search on log(vertices) vs log(scale) from the area estimate"
+    else:
+        used_scale = float(scale) if scale is not None else 1.0
+        result = remesher.run(used_scale)
+        attempts.append({"scale": used_scale, "vertices": len(result["vertices"])})
+        info["scale_method"] = "given" if scale is not None else "default (1.0)"
+    timings["remesh"] = time.perf_counter() - t
+    info["scale"] = used_scale
+    info["iterations"] = list(result["iterations"])
+    info["stage_seconds"] = dict(result["seconds"])
+    timings["total"] = time.perf_counter() - t_total
+    out_v = np.asarray(result["vertices"], dtype=np.float64)
+    out_f = np.asarray(result["faces"], dtype=np.int64)
+    info["target_vertices"] = target_vertices
+    info["target_reached"] = reached
+    if not reached:
+        err = SolverError(
+            f"target of {target_vertices} vertices not reached within {target_tolerance:.0%} "
+            f"after {len(attempts)} runs (closest: {len(out_v)} at scale {used_scale:.4g})")
+        err.result = (out_v, out_f, info)
+        raise err
+    return out_v, out_f, info
+
+
+def cleaning_report_changed(info: dict) -> bool:
+    """True when the input needed cleaning (for callers that want to warn)."""
+    return cleaning_changed(info.get("cleaning", {}))

@@ -1,0 +1,53 @@
+"""Adapters for the remeshers of our own C++ engine (remeshbench.methods.csf)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .base import Method, RemeshOutput
+from .registry import get_info
+
+
+class _OurEngine(Method):
+    """Runs :func:`remeshbench.methods.csf.remesh` with a fixed variant and sizing."""
+
+    variant = "paper"
+    sizing = None
+
+    def remesh(self, vertices, faces, *, target_vertices=None) -> RemeshOutput:
+        from .csf import remesh
+
+        params = {"variant": self.variant, "sizing": self.sizing, **self.params}
+        v, f, info = remesh(vertices, faces, target_vertices=target_vertices, **params)
+        return RemeshOutput(v, f, _jsonable(info))
+
+
+def _jsonable(value):
+    if isinstance(value, dict):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+class CSF(_OurEngine):
+    info = get_info("csf")
+
+
+class CSFAuthorsCode(_OurEngine):
+    info = get_info("csf-authors-code")
+    variant = "authors-code"
+
+
+class IsotropicOurs(_OurEngine):
+    info = get_info("isotropic-ours")
+    sizing = "uniform"
+
+
+class AdaptiveDunyach(_OurEngine):
+    info = get_info("adaptive-dunyach")
+    sizing = "dunyach"
