@@ -1,0 +1,57 @@
+"""Shared helpers of the benchmark scripts (timing, environment line)."""
+
+from __future__ import annotations
+
+import math
+import platform
+import resource
+import subprocess
+import time
+
+import numpy as np
+
+
+def surface_area(vertices, faces) -> float:
+    tri = vertices[faces]
+    return float(0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]),
+                                      axis=1).sum())
+
+
+def isotropic_edge_for(vertices, faces, n_vertices: int) -> float:
+    """Edge length of an equilateral mesh of the same area with n_vertices (2A / (sqrt3 l^2))."""
+    return math.sqrt(2.0 * surface_area(vertices, faces) / (math.sqrt(3.0) * n_vertices))
+
+
+def best_of(fn, repeat: int):
+    """Run fn() repeat times; return (min seconds, last result)."""
+    best, result = math.inf, None
+    for _ in range(repeat):
+        t = time.perf_counter()
+        result = fn()
+        best = min(best, time.perf_counter() - t)
+    return best, result
+
+
+def peak_rss_mb() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def environment_line() -> str:
+    try:
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
+                                text=True, check=False).stdout.strip() or "unknown"
+    except OSError:
+        commit = "unknown"
+    from remeshbench import __version__
+
+    return (f"remeshbench {__version__} (git {commit}), Python {platform.python_version()}, "
+            f"{platform.machine()}, {__import__('os').cpu_count()} cores")
+
+
+def quality(vertices, faces):
+    """Q_avg, Q_min of Eq. 9 (independent of the metrics package so benchmarks stand alone)."""
+    tri = vertices[faces]
+    e = np.linalg.norm(tri - np.roll(tri, 1, axis=1), axis=2)
+    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+    q = 6.0 / math.sqrt(3.0) * area / (0.5 * e.sum(1) * e.max(1))
+    return float(q.mean()), float(q.min())

@@ -1,0 +1,58 @@
+"""The paper's Table 5 grid for our remesher: inputs 5k, 10k, 50k, 100k x outputs 1k, 5k, 10k,
+50k (cells where the output exceeds the input are skipped, as in the paper), side by side with
+the paper's times. Also prints time per input vertex to show linear growth.
+
+    python benchmarks/bench_table5.py [--variant paper|authors-code]
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _common import best_of, environment_line  # noqa: E402
+
+from remeshbench.datasets import procedural  # noqa: E402
+from remeshbench.methods.csf import remesh  # noqa: E402
+
+INPUTS = [5000, 10000, 50000, 100000]
+OUTPUTS = [1000, 5000, 10000, 50000]
+PAPER_TABLES = Path(__file__).resolve().parents[1].parent / "shared" / "paper" / "tables.csv"
+
+
+def paper_times() -> dict:
+    """Table 5 of the paper from ../shared/paper/tables.csv when present (else empty)."""
+    if not PAPER_TABLES.exists():
+        return {}
+    out = {}
+    with PAPER_TABLES.open() as fh:
+        for row in csv.DictReader(fh):
+            if row["table"] == "5":
+                out[row["model"]] = row["value"] or row["note"]
+    return out
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--variant", default="paper", choices=["paper", "authors-code"])
+    args = parser.parse_args()
+    print(environment_line())
+    paper = paper_times()
+    print("input -> output: ours seconds (vertices)  [paper]")
+    for n_in in INPUTS:
+        v, f = procedural.torus_knot(n_in)
+        for n_out in OUTPUTS:
+            if n_out > n_in:  # the paper leaves these cells empty too
+                continue
+            seconds, (ov, _, _) = best_of(
+                lambda: remesh(v, f, variant=args.variant, target_vertices=n_out), 1)
+            ref = paper.get(f"in{n_in}_out{n_out}", "")
+            print(f"{n_in:>7} -> {n_out:>6}: {seconds:7.3f} s ({len(ov)})  [{ref}]"
+                  f"   {1e6 * seconds / n_in:.2f} us/input vertex")
+
+
+if __name__ == "__main__":
+    main()
