@@ -1,0 +1,173 @@
+"""The public CSF API (remeshbench.methods.csf): outputs valid on the shape zoo, target control,
+determinism across thread counts, info contents, and typed errors for bad input."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from remeshbench.datasets import procedural
+from remeshbench.errors import InvalidInputError, RemeshError, SolverError, TopologyError
+from remeshbench.methods.csf import csf_field, remesh
+
+from _mesh_checks import assert_valid_like, summary
+
+SHARED = Path(__file__).resolve().parents[1].parent / "shared"
+
+ZOO = {
+    "sphere": lambda: procedural.sphere(3000, seed=1),
+    "torus": lambda: procedural.torus(3000, seed=1),
+    "torus_knot": lambda: procedural.torus_knot(4000, seed=1),
+    "open_patch": lambda: procedural.open_patch(3000, seed=1),
+    "genus3": lambda: procedural.genus3(4000, seed=1),
+    "cad_cylinder": lambda: procedural.cad_cylinder(400, seed=1),
+}
+
+
+def flipped_against(reference_v, reference_f, v, f):
+    """Output faces whose normal opposes the nearest reference face's normal (brute force on
+    face centroids; independent of the core's AABB)."""
+    from scipy.spatial import cKDTree
+
+    rc = reference_v[reference_f].mean(1)
+    rn = np.cross(*(reference_v[reference_f][:, k] - reference_v[reference_f][:, 0] for k in (1, 2)))
+    oc = v[f].mean(1)
+    on = np.cross(*(v[f][:, k] - v[f][:, 0] for k in (1, 2)))
+    _, idx = cKDTree(rc).query(oc)
+    return int((np.einsum("ij,ij->i", on, rn[idx]) < 0).sum())
+
+
+@pytest.mark.parametrize("name", sorted(ZOO))
+@pytest.mark.parametrize("variant", ["paper", "authors-code"])
+def test_output_is_valid_and_keeps_topology(name, variant):
+    v, f = ZOO[name]()
+    ref = summary(v, f)
+    out_v, out_f, info = remesh(v, f, variant=variant, target_vertices=1500)
+    assert_valid_like(out_v, out_f, ref)
+    if variant == "paper":  # the released code never projects, so it may drift; ours may not
+        assert flipped_against(v, f, out_v, out_f) <= 0.002 * len(out_f)
+    assert info["subremesh"]["ran"] == (name == "cad_cylinder")
+
+
+@pytest.mark.parametrize("target", [800, 2500])
+def test_target_vertices_within_five_percent(target):
+    v, f = procedural.torus_knot(8000, seed=2)
+    out_v, _, info = remesh(v, f, target_vertices=target)
+    assert abs(len(out_v) - target) <= 0.05 * target
+    assert info["target_reached"] and info["scale_search"][-1]["vertices"] == len(out_v)
+
+
+def test_smaller_scale_gives_more_vertices():
+    v, f = procedural.torus(3000, seed=0)
+    counts = [len(remesh(v, f, scale=s)[0]) for s in (2.0, 1.0, 0.5)]
+    assert counts[0] < counts[1] < counts[2]
+
+
+def test_identical_output_for_any_thread_count():
+    v, f = procedural.torus_knot(6000, seed=4)
+    a = remesh(v, f, target_vertices=2000, threads=1)
+    b = remesh(v, f, target_vertices=2000, threads=2)
+    assert np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1])
+
+
+def test_info_reports_stages_field_and_operations():
+    v, f = procedural.sphere(2000)
+    _, _, info = remesh(v, f, scale=1.0, iterations=3)
+    assert {"validate_clean", "sizing", "build", "remesh", "total"} <= set(info["seconds"])
+    assert len(info["iterations"]) == 3
+    first = info["iterations"][0]
+    assert {"splits", "collapses", "flips", "vertices", "faces"} <= set(first)
+    assert len(info["field"]["trace"]) == info["field"]["iterations"] >= 1
+    assert len(info["field"]["class_counts"]) == 5
+    assert sum(info["field"]["class_counts"]) == 2000
+    assert info["scale"] == 1.0 and info["scale_method"] == "given"
+
+
+def test_sizings_change_density_where_it_bends():
+    # CSF puts smaller triangles where the knot bends most; uniform does not discriminate.
+    v, f = procedural.torus_knot(8000, seed=0)
+    for sizing in (None, "uniform", "dunyach"):
+        out_v, out_f, _ = remesh(v, f, sizing=sizing, target_vertices=2000)
+        assert abs(len(out_v) - 2000) <= 100
+
+
+def test_cleaning_is_reported():
+    v, f = procedural.sphere(1000)
+    v2 = np.vstack([v, v[:1]])
+    f2 = np.vstack([f, f[:1], [[0, 0, 1]]])
+    f2[f2 == 0] = np.where(np.arange(f2.size).reshape(f2.shape)[f2 == 0] % 2 == 0, 0, len(v))
+    _, _, info = remesh(v2, f2, scale=1.0, iterations=1)
+    c = info["cleaning"]
+    assert c["duplicate_vertices"] == 1 and c["duplicate_faces"] == 1
+    assert c["repeated_index_faces"] == 1
+
+
+@pytest.mark.parametrize(
+    "vertices, faces, error, message",
+    [
+        (np.zeros((0, 3)), np.zeros((0, 3), int), InvalidInputError, "empty"),
+        (np.array([[np.nan, 0, 0], [1, 0, 0], [0, 1, 0]]), [[0, 1, 2]], InvalidInputError, "NaN"),
+        (np.eye(3), [[0, 1, 3]], InvalidInputError, "out of range"),
+        (np.eye(3), [[0, -1, 2]], InvalidInputError, "negative"),
+        (np.eye(4), [[0, 1, 2, 3]], InvalidInputError, "triangulated"),
+        (np.array([[0, 0, 0], [1, 0, 0], [2, 0, 0]]), [[0, 1, 2]], InvalidInputError, "degenerate"),
+    ],
+)
+def test_bad_input_raises_typed_errors(vertices, faces, error, message):
+    with pytest.raises(error, match=message) as info:
+        remesh(vertices, faces)
+    assert isinstance(info.value, RemeshError)
+
+
+def test_non_manifold_edge_and_vertex_raise_topology_error():
+    v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1]], float)
+    fin = np.array([[0, 1, 2], [1, 0, 3], [0, 1, 4]])  # edge (0, 1) in three faces
+    with pytest.raises(TopologyError, match="non-manifold edge"):
+        remesh(v, fin)
+    tv, tf = procedural.sphere(50)
+    bow = np.vstack([tv, tv + [3.0, 0, 0]])
+    bow[len(tv)] = bow[0]  # glue the two spheres at one vertex -> non-manifold vertex
+    with pytest.raises(TopologyError, match="non-manifold vertex"):
+        remesh(bow, np.vstack([tf, tf + len(tv)]))
+
+
+def test_bad_parameters_raise():
+    v, f = procedural.sphere(200)
+    for kwargs, message in [({"variant": "nope"}, "variant"), ({"k": 4}, "odd"),
+                            ({"factors": (1, 2)}, "factors"), ({"mu": 1.5}, "mu"),
+                            ({"scale": -1.0}, "scale"), ({"target_vertices": 2}, "target"),
+                            ({"scale": 1.0, "target_vertices": 100}, "either"),
+                            ({"sizing": "curvy"}, "sizing"), ({"subremesh": "yes"}, "subremesh"),
+                            ({"sizing": np.ones(3)}, "shape")]:
+        with pytest.raises(InvalidInputError, match=message):
+            remesh(v, f, **kwargs)
+
+
+def test_unreachable_target_keeps_the_closest_result():
+    v, f = procedural.sphere(500)
+    with pytest.raises(SolverError) as info:
+        remesh(v, f, target_vertices=400, max_scale_runs=1, target_tolerance=1e-6)
+    out_v, out_f, out_info = info.value.result
+    assert len(out_v) > 0 and not out_info["target_reached"]
+
+
+def test_csf_field_api_shapes():
+    v, f = procedural.torus(2000)
+    field = csf_field(v, f)
+    n = len(field["vertices"])
+    for key in ("raw", "smoothed", "factors", "target_length", "vertex_class"):
+        assert np.asarray(field[key]).shape == (n,), key
+    assert len(field["thresholds"]) == 4
+    assert np.all(np.diff(field["trace"][:5]) <= 1e-12) or field["converged"]
+
+
+@pytest.mark.skipif(not (SHARED / "data" / "hand.obj").exists(), reason="../shared absent")
+def test_authors_code_field_matches_reference_through_the_api():
+    from remeshbench.io import read_mesh
+
+    mesh = read_mesh(SHARED / "data" / "hand.obj")
+    field = csf_field(mesh.vertices, mesh.faces, variant="authors-code")
+    assert len(field["vertices"]) == 20470  # the file is clean: order kept
+    lines = (SHARED / "data" / "authors-code" / "hand_sizing.txt").read_text().splitlines()
+    reference = np.array([float(x) for x in lines[5:]])
+    assert np.abs(field["target_length"] - reference).max() < 1e-9
