@@ -93,9 +93,11 @@ def test_sizings_change_density_where_it_bends():
 
 def test_cleaning_is_reported():
     v, f = procedural.sphere(1000)
-    v2 = np.vstack([v, v[:1]])
-    f2 = np.vstack([f, f[:1], [[0, 0, 1]]])
-    f2[f2 == 0] = np.where(np.arange(f2.size).reshape(f2.shape)[f2 == 0] % 2 == 0, 0, len(v))
+    v2 = np.vstack([v, v[:1]])  # vertex 1000 duplicates vertex 0
+    f2 = f.copy()
+    row = np.flatnonzero((f2 == 0).any(1))[0]
+    f2[row][f2[row] == 0] = len(v)
+    f2 = np.vstack([f2, f2[5:6], [[1, 1, 2]]])  # one duplicate face, one repeated-index face
     _, _, info = remesh(v2, f2, scale=1.0, iterations=1)
     c = info["cleaning"]
     assert c["duplicate_vertices"] == 1 and c["duplicate_faces"] == 1
