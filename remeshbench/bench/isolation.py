@@ -1,0 +1,124 @@
+"""Run one method on one mesh in a child process, so that a crash, a hang or a memory blow-up
+becomes a recorded status (the paper's "Nan") instead of a dead benchmark.
+
+Statuses: ``ok``; ``exception`` (the method raised; message kept); ``crash`` (killed by a
+signal, e.g. a segfault in a C++ competitor); ``timeout``; ``oom`` (memory limit hit);
+``unavailable`` (an optional dependency is missing); ``invalid_output`` is decided later by the
+runner from the metrics' validity fields.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import resource
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["RunResult", "run_isolated"]
+
+
+@dataclasses.dataclass
+class RunResult:
+    """Outcome of one isolated run.
+
+    Attributes
+    ----------
+    status : str
+    vertices : (n, 3) float64 or None
+    faces : (m, 3) int64 or None
+    seconds : float
+        Wall time of the method's remesh call alone (no I/O, no process start); NaN if unknown.
+    wall_seconds : float
+        Whole child process, start-up included.
+    peak_rss_mb : float
+        Peak resident memory of the child (input copy and imports included).
+    info : dict
+    error : str
+    """
+
+    status: str
+    vertices: np.ndarray | None = None
+    faces: np.ndarray | None = None
+    seconds: float = float("nan")
+    wall_seconds: float = float("nan")
+    peak_rss_mb: float = float("nan")
+    method_version: str = ""
+    info: dict = dataclasses.field(default_factory=dict)
+    error: str = ""
+
+
+def _limit_memory(memory_mb):
+    def apply():  # runs in the child before exec
+        if memory_mb:
+            limit = int(memory_mb) * 1024 * 1024
+            resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+        os.setsid()  # own process group, so a timeout kills the method's children too
+
+    return apply
+
+
+def run_isolated(method: str, vertices, faces, *, params: dict | None = None,
+                 target_vertices: int | None = None, timeout: float = 600.0,
+                 memory_mb: int | None = None) -> RunResult:
+    """Run ``method`` on ``(vertices (n, 3), faces (m, 3))`` in a fresh Python process.
+
+    Parameters
+    ----------
+    method : str
+        Registry name (:func:`remeshbench.methods.list_methods`).
+    params : dict, optional
+        Adapter parameters.
+    target_vertices : int, optional
+    timeout : float
+        Seconds before the child (and its process group) is killed: status ``timeout``.
+    memory_mb : int, optional
+        Address-space limit of the child: exceeding it gives status ``oom``.
+    """
+    with tempfile.TemporaryDirectory(prefix="remeshbench-job-") as tmp:
+        job = Path(tmp)
+        np.savez(job / "input.npz", vertices=np.asarray(vertices, dtype=np.float64),
+                 faces=np.asarray(faces, dtype=np.int64))
+        (job / "job.json").write_text(json.dumps(
+            {"method": method, "params": params or {}, "target": target_vertices}))
+        start = time.perf_counter()
+        proc = subprocess.Popen([sys.executable, "-m", "remeshbench.bench.worker", str(job)],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                preexec_fn=_limit_memory(memory_mb))
+        try:
+            _, stderr = proc.communicate(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.communicate()
+            return RunResult("timeout", wall_seconds=time.perf_counter() - start,
+                             error=f"no result after {timeout:g} s; killed")
+        wall = time.perf_counter() - start
+        result_file = job / "result.json"
+        if proc.returncode < 0 or not result_file.exists():
+            sig = -proc.returncode if proc.returncode < 0 else None
+            tail = stderr.decode(errors="replace").strip().splitlines()[-3:]
+            if sig is not None:
+                name = signal.Signals(sig).name
+                status, why = "crash", f"killed by signal {sig} ({name})"
+            else:
+                status, why = "crash", f"exited with code {proc.returncode} without a result"
+            if memory_mb and any("MemoryError" in line or "bad_alloc" in line for line in tail):
+                status = "oom"
+            return RunResult(status, wall_seconds=wall, error=why + ("; " + " | ".join(tail)
+                                                                      if tail else ""))
+        record = json.loads(result_file.read_text())
+        out = RunResult(record["status"], seconds=record.get("seconds", float("nan")),
+                        wall_seconds=wall, peak_rss_mb=record.get("peak_rss_mb", float("nan")),
+                        method_version=record.get("method_version", ""),
+                        info=record.get("info", {}), error=record.get("error", ""))
+        if (job / "output.npz").exists():
+            data = np.load(job / "output.npz")
+            out.vertices, out.faces = data["vertices"], data["faces"]
+        return out
