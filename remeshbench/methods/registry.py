@@ -52,6 +52,8 @@ def list_methods() -> dict[str, MethodInfo]:
 
 
 def get_info(name: str) -> MethodInfo:
+    if ":" in name:  # a direct "module:Class" reference (plug-in development, tests)
+        return MethodInfo(name, name, "direct", f"adapter {name}")
     try:
         return list_methods()[name]
     except KeyError:

@@ -1,0 +1,40 @@
+"""Misbehaving adapters for the isolation tests (loaded as "module:Class" in a child process)."""
+
+import os
+import signal
+import time
+
+import numpy as np
+
+from remeshbench.methods.base import Method, RemeshOutput
+
+
+class Identity(Method):
+    def remesh(self, vertices, faces, *, target_vertices=None):
+        return RemeshOutput(vertices, faces, {"echo": self.params.get("echo")})
+
+
+class Segfault(Method):
+    def remesh(self, vertices, faces, *, target_vertices=None):
+        os.kill(os.getpid(), signal.SIGSEGV)
+
+
+class Hang(Method):
+    def remesh(self, vertices, faces, *, target_vertices=None):
+        time.sleep(60)
+
+
+class Raises(Method):
+    def remesh(self, vertices, faces, *, target_vertices=None):
+        raise RuntimeError("boom at face 7")
+
+
+class Hog(Method):
+    def remesh(self, vertices, faces, *, target_vertices=None):
+        blocks = [np.ones(2**27) for _ in range(64)]  # 64 GiB: far over any test limit
+        return RemeshOutput(vertices, faces, {"n": len(blocks)})
+
+
+class Duplicates(Method):
+    def remesh(self, vertices, faces, *, target_vertices=None):
+        return RemeshOutput(vertices, np.vstack([faces, faces[:5]]), {})

@@ -1,0 +1,55 @@
+"""Every way a method can fail becomes a recorded status, never a dead run."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from remeshbench.bench.isolation import run_isolated
+from remeshbench.datasets import procedural
+
+HERE = str(Path(__file__).resolve().parent)
+
+
+@pytest.fixture(autouse=True)
+def _child_sees_test_methods(monkeypatch):
+    import os
+
+    monkeypatch.setenv("PYTHONPATH", HERE + os.pathsep + os.environ.get("PYTHONPATH", ""))
+
+
+@pytest.fixture(scope="module")
+def mesh():
+    return procedural.sphere(200)
+
+
+def test_ok_run_returns_the_mesh_and_timing(mesh):
+    r = run_isolated("_isolation_methods:Identity", *mesh, params={"echo": 5})
+    assert r.status == "ok" and r.info == {"echo": 5}
+    assert np.array_equal(r.vertices, mesh[0]) and np.array_equal(r.faces, mesh[1])
+    assert 0 <= r.seconds < r.wall_seconds and r.peak_rss_mb > 0
+
+
+def test_segfault_is_a_crash_with_its_signal(mesh):
+    r = run_isolated("_isolation_methods:Segfault", *mesh)
+    assert r.status == "crash" and "SIGSEGV" in r.error and r.vertices is None
+
+
+def test_hang_is_a_timeout(mesh):
+    r = run_isolated("_isolation_methods:Hang", *mesh, timeout=3)
+    assert r.status == "timeout" and r.wall_seconds < 30
+
+
+def test_exception_is_recorded_with_its_message(mesh):
+    r = run_isolated("_isolation_methods:Raises", *mesh)
+    assert r.status == "exception" and "boom at face 7" in r.error
+
+
+def test_memory_limit_gives_oom(mesh):
+    r = run_isolated("_isolation_methods:Hog", *mesh, memory_mb=3000)
+    assert r.status == "oom"
+
+
+def test_unknown_and_unavailable_methods_are_recorded(mesh):
+    r = run_isolated("no-such-method", *mesh)
+    assert r.status == "exception" and "unknown method" in r.error
