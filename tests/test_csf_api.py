@@ -111,7 +111,7 @@ def test_cleaning_is_reported():
         (np.array([[np.nan, 0, 0], [1, 0, 0], [0, 1, 0]]), [[0, 1, 2]], InvalidInputError, "NaN"),
         (np.eye(3), [[0, 1, 3]], InvalidInputError, "out of range"),
         (np.eye(3), [[0, -1, 2]], InvalidInputError, "negative"),
-        (np.eye(4), [[0, 1, 2, 3]], InvalidInputError, "triangulated"),
+        (np.eye(4)[:, :3], [[0, 1, 2, 3]], InvalidInputError, "triangulated"),
         (np.array([[0, 0, 0], [1, 0, 0], [2, 0, 0]]), [[0, 1, 2]], InvalidInputError, "degenerate"),
     ],
 )
