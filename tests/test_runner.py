@@ -39,7 +39,7 @@ def test_rows_statuses_and_report(tmp_path):
     assert dup["status"] == "invalid_output" and "duplicate" in dup["error"]
     stored = load_results(out)
     assert stored["environment"]["packages"]["numpy"]
-    assert stored["meshes"]["knot-3k"]["vertices"] == 3000
+    assert stored["meshes"]["knot-3k"]["vertices"] == len(meshes[1].vertices)
     assert stored["mesh_failures"][0]["id"] == "gone"
     text = render_markdown(stored)
     assert "## sphere-2k" in text and "| csf | ok |" in text and "crash" in text
