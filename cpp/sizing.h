@@ -2,7 +2,8 @@
 // field contributes:
 //   uniform: every target length = mean edge length l (all factors 1);
 //   dunyach: Dunyach et al. 2013, h = sqrt(6 e / kappa - 3 e^2) with kappa = max |principal
-//            curvature| (3 e^2 >= 6 e / kappa gives h = sqrt(3) e), clamped to [hmin, hmax].
+//            curvature|; for e >= 1/kappa it is continued by sqrt(3) e (its value at e = 1/kappa);
+//            kappa = 0 gives hmax; clamped to [hmin, hmax].
 // Both return per-vertex target lengths at scale 1, like FieldResult::target_length.
 #pragma once
 #include <vector>
@@ -15,13 +16,18 @@ std::vector<double> uniform_sizing(const TriMesh& mesh);
 
 struct DunyachParams {
   double error = 0;      // approximation error e, absolute; <= 0 means 0.001 * bbox diagonal
-  double hmin = 0;       // <= 0 means 0.1 * l... see implementation docs
+  double hmin = 0;       // <= 0 means 0.1 * l (l = mean edge length)
   double hmax = 0;       // <= 0 means 10 * l
-  int smoothing = 1;     // passes of 1-ring averaging of kappa (PMP does a little smoothing)
+  int smoothing = 1;     // passes of kappa += 0.5 (cotan mean of neighbours - kappa), weights >= 0
   int threads = 0;
 };
+// Throws InvalidInput on non-finite values, smoothing < 0 or hmin > hmax (after defaults).
+DunyachParams resolved_dunyach_params(const TriMesh& mesh, const DunyachParams& params);
+// The unclamped Dunyach length for curvature kappa and error e (+inf when kappa <= 0).
+double dunyach_length(double kappa, double e);
 // Per-vertex max |principal curvature| from the cotan mean curvature and the angle-deficit
-// Gaussian curvature (|H| + sqrt(max(H^2 - K, 0))).
+// Gaussian curvature (|H| + sqrt(max(H^2 - K, 0))), mixed (Meyer) areas. Boundary vertices take
+// the mean of their interior neighbours (0 if none). Throws InvalidInput on an empty mesh.
 std::vector<double> max_abs_curvature(const TriMesh& mesh, int threads);
 std::vector<double> dunyach_sizing(const TriMesh& mesh, const DunyachParams& params);
 
