@@ -94,6 +94,32 @@ void normalize_rows(WeightedGraph& g, int threads) {
   });
 }
 
+// Eq. 1 as the paper states it, over the neighbours of a graph with the mesh's edges.
+std::vector<double> max_normal_angle(const TriMesh& mesh, const WeightedGraph& g, int threads) {
+  std::vector<Vec3> N = vertex_normals(mesh, true);
+  std::vector<double> s(mesh.nv(), 0.0);
+  parallel_for(0, mesh.nv(), threads, [&](int64_t i) {
+    double best = 0;
+    for (int64_t p = g.indptr[i]; p < g.indptr[i + 1]; ++p)
+      best = std::max(best, safe_acos(dot(N[i], N[g.indices[p]])));
+    s[i] = best;
+  });
+  return s;
+}
+
+// Mean length over the unique edges of a graph with the mesh's edges (row order, compensated).
+double mean_graph_edge(const TriMesh& mesh, const WeightedGraph& g) {
+  CompensatedSum sum;
+  int64_t count = 0;
+  for (Index i = 0; i < g.n(); ++i)
+    for (int64_t p = g.indptr[i]; p < g.indptr[i + 1]; ++p)
+      if (g.indices[p] > i) {
+        sum.add(distance(mesh.V[i], mesh.V[g.indices[p]]));
+        ++count;
+      }
+  return count > 0 ? sum.value() / count : 0.0;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Histogram classes (Eqs. 5-6).
 class HistogramClassifier {
@@ -262,8 +288,8 @@ class CsfFieldBuilder {
  private:
   // Eq. 1 max, Eq. 3 cotan weights, Eq. 4 Jacobi with v_max / v_min fixed per component.
   void run_paper() {
-    out_.raw = curvature_eq1(mesh_, Variant::Paper, p_.threads);
-    WeightedGraph w = cotan_graph(mesh_, p_.eta, p_.threads);
+    WeightedGraph w = cotan_graph(mesh_, p_.eta, p_.threads);  // also the 1-ring topology
+    out_.raw = max_normal_angle(mesh_, w, p_.threads);
     out_.fixed_vertices = fixed_pair_per_component(w, out_.raw);
     std::vector<uint8_t> fixed(mesh_.nv(), 0);
     for (Index v : out_.fixed_vertices) fixed[v] = 1;
@@ -272,7 +298,7 @@ class CsfFieldBuilder {
     out_.trace = std::move(sm.trace);
     out_.iterations = sm.iterations;
     out_.converged = sm.converged;
-    out_.mean_edge = mean_edge_length(mesh_, Variant::Paper);
+    out_.mean_edge = mean_graph_edge(mesh_, w);
   }
 
   // Mean-per-face curvature; 3 in-place passes with tan weights / edge length; 3 Jacobi passes
@@ -287,10 +313,10 @@ class CsfFieldBuilder {
                                               m.V[m.F[f][(c + 2) % 3]]);
     });
     WeightedGraph tan_w = edge_graph(m, cw, p_.threads);
+    WeightedGraph len_w = tan_w;  // same edges, weights replaced below
     map_weights(tan_w, p_.threads,
                 [&](Index i, Index j, double w) { return w / distance(m.V[i], m.V[j]); });
     normalize_rows(tan_w, p_.threads);
-    WeightedGraph len_w = edge_graph(m, {}, p_.threads);
     map_weights(len_w, p_.threads,
                 [&](Index i, Index j, double) { return distance(m.V[i], m.V[j]); });
     normalize_rows(len_w, p_.threads);
@@ -399,17 +425,7 @@ std::vector<Vec3> vertex_normals(const TriMesh& mesh, bool renormalize) {
 std::vector<double> curvature_eq1(const TriMesh& input, Variant variant, int threads) {
   check_mesh(input);
   std::vector<double> s(input.nv(), 0.0);
-  if (variant == Variant::Paper) {
-    std::vector<Vec3> N = vertex_normals(input, true);
-    WeightedGraph g = edge_graph(input, {}, threads);
-    parallel_for(0, input.nv(), threads, [&](int64_t i) {
-      double best = 0;
-      for (int64_t p = g.indptr[i]; p < g.indptr[i + 1]; ++p)
-        best = std::max(best, safe_acos(dot(N[i], N[g.indices[p]])));
-      s[i] = best;
-    });
-    return s;
-  }
+  if (variant == Variant::Paper) return max_normal_angle(input, edge_graph(input, {}, threads), threads);
   TriMesh m = single_precision_copy(input);
   std::vector<Vec3> N = vertex_normals(m, false);
   VertexFaces vf(m);
@@ -436,16 +452,7 @@ double mean_edge_length(const TriMesh& input, Variant variant) {
                distance(m.V[f[2]], m.V[f[0]])) / 3.0);
     return sum.value() / m.nf();
   }
-  WeightedGraph g = edge_graph(input, {}, 1);
-  CompensatedSum sum;
-  int64_t count = 0;
-  for (Index i = 0; i < g.n(); ++i)
-    for (int64_t p = g.indptr[i]; p < g.indptr[i + 1]; ++p)
-      if (g.indices[p] > i) {
-        sum.add(distance(input.V[i], input.V[g.indices[p]]));
-        ++count;
-      }
-  return count > 0 ? sum.value() / count : 0.0;
+  return mean_graph_edge(input, edge_graph(input, {}, 0));
 }
 
 WeightedGraph edge_graph(const TriMesh& mesh, const std::vector<double>& corner_weights,
@@ -471,23 +478,30 @@ WeightedGraph edge_graph(const TriMesh& mesh, const std::vector<double>& corner_
       col[pos[b]] = e; wt[pos[b]++] = w;
       col[pos[e]] = b; wt[pos[e]++] = w;
     }
-  // Per row: stable sort by column, merge duplicates (sum in face order), drop self loops.
+  // Per row: stable insertion sort by column (rows are short), merge duplicates (sum in face
+  // order), drop self loops. In place, no allocation.
   std::vector<int64_t> unique(n, 0);
   parallel_for(0, n, threads, [&](int64_t i) {
-    int64_t b = start[i], e = pos[i];
-    std::vector<std::pair<Index, double>> row;
-    row.reserve(e - b);
-    for (int64_t p = b; p < e; ++p) row.emplace_back(col[p], wt[p]);
-    std::stable_sort(row.begin(), row.end(),
-                     [](const auto& x, const auto& y) { return x.first < y.first; });
+    const int64_t b = start[i], e = pos[i];
+    for (int64_t p = b + 1; p < e; ++p) {
+      Index c = col[p];
+      double w = wt[p];
+      int64_t q = p;
+      for (; q > b && col[q - 1] > c; --q) {
+        col[q] = col[q - 1];
+        wt[q] = wt[q - 1];
+      }
+      col[q] = c;
+      wt[q] = w;
+    }
     int64_t out = b;
-    for (size_t r = 0; r < row.size(); ++r) {
-      if (row[r].first == i) continue;
-      if (out > b && col[out - 1] == row[r].first) {
-        wt[out - 1] += row[r].second;
+    for (int64_t p = b; p < e; ++p) {
+      if (col[p] == i) continue;
+      if (out > b && col[out - 1] == col[p]) {
+        wt[out - 1] += wt[p];
       } else {
-        col[out] = row[r].first;
-        wt[out] = row[r].second;
+        col[out] = col[p];
+        wt[out] = wt[p];
         ++out;
       }
     }
