@@ -126,6 +126,18 @@ void bind_field(nb::module_& m) {
       },
       "V"_a, "F"_a, "variant"_a = "paper", "l: mean edge length (variant's definition).");
 
+  m.def(
+      "cotan_graph",
+      [](const rb::bind::VertsIn& V, const rb::bind::FacesIn& F, double eta, int threads) {
+        if (!(eta >= 0)) throw rb::InvalidInput("eta must be >= 0, got " + std::to_string(eta));
+        rb::WeightedGraph g = rb::cotan_graph(rb::bind::mesh_from_arrays(V, F), eta, threads);
+        return nb::make_tuple(rb::bind::to_numpy(std::move(g.indptr)),
+                              rb::bind::to_numpy(std::vector<int32_t>(g.indices.begin(), g.indices.end())),
+                              rb::bind::to_numpy(std::move(g.weights)));
+      },
+      "V"_a, "F"_a, "eta"_a = 1e-4, "threads"_a = 0,
+      "Eq. 3 weights as CSR (indptr, indices, weights), rows sorted by column.");
+
   m.def("smooth_graph", &smooth_graph<BoolIn>, "values"_a, "indptr"_a, "indices"_a, "weights"_a,
         "fixed"_a, "mu"_a = 0.5, "tol"_a = 0.005, "max_iter"_a = 100, "threads"_a = 0);
   m.def("smooth_graph", &smooth_graph<U8In>, "values"_a, "indptr"_a, "indices"_a, "weights"_a,

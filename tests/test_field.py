@@ -357,3 +357,22 @@ def test_authors_code_reproduces_reference_dumps():
     factors = np.array([1.8, 1.4, 1.0, 0.8, 0.6])
     want_class = np.argmin(np.abs(sizes[:, None] / header["L_ave"] - factors[None]), axis=1)
     assert np.array_equal(r["vertex_class"], want_class)  # every vertex in the same class
+
+
+def test_eq3_weights_on_a_right_triangle_grid():
+    # every triangle is right isosceles: an interior axis edge sees two 45-degree angles
+    # (cot = 1 each -> w = 1), a boundary axis edge one (w = 1/2), a diagonal two right angles
+    # (cot = 0 -> not positive -> eta).
+    V, F = grid(5)
+    indptr, indices, w = _core.cotan_graph(V, F, 1e-4, 1)
+    rows = np.repeat(np.arange(len(V)), np.diff(indptr))
+    d = V[indices] - V[rows]
+    diagonal = (np.abs(d[:, 0]) > 1e-12) & (np.abs(d[:, 1]) > 1e-12)
+    on_boundary_line = np.array([
+        (np.isclose(V[i, 0], V[j, 0]) and V[i, 0] in (0.0, 1.0)) or
+        (np.isclose(V[i, 1], V[j, 1]) and V[i, 1] in (0.0, 1.0))
+        for i, j in zip(rows, indices)])
+    assert np.all(w[diagonal] == 1e-4)
+    np.testing.assert_allclose(w[~diagonal & on_boundary_line], 0.5, atol=1e-12)
+    np.testing.assert_allclose(w[~diagonal & ~on_boundary_line], 1.0, atol=1e-12)
+    assert np.array_equal(np.diff(indptr) > 0, np.ones(len(V), bool))
