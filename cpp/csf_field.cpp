@@ -255,7 +255,8 @@ void validate_classes(int k, const std::vector<double>& factors, int bins) {
   for (size_t i = 0; i < factors.size(); ++i)
     if (!(factors[i] > 0) || !std::isfinite(factors[i]))
       throw InvalidInput("factors[" + std::to_string(i) + "] must be a positive finite number");
-  if (bins < 1) throw InvalidInput("bins must be >= 1, got " + std::to_string(bins));
+  if (bins < 1 || bins > 10000000)
+    throw InvalidInput("bins must lie in [1, 10^7], got " + std::to_string(bins));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -336,6 +337,7 @@ class CsfFieldBuilder {
   void in_place_pass(const WeightedGraph& g, std::vector<double>& s) {
     double sum_abs = 0;
     for (Index i = 0; i < g.n(); ++i) {
+      if (g.indptr[i] == g.indptr[i + 1]) continue;  // no neighbours: nothing to average
       double avg = 0;
       for (int64_t p = g.indptr[i]; p < g.indptr[i + 1]; ++p) avg += g.weights[p] * s[g.indices[p]];
       double next = 0.5 * s[i] + 0.5 * avg;
