@@ -464,27 +464,30 @@ WeightedGraph edge_graph(const TriMesh& mesh, const std::vector<double>& corner_
   if (!corner_weights.empty() && corner_weights.size() != 3 * nf)
     throw InvalidInput("edge_graph: corner_weights has " + std::to_string(corner_weights.size()) +
                        " entries, expected 3 * faces = " + std::to_string(3 * nf));
-  // Directed half-edge entries, bucketed by row in face order (counting sort keeps it stable).
-  std::vector<int64_t> start(n + 1, 0);
-  for (const auto& f : mesh.F)
-    for (int c = 0; c < 3; ++c) ++start[f[c] + 1];  // each corner vertex has two outgoing entries
-  for (Index i = 0; i < n; ++i) start[i + 1] += start[i];
-  for (auto& x : start) x *= 2;
+  // Directed entries of row i: for every incident face (in face order, from the vertex-face
+  // incidence) the two edges leaving i, each weighted by the corner opposite it. Rows are
+  // filled in parallel; the only scattered writes are the incidence's (3 per face).
+  VertexFaces vf(mesh);
+  std::vector<int64_t> start(n + 1);
+  for (Index i = 0; i <= n; ++i) start[i] = 2 * vf.indptr[i];
   std::vector<Index> col(start.back());
   std::vector<double> wt(start.back());
-  std::vector<int64_t> pos(start.begin(), start.end() - 1);
-  for (size_t f = 0; f < nf; ++f)
-    for (int c = 0; c < 3; ++c) {
-      Index b = mesh.F[f][(c + 1) % 3], e = mesh.F[f][(c + 2) % 3];
-      double w = corner_weights.empty() ? 0.0 : corner_weights[3 * f + c];
-      col[pos[b]] = e; wt[pos[b]++] = w;
-      col[pos[e]] = b; wt[pos[e]++] = w;
+  parallel_for(0, n, threads, [&](int64_t i) {
+    int64_t out = start[i];
+    for (int64_t p = vf.indptr[i]; p < vf.indptr[i + 1]; ++p) {
+      const size_t f = vf.faces[p];
+      const int c = vf.corner[p], c1 = (c + 1) % 3, c2 = (c + 2) % 3;
+      col[out] = mesh.F[f][c1];  // edge (c, c1) is opposite corner c2
+      wt[out++] = corner_weights.empty() ? 0.0 : corner_weights[3 * f + c2];
+      col[out] = mesh.F[f][c2];  // edge (c, c2) is opposite corner c1
+      wt[out++] = corner_weights.empty() ? 0.0 : corner_weights[3 * f + c1];
     }
+  });
   // Per row: stable insertion sort by column (rows are short), merge duplicates (sum in face
   // order), drop self loops. In place, no allocation.
   std::vector<int64_t> unique(n, 0);
   parallel_for(0, n, threads, [&](int64_t i) {
-    const int64_t b = start[i], e = pos[i];
+    const int64_t b = start[i], e = start[i + 1];
     for (int64_t p = b + 1; p < e; ++p) {
       Index c = col[p];
       double w = wt[p];
