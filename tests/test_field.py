@@ -376,3 +376,32 @@ def test_eq3_weights_on_a_right_triangle_grid():
     np.testing.assert_allclose(w[~diagonal & on_boundary_line], 0.5, atol=1e-12)
     np.testing.assert_allclose(w[~diagonal & ~on_boundary_line], 1.0, atol=1e-12)
     assert np.array_equal(np.diff(indptr) > 0, np.ones(len(V), bool))
+
+
+def test_classes_invariants_on_random_inputs():
+    from hypothesis import given, settings, strategies as st
+
+    @settings(max_examples=60, deadline=None)
+    @given(st.lists(st.floats(0, 10, allow_nan=False), min_size=1, max_size=300),
+           st.sampled_from([1, 3, 5, 7]), st.integers(1, 50), st.sampled_from(["paper", "authors-code"]))
+    def check(values, k, bins, variant):
+        values = np.array(values)
+        factors = list(np.linspace(2.0, 0.5, k))
+        r = _core.classify(values, k, factors, bins, variant)
+        assert r["class_counts"].sum() == len(values) == r["histogram"].sum()
+        assert len(r["thresholds"]) == k - 1 and np.all(np.diff(r["thresholds"]) >= 0)
+        cls = r["vertex_class"]
+        assert cls.min() >= 0 and cls.max() < k
+        order = np.lexsort((np.arange(len(values)), values))
+        assert np.all(np.diff(cls[order]) >= 0)  # larger value, never a lower class
+        assert np.array_equal(np.bincount(cls, minlength=k), r["class_counts"])
+        if variant == "paper":
+            tl = int((values < r["base_value"]).sum())
+            tr = int((values > r["base_value"]).sum())
+            h = (k - 1) // 2
+            left = np.diff([0] + [g * 2 * tl // k for g in range(1, h + 1)])
+            right = np.diff([g * 2 * tr // k for g in range(h, 0, -1)] + [0]) * -1
+            assert list(r["class_counts"][:h]) == list(left)
+            assert list(r["class_counts"][k - h:]) == list(right)
+
+    check()
