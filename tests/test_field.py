@@ -405,3 +405,19 @@ def test_classes_invariants_on_random_inputs():
             assert list(r["class_counts"][k - h:]) == list(right)
 
     check()
+
+
+@pytest.mark.parametrize("variant", ["paper", "authors-code"])
+def test_degenerate_pieces_give_finite_fields(variant):
+    # cleaning normally removes these; the core must still not crash or produce NaN
+    V, F = bumpy_sphere(1)
+    n = len(V)
+    V = np.vstack([V, [[5, 5, 5]], [[0, 0, 0], [1, 0, 0], [2, 0, 0]]])  # unreferenced + collinear
+    F = np.vstack([F, [[0, 1, 1]], F[:1], [[n + 1, n + 2, n + 3]]]).astype(np.int32)
+    r = _core.csf_field(V, F, variant=variant)
+    for key in ("raw", "smoothed", "target_length"):
+        assert np.all(np.isfinite(r[key])), key
+    assert r["class_counts"].sum() == len(V)
+    if variant == "paper":
+        assert n in r["fixed_vertices"]  # the unreferenced vertex is a component of its own
+    assert np.all(np.isfinite(_core.dunyach_sizing(V, F, 0, 0, 0, 1, 0)))
