@@ -15,7 +15,6 @@ namespace rb {
 
 namespace {
 
-
 void check_mesh(const TriMesh& mesh) {
   if (mesh.nv() == 0) throw InvalidInput("csf_field: the mesh has no vertices");
   if (mesh.nf() == 0) throw InvalidInput("csf_field: the mesh has no faces");
@@ -96,7 +95,7 @@ void normalize_rows(WeightedGraph& g, int threads) {
 
 // Eq. 1 as the paper states it, over the neighbours of a graph with the mesh's edges.
 std::vector<double> max_normal_angle(const TriMesh& mesh, const WeightedGraph& g, int threads) {
-  std::vector<Vec3> N = vertex_normals(mesh, true);
+  std::vector<Vec3> N = vertex_normals(mesh, true, threads);
   std::vector<double> s(mesh.nv(), 0.0);
   parallel_for(0, mesh.nv(), threads, [&](int64_t i) {
     double best = 0;
@@ -401,7 +400,7 @@ TriMesh single_precision_copy(const TriMesh& mesh) {
   return m;
 }
 
-std::vector<Vec3> vertex_normals(const TriMesh& mesh, bool renormalize) {
+std::vector<Vec3> vertex_normals(const TriMesh& mesh, bool renormalize, int threads) {
   std::vector<Vec3> fn(mesh.nf());
   std::vector<double> fa(mesh.nf());
   for (Index f = 0; f < mesh.nf(); ++f) {
@@ -411,7 +410,7 @@ std::vector<Vec3> vertex_normals(const TriMesh& mesh, bool renormalize) {
   }
   VertexFaces vf(mesh);
   std::vector<Vec3> N(mesh.nv());
-  parallel_for(0, mesh.nv(), 0, [&](int64_t v) {
+  parallel_for(0, mesh.nv(), threads, [&](int64_t v) {
     Vec3 sum;
     double area = 0;
     for (int64_t p = vf.indptr[v]; p < vf.indptr[v + 1]; ++p) {
@@ -429,7 +428,7 @@ std::vector<double> curvature_eq1(const TriMesh& input, Variant variant, int thr
   std::vector<double> s(input.nv(), 0.0);
   if (variant == Variant::Paper) return max_normal_angle(input, edge_graph(input, {}, threads), threads);
   TriMesh m = single_precision_copy(input);
-  std::vector<Vec3> N = vertex_normals(m, false);
+  std::vector<Vec3> N = vertex_normals(m, false, threads);
   VertexFaces vf(m);
   parallel_for(0, m.nv(), threads, [&](int64_t i) {
     double sum = 0;

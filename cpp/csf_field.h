@@ -63,7 +63,7 @@ FieldResult csf_field(const TriMesh& mesh, const FieldParams& params);
 
 // Area-weighted mean of the unit face normals at each vertex; unit length when `renormalize`.
 // Zero-area faces get weight 0; a vertex with no area around it gets the zero vector.
-std::vector<Vec3> vertex_normals(const TriMesh& mesh, bool renormalize);
+std::vector<Vec3> vertex_normals(const TriMesh& mesh, bool renormalize, int threads = 0);
 // Eq. 1 per vertex. Paper: max over 1-ring neighbours of arccos(N_i . N_j) with unit normals.
 // AuthorsCode: coordinates rounded to float first, mean per incident face with non-renormalised
 // normals. A vertex without neighbours gets 0.
