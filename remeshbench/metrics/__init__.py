@@ -1,0 +1,21 @@
+"""Metrics of a remeshed mesh against its original (paper Sec. 5.1-5.3, made exact).
+
+One module per family:
+
+- :mod:`.distance` -- Hausdorff and mean distances, vertex-only (Eqs. 7-8) and sampled;
+- :mod:`.quality` -- triangle quality Q (Eq. 9), angles, valence;
+- :mod:`.curvature` -- curvature sensitivity (Figure 12) on the original's Eq. 1 field;
+- :mod:`.validity` -- manifoldness, duplicates, boundaries, components, flips, counts;
+- :mod:`.cost` -- wall time and peak memory of a call.
+
+:func:`evaluate` computes everything as one flat row; :data:`METRICS` says, for each key, which
+direction is better and its unit. Definitions and choices: docs/metrics.md.
+"""
+
+from __future__ import annotations
+
+from .cost import Cost, measure
+from .evaluate import Reference, evaluate
+from .registry import METRICS, MetricInfo
+
+__all__ = ["evaluate", "Reference", "METRICS", "MetricInfo", "measure", "Cost"]

@@ -1,0 +1,136 @@
+"""Coercion and checking of the meshes the metrics receive, and small shared geometry helpers.
+
+Every metric module takes ``(vertices, faces)`` arrays that went through :func:`as_arrays`; this is
+the one place that knows about trimesh objects and the one place that decides what a broken mesh
+is (:func:`problems`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import InvalidInputError
+
+__all__ = ["as_arrays", "problems", "check_original", "face_areas", "face_normals", "unique_edges",
+           "bbox_diagonal"]
+
+
+def as_arrays(mesh, *, what: str = "mesh"):
+    """Return ``(vertices (n, 3) float64, faces (m, 3) int64)`` from a mesh-like object.
+
+    Accepts a ``(vertices, faces)`` tuple/list, a :class:`trimesh.Trimesh`, or any object with
+    ``.vertices`` and ``.faces``. Only shapes are checked here (a wrong shape cannot be
+    interpreted at all); content problems (NaN, index range) are reported by :func:`problems`.
+
+    Raises
+    ------
+    InvalidInputError
+        The object is not mesh-like or its arrays do not have shape (n, 3) / (m, 3).
+    """
+    if hasattr(mesh, "vertices") and hasattr(mesh, "faces"):
+        vertices, faces = mesh.vertices, mesh.faces
+    elif isinstance(mesh, (tuple, list)) and len(mesh) == 2:
+        vertices, faces = mesh
+    else:
+        raise InvalidInputError(f"{what}: expected a (vertices, faces) tuple or an object with "
+                                f".vertices and .faces, got {type(mesh).__name__}")
+    try:
+        vertices = np.asarray(vertices, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"{what}: vertices are not numeric ({exc})") from None
+    faces = np.asarray(faces)
+    if vertices.size == 0:
+        vertices = vertices.reshape(0, 3)
+    if faces.size == 0:
+        faces = faces.reshape(0, 3)
+    if vertices.ndim != 2 or vertices.shape[1] != 3:
+        raise InvalidInputError(f"{what}: vertices must have shape (n, 3), got {vertices.shape}")
+    if faces.ndim != 2 or faces.shape[1] != 3:
+        raise InvalidInputError(f"{what}: faces must have shape (m, 3), got {faces.shape}")
+    if faces.dtype.kind == "f":
+        if not np.all(np.isfinite(faces)) or np.any(faces != np.round(faces)):
+            raise InvalidInputError(f"{what}: face indices are not integers")
+    elif faces.dtype.kind not in "iu":
+        raise InvalidInputError(f"{what}: face indices have dtype {faces.dtype}, not integer")
+    return vertices, faces.astype(np.int64, copy=False)
+
+
+def problems(vertices, faces) -> list[str]:
+    """Content problems that make geometric metrics meaningless, as human-readable strings.
+
+    Empty mesh, non-finite coordinates (naming the first vertex), face indices out of range
+    (naming the first face). An empty list means the mesh can be measured.
+    """
+    out = []
+    if len(vertices) == 0 or len(faces) == 0:
+        out.append(f"empty mesh ({len(vertices)} vertices, {len(faces)} faces)")
+    bad_v = ~np.all(np.isfinite(vertices), axis=1)
+    if bad_v.any():
+        out.append(f"{int(bad_v.sum())} vertices with non-finite coordinates "
+                   f"(first: vertex {int(np.argmax(bad_v))})")
+    if len(faces):
+        bad_f = np.any((faces < 0) | (faces >= len(vertices)), axis=1)
+        if bad_f.any():
+            out.append(f"{int(bad_f.sum())} faces with indices outside [0, {len(vertices)}) "
+                       f"(first: face {int(np.argmax(bad_f))})")
+    return out
+
+
+def check_original(mesh):
+    """Coerce the ORIGINAL mesh and raise if it cannot serve as the reference.
+
+    Raises
+    ------
+    InvalidInputError
+        Not mesh-like, empty, non-finite coordinates, indices out of range, or zero total area.
+    """
+    vertices, faces = as_arrays(mesh, what="original")
+    found = problems(vertices, faces)
+    if found:
+        raise InvalidInputError("original mesh: " + "; ".join(found))
+    if not face_areas(vertices, faces).sum() > 0:
+        raise InvalidInputError("original mesh: total surface area is zero")
+    return vertices, faces
+
+
+def face_areas(vertices, faces):
+    """(m,) float: triangle areas."""
+    return 0.5 * np.linalg.norm(_cross(vertices, faces), axis=1)
+
+
+def face_normals(vertices, faces):
+    """(m, 3) float: unit face normals (right-hand rule); zero rows for zero-area faces."""
+    c = _cross(vertices, faces)
+    n = np.linalg.norm(c, axis=1, keepdims=True)
+    return np.divide(c, n, out=np.zeros_like(c), where=n > 0)
+
+
+def _cross(vertices, faces):
+    a, b, c = (vertices[faces[:, k]] for k in range(3))
+    return np.cross(b - a, c - a)
+
+
+def unique_edges(faces):
+    """Undirected edges of a triangle list, through ``np.unique`` on scalar sorted-pair keys.
+
+    Returns
+    -------
+    edges : (e, 2) int64
+        Sorted vertex pairs ``(lo, hi)``, one row per distinct edge, in lexicographic order.
+    face_edge : (m, 3) int64
+        Row of ``edges`` of the face's edge ``(f[k], f[(k + 1) % 3])``, for k = 0, 1, 2.
+    counts : (e,) int64
+        Number of faces using each edge.
+    """
+    a = faces.reshape(-1)
+    b = np.roll(faces, -1, axis=1).reshape(-1)
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    n = int(faces.max()) + 1 if faces.size else 1
+    keys, inverse, counts = np.unique(lo * n + hi, return_inverse=True, return_counts=True)
+    edges = np.stack([keys // n, keys % n], axis=1)
+    return edges, inverse.reshape(-1, 3), counts
+
+
+def bbox_diagonal(vertices) -> float:
+    """Length of the axis-aligned bounding-box diagonal."""
+    return float(np.linalg.norm(vertices.max(axis=0) - vertices.min(axis=0)))

@@ -1,0 +1,223 @@
+"""Geometric consistency: Hausdorff and mean distances (paper Eqs. 7-8), vertex-only and sampled.
+
+Point-to-surface distances are exact point-to-triangle distances. The closest triangle is found by
+open3d's Embree-backed :class:`open3d.t.geometry.RaycastingScene` (float32, fast); the distance to
+that triangle is then recomputed in float64 from the float64 vertices (:func:`closest_on_triangles`),
+so identical meshes give exactly 0 and the float32 search only matters at near-ties between
+triangles (error < ~1e-7 of the mesh size).
+
+Every value is returned absolute (``*_abs``) and divided by the ORIGINAL's bounding-box diagonal.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._mesh import bbox_diagonal, face_areas
+
+__all__ = ["Surface", "closest_on_triangles", "sample_surface", "distances", "DEFAULT_SAMPLES"]
+
+#: Default number of area-uniform samples per surface. On a 10k-vertex remesh of a 100k-vertex
+#: original, the sampled Hd and Md vary in the 3rd significant digit by < 1 unit across seeds
+#: (see docs/metrics.md), and the whole evaluation stays under 2 s.
+DEFAULT_SAMPLES = 100_000
+
+
+class Surface:
+    """A triangle mesh with its closest-point query structure, built once and reused.
+
+    Parameters
+    ----------
+    vertices : (n, 3) float
+    faces : (m, 3) int
+    """
+
+    def __init__(self, vertices, faces):
+        import open3d as o3d  # lazy: heavy import, only needed here
+
+        self.vertices = np.asarray(vertices, dtype=np.float64)
+        self.faces = np.asarray(faces, dtype=np.int64)
+        self._o3c = o3d.core
+        self.scene = o3d.t.geometry.RaycastingScene()
+        self.scene.add_triangles(o3d.core.Tensor(self.vertices.astype(np.float32)),
+                                 o3d.core.Tensor(self.faces.astype(np.uint32)))
+
+    def closest(self, points):
+        """Closest points on the surface.
+
+        Parameters
+        ----------
+        points : (k, 3) float
+
+        Returns
+        -------
+        distance : (k,) float64
+            Euclidean distance to the surface.
+        face : (k,) int64
+            Index of the triangle holding the closest point.
+        bary : (k, 3) float64
+            Barycentric coordinates of the closest point in that triangle.
+        """
+        points = np.asarray(points, dtype=np.float64)
+        if len(points) == 0:
+            return np.zeros(0), np.zeros(0, np.int64), np.zeros((0, 3))
+        result = self.scene.compute_closest_points(
+            self._o3c.Tensor(points.astype(np.float32)))
+        face = result["primitive_ids"].numpy().astype(np.int64)
+        tri = self.vertices[self.faces[face]]
+        closest, bary = closest_on_triangles(points, tri[:, 0], tri[:, 1], tri[:, 2])
+        return np.linalg.norm(points - closest, axis=1), face, bary
+
+
+def closest_on_triangles(p, a, b, c):
+    """Closest point of each triangle ``(a[i], b[i], c[i])`` to ``p[i]``, in float64.
+
+    Vectorised region test (vertex, edge or interior Voronoi region of the triangle).
+
+    Parameters
+    ----------
+    p, a, b, c : (k, 3) float
+
+    Returns
+    -------
+    closest : (k, 3) float
+    bary : (k, 3) float
+        Barycentric coordinates ``(wa, wb, wc)`` of ``closest``.
+    """
+    ab, ac, ap = b - a, c - a, p - a
+    d1, d2 = _dot(ab, ap), _dot(ac, ap)
+    bp = p - b
+    d3, d4 = _dot(ab, bp), _dot(ac, bp)
+    cp = p - c
+    d5, d6 = _dot(ab, cp), _dot(ac, cp)
+    va = d3 * d6 - d5 * d4
+    vb = d5 * d2 - d1 * d6
+    vc = d1 * d4 - d3 * d2
+
+    k = len(p)
+    w = np.zeros((k, 3))  # weights of (a, b, c)
+    done = np.zeros(k, bool)
+
+    def take(mask, wa, wb, wc):
+        m = mask & ~done
+        w[m, 0], w[m, 1], w[m, 2] = wa[m], wb[m], wc[m]
+        done[m] = True
+
+    one, zero = np.ones(k), np.zeros(k)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        take((d1 <= 0) & (d2 <= 0), one, zero, zero)                      # vertex a
+        take((d3 >= 0) & (d4 <= d3), zero, one, zero)                     # vertex b
+        take((d6 >= 0) & (d5 <= d6), zero, zero, one)                     # vertex c
+        t = d1 / (d1 - d3)
+        take((vc <= 0) & (d1 >= 0) & (d3 <= 0), 1 - t, t, zero)           # edge ab
+        t = d2 / (d2 - d6)
+        take((vb <= 0) & (d2 >= 0) & (d6 <= 0), 1 - t, zero, t)           # edge ac
+        t = (d4 - d3) / ((d4 - d3) + (d5 - d6))
+        take((va <= 0) & ((d4 - d3) >= 0) & ((d5 - d6) >= 0), zero, 1 - t, t)  # edge bc
+        denom = va + vb + vc
+        v, u = vb / denom, vc / denom
+        take(np.ones(k, bool), 1 - v - u, v, u)                           # interior
+    # A degenerate (zero-area) triangle can leave NaN weights: fall back to its nearest vertex.
+    bad = ~np.all(np.isfinite(w), axis=1)
+    if bad.any():
+        dist = np.stack([np.linalg.norm(p[bad] - q[bad], axis=1) for q in (a, b, c)], axis=1)
+        w[bad] = np.eye(3)[np.argmin(dist, axis=1)]
+    closest = w[:, :1] * a + w[:, 1:2] * b + w[:, 2:] * c
+    return closest, w
+
+
+def _dot(x, y):
+    return np.einsum("ij,ij->i", x, y)
+
+
+def sample_surface(vertices, faces, count: int, rng):
+    """``count`` points uniformly distributed by area on the surface.
+
+    Parameters
+    ----------
+    vertices : (n, 3) float
+    faces : (m, 3) int
+    count : int
+    rng : numpy.random.Generator
+
+    Returns
+    -------
+    (count, 3) float
+    """
+    if count <= 0:
+        return np.zeros((0, 3))
+    area = face_areas(vertices, faces)
+    cdf = np.cumsum(area)
+    face = np.searchsorted(cdf, rng.random(count) * cdf[-1], side="right")
+    face = np.minimum(face, len(faces) - 1)
+    r1, r2 = rng.random(count), rng.random(count)
+    s = np.sqrt(r1)
+    wa, wb, wc = 1 - s, s * (1 - r2), s * r2
+    tri = vertices[faces[face]]
+    return wa[:, None] * tri[:, 0] + wb[:, None] * tri[:, 1] + wc[:, None] * tri[:, 2]
+
+
+def distances(original: Surface, remeshed: Surface, *, samples: int = DEFAULT_SAMPLES,
+              seed: int = 0, diagonal: float | None = None) -> dict:
+    """All distance metrics between two surfaces.
+
+    Vertex version (paper Eqs. 7-8): ``Hd_vertex`` = max of original vertices -> remeshed surface
+    and remeshed vertices -> original surface; ``Md_vertex`` = mean of remeshed vertices ->
+    original surface (one direction, as Eq. 8).
+
+    Sampled version (Metro-style, the headline): ``samples`` area-uniform points on each surface
+    (seeded by ``seed``, original and remeshed from independent streams). ``Hd`` = max over samples
+    AND vertices, both directions. ``Md`` = mean over the remeshed surface samples -> original
+    (Eq. 8's direction, as a surface integral instead of a vertex average). ``Md_sym`` /
+    ``RMS_sym`` = mean / root-mean-square over the samples of both directions pooled (equal
+    counts, so each direction weighs half).
+
+    Parameters
+    ----------
+    original, remeshed : Surface
+    samples : int
+        Area-uniform samples per surface; 0 gives the vertex-only version in the sampled keys.
+    seed : int
+    diagonal : float, optional
+        Normaliser; defaults to the original's bounding-box diagonal.
+
+    Returns
+    -------
+    dict
+        ``Hd, Md, Md_sym, RMS_sym, Hd_o2r, Hd_r2o, Hd_vertex, Md_vertex`` each relative, plus the
+        same names with ``_abs``.
+    """
+    if diagonal is None:
+        diagonal = bbox_diagonal(original.vertices)
+    rng_o, rng_r = (np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(2))
+    so = sample_surface(original.vertices, original.faces, samples, rng_o)
+    sr = sample_surface(remeshed.vertices, remeshed.faces, samples, rng_r)
+    no, nr = len(original.vertices), len(remeshed.vertices)
+    # one query per direction: vertices first, then samples
+    d_o2r = remeshed.closest(np.concatenate([original.vertices, so]))[0]
+    d_r2o = original.closest(np.concatenate([remeshed.vertices, sr]))[0]
+    dv_o2r, ds_o2r = d_o2r[:no], d_o2r[no:]
+    dv_r2o, ds_r2o = d_r2o[:nr], d_r2o[nr:]
+
+    absolute = {
+        "Hd_vertex": max(dv_o2r.max(), dv_r2o.max()),
+        "Md_vertex": dv_r2o.mean(),
+        "Hd_o2r": d_o2r.max(),
+        "Hd_r2o": d_r2o.max(),
+    }
+    absolute["Hd"] = max(absolute["Hd_o2r"], absolute["Hd_r2o"])
+    if samples > 0:
+        pooled = np.concatenate([ds_o2r, ds_r2o])
+        absolute["Md"] = ds_r2o.mean()
+        absolute["Md_sym"] = pooled.mean()
+        absolute["RMS_sym"] = np.sqrt(np.mean(pooled ** 2))
+    else:
+        pooled = np.concatenate([dv_o2r, dv_r2o])
+        absolute["Md"] = absolute["Md_vertex"]
+        absolute["Md_sym"] = pooled.mean()
+        absolute["RMS_sym"] = np.sqrt(np.mean(pooled ** 2))
+    out = {}
+    for key, value in absolute.items():
+        out[key] = float(value) / diagonal
+        out[key + "_abs"] = float(value)
+    return out
