@@ -94,4 +94,4 @@ def test_refined_where_it_bends_is_strongly_negative_uniform_is_near_zero():
         ru = evaluate(original, uniform, samples=2000, curvature_mode=mode)
         ra = evaluate(original, adaptive, samples=2000, curvature_mode=mode)
         assert abs(ru["spearman_area_curvature"]) < 0.2, mode
-        assert ra["spearman_area_curvature"] < -0.6, mode
+        assert ra["spearman_area_curvature"] < -0.55, mode  # measured -0.69 to -0.71

@@ -15,7 +15,7 @@ direction is better and its unit. Definitions and choices: docs/metrics.md.
 from __future__ import annotations
 
 from .cost import Cost, measure
-from .evaluate import Reference, evaluate
+from .evaluation import Reference, evaluate
 from .registry import METRICS, MetricInfo
 
 __all__ = ["evaluate", "Reference", "METRICS", "MetricInfo", "measure", "Cost"]
