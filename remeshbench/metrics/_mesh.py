@@ -11,7 +11,7 @@ import numpy as np
 
 from ..errors import InvalidInputError
 
-__all__ = ["as_arrays", "problems", "check_original", "face_areas", "face_normals", "unique_edges",
+__all__ = ["as_arrays", "problems", "check_original", "face_areas", "face_normals", "face_cross", "unique_edges",
            "bbox_diagonal"]
 
 
@@ -93,19 +93,21 @@ def check_original(mesh):
     return vertices, faces
 
 
-def face_areas(vertices, faces):
-    """(m,) float: triangle areas."""
-    return 0.5 * np.linalg.norm(_cross(vertices, faces), axis=1)
+def face_areas(vertices, faces, *, cross=None):
+    """(m,) float: triangle areas (``cross``: :func:`face_cross`, when already computed)."""
+    cross = face_cross(vertices, faces) if cross is None else cross
+    return 0.5 * np.sqrt(np.einsum("ij,ij->i", cross, cross))
 
 
-def face_normals(vertices, faces):
+def face_normals(vertices, faces, *, cross=None):
     """(m, 3) float: unit face normals (right-hand rule); zero rows for zero-area faces."""
-    c = _cross(vertices, faces)
-    n = np.linalg.norm(c, axis=1, keepdims=True)
+    c = face_cross(vertices, faces) if cross is None else cross
+    n = np.sqrt(np.einsum("ij,ij->i", c, c))[:, None]
     return np.divide(c, n, out=np.zeros_like(c), where=n > 0)
 
 
-def _cross(vertices, faces):
+def face_cross(vertices, faces):
+    """(m, 3) float: ``(b - a) x (c - a)`` per face: twice the area times the unit normal."""
     a, b, c = (vertices[faces[:, k]] for k in range(3))
     return np.cross(b - a, c - a)
 

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._mesh import face_areas, face_normals, unique_edges
+from ._mesh import face_cross, unique_edges
 
 __all__ = ["vertex_curvature", "face_curvature", "sensitivity", "DEFAULT_BINS"]
 
@@ -30,13 +30,15 @@ __all__ = ["vertex_curvature", "face_curvature", "sensitivity", "DEFAULT_BINS"]
 DEFAULT_BINS = 20
 
 
-def vertex_curvature(vertices, faces):
+def vertex_curvature(vertices, faces, *, edges=None):
     """Eq. 1 per vertex, in radians.
 
     Parameters
     ----------
     vertices : (n, 3) float
     faces : (m, 3) int
+    edges : (e, 2) int, optional
+        The mesh's unique edges (``_mesh.unique_edges(faces)[0]``), when already computed.
 
     Returns
     -------
@@ -44,14 +46,15 @@ def vertex_curvature(vertices, faces):
         ``max_j arccos(N_i . N_j)`` over the 1-ring; 0 for a vertex without neighbours.
     """
     n = len(vertices)
-    weighted = face_normals(vertices, faces) * face_areas(vertices, faces)[:, None]
+    weighted = face_cross(vertices, faces)  # = 2 * area * unit normal
     normal = np.zeros((n, 3))
     corners = faces.ravel()
     for axis in range(3):  # three coordinates, not a loop over vertices
         normal[:, axis] = np.bincount(corners, np.repeat(weighted[:, axis], 3), minlength=n)
     length = np.linalg.norm(normal, axis=1, keepdims=True)
     normal = np.divide(normal, length, out=np.zeros_like(normal), where=length > 0)
-    edges = unique_edges(faces)[0]
+    if edges is None:
+        edges = unique_edges(faces)[0]
     cosine = np.einsum("ij,ij->i", normal[edges[:, 0]], normal[edges[:, 1]])
     angle = np.arccos(np.clip(cosine, -1.0, 1.0))
     s = np.zeros(n)

@@ -38,6 +38,7 @@ class Surface:
         self.vertices = np.asarray(vertices, dtype=np.float64)
         self.faces = np.asarray(faces, dtype=np.int64)
         self._o3c = o3d.core
+        self._cdf = None
         self.scene = o3d.t.geometry.RaycastingScene()
         self.scene.add_triangles(o3d.core.Tensor(self.vertices.astype(np.float32)),
                                  o3d.core.Tensor(self.faces.astype(np.uint32)))
@@ -67,6 +68,12 @@ class Surface:
         tri = self.vertices[self.faces[face]]
         closest, bary = closest_on_triangles(points, tri[:, 0], tri[:, 1], tri[:, 2])
         return np.linalg.norm(points - closest, axis=1), face, bary
+
+    def sample(self, count: int, rng):
+        """``count`` area-uniform points (see :func:`sample_surface`); the area table is cached."""
+        if self._cdf is None:
+            self._cdf = np.cumsum(face_areas(self.vertices, self.faces))
+        return sample_surface(self.vertices, self.faces, count, rng, cdf=self._cdf)
 
 
 def closest_on_triangles(p, a, b, c):
@@ -130,7 +137,7 @@ def _dot(x, y):
     return np.einsum("ij,ij->i", x, y)
 
 
-def sample_surface(vertices, faces, count: int, rng):
+def sample_surface(vertices, faces, count: int, rng, *, cdf=None):
     """``count`` points uniformly distributed by area on the surface.
 
     Parameters
@@ -139,6 +146,8 @@ def sample_surface(vertices, faces, count: int, rng):
     faces : (m, 3) int
     count : int
     rng : numpy.random.Generator
+    cdf : (m,) float, optional
+        Cumulative face areas, when already computed.
 
     Returns
     -------
@@ -146,8 +155,8 @@ def sample_surface(vertices, faces, count: int, rng):
     """
     if count <= 0:
         return np.zeros((0, 3))
-    area = face_areas(vertices, faces)
-    cdf = np.cumsum(area)
+    if cdf is None:
+        cdf = np.cumsum(face_areas(vertices, faces))
     face = np.searchsorted(cdf, rng.random(count) * cdf[-1], side="right")
     face = np.minimum(face, len(faces) - 1)
     r1, r2 = rng.random(count), rng.random(count)
@@ -190,8 +199,7 @@ def distances(original: Surface, remeshed: Surface, *, samples: int = DEFAULT_SA
     if diagonal is None:
         diagonal = bbox_diagonal(original.vertices)
     rng_o, rng_r = (np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(2))
-    so = sample_surface(original.vertices, original.faces, samples, rng_o)
-    sr = sample_surface(remeshed.vertices, remeshed.faces, samples, rng_r)
+    so, sr = original.sample(samples, rng_o), remeshed.sample(samples, rng_r)
     no, nr = len(original.vertices), len(remeshed.vertices)
     # one query per direction: vertices first, then samples
     d_o2r = remeshed.closest(np.concatenate([original.vertices, so]))[0]

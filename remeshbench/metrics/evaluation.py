@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InvalidInputError
-from ._mesh import as_arrays, bbox_diagonal, check_original, face_areas, face_normals
+from ._mesh import (as_arrays, bbox_diagonal, check_original, face_areas, face_normals,
+                    unique_edges)
 from .curvature import DEFAULT_BINS, face_curvature, sensitivity, vertex_curvature
 from .distance import DEFAULT_SAMPLES, Surface, distances
 from .quality import quality
@@ -33,12 +34,12 @@ class Reference:
         self.vertices, self.faces = check_original(original)
         self.surface = Surface(self.vertices, self.faces)
         self.diagonal = bbox_diagonal(self.vertices)
-        self.curvature = vertex_curvature(self.vertices, self.faces)
+        edges = unique_edges(self.faces)[0]
+        self.curvature = vertex_curvature(self.vertices, self.faces, edges=edges)
         self.normals = face_normals(self.vertices, self.faces)
-        from ._mesh import unique_edges
-
-        used = np.unique(self.faces)
-        self.euler = int(len(used) - len(unique_edges(self.faces)[0]) + len(self.faces))
+        used = np.zeros(len(self.vertices), bool)
+        used[self.faces.ravel()] = True
+        self.euler = int(used.sum() - len(edges) + len(self.faces))
 
 
 def evaluate(original, remeshed, *, samples: int = DEFAULT_SAMPLES, seed: int = 0,
