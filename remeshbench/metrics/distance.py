@@ -157,7 +157,10 @@ def sample_surface(vertices, faces, count: int, rng, *, cdf=None):
         return np.zeros((0, 3))
     if cdf is None:
         cdf = np.cumsum(face_areas(vertices, faces))
-    face = np.searchsorted(cdf, rng.random(count) * cdf[-1], side="right")
+    # stratified along the area table: sample k falls in [k, k + 1) / count of the total area, so
+    # every face gets its area share up to one sample (less variance than independent draws)
+    face = np.searchsorted(cdf, (np.arange(count) + rng.random(count)) * (cdf[-1] / count),
+                           side="right")
     face = np.minimum(face, len(faces) - 1)
     r1, r2 = rng.random(count), rng.random(count)
     s = np.sqrt(r1)
