@@ -68,8 +68,9 @@ def test_target_vertices_and_details():
     assert sum(row["angle_histogram"]["share"]) == pytest.approx(1)
 
 
-@pytest.mark.parametrize("case", ["empty", "no_faces", "nan", "bad_index", "negative_index",
-                                  "zero_area", "wrong_shape", "not_a_mesh"])
+@pytest.mark.parametrize("case", ["empty", "no_faces", "nan", "huge", "bad_index",
+                                  "negative_index", "zero_area", "wrong_shape", "ragged",
+                                  "float_index", "not_a_mesh"])
 def test_bad_remesh_still_gets_a_row(case):
     v, f = REMESH[0].copy(), REMESH[1].copy()
     if case == "empty":
@@ -79,9 +80,16 @@ def test_bad_remesh_still_gets_a_row(case):
     elif case == "nan":
         v[5] = np.nan
         remeshed = (v, f)
+    elif case == "huge":  # beyond what the float32 closest-point search can take
+        v[5] = 1e39
+        remeshed = (v, f)
     elif case == "bad_index":
         f[9, 1] = len(v) + 3
         remeshed = (v, f)
+    elif case == "ragged":
+        remeshed = (v, [[0, 1, 2], [1, 2]])
+    elif case == "float_index":
+        remeshed = (v, f + 0.5)
     elif case == "negative_index":
         f[0, 0] = -1
         remeshed = (v, f)
@@ -96,7 +104,7 @@ def test_bad_remesh_still_gets_a_row(case):
     assert row["reason"]
     for key in GEOMETRIC:
         assert math.isnan(row[key]), key
-    if case == "nan":
+    if case in ("nan", "huge"):
         assert row["nan_vertices"] == 1 and "vertex 5" in row["reason"]
         assert row["watertight"] is True  # topology is still measured
     if case in ("bad_index", "negative_index"):
@@ -108,7 +116,8 @@ def test_bad_remesh_still_gets_a_row(case):
         assert "area" in row["reason"] and row["degenerate_faces"] == len(f)
 
 
-@pytest.mark.parametrize("case", ["empty", "nan", "bad_index", "zero_area", "not_a_mesh"])
+@pytest.mark.parametrize("case", ["empty", "nan", "bad_index", "zero_area", "not_a_mesh",
+                                  "wrong_shape"])
 def test_bad_original_raises_typed_error(case):
     v, f = ORIGINAL[0].copy(), ORIGINAL[1].copy()
     if case == "empty":
@@ -121,6 +130,8 @@ def test_bad_original_raises_typed_error(case):
         original = (v, f)
     elif case == "zero_area":
         original = (np.ones_like(v), f)
+    elif case == "wrong_shape":
+        original = (v, f[:, :2])
     else:
         original = 42
     with pytest.raises(InvalidInputError, match="original"):

@@ -11,7 +11,7 @@ import numpy as np
 
 from ..errors import InvalidInputError
 
-__all__ = ["as_arrays", "problems", "check_original", "face_areas", "face_normals", "face_cross", "unique_edges",
+__all__ = ["as_arrays", "problems", "bad_vertices", "MAX_COORDINATE", "check_original", "face_areas", "face_normals", "face_cross", "unique_edges",
            "bbox_diagonal"]
 
 
@@ -38,7 +38,10 @@ def as_arrays(mesh, *, what: str = "mesh"):
         vertices = np.asarray(vertices, dtype=np.float64)
     except (TypeError, ValueError) as exc:
         raise InvalidInputError(f"{what}: vertices are not numeric ({exc})") from None
-    faces = np.asarray(faces)
+    try:
+        faces = np.asarray(faces)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"{what}: faces are not a regular (m, 3) array ({exc})") from None
     if vertices.size == 0:
         vertices = vertices.reshape(0, 3)
     if faces.size == 0:
@@ -55,18 +58,29 @@ def as_arrays(mesh, *, what: str = "mesh"):
     return vertices, faces.astype(np.int64, copy=False)
 
 
+#: Largest coordinate magnitude the metrics accept: the closest-point search runs in float32,
+#: where squared distances of larger values overflow.
+MAX_COORDINATE = 1e18
+
+
+def bad_vertices(vertices):
+    """(n,) bool: vertices with a non-finite coordinate or one beyond :data:`MAX_COORDINATE`."""
+    with np.errstate(invalid="ignore"):
+        return ~np.all(np.abs(vertices) <= MAX_COORDINATE, axis=1)
+
+
 def problems(vertices, faces) -> list[str]:
     """Content problems that make geometric metrics meaningless, as human-readable strings.
 
-    Empty mesh, non-finite coordinates (naming the first vertex), face indices out of range
+    Empty mesh, non-finite or huge coordinates (naming the first vertex), face indices out of range
     (naming the first face). An empty list means the mesh can be measured.
     """
     out = []
     if len(vertices) == 0 or len(faces) == 0:
         out.append(f"empty mesh ({len(vertices)} vertices, {len(faces)} faces)")
-    bad_v = ~np.all(np.isfinite(vertices), axis=1)
+    bad_v = bad_vertices(vertices)
     if bad_v.any():
-        out.append(f"{int(bad_v.sum())} vertices with non-finite coordinates "
+        out.append(f"{int(bad_v.sum())} vertices with non-finite or huge (> 1e18) coordinates "
                    f"(first: vertex {int(np.argmax(bad_v))})")
     if len(faces):
         bad_f = np.any((faces < 0) | (faces >= len(vertices)), axis=1)

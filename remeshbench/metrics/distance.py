@@ -65,6 +65,12 @@ class Surface:
         result = self.scene.compute_closest_points(
             self._o3c.Tensor(points.astype(np.float32)))
         face = result["primitive_ids"].numpy().astype(np.int64)
+        missed = face >= len(self.faces)  # Embree's invalid id: no triangle found
+        if missed.any():
+            from ..errors import SolverError
+
+            raise SolverError(f"closest-point search found no triangle for {int(missed.sum())} "
+                              f"points (first: point {int(np.argmax(missed))})")
         tri = self.vertices[self.faces[face]]
         closest, bary = closest_on_triangles(points, tri[:, 0], tri[:, 1], tri[:, 2])
         return np.linalg.norm(points - closest, axis=1), face, bary

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InvalidInputError
-from ._mesh import (as_arrays, bbox_diagonal, check_original, face_areas, face_normals,
+from ._mesh import (as_arrays, bad_vertices, bbox_diagonal, check_original, face_areas, face_normals,
                     unique_edges)
 from .curvature import DEFAULT_BINS, face_curvature, sensitivity, vertex_curvature
 from .distance import DEFAULT_SAMPLES, Surface, distances
@@ -95,7 +95,7 @@ def evaluate(original, remeshed, *, samples: int = DEFAULT_SAMPLES, seed: int = 
         row["reason"] = str(exc)
         return row
     row["vertices"], row["faces"] = len(vertices), len(faces)
-    nan_v = ~np.all(np.isfinite(vertices), axis=1)
+    nan_v = bad_vertices(vertices)
     bad_f = np.any((faces < 0) | (faces >= len(vertices)), axis=1)
     row["nan_vertices"], row["bad_index_faces"] = int(nan_v.sum()), int(bad_f.sum())
     if len(vertices) == 0 or len(faces) == 0:
@@ -104,7 +104,7 @@ def evaluate(original, remeshed, *, samples: int = DEFAULT_SAMPLES, seed: int = 
         reasons.append(f"{int(bad_f.sum())} faces with indices outside [0, {len(vertices)}) "
                        f"(first: face {int(np.argmax(bad_f))}); topology not computed")
     if nan_v.any():
-        reasons.append(f"{int(nan_v.sum())} vertices with non-finite coordinates "
+        reasons.append(f"{int(nan_v.sum())} vertices with non-finite or huge (> 1e18) coordinates "
                        f"(first: vertex {int(np.argmax(nan_v))}); geometry not computed")
 
     topology_ok = len(faces) > 0 and not bad_f.any()

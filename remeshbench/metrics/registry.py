@@ -54,7 +54,7 @@ _ROWS += [
     ("target_vertices", NONE, "count", "vertex count asked for"),
     ("vertex_ratio", NONE, "1", "vertices / target_vertices (1 is best)"),
     ("unreferenced_vertices", LOWER, "count", "vertices used by no face"),
-    ("nan_vertices", LOWER, "count", "vertices with non-finite coordinates"),
+    ("nan_vertices", LOWER, "count", "vertices with non-finite or huge (> 1e18) coordinates"),
     ("bad_index_faces", LOWER, "count", "faces with a vertex index out of range"),
     ("edges", NONE, "count", "distinct undirected edges"),
     ("nonmanifold_edges", LOWER, "count", "edges with more than two faces"),
