@@ -11,8 +11,8 @@ import numpy as np
 
 from ..errors import InvalidInputError
 
-__all__ = ["as_arrays", "problems", "bad_vertices", "MAX_COORDINATE", "check_original", "face_areas", "face_normals", "face_cross", "unique_edges",
-           "bbox_diagonal"]
+__all__ = ["as_arrays", "problems", "bad_vertices", "MAX_COORDINATE", "check_original",
+           "face_areas", "face_normals", "face_cross", "unique_edges", "bbox_diagonal"]
 
 
 def as_arrays(mesh, *, what: str = "mesh"):

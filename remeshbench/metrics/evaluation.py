@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InvalidInputError
-from ._mesh import (as_arrays, bad_vertices, bbox_diagonal, check_original, face_areas, face_normals,
-                    unique_edges)
+from ._mesh import (as_arrays, bad_vertices, bbox_diagonal, check_original, face_areas,
+                    face_normals, unique_edges)
 from .curvature import DEFAULT_BINS, face_curvature, sensitivity, vertex_curvature
 from .distance import DEFAULT_SAMPLES, Surface, distances
 from .quality import quality

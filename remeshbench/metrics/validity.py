@@ -8,8 +8,10 @@ All counts are vectorised over edges / corners (``np.unique`` on sorted edge key
 from __future__ import annotations
 
 import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
 
-from ._mesh import bbox_diagonal, face_areas, unique_edges
+from ._mesh import bbox_diagonal, face_areas, face_normals, unique_edges
 
 __all__ = ["validity", "DEFAULT_AREA_TOL"]
 
@@ -46,9 +48,6 @@ def validity(vertices, faces, *, reference_normals=None, target_vertices=None,
         ``genus`` (closed manifold only, else NaN), ``flipped_faces``, ``share_flipped``,
         ``target_vertices``, ``vertex_ratio``.
     """
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
-
     n, m = len(vertices), len(faces)
     edges, face_edge, counts = unique_edges(faces)
     used = np.zeros(n, bool)
@@ -59,11 +58,11 @@ def validity(vertices, faces, *, reference_normals=None, target_vertices=None,
     slot_edge = face_edge.ravel()
     order = np.argsort(slot_edge, kind="stable")
     first = np.searchsorted(slot_edge[order], np.flatnonzero(counts == 2))
-    s1, s2 = order[first], order[first + 1]          # the two edge slots (f*3+k) of each edge
-    nxt = lambda s: s - s % 3 + (s % 3 + 1) % 3       # corner at the slot's second endpoint
+    s1, s2 = order[first], order[first + 1]  # the two edge slots (f*3+k) of each such edge
     same_dir = faces.ravel()[s1] == faces.ravel()[s2]
-    a = np.concatenate([s1, nxt(s1)])
-    b = np.concatenate([np.where(same_dir, s2, nxt(s2)), np.where(same_dir, nxt(s2), s2)])
+    a = np.concatenate([s1, _next_corner(s1)])
+    b = np.concatenate([np.where(same_dir, s2, _next_corner(s2)),
+                        np.where(same_dir, _next_corner(s2), s2)])
     graph = coo_matrix((np.ones(len(a)), (a, b)), shape=(3 * m, 3 * m))
     _, corner_label = connected_components(graph, directed=False)
     fan_keys = np.unique(faces.ravel() * (3 * m) + corner_label)
@@ -74,12 +73,13 @@ def validity(vertices, faces, *, reference_normals=None, target_vertices=None,
     boundary = edges[counts == 1]
     on_boundary = np.zeros(n, bool)
     on_boundary[boundary.ravel()] = True
-    loops = _count_components(boundary, n, on_boundary, coo_matrix, connected_components)
-    components = _count_components(edges, n, used, coo_matrix, connected_components)
+    loops = _count_components(boundary, n, on_boundary)
+    components = _count_components(edges, n, used)
 
     sorted_faces = np.sort(faces, axis=1)
     duplicates = m - len(np.unique(sorted_faces, axis=0)) if m else 0
-    repeated = (sorted_faces[:, 0] == sorted_faces[:, 1]) | (sorted_faces[:, 1] == sorted_faces[:, 2])
+    repeated = ((sorted_faces[:, 0] == sorted_faces[:, 1])
+                | (sorted_faces[:, 1] == sorted_faces[:, 2]))
     diag = bbox_diagonal(vertices[used]) if n_used else 0.0
     degenerate = repeated | (face_areas(vertices, faces) <= area_tol * diag ** 2)
 
@@ -110,15 +110,18 @@ def validity(vertices, faces, *, reference_normals=None, target_vertices=None,
         "vertex_ratio": float("nan") if not target_vertices else n / float(target_vertices),
     }
     if reference_normals is not None and m:
-        from ._mesh import face_normals
-
         dot = np.einsum("ij,ij->i", face_normals(vertices, faces), reference_normals)
         out["flipped_faces"] = int(np.sum(dot < 0))
         out["share_flipped"] = out["flipped_faces"] / m
     return out
 
 
-def _count_components(edges, n, mask, coo_matrix, connected_components) -> int:
+def _next_corner(slot):
+    """Corner (f*3 + k) of the second endpoint of edge slot f*3 + k, i.e. corner f*3 + (k+1)%3."""
+    return slot - slot % 3 + (slot % 3 + 1) % 3
+
+
+def _count_components(edges, n, mask) -> int:
     """Number of connected components of the graph ``edges`` restricted to vertices in ``mask``."""
     if not mask.any():
         return 0
