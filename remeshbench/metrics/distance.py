@@ -3,8 +3,8 @@
 Point-to-surface distances are exact point-to-triangle distances. The closest triangle is found by
 open3d's Embree-backed :class:`open3d.t.geometry.RaycastingScene` (float32, fast); the distance to
 that triangle is then recomputed in float64 from the float64 vertices
-(:func:`closest_on_triangles`), so identical meshes give exactly 0 and the float32 search only matters at near-ties between
-triangles (error < ~1e-7 of the mesh size).
+(:func:`closest_on_triangles`), so identical meshes give exactly 0 and the float32 search only
+matters at near-ties between triangles (error < ~1e-7 of the mesh size).
 
 Every value is returned absolute (``*_abs``) and divided by the ORIGINAL's bounding-box diagonal.
 """
