@@ -110,3 +110,20 @@ def test_evaluate_headline_is_sampled():
     v = np.array([[0.0, 0, 0], [1, 0, 1], [1, 1, 0], [0, 1, 1]])
     row = evaluate((v, [[0, 1, 2], [0, 2, 3]]), (v, [[0, 1, 3], [1, 2, 3]]), samples=5000)
     assert row["Hd"] > 0.1 and row["Hd_vertex"] == 0
+
+
+def test_sampled_distances_agree_with_meshlab_metro():
+    pymeshlab = pytest.importorskip("pymeshlab")
+    v, f = _sphere(4)
+    cv, cf = _sphere(2)
+    cv = cv * (1 + 0.01 * np.sin(5 * cv[:, :1]))  # a coarse, wavy remesh
+    ms = pymeshlab.MeshSet()
+    ms.add_mesh(pymeshlab.Mesh(v, f))
+    ms.add_mesh(pymeshlab.Mesh(cv, cf))
+    r2o = ms.get_hausdorff_distance(sampledmesh=1, targetmesh=0, samplevert=False,
+                                    sampleface=True, samplenum=50000)
+    o2r = ms.get_hausdorff_distance(sampledmesh=0, targetmesh=1, samplevert=True,
+                                    sampleface=True, samplenum=50000)
+    ours = distances(Surface(v, f), Surface(cv, cf), samples=50000)
+    assert ours["Md_abs"] == pytest.approx(r2o["mean"], rel=0.01)
+    assert ours["Hd_abs"] == pytest.approx(max(r2o["max"], o2r["max"]), rel=2e-3)
