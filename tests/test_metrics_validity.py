@@ -100,3 +100,12 @@ def test_components_and_target():
     r = validity(v2, f2, target_vertices=len(v))
     assert r["components"] == 2 and r["euler"] == 4 and r["genus"] == 0
     assert r["vertex_ratio"] == 2.0 and r["target_vertices"] == len(v)
+
+
+def test_open_bowtie_vertex_and_single_fan_boundary_vertex():
+    v = np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [-1, 0, 0], [-1, -1, 0]])
+    bowtie = validity(v, np.array([[0, 1, 2], [0, 3, 4]]))
+    assert bowtie["nonmanifold_vertices"] == 1 and not bowtie["vertex_manifold"]
+    assert bowtie["edge_manifold"] and bowtie["components"] == 1
+    fan = validity(v, np.array([[0, 1, 2], [0, 2, 3], [0, 3, 4]]))  # open fan around vertex 0
+    assert fan["vertex_manifold"] and fan["boundary_loops"] == 1
