@@ -17,6 +17,10 @@ from ._mesh import bbox_diagonal, face_areas
 
 __all__ = ["Surface", "closest_on_triangles", "sample_surface", "distances", "DEFAULT_SAMPLES"]
 
+#: Faces per direction densified by a barycentric grid for the sampled Hausdorff distance, and
+#: the grid's subdivisions (91 points per face).
+DEFAULT_REFINE_FACES, DEFAULT_REFINE_GRID = 256, 12
+
 #: Default number of area-uniform samples per surface. On a 10k-vertex remesh of a 100k-vertex
 #: original, the sampled Hd and Md vary in the 3rd significant digit by < 1 unit across seeds
 #: (see docs/metrics.md), and the whole evaluation stays under 2 s.
@@ -75,11 +79,12 @@ class Surface:
         closest, bary = closest_on_triangles(points, tri[:, 0], tri[:, 1], tri[:, 2])
         return np.linalg.norm(points - closest, axis=1), face, bary
 
-    def sample(self, count: int, rng):
+    def sample(self, count: int, rng, *, return_faces: bool = False):
         """``count`` area-uniform points (see :func:`sample_surface`); the area table is cached."""
         if self._cdf is None:
             self._cdf = np.cumsum(face_areas(self.vertices, self.faces))
-        return sample_surface(self.vertices, self.faces, count, rng, cdf=self._cdf)
+        return sample_surface(self.vertices, self.faces, count, rng, cdf=self._cdf,
+                              return_faces=return_faces)
 
 
 def closest_on_triangles(p, a, b, c):
@@ -143,7 +148,7 @@ def _dot(x, y):
     return np.einsum("ij,ij->i", x, y)
 
 
-def sample_surface(vertices, faces, count: int, rng, *, cdf=None):
+def sample_surface(vertices, faces, count: int, rng, *, cdf=None, return_faces: bool = False):
     """``count`` points uniformly distributed by area on the surface.
 
     Parameters
@@ -154,13 +159,16 @@ def sample_surface(vertices, faces, count: int, rng, *, cdf=None):
     rng : numpy.random.Generator
     cdf : (m,) float, optional
         Cumulative face areas, when already computed.
+    return_faces : bool
+        Also return the face of each sample.
 
     Returns
     -------
-    (count, 3) float
+    points : (count, 3) float
+    face : (count,) int, only with ``return_faces``
     """
     if count <= 0:
-        return np.zeros((0, 3))
+        return (np.zeros((0, 3)), np.zeros(0, np.int64)) if return_faces else np.zeros((0, 3))
     if cdf is None:
         cdf = np.cumsum(face_areas(vertices, faces))
     # stratified along the area table: sample k falls in [k, k + 1) / count of the total area, so
@@ -172,11 +180,38 @@ def sample_surface(vertices, faces, count: int, rng, *, cdf=None):
     s = np.sqrt(r1)
     wa, wb, wc = 1 - s, s * (1 - r2), s * r2
     tri = vertices[faces[face]]
-    return wa[:, None] * tri[:, 0] + wb[:, None] * tri[:, 1] + wc[:, None] * tri[:, 2]
+    points = wa[:, None] * tri[:, 0] + wb[:, None] * tri[:, 1] + wc[:, None] * tri[:, 2]
+    return (points, face) if return_faces else points
+
+
+def _refined_max(source: Surface, target: Surface, d_vertices, d_samples, sample_faces,
+                 faces: int, grid: int) -> float:
+    """Max distance from ``source`` to ``target`` after densifying the most distant faces.
+
+    A sampled maximum converges from below and depends on the seed. The ``faces`` source faces with
+    the largest distance seen so far (at their vertices or samples) are covered by a regular
+    barycentric grid of ``grid`` subdivisions ((grid + 1)(grid + 2)/2 points each) and queried
+    again; the result is the max over everything.
+    """
+    m = len(source.faces)
+    seen = d_vertices[source.faces].max(axis=1)
+    np.maximum.at(seen, sample_faces, d_samples)
+    best = max(float(d_vertices.max()), float(d_samples.max()) if len(d_samples) else 0.0)
+    k = min(int(faces), m)
+    if k <= 0 or grid <= 0:
+        return best
+    top = np.argpartition(seen, m - k)[m - k:]
+    i, j = np.nonzero(np.add.outer(np.arange(grid + 1), np.arange(grid + 1)) <= grid)
+    w = np.stack([i, j, grid - i - j], axis=1) / grid  # (P, 3) barycentric grid
+    tri = source.vertices[source.faces[top]]            # (k, 3, 3)
+    points = np.einsum("pc,kcd->kpd", w, tri).reshape(-1, 3)
+    return max(best, float(target.closest(points)[0].max()))
 
 
 def distances(original: Surface, remeshed: Surface, *, samples: int = DEFAULT_SAMPLES,
-              seed: int = 0, diagonal: float | None = None) -> dict:
+              seed: int = 0, diagonal: float | None = None,
+              refine_faces: int = DEFAULT_REFINE_FACES, refine_grid: int = DEFAULT_REFINE_GRID
+              ) -> dict:
     """All distance metrics between two surfaces.
 
     Vertex version (paper Eqs. 7-8): ``Hd_vertex`` = max of original vertices -> remeshed surface
@@ -188,13 +223,19 @@ def distances(original: Surface, remeshed: Surface, *, samples: int = DEFAULT_SA
     AND vertices, both directions. ``Md`` = mean over the remeshed surface samples -> original
     (Eq. 8's direction, as a surface integral instead of a vertex average). ``Md_sym`` /
     ``RMS_sym`` = mean / root-mean-square over the samples of both directions pooled (equal
-    counts, so each direction weighs half).
+    counts, so each direction weighs half). The maxima are then refined: on each side, the
+    ``refine_faces`` faces with the largest distance seen are covered by a barycentric grid of
+    ``refine_grid`` subdivisions and queried again (a sampled max converges from below; this makes
+    it stable across seeds).
 
     Parameters
     ----------
     original, remeshed : Surface
     samples : int
-        Area-uniform samples per surface; 0 gives the vertex-only version in the sampled keys.
+        Area-uniform samples per surface.
+    refine_faces, refine_grid : int
+        Refinement of the maxima (0 disables it; with ``samples=0`` too, the sampled keys are the
+        vertex-only ones).
     seed : int
     diagonal : float, optional
         Normaliser; defaults to the original's bounding-box diagonal.
@@ -208,7 +249,8 @@ def distances(original: Surface, remeshed: Surface, *, samples: int = DEFAULT_SA
     if diagonal is None:
         diagonal = bbox_diagonal(original.vertices)
     rng_o, rng_r = (np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(2))
-    so, sr = original.sample(samples, rng_o), remeshed.sample(samples, rng_r)
+    so, fo = original.sample(samples, rng_o, return_faces=True)
+    sr, fr = remeshed.sample(samples, rng_r, return_faces=True)
     no, nr = len(original.vertices), len(remeshed.vertices)
     # one query per direction: vertices first, then samples
     d_o2r = remeshed.closest(np.concatenate([original.vertices, so]))[0]
@@ -219,8 +261,8 @@ def distances(original: Surface, remeshed: Surface, *, samples: int = DEFAULT_SA
     absolute = {
         "Hd_vertex": max(dv_o2r.max(), dv_r2o.max()),
         "Md_vertex": dv_r2o.mean(),
-        "Hd_o2r": d_o2r.max(),
-        "Hd_r2o": d_r2o.max(),
+        "Hd_o2r": _refined_max(original, remeshed, dv_o2r, ds_o2r, fo, refine_faces, refine_grid),
+        "Hd_r2o": _refined_max(remeshed, original, dv_r2o, ds_r2o, fr, refine_faces, refine_grid),
     }
     absolute["Hd"] = max(absolute["Hd_o2r"], absolute["Hd_r2o"])
     if samples > 0:
