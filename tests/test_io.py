@@ -1,0 +1,219 @@
+"""remeshbench.io: round trips in every format, the quirks we accept, and a typed error for every bad file."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from remeshbench.errors import MeshFileError
+from remeshbench.io import read_mesh, write_mesh
+
+SHARED = Path(__file__).resolve().parents[1].parent / "shared"
+
+
+def tetra():
+    V = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], dtype=np.float64) + 0.1234567890123
+    F = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]], dtype=np.int64)
+    return V, F
+
+
+@pytest.mark.parametrize(
+    "name,ascii", [("m.obj", False), ("m.off", False), ("m.ply", False), ("m.ply", True)]
+)
+def test_round_trip_exact(tmp_path, name, ascii):
+    V, F = tetra()
+    p = write_mesh(tmp_path / name, V, F, ascii=ascii)
+    m = read_mesh(p)
+    assert m.vertices.dtype == np.float64 and m.faces.dtype == np.int64
+    np.testing.assert_array_equal(m.vertices, V)  # bit-exact, order kept
+    np.testing.assert_array_equal(m.faces, F)
+    assert m.format == name.split(".")[1] and m.path == str(p) and m.notes == []
+    v2, f2 = m  # tuple unpacking works
+    assert v2 is m.vertices
+
+
+@pytest.mark.parametrize("ascii", [False, True])
+def test_stl_round_trip_merges_corners(tmp_path, ascii):
+    V, F = tetra()
+    m = read_mesh(write_mesh(tmp_path / "m.stl", V, F, ascii=ascii))
+    assert m.encoding == ("ascii" if ascii else "binary")
+    assert m.vertices.shape == (4, 3) and m.faces.shape == (4, 3)
+    np.testing.assert_allclose(m.vertices[m.faces], V[F], atol=1e-6)  # float32 in binary STL
+    assert any("merged 12 STL corners into 4" in n for n in m.notes)
+
+
+def test_modelnet_header_quirk(tmp_path):
+    p = tmp_path / "chair_0001.off"
+    p.write_text("OFF4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 3\n")
+    m = read_mesh(p)
+    assert m.vertices.shape == (4, 3) and m.faces.tolist() == [[0, 1, 2], [0, 2, 3]]
+    assert any("ModelNet" in n for n in m.notes)
+
+
+def test_off_variants_comments_and_colours(tmp_path):
+    p = tmp_path / "c.off"
+    p.write_text(
+        "COFF\n# a comment\n4 1 0\n0 0 0 255 0 0 255\n1 0 0 255 0 0 255\n"
+        "1 1 0 255 0 0 255\n0 1 0 255 0 0 255\n4 0 1 2 3 10 20 30\n"
+    )
+    m = read_mesh(p)
+    assert m.faces.tolist() == [[0, 1, 2], [0, 2, 3]] and m.n_polygons_triangulated == 1
+    assert any("triangulated" in n for n in m.notes)
+
+
+def test_polygons_fan_triangulated_and_reported(tmp_path):
+    p = tmp_path / "poly.obj"
+    p.write_text(
+        "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv -1 0.5 0\n"
+        "f 1/1/1 2/2/2 3/3/3 4/4/4\nf -5 -2 -1\n"  # a quad with t/n, a triangle with relative indices
+    )
+    m = read_mesh(p)
+    assert m.faces.tolist() == [[0, 1, 2], [0, 2, 3], [0, 3, 4]]
+    assert m.n_polygons_triangulated == 1
+    assert any("1 polygon(s)" in n for n in m.notes)
+    with pytest.raises(MeshFileError, match="triangulate=False"):
+        read_mesh(p, triangulate=False)
+
+
+def test_ply_ascii_ragged_polygons(tmp_path):
+    p = tmp_path / "r.ply"
+    p.write_text(
+        "ply\nformat ascii 1.0\nelement vertex 5\nproperty float x\nproperty float y\nproperty float z\n"
+        "element face 2\nproperty list uchar int vertex_indices\nend_header\n"
+        "0 0 0\n1 0 0\n1 1 0\n0 1 0\n2 2 0\n4 0 1 2 3\n3 1 4 2\n"
+    )
+    m = read_mesh(p)
+    assert m.faces.tolist() == [[0, 1, 2], [0, 2, 3], [1, 4, 2]] and m.n_polygons_triangulated == 1
+
+
+def test_ply_binary_ragged_polygons(tmp_path):
+    V = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [2, 2, 0]], "<f4")
+    head = (
+        "ply\nformat binary_little_endian 1.0\nelement vertex 5\nproperty float x\nproperty float y\n"
+        "property float z\nelement face 2\nproperty list uchar int vertex_indices\nend_header\n"
+    )
+    body = V.tobytes() + bytes([3]) + np.array([1, 4, 2], "<i4").tobytes()
+    body += bytes([4]) + np.array([0, 1, 2, 3], "<i4").tobytes()
+    p = tmp_path / "rb.ply"
+    p.write_bytes(head.encode() + body)
+    m = read_mesh(p)
+    assert m.faces.tolist() == [[1, 4, 2], [0, 1, 2], [0, 2, 3]]
+
+
+# ------------------------------------------------------------------------------------- bad files
+
+
+def expect(path, pattern):
+    with pytest.raises(MeshFileError, match=pattern) as info:
+        read_mesh(path)
+    assert info.value.path == str(path) and str(path) in str(info.value)
+    return info.value
+
+
+def test_missing_file(tmp_path):
+    expect(tmp_path / "nope.obj", "does not exist")
+
+
+@pytest.mark.parametrize("ext", ["obj", "off", "ply", "stl"])
+def test_empty_file(tmp_path, ext):
+    p = tmp_path / f"e.{ext}"
+    p.write_bytes(b"")
+    expect(p, "empty")
+
+
+def test_unknown_extension(tmp_path):
+    p = tmp_path / "m.xyz"
+    p.write_text("1 2 3\n")
+    expect(p, r"unknown mesh format '\.xyz'")
+
+
+def test_wrong_extension(tmp_path):
+    V, F = tetra()
+    src = write_mesh(tmp_path / "m.obj", V, F)
+    for ext, pat in [("ply", "no 'ply' magic"), ("off", "no OFF header"), ("stl", "truncated|STL")]:
+        p = tmp_path / f"really_obj.{ext}"
+        p.write_bytes(src.read_bytes())
+        expect(p, pat)
+
+
+def test_truncated_off(tmp_path):
+    p = tmp_path / "t.off"
+    p.write_text("OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n")
+    expect(p, "truncated: header declares 4 faces, file holds only 1")
+    p.write_text("OFF\n4 4 0\n0 0 0\n")
+    expect(p, "truncated: header declares 4 vertices")
+
+
+@pytest.mark.parametrize("ascii", [False, True])
+def test_truncated_ply(tmp_path, ascii):
+    V, F = tetra()
+    p = write_mesh(tmp_path / "t.ply", V, F, ascii=ascii)
+    p.write_bytes(p.read_bytes()[:-7])
+    expect(p, "truncated")
+    p.write_bytes(p.read_bytes()[: len(p.read_bytes()) // 2])
+    expect(p, "truncated")
+
+
+def test_truncated_stl(tmp_path):
+    V, F = tetra()
+    p = write_mesh(tmp_path / "t.stl", V, F)
+    p.write_bytes(p.read_bytes()[:-60])
+    expect(p, "truncated: header declares 4 triangles")
+    q = write_mesh(tmp_path / "a.stl", V, F, ascii=True)
+    q.write_text(q.read_text()[:-150])
+    expect(q, "truncated")
+
+
+@pytest.mark.parametrize("ext", ["obj", "off", "ply"])
+def test_binary_garbage(tmp_path, ext):
+    rng = np.random.default_rng(0)
+    p = tmp_path / f"g.{ext}"
+    p.write_bytes(rng.integers(0, 256, 4096, dtype=np.uint8).tobytes())
+    expect(p, "binary|magic|not an|OFF")
+
+
+def test_nan_coordinates(tmp_path):
+    p = tmp_path / "n.obj"
+    p.write_text("v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n")
+    expect(p, "NaN/inf coordinates, first: vertex 1")
+    q = tmp_path / "n.off"
+    q.write_text("OFF\n3 1 0\n0 0 0\n1 inf 0\n0 1 0\n3 0 1 2\n")
+    expect(q, "vertex 1")
+
+
+def test_index_out_of_range(tmp_path):
+    p = tmp_path / "r.off"
+    p.write_text("OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 1 7\n")
+    expect(p, "face 1 has vertex index 7 out of range")
+
+
+def test_no_faces(tmp_path):
+    p = tmp_path / "pc.obj"
+    p.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\n")
+    expect(p, "no faces")
+
+
+def test_degenerate_face_record(tmp_path):
+    p = tmp_path / "d.obj"
+    p.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2\n")
+    expect(p, "face 0 has 2 corner")
+
+
+def test_write_rejects_bad_arrays(tmp_path):
+    V, F = tetra()
+    with pytest.raises(MeshFileError, match="out of range"):
+        write_mesh(tmp_path / "x.obj", V, F + 10)
+    with pytest.raises(MeshFileError, match="shape"):
+        write_mesh(tmp_path / "x.obj", V[:, :2], F)
+    with pytest.raises(MeshFileError, match="unknown mesh format"):
+        write_mesh(tmp_path / "x.vtk", V, F)
+
+
+def test_shared_hand_reads_in_file_order():
+    hand = SHARED / "data" / "hand.obj"
+    if not hand.exists():
+        pytest.skip("shared data absent")
+    m = read_mesh(hand)
+    assert m.vertices.shape == (20470, 3) and m.faces.shape == (40936, 3)
+    first = next(ln for ln in hand.read_text().splitlines() if ln.startswith("v "))
+    np.testing.assert_array_equal(m.vertices[0], [float(t) for t in first.split()[1:4]])
