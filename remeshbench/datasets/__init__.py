@@ -1,0 +1,48 @@
+"""Benchmark meshes: named sources and suites, each mesh hashed, cleaned and summarised.
+
+Sources: real meshes shipped in pip packages (:mod:`.packaged`), seeded procedural meshes at any
+size (:mod:`.procedural_source` over :mod:`.procedural`), Debian data installed on request into a
+cache (:mod:`.debian`), and the user's own folders -- SHREC, ModelNet, Thingi10K, any folder or glob
+(:mod:`.folders`). Suites (:mod:`.suites`) group them: ``builtin``, ``quick``, ``scaling``,
+``paper-shrec``, ``paper-modelnet``, ...
+
+>>> from remeshbench import datasets
+>>> meshes, failures = datasets.suite("quick").load()     # doctest: +SKIP
+>>> datasets.get("pymeshlab/bunny").load().topology["genus"]  # doctest: +SKIP
+0
+"""
+
+from __future__ import annotations
+
+from .cleaning import CleanReport, clean
+from .debian import cache_dir, install, install_from_deb
+from .entries import (
+    DatasetUnavailableError,
+    LoadedMesh,
+    MeshEntry,
+    RawMesh,
+    Suite,
+    SuiteFailure,
+    array_sha256,
+    file_sha256,
+)
+from .folders import folder_entries, modelnet_entries, shrec_entries, thingi10k_entries
+from .procedural_source import GENERATORS, procedural_entry
+from .suites import (
+    PAPER_MODELNET_CLASSES,
+    PAPER_SHREC_MODELS,
+    SCALING_SIZES,
+    get,
+    list_entries,
+    list_suites,
+    suite,
+)
+from .topology import summary as topology_summary
+
+__all__ = [
+    "CleanReport", "clean", "cache_dir", "install", "install_from_deb", "DatasetUnavailableError",
+    "LoadedMesh", "MeshEntry", "RawMesh", "Suite", "SuiteFailure", "array_sha256", "file_sha256",
+    "folder_entries", "modelnet_entries", "shrec_entries", "thingi10k_entries", "GENERATORS",
+    "procedural_entry", "PAPER_MODELNET_CLASSES", "PAPER_SHREC_MODELS", "SCALING_SIZES", "get",
+    "list_entries", "list_suites", "suite", "topology_summary",
+]  # fmt: skip

@@ -1,0 +1,119 @@
+"""Explicit, recorded cleaning of a triangle mesh before it enters a benchmark.
+
+``clean`` never changes its inputs and never touches a file; what it changed is in the returned
+:class:`CleanReport`, stored with every loaded dataset mesh.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+__all__ = ["clean", "CleanReport"]
+
+
+@dataclass
+class CleanReport:
+    """What :func:`clean` did. ``vertex_map[i]`` is the new index of input vertex ``i`` (-1: dropped)."""
+
+    merged_vertices: int = 0
+    degenerate_faces: int = 0
+    duplicate_faces: int = 0
+    zero_area_faces_dropped: int = 0
+    unreferenced_vertices: int = 0
+    vertices_in: int = 0
+    faces_in: int = 0
+    vertices_out: int = 0
+    faces_out: int = 0
+    merge_tolerance: float = 0.0
+    vertex_map: np.ndarray = field(default=None, repr=False)
+
+    @property
+    def changed(self) -> bool:
+        return (self.vertices_in, self.faces_in) != (self.vertices_out, self.faces_out)
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        d.pop("vertex_map")
+        d["changed"] = self.changed
+        return d
+
+    def summary(self) -> str:
+        if not self.changed:
+            return "unchanged"
+        parts = [
+            f"{self.merged_vertices} duplicate vertices merged" if self.merged_vertices else "",
+            f"{self.degenerate_faces} degenerate faces dropped" if self.degenerate_faces else "",
+            f"{self.duplicate_faces} duplicate faces dropped" if self.duplicate_faces else "",
+            f"{self.zero_area_faces_dropped} zero-area faces dropped" if self.zero_area_faces_dropped else "",
+            f"{self.unreferenced_vertices} unreferenced vertices dropped" if self.unreferenced_vertices else "",
+        ]
+        return ", ".join(p for p in parts if p)
+
+
+def clean(vertices, faces, *, merge_tolerance: float = 0.0, drop_zero_area: bool = False):
+    """Merge duplicate vertices, drop degenerate and duplicate faces and unreferenced vertices.
+
+    Parameters
+    ----------
+    vertices : (n, 3) float
+    faces : (m, 3) int
+    merge_tolerance : float
+        Vertices closer than this (absolute units, compared on a grid of this size) are merged;
+        0 merges only bit-identical coordinates (the default: no geometry is moved).
+    drop_zero_area : bool
+        Also drop faces with three distinct but collinear corners (area exactly 0). Off by default:
+        CAD meshes legitimately contain slivers and dropping them opens holes.
+
+    Returns
+    -------
+    vertices : (n', 3) float64
+    faces : (m', 3) int64
+        Surviving vertices and faces keep their relative order (first occurrence wins).
+    report : CleanReport
+    """
+    V = np.asarray(vertices, dtype=np.float64)
+    F = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
+    rep = CleanReport(vertices_in=len(V), faces_in=len(F), merge_tolerance=float(merge_tolerance))
+
+    # 1. merge duplicate vertices, keeping the first occurrence and the original order
+    key = V if merge_tolerance <= 0 else np.round(V / merge_tolerance)
+    if len(V):
+        _, first, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
+        inverse = inverse.reshape(-1)
+        rep_of = first[inverse]  # representative (first) input index of every vertex
+    else:
+        rep_of = np.zeros(0, np.int64)
+    rep.merged_vertices = int(len(V) - len(np.unique(rep_of)))
+    F = rep_of[F] if len(F) else F
+
+    # 2. degenerate faces (a repeated corner)
+    deg = (F[:, 0] == F[:, 1]) | (F[:, 1] == F[:, 2]) | (F[:, 2] == F[:, 0])
+    rep.degenerate_faces = int(deg.sum())
+    F = F[~deg]
+    if drop_zero_area and len(F):
+        tri = V[F]
+        area2 = np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+        zero = area2 == 0
+        rep.zero_area_faces_dropped = int(zero.sum())
+        F = F[~zero]
+
+    # 3. duplicate faces (same three vertices in any order); keep the first
+    if len(F):
+        _, keep = np.unique(np.sort(F, axis=1), axis=0, return_index=True)
+        keep.sort()
+        rep.duplicate_faces = int(len(F) - len(keep))
+        F = F[keep]
+
+    # 4. unreferenced vertices (includes the merged-away duplicates)
+    used = np.zeros(len(V), bool)
+    used[F.reshape(-1)] = True
+    rep.unreferenced_vertices = int(len(V) - used.sum() - rep.merged_vertices)
+    new_index = np.full(len(V), -1, np.int64)
+    new_index[used] = np.arange(int(used.sum()))
+    V_out = V[used]
+    F_out = new_index[F]
+    rep.vertex_map = new_index[rep_of] if len(V) else new_index
+    rep.vertices_out, rep.faces_out = len(V_out), len(F_out)
+    return V_out, F_out, rep

@@ -1,0 +1,299 @@
+"""Dataset entries, loaded meshes and suites: the objects every source produces.
+
+A :class:`MeshEntry` is cheap (nothing read): an id, a source, a license note and a ``reader`` that
+returns the raw arrays. :meth:`MeshEntry.load` reads, hashes, cleans and summarises, giving a
+:class:`LoadedMesh`. A :class:`Suite` is a named list of entries whose :meth:`Suite.load` loads all it
+can and reports every member it could not load, with the reason, instead of stopping.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Optional
+
+import numpy as np
+
+from ..errors import ChecksumError, MeshFileError, RemeshError
+from .cleaning import CleanReport, clean
+from .topology import summary
+
+__all__ = [
+    "MeshEntry",
+    "LoadedMesh",
+    "Suite",
+    "SuiteFailure",
+    "RawMesh",
+    "file_sha256",
+    "array_sha256",
+    "DatasetUnavailableError",
+]
+
+
+class DatasetUnavailableError(RemeshError):
+    """A dataset source is not present here (package not installed, folder not given, not installed)."""
+
+
+def file_sha256(path) -> str:
+    """SHA-256 (hex) of a file's bytes, read in 1 MiB blocks."""
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def array_sha256(vertices, faces) -> str:
+    """SHA-256 (hex) of a mesh's arrays: shapes, then little-endian float64 vertices, int64 faces.
+
+    Identical for identical arrays on every platform, so a procedural mesh or a cleaned mesh can be
+    compared across runs and machines.
+    """
+    V = np.ascontiguousarray(vertices, dtype="<f8")
+    F = np.ascontiguousarray(faces, dtype="<i8")
+    h = hashlib.sha256()
+    h.update(f"V{V.shape}F{F.shape}".encode())
+    h.update(V.tobytes())
+    h.update(F.tobytes())
+    return h.hexdigest()
+
+
+@dataclass
+class RawMesh:
+    """What a reader returns: the arrays as stored, plus where they came from."""
+
+    vertices: np.ndarray
+    faces: np.ndarray
+    sha256_bytes: str  # of the file's bytes, or of the generated arrays (procedural)
+    path: Optional[str] = None
+    notes: list = field(default_factory=list)
+
+
+@dataclass
+class LoadedMesh:
+    """A dataset mesh ready for a benchmark: cleaned arrays plus everything needed to trust them.
+
+    Attributes
+    ----------
+    id, source, license : str
+    vertices : (n, 3) float64
+        After :func:`~remeshbench.datasets.clean` (the original file is never modified).
+    faces : (m, 3) int64
+    sha256_bytes : str
+        SHA-256 of the file's bytes (procedural meshes: of the generated arrays, see
+        :func:`array_sha256`).
+    sha256_arrays : str
+        SHA-256 of the cleaned arrays (:func:`array_sha256`).
+    cleaning : CleanReport
+    topology : dict
+        :func:`~remeshbench.datasets.topology.summary` of the cleaned mesh.
+    raw_topology : dict
+        The same of the arrays as read, before cleaning.
+    path : str or None
+    notes : list of str
+        What the reader did (polygons triangulated, ...) and checksum verification.
+    """
+
+    id: str
+    source: str
+    license: str
+    vertices: np.ndarray
+    faces: np.ndarray
+    sha256_bytes: str
+    sha256_arrays: str
+    cleaning: CleanReport
+    topology: dict
+    raw_topology: dict
+    path: Optional[str] = None
+    notes: list = field(default_factory=list)
+
+    def info(self) -> dict:
+        """JSON-serialisable description (no arrays)."""
+        return {
+            "id": self.id,
+            "source": self.source,
+            "license": self.license,
+            "path": self.path,
+            "sha256_bytes": self.sha256_bytes,
+            "sha256_arrays": self.sha256_arrays,
+            "cleaning": self.cleaning.to_dict(),
+            "topology": self.topology,
+            "raw_topology": self.raw_topology,
+            "notes": list(self.notes),
+        }
+
+
+@dataclass
+class MeshEntry:
+    """One named mesh of a source; nothing is read until :meth:`load`.
+
+    Attributes
+    ----------
+    id : str
+        Unique, e.g. ``"pymeshlab/bunny"``, ``"procedural/torus_knot-n50000-s0"``, ``"cgal/elephant"``.
+    source : str
+        ``"pymeshlab"``, ``"pymeshfix"``, ``"procedural"``, ``"cgal"``, ``"glmark2"``, ``"shrec"``,
+        ``"modelnet"``, ``"thingi10k"`` or ``"folder"``.
+    license : str
+        A short license / provenance note.
+    reader : callable () -> RawMesh
+        Raises :class:`DatasetUnavailableError` when the source is absent, MeshFileError for a bad
+        file, ChecksumError for bytes that differ from the recorded checksum.
+    description : str
+    expected_sha256 : str or None
+        If set, the bytes' SHA-256 must equal it (ChecksumError otherwise).
+    expected : dict
+        Topology the entry is stated to have (subset of :func:`summary` keys; ``"vertices"`` may be
+        ``(lo, hi)``); checked by the tests, shown by ``datasets show``.
+    tags : tuple of str
+        E.g. ``"scan"``, ``"organic"``, ``"cad"``, ``"open"``, ``"dirty"``.
+    unavailable : str or None
+        Set when it is known up front that the entry cannot load (the reason).
+    """
+
+    id: str
+    source: str
+    license: str
+    reader: Callable[[], RawMesh] = field(repr=False)
+    description: str = ""
+    expected_sha256: Optional[str] = None
+    expected: dict = field(default_factory=dict)
+    tags: tuple = ()
+    unavailable: Optional[str] = None
+
+    @property
+    def available(self) -> bool:
+        return self.unavailable is None
+
+    def load(self, *, do_clean: bool = True, **clean_options) -> LoadedMesh:
+        """Read, verify, clean and summarise.
+
+        Parameters
+        ----------
+        do_clean : bool
+            False keeps the arrays exactly as read (the report then says nothing changed).
+        **clean_options
+            Passed to :func:`~remeshbench.datasets.clean` (``merge_tolerance``, ``drop_zero_area``).
+
+        Raises
+        ------
+        DatasetUnavailableError, MeshFileError, ChecksumError
+        """
+        if self.unavailable is not None:
+            raise DatasetUnavailableError(f"{self.id}: unavailable: {self.unavailable}")
+        raw = self.reader()
+        notes = list(raw.notes)
+        if self.expected_sha256 is not None:
+            if raw.sha256_bytes != self.expected_sha256:
+                raise ChecksumError(
+                    f"{self.id}: {raw.path or 'generated arrays'}: SHA-256 {raw.sha256_bytes} "
+                    f"differs from the recorded {self.expected_sha256}"
+                )
+            notes.append("SHA-256 verified against the recorded checksum")
+        raw_topo = summary(raw.vertices, raw.faces)
+        if do_clean:
+            V, F, report = clean(raw.vertices, raw.faces, **clean_options)
+        else:
+            V, F = raw.vertices, raw.faces
+            report = CleanReport(
+                vertices_in=len(V), faces_in=len(F), vertices_out=len(V), faces_out=len(F),
+                vertex_map=np.arange(len(V)),
+            )  # fmt: skip
+        topo = raw_topo if not report.changed else summary(V, F)
+        if topo["faces"] == 0:
+            raise MeshFileError(raw.path or self.id, "no faces left after cleaning")
+        return LoadedMesh(
+            id=self.id,
+            source=self.source,
+            license=self.license,
+            vertices=V,
+            faces=F,
+            sha256_bytes=raw.sha256_bytes,
+            sha256_arrays=array_sha256(V, F),
+            cleaning=report,
+            topology=topo,
+            raw_topology=raw_topo,
+            path=raw.path,
+            notes=notes,
+        )
+
+    def info(self) -> dict:
+        return {
+            "id": self.id,
+            "source": self.source,
+            "license": self.license,
+            "description": self.description,
+            "tags": list(self.tags),
+            "available": self.available,
+            "unavailable": self.unavailable,
+            "expected": {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.expected.items()},
+            "expected_sha256": self.expected_sha256,
+        }
+
+
+@dataclass
+class SuiteFailure:
+    """A suite member that could not be loaded, and why (the exception's message and class)."""
+
+    id: str
+    reason: str
+    error: str
+
+    def info(self) -> dict:
+        return {"id": self.id, "reason": self.reason, "error": self.error}
+
+
+@dataclass
+class Suite:
+    """A named list of entries, plus members that could not even be resolved (``missing``)."""
+
+    name: str
+    description: str
+    entries: list
+    missing: list = field(default_factory=list)  # SuiteFailure for members not found at all
+
+    def __len__(self):
+        return len(self.entries) + len(self.missing)
+
+    def ids(self) -> list:
+        return [e.id for e in self.entries]
+
+    def load(self, **load_options):
+        """Load every member that can be loaded.
+
+        Returns
+        -------
+        meshes : list of LoadedMesh
+        failures : list of SuiteFailure
+            Members missing from the source (e.g. a paper model absent from the user's SHREC
+            folder), unavailable, unreadable or failing their checksum, each with its reason.
+        """
+        meshes, failures = [], list(self.missing)
+        for entry in self.entries:
+            try:
+                meshes.append(entry.load(**load_options))
+            except (RemeshError, OSError) as exc:
+                failures.append(SuiteFailure(entry.id, str(exc), type(exc).__name__))
+        return meshes, failures
+
+    def info(self) -> dict:
+        return {
+            "name": self.name,
+            "description": self.description,
+            "entries": [e.info() for e in self.entries],
+            "missing": [m.info() for m in self.missing],
+        }
+
+
+def file_reader(path, *, triangulate: bool = True) -> Callable[[], RawMesh]:
+    """A reader for a mesh file: hashes its bytes and reads it with :func:`remeshbench.io.read_mesh`."""
+
+    def read() -> RawMesh:
+        from ..io import read_mesh
+
+        p = Path(path)
+        mesh = read_mesh(p, triangulate=triangulate)  # raises MeshFileError for missing/bad files
+        return RawMesh(mesh.vertices, mesh.faces, file_sha256(p), str(p), list(mesh.notes))
+
+    return read

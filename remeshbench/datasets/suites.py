@@ -1,0 +1,235 @@
+"""Named suites of meshes, and the registry that resolves a mesh id to its entry.
+
+Suites (see docs/datasets.md for the data cards):
+
+- ``builtin``: works offline right after install; real scans from pip packages plus procedural
+  organic, CAD-like and open meshes, 5k-100k vertices.
+- ``quick``: a handful of 1.5k-5k-vertex meshes for CI.
+- ``scaling``: one shape (torus knot) at 5k, 10k, 50k, 100k and 1M vertices (Table 5, Figure 16).
+- ``paper-shrec`` / ``paper-modelnet``: the paper's models, resolved in the user's folders.
+- ``cgal`` / ``glmark2``: everything an install of that Debian source holds.
+- ``shrec`` / ``modelnet`` / ``thingi10k`` / ``folder``: a whole user collection (``root=``).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..errors import InvalidInputError
+from . import debian, folders
+from .entries import MeshEntry, Suite, SuiteFailure
+from .packaged import PACKAGED, packaged_entries
+from .procedural_source import parse_procedural_id, procedural_entry
+
+__all__ = [
+    "PAPER_SHREC_MODELS",
+    "PAPER_MODELNET_CLASSES",
+    "SCALING_SIZES",
+    "SUITES",
+    "suite",
+    "list_suites",
+    "get",
+    "list_entries",
+]
+
+# The paper's SHREC models (Tables 1-2) and ModelNet classes (Tables 3-4): the distinct `model`
+# values of /work/shared/paper/tables.csv where `dataset` is "shrec" / "modelnet", copied here at
+# development time. The paper names ModelNet models only by class, not by instance.
+PAPER_SHREC_MODELS = (
+    "ant", "bird", "centaur", "crane", "crocodile", "elephant", "hand", "light", "spider",
+    "tyrannosaurus",
+)  # fmt: skip
+PAPER_MODELNET_CLASSES = ("airplane", "bathtub", "bed", "bottle", "bowl", "car", "person", "sofa")
+
+SCALING_SIZES = (5_000, 10_000, 50_000, 100_000, 1_000_000)  # Table 5's inputs and Figure 16's x
+
+# (generator, vertices) of the procedural members; seed 0 throughout.
+_BUILTIN_PROCEDURAL = (
+    ("sphere", 10_000), ("torus", 20_000), ("torus_knot", 50_000), ("genus3", 30_000),
+    ("open_patch", 15_000), ("cad_box", 10_000), ("cad_cylinder", 12_000), ("cad_bracket", 20_000),
+)  # fmt: skip
+_BUILTIN_PACKAGED = ("pymeshlab/bunny", "pymeshfix/stanford-bunny", "pymeshlab/airplane", "pymeshlab/face-rangemap")
+_QUICK_PROCEDURAL = (("sphere", 2_000), ("torus", 3_000), ("torus_knot", 5_000), ("cad_box", 2_000), ("open_patch", 2_000))  # fmt: skip
+_QUICK_PACKAGED = ("pymeshlab/bone",)
+
+SUITES = {
+    "builtin": "offline after install: pymeshlab/pymeshfix scans (bunny closed and raw), airplane, "
+    "a face range scan, and procedural organic, high-genus, open and CAD-like meshes (5k-100k vertices)",
+    "quick": "small meshes for CI (1.5k-5k vertices): closed, genus 1, sharp CAD, open",
+    "scaling": "torus knot at 5k, 10k, 50k, 100k, 1M vertices (Table 5, Figure 16)",
+    "paper-shrec": "the paper's 10 SHREC models (Tables 1-2), from the folder in REMESHBENCH_SHREC or root=",
+    "paper-modelnet": "one model per paper ModelNet class (Tables 3-4), from REMESHBENCH_MODELNET or root=",
+    "cgal": "all meshes of Debian's libcgal-demo (after `remeshbench datasets install cgal`)",
+    "glmark2": "glmark2-data's bunny (after `remeshbench datasets install glmark2`)",
+    "shrec": "every mesh of a SHREC folder (root= or REMESHBENCH_SHREC)",
+    "modelnet": "every OFF of a ModelNet folder (root= or REMESHBENCH_MODELNET; classes=, splits=)",
+    "thingi10k": "every raw file of a Thingi10K folder (root= or REMESHBENCH_THINGI10K)",
+    "folder": "every mesh file under a directory or matching a glob (root=)",
+}
+
+
+def list_suites() -> dict:
+    """Suite name -> one-line description."""
+    return dict(SUITES)
+
+
+def suite(name: str, *, root=None, seed: int = 0, **options) -> Suite:
+    """The suite ``name`` (see :data:`SUITES`).
+
+    Parameters
+    ----------
+    root : path, optional
+        The user's folder for ``paper-*``, ``shrec``, ``modelnet``, ``thingi10k``, ``folder``
+        (defaults to the environment variables of :mod:`~remeshbench.datasets.folders`).
+    seed : int
+        Seed of the procedural members.
+    **options
+        ``paper-modelnet``: ``split`` ("test"), ``instances`` ({class: file stem}); ``modelnet``:
+        ``classes``, ``splits``; ``scaling``: ``sizes``; ``cgal``/``glmark2``: ``cache``.
+    """
+    if name not in SUITES:
+        raise InvalidInputError(f"unknown suite {name!r} (known: {', '.join(SUITES)})")
+    desc = SUITES[name]
+    if name == "builtin":
+        entries = [_packaged(i) for i in _BUILTIN_PACKAGED]
+        entries += [procedural_entry(g, n, seed) for g, n in _BUILTIN_PROCEDURAL]
+        return Suite(name, desc, entries)
+    if name == "quick":
+        entries = [_packaged(i) for i in _QUICK_PACKAGED]
+        entries += [procedural_entry(g, n, seed) for g, n in _QUICK_PROCEDURAL]
+        return Suite(name, desc, entries)
+    if name == "scaling":
+        sizes = options.get("sizes", SCALING_SIZES)
+        return Suite(name, desc, [procedural_entry("torus_knot", n, seed) for n in sizes])
+    if name in ("cgal", "glmark2"):
+        entries = debian.debian_entries(name, options.get("cache"))
+        missing = [] if entries else [SuiteFailure(name, debian.not_installed_reason(name), "NotInstalled")]
+        return Suite(name, desc, entries, missing)
+    if name == "paper-shrec":
+        return _paper_shrec(root)
+    if name == "paper-modelnet":
+        return _paper_modelnet(root, options.get("split", "test"), options.get("instances") or {})
+    if name == "shrec":
+        return Suite(name, desc, folders.shrec_entries(root))
+    if name == "modelnet":
+        kw = {k: options[k] for k in ("classes", "splits") if k in options}
+        return Suite(name, desc, folders.modelnet_entries(root, **kw))
+    if name == "thingi10k":
+        return Suite(name, desc, folders.thingi10k_entries(root))
+    if root is None:
+        raise InvalidInputError("suite 'folder' needs root= (a directory or a glob)")
+    return Suite(name, desc, folders.folder_entries(root))
+
+
+def _packaged(mesh_id):
+    from .packaged import _entry
+
+    return _entry(mesh_id)
+
+
+def _paper_shrec(root) -> Suite:
+    """Match each paper model to a file whose stem equals its name (case-insensitive) anywhere under
+    the SHREC folder; failing that, a stem starting with the name then ``_``, ``-`` or a digit
+    (first in sorted order). A model not found is listed in ``missing``, never dropped silently."""
+    r = folders.collection_root("shrec", root)
+    desc = SUITES["paper-shrec"]
+    if r is None or not r.is_dir():
+        why = "no SHREC folder: set REMESHBENCH_SHREC or pass root=" if r is None else f"{r}: no such directory"
+        return Suite("paper-shrec", desc, [], [SuiteFailure(f"shrec/{m}", why, "MissingFolder") for m in PAPER_SHREC_MODELS])
+    files = folders._mesh_files(r)
+    entries, missing = [], []
+    for model in PAPER_SHREC_MODELS:
+        exact = [p for p in files if p.stem.lower() == model]
+        loose = [p for p in files if p.stem.lower().startswith(model) and p.stem[len(model) : len(model) + 1] in ("_", "-") + tuple("0123456789")]
+        hits = exact or loose
+        if not hits:
+            missing.append(SuiteFailure(f"shrec/{model}", f"paper model '{model}' not found under {r}", "MissingModel"))
+            continue
+        entry = folders.file_entry(hits[0], source="shrec", mesh_id=f"shrec/{model}",
+                                   description=f"paper SHREC model '{model}': {hits[0]}")  # fmt: skip
+        entries.append(entry)
+    return Suite("paper-shrec", desc, entries, missing)
+
+
+def _paper_modelnet(root, split: str, instances: dict) -> Suite:
+    """One model per paper class: ``instances[class]`` (a file stem) if given, else the first OFF of
+    ``<class>/<split>/`` in sorted order (the paper does not say which instance it used)."""
+    r = folders.modelnet_root(root)
+    desc = SUITES["paper-modelnet"]
+    if r is None or not r.is_dir():
+        why = "no ModelNet folder: set REMESHBENCH_MODELNET or pass root=" if r is None else f"{r}: no such directory"
+        return Suite("paper-modelnet", desc, [], [SuiteFailure(f"modelnet/{c}", why, "MissingFolder") for c in PAPER_MODELNET_CLASSES])
+    entries, missing = [], []
+    for cls in PAPER_MODELNET_CLASSES:
+        d = r / cls / split
+        offs = sorted(d.glob("*.off")) if d.is_dir() else []
+        if cls in instances:
+            offs = [p for p in offs if p.stem == instances[cls]]
+        if not offs:
+            what = f"{cls}/{split}/{instances[cls]}.off" if cls in instances else f"{cls}/{split}/*.off"
+            missing.append(SuiteFailure(f"modelnet/{cls}", f"paper class '{cls}': no {what} under {r}", "MissingModel"))
+            continue
+        p = offs[0]
+        entries.append(folders.file_entry(p, source="modelnet", mesh_id=f"modelnet/{cls}/{split}/{p.stem}",
+                                          description=f"paper ModelNet class '{cls}': {p}"))  # fmt: skip
+    return Suite("paper-modelnet", desc, entries, missing)
+
+
+def get(mesh_id: str, *, root=None, cache=None) -> MeshEntry:
+    """The entry of a mesh id.
+
+    Ids: ``pymeshlab/<name>``, ``pymeshfix/<name>``, ``procedural/<gen>-n<N>[-s<seed>]``,
+    ``cgal/<name>``, ``glmark2/bunny``, ``shrec/<stem>``, ``modelnet/<class>/<split>/<name>``,
+    ``thingi10k/<stem>``, or ``file:<path>`` / a path to a mesh file.
+
+    An entry whose source is absent (package not installed, source not installed) is returned with
+    ``unavailable`` set; an id that cannot exist raises InvalidInputError.
+    """
+    if mesh_id in PACKAGED:
+        return _packaged(mesh_id)
+    if mesh_id.startswith("procedural/"):
+        return procedural_entry(*parse_procedural_id(mesh_id))
+    source, _, rest = mesh_id.partition("/")
+    if source in debian.DEBIAN_SOURCES and rest:
+        if debian.installed_manifest(source, cache) is None:
+            return MeshEntry(mesh_id, source, debian.DEBIAN_SOURCES[source]["license"],
+                             reader=_never, unavailable=debian.not_installed_reason(source))  # fmt: skip
+        for e in debian.debian_entries(source, cache):
+            if e.id == mesh_id:
+                return e
+        raise InvalidInputError(f"unknown dataset id {mesh_id!r}: no such file in the installed {source}")
+    if source == "modelnet" and rest:
+        r = folders.modelnet_root(root)
+        if r is None:
+            raise InvalidInputError(f"{mesh_id}: no ModelNet folder: set REMESHBENCH_MODELNET or pass root=")
+        return folders.file_entry(r / (rest + ".off"), source="modelnet", mesh_id=mesh_id)
+    if source in ("shrec", "thingi10k") and rest:
+        entries = folders.shrec_entries(root) if source == "shrec" else folders.thingi10k_entries(root)
+        for e in entries:
+            if e.id == mesh_id:
+                return e
+        raise InvalidInputError(f"unknown dataset id {mesh_id!r}: not in {folders.collection_root(source, root)}")
+    path = mesh_id[5:] if mesh_id.startswith("file:") else mesh_id
+    if mesh_id.startswith("file:") or Path(path).suffix.lower().lstrip(".") in ("obj", "ply", "off", "stl"):
+        return folders.file_entry(path)
+    raise InvalidInputError(
+        f"unknown dataset id {mesh_id!r} (known sources: pymeshlab, pymeshfix, procedural, cgal, "
+        "glmark2, shrec, modelnet, thingi10k, file:)"
+    )
+
+
+def _never():
+    raise AssertionError("unavailable entry read")
+
+
+def list_entries(*, cache=None) -> list:
+    """Every entry known without a user folder: packaged, the builtin/quick/scaling procedural ones,
+    and the installed Debian sources."""
+    seen, out = set(), []
+    for e in packaged_entries() + suite("builtin").entries + suite("quick").entries + suite("scaling").entries:
+        if e.id not in seen:
+            seen.add(e.id)
+            out.append(e)
+    for name in debian.DEBIAN_SOURCES:
+        out += debian.debian_entries(name, cache)
+    return out

@@ -1,0 +1,156 @@
+"""A small numpy topology summary of a triangle mesh (the datasets layer's own; see ``summary``).
+
+Definitions (so every number is reproducible):
+
+- ``edges``: unique undirected edges; ``boundary_edges`` have one face, ``nonmanifold_edges`` more
+  than two.
+- ``boundary_loops``: connected components of the graph formed by the boundary edges (for a
+  manifold mesh exactly its boundary loops; two loops pinched at one vertex count as one).
+- ``components``: connected components of the faces (sharing a vertex connects); vertices used by
+  no face are counted in ``unreferenced_vertices``, not as components.
+- ``euler`` = V - E + F over referenced vertices; ``genus`` = (2 C - euler - B) / 2, reported only
+  when the mesh is edge- and vertex-manifold and consistently oriented (else None), summed over
+  components.
+- ``vertex_manifold``: every referenced vertex has a single fan of faces (faces around it connected
+  through edges incident to it); ``nonmanifold_vertices`` counts the others.
+- ``oriented``: no directed edge is used twice (adjacent faces agree on orientation).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+
+__all__ = ["summary", "edge_face_counts"]
+
+
+def _n_components(n, a, b):
+    if n == 0:
+        return 0, np.zeros(0, np.int64)
+    g = coo_matrix((np.ones(len(a), np.int8), (a, b)), shape=(n, n))
+    return connected_components(g, directed=False)
+
+
+def _unique_pairs(a, b, **kw):
+    """np.unique of integer pairs via one int64 key (much faster than ``axis=0``)."""
+    base = int(max(a.max(initial=0), b.max(initial=0))) + 1
+    return np.unique(a.astype(np.int64) * base + b, **kw), base
+
+
+def edge_face_counts(faces: np.ndarray):
+    """Unique undirected edges (e, 2) and how many faces use each (e,)."""
+    F = np.asarray(faces, dtype=np.int64)
+    he = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
+    (keys, counts), base = _unique_pairs(he.min(axis=1), he.max(axis=1), return_counts=True)
+    return np.stack([keys // base, keys % base], axis=1), counts
+
+
+def summary(vertices: np.ndarray, faces: np.ndarray) -> dict:
+    """Topology of a triangle mesh.
+
+    Parameters
+    ----------
+    vertices : (n, 3) float
+    faces : (m, 3) int
+
+    Returns
+    -------
+    dict
+        ``vertices, faces, edges, boundary_edges, nonmanifold_edges, boundary_loops, components,
+        euler, genus (int or None), edge_manifold, vertex_manifold, nonmanifold_vertices, oriented,
+        closed, unreferenced_vertices, degenerate_faces, duplicate_faces`` (see module docstring).
+    """
+    V = np.asarray(vertices)
+    F = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
+    n, m = len(V), len(F)
+    used = np.zeros(n, bool)
+    used[F.reshape(-1)] = True
+    n_used = int(used.sum())
+    degenerate = int(np.count_nonzero((F[:, 0] == F[:, 1]) | (F[:, 1] == F[:, 2]) | (F[:, 2] == F[:, 0])))
+    if m:
+        S = np.sort(F, axis=1)
+        key = (S[:, 0] * (n + 1) + S[:, 1]) * (n + 1) + S[:, 2] if n < 2_000_000 else None
+        duplicate = m - (len(np.unique(key)) if key is not None else len(np.unique(S, axis=0)))
+    else:
+        duplicate = 0
+
+    edges, ecount = edge_face_counts(F) if m else (np.zeros((0, 2), np.int64), np.zeros(0, np.int64))
+    bnd = edges[ecount == 1]
+    n_nonman_e = int(np.count_nonzero(ecount > 2))
+
+    # boundary loops: components of the boundary-edge graph (counted over its own vertices)
+    if len(bnd):
+        bv, inv = np.unique(bnd.reshape(-1), return_inverse=True)
+        inv = inv.reshape(-1, 2)
+        loops, _ = _n_components(len(bv), inv[:, 0], inv[:, 1])
+    else:
+        loops = 0
+
+    # face components through shared vertices
+    if m:
+        a = np.repeat(np.arange(m), 3)
+        comps, _ = _n_components(m + n, a, m + F.reshape(-1))
+        comps -= n - n_used  # unreferenced vertices are singleton components of their own
+    else:
+        comps = 0
+
+    # directed-edge reuse = inconsistent orientation (or a duplicate face)
+    he = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]) if m else np.zeros((0, 2), np.int64)
+    oriented = bool(m == 0 or len(_unique_pairs(he[:, 0], he[:, 1])[0]) == len(he))
+
+    nonman_v = _nonmanifold_vertices(F, n, used) if m else 0
+
+    euler = n_used - len(edges) + m
+    manifold = n_nonman_e == 0 and nonman_v == 0
+    genus = None
+    if manifold and oriented and degenerate == 0:
+        g2 = 2 * comps - euler - loops
+        genus = g2 // 2 if g2 % 2 == 0 and g2 >= 0 else None
+    return {
+        "vertices": n,
+        "faces": m,
+        "edges": int(len(edges)),
+        "boundary_edges": int(len(bnd)),
+        "nonmanifold_edges": n_nonman_e,
+        "boundary_loops": int(loops),
+        "components": int(comps),
+        "euler": int(euler),
+        "genus": None if genus is None else int(genus),
+        "edge_manifold": n_nonman_e == 0,
+        "vertex_manifold": nonman_v == 0,
+        "nonmanifold_vertices": int(nonman_v),
+        "oriented": oriented,
+        "closed": len(bnd) == 0 and m > 0,
+        "unreferenced_vertices": int(n - n_used),
+        "degenerate_faces": degenerate,
+        "duplicate_faces": int(duplicate),
+    }
+
+
+def _nonmanifold_vertices(F: np.ndarray, n: int, used: np.ndarray) -> int:
+    """Vertices whose incident faces form more than one fan.
+
+    Nodes are wedges (face, corner); two wedges of the same vertex are joined when their faces share
+    an edge through that vertex. A manifold vertex has exactly one wedge component.
+    """
+    m = len(F)
+    # half-edge h = 3f + k goes from F[f, k] to F[f, (k+1) % 3]; its start wedge is 3f+k, its end
+    # wedge is 3f+(k+1)%3.
+    src = F.reshape(-1)
+    dst = F[:, [1, 2, 0]].reshape(-1)
+    w_src = np.arange(3 * m)
+    w_dst = (np.arange(m)[:, None] * 3 + np.array([1, 2, 0])).reshape(-1)
+    lo, hi = np.minimum(src, dst), np.maximum(src, dst)
+    # wedge at lo-vertex and at hi-vertex for each half-edge
+    w_lo = np.where(src <= dst, w_src, w_dst)
+    w_hi = np.where(src <= dst, w_dst, w_src)
+    order = np.lexsort((hi, lo))
+    lo, hi, w_lo, w_hi = lo[order], hi[order], w_lo[order], w_hi[order]
+    same = (lo[1:] == lo[:-1]) & (hi[1:] == hi[:-1])  # consecutive half-edges on one edge
+    a = np.concatenate([w_lo[:-1][same], w_hi[:-1][same]])
+    b = np.concatenate([w_lo[1:][same], w_hi[1:][same]])
+    _, labels = _n_components(3 * m, a, b)
+    keys, base = _unique_pairs(src, labels)
+    fans = np.bincount(keys // base, minlength=n)
+    return int(np.count_nonzero(fans[used] > 1))
