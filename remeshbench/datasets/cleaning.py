@@ -79,12 +79,7 @@ def clean(vertices, faces, *, merge_tolerance: float = 0.0, drop_zero_area: bool
 
     # 1. merge duplicate vertices, keeping the first occurrence and the original order
     key = V if merge_tolerance <= 0 else np.round(V / merge_tolerance)
-    if len(V):
-        _, first, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
-        inverse = inverse.reshape(-1)
-        rep_of = first[inverse]  # representative (first) input index of every vertex
-    else:
-        rep_of = np.zeros(0, np.int64)
+    rep_of = _first_of_equal_rows(key)  # representative (first) input index of every vertex
     rep.merged_vertices = int(len(V) - len(np.unique(rep_of)))
     F = rep_of[F] if len(F) else F
 
@@ -101,7 +96,10 @@ def clean(vertices, faces, *, merge_tolerance: float = 0.0, drop_zero_area: bool
 
     # 3. duplicate faces (same three vertices in any order); keep the first
     if len(F):
-        _, keep = np.unique(np.sort(F, axis=1), axis=0, return_index=True)
+        S = np.sort(F, axis=1)
+        n = len(V) + 1
+        key = (S[:, 0] * n + S[:, 1]) * n + S[:, 2] if n < 2_000_000 else S
+        _, keep = np.unique(key, axis=0 if key.ndim == 2 else None, return_index=True)
         keep.sort()
         rep.duplicate_faces = int(len(F) - len(keep))
         F = F[keep]
@@ -117,3 +115,19 @@ def clean(vertices, faces, *, merge_tolerance: float = 0.0, drop_zero_area: bool
     rep.vertex_map = new_index[rep_of] if len(V) else new_index
     rep.vertices_out, rep.faces_out = len(V_out), len(F_out)
     return V_out, F_out, rep
+
+
+def _first_of_equal_rows(key: np.ndarray) -> np.ndarray:
+    """For each row, the index of the first row equal to it (sort-based; stable, so the smallest)."""
+    n = len(key)
+    if n == 0:
+        return np.zeros(0, np.int64)
+    order = np.lexsort(key.T[::-1])  # stable: equal rows keep their input order
+    srt = key[order]
+    start = np.ones(n, bool)
+    start[1:] = np.any(srt[1:] != srt[:-1], axis=1)
+    group = np.cumsum(start) - 1
+    first_in_group = order[np.flatnonzero(start)]
+    rep = np.empty(n, np.int64)
+    rep[order] = first_in_group[group]
+    return rep

@@ -28,7 +28,7 @@ GENERATORS = {
     "open_patch": ("open curved patch", ("open",), {"genus": 0, "boundary_loops": 1, "components": 1}),
     "cad_cylinder": ("capped cylinder with sharp rims", ("cad", "closed"), {"genus": 0, "boundary_loops": 0, "components": 1}),
     "cad_box": ("box with sharp edges and long thin triangles", ("cad", "closed"), {"genus": 0, "boundary_loops": 0, "components": 1}),
-    "cad_bracket": ("bracket-like CAD part", ("cad", "closed"), {"boundary_loops": 0, "components": 1}),
+    "cad_gear": ("extruded gear with sharp teeth and fan caps", ("cad", "closed"), {"genus": 0, "boundary_loops": 0, "components": 1}),
 }  # fmt: skip
 
 _ID = re.compile(r"^procedural/([a-z0-9_]+)-n(\d+)(?:-s(\d+))?$")

@@ -46,7 +46,7 @@ SCALING_SIZES = (5_000, 10_000, 50_000, 100_000, 1_000_000)  # Table 5's inputs 
 # (generator, vertices) of the procedural members; seed 0 throughout.
 _BUILTIN_PROCEDURAL = (
     ("sphere", 10_000), ("torus", 20_000), ("torus_knot", 50_000), ("genus3", 30_000),
-    ("open_patch", 15_000), ("cad_box", 10_000), ("cad_cylinder", 12_000), ("cad_bracket", 20_000),
+    ("open_patch", 15_000), ("cad_box", 10_000), ("cad_cylinder", 12_000), ("cad_gear", 20_000),
 )  # fmt: skip
 _BUILTIN_PACKAGED = ("pymeshlab/bunny", "pymeshfix/stanford-bunny", "pymeshlab/airplane", "pymeshlab/face-rangemap")
 _QUICK_PROCEDURAL = (("sphere", 2_000), ("torus", 3_000), ("torus_knot", 5_000), ("cad_box", 2_000), ("open_patch", 2_000))  # fmt: skip

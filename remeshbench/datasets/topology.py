@@ -32,10 +32,21 @@ def _n_components(n, a, b):
     return connected_components(g, directed=False)
 
 
-def _unique_pairs(a, b, **kw):
-    """np.unique of integer pairs via one int64 key (much faster than ``axis=0``)."""
+def _unique_sorted(keys, return_counts=False):
+    """Sort-based unique of a 1-D int array (numpy's hash-based unique is far slower on big meshes)."""
+    s = np.sort(keys, kind="stable")
+    first = np.ones(len(s), bool)
+    first[1:] = s[1:] != s[:-1]
+    if not return_counts:
+        return s[first]
+    starts = np.flatnonzero(first)
+    return s[starts], np.diff(np.append(starts, len(s)))
+
+
+def _unique_pairs(a, b, return_counts=False):
+    """Unique integer pairs via one int64 key ``a * base + b`` (much faster than ``axis=0``)."""
     base = int(max(a.max(initial=0), b.max(initial=0))) + 1
-    return np.unique(a.astype(np.int64) * base + b, **kw), base
+    return _unique_sorted(a.astype(np.int64) * base + b, return_counts), base
 
 
 def edge_face_counts(faces: np.ndarray):
@@ -71,7 +82,7 @@ def summary(vertices: np.ndarray, faces: np.ndarray) -> dict:
     if m:
         S = np.sort(F, axis=1)
         key = (S[:, 0] * (n + 1) + S[:, 1]) * (n + 1) + S[:, 2] if n < 2_000_000 else None
-        duplicate = m - (len(np.unique(key)) if key is not None else len(np.unique(S, axis=0)))
+        duplicate = m - (len(_unique_sorted(key)) if key is not None else len(np.unique(S, axis=0)))
     else:
         duplicate = 0
 
