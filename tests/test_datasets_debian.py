@@ -120,3 +120,17 @@ def test_wrong_deb_and_env_cache(tmp_path, monkeypatch):
     assert not (tmp_path / "c" / "debian" / "cgal").exists()  # nothing half-installed
     monkeypatch.setenv("REMESHBENCH_CACHE", str(tmp_path / "envcache"))
     assert debian.cache_dir() == tmp_path / "envcache"
+
+
+def test_real_installed_sources_load_if_present():
+    """When `remeshbench datasets install cgal/glmark2` was run on this machine, every file loads
+    (CGAL's b9.ply is a point cloud: reported, not raised)."""
+    if debian.installed_manifest("cgal") is None and debian.installed_manifest("glmark2") is None:
+        pytest.skip("no Debian source installed in the default cache")
+    if debian.installed_manifest("cgal") is not None:
+        meshes, failures = datasets.suite("cgal").load()
+        assert len(meshes) + len(failures) == 143
+        assert [(f.id, f.error) for f in failures] == [("cgal/b9", "MeshFileError")]
+    if debian.installed_manifest("glmark2") is not None:
+        t = datasets.get("glmark2/bunny").load().topology
+        assert (t["vertices"], t["genus"], t["closed"]) == (34835, 0, True)

@@ -217,3 +217,73 @@ def test_shared_hand_reads_in_file_order():
     assert m.vertices.shape == (20470, 3) and m.faces.shape == (40936, 3)
     first = next(ln for ln in hand.read_text().splitlines() if ln.startswith("v "))
     np.testing.assert_array_equal(m.vertices[0], [float(t) for t in first.split()[1:4]])
+
+
+def test_ply_big_endian_extra_properties_and_element_order(tmp_path):
+    V = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], ">f8")
+    head = (
+        "ply\nformat binary_big_endian 1.0\ncomment faces first\n"
+        "element face 4\nproperty list uint8 uint32 vertex_index\nproperty uchar flags\n"
+        "element vertex 4\nproperty double x\nproperty double y\nproperty double z\nproperty uchar red\n"
+        "end_header\n"
+    )
+    F = [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]]
+    body = b"".join(bytes([3]) + np.array(f, ">u4").tobytes() + bytes([7]) for f in F)
+    body += b"".join(v.tobytes() + bytes([255]) for v in V)
+    p = tmp_path / "be.ply"
+    p.write_bytes(head.encode() + body)
+    m = read_mesh(p)
+    assert m.encoding == "binary_big_endian" and m.faces.tolist() == F
+    np.testing.assert_array_equal(m.vertices, V.astype(float))
+
+
+def test_ply_point_cloud_has_no_faces(tmp_path):
+    p = tmp_path / "pc.ply"
+    p.write_text("ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
+                 "property float z\nend_header\n0 0 0\n1 1 1\n")
+    expect(p, "no faces")
+
+
+def test_binary_stl_starting_with_solid(tmp_path):
+    # some exporters write "solid" into the binary header: the size check must win
+    V, F = tetra()
+    p = write_mesh(tmp_path / "s.stl", V, F)
+    data = bytearray(p.read_bytes())
+    data[:5] = b"solid"
+    p.write_bytes(bytes(data))
+    m = read_mesh(p)
+    assert m.encoding == "binary" and m.faces.shape == (4, 3)
+
+
+def test_crlf_and_comments_obj(tmp_path):
+    p = tmp_path / "crlf.obj"
+    p.write_bytes(b"# c\r\nmtllib x.mtl\r\no thing\r\nv 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\nvn 0 0 1\r\nusemtl m\r\nf 1//1 2//1 3//1\r\nl 1 2\r\n")
+    m = read_mesh(p)
+    assert m.faces.tolist() == [[0, 1, 2]] and any("line/point" in n for n in m.notes)
+
+
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+
+@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(
+    name=st.sampled_from(["m.obj", "m.off", "m.ply", "m.stl", "a.ply", "a.stl"]),
+    cut=st.floats(0, 1),
+    flips=st.lists(st.tuples(st.floats(0, 1), st.integers(0, 255)), max_size=4),
+)
+def test_damaged_files_only_raise_mesh_file_error(tmp_path, name, cut, flips):
+    V, F = tetra()
+    p = write_mesh(tmp_path / name, V, F, ascii=name.startswith("a"))
+    data = bytearray(p.read_bytes())
+    for where, byte in flips:
+        data[int(where * (len(data) - 1))] = byte
+    p.write_bytes(bytes(data[: max(1, int(cut * len(data)))]))
+    try:
+        m = read_mesh(p)
+    except MeshFileError as err:
+        assert err.path == str(p)
+    else:  # whatever was read is a valid indexed triangle mesh
+        assert m.faces.ndim == 2 and m.faces.shape[1] == 3 and len(m.faces) > 0
+        assert m.faces.min() >= 0 and m.faces.max() < len(m.vertices)
+        assert np.isfinite(m.vertices).all()
