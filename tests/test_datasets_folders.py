@@ -78,6 +78,10 @@ def test_paper_shrec_resolves_names(tmp_path):
     assert suite.ids() == ["shrec/ant", "shrec/spider"]
     assert suite.entries[0].load().path == str(tmp_path / "a" / "Ant.off")
     assert len(suite.missing) == 8
+    write_mesh(tmp_path / "shrec07" / "81.off", V, F)  # numbered collections: pin by path
+    pinned = datasets.suite("paper-shrec", root=tmp_path, instances={"ant": "shrec07/81.off", "bird": "nope.off"})
+    assert pinned.entries[0].load().path == str(tmp_path / "shrec07" / "81.off")
+    assert any(m.id == "shrec/bird" and "nope.off does not exist" in m.reason for m in pinned.missing)
 
 
 def test_paper_shrec_hand_from_shared_data():
@@ -86,6 +90,15 @@ def test_paper_shrec_hand_from_shared_data():
     meshes, failures = datasets.suite("paper-shrec", root=SHARED / "data").load()
     assert [m.id for m in meshes] == ["shrec/hand"] and len(failures) == 9
     assert meshes[0].topology["vertices"] == 20470 and meshes[0].topology["genus"] == 0
+
+
+def test_loaded_info_is_json(tmp_path):
+    import json
+
+    write_mesh(tmp_path / "m.obj", V, F)
+    m = datasets.get(f"file:{tmp_path / 'm.obj'}").load()
+    assert json.loads(json.dumps(m.info()))["topology"]["genus"] == 0
+    assert json.loads(json.dumps(datasets.suite("quick").info()))["name"] == "quick"
 
 
 def test_thingi10k_and_shrec_collections(tmp_path):

@@ -84,7 +84,8 @@ def suite(name: str, *, root=None, seed: int = 0, **options) -> Suite:
     seed : int
         Seed of the procedural members.
     **options
-        ``paper-modelnet``: ``split`` ("test"), ``instances`` ({class: file stem}); ``modelnet``:
+        ``paper-modelnet``: ``split`` ("test"), ``instances`` ({class: file stem}); ``paper-shrec``:
+        ``instances`` ({model: path relative to root}); ``modelnet``:
         ``classes``, ``splits``; ``scaling``: ``sizes``; ``cgal``/``glmark2``: ``cache``.
     """
     if name not in SUITES:
@@ -106,7 +107,7 @@ def suite(name: str, *, root=None, seed: int = 0, **options) -> Suite:
         missing = [] if entries else [SuiteFailure(name, debian.not_installed_reason(name), "NotInstalled")]
         return Suite(name, desc, entries, missing)
     if name == "paper-shrec":
-        return _paper_shrec(root)
+        return _paper_shrec(root, options.get("instances") or {})
     if name == "paper-modelnet":
         return _paper_modelnet(root, options.get("split", "test"), options.get("instances") or {})
     if name == "shrec":
@@ -127,10 +128,12 @@ def _packaged(mesh_id):
     return _entry(mesh_id)
 
 
-def _paper_shrec(root) -> Suite:
+def _paper_shrec(root, instances: dict) -> Suite:
     """Match each paper model to a file whose stem equals its name (case-insensitive) anywhere under
     the SHREC folder; failing that, a stem starting with the name then ``_``, ``-`` or a digit
-    (first in sorted order). A model not found is listed in ``missing``, never dropped silently."""
+    (first in sorted order). ``instances[model]`` (a path relative to the folder, e.g. ``"81.off"``
+    for a numbered SHREC collection) overrides the match. A model not found is listed in
+    ``missing``, never dropped silently."""
     r = folders.collection_root("shrec", root)
     desc = SUITES["paper-shrec"]
     if r is None or not r.is_dir():
@@ -139,16 +142,27 @@ def _paper_shrec(root) -> Suite:
     files = folders._mesh_files(r)
     entries, missing = [], []
     for model in PAPER_SHREC_MODELS:
-        exact = [p for p in files if p.stem.lower() == model]
-        loose = [p for p in files if p.stem.lower().startswith(model) and p.stem[len(model) : len(model) + 1] in ("_", "-") + tuple("0123456789")]
-        hits = exact or loose
-        if not hits:
-            missing.append(SuiteFailure(f"shrec/{model}", f"paper model '{model}' not found under {r}", "MissingModel"))
+        path, why = _find_shrec_model(model, r, files, instances)
+        if path is None:
+            missing.append(SuiteFailure(f"shrec/{model}", why, "MissingModel"))
             continue
-        entry = folders.file_entry(hits[0], source="shrec", mesh_id=f"shrec/{model}",
-                                   description=f"paper SHREC model '{model}': {hits[0]}")  # fmt: skip
-        entries.append(entry)
+        entries.append(folders.file_entry(path, source="shrec", mesh_id=f"shrec/{model}",
+                                          description=f"paper SHREC model '{model}': {path}"))  # fmt: skip
     return Suite("paper-shrec", desc, entries, missing)
+
+
+def _find_shrec_model(model: str, root: Path, files: list, instances: dict):
+    """(path, None) for the file of a paper model, or (None, reason)."""
+    if model in instances:
+        p = root / instances[model]
+        return (p, None) if p.is_file() else (None, f"paper model '{model}': {p} does not exist")
+    exact = [p for p in files if p.stem.lower() == model]
+    loose = [
+        p for p in files
+        if p.stem.lower().startswith(model) and p.stem[len(model) : len(model) + 1] in ("_", "-", *"0123456789")
+    ]  # fmt: skip
+    hits = exact or loose
+    return (hits[0], None) if hits else (None, f"paper model '{model}' not found under {root}")
 
 
 def _paper_modelnet(root, split: str, instances: dict) -> Suite:
