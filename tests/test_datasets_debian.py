@@ -122,6 +122,7 @@ def test_wrong_deb_and_env_cache(tmp_path, monkeypatch):
     assert debian.cache_dir() == tmp_path / "envcache"
 
 
+@pytest.mark.slow
 def test_real_installed_sources_load_if_present():
     """When `remeshbench datasets install cgal/glmark2` was run on this machine, every file loads
     (CGAL's b9.ply is a point cloud: reported, not raised)."""
