@@ -63,7 +63,7 @@ def test_packaged_cleaning_recorded_and_file_untouched():
     assert m.sha256_arrays != datasets.array_sha256(*__import__("remeshbench.io").io.read_mesh(path))
 
 
-@pytest.mark.parametrize("gen", sorted(datasets.GENERATORS))
+@pytest.mark.parametrize("gen", sorted(datasets.PROCEDURAL_SHAPES))
 def test_procedural_deterministic_and_sized(gen):
     n = 3000
     a = datasets.get(f"procedural/{gen}-n{n}-s7").load()

@@ -27,7 +27,7 @@ from .entries import (
     file_sha256,
 )
 from .folders import folder_entries, modelnet_entries, shrec_entries, thingi10k_entries
-from .procedural_source import GENERATORS, procedural_entry
+from .procedural_source import PROCEDURAL_SHAPES, procedural_entry
 from .suites import (
     PAPER_MODELNET_CLASSES,
     PAPER_SHREC_MODELS,
@@ -42,7 +42,7 @@ from .topology import summary as topology_summary
 __all__ = [
     "CleanReport", "clean", "cache_dir", "install", "install_from_deb", "DatasetUnavailableError",
     "LoadedMesh", "MeshEntry", "RawMesh", "Suite", "SuiteFailure", "array_sha256", "file_sha256",
-    "folder_entries", "modelnet_entries", "shrec_entries", "thingi10k_entries", "GENERATORS",
+    "folder_entries", "modelnet_entries", "shrec_entries", "thingi10k_entries", "PROCEDURAL_SHAPES",
     "procedural_entry", "PAPER_MODELNET_CLASSES", "PAPER_SHREC_MODELS", "SCALING_SIZES", "get",
     "list_entries", "list_suites", "suite", "topology_summary",
 ]  # fmt: skip
