@@ -1,7 +1,8 @@
 // Closest-point queries on a fixed triangle soup (the remesher's input surface) and nearest-vertex
 // queries on a fixed point set.
 //
-// Preconditions: all coordinates finite; face indices in range (checked by the caller).
+// Preconditions: all coordinates finite and face indices in range; both are checked by the
+// constructors, which throw InvalidInput naming the offending vertex/face.
 // Both structures are immutable after construction, so concurrent queries from several threads are
 // safe.
 #pragma once
@@ -63,6 +64,17 @@ class PointKdTree {
 };
 
 // Exact closest point of p on triangle (a, b, c) (Ericson, Real-Time Collision Detection 5.1.5).
+// bary are the weights of (a, b, c); face is left at -1. Degenerate (zero-area) triangles fall back
+// to the closest point on their three edges, so the result is always finite for finite input.
 ClosestHit closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
+
+// Batch queries, parallel over the points with rb::parallel_for (results do not depend on the
+// thread count). Throws InvalidInput naming the first non-finite query point (checked before any
+// thread starts, so no exception escapes a worker).
+// hints (optional, empty or one per point) seed each query via closest(p, hint); a hint outside
+// [0, size()) is ignored.
+std::vector<ClosestHit> closest_points(const AABBTree& tree, const std::vector<Vec3>& P, int threads,
+                                       const std::vector<Index>& hints = {});
+std::vector<Index> nearest_points(const PointKdTree& tree, const std::vector<Vec3>& P, int threads);
 
 }  // namespace rb

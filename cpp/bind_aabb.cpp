@@ -1,6 +1,73 @@
-// Python bindings for the aabb topic (thin wrappers only; logic lives in the core files).
+// Python bindings for the aabb topic (thin wrappers only; logic lives in aabb.cpp).
+#include <nanobind/stl/optional.h>
+#include <nanobind/stl/tuple.h>
+
+#include <optional>
+
+#include "aabb.h"
 #include "bind_util.h"
 
 namespace nb = nanobind;
+using namespace rb::bind;
 
-void bind_aabb(nb::module_& m) {}
+namespace {
+
+std::vector<rb::Vec3> points_from_array(const VertsIn& P) {
+  std::vector<rb::Vec3> out(P.shape(0));
+  const double* p = P.data();
+  for (size_t i = 0; i < out.size(); ++i) out[i] = rb::Vec3(p[3 * i], p[3 * i + 1], p[3 * i + 2]);
+  return out;
+}
+
+using IndicesIn = nb::ndarray<const int32_t, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+
+nb::tuple closest_points(const VertsIn& V, const FacesIn& F, const VertsIn& P, int threads,
+                         std::optional<IndicesIn> hints) {
+  rb::TriMesh mesh = mesh_from_arrays(V, F);
+  std::vector<rb::Vec3> queries = points_from_array(P);
+  std::vector<rb::Index> hint_faces;
+  if (hints) hint_faces.assign(hints->data(), hints->data() + hints->shape(0));
+  std::vector<rb::ClosestHit> hits;
+  {
+    nb::gil_scoped_release release;
+    rb::AABBTree tree(mesh.V, mesh.F);
+    hits = rb::closest_points(tree, queries, threads, hint_faces);
+  }
+  size_t k = hits.size();
+  std::vector<double> pts(3 * k), bary(3 * k), d2(k);
+  std::vector<int32_t> faces(k);
+  for (size_t i = 0; i < k; ++i) {
+    for (int c = 0; c < 3; ++c) {
+      pts[3 * i + c] = hits[i].point[c];
+      bary[3 * i + c] = hits[i].bary[c];
+    }
+    faces[i] = hits[i].face;
+    d2[i] = hits[i].sqdist;
+  }
+  return nb::make_tuple(to_numpy(std::move(pts), {k, 3}), to_numpy(std::move(faces)),
+                        to_numpy(std::move(bary), {k, 3}), to_numpy(std::move(d2)));
+}
+
+I32Array nearest_vertices(const VertsIn& V, const VertsIn& P, int threads) {
+  std::vector<rb::Vec3> pts = points_from_array(V), queries = points_from_array(P);
+  std::vector<rb::Index> idx;
+  {
+    nb::gil_scoped_release release;
+    rb::PointKdTree tree(pts);
+    idx = rb::nearest_points(tree, queries, threads);
+  }
+  return to_numpy(std::move(idx));
+}
+
+}  // namespace
+
+void bind_aabb(nb::module_& m) {
+  m.def("closest_points", &closest_points, nb::arg("V"), nb::arg("F"), nb::arg("P"),
+        nb::arg("threads") = 0, nb::arg("hints") = nb::none(),
+        "Closest points on the triangles (V, F) to the query points P (k, 3).\n"
+        "Returns (points (k, 3), faces (k,) int32, bary (k, 3), sqdist (k,)); ties resolve to the\n"
+        "lowest face index. hints (k,) int32 optionally seeds each query with a nearby face (same\n"
+        "result, faster). Raises InvalidInputError on an empty F or non-finite input.");
+  m.def("nearest_vertices", &nearest_vertices, nb::arg("V"), nb::arg("P"), nb::arg("threads") = 0,
+        "Index (k,) int32 of the nearest point of V to each query point (ties: lowest index).");
+}

@@ -1,0 +1,318 @@
+// Closest-point BVH over triangles and a kd-tree over points (see aabb.h).
+//
+// Determinism: both trees are built by sorting on (coordinate, index) keys, so the layout depends
+// only on the input. Ties between equidistant candidates resolve to the lowest face / point index;
+// traversal prunes a subtree only when its box is STRICTLY farther than the best candidate, so tied
+// candidates are never skipped and closest(p) == closest(p, any_hint).
+#include "aabb.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <string>
+
+#include "errors.h"
+#include "parallel.h"
+
+namespace rb {
+
+namespace {
+
+constexpr Index kLeafSize = 6;  // triangles per BVH leaf
+
+bool finite(const Vec3& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }
+
+// Squared distance from p to the axis-aligned box [lo, hi] (0 inside).
+inline double box_sqdist(const Vec3& p, const Vec3& lo, const Vec3& hi) {
+  double d2 = 0;
+  for (int k = 0; k < 3; ++k) {
+    double v = p[k];
+    double d = v < lo[k] ? lo[k] - v : (v > hi[k] ? v - hi[k] : 0.0);
+    d2 += d * d;
+  }
+  return d2;
+}
+
+// Candidate c beats best: strictly closer, or equally close with a lower face index.
+inline bool better(double d2, Index face, const ClosestHit& best) {
+  return d2 < best.sqdist || (d2 == best.sqdist && face < best.face);
+}
+
+// Closest point on segment [a, b]; t is the weight of b.
+inline Vec3 closest_on_segment(const Vec3& p, const Vec3& a, const Vec3& b, double& t) {
+  Vec3 ab = b - a;
+  double l2 = sqnorm(ab);
+  t = l2 > 0 ? std::clamp(dot(p - a, ab) / l2, 0.0, 1.0) : 0.0;
+  return a + ab * t;
+}
+
+ClosestHit make_hit(const Vec3& p, const Vec3& q, double u, double v, double w) {
+  ClosestHit h;
+  h.point = q;
+  h.bary[0] = u;
+  h.bary[1] = v;
+  h.bary[2] = w;
+  h.sqdist = sqnorm(p - q);
+  return h;
+}
+
+void check_vertices(const std::vector<Vec3>& V, const char* what) {
+  for (size_t i = 0; i < V.size(); ++i)
+    if (!finite(V[i]))
+      throw InvalidInput(std::string(what) + " " + std::to_string(i) + " has a non-finite coordinate");
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+ClosestHit closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  // Voronoi-region walk of Ericson 5.1.5: vertex regions, edge regions, then the interior.
+  Vec3 ab = b - a, ac = c - a, ap = p - a;
+  double d1 = dot(ab, ap), d2 = dot(ac, ap);
+  if (d1 <= 0 && d2 <= 0) return make_hit(p, a, 1, 0, 0);
+
+  Vec3 bp = p - b;
+  double d3 = dot(ab, bp), d4 = dot(ac, bp);
+  if (d3 >= 0 && d4 <= d3) return make_hit(p, b, 0, 1, 0);
+
+  double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0 && d1 - d3 > 0) {
+    double v = d1 / (d1 - d3);
+    return make_hit(p, a + ab * v, 1 - v, v, 0);
+  }
+
+  Vec3 cp = p - c;
+  double d5 = dot(ab, cp), d6 = dot(ac, cp);
+  if (d6 >= 0 && d5 <= d6) return make_hit(p, c, 0, 0, 1);
+
+  double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0 && d2 - d6 > 0) {
+    double w = d2 / (d2 - d6);
+    return make_hit(p, a + ac * w, 1 - w, 0, w);
+  }
+
+  double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0 && (d4 - d3) + (d5 - d6) > 0) {
+    double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    return make_hit(p, b + (c - b) * w, 0, 1 - w, w);
+  }
+
+  double sum = va + vb + vc;
+  if (sum > 0 && va >= 0 && vb >= 0 && vc >= 0) {
+    double v = vb / sum, w = vc / sum;
+    return make_hit(p, a + ab * v + ac * w, 1 - v - w, v, w);
+  }
+
+  // Degenerate triangle (collinear or coincident corners): best of the three edges.
+  double t;
+  ClosestHit best = make_hit(p, closest_on_segment(p, a, b, t), 1 - t, t, 0);
+  ClosestHit h = make_hit(p, closest_on_segment(p, b, c, t), 0, 1 - t, t);
+  if (h.sqdist < best.sqdist) best = h;
+  h = make_hit(p, closest_on_segment(p, c, a, t), t, 0, 1 - t);
+  if (h.sqdist < best.sqdist) best = h;
+  return best;
+}
+
+// ---------------------------------------------------------------------------------------------
+AABBTree::AABBTree(const std::vector<Vec3>& V, const std::vector<std::array<Index, 3>>& F)
+    : verts_(V), faces_(F) {
+  check_vertices(V, "vertex");
+  const Index nv = static_cast<Index>(V.size());
+  for (size_t f = 0; f < F.size(); ++f)
+    for (int k = 0; k < 3; ++k)
+      if (F[f][k] < 0 || F[f][k] >= nv)
+        throw InvalidInput("face " + std::to_string(f) + " has vertex index " + std::to_string(F[f][k]) +
+                           " outside [0, " + std::to_string(nv) + ")");
+  const Index m = size();
+  if (m == 0) return;
+
+  std::vector<Vec3> lo(m), hi(m), centroid(m);
+  for (Index f = 0; f < m; ++f) {
+    const Vec3 &a = V[F[f][0]], &b = V[F[f][1]], &c = V[F[f][2]];
+    lo[f] = vmin(a, vmin(b, c));
+    hi[f] = vmax(a, vmax(b, c));
+    centroid[f] = (a + b + c) / 3.0;
+  }
+  order_.resize(m);
+  std::iota(order_.begin(), order_.end(), 0);
+  nodes_.reserve(2 * (m / kLeafSize + 1));
+
+  // Top-down median split on the longest axis of the centroid bounds; explicit stack, children are
+  // created before being filled so that node indices do not depend on recursion order.
+  struct Task {
+    Index node, begin, end;
+  };
+  nodes_.push_back(Node{});
+  std::vector<Task> stack{{0, 0, m}};
+  while (!stack.empty()) {
+    Task t = stack.back();
+    stack.pop_back();
+    Node nd;
+    nd.lo = lo[order_[t.begin]];
+    nd.hi = hi[order_[t.begin]];
+    Vec3 clo = centroid[order_[t.begin]], chi = clo;
+    for (Index i = t.begin; i < t.end; ++i) {
+      Index f = order_[i];
+      nd.lo = vmin(nd.lo, lo[f]);
+      nd.hi = vmax(nd.hi, hi[f]);
+      clo = vmin(clo, centroid[f]);
+      chi = vmax(chi, centroid[f]);
+    }
+    // Pad by a few ulps of the scene scale, so a closest point computed with rounding never lies
+    // outside the box of its triangle (strict pruning then cannot drop a tied candidate).
+    double pad = 1e-12 * (1.0 + std::fmax(std::fabs(nd.lo.x), std::fmax(std::fabs(nd.hi.x),
+                          std::fmax(std::fmax(std::fabs(nd.lo.y), std::fabs(nd.hi.y)),
+                                    std::fmax(std::fabs(nd.lo.z), std::fabs(nd.hi.z))))));
+    nd.lo -= Vec3(pad, pad, pad);
+    nd.hi += Vec3(pad, pad, pad);
+    nd.begin = t.begin;
+    nd.end = t.end;
+    Vec3 ext = chi - clo;
+    int axis = ext.x >= ext.y && ext.x >= ext.z ? 0 : (ext.y >= ext.z ? 1 : 2);
+    if (t.end - t.begin > kLeafSize && ext[axis] > 0) {
+      Index mid = t.begin + (t.end - t.begin) / 2;
+      std::nth_element(order_.begin() + t.begin, order_.begin() + mid, order_.begin() + t.end,
+                       [&](Index i, Index j) {
+                         double ci = centroid[i][axis], cj = centroid[j][axis];
+                         return ci < cj || (ci == cj && i < j);
+                       });
+      nd.left = static_cast<Index>(nodes_.size());
+      nd.right = nd.left + 1;
+      nodes_.push_back(Node{});
+      nodes_.push_back(Node{});
+      stack.push_back({nd.right, mid, t.end});
+      stack.push_back({nd.left, t.begin, mid});
+    }
+    nodes_[t.node] = nd;
+  }
+}
+
+void AABBTree::query(Index node, const Vec3& p, ClosestHit& best) const {
+  const Node& nd = nodes_[node];
+  if (nd.left < 0) {
+    for (Index i = nd.begin; i < nd.end; ++i) {
+      Index f = order_[i];
+      const auto& t = faces_[f];
+      // Cheap reject on this triangle's own box; the relative slack keeps the reject conservative
+      // under rounding, so it never changes which of two tied faces wins.
+      Vec3 a = verts_[t[0]], b = verts_[t[1]], c = verts_[t[2]];
+      if (box_sqdist(p, vmin(a, vmin(b, c)), vmax(a, vmax(b, c))) > best.sqdist * (1 + 1e-9)) continue;
+      ClosestHit h = closest_point_on_triangle(p, a, b, c);
+      if (better(h.sqdist, f, best)) {
+        h.face = f;
+        best = h;
+      }
+    }
+    return;
+  }
+  const Node &l = nodes_[nd.left], &r = nodes_[nd.right];
+  double dl = box_sqdist(p, l.lo, l.hi), dr = box_sqdist(p, r.lo, r.hi);
+  Index first = nd.left, second = nd.right;
+  if (dr < dl) {
+    std::swap(first, second);
+    std::swap(dl, dr);
+  }
+  if (dl <= best.sqdist) query(first, p, best);
+  if (dr <= best.sqdist) query(second, p, best);
+}
+
+ClosestHit AABBTree::closest(const Vec3& p) const { return closest(p, -1); }
+
+ClosestHit AABBTree::closest(const Vec3& p, Index hint_face) const {
+  if (nodes_.empty()) throw InvalidInput("closest-point query on an empty triangle set");
+  if (!finite(p)) throw InvalidInput("closest-point query at a non-finite point");
+  ClosestHit best;
+  best.sqdist = INFINITY;
+  best.face = std::numeric_limits<Index>::max();
+  if (hint_face >= 0 && hint_face < size()) {
+    const auto& t = faces_[hint_face];
+    best = closest_point_on_triangle(p, verts_[t[0]], verts_[t[1]], verts_[t[2]]);
+    best.face = hint_face;
+  }
+  query(0, p, best);
+  return best;
+}
+
+std::vector<ClosestHit> closest_points(const AABBTree& tree, const std::vector<Vec3>& P, int threads,
+                                       const std::vector<Index>& hints) {
+  if (tree.size() == 0) throw InvalidInput("closest-point query on an empty triangle set");
+  check_vertices(P, "query point");
+  if (!hints.empty() && hints.size() != P.size())
+    throw InvalidInput("closest_points: " + std::to_string(hints.size()) + " hints for " +
+                       std::to_string(P.size()) + " query points");
+  std::vector<ClosestHit> out(P.size());
+  parallel_for(0, static_cast<int64_t>(P.size()), threads, [&](int64_t i) {
+    out[i] = hints.empty() ? tree.closest(P[i]) : tree.closest(P[i], hints[i]);
+  }, 1024);
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+PointKdTree::PointKdTree(const std::vector<Vec3>& points) : pts_(points) {
+  check_vertices(points, "point");
+  order_.resize(pts_.size());
+  std::iota(order_.begin(), order_.end(), 0);
+  nodes_.reserve(pts_.size());
+  if (!pts_.empty()) root_ = build(0, static_cast<Index>(pts_.size()), 0);
+}
+
+// One node per point: the median along the axis of largest spread, (coordinate, index) order.
+Index PointKdTree::build(Index begin, Index end, int depth) {
+  if (begin >= end) return -1;
+  Vec3 lo = pts_[order_[begin]], hi = lo;
+  for (Index i = begin; i < end; ++i) {
+    lo = vmin(lo, pts_[order_[i]]);
+    hi = vmax(hi, pts_[order_[i]]);
+  }
+  Vec3 ext = hi - lo;
+  int axis = ext.x >= ext.y && ext.x >= ext.z ? 0 : (ext.y >= ext.z ? 1 : 2);
+  Index mid = begin + (end - begin) / 2;
+  std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end,
+                   [&](Index i, Index j) {
+                     double ci = pts_[i][axis], cj = pts_[j][axis];
+                     return ci < cj || (ci == cj && i < j);
+                   });
+  Index id = static_cast<Index>(nodes_.size());
+  nodes_.push_back(Node{order_[mid], -1, -1, axis});
+  Index l = build(begin, mid, depth + 1);
+  Index r = build(mid + 1, end, depth + 1);
+  nodes_[id].left = l;
+  nodes_[id].right = r;
+  return id;
+}
+
+void PointKdTree::query(Index node, const Vec3& p, Index& best, double& best_d2) const {
+  if (node < 0) return;
+  const Node& nd = nodes_[node];
+  double d2 = sqnorm(p - pts_[nd.point]);
+  if (d2 < best_d2 || (d2 == best_d2 && nd.point < best)) {
+    best = nd.point;
+    best_d2 = d2;
+  }
+  double diff = p[nd.axis] - pts_[nd.point][nd.axis];
+  Index near = diff < 0 ? nd.left : nd.right, far = diff < 0 ? nd.right : nd.left;
+  query(near, p, best, best_d2);
+  if (diff * diff <= best_d2) query(far, p, best, best_d2);
+}
+
+Index PointKdTree::nearest(const Vec3& p) const {
+  if (root_ < 0) throw InvalidInput("nearest-point query on an empty point set");
+  if (!finite(p)) throw InvalidInput("nearest-point query at a non-finite point");
+  Index best = std::numeric_limits<Index>::max();
+  double best_d2 = INFINITY;
+  query(root_, p, best, best_d2);
+  return best;
+}
+
+std::vector<Index> nearest_points(const PointKdTree& tree, const std::vector<Vec3>& P, int threads) {
+  check_vertices(P, "query point");
+  std::vector<Index> out(P.size());
+  if (P.empty()) return out;
+  tree.nearest(P[0]);  // throws (in this thread) if the tree is empty
+  parallel_for(0, static_cast<int64_t>(P.size()), threads,
+               [&](int64_t i) { out[i] = tree.nearest(P[i]); }, 1024);
+  return out;
+}
+
+}  // namespace rb

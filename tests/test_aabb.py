@@ -1,0 +1,139 @@
+"""AABB tree and kd-tree of the C++ core against brute force (numpy / trimesh)."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pytest
+import trimesh
+
+from remeshbench import _core
+from remeshbench.errors import InvalidInputError
+
+
+def _brute_closest(V, F, P):
+    """Closest point over all triangles for every query, via trimesh's vectorised Ericson."""
+    tri = V[F]  # (m, 3, 3)
+    pts = np.empty_like(P)
+    d2 = np.empty(len(P))
+    for i, p in enumerate(P):
+        q = trimesh.triangles.closest_point(tri, np.repeat(p[None], len(F), axis=0))
+        dd = ((q - p) ** 2).sum(axis=1)
+        j = int(np.argmin(dd))
+        pts[i], d2[i] = q[j], dd[j]
+    return pts, d2
+
+
+def _icosphere():
+    m = trimesh.creation.icosphere(subdivisions=3)
+    return np.ascontiguousarray(m.vertices, dtype=np.float64), np.ascontiguousarray(m.faces, dtype=np.int32)
+
+
+def _soup(rng, m=300):
+    V = rng.normal(size=(3 * m, 3))
+    # small random triangles scattered in a box: many overlapping boxes, no shared vertices
+    centers = rng.uniform(-2, 2, size=(m, 3))
+    V = (centers[:, None, :] + 0.3 * V.reshape(m, 3, 3)).reshape(-1, 3)
+    F = np.arange(3 * m, dtype=np.int32).reshape(m, 3)
+    return np.ascontiguousarray(V), F
+
+
+def _queries(rng, V, k=150):
+    near = V[rng.integers(0, len(V), k)] + 0.05 * rng.normal(size=(k, 3))
+    far = 10.0 * rng.normal(size=(k, 3))
+    return np.ascontiguousarray(np.vstack([near, far]))
+
+
+@pytest.mark.parametrize("which", ["icosphere", "soup"])
+def test_closest_matches_brute_force(which):
+    rng = np.random.default_rng(1)
+    V, F = _icosphere() if which == "icosphere" else _soup(rng)
+    P = _queries(rng, V)
+    pts, faces, bary, d2 = _core.closest_points(V, F, P)
+    bpts, bd2 = _brute_closest(V, F, P)
+    assert pts.shape == P.shape and faces.shape == (len(P),) and faces.dtype == np.int32
+    np.testing.assert_allclose(d2, bd2, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(pts, bpts, rtol=0, atol=1e-12 * (1 + np.abs(bpts).max()))
+    # the reported face and barycentrics reproduce the point, and sqdist is |p - q|^2
+    np.testing.assert_allclose(bary.sum(axis=1), 1.0, atol=1e-12)
+    assert (bary >= -1e-12).all()
+    recon = np.einsum("kj,kjd->kd", bary, V[F[faces]])
+    np.testing.assert_allclose(recon, pts, atol=1e-12)
+    np.testing.assert_allclose(((P - pts) ** 2).sum(axis=1), d2, rtol=1e-12, atol=1e-15)
+
+
+def test_hint_gives_identical_result_and_threads_do_not_matter():
+    rng = np.random.default_rng(2)
+    V, F = _icosphere()
+    P = _queries(rng, V, 2000)
+    ref = _core.closest_points(V, F, P, threads=1)
+    for hints in (rng.integers(0, len(F), len(P)).astype(np.int32), ref[1].copy(),
+                  np.full(len(P), -1, np.int32)):
+        got = _core.closest_points(V, F, P, threads=2, hints=hints)
+        for a, b in zip(ref, got):
+            np.testing.assert_array_equal(a, b)
+
+
+def test_ties_resolve_to_lowest_face_index():
+    V, F = _icosphere()
+    P = V[:20].copy()  # query exactly at vertices: every incident face is at distance 0
+    _, faces, _, d2 = _core.closest_points(V, F, P)
+    assert (d2 == 0).all()
+    for i in range(20):
+        incident = np.nonzero((F == i).any(axis=1))[0]
+        assert faces[i] == incident.min()
+
+
+def test_degenerate_triangle_is_handled():
+    V = np.array([[0, 0, 0], [1, 0, 0], [2, 0, 0], [0, 0, 0]], float)
+    F = np.array([[0, 1, 2], [0, 3, 1]], np.int32)  # collinear corners; two coincident corners
+    P = np.array([[0.5, 1.0, 0.0], [3.0, 0.0, 0.0], [-1.0, -1.0, 0.0]])
+    pts, faces, bary, d2 = _core.closest_points(V, F, P)
+    np.testing.assert_allclose(pts, [[0.5, 0, 0], [2, 0, 0], [0, 0, 0]], atol=1e-15)
+    np.testing.assert_allclose(d2, [1.0, 1.0, 2.0], atol=1e-15)
+    assert np.isfinite(bary).all()
+
+
+def test_kdtree_matches_brute_force_with_ties():
+    rng = np.random.default_rng(3)
+    V = rng.uniform(-1, 1, size=(3000, 3))
+    V[1500:1600] = V[:100]  # exact duplicates: the lower index must win
+    P = np.vstack([rng.uniform(-1.5, 1.5, size=(500, 3)), V[:100], 5 * rng.normal(size=(50, 3))])
+    idx = _core.nearest_vertices(V, P)
+    d2 = ((P[:, None, :] - V[None]) ** 2).sum(axis=2)
+    np.testing.assert_array_equal(idx, np.argmin(d2, axis=1))  # argmin returns the first minimum
+    assert idx.dtype == np.int32
+
+
+def test_bad_input_raises_typed_errors():
+    V, F = _icosphere()
+    with pytest.raises(InvalidInputError, match="empty"):
+        _core.closest_points(V, np.zeros((0, 3), np.int32), V[:3])
+    with pytest.raises(InvalidInputError, match="face 0"):
+        _core.closest_points(V, np.array([[0, 1, len(V)]], np.int32), V[:3])
+    P = V[:3].copy()
+    P[1, 2] = np.nan
+    with pytest.raises(InvalidInputError, match="query point 1"):
+        _core.closest_points(V, F, P)
+    Vb = V.copy()
+    Vb[5, 0] = np.inf
+    with pytest.raises(InvalidInputError, match="vertex 5"):
+        _core.closest_points(Vb, F, V[:3])
+    with pytest.raises(InvalidInputError, match="empty"):
+        _core.nearest_vertices(np.zeros((0, 3)), V[:3])
+    with pytest.raises(InvalidInputError, match="hints"):
+        _core.closest_points(V, F, P[:1], hints=np.zeros(2, np.int32))
+
+
+def test_speed_sanity():
+    """100k queries on a ~100k-face mesh: build + query well under a second even on a busy box."""
+    m = trimesh.creation.icosphere(subdivisions=6)  # 81920 faces
+    V, F = np.ascontiguousarray(m.vertices), np.ascontiguousarray(m.faces, dtype=np.int32)
+    rng = np.random.default_rng(4)
+    P = np.ascontiguousarray(V[rng.integers(0, len(V), 100_000)] + 0.01 * rng.normal(size=(100_000, 3)))
+    t = time.perf_counter()
+    _, _, _, d2 = _core.closest_points(V, F, P, threads=2)
+    dt = time.perf_counter() - t
+    assert np.isfinite(d2).all()
+    assert dt < 2.0, dt
