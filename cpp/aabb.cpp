@@ -19,7 +19,15 @@ namespace rb {
 
 namespace {
 
-constexpr Index kLeafSize = 6;  // triangles per BVH leaf
+constexpr Index kLeafSize = 8;  // max triangles per BVH leaf (median split: leaves hold 4-8)
+
+// Branch-free min/max (std::fmin is a library call on some targets and dominated the build).
+inline Vec3 lo3(const Vec3& a, const Vec3& b) {
+  return {a.x < b.x ? a.x : b.x, a.y < b.y ? a.y : b.y, a.z < b.z ? a.z : b.z};
+}
+inline Vec3 hi3(const Vec3& a, const Vec3& b) {
+  return {a.x > b.x ? a.x : b.x, a.y > b.y ? a.y : b.y, a.z > b.z ? a.z : b.z};
+}
 
 bool finite(const Vec3& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }
 
@@ -128,10 +136,11 @@ AABBTree::AABBTree(const std::vector<Vec3>& V, const std::vector<std::array<Inde
   if (m == 0) return;
 
   std::vector<Vec3> lo(m), hi(m), centroid(m);
+  std::vector<double> key(m);
   for (Index f = 0; f < m; ++f) {
     const Vec3 &a = V[F[f][0]], &b = V[F[f][1]], &c = V[F[f][2]];
-    lo[f] = vmin(a, vmin(b, c));
-    hi[f] = vmax(a, vmax(b, c));
+    lo[f] = lo3(a, lo3(b, c));
+    hi[f] = hi3(a, hi3(b, c));
     centroid[f] = (a + b + c) / 3.0;
   }
   order_.resize(m);
@@ -154,10 +163,10 @@ AABBTree::AABBTree(const std::vector<Vec3>& V, const std::vector<std::array<Inde
     Vec3 clo = centroid[order_[t.begin]], chi = clo;
     for (Index i = t.begin; i < t.end; ++i) {
       Index f = order_[i];
-      nd.lo = vmin(nd.lo, lo[f]);
-      nd.hi = vmax(nd.hi, hi[f]);
-      clo = vmin(clo, centroid[f]);
-      chi = vmax(chi, centroid[f]);
+      nd.lo = lo3(nd.lo, lo[f]);
+      nd.hi = hi3(nd.hi, hi[f]);
+      clo = lo3(clo, centroid[f]);
+      chi = hi3(chi, centroid[f]);
     }
     // Pad by a few ulps of the scene scale, so a closest point computed with rounding never lies
     // outside the box of its triangle (strict pruning then cannot drop a tied candidate).
@@ -172,11 +181,9 @@ AABBTree::AABBTree(const std::vector<Vec3>& V, const std::vector<std::array<Inde
     int axis = ext.x >= ext.y && ext.x >= ext.z ? 0 : (ext.y >= ext.z ? 1 : 2);
     if (t.end - t.begin > kLeafSize && ext[axis] > 0) {
       Index mid = t.begin + (t.end - t.begin) / 2;
+      for (Index i = t.begin; i < t.end; ++i) key[order_[i]] = centroid[order_[i]][axis];
       std::nth_element(order_.begin() + t.begin, order_.begin() + mid, order_.begin() + t.end,
-                       [&](Index i, Index j) {
-                         double ci = centroid[i][axis], cj = centroid[j][axis];
-                         return ci < cj || (ci == cj && i < j);
-                       });
+                       [&](Index i, Index j) { return key[i] < key[j] || (key[i] == key[j] && i < j); });
       nd.left = static_cast<Index>(nodes_.size());
       nd.right = nd.left + 1;
       nodes_.push_back(Node{});
@@ -186,35 +193,50 @@ AABBTree::AABBTree(const std::vector<Vec3>& V, const std::vector<std::array<Inde
     }
     nodes_[t.node] = nd;
   }
+  tris_.resize(m);
+  for (Index i = 0; i < m; ++i) {
+    const auto& t = F[order_[i]];
+    tris_[i] = {V[t[0]], V[t[1]], V[t[2]]};
+  }
 }
 
-void AABBTree::query(Index node, const Vec3& p, ClosestHit& best) const {
-  const Node& nd = nodes_[node];
-  if (nd.left < 0) {
-    for (Index i = nd.begin; i < nd.end; ++i) {
-      Index f = order_[i];
-      const auto& t = faces_[f];
-      // Cheap reject on this triangle's own box; the relative slack keeps the reject conservative
-      // under rounding, so it never changes which of two tied faces wins.
-      Vec3 a = verts_[t[0]], b = verts_[t[1]], c = verts_[t[2]];
-      if (box_sqdist(p, vmin(a, vmin(b, c)), vmax(a, vmax(b, c))) > best.sqdist * (1 + 1e-9)) continue;
-      ClosestHit h = closest_point_on_triangle(p, a, b, c);
-      if (better(h.sqdist, f, best)) {
-        h.face = f;
-        best = h;
+// Nearest-first depth-first traversal with an explicit stack; a subtree is skipped only when its
+// box is strictly farther than the best candidate found so far.
+void AABBTree::query(Index root, const Vec3& p, ClosestHit& best) const {
+  struct Entry {
+    Index node;
+    double d2;
+  };
+  Entry stack[128];  // depth <= log2(m / leaf) + 1 < 64 for any Index-sized mesh, two per level
+  int top = 0;
+  stack[top++] = {root, box_sqdist(p, nodes_[root].lo, nodes_[root].hi)};
+  while (top > 0) {
+    Entry e = stack[--top];
+    if (e.d2 > best.sqdist) continue;
+    const Node& nd = nodes_[e.node];
+    if (nd.left < 0) {
+      for (Index i = nd.begin; i < nd.end; ++i) {
+        const auto& t = tris_[i];
+        ClosestHit h = closest_point_on_triangle(p, t[0], t[1], t[2]);
+        Index f = order_[i];
+        if (better(h.sqdist, f, best)) {
+          h.face = f;
+          best = h;
+        }
       }
+      continue;
     }
-    return;
+    const Node &l = nodes_[nd.left], &r = nodes_[nd.right];
+    double dl = box_sqdist(p, l.lo, l.hi), dr = box_sqdist(p, r.lo, r.hi);
+    // push the farther child first so the nearer one is visited next
+    if (dl <= dr) {
+      if (dr <= best.sqdist) stack[top++] = {nd.right, dr};
+      if (dl <= best.sqdist) stack[top++] = {nd.left, dl};
+    } else {
+      if (dl <= best.sqdist) stack[top++] = {nd.left, dl};
+      if (dr <= best.sqdist) stack[top++] = {nd.right, dr};
+    }
   }
-  const Node &l = nodes_[nd.left], &r = nodes_[nd.right];
-  double dl = box_sqdist(p, l.lo, l.hi), dr = box_sqdist(p, r.lo, r.hi);
-  Index first = nd.left, second = nd.right;
-  if (dr < dl) {
-    std::swap(first, second);
-    std::swap(dl, dr);
-  }
-  if (dl <= best.sqdist) query(first, p, best);
-  if (dr <= best.sqdist) query(second, p, best);
 }
 
 ClosestHit AABBTree::closest(const Vec3& p) const { return closest(p, -1); }
@@ -228,6 +250,7 @@ ClosestHit AABBTree::closest(const Vec3& p, Index hint_face) const {
   if (hint_face >= 0 && hint_face < size()) {
     const auto& t = faces_[hint_face];
     best = closest_point_on_triangle(p, verts_[t[0]], verts_[t[1]], verts_[t[2]]);
+    // same corners as tris_ holds for this face, so the tie test later compares equal values
     best.face = hint_face;
   }
   query(0, p, best);

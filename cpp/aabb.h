@@ -39,6 +39,7 @@ class AABBTree {
   std::vector<Vec3> verts_;
   std::vector<std::array<Index, 3>> faces_;
   std::vector<Index> order_;
+  std::vector<std::array<Vec3, 3>> tris_;  // triangle corners in order_ (leaf-contiguous) order
   std::vector<Node> nodes_;
   void query(Index node, const Vec3& p, ClosestHit& best) const;
 };
