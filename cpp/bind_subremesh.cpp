@@ -1,6 +1,55 @@
-// Python bindings for the subremesh topic (thin wrappers only; logic lives in the core files).
+// Python bindings for the subremesh topic (thin wrappers only; logic lives in subremesh.cpp).
+#include <nanobind/stl/string.h>
+
+#include <string>
+
 #include "bind_util.h"
+#include "errors.h"
+#include "subremesh.h"
 
 namespace nb = nanobind;
+using namespace rb::bind;
 
-void bind_subremesh(nb::module_& m) {}
+namespace {
+
+rb::Variant parse_variant(const std::string& name) {
+  if (name == "paper") return rb::Variant::Paper;
+  if (name == "authors-code" || name == "authors_code") return rb::Variant::AuthorsCode;
+  throw rb::InvalidInput("unknown variant '" + name + "' (expected 'paper' or 'authors-code')");
+}
+
+nb::dict subremesh(const VertsIn& V, const FacesIn& F, const std::string& variant, double ratio,
+                   int max_passes, double e_ave) {
+  rb::TriMesh mesh = mesh_from_arrays(V, F);
+  rb::Variant v = parse_variant(variant);
+  rb::SubremeshResult r;
+  {
+    nb::gil_scoped_release release;
+    r = rb::subremesh(mesh, v, ratio, max_passes, e_ave);
+  }
+  nb::dict d;
+  d["vertices"] = verts_to_numpy(r.mesh.V);
+  d["faces"] = faces_to_numpy(r.mesh.F);
+  d["e_ave"] = r.e_ave;
+  d["long_edges"] = r.long_edges;
+  d["inserted_vertices"] = r.inserted_vertices;
+  d["passes"] = r.passes;
+  d["remaining_long_edges"] = r.remaining_long_edges;
+  return d;
+}
+
+bool has_long_edges(const VertsIn& V, const FacesIn& F, double ratio) {
+  return rb::has_long_edges(mesh_from_arrays(V, F), ratio);
+}
+
+}  // namespace
+
+void bind_subremesh(nb::module_& m) {
+  m.def("subremesh", &subremesh, nb::arg("V"), nb::arg("F"), nb::arg("variant") = "paper",
+        nb::arg("ratio") = 2.0, nb::arg("max_passes") = 8, nb::arg("e_ave") = 0.0,
+        "Sub-remeshing (paper Alg. 1). Returns dict(vertices (n, 3), faces (m, 3) int32, e_ave,\n"
+        "long_edges, inserted_vertices, passes, remaining_long_edges). variant: 'paper' or\n"
+        "'authors-code'; e_ave > 0 overrides the variant's E_ave.");
+  m.def("has_long_edges", &has_long_edges, nb::arg("V"), nb::arg("F"), nb::arg("ratio") = 2.0,
+        "True when some edge is longer than ratio * mean edge length.");
+}

@@ -6,8 +6,21 @@
 // Variant::Paper: n = floor(len / E_ave) inserted points (Alg. 1 line 7), E_ave = mean edge.
 // Variant::AuthorsCode: E_ave = 0.75 * mean edge, edges cut into floor(len / E_ave) + 1 pieces.
 //
-// Preconditions: cleaned manifold mesh. Postconditions: manifold, same boundary loops, components
-// and orientation; no face of zero area is created.
+// Per pass: (1) every face whose longest edge exceeds ratio * E_ave asks for points on its edges
+// (longest: floor(len / E_ave); one long edge: the same number on the other two, split by length
+// ratio; two or three long edges: the second longest gets as many as the longest, a third long edge
+// its own floor(len / E_ave)); an edge carries the maximum any adjacent face asks for, equally
+// spaced. (2) every face with points on its sides is re-triangulated as a strip between its side
+// with most points and the polyline of the other two sides (quads split by the diagonal with the
+// smaller largest angle; fans where counts differ). (3) repeat while long edges remain.
+// E_ave stays the input's value for all passes. See docs/subremesh.md.
+//
+// Preconditions: finite coordinates, indices in range, no face with a repeated vertex (InvalidInput
+// otherwise); every edge in at most two faces (TopologyError naming the edge otherwise); a face
+// that must be refined has non-zero area (InvalidInput naming it). Postconditions: manifold, same
+// boundary loops, components and orientation; every new vertex lies on an input edge; no face of
+// zero area is created; total area unchanged. If max_passes ends the loop first, the remaining
+// long edges are counted in remaining_long_edges.
 #pragma once
 #include "csf_field.h"
 #include "geometry.h"
@@ -19,11 +32,15 @@ struct SubremeshResult {
   double e_ave = 0;
   int64_t long_edges = 0;      // edges longer than ratio * E_ave in the input
   int64_t inserted_vertices = 0;
-  int passes = 0;
+  int passes = 0;                   // passes that inserted points
+  int64_t remaining_long_edges = 0; // edges still longer than ratio * E_ave (0 unless max_passes hit)
 };
 
 // True when some edge is longer than ratio * mean edge (the "auto" trigger).
 bool has_long_edges(const TriMesh& mesh, double ratio = 2.0);
-SubremeshResult subremesh(const TriMesh& mesh, Variant variant, double ratio = 2.0, int max_passes = 8);
+// e_ave > 0 overrides the variant's E_ave (tests, or a caller that wants a fixed reference length).
+// Throws InvalidInput if ratio <= 0 or not finite, max_passes < 0, or e_ave is not finite.
+SubremeshResult subremesh(const TriMesh& mesh, Variant variant, double ratio = 2.0, int max_passes = 8,
+                          double e_ave = 0);
 
 }  // namespace rb

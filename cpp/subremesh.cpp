@@ -1,0 +1,290 @@
+// Sub-remeshing (paper Sec. 4.1, Alg. 1) on indexed arrays. See subremesh.h and docs/subremesh.md.
+//
+// Alg. 1 inserts points edge by edge and re-connects face by face; done literally, the two faces of
+// an edge could disagree on its points. Here each pass first decides, per unique edge, how many
+// equally spaced points it carries (the most any adjacent face's rule asks for), then triangulates
+// every face from the points on its three sides. The faces of a pass are therefore conforming by
+// construction, and the output does not depend on face order.
+#include "subremesh.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "errors.h"
+
+namespace rb {
+
+namespace {
+
+struct Edge {
+  Index u = 0, v = 0;  // u < v: points are stored from u towards v
+  double length = 0;
+  int count = 0;          // interior points this pass
+  Index first_point = 0;  // vertex id of the first interior point (then consecutive)
+};
+
+// Unique edges of a face list; side k of face f is (F[f][k], F[f][k+1]).
+struct EdgeTable {
+  std::vector<Edge> edges;
+  std::vector<std::array<Index, 3>> face_edge;
+};
+
+EdgeTable build_edges(const TriMesh& m) {
+  const Index nf = m.nf();
+  std::vector<std::pair<uint64_t, Index>> keys(3 * static_cast<size_t>(nf));
+  for (Index f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      uint32_t a = static_cast<uint32_t>(m.F[f][k]), b = static_cast<uint32_t>(m.F[f][(k + 1) % 3]);
+      if (a > b) std::swap(a, b);
+      keys[3 * f + k] = {(static_cast<uint64_t>(a) << 32) | b, 3 * f + k};
+    }
+  std::sort(keys.begin(), keys.end());
+  EdgeTable t;
+  t.face_edge.resize(nf);
+  for (size_t i = 0; i < keys.size();) {
+    size_t j = i;
+    while (j < keys.size() && keys[j].first == keys[i].first) ++j;
+    Edge e;
+    e.u = static_cast<Index>(keys[i].first >> 32);
+    e.v = static_cast<Index>(keys[i].first & 0xffffffffu);
+    if (j - i > 2) {
+      std::string faces;
+      for (size_t k = i; k < j && k < i + 4; ++k) faces += (k > i ? ", " : "") + std::to_string(keys[k].second / 3);
+      throw TopologyError("sub-remeshing needs an edge-manifold mesh: edge (" + std::to_string(e.u) + ", " +
+                          std::to_string(e.v) + ") is shared by " + std::to_string(j - i) +
+                          " faces (" + faces + (j - i > 4 ? ", ..." : "") + ")");
+    }
+    e.length = distance(m.V[e.u], m.V[e.v]);
+    Index id = static_cast<Index>(t.edges.size());
+    t.edges.push_back(e);
+    for (size_t k = i; k < j; ++k) t.face_edge[keys[k].second / 3][keys[k].second % 3] = id;
+    i = j;
+  }
+  return t;
+}
+
+double mean_unique_edge(const EdgeTable& t) {
+  double sum = 0;
+  for (const Edge& e : t.edges) sum += e.length;
+  return t.edges.empty() ? 0.0 : sum / static_cast<double>(t.edges.size());
+}
+
+void check_input(const TriMesh& m) {
+  if (m.nf() == 0) throw InvalidInput("sub-remeshing needs at least one face");
+  for (Index i = 0; i < m.nv(); ++i)
+    if (!std::isfinite(m.V[i].x) || !std::isfinite(m.V[i].y) || !std::isfinite(m.V[i].z))
+      throw InvalidInput("vertex " + std::to_string(i) + " has a non-finite coordinate");
+  for (Index f = 0; f < m.nf(); ++f) {
+    const auto& t = m.F[f];
+    for (int k = 0; k < 3; ++k)
+      if (t[k] < 0 || t[k] >= m.nv())
+        throw InvalidInput("face " + std::to_string(f) + " has vertex index " + std::to_string(t[k]) +
+                           " outside [0, " + std::to_string(m.nv()) + ")");
+    if (t[0] == t[1] || t[1] == t[2] || t[2] == t[0])
+      throw InvalidInput("face " + std::to_string(f) + " repeats a vertex (degenerate face)");
+  }
+}
+
+// Cosine of the largest corner angle of triangle (a, b, c): smaller means more obtuse.
+double cos_largest_angle(const Vec3& a, const Vec3& b, const Vec3& c) {
+  auto cosine = [](const Vec3& o, const Vec3& p, const Vec3& q) {
+    Vec3 u = p - o, v = q - o;
+    double d = norm(u) * norm(v);
+    return d > 0 ? dot(u, v) / d : -1.0;
+  };
+  return std::min(cosine(a, b, c), std::min(cosine(b, c, a), cosine(c, a, b)));
+}
+
+class SubRemesher {
+ public:
+  SubRemesher(const TriMesh& input, double e_ave, double ratio)
+      : mesh_(input), e_ave_(e_ave), threshold_(ratio * e_ave) {}
+
+  SubremeshResult run(int max_passes, int64_t input_long_edges) {
+    SubremeshResult r;
+    r.e_ave = e_ave_;
+    r.long_edges = input_long_edges;
+    const Index nv0 = mesh_.nv();
+    for (int pass = 0; pass < max_passes; ++pass) {
+      EdgeTable table = build_edges(mesh_);  // Alg. 1 lines 2-3 (edge set of the current mesh)
+      if (!request_points(table)) break;     // lines 3-9: long edges and their faces
+      insert_points(table);                  // line 8
+      retriangulate(table);                  // lines 11-16
+      ++r.passes;
+    }
+    EdgeTable final_table = build_edges(mesh_);
+    for (const Edge& e : final_table.edges) r.remaining_long_edges += e.length > threshold_;
+    r.inserted_vertices = mesh_.nv() - nv0;
+    r.mesh = std::move(mesh_);
+    return r;
+  }
+
+ private:
+  TriMesh mesh_;
+  double e_ave_, threshold_;
+
+  // Alg. 1 line 7; at least one point, so that a ratio < 1 still makes progress.
+  int points_for_length(double len) const {
+    return std::max(1, static_cast<int>(std::floor(len / e_ave_)));
+  }
+
+  // Step (1): the count of interior points of every edge. Returns false when no edge is long.
+  bool request_points(EdgeTable& t) const {
+    bool any = false;
+    for (Index f = 0; f < mesh_.nf(); ++f) {
+      std::array<Index, 3> e = t.face_edge[f];
+      // longest first; equal lengths by edge id, so both faces of an edge agree on the order
+      std::sort(e.begin(), e.end(), [&](Index a, Index b) {
+        double la = t.edges[a].length, lb = t.edges[b].length;
+        return la > lb || (la == lb && a < b);
+      });
+      Edge &e0 = t.edges[e[0]], &e1 = t.edges[e[1]], &e2 = t.edges[e[2]];
+      if (!(e0.length > threshold_)) continue;
+      any = true;
+      const int n = points_for_length(e0.length);
+      e0.count = std::max(e0.count, n);
+      if (e1.length > threshold_) {
+        // Two long edges: pair the longest with the second longest (same number of points);
+        // a third long edge is cut by its own length.
+        e1.count = std::max(e1.count, n);
+        if (e2.length > threshold_) e2.count = std::max(e2.count, points_for_length(e2.length));
+      } else {
+        // One long edge: the same number of points on the other two, split by length ratio
+        // (Alg. 1 line 13); the rounding half goes to the longer of the two.
+        int n1 = static_cast<int>(std::floor(n * e1.length / (e1.length + e2.length) + 0.5));
+        n1 = std::clamp(n1, 0, n);
+        e1.count = std::max(e1.count, n1);
+        e2.count = std::max(e2.count, n - n1);
+      }
+    }
+    return any;
+  }
+
+  // Equally spaced points on every edge with count > 0, appended in edge order.
+  void insert_points(EdgeTable& t) {
+    for (Edge& e : t.edges) {
+      if (e.count == 0) continue;
+      e.first_point = mesh_.nv();
+      const Vec3 a = mesh_.V[e.u], b = mesh_.V[e.v];
+      for (int k = 1; k <= e.count; ++k) {
+        double s = static_cast<double>(k) / (e.count + 1);
+        mesh_.V.push_back(a + (b - a) * s);
+      }
+    }
+  }
+
+  // Appends the points of side (from -> to) of a face, excluding both corners, in that direction.
+  void side_points(const Edge& e, Index from, std::vector<Index>& out) const {
+    if (from == e.u)
+      for (int k = 0; k < e.count; ++k) out.push_back(e.first_point + k);
+    else
+      for (int k = e.count - 1; k >= 0; --k) out.push_back(e.first_point + k);
+  }
+
+  // Step (2): triangulate every face given the points on its sides.
+  void retriangulate(const EdgeTable& t) {
+    std::vector<std::array<Index, 3>> out;
+    out.reserve(mesh_.F.size() * 2);
+    std::vector<Index> P, Q;
+    for (Index f = 0; f < mesh_.nf(); ++f) {
+      const auto& tri = mesh_.F[f];
+      const auto& fe = t.face_edge[f];
+      int base = 0;
+      for (int k = 1; k < 3; ++k) {
+        const Edge &ek = t.edges[fe[k]], &eb = t.edges[fe[base]];
+        if (ek.count > eb.count || (ek.count == eb.count && ek.length > eb.length)) base = k;
+      }
+      if (t.edges[fe[base]].count == 0) {
+        out.push_back(tri);
+        continue;
+      }
+      const Index A = tri[base], C = tri[(base + 1) % 3], B = tri[(base + 2) % 3];
+      if (!(norm(triangle_cross(mesh_.V[A], mesh_.V[B], mesh_.V[C])) > 0))
+        throw InvalidInput("face " + std::to_string(f) + " has zero area and cannot be sub-remeshed");
+      // P: the base side A -> C. Q: the other two sides A -> B -> C. Face order is (A, C, B).
+      P.assign(1, A);
+      side_points(t.edges[fe[base]], A, P);
+      P.push_back(C);
+      Q.assign(1, A);
+      side_points(t.edges[fe[(base + 2) % 3]], A, Q);
+      Q.push_back(B);
+      side_points(t.edges[fe[(base + 1) % 3]], B, Q);
+      Q.push_back(C);
+      zipper(P, Q, out);
+    }
+    mesh_.F = std::move(out);
+  }
+
+  // Triangulates the region between chains P and Q (shared end points, P[0] = Q[0], P.back() =
+  // Q.back(), both with >= 1 interior point, all points on the sides of one convex triangle). Each
+  // step closes the current rung (P[i], Q[j]) with a triangle on P or on Q; of the two, the one
+  // whose largest angle is smaller wins (in a quad this is the diagonal that avoids obtuse
+  // angles; where the chains have different counts it makes fans). Triangles keep the face's
+  // orientation and never use three collinear points, so none has zero area.
+  void zipper(const std::vector<Index>& P, const std::vector<Index>& Q,
+              std::vector<std::array<Index, 3>>& out) const {
+    const size_t I = P.size() - 1, J = Q.size() - 1;
+    const auto& X = mesh_.V;
+    out.push_back({P[0], P[1], Q[1]});
+    size_t i = 1, j = 1;
+    while (i + 1 < I || j + 1 < J) {
+      bool advance_p;
+      if (i + 1 >= I) {
+        advance_p = false;
+      } else if (j + 1 >= J) {
+        advance_p = true;
+      } else {
+        double cp = cos_largest_angle(X[P[i]], X[P[i + 1]], X[Q[j]]);
+        double cq = cos_largest_angle(X[P[i]], X[Q[j + 1]], X[Q[j]]);
+        if (cp != cq) {
+          advance_p = cp > cq;
+        } else {  // tie: keep the two chains in step (normalised position along each chain)
+          advance_p = static_cast<double>(i + 1) / I <= static_cast<double>(j + 1) / J;
+        }
+      }
+      if (advance_p) {
+        out.push_back({P[i], P[i + 1], Q[j]});
+        ++i;
+      } else {
+        out.push_back({P[i], Q[j + 1], Q[j]});
+        ++j;
+      }
+    }
+    out.push_back({P[I - 1], P[I], Q[J - 1]});
+  }
+};
+
+void check_params(double ratio, int max_passes) {
+  if (!(ratio > 0) || !std::isfinite(ratio))
+    throw InvalidInput("sub-remeshing ratio must be a finite number > 0, got " + std::to_string(ratio));
+  if (max_passes < 0) throw InvalidInput("max_passes must be >= 0, got " + std::to_string(max_passes));
+}
+
+}  // namespace
+
+bool has_long_edges(const TriMesh& mesh, double ratio) {
+  check_params(ratio, 0);
+  check_input(mesh);
+  EdgeTable t = build_edges(mesh);
+  double limit = ratio * mean_unique_edge(t);
+  return std::any_of(t.edges.begin(), t.edges.end(), [&](const Edge& e) { return e.length > limit; });
+}
+
+SubremeshResult subremesh(const TriMesh& mesh, Variant variant, double ratio, int max_passes, double e_ave) {
+  check_params(ratio, max_passes);
+  if (!std::isfinite(e_ave) || e_ave < 0)
+    throw InvalidInput("e_ave must be finite and >= 0 (0 = the variant's default), got " + std::to_string(e_ave));
+  check_input(mesh);
+  EdgeTable t = build_edges(mesh);
+  if (e_ave == 0) {
+    double mean = mean_unique_edge(t);
+    e_ave = variant == Variant::AuthorsCode ? 0.75 * mean : mean;
+  }
+  if (!(e_ave > 0)) throw InvalidInput("all edges have zero length: sub-remeshing needs E_ave > 0");
+  int64_t long_edges = 0;
+  for (const Edge& e : t.edges) long_edges += e.length > ratio * e_ave;
+  return SubRemesher(mesh, e_ave, ratio).run(max_passes, long_edges);
+}
+
+}  // namespace rb
