@@ -30,37 +30,66 @@ struct EdgeTable {
   std::vector<std::array<Index, 3>> face_edge;
 };
 
+// Linear time: halfedges are bucketed by their smaller vertex (counting sort, stable), then each
+// bucket (a vertex's few edges) is scanned for equal larger vertices. Edge ids follow (smaller
+// vertex, first face using the edge), so the table depends only on the input arrays.
 EdgeTable build_edges(const TriMesh& m) {
-  const Index nf = m.nf();
-  std::vector<std::pair<uint64_t, Index>> keys(3 * static_cast<size_t>(nf));
-  for (Index f = 0; f < nf; ++f)
-    for (int k = 0; k < 3; ++k) {
-      uint32_t a = static_cast<uint32_t>(m.F[f][k]), b = static_cast<uint32_t>(m.F[f][(k + 1) % 3]);
-      if (a > b) std::swap(a, b);
-      keys[3 * f + k] = {(static_cast<uint64_t>(a) << 32) | b, 3 * f + k};
+  const Index nf = m.nf(), nv = m.nv();
+  const size_t nh = 3 * static_cast<size_t>(nf);
+  std::vector<Index> start(static_cast<size_t>(nv) + 1, 0), slot(nh), other(nh);
+  auto lo_hi = [&](size_t h, Index& lo, Index& hi) {
+    Index a = m.F[h / 3][h % 3], b = m.F[h / 3][(h % 3 + 1) % 3];
+    lo = std::min(a, b);
+    hi = std::max(a, b);
+  };
+  for (size_t h = 0; h < nh; ++h) {
+    Index lo, hi;
+    lo_hi(h, lo, hi);
+    ++start[lo + 1];
+    other[h] = hi;
+  }
+  for (Index v = 0; v < nv; ++v) start[v + 1] += start[v];
+  {
+    std::vector<Index> fill(start.begin(), start.end() - 1);
+    for (size_t h = 0; h < nh; ++h) {
+      Index lo, hi;
+      lo_hi(h, lo, hi);
+      slot[fill[lo]++] = static_cast<Index>(h);
     }
-  std::sort(keys.begin(), keys.end());
+  }
   EdgeTable t;
   t.face_edge.resize(nf);
-  for (size_t i = 0; i < keys.size();) {
-    size_t j = i;
-    while (j < keys.size() && keys[j].first == keys[i].first) ++j;
-    Edge e;
-    e.u = static_cast<Index>(keys[i].first >> 32);
-    e.v = static_cast<Index>(keys[i].first & 0xffffffffu);
-    if (j - i > 2) {
-      std::string faces;
-      for (size_t k = i; k < j && k < i + 4; ++k) faces += (k > i ? ", " : "") + std::to_string(keys[k].second / 3);
-      throw TopologyError("sub-remeshing needs an edge-manifold mesh: edge (" + std::to_string(e.u) + ", " +
-                          std::to_string(e.v) + ") is shared by " + std::to_string(j - i) +
-                          " faces (" + faces + (j - i > 4 ? ", ..." : "") + ")");
+  t.edges.reserve(nh / 2 + 16);
+  std::vector<Index> edge_of(nh, -1);
+  for (Index u = 0; u < nv; ++u) {
+    for (Index s = start[u]; s < start[u + 1]; ++s) {
+      const Index h = slot[s];
+      if (edge_of[h] >= 0) continue;
+      const Index id = static_cast<Index>(t.edges.size());
+      Edge e;
+      e.u = u;
+      e.v = other[h];
+      e.length = distance(m.V[e.u], m.V[e.v]);
+      t.edges.push_back(e);
+      int uses = 0;
+      Index faces[4];
+      for (Index s2 = s; s2 < start[u + 1]; ++s2) {
+        const Index h2 = slot[s2];
+        if (other[h2] != e.v) continue;
+        edge_of[h2] = id;
+        if (uses < 4) faces[uses] = h2 / 3;
+        ++uses;
+      }
+      if (uses > 2) {
+        std::string list;
+        for (int k = 0; k < std::min(uses, 4); ++k) list += (k ? ", " : "") + std::to_string(faces[k]);
+        throw TopologyError("sub-remeshing needs an edge-manifold mesh: edge (" + std::to_string(e.u) + ", " +
+                            std::to_string(e.v) + ") is shared by " + std::to_string(uses) + " faces (" +
+                            list + (uses > 4 ? ", ..." : "") + ")");
+      }
     }
-    e.length = distance(m.V[e.u], m.V[e.v]);
-    Index id = static_cast<Index>(t.edges.size());
-    t.edges.push_back(e);
-    for (size_t k = i; k < j; ++k) t.face_edge[keys[k].second / 3][keys[k].second % 3] = id;
-    i = j;
   }
+  for (size_t h = 0; h < nh; ++h) t.face_edge[h / 3][h % 3] = edge_of[h];
   return t;
 }
 
@@ -101,20 +130,23 @@ class SubRemesher {
   SubRemesher(const TriMesh& input, double e_ave, double ratio)
       : mesh_(input), e_ave_(e_ave), threshold_(ratio * e_ave) {}
 
-  SubremeshResult run(int max_passes, int64_t input_long_edges) {
+  // `table` is the edge table of the input (already built by the caller for E_ave).
+  SubremeshResult run(EdgeTable table, int max_passes) {
     SubremeshResult r;
     r.e_ave = e_ave_;
-    r.long_edges = input_long_edges;
+    for (const Edge& e : table.edges) r.long_edges += e.length > threshold_;  // Alg. 1 line 3
     const Index nv0 = mesh_.nv();
-    for (int pass = 0; pass < max_passes; ++pass) {
-      EdgeTable table = build_edges(mesh_);  // Alg. 1 lines 2-3 (edge set of the current mesh)
-      if (!request_points(table)) break;     // lines 3-9: long edges and their faces
-      insert_points(table);                  // line 8
-      retriangulate(table);                  // lines 11-16
+    bool done = r.long_edges == 0;
+    for (int pass = 0; pass < max_passes && !done; ++pass) {
+      request_points(table);  // lines 4-9: faces with long edges ask for points
+      insert_points(table);   // line 8
+      retriangulate(table);   // lines 11-16
       ++r.passes;
+      table = build_edges(mesh_);  // line 14: check the new edges
+      done = std::none_of(table.edges.begin(), table.edges.end(),
+                          [&](const Edge& e) { return e.length > threshold_; });
     }
-    EdgeTable final_table = build_edges(mesh_);
-    for (const Edge& e : final_table.edges) r.remaining_long_edges += e.length > threshold_;
+    for (const Edge& e : table.edges) r.remaining_long_edges += e.length > threshold_;
     r.inserted_vertices = mesh_.nv() - nv0;
     r.mesh = std::move(mesh_);
     return r;
@@ -129,9 +161,8 @@ class SubRemesher {
     return std::max(1, static_cast<int>(std::floor(len / e_ave_)));
   }
 
-  // Step (1): the count of interior points of every edge. Returns false when no edge is long.
-  bool request_points(EdgeTable& t) const {
-    bool any = false;
+  // Step (1): the count of interior points of every edge.
+  void request_points(EdgeTable& t) const {
     for (Index f = 0; f < mesh_.nf(); ++f) {
       std::array<Index, 3> e = t.face_edge[f];
       // longest first; equal lengths by edge id, so both faces of an edge agree on the order
@@ -141,7 +172,6 @@ class SubRemesher {
       });
       Edge &e0 = t.edges[e[0]], &e1 = t.edges[e[1]], &e2 = t.edges[e[2]];
       if (!(e0.length > threshold_)) continue;
-      any = true;
       const int n = points_for_length(e0.length);
       e0.count = std::max(e0.count, n);
       if (e1.length > threshold_) {
@@ -158,7 +188,6 @@ class SubRemesher {
         e2.count = std::max(e2.count, n - n1);
       }
     }
-    return any;
   }
 
   // Equally spaced points on every edge with count > 0, appended in edge order.
@@ -282,9 +311,7 @@ SubremeshResult subremesh(const TriMesh& mesh, Variant variant, double ratio, in
     e_ave = variant == Variant::AuthorsCode ? 0.75 * mean : mean;
   }
   if (!(e_ave > 0)) throw InvalidInput("all edges have zero length: sub-remeshing needs E_ave > 0");
-  int64_t long_edges = 0;
-  for (const Edge& e : t.edges) long_edges += e.length > ratio * e_ave;
-  return SubRemesher(mesh, e_ave, ratio).run(max_passes, long_edges);
+  return SubRemesher(mesh, e_ave, ratio).run(std::move(t), max_passes);
 }
 
 }  // namespace rb
