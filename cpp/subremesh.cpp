@@ -246,39 +246,53 @@ class SubRemesher {
   }
 
   // Triangulates the region between chains P and Q (shared end points, P[0] = Q[0], P.back() =
-  // Q.back(), both with >= 1 interior point, all points on the sides of one convex triangle). Each
-  // step closes the current rung (P[i], Q[j]) with a triangle on P or on Q; of the two, the one
-  // whose largest angle is smaller wins (in a quad this is the diagonal that avoids obtuse
-  // angles; where the chains have different counts it makes fans). Triangles keep the face's
-  // orientation and never use three collinear points, so none has zero area.
+  // Q.back(), both with >= 1 interior point, all points on the sides of one convex triangle).
+  // From the current rung (P[i], Q[j]) the next step is either a quad (P[i], P[i+1], Q[j+1], Q[j])
+  // split by the diagonal whose two triangles have the smaller largest angle (the paper's "avoid
+  // obtuse angles"), or, only while one chain has more points left than the other, a single fan
+  // triangle on that chain; the candidate with the smallest largest angle wins (ties: quad, then
+  // diagonal from P[i+1]). With equal counts this is exactly the paper's strip of quads.
+  // Triangles keep the face's orientation and never use three collinear points (P's interior
+  // points are off the lines of Q's sides and vice versa), so none has zero area.
   void zipper(const std::vector<Index>& P, const std::vector<Index>& Q,
               std::vector<std::array<Index, 3>>& out) const {
     const size_t I = P.size() - 1, J = Q.size() - 1;
     const auto& X = mesh_.V;
+    auto tri_p = [&](size_t i, size_t j) {  // advance on P: (P[i], P[i+1], Q[j])
+      out.push_back({P[i], P[i + 1], Q[j]});
+    };
+    auto tri_q = [&](size_t i, size_t j) {  // advance on Q: (P[i], Q[j+1], Q[j])
+      out.push_back({P[i], Q[j + 1], Q[j]});
+    };
     out.push_back({P[0], P[1], Q[1]});
     size_t i = 1, j = 1;
     while (i + 1 < I || j + 1 < J) {
-      bool advance_p;
-      if (i + 1 >= I) {
-        advance_p = false;
-      } else if (j + 1 >= J) {
-        advance_p = true;
-      } else {
-        double cp = cos_largest_angle(X[P[i]], X[P[i + 1]], X[Q[j]]);
-        double cq = cos_largest_angle(X[P[i]], X[Q[j + 1]], X[Q[j]]);
-        if (cp != cq) {
-          advance_p = cp > cq;
-        } else {  // tie: keep the two chains in step (normalised position along each chain)
-          advance_p = static_cast<double>(i + 1) / I <= static_cast<double>(j + 1) / J;
-        }
+      const size_t left_p = I - 1 - i, left_q = J - 1 - j;
+      if (left_p == 0) {
+        tri_q(i, j++);
+        continue;
       }
-      if (advance_p) {
-        out.push_back({P[i], P[i + 1], Q[j]});
-        ++i;
-      } else {
-        out.push_back({P[i], Q[j + 1], Q[j]});
-        ++j;
+      if (left_q == 0) {
+        tri_p(i++, j);
+        continue;
       }
+      const Vec3 &p0 = X[P[i]], &p1 = X[P[i + 1]], &q0 = X[Q[j]], &q1 = X[Q[j + 1]];
+      // diagonal P[i+1]-Q[j]: (p0, p1, q0) + (p1, q1, q0); diagonal P[i]-Q[j+1]: (p0, q1, q0) + (p0, p1, q1)
+      const double fan_p = cos_largest_angle(p0, p1, q0), fan_q = cos_largest_angle(p0, q1, q0);
+      const double diag_a = std::min(fan_p, cos_largest_angle(p1, q1, q0));
+      const double diag_b = std::min(fan_q, cos_largest_angle(p0, p1, q1));
+      enum { DiagA, DiagB, FanP, FanQ } best = diag_a >= diag_b ? DiagA : DiagB;
+      double score = std::max(diag_a, diag_b);
+      if (left_p > left_q && fan_p > score) best = FanP;
+      if (left_q > left_p && fan_q > score) best = FanQ;
+      switch (best) {
+        case DiagA: tri_p(i, j); tri_q(i + 1, j); break;
+        case DiagB: tri_q(i, j); tri_p(i, j + 1); break;
+        case FanP: tri_p(i, j); j -= 1; break;
+        case FanQ: tri_q(i, j); i -= 1; break;
+      }
+      i += 1;
+      j += 1;
     }
     out.push_back({P[I - 1], P[I], Q[J - 1]});
   }

@@ -310,3 +310,43 @@ def test_bad_input_raises_typed_errors():
     Vz = np.array([[0, 0, 0], [30, 0, 0], [15, 0, 0], [0, 1, 0], [0, -1, 0]], float)
     with pytest.raises(InvalidInputError, match="zero area"):
         _core.subremesh(Vz, np.array([[0, 1, 2], [0, 3, 1]], np.int32), e_ave=1.0)
+
+
+def random_hull(seed):
+    """Convex hull of random anisotropic points: closed, with long thin faces (outward normals)."""
+    from scipy.spatial import ConvexHull
+
+    rng = np.random.default_rng(seed)
+    P = rng.normal(size=(60, 3)) * [1.0, 3.0, 15.0]
+    h = ConvexHull(P)
+    F = h.simplices.copy()
+    c = P.mean(axis=0)
+    n = np.cross(P[F[:, 1]] - P[F[:, 0]], P[F[:, 2]] - P[F[:, 0]])
+    flip = ((P[F[:, 0]] - c) * n).sum(axis=1) < 0
+    F[flip] = F[flip][:, ::-1]
+    used, inv = np.unique(F, return_inverse=True)
+    return np.ascontiguousarray(P[used]), inv.reshape(-1, 3).astype(np.int32)
+
+
+def random_patch(seed):
+    """Delaunay triangulation of random points on a height field: one boundary loop, slivers along
+    the hull."""
+    from scipy.spatial import Delaunay
+
+    rng = np.random.default_rng(seed)
+    xy = rng.uniform(0, 1, size=(80, 2)) * [10.0, 1.0]
+    F = Delaunay(xy).simplices.astype(np.int32)
+    V = np.c_[xy, 0.3 * np.sin(xy[:, 0]) * np.cos(3 * xy[:, 1])]
+    n = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
+    F[n[:, 2] < 0] = F[n[:, 2] < 0][:, ::-1]
+    return np.ascontiguousarray(V), np.ascontiguousarray(F)
+
+
+@pytest.mark.parametrize("seed", range(4))
+@pytest.mark.parametrize("make", [random_hull, random_patch])
+def test_random_meshes_keep_invariants(make, seed):
+    V, F = make(seed)
+    ratio = 2.0 if _core.has_long_edges(V, F) else 1.5
+    res = _core.subremesh(V, F, ratio=ratio)
+    assert res["long_edges"] > 0
+    check_subremesh(V, F, res, ratio=ratio)
