@@ -108,8 +108,14 @@ ClosestHit closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b
 
   double sum = va + vb + vc;
   if (sum > 0 && va >= 0 && vb >= 0 && vc >= 0) {
+    // Interior: the point is the projection onto the plane, computed directly (its error is
+    // ~eps * |p - a| whatever the triangle's shape; a + v ab + w ac loses ~eps * (len/height)^2
+    // on slivers). The barycentrics are reported from the Voronoi-region sums.
     double v = vb / sum, w = vc / sum;
-    return make_hit(p, a + ab * v + ac * w, 1 - v - w, v, w);
+    Vec3 n = cross(ab, ac);
+    double nn = sqnorm(n);
+    Vec3 q = nn > 0 ? p - n * (dot(ap, n) / nn) : a + ab * v + ac * w;
+    return make_hit(p, q, 1 - v - w, v, w);
   }
 
   // Degenerate triangle (collinear or coincident corners): best of the three edges.

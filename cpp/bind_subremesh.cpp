@@ -19,13 +19,13 @@ rb::Variant parse_variant(const std::string& name) {
 }
 
 nb::dict subremesh(const VertsIn& V, const FacesIn& F, const std::string& variant, double ratio,
-                   int max_passes, double e_ave) {
+                   int max_passes, double e_ave, double fan_max_angle) {
   rb::TriMesh mesh = mesh_from_arrays(V, F);
   rb::Variant v = parse_variant(variant);
   rb::SubremeshResult r;
   {
     nb::gil_scoped_release release;
-    r = rb::subremesh(mesh, v, ratio, max_passes, e_ave);
+    r = rb::subremesh(mesh, v, ratio, max_passes, e_ave, fan_max_angle);
   }
   nb::dict d;
   d["vertices"] = verts_to_numpy(r.mesh.V);
@@ -47,9 +47,11 @@ bool has_long_edges(const VertsIn& V, const FacesIn& F, double ratio) {
 void bind_subremesh(nb::module_& m) {
   m.def("subremesh", &subremesh, nb::arg("V"), nb::arg("F"), nb::arg("variant") = "paper",
         nb::arg("ratio") = 2.0, nb::arg("max_passes") = 8, nb::arg("e_ave") = 0.0,
+        nb::arg("fan_max_angle") = 160.0,
         "Sub-remeshing (paper Alg. 1). Returns dict(vertices (n, 3), faces (m, 3) int32, e_ave,\n"
         "long_edges, inserted_vertices, passes, remaining_long_edges). variant: 'paper' or\n"
-        "'authors-code'; e_ave > 0 overrides the variant's E_ave.");
+        "'authors-code'; e_ave > 0 overrides the variant's E_ave; fan_max_angle (degrees, 180 = off)\n"
+        "lets near-flat faces pass points on to their other sides instead of fanning them.");
   m.def("has_long_edges", &has_long_edges, nb::arg("V"), nb::arg("F"), nb::arg("ratio") = 2.0,
         "True when some edge is longer than ratio * mean edge length.");
 }

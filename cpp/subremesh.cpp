@@ -22,6 +22,7 @@ struct Edge {
   double length = 0;
   int count = 0;          // interior points this pass
   Index first_point = 0;  // vertex id of the first interior point (then consecutive)
+  Index face[2] = {-1, -1};  // the one or two faces using it
 };
 
 // Unique edges of a face list; side k of face f is (F[f][k], F[f][k+1]).
@@ -61,32 +62,34 @@ EdgeTable build_edges(const TriMesh& m) {
   t.face_edge.resize(nf);
   t.edges.reserve(nh / 2 + 16);
   std::vector<Index> edge_of(nh, -1);
+  // seen_by[w] == u  <=>  edge (u, w) already exists, with id seen_id[w] (O(1) per halfedge even
+  // around the high-valence centres of CAD fans)
+  std::vector<Index> seen_by(nv, -1), seen_id(nv, -1), uses;
   for (Index u = 0; u < nv; ++u) {
     for (Index s = start[u]; s < start[u + 1]; ++s) {
-      const Index h = slot[s];
-      if (edge_of[h] >= 0) continue;
-      const Index id = static_cast<Index>(t.edges.size());
-      Edge e;
-      e.u = u;
-      e.v = other[h];
-      e.length = distance(m.V[e.u], m.V[e.v]);
-      t.edges.push_back(e);
-      int uses = 0;
-      Index faces[4];
-      for (Index s2 = s; s2 < start[u + 1]; ++s2) {
-        const Index h2 = slot[s2];
-        if (other[h2] != e.v) continue;
-        edge_of[h2] = id;
-        if (uses < 4) faces[uses] = h2 / 3;
-        ++uses;
+      const Index h = slot[s], w = other[h];
+      Index id;
+      if (seen_by[w] == u) {
+        id = seen_id[w];
+      } else {
+        id = static_cast<Index>(t.edges.size());
+        seen_by[w] = u;
+        seen_id[w] = id;
+        Edge e;
+        e.u = u;
+        e.v = w;
+        e.length = distance(m.V[u], m.V[w]);
+        t.edges.push_back(e);
+        uses.push_back(0);
       }
-      if (uses > 2) {
-        std::string list;
-        for (int k = 0; k < std::min(uses, 4); ++k) list += (k ? ", " : "") + std::to_string(faces[k]);
+      edge_of[h] = id;
+      Edge& e = t.edges[id];
+      if (uses[id] < 2) e.face[uses[id]] = h / 3;
+      if (++uses[id] > 2)
         throw TopologyError("sub-remeshing needs an edge-manifold mesh: edge (" + std::to_string(e.u) + ", " +
-                            std::to_string(e.v) + ") is shared by " + std::to_string(uses) + " faces (" +
-                            list + (uses > 4 ? ", ..." : "") + ")");
-      }
+                            std::to_string(e.v) + ") is shared by more than two faces (faces " +
+                            std::to_string(e.face[0]) + ", " + std::to_string(e.face[1]) + ", " +
+                            std::to_string(h / 3) + ")");
     }
   }
   for (size_t h = 0; h < nh; ++h) t.face_edge[h / 3][h % 3] = edge_of[h];
@@ -127,8 +130,9 @@ double cos_largest_angle(const Vec3& a, const Vec3& b, const Vec3& c) {
 
 class SubRemesher {
  public:
-  SubRemesher(const TriMesh& input, double e_ave, double ratio)
-      : mesh_(input), e_ave_(e_ave), threshold_(ratio * e_ave) {}
+  SubRemesher(const TriMesh& input, double e_ave, double ratio, double fan_max_angle_deg)
+      : mesh_(input), e_ave_(e_ave), threshold_(ratio * e_ave),
+        cos_fan_max_(std::cos(fan_max_angle_deg * M_PI / 180.0)) {}
 
   // `table` is the edge table of the input (already built by the caller for E_ave).
   SubremeshResult run(EdgeTable table, int max_passes) {
@@ -154,40 +158,80 @@ class SubRemesher {
 
  private:
   TriMesh mesh_;
-  double e_ave_, threshold_;
+  double e_ave_, threshold_, cos_fan_max_;
 
   // Alg. 1 line 7; at least one point, so that a ratio < 1 still makes progress.
   int points_for_length(double len) const {
     return std::max(1, static_cast<int>(std::floor(len / e_ave_)));
   }
 
-  // Step (1): the count of interior points of every edge.
+  // Step (1): the count of interior points of every edge, as the least fixed point of
+  //   count(e) = max(own(e), what each face of e asks for given the current counts),
+  // own(e) = floor(len / E_ave) for a long edge, else 0. A face with edges e0 >= e1 >= e2 asks:
+  //   - e0 long, e1 long: e1 carries as many points as e0 (pair longest with second longest);
+  //   - e0 long, e1 short: count(e0) points over e1 and e2 by length ratio (Alg. 1 line 13);
+  //   - any face with points on a side that a fan from the opposite corner would turn into
+  //     triangles with an angle > fan_max_angle (a near-flat face: its corner lies near the side's
+  //     line): as many points over the other two sides by length ratio, so the strip continues
+  //     through it. This spreads the cut through CAD fans of slivers and stops at faces where a
+  //     fan is acceptable.
+  // Every rule is monotone in the counts and bounded by the largest own(e), so the worklist
+  // terminates, and its result does not depend on the order faces are visited.
   void request_points(EdgeTable& t) const {
-    for (Index f = 0; f < mesh_.nf(); ++f) {
+    for (Edge& e : t.edges) e.count = e.length > threshold_ ? points_for_length(e.length) : 0;
+    std::vector<Index> queue(mesh_.nf());
+    for (Index f = 0; f < mesh_.nf(); ++f) queue[f] = f;
+    std::vector<char> queued(mesh_.nf(), 1);
+    auto raise = [&](Index id, int n) {
+      Edge& e = t.edges[id];
+      if (n <= e.count) return;
+      e.count = n;
+      for (Index g : e.face)
+        if (g >= 0 && !queued[g]) {
+          queued[g] = 1;
+          queue.push_back(g);
+        }
+    };
+    // n points over edges a (the longer) and b by length ratio; the rounding half goes to a
+    auto split = [&](int n, Index a, Index b) {
+      double la = t.edges[a].length, lb = t.edges[b].length;
+      int na = std::clamp(static_cast<int>(std::floor(n * la / (la + lb) + 0.5)), 0, n);
+      raise(a, na);
+      raise(b, n - na);
+    };
+    for (size_t head = 0; head < queue.size(); ++head) {
+      const Index f = queue[head];
+      queued[f] = 0;
       std::array<Index, 3> e = t.face_edge[f];
       // longest first; equal lengths by edge id, so both faces of an edge agree on the order
       std::sort(e.begin(), e.end(), [&](Index a, Index b) {
         double la = t.edges[a].length, lb = t.edges[b].length;
         return la > lb || (la == lb && a < b);
       });
-      Edge &e0 = t.edges[e[0]], &e1 = t.edges[e[1]], &e2 = t.edges[e[2]];
-      if (!(e0.length > threshold_)) continue;
-      const int n = points_for_length(e0.length);
-      e0.count = std::max(e0.count, n);
-      if (e1.length > threshold_) {
-        // Two long edges: pair the longest with the second longest (same number of points);
-        // a third long edge is cut by its own length.
-        e1.count = std::max(e1.count, n);
-        if (e2.length > threshold_) e2.count = std::max(e2.count, points_for_length(e2.length));
-      } else {
-        // One long edge: the same number of points on the other two, split by length ratio
-        // (Alg. 1 line 13); the rounding half goes to the longer of the two.
-        int n1 = static_cast<int>(std::floor(n * e1.length / (e1.length + e2.length) + 0.5));
-        n1 = std::clamp(n1, 0, n);
-        e1.count = std::max(e1.count, n1);
-        e2.count = std::max(e2.count, n - n1);
+      if (t.edges[e[0]].length > threshold_) {
+        if (t.edges[e[1]].length > threshold_)
+          raise(e[1], t.edges[e[0]].count);
+        else
+          split(t.edges[e[0]].count, e[1], e[2]);
+      }
+      for (int k = 0; k < 3; ++k) {
+        const int n = t.edges[e[k]].count;
+        if (n == 0 || !bad_fan(f, t.edges[e[k]], n)) continue;
+        const Index a = e[k == 0 ? 1 : 0], b = e[k == 2 ? 1 : 2];  // the other two, longer first
+        split(n, a, b);
       }
     }
+  }
+
+  // Would fanning n points on edge e of face f from the opposite corner make an angle larger
+  // than fan_max_angle? Along the fan the largest angle grows away from the corner's foot, so
+  // the two end triangles (A, p_1, b) and (p_n, C, b) are the worst.
+  bool bad_fan(Index f, const Edge& e, int n) const {
+    const auto& tri = mesh_.F[f];
+    const Index b = tri[0] != e.u && tri[0] != e.v ? tri[0] : (tri[1] != e.u && tri[1] != e.v ? tri[1] : tri[2]);
+    const Vec3 &A = mesh_.V[e.u], &C = mesh_.V[e.v], &B = mesh_.V[b];
+    const Vec3 p1 = A + (C - A) * (1.0 / (n + 1)), pn = A + (C - A) * (static_cast<double>(n) / (n + 1));
+    return std::min(cos_largest_angle(A, p1, B), cos_largest_angle(pn, C, B)) < cos_fan_max_;
   }
 
   // Equally spaced points on every edge with count > 0, appended in edge order.
@@ -314,8 +358,11 @@ bool has_long_edges(const TriMesh& mesh, double ratio) {
   return std::any_of(t.edges.begin(), t.edges.end(), [&](const Edge& e) { return e.length > limit; });
 }
 
-SubremeshResult subremesh(const TriMesh& mesh, Variant variant, double ratio, int max_passes, double e_ave) {
+SubremeshResult subremesh(const TriMesh& mesh, Variant variant, double ratio, int max_passes, double e_ave,
+                          double fan_max_angle) {
   check_params(ratio, max_passes);
+  if (!(fan_max_angle > 60 && fan_max_angle <= 180))
+    throw InvalidInput("fan_max_angle must be in (60, 180] degrees, got " + std::to_string(fan_max_angle));
   if (!std::isfinite(e_ave) || e_ave < 0)
     throw InvalidInput("e_ave must be finite and >= 0 (0 = the variant's default), got " + std::to_string(e_ave));
   check_input(mesh);
@@ -325,7 +372,7 @@ SubremeshResult subremesh(const TriMesh& mesh, Variant variant, double ratio, in
     e_ave = variant == Variant::AuthorsCode ? 0.75 * mean : mean;
   }
   if (!(e_ave > 0)) throw InvalidInput("all edges have zero length: sub-remeshing needs E_ave > 0");
-  return SubRemesher(mesh, e_ave, ratio).run(std::move(t), max_passes);
+  return SubRemesher(mesh, e_ave, ratio, fan_max_angle).run(std::move(t), max_passes);
 }
 
 }  // namespace rb

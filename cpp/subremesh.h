@@ -9,8 +9,8 @@
 // Per pass: (1) every face whose longest edge exceeds ratio * E_ave asks for points on its edges
 // (longest: floor(len / E_ave); one long edge: the same number on the other two, split by length
 // ratio; two or three long edges: the second longest gets as many as the longest, a third long edge
-// its own floor(len / E_ave)); an edge carries the maximum any adjacent face asks for, equally
-// spaced. (2) every face with points on its sides is re-triangulated as a strip between its side
+// its own floor(len / E_ave); near-flat faces pass points on, see fan_max_angle); an edge carries
+// the maximum any adjacent face asks for, equally spaced. (2) every face with points on its sides is re-triangulated as a strip between its side
 // with most points and the polyline of the other two sides (quads split by the diagonal with the
 // smaller largest angle; fans where counts differ). (3) repeat while long edges remain.
 // E_ave stays the input's value for all passes. See docs/subremesh.md.
@@ -39,8 +39,12 @@ struct SubremeshResult {
 // True when some edge is longer than ratio * mean edge (the "auto" trigger).
 bool has_long_edges(const TriMesh& mesh, double ratio = 2.0);
 // e_ave > 0 overrides the variant's E_ave (tests, or a caller that wants a fixed reference length).
-// Throws InvalidInput if ratio <= 0 or not finite, max_passes < 0, or e_ave is not finite.
+// fan_max_angle (degrees): a face whose side carries points that a fan from the opposite corner
+// would turn into triangles with a larger angle passes the points on to its other two sides
+// (180 = never: the paper's literal rule, which leaves needle fans in CAD fans of slivers).
+// Throws InvalidInput if ratio <= 0 or not finite, max_passes < 0, e_ave is not finite or < 0, or
+// fan_max_angle is outside (60, 180].
 SubremeshResult subremesh(const TriMesh& mesh, Variant variant, double ratio = 2.0, int max_passes = 8,
-                          double e_ave = 0);
+                          double e_ave = 0, double fan_max_angle = 160);
 
 }  // namespace rb

@@ -293,6 +293,8 @@ def test_bad_input_raises_typed_errors():
         _core.subremesh(V, F, ratio=0.0)
     with pytest.raises(InvalidInputError, match="max_passes"):
         _core.subremesh(V, F, max_passes=-1)
+    with pytest.raises(InvalidInputError, match="fan_max_angle"):
+        _core.subremesh(V, F, fan_max_angle=30.0)
     Vn = V.copy()
     Vn[3, 1] = np.nan
     with pytest.raises(InvalidInputError, match="vertex 3"):
@@ -304,7 +306,7 @@ def test_bad_input_raises_typed_errors():
     # an edge shared by three faces
     Vt = np.array([[0, 0, 0], [30, 0, 0], [1, 1, 0], [1, -1, 0], [1, 0, 1]], float)
     Ft = np.array([[0, 1, 2], [1, 0, 3], [0, 1, 4]], np.int32)
-    with pytest.raises(TopologyError, match=r"edge \(0, 1\) is shared by 3 faces"):
+    with pytest.raises(TopologyError, match=r"edge \(0, 1\) is shared by more than two faces \(faces 0, 1, 2\)"):
         _core.subremesh(Vt, Ft)
     # zero-area face that would need refinement
     Vz = np.array([[0, 0, 0], [30, 0, 0], [15, 0, 0], [0, 1, 0], [0, -1, 0]], float)
@@ -350,3 +352,43 @@ def test_random_meshes_keep_invariants(make, seed):
     res = _core.subremesh(V, F, ratio=ratio)
     assert res["long_edges"] > 0
     check_subremesh(V, F, res, ratio=ratio)
+
+
+@pytest.mark.parametrize("name,n", [("cad_box", 1000), ("cad_cylinder", 2000)])
+def test_procedural_cad_meshes(name, n):
+    """The datasets' CAD meshes: invariants, and no triangle more obtuse than the input's worst
+    (without the obtuse-face propagation, points pushed into cad_box's fan slivers by their
+    neighbours were fanned from the near-collinear corner: 179.9 degree triangles)."""
+    import trimesh
+
+    from remeshbench.datasets import procedural
+
+    V, F = getattr(procedural, name)(n)
+    V, F = np.ascontiguousarray(V, dtype=float), np.ascontiguousarray(F, dtype=np.int32)
+    res = _core.subremesh(V, F)
+    assert res["long_edges"] > 0
+    check_subremesh(V, F, res)
+    worst_in = trimesh.triangles.angles(V[F]).max()
+    worst_out = trimesh.triangles.angles(res["vertices"][res["faces"]]).max()
+    assert worst_out <= worst_in + 1e-9
+    if name == "cad_box":  # the literal rule (never pass points on) does make needles here
+        literal = _core.subremesh(V, F, fan_max_angle=180.0)
+        check_subremesh(V, F, literal)
+        assert trimesh.triangles.angles(literal["vertices"][literal["faces"]]).max() > worst_in + 0.1
+
+
+def test_flat_sliver_next_to_a_long_edge_continues_the_strip():
+    # face 0 has the long edge (0, 1); face 1 = (0, 2, 3) is a flat sliver on the short edge
+    # (0, 2) that face 0's split puts points on; a fan from corner 3 (just beyond 2) would make
+    # needles, so its other long side (0, 3) gets the points too
+    V = np.array([[0, 0, 0], [12, 0, 0], [5.0, 5.0, 0], [5.05, 5.2, 0]], float)
+    F = np.array([[0, 1, 2], [0, 2, 3]], np.int32)
+    res = _core.subremesh(V, F, e_ave=2.0)
+    new = res["vertices"][4:]
+    n02 = len(points_on_segment(new, V[0], V[2]))
+    assert n02 > 0
+    assert len(points_on_segment(new, V[0], V[3])) == n02  # the tiny side (2, 3) gets none
+    assert len(points_on_segment(new, V[2], V[3])) == 0
+    check_subremesh(V, F, res)
+    literal = _core.subremesh(V, F, e_ave=2.0, fan_max_angle=180.0)
+    assert len(points_on_segment(literal["vertices"][4:], V[0], V[3])) == 0
