@@ -381,7 +381,8 @@ def test_flat_sliver_next_to_a_long_edge_continues_the_strip():
     # face 0 has the long edge (0, 1); face 1 = (0, 2, 3) is a flat sliver on the short edge
     # (0, 2) that face 0's split puts points on; a fan from corner 3 (just beyond 2) would make
     # needles, so its other long side (0, 3) gets the points too
-    V = np.array([[0, 0, 0], [12, 0, 0], [5.0, 5.0, 0], [5.05, 5.2, 0]], float)
+    # threshold 4: only (0, 1) = 5 is long; (0, 2) gets one of its floor(5 / 2) = 2 points
+    V = np.array([[0, 0, 0], [5, 0, 0], [2.5, 1.0, 0], [2.575, 1.05, 0]], float)
     F = np.array([[0, 1, 2], [0, 2, 3]], np.int32)
     res = _core.subremesh(V, F, e_ave=2.0)
     new = res["vertices"][4:]
