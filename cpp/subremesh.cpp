@@ -17,6 +17,10 @@ namespace rb {
 
 namespace {
 
+// Guards against a mesh whose E_ave is tiny against a few huge edges (int32 indices, memory).
+constexpr int kMaxPointsPerEdge = 10'000'000;
+constexpr int64_t kMaxVertices = 200'000'000;
+
 struct Edge {
   Index u = 0, v = 0;  // u < v: points are stored from u towards v
   double length = 0;
@@ -162,7 +166,12 @@ class SubRemesher {
 
   // Alg. 1 line 7; at least one point, so that a ratio < 1 still makes progress.
   int points_for_length(double len) const {
-    return std::max(1, static_cast<int>(std::floor(len / e_ave_)));
+    double n = std::floor(len / e_ave_);
+    if (!(n <= kMaxPointsPerEdge))
+      throw InvalidInput("an edge of length " + std::to_string(len) + " is " + std::to_string(len / e_ave_) +
+                         " x E_ave: sub-remeshing would insert more than " +
+                         std::to_string(kMaxPointsPerEdge) + " points on it");
+    return std::max(1, static_cast<int>(n));
   }
 
   // Step (1): the count of interior points of every edge, as the least fixed point of
@@ -236,6 +245,12 @@ class SubRemesher {
 
   // Equally spaced points on every edge with count > 0, appended in edge order.
   void insert_points(EdgeTable& t) {
+    int64_t total = mesh_.nv();
+    for (const Edge& e : t.edges) total += e.count;
+    if (total > kMaxVertices)
+      throw InvalidInput("sub-remeshing would create " + std::to_string(total) + " vertices (limit " +
+                         std::to_string(kMaxVertices) + "): E_ave is tiny against the longest edges");
+    mesh_.V.reserve(total);
     for (Edge& e : t.edges) {
       if (e.count == 0) continue;
       e.first_point = mesh_.nv();

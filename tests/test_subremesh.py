@@ -303,6 +303,10 @@ def test_bad_input_raises_typed_errors():
         _core.subremesh(V, np.array([[0, 1, 2], [0, 0, 1]], np.int32))
     with pytest.raises(InvalidInputError, match="at least one face"):
         _core.subremesh(V, np.zeros((0, 3), np.int32))
+    # a huge edge among tiny ones: a clear error, not an int overflow or a 100 GB allocation
+    Vh = np.array([[0, 0, 0], [1e9, 0, 0], [0, 1e-3, 0], [1e-3, 1e-3, 0]], float)
+    with pytest.raises(InvalidInputError, match="E_ave"):
+        _core.subremesh(Vh, np.array([[0, 1, 2], [0, 2, 3]], np.int32), e_ave=1e-3)
     # an edge shared by three faces
     Vt = np.array([[0, 0, 0], [30, 0, 0], [1, 1, 0], [1, -1, 0], [1, 0, 1]], float)
     Ft = np.array([[0, 1, 2], [1, 0, 3], [0, 1, 4]], np.int32)
