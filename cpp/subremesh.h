@@ -8,16 +8,18 @@
 //
 // Per pass: (1) every face whose longest edge exceeds ratio * E_ave asks for points on its edges
 // (longest: floor(len / E_ave); one long edge: the same number on the other two, split by length
-// ratio; two or three long edges: the second longest gets as many as the longest, a third long edge
-// its own floor(len / E_ave); near-flat faces pass points on, see fan_max_angle); an edge carries
-// the maximum any adjacent face asks for, equally spaced. (2) every face with points on its sides is re-triangulated as a strip between its side
-// with most points and the polyline of the other two sides (quads split by the diagonal with the
-// smaller largest angle; fans where counts differ). (3) repeat while long edges remain.
-// E_ave stays the input's value for all passes. See docs/subremesh.md.
+// ratio; two or three long edges: the second longest gets as many as the longest, a third long
+// edge its own floor(len / E_ave); near-flat faces pass points on, see fan_max_angle); an edge
+// carries the maximum any adjacent face asks for, equally spaced. (2) every face with points on
+// its sides is re-triangulated as a strip between its side with most points and the polyline of
+// the other two sides (quads split by the diagonal with the smaller largest angle; fans where
+// counts differ). (3) repeat while long edges remain. E_ave stays the input's value for all
+// passes. Input vertices keep their indices; new ones are appended. See docs/subremesh.md.
 //
 // Preconditions: finite coordinates, indices in range, no face with a repeated vertex (InvalidInput
 // otherwise); every edge in at most two faces (TopologyError naming the edge otherwise); a face
-// that must be refined has non-zero area (InvalidInput naming it). Postconditions: manifold, same
+// that must be refined has non-zero area (InvalidInput naming it); E_ave not so small that an edge
+// would get more than 1e7 points or the mesh more than 2e8 vertices (InvalidInput). Postconditions: manifold, same
 // boundary loops, components and orientation; every new vertex lies on an input edge; no face of
 // zero area is created; total area unchanged. If max_passes ends the loop first, the remaining
 // long edges are counted in remaining_long_edges.
