@@ -397,3 +397,24 @@ def test_flat_sliver_next_to_a_long_edge_continues_the_strip():
     check_subremesh(V, F, res)
     literal = _core.subremesh(V, F, e_ave=2.0, fan_max_angle=180.0)
     assert len(points_on_segment(literal["vertices"][4:], V[0], V[3])) == 0
+
+
+def test_authors_code_variant_cuts_into_floor_plus_one_pieces():
+    V, F = cad_cylinder(segments=32, height=10.0)
+    res = _core.subremesh(V, F, variant="authors-code")
+    e_ave = 0.75 * edge_lengths(V, F).mean()
+    assert res["e_ave"] == pytest.approx(e_ave, rel=1e-12)
+    pieces = int(np.floor(np.hypot(10.0, 2 * np.sin(np.pi / 32)) / e_ave)) + 1
+    heights = np.unique(np.round(res["vertices"][len(V):, 2], 9))
+    np.testing.assert_allclose(heights, 10.0 * np.arange(1, pieces) / pieces, atol=1e-9)
+
+
+def test_fuzz_random_meshes_and_parameters():
+    rng = np.random.default_rng(7)
+    for it in range(16):
+        V, F = (random_hull, random_patch)[it % 2](int(rng.integers(0, 10_000)))
+        ratio = float(rng.choice([1.0, 1.2, 2.0, 3.0]))
+        e_ave = float(rng.uniform(0.3, 1.5)) * edge_lengths(V, F).mean()
+        fan = float(rng.choice([120.0, 160.0, 180.0]))
+        res = _core.subremesh(V, F, ratio=ratio, e_ave=e_ave, fan_max_angle=fan)
+        check_subremesh(V, F, res, ratio=ratio)
