@@ -137,3 +137,17 @@ def test_speed_sanity():
     dt = time.perf_counter() - t
     assert np.isfinite(d2).all()
     assert dt < 2.0, dt
+
+
+def test_exact_on_slivers():
+    """Points inside CAD fan slivers (aspect ~1e4): the distance is rounding-level, not the
+    ~eps * aspect^2 of the barycentric formula."""
+    from remeshbench.datasets import procedural
+
+    V, F = procedural.cad_box(1000)
+    V, F = np.ascontiguousarray(V, dtype=float), np.ascontiguousarray(F, dtype=np.int32)
+    rng = np.random.default_rng(5)
+    w = rng.dirichlet([1, 1, 1], size=len(F))
+    P = np.ascontiguousarray(np.einsum("kj,kjd->kd", w, V[F]))
+    _, _, _, d2 = _core.closest_points(V, F, P)
+    assert np.sqrt(d2.max()) < 1e-14
