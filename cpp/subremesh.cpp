@@ -204,6 +204,7 @@ class SubRemesher {
     // n points over edges a (the longer) and b by length ratio; the rounding half goes to a
     auto split = [&](int n, Index a, Index b) {
       double la = t.edges[a].length, lb = t.edges[b].length;
+      if (!(la + lb > 0)) return;  // a face collapsed to a point: nothing to cut
       int na = std::clamp(static_cast<int>(std::floor(n * la / (la + lb) + 0.5)), 0, n);
       raise(a, na);
       raise(b, n - na);
