@@ -4,6 +4,7 @@
 #pragma once
 #include <algorithm>
 #include <cstdint>
+#include <exception>
 #include <thread>
 #include <vector>
 
@@ -17,6 +18,9 @@ inline int resolve_threads(int threads) {
 }
 
 // Calls fn(i) for i in [begin, end). Small ranges run serially (thread start-up would dominate).
+// An exception thrown by fn in any chunk is rethrown on the calling thread after every worker has
+// joined (an exception escaping a std::thread would terminate the process); when several chunks
+// throw, the one of the lowest chunk wins, so the error does not depend on scheduling.
 template <class Fn>
 void parallel_for(int64_t begin, int64_t end, int threads, Fn&& fn, int64_t min_per_thread = 4096) {
   int64_t n = end - begin;
@@ -26,18 +30,26 @@ void parallel_for(int64_t begin, int64_t end, int threads, Fn&& fn, int64_t min_
     for (int64_t i = begin; i < end; ++i) fn(i);
     return;
   }
+  int64_t chunk = (n + t - 1) / t;
+  std::vector<std::exception_ptr> errors(t);
+  auto run_chunk = [&](int k) {
+    int64_t b = begin + k * chunk, e = std::min(end, b + chunk);
+    try {
+      for (int64_t i = b; i < e; ++i) fn(i);
+    } catch (...) {
+      errors[k] = std::current_exception();
+    }
+  };
   std::vector<std::thread> pool;
   pool.reserve(t - 1);
-  int64_t chunk = (n + t - 1) / t;
   for (int k = 1; k < t; ++k) {
-    int64_t b = begin + k * chunk, e = std::min(end, b + chunk);
-    if (b >= e) break;
-    pool.emplace_back([b, e, &fn] {
-      for (int64_t i = b; i < e; ++i) fn(i);
-    });
+    if (begin + k * chunk >= end) break;
+    pool.emplace_back(run_chunk, k);
   }
-  for (int64_t i = begin; i < std::min(end, begin + chunk); ++i) fn(i);
+  run_chunk(0);
   for (auto& th : pool) th.join();
+  for (auto& err : errors)
+    if (err) std::rethrow_exception(err);
 }
 
 }  // namespace rb
