@@ -66,3 +66,11 @@ def test_non_manifold_input_is_a_topology_error(tmp_path):
     record = json.loads(r.stdout)
     assert r.returncode == 2 and record["error_type"] == "TopologyError"
     assert "non-manifold edge" in record["error"]
+
+
+def test_methods_lists_ours_as_available():
+    r = cli("methods", "--json")
+    assert r.returncode == 0
+    rows = {row["name"]: row for row in json.loads(r.stdout)}
+    assert rows["csf"]["available"] and rows["csf"]["paper_name"] == "csf"
+    assert rows["adaptive-dunyach"]["paper_name"] == "adaptive"

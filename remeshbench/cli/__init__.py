@@ -8,7 +8,7 @@ import importlib
 import sys
 
 # Subcommand modules, imported lazily only when present, so the CLI grows one file at a time.
-_COMMANDS = ["remesh", "evaluate", "datasets", "run"]
+_COMMANDS = ["remesh", "evaluate", "datasets", "methods", "run"]
 
 
 def build_parser() -> argparse.ArgumentParser:
