@@ -51,8 +51,17 @@ _EQUILIBRIUM_DENSITY = {"paper": 0.62, "authors-code": 0.75}
 
 
 def _core():
-    from .. import _core as core  # compiled extension; imported lazily for a clear error
+    """The compiled extension, imported lazily so a missing build gives a clear error."""
+    try:
+        from .. import _core as core
+    except ImportError as exc:
+        from ..errors import MethodUnavailableError
 
+        raise MethodUnavailableError(
+            "the compiled core remeshbench._core cannot be imported "
+            f"({exc}); install the package with `pip install .` (or run ./scripts/dev-build.sh "
+            "in a work tree). Python started in the repository root imports the source tree, "
+            "which holds no compiled core: run from elsewhere or use `pytest`.") from exc
     return core
 
 
