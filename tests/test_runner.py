@@ -56,3 +56,20 @@ def test_load_results_rejects_other_files(tmp_path):
     path.write_text(json.dumps({"rows": []}))
     with pytest.raises(InvalidInputError, match="not a remeshbench.results"):
         load_results(path)
+
+
+def test_run_command_writes_results_and_report(tmp_path):
+    import subprocess
+    import sys
+
+    out = tmp_path / "res"
+    r = subprocess.run([sys.executable, "-m", "remeshbench", "run", "--suite", "quick", "--limit",
+                        "2", "--methods", "csf,isotropic-ours", "--target-vertices", "600",
+                        "--samples", "20000", "--out", str(out)],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    document = load_results(out / "results.json")
+    assert len(document["rows"]) == 4 and {row["status"] for row in document["rows"]} == {"ok"}
+    assert document["config"]["methods"] == ["csf", "isotropic-ours"]
+    report = (out / "report.md").read_text()
+    assert report.count("| csf | ok |") == 2
