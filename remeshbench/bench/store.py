@@ -12,12 +12,10 @@ Written atomically after every row, so an interrupted run keeps everything compu
 from __future__ import annotations
 
 import json
-import math
 import os
 from pathlib import Path
 
-import numpy as np
-
+from .._json import jsonable
 from ..errors import InvalidInputError
 
 SCHEMA = "remeshbench.results/1"
@@ -25,26 +23,11 @@ SCHEMA = "remeshbench.results/1"
 __all__ = ["SCHEMA", "save_results", "load_results"]
 
 
-def _clean(value):
-    """JSON-safe: numpy scalars/arrays to Python, NaN/inf to None (JSON has no NaN)."""
-    if isinstance(value, dict):
-        return {str(k): _clean(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_clean(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return _clean(value.tolist())
-    if isinstance(value, np.generic):
-        value = value.item()
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
-
-
 def save_results(path, document: dict) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(json.dumps(_clean({"schema": SCHEMA, **document}), indent=1))
+    tmp.write_text(json.dumps(jsonable({"schema": SCHEMA, **document}, nan_to_none=True), indent=1))
     os.replace(tmp, path)
     return path
 

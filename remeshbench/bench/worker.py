@@ -18,6 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .._json import jsonable
+
 
 def main(job_dir: str) -> int:
     job_path = Path(job_dir)
@@ -51,16 +53,8 @@ def main(job_dir: str) -> int:
         if isinstance(exc, MethodUnavailableError):
             result["status"] = "unavailable"
     result["peak_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
-    (job_path / "result.json").write_text(json.dumps(result, default=_json_default))
+    (job_path / "result.json").write_text(json.dumps(jsonable(result), default=str))
     return 0
-
-
-def _json_default(value):
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    return str(value)
 
 
 if __name__ == "__main__":

@@ -62,9 +62,9 @@ def run(args) -> int:
         return 2
     record.update(vertices=int(len(vertices)), faces=int(len(faces)))
     if args.json:
-        from ..methods.ours import _jsonable
+        from .._json import jsonable
 
-        record["info"] = _jsonable(info)
+        record["info"] = jsonable(info)
     _emit(args, record, f"{args.output}: {record['vertices']} vertices, {record['faces']} faces "
                         f"in {record['seconds']:.3f} s ({args.method})")
     return 0 if record["status"] == "ok" else 3

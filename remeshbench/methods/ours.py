@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-import numpy as np
-
+from .._json import jsonable
 from .base import Method, RemeshOutput
 from .registry import get_info
 
@@ -19,19 +18,7 @@ class _OurEngine(Method):
 
         params = {"variant": self.variant, "sizing": self.sizing, **self.params}
         v, f, info = remesh(vertices, faces, target_vertices=target_vertices, **params)
-        return RemeshOutput(v, f, _jsonable(info))
-
-
-def _jsonable(value):
-    if isinstance(value, dict):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    return value
+        return RemeshOutput(v, f, jsonable(info))
 
 
 class CSF(_OurEngine):
