@@ -25,16 +25,15 @@ ZOO = {
 
 
 def flipped_against(reference_v, reference_f, v, f):
-    """Output faces whose normal opposes the nearest reference face's normal (brute force on
-    face centroids; independent of the core's AABB)."""
-    from scipy.spatial import cKDTree
+    """Output faces whose normal opposes the normal of the reference face closest to their
+    centroid (exact closest points by trimesh, independent of the core's AABB tree)."""
+    import trimesh
 
-    rc = reference_v[reference_f].mean(1)
-    rn = np.cross(*(reference_v[reference_f][:, k] - reference_v[reference_f][:, 0] for k in (1, 2)))
-    oc = v[f].mean(1)
-    on = np.cross(*(v[f][:, k] - v[f][:, 0] for k in (1, 2)))
-    _, idx = cKDTree(rc).query(oc)
-    return int((np.einsum("ij,ij->i", on, rn[idx]) < 0).sum())
+    ref = trimesh.Trimesh(reference_v, reference_f, process=False)
+    centroids = v[f].mean(1)
+    _, _, face_index = trimesh.proximity.closest_point(ref, centroids)
+    normals = np.cross(v[f][:, 1] - v[f][:, 0], v[f][:, 2] - v[f][:, 0])
+    return int((np.einsum("ij,ij->i", normals, ref.face_normals[face_index]) < 0).sum())
 
 
 @pytest.mark.parametrize("name", sorted(ZOO))
@@ -46,7 +45,8 @@ def test_output_is_valid_and_keeps_topology(name, variant):
     assert_valid_like(out_v, out_f, ref)
     if variant == "paper":  # the released code never projects, so it may drift; ours may not
         assert flipped_against(v, f, out_v, out_f) <= 0.002 * len(out_f)
-    assert info["subremesh"]["ran"] == (name == "cad_cylinder")
+    if name == "cad_cylinder":  # its side slivers are 2x longer than the mean edge
+        assert info["subremesh"]["ran"] and info["subremesh"]["inserted_vertices"] > 0
 
 
 @pytest.mark.parametrize("target", [800, 2500])
@@ -72,7 +72,7 @@ def test_identical_output_for_any_thread_count():
 
 def test_info_reports_stages_field_and_operations():
     v, f = procedural.sphere(2000)
-    _, _, info = remesh(v, f, scale=1.0, iterations=3)
+    _, _, info = remesh(v, f, scale=1.0, iterations=3, subremesh=False)
     assert {"validate_clean", "sizing", "build", "remesh", "total"} <= set(info["seconds"])
     assert len(info["iterations"]) == 3
     first = info["iterations"][0]

@@ -290,10 +290,13 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
     info["cleaning"] = {key: val for key, val in report.items() if key != "vertex_map"}
 
     t = time.perf_counter()
+    user_lengths = not (sizing is None or isinstance(sizing, str))
+    if user_lengths:  # checked before sub-remeshing, which would renumber the vertices
+        _sizing(core, v, f, sizing, variant, None, threads, info)
     run_sub = subremesh is True or (subremesh == "auto" and core.has_long_edges(v, f, 2.0))
     info["subremesh"] = {"ran": bool(run_sub)}
     if run_sub:
-        if not (sizing is None or isinstance(sizing, str)):
+        if user_lengths:
             raise InvalidInputError("a per-vertex sizing array refers to the input vertices; "
                                     "pass subremesh=False to use it on a mesh with long edges")
         sub = core.subremesh(v, f, variant=variant, ratio=2.0, max_passes=8)
