@@ -1,6 +1,133 @@
-// Python bindings for the remesher topic (thin wrappers only; logic lives in the core files).
+// Python bindings for the remesher topic (thin wrappers only; logic lives in remesher.cpp).
+#include <nanobind/stl/optional.h>
+#include <nanobind/stl/string.h>
+
+#include <optional>
+#include <string>
+
 #include "bind_util.h"
+#include "remesher.h"
 
 namespace nb = nanobind;
+using namespace rb::bind;
 
-void bind_remesher(nb::module_& m) {}
+namespace {
+
+rb::Variant parse_variant(const std::string& v) {
+  if (v == "paper") return rb::Variant::Paper;
+  if (v == "authors-code") return rb::Variant::AuthorsCode;
+  throw rb::InvalidInput("unknown remesher variant '" + v + "' (expected 'paper' or 'authors-code')");
+}
+int tri(std::optional<bool> b) { return b ? (*b ? 1 : 0) : -1; }
+
+nb::dict params_dict(const rb::RemeshParams& p) {
+  nb::dict d;
+  d["variant"] = p.variant == rb::Variant::Paper ? "paper" : "authors-code";
+  d["iterations"] = p.iterations;
+  d["threads"] = p.threads;
+  d["split_ratio"] = p.split_ratio;
+  d["collapse_ratio"] = p.collapse_ratio;
+  d["relax_lambda"] = p.relax_lambda;
+  d["project"] = p.project == 1;
+  d["reject_obtuse_flips"] = p.reject_obtuse_flips == 1;
+  d["max_split_passes"] = p.max_split_passes;
+  d["max_collapse_passes"] = p.max_collapse_passes;
+  d["max_flip_passes"] = p.max_flip_passes;
+  d["relax_weighting"] = p.relax_weighting;
+  d["min_normal_cos"] = p.min_normal_cos;
+  d["collapse_min_quality"] = p.collapse_min_quality;
+  d["final_cleanup"] = p.final_cleanup == 1;
+  d["cleanup_quality"] = p.cleanup_quality;
+  return d;
+}
+
+nb::dict result_dict(rb::RemeshResult&& r) {
+  nb::dict d;
+  d["vertices"] = verts_to_numpy(r.mesh.V);
+  d["faces"] = faces_to_numpy(r.mesh.F);
+  d["target_length"] = to_numpy(std::move(r.target_length));
+  nb::list its;
+  for (const auto& s : r.iterations) {
+    nb::dict x;
+    x["splits"] = s.splits;
+    x["collapses"] = s.collapses;
+    x["flips"] = s.flips;
+    x["vertices"] = s.vertices;
+    x["faces"] = s.faces;
+    x["seconds"] = s.seconds;
+    its.append(x);
+  }
+  d["iterations"] = its;
+  nb::dict sec;
+  sec["split"] = r.seconds_split;
+  sec["collapse"] = r.seconds_collapse;
+  sec["flip"] = r.seconds_flip;
+  sec["relax"] = r.seconds_relax;
+  sec["project"] = r.seconds_project;
+  sec["cleanup"] = r.seconds_cleanup;
+  sec["total"] = r.seconds_total;
+  d["seconds"] = sec;
+  d["cleanup_flips"] = r.cleanup_flips;
+  d["cleanup_collapses"] = r.cleanup_collapses;
+  return d;
+}
+
+}  // namespace
+
+void bind_remesher(nb::module_& m) {
+  nb::class_<rb::Remesher>(m, "Remesher")
+      .def("__init__",
+           [](rb::Remesher* self, const VertsIn& V, const FacesIn& F, const ScalarsIn& sizing,
+              const std::string& variant, int iterations, int threads, std::optional<double> split_ratio,
+              std::optional<double> collapse_ratio, std::optional<double> relax_lambda,
+              std::optional<bool> project, std::optional<bool> reject_obtuse_flips,
+              int max_split_passes, int max_collapse_passes, int max_flip_passes,
+              std::optional<int> relax_weighting, double min_normal_cos, double collapse_min_quality,
+              std::optional<bool> final_cleanup, double cleanup_quality) {
+             rb::RemeshParams p;
+             p.variant = parse_variant(variant);
+             p.iterations = iterations;
+             p.threads = threads;
+             p.split_ratio = split_ratio.value_or(-1);
+             p.collapse_ratio = collapse_ratio.value_or(-1);
+             p.relax_lambda = relax_lambda.value_or(-1);
+             p.project = tri(project);
+             p.reject_obtuse_flips = tri(reject_obtuse_flips);
+             p.max_split_passes = max_split_passes;
+             p.max_collapse_passes = max_collapse_passes;
+             p.max_flip_passes = max_flip_passes;
+             p.relax_weighting = relax_weighting.value_or(-1);
+             p.min_normal_cos = min_normal_cos;
+             p.collapse_min_quality = collapse_min_quality;
+             p.final_cleanup = tri(final_cleanup);
+             p.cleanup_quality = cleanup_quality;
+             rb::TriMesh mesh = mesh_from_arrays(V, F);
+             std::vector<double> s = vector_from_array(sizing);
+             nb::gil_scoped_release release;
+             new (self) rb::Remesher(std::move(mesh), std::move(s), p);
+           },
+           nb::arg("vertices"), nb::arg("faces"), nb::arg("sizing"), nb::arg("variant") = "paper",
+           nb::arg("iterations") = 5, nb::arg("threads") = 0, nb::arg("split_ratio") = nb::none(),
+           nb::arg("collapse_ratio") = nb::none(), nb::arg("relax_lambda") = nb::none(),
+           nb::arg("project") = nb::none(), nb::arg("reject_obtuse_flips") = nb::none(),
+           nb::arg("max_split_passes") = 10, nb::arg("max_collapse_passes") = 10,
+           nb::arg("max_flip_passes") = 10, nb::arg("relax_weighting") = nb::none(),
+           nb::arg("min_normal_cos") = 0.5, nb::arg("collapse_min_quality") = 0.1,
+           nb::arg("final_cleanup") = nb::none(), nb::arg("cleanup_quality") = 0.5,
+           "Edge-reconnection remesher over a fixed input surface and per-vertex sizing (scale 1). "
+           "None = the variant's default. Raises InvalidInputError / TopologyError.")
+      .def("run",
+           [](const rb::Remesher& r, double scale) {
+             rb::RemeshResult res;
+             {
+               nb::gil_scoped_release release;
+               res = r.run(scale);
+             }
+             return result_dict(std::move(res));
+           },
+           nb::arg("scale") = 1.0,
+           "Remeshes at target length sizing * scale. Returns a dict: vertices (n, 3) float64, faces "
+           "(m, 3) int32, target_length (n,), iterations (list of dicts), seconds (dict per stage).")
+      .def_prop_ro("params", [](const rb::Remesher& r) { return params_dict(r.params()); },
+                   "The parameters with every variant default resolved.");
+}

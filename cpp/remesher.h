@@ -41,6 +41,22 @@ struct RemeshParams {
   int reject_obtuse_flips = -1;
   int max_split_passes = 10;
   int max_collapse_passes = 10;
+  int max_flip_passes = 10;
+  // Relocation weights (-1 = the variant's default):
+  //   0 area:         centroid of the 1-ring faces' centroids weighted by face area (paper);
+  //   1 area_size:    neighbour vertices weighted by their vertex area x target size (authors-code);
+  //   2 area_density: face centroids weighted by area / mean(L)^2 (Dunyach et al., as in PMP).
+  int relax_weighting = -1;
+  // Collapse and flip refuse a face whose unit normal turns by more than acos(min_normal_cos)
+  // against the face(s) it replaces.
+  double min_normal_cos = 0.5;
+  // Collapse refuses to create a face of quality below min(collapse_min_quality, worst quality of
+  // the faces it replaces).
+  double collapse_min_quality = 0.1;
+  // After the loop: flip / collapse away the faces with quality < cleanup_quality, then one more
+  // relaxation + projection (-1 default: on for both variants; 0 off; 1 on).
+  int final_cleanup = -1;
+  double cleanup_quality = 0.5;
 };
 
 struct IterationStats {
@@ -54,7 +70,8 @@ struct RemeshResult {
   std::vector<double> target_length;  // per output vertex, at the scale used
   std::vector<IterationStats> iterations;
   double seconds_split = 0, seconds_collapse = 0, seconds_flip = 0, seconds_relax = 0,
-         seconds_project = 0;
+         seconds_project = 0, seconds_cleanup = 0, seconds_total = 0;
+  int64_t cleanup_flips = 0, cleanup_collapses = 0;
 };
 
 class Remesher {
@@ -63,11 +80,16 @@ class Remesher {
   // run() can be called for several scales (the target-count search) without rebuilding them.
   Remesher(TriMesh input, std::vector<double> sizing, RemeshParams params);
   ~Remesher();
+  Remesher(const Remesher&) = delete;
+  Remesher& operator=(const Remesher&) = delete;
   RemeshResult run(double scale) const;
   const TriMesh& input() const;
+  // The parameters with every "-1 = variant default" resolved.
+  const RemeshParams& params() const;
+
+  struct Impl;  // opaque (defined in remesher.cpp)
 
  private:
-  struct Impl;
   Impl* impl_;
 };
 

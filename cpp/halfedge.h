@@ -1,0 +1,119 @@
+// A halfedge mesh for triangle meshes, on flat arrays (PMP-style connectivity, our own code).
+//
+// Elements are plain indices. Edge e owns halfedges 2e and 2e+1 (opposite(h) == h ^ 1). A halfedge
+// stores its target vertex, its face (-1 on the boundary) and next/prev in its face or boundary
+// loop. A vertex stores one outgoing halfedge, which is a boundary halfedge whenever the vertex is
+// on the boundary (so is_boundary(v) is O(1)). Removed elements are flagged deleted and stay in the
+// arrays until garbage_collection().
+//
+// Construction (from a TriMesh) throws
+//   InvalidInput   a face index outside [0, nv) or a face with a repeated index;
+//   TopologyError  "non-manifold edge (a, b) shared by k faces",
+//                  "inconsistent orientation at edge (a, b) (faces i and j)",
+//                  "non-manifold vertex v (k fans)".
+// Vertices referenced by no face are kept as isolated vertices (halfedge -1); to_trimesh() drops them.
+//
+// The topological operations are only valid when their is_*_ok() check passed; they do not re-check.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "errors.h"
+#include "geometry.h"
+
+namespace rb {
+
+// Throws the construction errors above for a face list; returns normally for a valid manifold.
+void check_manifold(const TriMesh& mesh);
+
+class HalfedgeMesh {
+ public:
+  explicit HalfedgeMesh(const TriMesh& mesh);
+
+  // ---- sizes: *_capacity() counts deleted elements too (valid index range), n_*() does not.
+  Index vertices_capacity() const { return static_cast<Index>(vhalf_.size()); }
+  Index edges_capacity() const { return static_cast<Index>(hnext_.size() / 2); }
+  Index faces_capacity() const { return static_cast<Index>(fhalf_.size()); }
+  Index n_vertices() const { return vertices_capacity() - n_deleted_v_; }
+  Index n_edges() const { return edges_capacity() - n_deleted_e_; }
+  Index n_faces() const { return faces_capacity() - n_deleted_f_; }
+
+  // ---- connectivity
+  Index next(Index h) const { return hnext_[h]; }
+  Index prev(Index h) const { return hprev_[h]; }
+  static Index opposite(Index h) { return h ^ 1; }
+  static Index edge(Index h) { return h >> 1; }
+  static Index edge_halfedge(Index e, int i) { return 2 * e + i; }
+  Index to_vertex(Index h) const { return hvert_[h]; }
+  Index from_vertex(Index h) const { return hvert_[h ^ 1]; }
+  Index face(Index h) const { return hface_[h]; }
+  Index halfedge(Index v) const { return vhalf_[v]; }        // outgoing; -1 if isolated
+  Index face_halfedge(Index f) const { return fhalf_[f]; }
+  // Next outgoing halfedge of from_vertex(h) (rotation around the vertex).
+  Index rotate(Index h) const { return hnext_[h ^ 1]; }
+
+  bool is_deleted_vertex(Index v) const { return vdel_[v] != 0; }
+  bool is_deleted_edge(Index e) const { return edel_[e] != 0; }
+  bool is_deleted_face(Index f) const { return fdel_[f] != 0; }
+  bool is_boundary_halfedge(Index h) const { return hface_[h] < 0; }
+  bool is_boundary_edge(Index e) const { return hface_[2 * e] < 0 || hface_[2 * e + 1] < 0; }
+  // True for boundary and isolated vertices.
+  bool is_boundary_vertex(Index v) const { return vhalf_[v] < 0 || hface_[vhalf_[v]] < 0; }
+  bool is_isolated(Index v) const { return vhalf_[v] < 0; }
+  int valence(Index v) const;
+  // Halfedge from a to b, or -1.
+  Index find_halfedge(Index a, Index b) const;
+  // The three vertices of face f, in order.
+  void face_vertices(Index f, Index out[3]) const;
+
+  // ---- geometry
+  const Vec3& position(Index v) const { return pos_[v]; }
+  Vec3& position(Index v) { return pos_[v]; }
+  const std::vector<Vec3>& positions() const { return pos_; }
+  Vec3 face_normal(Index f) const;  // unit (zero for a degenerate face)
+  double edge_length(Index e) const { return distance(pos_[hvert_[2 * e]], pos_[hvert_[2 * e + 1]]); }
+
+  // ---- operations
+  // Collapsing h removes from_vertex(h) and keeps to_vertex(h), which moves to new_pos.
+  // OK when: the link condition holds (the two one-rings share only the edge's opposite vertices),
+  // the edge is not the last of a triangle / tetrahedron-like component, an interior edge does not
+  // join two boundary vertices, and no face adjacent to the edge would leave a dangling pinch
+  // (both other edges of an incident face on the boundary).
+  bool is_collapse_ok(Index h) const;
+  void collapse(Index h, const Vec3& new_pos);
+  // Flipping e replaces it by the other diagonal of its two faces.
+  // OK when: e is interior, the new diagonal does not exist yet, and both end vertices keep
+  // valence >= 3.
+  bool is_flip_ok(Index e) const;
+  void flip(Index e);
+  // Splits edge e (interior or boundary) at p, triangulating the one or two incident faces.
+  // Returns the new vertex. Halfedge 2e keeps its origin; afterwards it ends at the new vertex.
+  Index split(Index e, const Vec3& p);
+
+  // Removes deleted elements. Returns, per old vertex index, its new index or -1 if it was deleted.
+  std::vector<Index> garbage_collection();
+  // Compact copy (deleted and isolated vertices dropped, vertex order kept).
+  TriMesh to_trimesh() const;
+  // Full consistency check. Returns an empty list when valid, else one line per problem found
+  // (capped at 50 lines).
+  std::vector<std::string> check_consistency() const;
+
+ private:
+  std::vector<Index> hnext_, hprev_, hvert_, hface_;
+  std::vector<Index> vhalf_, fhalf_;
+  std::vector<Vec3> pos_;
+  std::vector<char> vdel_, edel_, fdel_;
+  Index n_deleted_v_ = 0, n_deleted_e_ = 0, n_deleted_f_ = 0;
+
+  void link(Index h, Index n) { hnext_[h] = n; hprev_[n] = h; }
+  Index new_edge(Index a, Index b);  // halfedge 2e: a->b; returns e
+  Index new_face(Index h);
+  void adjust_outgoing(Index v);     // make halfedge(v) a boundary one if any
+  void remove_edge_helper(Index h);
+  void remove_loop_helper(Index h);
+  void delete_vertex(Index v) { vdel_[v] = 1; vhalf_[v] = -1; ++n_deleted_v_; }
+  void delete_edge(Index e) { edel_[e] = 1; ++n_deleted_e_; }
+  void delete_face(Index f) { fdel_[f] = 1; ++n_deleted_f_; }
+};
+
+}  // namespace rb

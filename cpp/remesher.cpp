@@ -1,0 +1,570 @@
+// The edge-reconnection remesher (see remesher.h and docs/remesher.md).
+//
+// One RemeshRun per run(scale): its run() is the paper's loop. Everything that changes topology is
+// serial (deterministic order over edge indices); the per-vertex stages (normals, relaxation,
+// projection) are Jacobi updates under parallel_for, so any thread count gives the same bits.
+#include "remesher.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <string>
+
+#include "aabb.h"
+#include "errors.h"
+#include "halfedge.h"
+#include "parallel.h"
+
+namespace rb {
+
+struct Remesher::Impl {
+  TriMesh input;
+  std::vector<double> sizing;
+  RemeshParams params;
+  AABBTree tree;
+  PointKdTree kd;
+  std::vector<Index> vertex_face;  // one input face per input vertex (projection hint)
+  Impl(TriMesh in, std::vector<double> s, const RemeshParams& p)
+      : input(std::move(in)), sizing(std::move(s)), params(p), tree(input.V, input.F), kd(input.V) {}
+};
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+RemeshParams resolve(RemeshParams p) {
+  const bool paper = p.variant == Variant::Paper;
+  if (p.split_ratio < 0) p.split_ratio = paper ? 5.0 / 3.0 : 4.0 / 3.0;
+  if (p.collapse_ratio < 0) p.collapse_ratio = paper ? 4.0 / 5.0 : 0.8;
+  if (p.relax_lambda < 0) p.relax_lambda = paper ? 1.0 : 0.6;
+  if (p.project < 0) p.project = paper ? 1 : 0;
+  if (p.reject_obtuse_flips < 0) p.reject_obtuse_flips = paper ? 1 : 0;
+  if (p.relax_weighting < 0) p.relax_weighting = paper ? 0 : 1;
+  if (p.final_cleanup < 0) p.final_cleanup = 1;
+  auto bad = [](const std::string& what) { throw InvalidInput("remesher parameter " + what); };
+  if (p.iterations < 0 || p.iterations > 1000) bad("iterations must be in [0, 1000], got " + std::to_string(p.iterations));
+  if (!(p.split_ratio > 0) || !std::isfinite(p.split_ratio)) bad("split_ratio must be > 0");
+  if (!(p.collapse_ratio > 0) || !std::isfinite(p.collapse_ratio)) bad("collapse_ratio must be > 0");
+  if (!(p.collapse_ratio < p.split_ratio)) bad("collapse_ratio must be < split_ratio (else split and collapse undo each other)");
+  if (!(p.relax_lambda >= 0 && p.relax_lambda <= 1)) bad("relax_lambda must be in [0, 1]");
+  if (p.project > 1 || p.reject_obtuse_flips > 1 || p.final_cleanup > 1) bad("project / reject_obtuse_flips / final_cleanup must be -1, 0 or 1");
+  if (p.relax_weighting > 2) bad("relax_weighting must be -1, 0, 1 or 2");
+  if (p.max_split_passes < 0 || p.max_collapse_passes < 0 || p.max_flip_passes < 0) bad("pass counts must be >= 0");
+  if (!(p.min_normal_cos > -1 && p.min_normal_cos < 1)) bad("min_normal_cos must be in (-1, 1)");
+  if (!(p.collapse_min_quality >= 0 && p.collapse_min_quality < 1)) bad("collapse_min_quality must be in [0, 1)");
+  if (!(p.cleanup_quality >= 0 && p.cleanup_quality <= 1)) bad("cleanup_quality must be in [0, 1]");
+  return p;
+}
+
+double max_angle(const Vec3& a, const Vec3& b, const Vec3& c) {
+  return std::max(corner_angle(a, b, c), std::max(corner_angle(b, c, a), corner_angle(c, a, b)));
+}
+
+// One remeshing run at one scale. Members are the mesh plus per-vertex target length L and
+// closest-input-face hint, kept parallel to the mesh's vertex indices.
+class RemeshRun {
+ public:
+  RemeshRun(const Remesher::Impl& in, double scale)
+      : in_(in), p_(in.params), scale_(scale), mesh_(in.input) {
+    const Index nv = mesh_.vertices_capacity();
+    L_.resize(nv);
+    hint_ = in.vertex_face;
+    for (Index v = 0; v < nv; ++v) L_[v] = in.sizing[v] * scale;
+  }
+
+  RemeshResult run() {
+    auto t_all = Clock::now();
+    for (int it = 0; it < p_.iterations; ++it) {
+      auto t0 = Clock::now();
+      IterationStats st;
+      st.splits = timed(res_.seconds_split, [&] { return split_long_edges(); });
+      st.collapses = timed(res_.seconds_collapse, [&] { return collapse_short_edges(); });
+      st.flips = timed(res_.seconds_flip, [&] { return flip_edges(); });
+      timed(res_.seconds_relax, [&] { tangential_relaxation(); return 0; });
+      timed(res_.seconds_project, [&] { project_to_surface(); return 0; });
+      st.vertices = mesh_.n_vertices();
+      st.faces = mesh_.n_faces();
+      st.seconds = seconds_since(t0);
+      res_.iterations.push_back(st);
+    }
+    if (p_.final_cleanup && p_.iterations > 0)
+      timed(res_.seconds_cleanup, [&] { final_cleanup(); return 0; });
+    mesh_.garbage_collection_into(L_, hint_);
+    res_.mesh = mesh_.to_trimesh();  // drops isolated input vertices: keep L in the same order
+    for (Index v = 0; v < mesh_.vertices_capacity(); ++v)
+      if (!mesh_.is_isolated(v)) res_.target_length.push_back(L_[v]);
+    res_.seconds_total = seconds_since(t_all);
+    return std::move(res_);
+  }
+
+ private:
+  const Remesher::Impl& in_;
+  const RemeshParams& p_;
+  const double scale_;
+  struct Mesh : HalfedgeMesh {
+    using HalfedgeMesh::HalfedgeMesh;
+    // Compacts and remaps the per-vertex arrays with it.
+    void garbage_collection_into(std::vector<double>& L, std::vector<Index>& hint) {
+      if (n_vertices() == vertices_capacity() && n_faces() == faces_capacity() &&
+          n_edges() == edges_capacity())
+        return;
+      std::vector<Index> vmap = garbage_collection();
+      Index n = 0;
+      for (size_t v = 0; v < vmap.size(); ++v)
+        if (vmap[v] >= 0) {
+          L[vmap[v]] = L[v];
+          hint[vmap[v]] = hint[v];
+          n = std::max(n, vmap[v] + 1);
+        }
+      L.resize(n);
+      hint.resize(n);
+    }
+  } mesh_;
+  std::vector<double> L_;
+  std::vector<Index> hint_;
+  RemeshResult res_;
+
+  template <class Fn>
+  int64_t timed(double& acc, Fn&& fn) {
+    auto t0 = Clock::now();
+    int64_t r = fn();
+    acc += seconds_since(t0);
+    return r;
+  }
+
+  bool paper() const { return p_.variant == Variant::Paper; }
+  const Vec3& pos(Index v) const { return mesh_.position(v); }
+
+  // Target length at point p (unscaled input sizing x scale); updates the closest-face hint.
+  double sizing_at(const Vec3& p, Index& hint) const {
+    if (paper()) {
+      ClosestHit hit = in_.tree.closest(p, hint);
+      hint = hit.face;
+      const auto& t = in_.input.F[hit.face];
+      return scale_ * (hit.bary[0] * in_.sizing[t[0]] + hit.bary[1] * in_.sizing[t[1]] +
+                       hit.bary[2] * in_.sizing[t[2]]);
+    }
+    return scale_ * in_.sizing[in_.kd.nearest(p)];
+  }
+
+  // Edge (a, b) is too long at length len (split test of the variant).
+  bool too_long(double len, double La, double Lb) const {
+    double t = p_.split_ratio * std::min(La, Lb);
+    return paper() ? len > t : len >= t;
+  }
+  bool too_short(double len, double La, double Lb) const {
+    return len < p_.collapse_ratio * (paper() ? std::max(La, Lb) : std::min(La, Lb));
+  }
+
+  // ------------------------------------------------------------------ split
+  int64_t split_long_edges() {
+    int64_t count = 0;
+    for (int pass = 0; pass < p_.max_split_passes; ++pass) {
+      int64_t before = count;
+      const Index ne = mesh_.edges_capacity();
+      for (Index e = 0; e < ne; ++e) {
+        if (mesh_.is_deleted_edge(e)) continue;
+        const Index a = mesh_.to_vertex(2 * e), b = mesh_.to_vertex(2 * e + 1);
+        if (!too_long(distance(pos(a), pos(b)), L_[a], L_[b])) continue;
+        const Vec3 m = 0.5 * (pos(a) + pos(b));
+        Index h = hint_[a];
+        const double Lm = sizing_at(m, h);
+        mesh_.split(e, m);
+        L_.push_back(Lm);
+        hint_.push_back(h);
+        ++count;
+      }
+      if (count == before) break;
+    }
+    return count;
+  }
+
+  // ------------------------------------------------------------------ collapse
+  // Would moving v0 and v1 to p (removing edge v0-v1) keep every remaining incident face
+  // unflipped, non-degenerate, and every new edge not too long?
+  bool collapse_geometry_ok(Index v0, Index v1, const Vec3& p, double Lp) const {
+    double worst_old = 1.0, worst_new = 1.0;
+    for (Index v : {v0, v1}) {
+      const Index other = v == v0 ? v1 : v0;
+      const Index h0 = mesh_.halfedge(v);
+      Index h = h0;
+      do {
+        const Index w = mesh_.to_vertex(h);
+        if (w != other) {
+          if (too_long(distance(p, pos(w)), Lp, L_[w])) return false;
+          const Index f = mesh_.face(h);
+          if (f >= 0) {
+            const Index x = mesh_.to_vertex(mesh_.next(h));
+            if (x != other) {
+              const Vec3 &pw = pos(w), &px = pos(x), &pv = pos(v);
+              Vec3 n_old = triangle_cross(pv, pw, px), n_new = triangle_cross(p, pw, px);
+              double a_old = norm(n_old), a_new = norm(n_new);
+              if (!(a_new > 0) || dot(n_old, n_new) < p_.min_normal_cos * a_old * a_new) return false;
+              worst_old = std::min(worst_old, triangle_quality(pv, pw, px));
+              worst_new = std::min(worst_new, triangle_quality(p, pw, px));
+            }
+          }
+        }
+        h = mesh_.rotate(h);
+      } while (h != h0);
+    }
+    return worst_new >= std::min(p_.collapse_min_quality, worst_old);
+  }
+
+  int64_t collapse_short_edges() {
+    int64_t count = 0;
+    for (int pass = 0; pass < p_.max_collapse_passes; ++pass) {
+      int64_t before = count;
+      const Index ne = mesh_.edges_capacity();
+      for (Index e = 0; e < ne; ++e) {
+        if (mesh_.is_deleted_edge(e)) continue;
+        Index h = 2 * e;
+        Index a = mesh_.from_vertex(h), b = mesh_.to_vertex(h);
+        if (!too_short(distance(pos(a), pos(b)), L_[a], L_[b])) continue;
+        const bool ba = mesh_.is_boundary_vertex(a), bb = mesh_.is_boundary_vertex(b);
+        Vec3 p;
+        double Lp;
+        bool midpoint = true;
+        if (ba && bb) {
+          if (!paper() || !mesh_.is_boundary_edge(e)) continue;  // only along the boundary
+          p = 0.5 * (pos(a) + pos(b));
+          Lp = 0.5 * (L_[a] + L_[b]);
+        } else if (ba || bb) {
+          if (!paper()) continue;  // authors-code: never a boundary vertex
+          if (ba) {                 // keep the boundary vertex where it is: remove b
+            h ^= 1;
+            std::swap(a, b);
+          }
+          p = pos(b);
+          Lp = L_[b];
+          midpoint = false;
+        } else {
+          p = 0.5 * (pos(a) + pos(b));
+          Lp = 0.5 * (L_[a] + L_[b]);
+        }
+        if (!mesh_.is_collapse_ok(h)) continue;
+        if (!collapse_geometry_ok(a, b, p, Lp)) continue;
+        Index hint = hint_[b];
+        mesh_.collapse(h, p);  // removes a, keeps b at p
+        if (midpoint) {
+          L_[b] = sizing_at(p, hint);
+          hint_[b] = hint;
+        }
+        ++count;
+      }
+      mesh_.garbage_collection_into(L_, hint_);
+      if (count == before) break;
+    }
+    return count;
+  }
+
+  // ------------------------------------------------------------------ flip
+  int64_t flip_edges() {
+    const Index nv = mesh_.vertices_capacity(), ne = mesh_.edges_capacity();
+    std::vector<int> val(nv), target(nv);
+    for (Index v = 0; v < nv; ++v) {
+      if (mesh_.is_deleted_vertex(v)) continue;
+      val[v] = mesh_.valence(v);
+      target[v] = mesh_.is_boundary_vertex(v) ? 4 : 6;
+    }
+    auto dev = [&](Index v, int delta) {
+      int d = val[v] + delta - target[v];
+      return paper() ? d * d : std::abs(d);
+    };
+    int64_t count = 0;
+    for (int pass = 0; pass < p_.max_flip_passes; ++pass) {
+      int64_t before = count;
+      for (Index e = 0; e < ne; ++e) {
+        if (mesh_.is_deleted_edge(e) || mesh_.is_boundary_edge(e)) continue;
+        const Index h0 = 2 * e, h1 = 2 * e + 1;
+        const Index v0 = mesh_.to_vertex(h0), v1 = mesh_.to_vertex(h1);
+        const Index v2 = mesh_.to_vertex(mesh_.next(h0)), v3 = mesh_.to_vertex(mesh_.next(h1));
+        const int dev_before = dev(v0, 0) + dev(v1, 0) + dev(v2, 0) + dev(v3, 0);
+        const int dev_after = dev(v0, -1) + dev(v1, -1) + dev(v2, 1) + dev(v3, 1);
+        if (!(dev_after < dev_before)) continue;
+        if (!flip_geometry_ok(v0, v1, v2, v3)) continue;
+        if (!mesh_.is_flip_ok(e)) continue;
+        mesh_.flip(e);
+        --val[v0]; --val[v1]; ++val[v2]; ++val[v3];
+        ++count;
+      }
+      if (count == before) break;
+    }
+    return count;
+  }
+
+  // Faces before: (v1, v0, v2) and (v0, v1, v3); after: (v3, v2, v1) and (v2, v3, v0).
+  bool flip_geometry_ok(Index v0, Index v1, Index v2, Index v3) const {
+    const Vec3 &p0 = pos(v0), &p1 = pos(v1), &p2 = pos(v2), &p3 = pos(v3);
+    if (!paper()) {
+      const double d = distance(p2, p3), m = std::min(L_[v2], L_[v3]);
+      if (d < 0.8 * m || d > 4.0 / 3.0 * m) return false;
+    }
+    const Vec3 nA = triangle_cross(p1, p0, p2), nB = triangle_cross(p0, p1, p3);
+    const Vec3 nC = triangle_cross(p3, p2, p1), nD = triangle_cross(p2, p3, p0);
+    const Vec3 n_old = normalized(normalized(nA) + normalized(nB));
+    for (const Vec3& n : {nC, nD}) {
+      double a = norm(n);
+      if (!(a > 0) || dot(n, n_old) < p_.min_normal_cos * a) return false;
+    }
+    if (p_.reject_obtuse_flips) {
+      const double right = 0.5 * M_PI;
+      double after = std::max(max_angle(p3, p2, p1), max_angle(p2, p3, p0));
+      if (after > right) {
+        double before = std::max(max_angle(p1, p0, p2), max_angle(p0, p1, p3));
+        if (after > before) return false;
+      }
+    }
+    return true;
+  }
+
+  // ------------------------------------------------------------------ relaxation
+  std::vector<Vec3> vertex_normals() const {
+    const Index nf = mesh_.faces_capacity(), nv = mesh_.vertices_capacity();
+    std::vector<Vec3> fn(nf);  // area-weighted (unnormalised cross products)
+    parallel_for(0, nf, p_.threads, [&](int64_t f) {
+      if (mesh_.is_deleted_face(f)) return;
+      Index t[3];
+      mesh_.face_vertices(f, t);
+      fn[f] = triangle_cross(pos(t[0]), pos(t[1]), pos(t[2]));
+    });
+    std::vector<Vec3> vn(nv);
+    parallel_for(0, nv, p_.threads, [&](int64_t v) {
+      if (mesh_.is_deleted_vertex(v) || mesh_.is_isolated(v)) return;
+      Vec3 n;
+      Index h0 = mesh_.halfedge(v), h = h0;
+      do {
+        if (mesh_.face(h) >= 0) n += fn[mesh_.face(h)];
+        h = mesh_.rotate(h);
+      } while (h != h0);
+      vn[v] = normalized(n);
+    });
+    return vn;
+  }
+
+  void tangential_relaxation() {
+    const Index nv = mesh_.vertices_capacity();
+    const std::vector<Vec3> normal = vertex_normals();
+    std::vector<double> varea;
+    if (p_.relax_weighting == 1) {  // vertex areas (one third of the incident faces' areas)
+      varea.assign(nv, 0.0);
+      parallel_for(0, nv, p_.threads, [&](int64_t v) {
+        if (mesh_.is_deleted_vertex(v) || mesh_.is_isolated(v)) return;
+        double a = 0;
+        Index h0 = mesh_.halfedge(v), h = h0;
+        do {
+          if (mesh_.face(h) >= 0)
+            a += triangle_area(pos(v), pos(mesh_.to_vertex(h)), pos(mesh_.to_vertex(mesh_.next(h))));
+          h = mesh_.rotate(h);
+        } while (h != h0);
+        varea[v] = a / 3.0;
+      });
+    }
+    std::vector<Vec3> out(nv);
+    parallel_for(0, nv, p_.threads, [&](int64_t v) {
+      out[v] = pos(v);
+      if (mesh_.is_deleted_vertex(v) || mesh_.is_boundary_vertex(v)) return;  // boundary stays
+      const Vec3& p = pos(v);
+      Vec3 c;
+      double ww = 0;
+      Index h0 = mesh_.halfedge(v), h = h0;
+      do {
+        const Index w = mesh_.to_vertex(h), x = mesh_.to_vertex(mesh_.next(h));
+        if (p_.relax_weighting == 1) {
+          double wt = varea[w] * L_[w];
+          c += wt * pos(w);
+          ww += wt;
+        } else {
+          double a = triangle_area(p, pos(w), pos(x));
+          if (p_.relax_weighting == 2) {
+            double l = (L_[v] + L_[w] + L_[x]) / 3.0;
+            a /= l * l;
+          }
+          c += (a / 3.0) * (p + pos(w) + pos(x));
+          ww += a;
+        }
+        h = mesh_.rotate(h);
+      } while (h != h0);
+      if (!(ww > 0)) return;
+      Vec3 u = c / ww - p;
+      const Vec3& n = normal[v];
+      u -= dot(u, n) * n;
+      out[v] = p + p_.relax_lambda * u;
+    }, 2048);
+    for (Index v = 0; v < nv; ++v)
+      if (!mesh_.is_deleted_vertex(v)) mesh_.position(v) = out[v];
+    if (!p_.project) update_sizing();
+  }
+
+  // ------------------------------------------------------------------ projection
+  void project_to_surface() {
+    if (!p_.project) return;
+    const Index nv = mesh_.vertices_capacity();
+    parallel_for(0, nv, p_.threads, [&](int64_t v) {
+      if (mesh_.is_deleted_vertex(v)) return;
+      ClosestHit hit = in_.tree.closest(pos(v), hint_[v]);
+      hint_[v] = hit.face;
+      mesh_.position(v) = hit.point;
+      if (paper()) {
+        const auto& t = in_.input.F[hit.face];
+        L_[v] = scale_ * (hit.bary[0] * in_.sizing[t[0]] + hit.bary[1] * in_.sizing[t[1]] +
+                          hit.bary[2] * in_.sizing[t[2]]);
+      } else {
+        L_[v] = scale_ * in_.sizing[in_.kd.nearest(hit.point)];
+      }
+    }, 1024);
+  }
+
+  // Without projection the vertices still moved: re-read their target length where they are.
+  void update_sizing() {
+    const Index nv = mesh_.vertices_capacity();
+    parallel_for(0, nv, p_.threads, [&](int64_t v) {
+      if (mesh_.is_deleted_vertex(v)) return;
+      Index h = hint_[v];
+      L_[v] = sizing_at(pos(v), h);
+      hint_[v] = h;
+    }, 1024);
+  }
+
+  // ------------------------------------------------------------------ cleanup
+  // Removes the few bad triangles the loop leaves (PMP-like post-processing, see docs): flips an
+  // edge of a bad face when that raises the worse quality of its two faces, collapses the shortest
+  // edge of a bad face whose flip did not help, then relaxes and projects once more.
+  void final_cleanup() {
+    for (int round = 0; round < 3; ++round) {
+      int64_t changed = cleanup_flips() + cleanup_collapses();
+      mesh_.garbage_collection_into(L_, hint_);
+      if (changed == 0) break;
+    }
+    tangential_relaxation();
+    project_to_surface();
+    // Relaxation can undo some fixes; flip once more (flips move no vertex).
+    cleanup_flips();
+  }
+
+  double face_quality(Index f) const {
+    Index t[3];
+    mesh_.face_vertices(f, t);
+    return triangle_quality(pos(t[0]), pos(t[1]), pos(t[2]));
+  }
+
+  int64_t cleanup_flips() {
+    int64_t count = 0;
+    const Index ne = mesh_.edges_capacity();
+    for (int pass = 0; pass < 5; ++pass) {
+      int64_t before = count;
+      for (Index e = 0; e < ne; ++e) {
+        if (mesh_.is_deleted_edge(e) || mesh_.is_boundary_edge(e)) continue;
+        const Index h0 = 2 * e, h1 = 2 * e + 1;
+        const double q_old = std::min(face_quality(mesh_.face(h0)), face_quality(mesh_.face(h1)));
+        if (q_old >= p_.cleanup_quality) continue;
+        const Index v0 = mesh_.to_vertex(h0), v1 = mesh_.to_vertex(h1);
+        const Index v2 = mesh_.to_vertex(mesh_.next(h0)), v3 = mesh_.to_vertex(mesh_.next(h1));
+        const Vec3 &p0 = pos(v0), &p1 = pos(v1), &p2 = pos(v2), &p3 = pos(v3);
+        const double q_new = std::min(triangle_quality(p3, p2, p1), triangle_quality(p2, p3, p0));
+        if (!(q_new > q_old + 1e-6)) continue;
+        const Vec3 nA = triangle_cross(p1, p0, p2), nB = triangle_cross(p0, p1, p3);
+        const Vec3 n_old = normalized(normalized(nA) + normalized(nB));
+        bool ok = true;
+        for (const Vec3& n : {triangle_cross(p3, p2, p1), triangle_cross(p2, p3, p0)}) {
+          double a = norm(n);
+          if (!(a > 0) || dot(n, n_old) < p_.min_normal_cos * a) ok = false;
+        }
+        if (!ok || !mesh_.is_flip_ok(e)) continue;
+        mesh_.flip(e);
+        ++count;
+      }
+      if (count == before) break;
+    }
+    res_.cleanup_flips += count;
+    return count;
+  }
+
+  int64_t cleanup_collapses() {
+    int64_t count = 0;
+    const Index nf = mesh_.faces_capacity();
+    for (Index f = 0; f < nf; ++f) {
+      if (mesh_.is_deleted_face(f) || face_quality(f) >= p_.cleanup_quality) continue;
+      // Shortest edge of f.
+      Index h = mesh_.face_halfedge(f), best = -1;
+      double best_len = INFINITY;
+      for (int k = 0; k < 3; ++k, h = mesh_.next(h)) {
+        double l = distance(pos(mesh_.from_vertex(h)), pos(mesh_.to_vertex(h)));
+        if (l < best_len) { best_len = l; best = h; }
+      }
+      Index a = mesh_.from_vertex(best), b = mesh_.to_vertex(best);
+      // Only collapse edges clearly short for their sizing (a needle's short edge), never a cap's.
+      if (!(best_len < std::min(L_[a], L_[b]))) continue;
+      const bool ba = mesh_.is_boundary_vertex(a), bb = mesh_.is_boundary_vertex(b);
+      if (ba || bb) continue;
+      const Vec3 p = 0.5 * (pos(a) + pos(b));
+      if (!mesh_.is_collapse_ok(best)) continue;
+      // A cleanup collapse must improve the worst face: require the new faces to beat this one.
+      if (!collapse_geometry_ok_q(a, b, p, 0.5 * (L_[a] + L_[b]), face_quality(f))) continue;
+      Index hint = hint_[b];
+      mesh_.collapse(best, p);
+      L_[b] = sizing_at(p, hint);
+      hint_[b] = hint;
+      ++count;
+    }
+    res_.cleanup_collapses += count;
+    return count;
+  }
+
+  bool collapse_geometry_ok_q(Index v0, Index v1, const Vec3& p, double Lp, double q_floor) const {
+    if (!collapse_geometry_ok(v0, v1, p, Lp)) return false;
+    for (Index v : {v0, v1}) {
+      const Index other = v == v0 ? v1 : v0;
+      const Index h0 = mesh_.halfedge(v);
+      Index h = h0;
+      do {
+        const Index w = mesh_.to_vertex(h), x = mesh_.to_vertex(mesh_.next(h));
+        if (mesh_.face(h) >= 0 && w != other && x != other &&
+            triangle_quality(p, pos(w), pos(x)) <= q_floor)
+          return false;
+        h = mesh_.rotate(h);
+      } while (h != h0);
+    }
+    return true;
+  }
+};
+
+}  // namespace
+
+Remesher::Remesher(TriMesh input, std::vector<double> sizing, RemeshParams params) : impl_(nullptr) {
+  params = resolve(params);
+  if (input.nf() == 0) throw InvalidInput("remesher input has no faces");
+  if (static_cast<Index>(sizing.size()) != input.nv())
+    throw InvalidInput("sizing has " + std::to_string(sizing.size()) + " values for " +
+                       std::to_string(input.nv()) + " vertices");
+  for (Index v = 0; v < input.nv(); ++v) {
+    const Vec3& p = input.V[v];
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+      throw InvalidInput("vertex " + std::to_string(v) + " has a non-finite coordinate");
+    if (!(sizing[v] > 0) || !std::isfinite(sizing[v]))
+      throw InvalidInput("sizing at vertex " + std::to_string(v) + " is " + std::to_string(sizing[v]) +
+                         " (must be finite and > 0)");
+  }
+  check_manifold(input);
+  impl_ = new Impl(std::move(input), std::move(sizing), params);
+  impl_->vertex_face.assign(impl_->input.nv(), -1);
+  for (Index f = impl_->input.nf() - 1; f >= 0; --f)
+    for (int k = 0; k < 3; ++k) impl_->vertex_face[impl_->input.F[f][k]] = f;
+}
+
+Remesher::~Remesher() { delete impl_; }
+
+const TriMesh& Remesher::input() const { return impl_->input; }
+const RemeshParams& Remesher::params() const { return impl_->params; }
+
+RemeshResult Remesher::run(double scale) const {
+  if (!(scale > 0) || !std::isfinite(scale))
+    throw InvalidInput("scale must be finite and > 0, got " + std::to_string(scale));
+  RemeshRun r(*impl_, scale);
+  return r.run();
+}
+
+}  // namespace rb
