@@ -35,6 +35,7 @@ nb::dict params_dict(const rb::RemeshParams& p) {
   d["max_flip_passes"] = p.max_flip_passes;
   d["relax_weighting"] = p.relax_weighting;
   d["min_normal_cos"] = p.min_normal_cos;
+  d["min_input_cos"] = p.min_input_cos;
   d["collapse_min_quality"] = p.collapse_min_quality;
   d["final_cleanup"] = p.final_cleanup == 1;
   d["cleanup_quality"] = p.cleanup_quality;
@@ -82,7 +83,7 @@ void bind_remesher(nb::module_& m) {
               std::optional<double> collapse_ratio, std::optional<double> relax_lambda,
               std::optional<bool> project, std::optional<bool> reject_obtuse_flips,
               int max_split_passes, int max_collapse_passes, int max_flip_passes,
-              std::optional<int> relax_weighting, double min_normal_cos, double collapse_min_quality,
+              std::optional<int> relax_weighting, double min_normal_cos, double min_input_cos, double collapse_min_quality,
               std::optional<bool> final_cleanup, double cleanup_quality) {
              rb::RemeshParams p;
              p.variant = parse_variant(variant);
@@ -98,6 +99,7 @@ void bind_remesher(nb::module_& m) {
              p.max_flip_passes = max_flip_passes;
              p.relax_weighting = relax_weighting.value_or(-1);
              p.min_normal_cos = min_normal_cos;
+             p.min_input_cos = min_input_cos;
              p.collapse_min_quality = collapse_min_quality;
              p.final_cleanup = tri(final_cleanup);
              p.cleanup_quality = cleanup_quality;
@@ -112,7 +114,8 @@ void bind_remesher(nb::module_& m) {
            nb::arg("project") = nb::none(), nb::arg("reject_obtuse_flips") = nb::none(),
            nb::arg("max_split_passes") = 10, nb::arg("max_collapse_passes") = 10,
            nb::arg("max_flip_passes") = 10, nb::arg("relax_weighting") = nb::none(),
-           nb::arg("min_normal_cos") = 0.5, nb::arg("collapse_min_quality") = 0.1,
+           nb::arg("min_normal_cos") = 0.5, nb::arg("min_input_cos") = 0.2,
+           nb::arg("collapse_min_quality") = 0.1,
            nb::arg("final_cleanup") = nb::none(), nb::arg("cleanup_quality") = 0.5,
            "Edge-reconnection remesher over a fixed input surface and per-vertex sizing (scale 1). "
            "None = the variant's default. Raises InvalidInputError / TopologyError.")

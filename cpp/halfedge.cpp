@@ -239,8 +239,10 @@ bool HalfedgeMesh::is_collapse_ok(Index h) const {
     if (w != v1 && w != vl && w != vr && find_halfedge(w, v1) >= 0) return false;
     g = rotate(g);
   } while (g != g0);
-  // Keep at least a tetrahedron: a closed component with 4 vertices has the link condition failing
-  // already (every pair shares both other vertices); nothing else to check here.
+  // An interior opposite vertex of valence 3 would end with valence 2: its two faces would coincide
+  // (this also keeps every closed component at least a tetrahedron).
+  for (Index w : {vl, vr})
+    if (w >= 0 && !is_boundary_vertex(w) && valence(w) <= 3) return false;
   return true;
 }
 

@@ -24,8 +24,15 @@ struct Remesher::Impl {
   AABBTree tree;
   PointKdTree kd;
   std::vector<Index> vertex_face;  // one input face per input vertex (projection hint)
+  std::vector<Vec3> face_normal;   // unit normals of the input faces
   Impl(TriMesh in, std::vector<double> s, const RemeshParams& p)
-      : input(std::move(in)), sizing(std::move(s)), params(p), tree(input.V, input.F), kd(input.V) {}
+      : input(std::move(in)), sizing(std::move(s)), params(p), tree(input.V, input.F), kd(input.V) {
+    face_normal.resize(input.nf());
+    for (Index f = 0; f < input.nf(); ++f) {
+      const auto& t = input.F[f];
+      face_normal[f] = normalized(triangle_cross(input.V[t[0]], input.V[t[1]], input.V[t[2]]));
+    }
+  }
 };
 
 namespace {
@@ -54,6 +61,7 @@ RemeshParams resolve(RemeshParams p) {
   if (p.relax_weighting > 2) bad("relax_weighting must be -1, 0, 1 or 2");
   if (p.max_split_passes < 0 || p.max_collapse_passes < 0 || p.max_flip_passes < 0) bad("pass counts must be >= 0");
   if (!(p.min_normal_cos > -1 && p.min_normal_cos < 1)) bad("min_normal_cos must be in (-1, 1)");
+  if (!(p.min_input_cos > -1 && p.min_input_cos < 1)) bad("min_input_cos must be in (-1, 1)");
   if (!(p.collapse_min_quality >= 0 && p.collapse_min_quality < 1)) bad("collapse_min_quality must be in [0, 1)");
   if (!(p.cleanup_quality >= 0 && p.cleanup_quality <= 1)) bad("cleanup_quality must be in [0, 1]");
   return p;
@@ -150,6 +158,17 @@ class RemeshRun {
     return scale_ * in_.sizing[in_.kd.nearest(p)];
   }
 
+  // Does the unit normal n agree with the input surface near a new face? Reference normals are
+  // the input faces closest to its vertices at their last query (hints): the face must be within
+  // acos(min_input_cos) of at least one of them. A bound against the INPUT, not the face replaced,
+  // so that successive operations cannot turn a face over step by step.
+  bool faces_input(const Vec3& n, std::initializer_list<Index> hints) const {
+    double best = -1;
+    for (Index h : hints)
+      if (h >= 0) best = std::max(best, dot(n, in_.face_normal[h]));
+    return best > p_.min_input_cos;
+  }
+
   // Edge (a, b) is too long at length len (split test of the variant).
   bool too_long(double len, double La, double Lb) const {
     double t = p_.split_ratio * std::min(La, Lb);
@@ -203,6 +222,7 @@ class RemeshRun {
               Vec3 n_old = triangle_cross(pv, pw, px), n_new = triangle_cross(p, pw, px);
               double a_old = norm(n_old), a_new = norm(n_new);
               if (!(a_new > 0) || dot(n_old, n_new) < p_.min_normal_cos * a_old * a_new) return false;
+              if (!faces_input(n_new / a_new, {hint_[v0], hint_[v1], hint_[w], hint_[x]})) return false;
               worst_old = std::min(worst_old, triangle_quality(pv, pw, px));
               worst_new = std::min(worst_new, triangle_quality(p, pw, px));
             }
@@ -310,6 +330,9 @@ class RemeshRun {
       double a = norm(n);
       if (!(a > 0) || dot(n, n_old) < p_.min_normal_cos * a) return false;
     }
+    if (!faces_input(normalized(nC), {hint_[v3], hint_[v2], hint_[v1]}) ||
+        !faces_input(normalized(nD), {hint_[v2], hint_[v3], hint_[v0]}))
+      return false;
     if (p_.reject_obtuse_flips) {
       const double right = 0.5 * M_PI;
       double after = std::max(max_angle(p3, p2, p1), max_angle(p2, p3, p0));

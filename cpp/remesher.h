@@ -50,6 +50,9 @@ struct RemeshParams {
   // Collapse and flip refuse a face whose unit normal turns by more than acos(min_normal_cos)
   // against the face(s) it replaces.
   double min_normal_cos = 0.5;
+  // ... and a new face must be within acos(min_input_cos) of the input surface normal near one of
+  // its vertices (guards against turning faces over step by step at creases).
+  double min_input_cos = 0.2;
   // Collapse refuses to create a face of quality below min(collapse_min_quality, worst quality of
   // the faces it replaces).
   double collapse_min_quality = 0.1;

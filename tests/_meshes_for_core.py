@@ -1,0 +1,71 @@
+"""Small test meshes and independent checks for the halfedge / remesher core tests.
+
+Meshes come from ``trimesh.creation`` and ``remeshbench.datasets.procedural``; all arrays are
+returned as ``vertices : (n, 3) float64``, ``faces : (m, 3) int32``. The checks here use numpy and
+the AABB helper's closest-point binding, never the halfedge class under test.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import trimesh
+
+from remeshbench import _core
+from remeshbench.datasets import procedural
+
+
+def _arrays(v, f):
+    return np.ascontiguousarray(v, dtype=np.float64), np.ascontiguousarray(f, dtype=np.int32)
+
+
+def icosphere(subdivisions: int = 1):
+    m = trimesh.creation.icosphere(subdivisions=subdivisions)
+    return _arrays(m.vertices, m.faces)
+
+
+def grid(n: int = 5):
+    """Flat (n x n)-vertex square with one boundary loop."""
+    i, j = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
+    v = np.stack([i.ravel(), j.ravel(), np.zeros(n * n)], 1).astype(float)
+    a = (i[:-1, :-1] * n + j[:-1, :-1]).ravel()
+    b, c, d = a + n, a + n + 1, a + 1
+    f = np.concatenate([np.stack([a, b, c], 1), np.stack([a, c, d], 1)])
+    return _arrays(v, f)
+
+
+def torus(n_vertices: int = 200):
+    return _arrays(*procedural.torus(n_vertices))
+
+
+def shape(name: str, n_vertices: int):
+    return _arrays(*procedural.make(name, n_vertices))
+
+
+def uniform_sizing(vertices, faces, target_vertices: int):
+    """Per-vertex target length giving about ``target_vertices`` vertices (equilateral estimate)."""
+    area = trimesh.Trimesh(vertices, faces, process=False).area
+    return np.full(len(vertices), np.sqrt(2 * area / (np.sqrt(3) * target_vertices)))
+
+
+def quality(vertices, faces):
+    """Eq. 9 triangle quality per face, (m,) float."""
+    t = np.asarray(vertices)[faces]
+    la = np.linalg.norm(t[:, 1] - t[:, 2], axis=1)
+    lb = np.linalg.norm(t[:, 0] - t[:, 2], axis=1)
+    lc = np.linalg.norm(t[:, 0] - t[:, 1], axis=1)
+    area = 0.5 * np.linalg.norm(np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]), axis=1)
+    return 6 / np.sqrt(3) * area / (0.5 * (la + lb + lc) * np.maximum(la, np.maximum(lb, lc)))
+
+
+def flipped_faces(v0, f0, v, f) -> int:
+    """Faces of (v, f) whose normal points against the input face closest to their centroid."""
+    _, fi, _, _ = _core.closest_points(v0, f0, np.ascontiguousarray(v[f].mean(1)))
+    n0 = np.cross(v0[f0[:, 1]] - v0[f0[:, 0]], v0[f0[:, 2]] - v0[f0[:, 0]])
+    n = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+    return int((np.einsum("ij,ij->i", n, n0[fi]) <= 0).sum())
+
+
+def euler(vertices, faces) -> int:
+    faces = np.asarray(faces)
+    e = np.unique(np.sort(faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1), axis=0)
+    return len(np.unique(faces)) - len(e) + len(faces)

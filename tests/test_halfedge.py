@@ -1,0 +1,147 @@
+"""Halfedge mesh: construction errors name the problem; random split / collapse / flip sequences
+keep the connectivity consistent, the Euler characteristic and the boundary loops (checked with
+independent numpy code on the exported arrays)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from remeshbench import _core
+from remeshbench.errors import InvalidInputError, TopologyError
+
+from _mesh_checks import summary
+from _meshes_for_core import euler, grid, icosphere, torus
+
+V4 = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 1, 1]], float)
+
+
+def faces(*rows):
+    return np.array(rows, dtype=np.int32)
+
+
+def test_non_manifold_edge_is_named():
+    f = faces([0, 1, 2], [1, 0, 3], [0, 1, 4])
+    with pytest.raises(TopologyError, match=r"non-manifold edge \(0, 1\) shared by 3 faces"):
+        _core.check_manifold(V4, f)
+    with pytest.raises(TopologyError, match="non-manifold edge"):
+        _core.HalfedgeMesh(V4, f)
+
+
+def test_inconsistent_orientation_is_named():
+    f = faces([0, 1, 2], [0, 1, 3])
+    with pytest.raises(TopologyError, match=r"inconsistent orientation at edge \(0, 1\) \(faces 0 and 1\)"):
+        _core.check_manifold(V4, f)
+
+
+def test_bowtie_vertex_is_named():
+    v = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [-1, 0, 0], [-1, -1, 0]], float)
+    with pytest.raises(TopologyError, match=r"non-manifold vertex 0 \(2 fans\)"):
+        _core.check_manifold(v, faces([0, 1, 2], [0, 3, 4]))
+
+
+def test_two_closed_fans_at_one_vertex_are_named():
+    # Two tetrahedra sharing only vertex 0: every edge is manifold, the vertex is not.
+    v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [-1, 0, 0], [0, -1, 0], [0, 0, -1]], float)
+    tet = [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]]
+    f = np.array(tet + [[0 if x == 0 else x + 3 for x in t] for t in tet], dtype=np.int32)
+    with pytest.raises(TopologyError, match=r"non-manifold vertex 0 \(2 fans\)"):
+        _core.check_manifold(v, f)
+
+
+def test_bad_indices_raise_invalid_input():
+    with pytest.raises(InvalidInputError, match="face 0 .*outside"):
+        _core.check_manifold(V4, faces([0, 1, 9]))
+    with pytest.raises(InvalidInputError, match="face 0 has a repeated vertex index"):
+        _core.check_manifold(V4, faces([0, 1, 1]))
+
+
+def test_valid_meshes_construct_and_round_trip():
+    for v, f in (icosphere(1), grid(4), torus(200)):
+        m = _core.HalfedgeMesh(v, f)
+        assert m.is_valid() == []
+        assert (m.n_vertices(), m.n_faces()) == (len(v), len(f))
+        assert m.n_vertices() - m.n_edges() + m.n_faces() == euler(v, f)
+        v2, f2 = m.to_arrays()
+        assert v2.dtype == np.float64 and f2.dtype == np.int32
+        np.testing.assert_array_equal(v2, v)
+        assert set(map(tuple, np.sort(f2, 1))) == set(map(tuple, np.sort(f, 1)))
+
+
+def test_tetrahedron_cannot_collapse_and_boundary_cannot_flip():
+    v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], float)
+    m = _core.HalfedgeMesh(v, faces([0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]))
+    assert not any(m.collapse_ok(h) for h in range(2 * m.edges_capacity()))
+    with pytest.raises(TopologyError):
+        m.collapse(0, (0.0, 0.0, 0.0))
+    g = _core.HalfedgeMesh(*grid(3))
+    for e in range(g.edges_capacity()):
+        if g.is_boundary_edge(e):
+            assert not g.flip_ok(e)
+    with pytest.raises(InvalidInputError):
+        g.flip(10_000)
+
+
+def test_single_triangle_and_triangle_hole_stay():
+    v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], float)
+    m = _core.HalfedgeMesh(v, faces([0, 1, 2]))
+    assert not any(m.collapse_ok(h) for h in range(6))
+
+
+def test_split_interior_and_boundary_edges():
+    m = _core.HalfedgeMesh(*grid(3))
+    boundary = [e for e in range(m.edges_capacity()) if m.is_boundary_edge(e)]
+    interior = [e for e in range(m.edges_capacity()) if not m.is_boundary_edge(e)]
+    nv, nf = m.n_vertices(), m.n_faces()
+    m.split_edge(boundary[0], (0.5, 0.0, 0.0))
+    assert (m.n_vertices(), m.n_faces()) == (nv + 1, nf + 1)
+    m.split_edge(interior[0], (0.5, 0.5, 0.0))
+    assert (m.n_vertices(), m.n_faces()) == (nv + 2, nf + 3)
+    assert m.is_valid() == []
+    v, f = m.to_arrays()
+    s = summary(v, f)
+    assert s["boundary_loops"] == 1 and s["edge_manifold"] and s["vertex_manifold"]
+
+
+MESHES = {"icosphere": icosphere(1), "grid": grid(5), "torus": torus(200)}
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(name=st.sampled_from(sorted(MESHES)),
+       ops=st.lists(st.tuples(st.sampled_from(["split", "collapse", "flip", "gc"]),
+                              st.integers(0, 10**6)), min_size=1, max_size=60))
+def test_random_operations_keep_the_mesh_valid(name, ops):
+    v0, f0 = MESHES[name]
+    ref = summary(v0, f0)
+    m = _core.HalfedgeMesh(v0, f0)
+    rng = np.random.default_rng(0)
+    done = 0
+    for op, k in ops:
+        if op == "gc":
+            m.garbage_collection()
+            continue
+        live = [e for e in range(m.edges_capacity()) if not m.is_deleted_edge(e)]
+        e = live[k % len(live)]
+        if op == "split":
+            m.split_edge(e, tuple(rng.normal(size=3)))
+        elif op == "collapse":
+            h = 2 * e + (k // len(live)) % 2
+            if not m.collapse_ok(h):
+                continue
+            m.collapse(h, tuple(rng.normal(size=3)))
+        else:
+            if not m.flip_ok(e):
+                continue
+            m.flip(e)
+        done += 1
+        problems = m.is_valid()
+        assert problems == [], (op, problems[:3])
+    v, f = m.to_arrays()
+    s = summary(v, f)
+    assert s["edge_manifold"] and s["vertex_manifold"] and s["oriented"]
+    assert s["duplicate_faces"] == 0 and s["unreferenced"] == 0
+    for key in ("euler", "boundary_loops", "components"):
+        assert s[key] == ref[key], key
+    assert m.n_vertices() - m.n_edges() + m.n_faces() == ref["euler"]
