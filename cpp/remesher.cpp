@@ -146,11 +146,17 @@ class RemeshRun {
   bool paper() const { return p_.variant == Variant::Paper; }
   const Vec3& pos(Index v) const { return mesh_.position(v); }
 
-  // Target length at point p (unscaled input sizing x scale); updates the closest-face hint.
+  // Target length at point p (input sizing x scale). Also updates the closest-face hint, which
+  // the geometric checks use as the input normal near the vertex (so both variants query the
+  // tree; authors-code then reads the nearest input vertex's sizing).
   double sizing_at(const Vec3& p, Index& hint) const {
+    ClosestHit hit = in_.tree.closest(p, hint);
+    hint = hit.face;
+    return sizing_of(hit, p);
+  }
+  // p: the vertex position (authors-code takes the input vertex nearest to it).
+  double sizing_of(const ClosestHit& hit, const Vec3& p) const {
     if (paper()) {
-      ClosestHit hit = in_.tree.closest(p, hint);
-      hint = hit.face;
       const auto& t = in_.input.F[hit.face];
       return scale_ * (hit.bary[0] * in_.sizing[t[0]] + hit.bary[1] * in_.sizing[t[1]] +
                        hit.bary[2] * in_.sizing[t[2]]);
@@ -431,13 +437,7 @@ class RemeshRun {
       ClosestHit hit = in_.tree.closest(pos(v), hint_[v]);
       hint_[v] = hit.face;
       mesh_.position(v) = hit.point;
-      if (paper()) {
-        const auto& t = in_.input.F[hit.face];
-        L_[v] = scale_ * (hit.bary[0] * in_.sizing[t[0]] + hit.bary[1] * in_.sizing[t[1]] +
-                          hit.bary[2] * in_.sizing[t[2]]);
-      } else {
-        L_[v] = scale_ * in_.sizing[in_.kd.nearest(hit.point)];
-      }
+      L_[v] = sizing_of(hit, hit.point);
     }, 1024);
   }
 

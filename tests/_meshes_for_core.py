@@ -38,6 +38,10 @@ def torus(n_vertices: int = 200):
 
 
 def shape(name: str, n_vertices: int):
+    """A procedural shape; ``"cad_gear12"`` is a 12-tooth gear (``n_vertices`` ignored), coarse
+    enough that its teeth are wider than the test's target edge length."""
+    if name == "cad_gear12":
+        return _arrays(*procedural.cad_gear(98, teeth=12))
     return _arrays(*procedural.make(name, n_vertices))
 
 

@@ -1,0 +1,155 @@
+"""The remesher engine (cpp/remesher.cpp) through its binding: valid output on closed, open,
+high-genus and CAD-like inputs, determinism across thread counts, the sizing knob, the quality
+bar, and typed errors. Validity is checked with independent numpy code (tests/_mesh_checks.py)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from remeshbench import _core
+from remeshbench.errors import InvalidInputError, TopologyError
+
+from _mesh_checks import assert_valid_like, summary
+from _meshes_for_core import flipped_faces, grid, quality, shape, uniform_sizing
+
+SHARED = Path(__file__).resolve().parents[1].parent / "shared"
+
+CASES = [("sphere", 2000), ("torus", 2000), ("torus_knot", 3000), ("open_patch", 2000),
+         ("genus3", 4000), ("cad_cylinder", 300), ("cad_box", 300), ("cad_gear12", 0)]
+
+
+def remesh(v, f, sizing, scale=1.0, **kw):
+    return _core.Remesher(v, f, sizing, **kw).run(scale)
+
+
+def varying_sizing(v, f, target):
+    """Target length growing 3x from one end of the bounding box to the other."""
+    x = (v[:, 0] - v[:, 0].min()) / np.ptp(v[:, 0])
+    return uniform_sizing(v, f, target) * (0.5 + x)
+
+
+@pytest.mark.parametrize("variant", ["paper", "authors-code"])
+@pytest.mark.parametrize("name,n", CASES)
+def test_output_is_valid_and_keeps_topology(name, n, variant):
+    v, f = shape(name, n)
+    out = remesh(v, f, varying_sizing(v, f, 1200), variant=variant)
+    vo, fo = out["vertices"], out["faces"]
+    assert vo.dtype == np.float64 and fo.dtype == np.int32 and vo.shape[1] == 3
+    assert_valid_like(vo, fo, summary(v, f))
+    assert flipped_faces(v, f, vo, fo) == 0
+    assert out["target_length"].shape == (len(vo),) and (out["target_length"] > 0).all()
+    its = out["iterations"]
+    assert len(its) == 5 and its[-1]["vertices"] >= len(vo) - 10
+    assert sum(i["splits"] + i["collapses"] for i in its) > 0
+    assert set(out["seconds"]) >= {"split", "collapse", "flip", "relax", "project", "total"}
+
+
+def test_identical_output_for_one_and_two_threads():
+    v, f = shape("torus_knot", 12000)
+    s = uniform_sizing(v, f, 6000)
+    a = remesh(v, f, s, threads=1)
+    b = remesh(v, f, s, threads=2)
+    np.testing.assert_array_equal(a["vertices"], b["vertices"])
+    np.testing.assert_array_equal(a["faces"], b["faces"])
+    np.testing.assert_array_equal(a["target_length"], b["target_length"])
+
+
+def test_smaller_scale_gives_more_vertices():
+    v, f = shape("sphere", 3000)
+    r = _core.Remesher(v, f, uniform_sizing(v, f, 1000))
+    counts = [len(r.run(s)["vertices"]) for s in (2.0, 1.0, 0.5)]
+    assert counts[0] < counts[1] < counts[2]
+    assert 2.5 < counts[2] / counts[1] < 5.5  # ~4x for half the edge length
+
+
+def test_edges_follow_the_sizing():
+    v, f = shape("torus", 4000)
+    s = varying_sizing(v, f, 2000)
+    out = remesh(v, f, s)
+    vo, fo = out["vertices"], out["faces"]
+    e = np.unique(np.sort(fo[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), 1), axis=0)
+    length = np.linalg.norm(vo[e[:, 0]] - vo[e[:, 1]], axis=1)
+    target = 0.5 * (out["target_length"][e[:, 0]] + out["target_length"][e[:, 1]])
+    ratio = length / target
+    assert 0.75 < np.median(ratio) < 1.35
+    x = vo[e].mean(1)[:, 0]
+    assert length[x > np.quantile(x, 0.8)].mean() > 1.8 * length[x < np.quantile(x, 0.2)].mean()
+
+
+def test_quality_bar_on_a_torus_knot():
+    v, f = shape("torus_knot", 20000)
+    out = remesh(v, f, uniform_sizing(v, f, 5000))
+    q = quality(out["vertices"], out["faces"])
+    assert q.mean() >= 0.87 and q.min() >= 0.5, (q.mean(), q.min())
+
+
+def test_quality_bar_on_hand():
+    path = SHARED / "data" / "hand.obj"
+    if not path.exists():
+        pytest.skip("shared hand.obj not available")
+    import trimesh
+
+    m = trimesh.load(path, process=False)
+    v, f = np.asarray(m.vertices, float), np.asarray(m.faces, np.int32)
+    out = remesh(v, f, uniform_sizing(v, f, 10000), scale=0.82)
+    q = quality(out["vertices"], out["faces"])
+    assert 8000 < len(out["vertices"]) < 13000
+    assert q.mean() >= 0.87 and q.min() >= 0.5, (q.mean(), q.min())
+    assert_valid_like(out["vertices"], out["faces"], summary(v, f))
+
+
+def test_authors_code_keeps_every_input_boundary_vertex():
+    v, f = shape("open_patch", 2000)
+    out = remesh(v, f, uniform_sizing(v, f, 800), variant="authors-code")
+    e, c = np.unique(np.sort(f[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), 1), axis=0, return_counts=True)
+    bnd = v[np.unique(e[c == 1])]
+    have = {tuple(p) for p in out["vertices"]}
+    assert all(tuple(p) in have for p in bnd)
+
+
+def test_paper_variant_moves_vertices_onto_the_input_surface():
+    v, f = shape("sphere", 3000)
+    out = remesh(v, f, uniform_sizing(v, f, 1000), final_cleanup=False)
+    _, _, _, d2 = _core.closest_points(v, f, out["vertices"])
+    assert np.sqrt(d2.max()) < 1e-9
+
+
+def test_parameters_resolve_per_variant():
+    v, f = grid(6)
+    s = np.ones(len(v))
+    p = _core.Remesher(v, f, s).params
+    assert p["split_ratio"] == pytest.approx(5 / 3) and p["collapse_ratio"] == pytest.approx(0.8)
+    assert p["project"] and p["reject_obtuse_flips"] and p["relax_lambda"] == 1.0
+    q = _core.Remesher(v, f, s, variant="authors-code").params
+    assert q["split_ratio"] == pytest.approx(4 / 3) and not q["project"] and q["relax_lambda"] == 0.6
+
+
+def test_bad_parameters_raise_invalid_input():
+    v, f = grid(4)
+    s = np.ones(len(v))
+    with pytest.raises(InvalidInputError, match="variant"):
+        _core.Remesher(v, f, s, variant="nope")
+    with pytest.raises(InvalidInputError, match="sizing has 3 values for 16 vertices"):
+        _core.Remesher(v, f, np.ones(3))
+    with pytest.raises(InvalidInputError, match="sizing at vertex 2"):
+        _core.Remesher(v, f, np.where(np.arange(16) == 2, 0.0, 1.0))
+    with pytest.raises(InvalidInputError, match="collapse_ratio"):
+        _core.Remesher(v, f, s, split_ratio=1.0, collapse_ratio=1.2)
+    with pytest.raises(InvalidInputError, match="iterations"):
+        _core.Remesher(v, f, s, iterations=-1)
+    with pytest.raises(InvalidInputError, match="scale"):
+        _core.Remesher(v, f, s).run(0.0)
+    bad = v.copy()
+    bad[3, 1] = np.nan
+    with pytest.raises(InvalidInputError, match="vertex 3"):
+        _core.Remesher(bad, f, s)
+
+
+def test_non_manifold_input_raises_topology_error():
+    v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 1, 1]], float)
+    f = np.array([[0, 1, 2], [1, 0, 3], [0, 1, 4]], np.int32)
+    with pytest.raises(TopologyError, match=r"non-manifold edge \(0, 1\)"):
+        _core.Remesher(v, f, np.ones(5))
