@@ -21,12 +21,14 @@ struct Remesher::Impl {
   TriMesh input;
   std::vector<double> sizing;
   RemeshParams params;
+  HalfedgeMesh base;  // the input's connectivity, built once (throws TopologyError first)
   AABBTree tree;
   PointKdTree kd;
   std::vector<Index> vertex_face;  // one input face per input vertex (projection hint)
   std::vector<Vec3> face_normal;   // unit normals of the input faces
   Impl(TriMesh in, std::vector<double> s, const RemeshParams& p)
-      : input(std::move(in)), sizing(std::move(s)), params(p), tree(input.V, input.F), kd(input.V) {
+      : input(std::move(in)), sizing(std::move(s)), params(p), base(input), tree(input.V, input.F),
+        kd(input.V) {
     face_normal.resize(input.nf());
     for (Index f = 0; f < input.nf(); ++f) {
       const auto& t = input.F[f];
@@ -76,7 +78,7 @@ double max_angle(const Vec3& a, const Vec3& b, const Vec3& c) {
 class RemeshRun {
  public:
   RemeshRun(const Remesher::Impl& in, double scale)
-      : in_(in), p_(in.params), scale_(scale), mesh_(in.input) {
+      : in_(in), p_(in.params), scale_(scale), mesh_(in.base) {
     const Index nv = mesh_.vertices_capacity();
     L_.resize(nv);
     hint_ = in.vertex_face;
@@ -113,7 +115,7 @@ class RemeshRun {
   const RemeshParams& p_;
   const double scale_;
   struct Mesh : HalfedgeMesh {
-    using HalfedgeMesh::HalfedgeMesh;
+    explicit Mesh(const HalfedgeMesh& m) : HalfedgeMesh(m) {}
     // Compacts and remaps the per-vertex arrays with it.
     void garbage_collection_into(std::vector<double>& L, std::vector<Index>& hint) {
       if (n_vertices() == vertices_capacity() && n_faces() == faces_capacity() &&
@@ -571,7 +573,6 @@ Remesher::Remesher(TriMesh input, std::vector<double> sizing, RemeshParams param
       throw InvalidInput("sizing at vertex " + std::to_string(v) + " is " + std::to_string(sizing[v]) +
                          " (must be finite and > 0)");
   }
-  check_manifold(input);
   impl_ = new Impl(std::move(input), std::move(sizing), params);
   impl_->vertex_face.assign(impl_->input.nv(), -1);
   for (Index f = impl_->input.nf() - 1; f >= 0; --f)
