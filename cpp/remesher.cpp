@@ -331,16 +331,7 @@ class RemeshRun {
       const double d = distance(p2, p3), m = std::min(L_[v2], L_[v3]);
       if (d < 0.8 * m || d > 4.0 / 3.0 * m) return false;
     }
-    const Vec3 nA = triangle_cross(p1, p0, p2), nB = triangle_cross(p0, p1, p3);
-    const Vec3 nC = triangle_cross(p3, p2, p1), nD = triangle_cross(p2, p3, p0);
-    const Vec3 n_old = normalized(normalized(nA) + normalized(nB));
-    for (const Vec3& n : {nC, nD}) {
-      double a = norm(n);
-      if (!(a > 0) || dot(n, n_old) < p_.min_normal_cos * a) return false;
-    }
-    if (!faces_input(normalized(nC), {hint_[v3], hint_[v2], hint_[v1]}) ||
-        !faces_input(normalized(nD), {hint_[v2], hint_[v3], hint_[v0]}))
-      return false;
+    if (!flip_normals_ok(v0, v1, v2, v3)) return false;
     if (p_.reject_obtuse_flips) {
       const double right = 0.5 * M_PI;
       double after = std::max(max_angle(p3, p2, p1), max_angle(p2, p3, p0));
@@ -456,16 +447,17 @@ class RemeshRun {
 
   // ------------------------------------------------------------------ cleanup
   // Removes the few bad triangles the loop leaves (PMP-like post-processing, see docs): flips an
-  // edge of a bad face when that raises the worse quality of its two faces, collapses the shortest
-  // edge of a bad face whose flip did not help, then relaxes and projects once more.
+  // edge of a bad face when that raises the worse quality of its two faces, else collapses an edge
+  // of the bad face (or of its obtuse corner) when every resulting face beats it; then relaxes and
+  // projects again. Rounds stop when nothing changes.
   void final_cleanup() {
     for (int round = 0; round < 3; ++round) {
       int64_t changed = cleanup_flips() + cleanup_collapses();
       mesh_.garbage_collection_into(L_, hint_);
-      if (changed == 0) break;
+      if (changed == 0 && round > 0) break;
+      tangential_relaxation();
+      project_to_surface();
     }
-    tangential_relaxation();
-    project_to_surface();
     // Relaxation can undo some fixes; flip once more (flips move no vertex).
     cleanup_flips();
   }
@@ -474,6 +466,21 @@ class RemeshRun {
     Index t[3];
     mesh_.face_vertices(f, t);
     return triangle_quality(pos(t[0]), pos(t[1]), pos(t[2]));
+  }
+
+  // Normal checks shared by every flip: faces before (v1, v0, v2), (v0, v1, v3); after
+  // (v3, v2, v1), (v2, v3, v0).
+  bool flip_normals_ok(Index v0, Index v1, Index v2, Index v3) const {
+    const Vec3 &p0 = pos(v0), &p1 = pos(v1), &p2 = pos(v2), &p3 = pos(v3);
+    const Vec3 nA = triangle_cross(p1, p0, p2), nB = triangle_cross(p0, p1, p3);
+    const Vec3 nC = triangle_cross(p3, p2, p1), nD = triangle_cross(p2, p3, p0);
+    const Vec3 n_old = normalized(normalized(nA) + normalized(nB));
+    for (const Vec3& n : {nC, nD}) {
+      double a = norm(n);
+      if (!(a > 0) || dot(n, n_old) < p_.min_normal_cos * a) return false;
+    }
+    return faces_input(normalized(nC), {hint_[v3], hint_[v2], hint_[v1]}) &&
+           faces_input(normalized(nD), {hint_[v2], hint_[v3], hint_[v0]});
   }
 
   int64_t cleanup_flips() {
@@ -488,17 +495,10 @@ class RemeshRun {
         if (q_old >= p_.cleanup_quality) continue;
         const Index v0 = mesh_.to_vertex(h0), v1 = mesh_.to_vertex(h1);
         const Index v2 = mesh_.to_vertex(mesh_.next(h0)), v3 = mesh_.to_vertex(mesh_.next(h1));
-        const Vec3 &p0 = pos(v0), &p1 = pos(v1), &p2 = pos(v2), &p3 = pos(v3);
-        const double q_new = std::min(triangle_quality(p3, p2, p1), triangle_quality(p2, p3, p0));
+        const double q_new = std::min(triangle_quality(pos(v3), pos(v2), pos(v1)),
+                                      triangle_quality(pos(v2), pos(v3), pos(v0)));
         if (!(q_new > q_old + 1e-6)) continue;
-        const Vec3 nA = triangle_cross(p1, p0, p2), nB = triangle_cross(p0, p1, p3);
-        const Vec3 n_old = normalized(normalized(nA) + normalized(nB));
-        bool ok = true;
-        for (const Vec3& n : {triangle_cross(p3, p2, p1), triangle_cross(p2, p3, p0)}) {
-          double a = norm(n);
-          if (!(a > 0) || dot(n, n_old) < p_.min_normal_cos * a) ok = false;
-        }
-        if (!ok || !mesh_.is_flip_ok(e)) continue;
+        if (!flip_normals_ok(v0, v1, v2, v3) || !mesh_.is_flip_ok(e)) continue;
         mesh_.flip(e);
         ++count;
       }
@@ -508,52 +508,69 @@ class RemeshRun {
     return count;
   }
 
+  // Tries to collapse halfedge h (removing from_vertex) to its midpoint so that every new face
+  // has quality > q_floor. Interior vertices only.
+  bool try_cleanup_collapse(Index h, double q_floor) {
+    const Index a = mesh_.from_vertex(h), b = mesh_.to_vertex(h);
+    if (mesh_.is_boundary_vertex(a) || mesh_.is_boundary_vertex(b)) return false;
+    const Vec3 p = 0.5 * (pos(a) + pos(b));
+    if (!mesh_.is_collapse_ok(h)) return false;
+    if (!collapse_geometry_ok(a, b, p, 0.5 * (L_[a] + L_[b]))) return false;
+    for (Index v : {a, b}) {
+      const Index other = v == a ? b : a;
+      const Index h0 = mesh_.halfedge(v);
+      Index g = h0;
+      do {
+        const Index w = mesh_.to_vertex(g), x = mesh_.to_vertex(mesh_.next(g));
+        if (mesh_.face(g) >= 0 && w != other && x != other &&
+            triangle_quality(p, pos(w), pos(x)) <= q_floor)
+          return false;
+        g = mesh_.rotate(g);
+      } while (g != h0);
+    }
+    Index hint = hint_[b];
+    mesh_.collapse(h, p);
+    L_[b] = sizing_at(p, hint);
+    hint_[b] = hint;
+    return true;
+  }
+
   int64_t cleanup_collapses() {
     int64_t count = 0;
     const Index nf = mesh_.faces_capacity();
+    std::vector<std::pair<double, Index>> cand;
     for (Index f = 0; f < nf; ++f) {
-      if (mesh_.is_deleted_face(f) || face_quality(f) >= p_.cleanup_quality) continue;
-      // Shortest edge of f.
-      Index h = mesh_.face_halfedge(f), best = -1;
-      double best_len = INFINITY;
+      if (mesh_.is_deleted_face(f)) continue;
+      const double q = face_quality(f);
+      if (q >= p_.cleanup_quality) continue;
+      // Candidates: the face's edges and the edges at its largest angle's vertex, shortest first.
+      cand.clear();
+      Index h = mesh_.face_halfedge(f), obtuse = -1;
+      double best_angle = -1;
       for (int k = 0; k < 3; ++k, h = mesh_.next(h)) {
-        double l = distance(pos(mesh_.from_vertex(h)), pos(mesh_.to_vertex(h)));
-        if (l < best_len) { best_len = l; best = h; }
+        const Index a = mesh_.from_vertex(h), b = mesh_.to_vertex(h);
+        cand.push_back({distance(pos(a), pos(b)), h});
+        const Index c = mesh_.to_vertex(mesh_.next(h));
+        double ang = corner_angle(pos(c), pos(a), pos(b));
+        if (ang > best_angle) { best_angle = ang; obtuse = mesh_.next(h); }  // outgoing from c
       }
-      Index a = mesh_.from_vertex(best), b = mesh_.to_vertex(best);
-      // Only collapse edges clearly short for their sizing (a needle's short edge), never a cap's.
-      if (!(best_len < std::min(L_[a], L_[b]))) continue;
-      const bool ba = mesh_.is_boundary_vertex(a), bb = mesh_.is_boundary_vertex(b);
-      if (ba || bb) continue;
-      const Vec3 p = 0.5 * (pos(a) + pos(b));
-      if (!mesh_.is_collapse_ok(best)) continue;
-      // A cleanup collapse must improve the worst face: require the new faces to beat this one.
-      if (!collapse_geometry_ok_q(a, b, p, 0.5 * (L_[a] + L_[b]), face_quality(f))) continue;
-      Index hint = hint_[b];
-      mesh_.collapse(best, p);
-      L_[b] = sizing_at(p, hint);
-      hint_[b] = hint;
-      ++count;
+      {
+        Index g = obtuse;
+        do {
+          cand.push_back({distance(pos(mesh_.from_vertex(g)), pos(mesh_.to_vertex(g))), g});
+          g = mesh_.rotate(g);
+        } while (g != obtuse);
+      }
+      std::sort(cand.begin(), cand.end());
+      for (const auto& c : cand) {
+        if (try_cleanup_collapse(c.second, q) || try_cleanup_collapse(c.second ^ 1, q)) {
+          ++count;
+          break;
+        }
+      }
     }
     res_.cleanup_collapses += count;
     return count;
-  }
-
-  bool collapse_geometry_ok_q(Index v0, Index v1, const Vec3& p, double Lp, double q_floor) const {
-    if (!collapse_geometry_ok(v0, v1, p, Lp)) return false;
-    for (Index v : {v0, v1}) {
-      const Index other = v == v0 ? v1 : v0;
-      const Index h0 = mesh_.halfedge(v);
-      Index h = h0;
-      do {
-        const Index w = mesh_.to_vertex(h), x = mesh_.to_vertex(mesh_.next(h));
-        if (mesh_.face(h) >= 0 && w != other && x != other &&
-            triangle_quality(p, pos(w), pos(x)) <= q_floor)
-          return false;
-        h = mesh_.rotate(h);
-      } while (h != h0);
-    }
-    return true;
   }
 };
 
