@@ -35,30 +35,51 @@ HalfedgeMesh::HalfedgeMesh(const TriMesh& mesh) {
   fhalf_.assign(nf, -1);
   fdel_.assign(nf, 0);
 
-  // Group the 3*nf face halfedges by undirected edge (sort by key, then by face halfedge id).
-  struct Key {
-    uint64_t key;
-    Index fh;
-  };
-  std::vector<Key> keys(3 * static_cast<size_t>(nf));
-  for (Index f = 0; f < nf; ++f)
-    for (int k = 0; k < 3; ++k) {
-      uint64_t a = mesh.F[f][k], b = mesh.F[f][(k + 1) % 3];
-      if (a > b) std::swap(a, b);
-      keys[3 * f + k] = {a * static_cast<uint64_t>(nv) + b, 3 * f + k};
-    }
-  std::sort(keys.begin(), keys.end(), [](const Key& x, const Key& y) {
-    return x.key != y.key ? x.key < y.key : x.fh < y.fh;
-  });
+  // Group the 3*nf face halfedges by undirected edge, ordered by (min vertex, max vertex, face
+  // halfedge id): a counting sort on the min vertex, then an insertion sort inside each (small)
+  // bucket on (max vertex, id). O(n), and the order does not depend on anything but the input.
   auto src = [&](Index fh) { return mesh.F[fh / 3][fh % 3]; };
   auto dst = [&](Index fh) { return mesh.F[fh / 3][(fh % 3 + 1) % 3]; };
+  struct Key {
+    Index other;  // the larger end vertex
+    Index fh;
+  };
+  const size_t nfh = 3 * static_cast<size_t>(nf);
+  std::vector<Index> start(static_cast<size_t>(nv) + 1, 0);
+  for (size_t fh = 0; fh < nfh; ++fh) ++start[std::min(src(fh), dst(fh)) + 1];
+  for (Index v = 0; v < nv; ++v) start[v + 1] += start[v];
+  std::vector<Key> keys(nfh);
+  {
+    std::vector<Index> fill(start.begin(), start.end() - 1);
+    for (size_t fh = 0; fh < nfh; ++fh) {
+      Index a = src(fh), b = dst(fh);
+      keys[fill[std::min(a, b)]++] = {std::max(a, b), static_cast<Index>(fh)};
+    }
+  }
+  for (Index v = 0; v < nv; ++v) {
+    for (Index i = start[v] + 1; i < start[v + 1]; ++i) {
+      Key k = keys[i];
+      Index j = i;
+      while (j > start[v] && (keys[j - 1].other > k.other ||
+                              (keys[j - 1].other == k.other && keys[j - 1].fh > k.fh))) {
+        keys[j] = keys[j - 1];
+        --j;
+      }
+      keys[j] = k;
+    }
+  }
+  auto same_edge = [&](size_t i, size_t j) {
+    return keys[i].other == keys[j].other &&
+           std::min(src(keys[i].fh), dst(keys[i].fh)) == std::min(src(keys[j].fh), dst(keys[j].fh));
+  };
 
   std::vector<Index> fh2h(keys.size());
-  hnext_.reserve(keys.size() + 64);
+  hvert_.reserve(nfh + nfh / 8 + 64);
+  hface_.reserve(nfh + nfh / 8 + 64);
   size_t i = 0;
   while (i < keys.size()) {
     size_t j = i + 1;
-    while (j < keys.size() && keys[j].key == keys[i].key) ++j;
+    while (j < keys.size() && same_edge(i, j)) ++j;
     const Index f0 = keys[i].fh;
     if (j - i > 2)
       throw TopologyError("non-manifold edge " + edge_str(src(f0), dst(f0)) + " shared by " +

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <string>
 
 #include "aabb.h"
@@ -23,12 +24,12 @@ struct Remesher::Impl {
   RemeshParams params;
   HalfedgeMesh base;  // the input's connectivity, built once (throws TopologyError first)
   AABBTree tree;
-  PointKdTree kd;
+  std::unique_ptr<PointKdTree> kd;  // nearest input vertex; built for authors-code only
   std::vector<Index> vertex_face;  // one input face per input vertex (projection hint)
   std::vector<Vec3> face_normal;   // unit normals of the input faces
   Impl(TriMesh in, std::vector<double> s, const RemeshParams& p)
-      : input(std::move(in)), sizing(std::move(s)), params(p), base(input), tree(input.V, input.F),
-        kd(input.V) {
+      : input(std::move(in)), sizing(std::move(s)), params(p), base(input), tree(input.V, input.F) {
+    if (params.variant == Variant::AuthorsCode) kd = std::make_unique<PointKdTree>(input.V);
     face_normal.resize(input.nf());
     for (Index f = 0; f < input.nf(); ++f) {
       const auto& t = input.F[f];
@@ -163,7 +164,7 @@ class RemeshRun {
       return scale_ * (hit.bary[0] * in_.sizing[t[0]] + hit.bary[1] * in_.sizing[t[1]] +
                        hit.bary[2] * in_.sizing[t[2]]);
     }
-    return scale_ * in_.sizing[in_.kd.nearest(p)];
+    return scale_ * in_.sizing[in_.kd->nearest(p)];
   }
 
   // Does the unit normal n agree with the input surface near a new face? Reference normals are
