@@ -167,15 +167,27 @@ class RemeshRun {
     return scale_ * in_.sizing[in_.kd->nearest(p)];
   }
 
-  // Does the unit normal n agree with the input surface near a new face? Reference normals are
-  // the input faces closest to its vertices at their last query (hints): the face must be within
-  // acos(min_input_cos) of at least one of them. A bound against the INPUT, not the face replaced,
-  // so that successive operations cannot turn a face over step by step.
-  bool faces_input(const Vec3& n, std::initializer_list<Index> hints) const {
-    double best = -1;
-    for (Index h : hints)
-      if (h >= 0) best = std::max(best, dot(n, in_.face_normal[h]));
-    return best > p_.min_input_cos;
+  // Does a (new) face with unit normal n and centroid c face the input surface? Reference: the
+  // input faces closest to its vertices at their last query (hints). Where those agree (a smooth
+  // region), n must be within acos(min_input_cos) of the best of them; where they disagree by more
+  // than 60 degrees (a crease or corner, where the nearest side is ambiguous), the input face
+  // closest to c is looked up and n must be within acos(min_input_cos) of it. A bound against the
+  // INPUT, not the face replaced, so that successive operations cannot turn a face over step by
+  // step; exact at creases, where that matters, and cheap elsewhere.
+  bool faces_input(const Vec3& n, const Vec3& c, std::initializer_list<Index> hints) const {
+    double best = -1, agree = 1;
+    Index first = -1;
+    for (const Index* a = hints.begin(); a != hints.end(); ++a) {
+      if (*a < 0) continue;
+      if (first < 0) first = *a;
+      const Vec3& na = in_.face_normal[*a];
+      best = std::max(best, dot(n, na));
+      for (const Index* b = a + 1; b != hints.end(); ++b)
+        if (*b >= 0 && *b != *a) agree = std::min(agree, dot(na, in_.face_normal[*b]));
+    }
+    if (agree > 0.5) return best > p_.min_input_cos;
+    const ClosestHit hit = in_.tree.closest(c, first);
+    return dot(n, in_.face_normal[hit.face]) > p_.min_input_cos;
   }
 
   // Edge (a, b) is too long at length len (split test of the variant).
@@ -231,7 +243,8 @@ class RemeshRun {
               Vec3 n_old = triangle_cross(pv, pw, px), n_new = triangle_cross(p, pw, px);
               double a_old = norm(n_old), a_new = norm(n_new);
               if (!(a_new > 0) || dot(n_old, n_new) < p_.min_normal_cos * a_old * a_new) return false;
-              if (!faces_input(n_new / a_new, {hint_[v0], hint_[v1], hint_[w], hint_[x]})) return false;
+              if (!faces_input(n_new / a_new, (p + pw + px) / 3.0, {hint_[v0], hint_[v1], hint_[w], hint_[x]}))
+                return false;
               worst_old = std::min(worst_old, triangle_quality(pv, pw, px));
               worst_new = std::min(worst_new, triangle_quality(p, pw, px));
             }
@@ -417,21 +430,76 @@ class RemeshRun {
       u -= dot(u, n) * n;
       out[v] = p + p_.relax_lambda * u;
     }, 2048);
+    std::vector<char> moved = guard_moves(out);
     for (Index v = 0; v < nv; ++v)
-      if (!mesh_.is_deleted_vertex(v)) mesh_.position(v) = out[v];
+      if (moved[v]) mesh_.position(v) = out[v];
     if (!p_.project) update_sizing();
+  }
+
+  // Vertex moves (relaxation, projection) are Jacobi: every vertex gets a target position from the
+  // old ones. Applying them all may turn a face over (a vertex pushed across a crease, two
+  // neighbours crossing). So: a face is bad if, with the new positions, it degenerates, turns by
+  // more than 90 degrees, or stops facing the input near its vertices when it did before; the
+  // vertices of bad faces keep their old position; repeat until no face is bad (at worst nobody
+  // moves, which is the valid old mesh). Deterministic: each round reads only the previous one.
+  // Returns, per vertex, whether it takes its new position.
+  std::vector<char> guard_moves(std::vector<Vec3>& target) const {
+    const Index nf = mesh_.faces_capacity(), nv = mesh_.vertices_capacity();
+    std::vector<char> moved(nv, 0), bad(nf, 0);
+    for (Index v = 0; v < nv; ++v)
+      if (!mesh_.is_deleted_vertex(v)) moved[v] = 1;
+    for (int round = 0; round < 50; ++round) {
+      parallel_for(0, nf, p_.threads, [&](int64_t f) {
+        bad[f] = 0;
+        if (mesh_.is_deleted_face(f)) return;
+        Index t[3];
+        mesh_.face_vertices(f, t);
+        if (!moved[t[0]] && !moved[t[1]] && !moved[t[2]]) return;
+        auto at = [&](Index v) -> const Vec3& { return moved[v] ? target[v] : pos(v); };
+        const Vec3 n_old = triangle_cross(pos(t[0]), pos(t[1]), pos(t[2]));
+        const Vec3 n_new = triangle_cross(at(t[0]), at(t[1]), at(t[2]));
+        const double a_new = norm(n_new), a_old = norm(n_old);
+        if (!(a_new > 1e-12 * a_old) || dot(n_new, n_old) <= 0) {
+          bad[f] = 1;
+          return;
+        }
+        const Vec3 c_new = (at(t[0]) + at(t[1]) + at(t[2])) / 3.0;
+        const Vec3 c_old = (pos(t[0]) + pos(t[1]) + pos(t[2])) / 3.0;
+        if (a_old > 0 && !faces_input(n_new / a_new, c_new, {hint_[t[0]], hint_[t[1]], hint_[t[2]]}) &&
+            faces_input(n_old / a_old, c_old, {hint_[t[0]], hint_[t[1]], hint_[t[2]]}))
+          bad[f] = 1;
+      });
+      bool any = false;
+      for (Index f = 0; f < nf; ++f) {
+        if (!bad[f]) continue;
+        Index t[3];
+        mesh_.face_vertices(f, t);
+        for (Index v : t) moved[v] = 0;
+        any = true;
+      }
+      if (!any) break;
+      if (round == 49) std::fill(moved.begin(), moved.end(), 0);
+    }
+    return moved;
   }
 
   // ------------------------------------------------------------------ projection
   void project_to_surface() {
     if (!p_.project) return;
     const Index nv = mesh_.vertices_capacity();
+    std::vector<ClosestHit> hits(nv);
+    std::vector<Vec3> target(nv);
     parallel_for(0, nv, p_.threads, [&](int64_t v) {
       if (mesh_.is_deleted_vertex(v)) return;
-      ClosestHit hit = in_.tree.closest(pos(v), hint_[v]);
-      hint_[v] = hit.face;
-      mesh_.position(v) = hit.point;
-      L_[v] = sizing_of(hit, hit.point);
+      hits[v] = in_.tree.closest(pos(v), hint_[v]);
+      target[v] = hits[v].point;
+    }, 1024);
+    std::vector<char> moved = guard_moves(target);
+    parallel_for(0, nv, p_.threads, [&](int64_t v) {
+      if (!moved[v]) return;
+      hint_[v] = hits[v].face;
+      mesh_.position(v) = hits[v].point;
+      L_[v] = sizing_of(hits[v], hits[v].point);
     }, 1024);
   }
 
@@ -480,8 +548,8 @@ class RemeshRun {
       double a = norm(n);
       if (!(a > 0) || dot(n, n_old) < p_.min_normal_cos * a) return false;
     }
-    return faces_input(normalized(nC), {hint_[v3], hint_[v2], hint_[v1]}) &&
-           faces_input(normalized(nD), {hint_[v2], hint_[v3], hint_[v0]});
+    return faces_input(normalized(nC), (p3 + p2 + p1) / 3.0, {hint_[v3], hint_[v2], hint_[v1]}) &&
+           faces_input(normalized(nD), (p2 + p3 + p0) / 3.0, {hint_[v2], hint_[v3], hint_[v0]});
   }
 
   int64_t cleanup_flips() {
