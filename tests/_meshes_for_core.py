@@ -73,3 +73,26 @@ def euler(vertices, faces) -> int:
     faces = np.asarray(faces)
     e = np.unique(np.sort(faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1), axis=0)
     return len(np.unique(faces)) - len(e) + len(faces)
+
+
+def tube(nu: int = 24, nv: int = 12, height: float = 2.0):
+    """Open cylinder: two boundary loops, genus 0."""
+    a = 2 * np.pi * np.arange(nu) / nu
+    z = np.linspace(0, height, nv)
+    v = np.stack([np.repeat(np.cos(a), nv), np.repeat(np.sin(a), nv), np.tile(z, nu)], 1)
+    i, j = np.meshgrid(np.arange(nu), np.arange(nv - 1), indexing="ij")
+    p = i * nv + j
+    q = ((i + 1) % nu) * nv + j
+    f = np.concatenate([np.stack([p, q, q + 1], -1).reshape(-1, 3), np.stack([p, q + 1, p + 1], -1).reshape(-1, 3)])
+    return _arrays(v, f)
+
+
+def tetrahedron():
+    v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], float)
+    return _arrays(v, [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
+
+
+def two_spheres_and_a_stray_vertex():
+    """Two components plus one vertex no face uses (the output must drop it)."""
+    v, f = icosphere(2)
+    return _arrays(np.vstack([v, v + [3.0, 0, 0], [[9.0, 9.0, 9.0]]]), np.vstack([f, f + len(v)]))

@@ -13,7 +13,8 @@ from remeshbench import _core
 from remeshbench.errors import InvalidInputError, TopologyError
 
 from _mesh_checks import assert_valid_like, summary
-from _meshes_for_core import flipped_faces, grid, quality, shape, uniform_sizing
+from _meshes_for_core import (flipped_faces, grid, quality, shape, tetrahedron, tube,
+                              two_spheres_and_a_stray_vertex, uniform_sizing)
 
 SHARED = Path(__file__).resolve().parents[1].parent / "shared"
 
@@ -153,3 +154,28 @@ def test_non_manifold_input_raises_topology_error():
     f = np.array([[0, 1, 2], [1, 0, 3], [0, 1, 4]], np.int32)
     with pytest.raises(TopologyError, match=r"non-manifold edge \(0, 1\)"):
         _core.Remesher(v, f, np.ones(5))
+
+
+@pytest.mark.parametrize("variant", ["paper", "authors-code"])
+@pytest.mark.parametrize("make", [tube, two_spheres_and_a_stray_vertex])
+def test_boundary_loops_components_and_stray_vertices(make, variant):
+    v, f = make()
+    ref = summary(v, f)
+    out = remesh(v, f, uniform_sizing(v, f, 600), variant=variant)
+    vo, fo = out["vertices"], out["faces"]
+    s = summary(vo, fo)
+    assert s["unreferenced"] == 0 and len(out["target_length"]) == len(vo)
+    assert s["edge_manifold"] and s["vertex_manifold"] and s["duplicate_faces"] == 0
+    assert (s["boundary_loops"], s["components"], s["euler"]) == (ref["boundary_loops"], ref["components"], ref["euler"])
+    assert flipped_faces(v, f, vo, fo) == 0
+
+
+@pytest.mark.parametrize("length", [0.04, 0.3, 10.0])
+def test_sharp_corners_of_a_tetrahedron(length):
+    """Creases with a 125 degree normal turn: no face may end up facing away from the input."""
+    v, f = tetrahedron()
+    out = remesh(v, f, np.full(4, length))
+    assert_valid_like(out["vertices"], out["faces"], summary(v, f))
+    assert flipped_faces(v, f, out["vertices"], out["faces"]) == 0
+    if length == 10.0:
+        assert len(out["vertices"]) == 4  # nothing to collapse: a tetrahedron is minimal
