@@ -1,0 +1,393 @@
+// Sub-remeshing (paper Sec. 4.1, Alg. 1) on indexed arrays. See subremesh.h and docs/subremesh.md.
+//
+// Alg. 1 inserts points edge by edge and re-connects face by face; done literally, the two faces of
+// an edge could disagree on its points. Here each pass first decides, per unique edge, how many
+// equally spaced points it carries (the most any adjacent face's rule asks for), then triangulates
+// every face from the points on its three sides. The faces of a pass are therefore conforming by
+// construction, and the output does not depend on face order.
+#include "subremesh.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "errors.h"
+
+namespace rb {
+
+namespace {
+
+// Guards against a mesh whose E_ave is tiny against a few huge edges (int32 indices, memory).
+constexpr int kMaxPointsPerEdge = 10'000'000;
+constexpr int64_t kMaxVertices = 200'000'000;
+
+struct Edge {
+  Index u = 0, v = 0;  // u < v: points are stored from u towards v
+  double length = 0;
+  int count = 0;          // interior points this pass
+  Index first_point = 0;  // vertex id of the first interior point (then consecutive)
+  Index face[2] = {-1, -1};  // the one or two faces using it
+};
+
+// Unique edges of a face list; side k of face f is (F[f][k], F[f][k+1]).
+struct EdgeTable {
+  std::vector<Edge> edges;
+  std::vector<std::array<Index, 3>> face_edge;
+};
+
+// Linear time: halfedges are bucketed by their smaller vertex (counting sort, stable), then each
+// bucket (a vertex's few edges) is scanned for equal larger vertices. Edge ids follow (smaller
+// vertex, first face using the edge), so the table depends only on the input arrays.
+EdgeTable build_edges(const TriMesh& m) {
+  const Index nf = m.nf(), nv = m.nv();
+  const size_t nh = 3 * static_cast<size_t>(nf);
+  std::vector<Index> start(static_cast<size_t>(nv) + 1, 0), slot(nh), other(nh);
+  auto lo_hi = [&](size_t h, Index& lo, Index& hi) {
+    Index a = m.F[h / 3][h % 3], b = m.F[h / 3][(h % 3 + 1) % 3];
+    lo = std::min(a, b);
+    hi = std::max(a, b);
+  };
+  for (size_t h = 0; h < nh; ++h) {
+    Index lo, hi;
+    lo_hi(h, lo, hi);
+    ++start[lo + 1];
+    other[h] = hi;
+  }
+  for (Index v = 0; v < nv; ++v) start[v + 1] += start[v];
+  {
+    std::vector<Index> fill(start.begin(), start.end() - 1);
+    for (size_t h = 0; h < nh; ++h) {
+      Index lo, hi;
+      lo_hi(h, lo, hi);
+      slot[fill[lo]++] = static_cast<Index>(h);
+    }
+  }
+  EdgeTable t;
+  t.face_edge.resize(nf);
+  t.edges.reserve(nh / 2 + 16);
+  std::vector<Index> edge_of(nh, -1);
+  // seen_by[w] == u  <=>  edge (u, w) already exists, with id seen_id[w] (O(1) per halfedge even
+  // around the high-valence centres of CAD fans)
+  std::vector<Index> seen_by(nv, -1), seen_id(nv, -1), uses;
+  for (Index u = 0; u < nv; ++u) {
+    for (Index s = start[u]; s < start[u + 1]; ++s) {
+      const Index h = slot[s], w = other[h];
+      Index id;
+      if (seen_by[w] == u) {
+        id = seen_id[w];
+      } else {
+        id = static_cast<Index>(t.edges.size());
+        seen_by[w] = u;
+        seen_id[w] = id;
+        Edge e;
+        e.u = u;
+        e.v = w;
+        e.length = distance(m.V[u], m.V[w]);
+        t.edges.push_back(e);
+        uses.push_back(0);
+      }
+      edge_of[h] = id;
+      Edge& e = t.edges[id];
+      if (uses[id] < 2) e.face[uses[id]] = h / 3;
+      if (++uses[id] > 2)
+        throw TopologyError("sub-remeshing needs an edge-manifold mesh: edge (" + std::to_string(e.u) + ", " +
+                            std::to_string(e.v) + ") is shared by more than two faces (faces " +
+                            std::to_string(e.face[0]) + ", " + std::to_string(e.face[1]) + ", " +
+                            std::to_string(h / 3) + ")");
+    }
+  }
+  for (size_t h = 0; h < nh; ++h) t.face_edge[h / 3][h % 3] = edge_of[h];
+  return t;
+}
+
+double mean_unique_edge(const EdgeTable& t) {
+  double sum = 0;
+  for (const Edge& e : t.edges) sum += e.length;
+  return t.edges.empty() ? 0.0 : sum / static_cast<double>(t.edges.size());
+}
+
+void check_input(const TriMesh& m) {
+  if (m.nf() == 0) throw InvalidInput("sub-remeshing needs at least one face");
+  for (Index i = 0; i < m.nv(); ++i)
+    if (!std::isfinite(m.V[i].x) || !std::isfinite(m.V[i].y) || !std::isfinite(m.V[i].z))
+      throw InvalidInput("vertex " + std::to_string(i) + " has a non-finite coordinate");
+  for (Index f = 0; f < m.nf(); ++f) {
+    const auto& t = m.F[f];
+    for (int k = 0; k < 3; ++k)
+      if (t[k] < 0 || t[k] >= m.nv())
+        throw InvalidInput("face " + std::to_string(f) + " has vertex index " + std::to_string(t[k]) +
+                           " outside [0, " + std::to_string(m.nv()) + ")");
+    if (t[0] == t[1] || t[1] == t[2] || t[2] == t[0])
+      throw InvalidInput("face " + std::to_string(f) + " repeats a vertex (degenerate face)");
+  }
+}
+
+// Cosine of the largest corner angle of triangle (a, b, c): smaller means more obtuse.
+double cos_largest_angle(const Vec3& a, const Vec3& b, const Vec3& c) {
+  auto cosine = [](const Vec3& o, const Vec3& p, const Vec3& q) {
+    Vec3 u = p - o, v = q - o;
+    double d = norm(u) * norm(v);
+    return d > 0 ? dot(u, v) / d : -1.0;
+  };
+  return std::min(cosine(a, b, c), std::min(cosine(b, c, a), cosine(c, a, b)));
+}
+
+class SubRemesher {
+ public:
+  SubRemesher(const TriMesh& input, double e_ave, double ratio, double fan_max_angle_deg)
+      : mesh_(input), e_ave_(e_ave), threshold_(ratio * e_ave),
+        cos_fan_max_(std::cos(fan_max_angle_deg * M_PI / 180.0)) {}
+
+  // `table` is the edge table of the input (already built by the caller for E_ave).
+  SubremeshResult run(EdgeTable table, int max_passes) {
+    SubremeshResult r;
+    r.e_ave = e_ave_;
+    for (const Edge& e : table.edges) r.long_edges += e.length > threshold_;  // Alg. 1 line 3
+    const Index nv0 = mesh_.nv();
+    bool done = r.long_edges == 0;
+    for (int pass = 0; pass < max_passes && !done; ++pass) {
+      request_points(table);  // lines 4-9: faces with long edges ask for points
+      insert_points(table);   // line 8
+      retriangulate(table);   // lines 11-16
+      ++r.passes;
+      table = build_edges(mesh_);  // line 14: check the new edges
+      done = std::none_of(table.edges.begin(), table.edges.end(),
+                          [&](const Edge& e) { return e.length > threshold_; });
+    }
+    for (const Edge& e : table.edges) r.remaining_long_edges += e.length > threshold_;
+    r.inserted_vertices = mesh_.nv() - nv0;
+    r.mesh = std::move(mesh_);
+    return r;
+  }
+
+ private:
+  TriMesh mesh_;
+  double e_ave_, threshold_, cos_fan_max_;
+
+  // Alg. 1 line 7; at least one point, so that a ratio < 1 still makes progress.
+  int points_for_length(double len) const {
+    double n = std::floor(len / e_ave_);
+    if (!(n <= kMaxPointsPerEdge))
+      throw InvalidInput("an edge of length " + std::to_string(len) + " is " + std::to_string(len / e_ave_) +
+                         " x E_ave: sub-remeshing would insert more than " +
+                         std::to_string(kMaxPointsPerEdge) + " points on it");
+    return std::max(1, static_cast<int>(n));
+  }
+
+  // Step (1): the count of interior points of every edge, as the least fixed point of
+  //   count(e) = max(own(e), what each face of e asks for given the current counts),
+  // own(e) = floor(len / E_ave) for a long edge, else 0. A face with edges e0 >= e1 >= e2 asks:
+  //   - e0 long, e1 long: e1 carries as many points as e0 (pair longest with second longest);
+  //   - e0 long, e1 short: count(e0) points over e1 and e2 by length ratio (Alg. 1 line 13);
+  //   - any face with points on a side that a fan from the opposite corner would turn into
+  //     triangles with an angle > fan_max_angle (a near-flat face: its corner lies near the side's
+  //     line): as many points over the other two sides by length ratio, so the strip continues
+  //     through it. This spreads the cut through CAD fans of slivers and stops at faces where a
+  //     fan is acceptable.
+  // Every rule is monotone in the counts and bounded by the largest own(e), so the worklist
+  // terminates, and its result does not depend on the order faces are visited.
+  void request_points(EdgeTable& t) const {
+    for (Edge& e : t.edges) e.count = e.length > threshold_ ? points_for_length(e.length) : 0;
+    std::vector<Index> queue(mesh_.nf());
+    for (Index f = 0; f < mesh_.nf(); ++f) queue[f] = f;
+    std::vector<char> queued(mesh_.nf(), 1);
+    auto raise = [&](Index id, int n) {
+      Edge& e = t.edges[id];
+      if (n <= e.count) return;
+      e.count = n;
+      for (Index g : e.face)
+        if (g >= 0 && !queued[g]) {
+          queued[g] = 1;
+          queue.push_back(g);
+        }
+    };
+    // n points over edges a (the longer) and b by length ratio; the rounding half goes to a
+    auto split = [&](int n, Index a, Index b) {
+      double la = t.edges[a].length, lb = t.edges[b].length;
+      int na = std::clamp(static_cast<int>(std::floor(n * la / (la + lb) + 0.5)), 0, n);
+      raise(a, na);
+      raise(b, n - na);
+    };
+    for (size_t head = 0; head < queue.size(); ++head) {
+      const Index f = queue[head];
+      queued[f] = 0;
+      std::array<Index, 3> e = t.face_edge[f];
+      // longest first; equal lengths by edge id, so both faces of an edge agree on the order
+      std::sort(e.begin(), e.end(), [&](Index a, Index b) {
+        double la = t.edges[a].length, lb = t.edges[b].length;
+        return la > lb || (la == lb && a < b);
+      });
+      if (t.edges[e[0]].length > threshold_) {
+        if (t.edges[e[1]].length > threshold_)
+          raise(e[1], t.edges[e[0]].count);
+        else
+          split(t.edges[e[0]].count, e[1], e[2]);
+      }
+      for (int k = 0; k < 3; ++k) {
+        const int n = t.edges[e[k]].count;
+        if (n == 0 || !bad_fan(f, t.edges[e[k]], n)) continue;
+        const Index a = e[k == 0 ? 1 : 0], b = e[k == 2 ? 1 : 2];  // the other two, longer first
+        split(n, a, b);
+      }
+    }
+  }
+
+  // Would fanning n points on edge e of face f from the opposite corner make an angle larger
+  // than fan_max_angle? Along the fan the largest angle grows away from the corner's foot, so
+  // the two end triangles (A, p_1, b) and (p_n, C, b) are the worst.
+  bool bad_fan(Index f, const Edge& e, int n) const {
+    const auto& tri = mesh_.F[f];
+    const Index b = tri[0] != e.u && tri[0] != e.v ? tri[0] : (tri[1] != e.u && tri[1] != e.v ? tri[1] : tri[2]);
+    const Vec3 &A = mesh_.V[e.u], &C = mesh_.V[e.v], &B = mesh_.V[b];
+    const Vec3 p1 = A + (C - A) * (1.0 / (n + 1)), pn = A + (C - A) * (static_cast<double>(n) / (n + 1));
+    return std::min(cos_largest_angle(A, p1, B), cos_largest_angle(pn, C, B)) < cos_fan_max_;
+  }
+
+  // Equally spaced points on every edge with count > 0, appended in edge order.
+  void insert_points(EdgeTable& t) {
+    int64_t total = mesh_.nv();
+    for (const Edge& e : t.edges) total += e.count;
+    if (total > kMaxVertices)
+      throw InvalidInput("sub-remeshing would create " + std::to_string(total) + " vertices (limit " +
+                         std::to_string(kMaxVertices) + "): E_ave is tiny against the longest edges");
+    mesh_.V.reserve(total);
+    for (Edge& e : t.edges) {
+      if (e.count == 0) continue;
+      e.first_point = mesh_.nv();
+      const Vec3 a = mesh_.V[e.u], b = mesh_.V[e.v];
+      for (int k = 1; k <= e.count; ++k) {
+        double s = static_cast<double>(k) / (e.count + 1);
+        mesh_.V.push_back(a + (b - a) * s);
+      }
+    }
+  }
+
+  // Appends the points of side (from -> to) of a face, excluding both corners, in that direction.
+  void side_points(const Edge& e, Index from, std::vector<Index>& out) const {
+    if (from == e.u)
+      for (int k = 0; k < e.count; ++k) out.push_back(e.first_point + k);
+    else
+      for (int k = e.count - 1; k >= 0; --k) out.push_back(e.first_point + k);
+  }
+
+  // Step (2): triangulate every face given the points on its sides.
+  void retriangulate(const EdgeTable& t) {
+    std::vector<std::array<Index, 3>> out;
+    out.reserve(mesh_.F.size() * 2);
+    std::vector<Index> P, Q;
+    for (Index f = 0; f < mesh_.nf(); ++f) {
+      const auto& tri = mesh_.F[f];
+      const auto& fe = t.face_edge[f];
+      int base = 0;
+      for (int k = 1; k < 3; ++k) {
+        const Edge &ek = t.edges[fe[k]], &eb = t.edges[fe[base]];
+        if (ek.count > eb.count || (ek.count == eb.count && ek.length > eb.length)) base = k;
+      }
+      if (t.edges[fe[base]].count == 0) {
+        out.push_back(tri);
+        continue;
+      }
+      const Index A = tri[base], C = tri[(base + 1) % 3], B = tri[(base + 2) % 3];
+      if (!(norm(triangle_cross(mesh_.V[A], mesh_.V[B], mesh_.V[C])) > 0))
+        throw InvalidInput("face " + std::to_string(f) + " has zero area and cannot be sub-remeshed");
+      // P: the base side A -> C. Q: the other two sides A -> B -> C. Face order is (A, C, B).
+      P.assign(1, A);
+      side_points(t.edges[fe[base]], A, P);
+      P.push_back(C);
+      Q.assign(1, A);
+      side_points(t.edges[fe[(base + 2) % 3]], A, Q);
+      Q.push_back(B);
+      side_points(t.edges[fe[(base + 1) % 3]], B, Q);
+      Q.push_back(C);
+      zipper(P, Q, out);
+    }
+    mesh_.F = std::move(out);
+  }
+
+  // Triangulates the region between chains P and Q (shared end points, P[0] = Q[0], P.back() =
+  // Q.back(), both with >= 1 interior point, all points on the sides of one convex triangle).
+  // From the current rung (P[i], Q[j]) the next step is either a quad (P[i], P[i+1], Q[j+1], Q[j])
+  // split by the diagonal whose two triangles have the smaller largest angle (the paper's "avoid
+  // obtuse angles"), or, only while one chain has more points left than the other, a single fan
+  // triangle on that chain; the candidate with the smallest largest angle wins (ties: quad, then
+  // diagonal from P[i+1]). With equal counts this is exactly the paper's strip of quads.
+  // Triangles keep the face's orientation and never use three collinear points (P's interior
+  // points are off the lines of Q's sides and vice versa), so none has zero area.
+  void zipper(const std::vector<Index>& P, const std::vector<Index>& Q,
+              std::vector<std::array<Index, 3>>& out) const {
+    const size_t I = P.size() - 1, J = Q.size() - 1;
+    const auto& X = mesh_.V;
+    auto tri_p = [&](size_t i, size_t j) {  // advance on P: (P[i], P[i+1], Q[j])
+      out.push_back({P[i], P[i + 1], Q[j]});
+    };
+    auto tri_q = [&](size_t i, size_t j) {  // advance on Q: (P[i], Q[j+1], Q[j])
+      out.push_back({P[i], Q[j + 1], Q[j]});
+    };
+    out.push_back({P[0], P[1], Q[1]});
+    size_t i = 1, j = 1;
+    while (i + 1 < I || j + 1 < J) {
+      const size_t left_p = I - 1 - i, left_q = J - 1 - j;
+      if (left_p == 0) {
+        tri_q(i, j++);
+        continue;
+      }
+      if (left_q == 0) {
+        tri_p(i++, j);
+        continue;
+      }
+      const Vec3 &p0 = X[P[i]], &p1 = X[P[i + 1]], &q0 = X[Q[j]], &q1 = X[Q[j + 1]];
+      // diagonal P[i+1]-Q[j]: (p0, p1, q0) + (p1, q1, q0); diagonal P[i]-Q[j+1]: (p0, q1, q0) + (p0, p1, q1)
+      const double fan_p = cos_largest_angle(p0, p1, q0), fan_q = cos_largest_angle(p0, q1, q0);
+      const double diag_a = std::min(fan_p, cos_largest_angle(p1, q1, q0));
+      const double diag_b = std::min(fan_q, cos_largest_angle(p0, p1, q1));
+      enum { DiagA, DiagB, FanP, FanQ } best = diag_a >= diag_b ? DiagA : DiagB;
+      double score = std::max(diag_a, diag_b);
+      if (left_p > left_q && fan_p > score) best = FanP;
+      if (left_q > left_p && fan_q > score) best = FanQ;
+      switch (best) {
+        case DiagA: tri_p(i, j); tri_q(i + 1, j); break;
+        case DiagB: tri_q(i, j); tri_p(i, j + 1); break;
+        case FanP: tri_p(i, j); j -= 1; break;
+        case FanQ: tri_q(i, j); i -= 1; break;
+      }
+      i += 1;
+      j += 1;
+    }
+    out.push_back({P[I - 1], P[I], Q[J - 1]});
+  }
+};
+
+void check_params(double ratio, int max_passes) {
+  if (!(ratio > 0) || !std::isfinite(ratio))
+    throw InvalidInput("sub-remeshing ratio must be a finite number > 0, got " + std::to_string(ratio));
+  if (max_passes < 0) throw InvalidInput("max_passes must be >= 0, got " + std::to_string(max_passes));
+}
+
+}  // namespace
+
+bool has_long_edges(const TriMesh& mesh, double ratio) {
+  check_params(ratio, 0);
+  check_input(mesh);
+  EdgeTable t = build_edges(mesh);
+  double limit = ratio * mean_unique_edge(t);
+  return std::any_of(t.edges.begin(), t.edges.end(), [&](const Edge& e) { return e.length > limit; });
+}
+
+SubremeshResult subremesh(const TriMesh& mesh, Variant variant, double ratio, int max_passes, double e_ave,
+                          double fan_max_angle) {
+  check_params(ratio, max_passes);
+  if (!(fan_max_angle > 60 && fan_max_angle <= 180))
+    throw InvalidInput("fan_max_angle must be in (60, 180] degrees, got " + std::to_string(fan_max_angle));
+  if (!std::isfinite(e_ave) || e_ave < 0)
+    throw InvalidInput("e_ave must be finite and >= 0 (0 = the variant's default), got " + std::to_string(e_ave));
+  check_input(mesh);
+  EdgeTable t = build_edges(mesh);
+  if (e_ave == 0) {
+    double mean = mean_unique_edge(t);
+    e_ave = variant == Variant::AuthorsCode ? 0.75 * mean : mean;
+  }
+  if (!(e_ave > 0)) throw InvalidInput("all edges have zero length: sub-remeshing needs E_ave > 0");
+  return SubRemesher(mesh, e_ave, ratio, fan_max_angle).run(std::move(t), max_passes);
+}
+
+}  // namespace rb
