@@ -225,7 +225,8 @@ class RemeshRun {
   // ------------------------------------------------------------------ collapse
   // Would moving v0 and v1 to p (removing edge v0-v1) keep every remaining incident face
   // unflipped, non-degenerate, and every new edge not too long?
-  bool collapse_geometry_ok(Index v0, Index v1, const Vec3& p, double Lp) const {
+  // check_input = false (cleanup of a near-degenerate face only): skip the input-normal bound.
+  bool collapse_geometry_ok(Index v0, Index v1, const Vec3& p, double Lp, bool check_input = true) const {
     double worst_old = 1.0, worst_new = 1.0;
     for (Index v : {v0, v1}) {
       const Index other = v == v0 ? v1 : v0;
@@ -243,7 +244,8 @@ class RemeshRun {
               Vec3 n_old = triangle_cross(pv, pw, px), n_new = triangle_cross(p, pw, px);
               double a_old = norm(n_old), a_new = norm(n_new);
               if (!(a_new > 0) || dot(n_old, n_new) < p_.min_normal_cos * a_old * a_new) return false;
-              if (!faces_input(n_new / a_new, (p + pw + px) / 3.0, {hint_[v0], hint_[v1], hint_[w], hint_[x]}))
+              if (check_input &&
+                  !faces_input(n_new / a_new, (p + pw + px) / 3.0, {hint_[v0], hint_[v1], hint_[w], hint_[x]}))
                 return false;
               worst_old = std::min(worst_old, triangle_quality(pv, pw, px));
               worst_new = std::min(worst_new, triangle_quality(p, pw, px));
@@ -527,9 +529,18 @@ class RemeshRun {
       tangential_relaxation();
       project_to_surface();
     }
-    // Relaxation can undo some fixes; flip once more (flips move no vertex).
+    // Relaxation can undo some fixes: flip and collapse once more (no vertex moves but the
+    // collapsed ones, which land on the input surface).
+    cleanup_flips();
+    cleanup_collapses();
     cleanup_flips();
   }
+
+  // Below this quality a face is a near-degenerate needle or cap. Fixing it may skip the bound
+  // against the input normals: that bound uses the input faces nearest to it as reference, and
+  // where the input itself is folded (a few flipped slivers in a scan) those references are what
+  // keeps the cap there.
+  static constexpr double kDegenerate = 0.2;
 
   double face_quality(Index f) const {
     Index t[3];
@@ -539,7 +550,7 @@ class RemeshRun {
 
   // Normal checks shared by every flip: faces before (v1, v0, v2), (v0, v1, v3); after
   // (v3, v2, v1), (v2, v3, v0).
-  bool flip_normals_ok(Index v0, Index v1, Index v2, Index v3) const {
+  bool flip_normals_ok(Index v0, Index v1, Index v2, Index v3, bool check_input = true) const {
     const Vec3 &p0 = pos(v0), &p1 = pos(v1), &p2 = pos(v2), &p3 = pos(v3);
     const Vec3 nA = triangle_cross(p1, p0, p2), nB = triangle_cross(p0, p1, p3);
     const Vec3 nC = triangle_cross(p3, p2, p1), nD = triangle_cross(p2, p3, p0);
@@ -548,6 +559,7 @@ class RemeshRun {
       double a = norm(n);
       if (!(a > 0) || dot(n, n_old) < p_.min_normal_cos * a) return false;
     }
+    if (!check_input) return true;
     return faces_input(normalized(nC), (p3 + p2 + p1) / 3.0, {hint_[v3], hint_[v2], hint_[v1]}) &&
            faces_input(normalized(nD), (p2 + p3 + p0) / 3.0, {hint_[v2], hint_[v3], hint_[v0]});
   }
@@ -567,7 +579,7 @@ class RemeshRun {
         const double q_new = std::min(triangle_quality(pos(v3), pos(v2), pos(v1)),
                                       triangle_quality(pos(v2), pos(v3), pos(v0)));
         if (!(q_new > q_old + 1e-6)) continue;
-        if (!flip_normals_ok(v0, v1, v2, v3) || !mesh_.is_flip_ok(e)) continue;
+        if (!flip_normals_ok(v0, v1, v2, v3, q_old >= kDegenerate) || !mesh_.is_flip_ok(e)) continue;
         mesh_.flip(e);
         ++count;
       }
@@ -582,9 +594,21 @@ class RemeshRun {
   bool try_cleanup_collapse(Index h, double q_floor) {
     const Index a = mesh_.from_vertex(h), b = mesh_.to_vertex(h);
     if (mesh_.is_boundary_vertex(a) || mesh_.is_boundary_vertex(b)) return false;
-    const Vec3 p = 0.5 * (pos(a) + pos(b));
     if (!mesh_.is_collapse_ok(h)) return false;
-    if (!collapse_geometry_ok(a, b, p, 0.5 * (L_[a] + L_[b]))) return false;
+    // The midpoint, on the input surface when projecting (cleanup collapses also run after the
+    // last projection).
+    Vec3 p = 0.5 * (pos(a) + pos(b));
+    Index hint = hint_[b];
+    if (p_.project) {
+      const ClosestHit hit = in_.tree.closest(p, hint);
+      p = hit.point;
+      hint = hit.face;
+    }
+    if (q_floor >= kDegenerate) {
+      if (!collapse_geometry_ok(a, b, p, 0.5 * (L_[a] + L_[b]))) return false;
+    } else if (!unfold_collapse_ok(a, b, p, 0.5 * (L_[a] + L_[b]))) {
+      return false;
+    }
     for (Index v : {a, b}) {
       const Index other = v == a ? b : a;
       const Index h0 = mesh_.halfedge(v);
@@ -597,11 +621,50 @@ class RemeshRun {
         g = mesh_.rotate(g);
       } while (g != h0);
     }
-    Index hint = hint_[b];
     mesh_.collapse(h, p);
     L_[b] = sizing_at(p, hint);
     hint_[b] = hint;
     return true;
+  }
+
+  // Collapse test for removing a near-degenerate face (quality < kDegenerate). Such faces sit
+  // where the surface folds onto itself (copying a fold of the input), and there the per-face
+  // checks keep the fold: undoing it turns some face over w.r.t. its old self. So here the new
+  // faces are compared with the area-weighted mean normal of the whole neighbourhood (the
+  // majority orientation) instead, and the worst quality around must strictly improve.
+  bool unfold_collapse_ok(Index v0, Index v1, const Vec3& p, double Lp) const {
+    Vec3 ring;
+    double worst_old = 1.0, worst_new = 1.0;
+    for (Index v : {v0, v1}) {
+      const Index h0 = mesh_.halfedge(v);
+      Index h = h0;
+      do {
+        if (mesh_.face(h) >= 0) {
+          const Vec3 &pw = pos(mesh_.to_vertex(h)), &px = pos(mesh_.to_vertex(mesh_.next(h)));
+          ring += triangle_cross(pos(v), pw, px);
+          worst_old = std::min(worst_old, triangle_quality(pos(v), pw, px));
+        }
+        h = mesh_.rotate(h);
+      } while (h != h0);
+    }
+    const Vec3 n_ring = normalized(ring);
+    for (Index v : {v0, v1}) {
+      const Index other = v == v0 ? v1 : v0;
+      const Index h0 = mesh_.halfedge(v);
+      Index h = h0;
+      do {
+        const Index w = mesh_.to_vertex(h), x = mesh_.to_vertex(mesh_.next(h));
+        if (w != other && too_long(distance(p, pos(w)), Lp, L_[w])) return false;
+        if (mesh_.face(h) >= 0 && w != other && x != other) {
+          const Vec3 n_new = triangle_cross(p, pos(w), pos(x));
+          const double a = norm(n_new);
+          if (!(a > 0) || dot(n_new, n_ring) < p_.min_normal_cos * a) return false;
+          worst_new = std::min(worst_new, triangle_quality(p, pos(w), pos(x)));
+        }
+        h = mesh_.rotate(h);
+      } while (h != h0);
+    }
+    return worst_new > worst_old;
   }
 
   int64_t cleanup_collapses() {
