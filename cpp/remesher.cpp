@@ -146,6 +146,10 @@ class RemeshRun {
     return r;
   }
 
+  // Below this quality a face is a near-degenerate needle or cap: vertex moves may not create one,
+  // and the cleanup removes them with looser normal checks (see unfold_collapse_ok).
+  static constexpr double kDegenerate = 0.2;
+
   bool paper() const { return p_.variant == Variant::Paper; }
   const Vec3& pos(Index v) const { return mesh_.position(v); }
 
@@ -258,6 +262,14 @@ class RemeshRun {
     return worst_new >= std::min(p_.collapse_min_quality, worst_old);
   }
 
+  // Is either face of h's edge a needle or cap? (Then the collapse may use the looser
+  // unfold_collapse_ok test: the per-face checks would keep a fold copied from the input.)
+  bool edge_touches_degenerate(Index h) const {
+    for (Index g : {h, h ^ 1})
+      if (mesh_.face(g) >= 0 && face_quality(mesh_.face(g)) < kDegenerate) return true;
+    return false;
+  }
+
   int64_t collapse_short_edges() {
     int64_t count = 0;
     for (int pass = 0; pass < p_.max_collapse_passes; ++pass) {
@@ -290,7 +302,9 @@ class RemeshRun {
           Lp = 0.5 * (L_[a] + L_[b]);
         }
         if (!mesh_.is_collapse_ok(h)) continue;
-        if (!collapse_geometry_ok(a, b, p, Lp)) continue;
+        if (!collapse_geometry_ok(a, b, p, Lp) &&
+            !(edge_touches_degenerate(h) && unfold_collapse_ok(a, b, p, Lp)))
+          continue;
         Index hint = hint_[b];
         mesh_.collapse(h, p);  // removes a, keeps b at p
         if (midpoint) {
@@ -432,7 +446,7 @@ class RemeshRun {
       u -= dot(u, n) * n;
       out[v] = p + p_.relax_lambda * u;
     }, 2048);
-    std::vector<char> moved = guard_moves(out);
+    std::vector<char> moved = guard_moves(out, normal);
     for (Index v = 0; v < nv; ++v)
       if (moved[v]) mesh_.position(v) = out[v];
     if (!p_.project) update_sizing();
@@ -441,11 +455,12 @@ class RemeshRun {
   // Vertex moves (relaxation, projection) are Jacobi: every vertex gets a target position from the
   // old ones. Applying them all may turn a face over (a vertex pushed across a crease, two
   // neighbours crossing). So: a face is bad if, with the new positions, it degenerates, turns by
-  // more than 90 degrees, or stops facing the input near its vertices when it did before; the
+  // more than 90 degrees, becomes a needle or cap (quality < kDegenerate and worse than before),
+  // or stops facing the input near its vertices when it did before; the
   // vertices of bad faces keep their old position; repeat until no face is bad (at worst nobody
   // moves, which is the valid old mesh). Deterministic: each round reads only the previous one.
   // Returns, per vertex, whether it takes its new position.
-  std::vector<char> guard_moves(std::vector<Vec3>& target) const {
+  std::vector<char> guard_moves(std::vector<Vec3>& target, const std::vector<Vec3>& vnormal) const {
     const Index nf = mesh_.faces_capacity(), nv = mesh_.vertices_capacity();
     std::vector<char> moved(nv, 0), bad(nf, 0);
     for (Index v = 0; v < nv; ++v)
@@ -461,7 +476,22 @@ class RemeshRun {
         const Vec3 n_old = triangle_cross(pos(t[0]), pos(t[1]), pos(t[2]));
         const Vec3 n_new = triangle_cross(at(t[0]), at(t[1]), at(t[2]));
         const double a_new = norm(n_new), a_old = norm(n_old);
-        if (!(a_new > 1e-12 * a_old) || dot(n_new, n_old) <= 0) {
+        if (!(a_new > 1e-12 * a_old)) {
+          bad[f] = 1;
+          return;
+        }
+        // Turning over: a face that agrees with its corners' vertex normals (the local majority
+        // orientation) must keep agreeing and must not turn by more than 90 degrees. A face that
+        // is folded already (a fold copied from a scanned input) may move any way, so that
+        // relaxation can unfold it.
+        const Vec3 ref = vnormal[t[0]] + vnormal[t[1]] + vnormal[t[2]];
+        if (dot(n_old, ref) > 0 && (dot(n_new, n_old) <= 0 || dot(n_new, ref) <= 0)) {
+          bad[f] = 1;
+          return;
+        }
+        // Nor may a move make a needle or cap (projecting onto a fold of a scanned input would).
+        const double q_new = triangle_quality(at(t[0]), at(t[1]), at(t[2]));
+        if (q_new < kDegenerate && q_new < triangle_quality(pos(t[0]), pos(t[1]), pos(t[2]))) {
           bad[f] = 1;
           return;
         }
@@ -496,7 +526,7 @@ class RemeshRun {
       hits[v] = in_.tree.closest(pos(v), hint_[v]);
       target[v] = hits[v].point;
     }, 1024);
-    std::vector<char> moved = guard_moves(target);
+    std::vector<char> moved = guard_moves(target, vertex_normals());
     parallel_for(0, nv, p_.threads, [&](int64_t v) {
       if (!moved[v]) return;
       hint_[v] = hits[v].face;
@@ -535,12 +565,6 @@ class RemeshRun {
     cleanup_collapses();
     cleanup_flips();
   }
-
-  // Below this quality a face is a near-degenerate needle or cap. Fixing it may skip the bound
-  // against the input normals: that bound uses the input faces nearest to it as reference, and
-  // where the input itself is folded (a few flipped slivers in a scan) those references are what
-  // keeps the cap there.
-  static constexpr double kDegenerate = 0.2;
 
   double face_quality(Index f) const {
     Index t[3];
@@ -657,8 +681,14 @@ class RemeshRun {
         if (w != other && too_long(distance(p, pos(w)), Lp, L_[w])) return false;
         if (mesh_.face(h) >= 0 && w != other && x != other) {
           const Vec3 n_new = triangle_cross(p, pos(w), pos(x));
+          const Vec3 n_old = triangle_cross(pos(v), pos(w), pos(x));
           const double a = norm(n_new);
-          if (!(a > 0) || dot(n_new, n_ring) < p_.min_normal_cos * a) return false;
+          if (!(a > 0)) return false;
+          // A face that agreed with the majority must still agree; one that was folded already
+          // may stay folded (a later step can unfold it).
+          if (dot(n_new, n_ring) < p_.min_normal_cos * a &&
+              dot(n_old, n_ring) >= p_.min_normal_cos * norm(n_old))
+            return false;
           worst_new = std::min(worst_new, triangle_quality(p, pos(w), pos(x)));
         }
         h = mesh_.rotate(h);
