@@ -179,3 +179,37 @@ def test_sharp_corners_of_a_tetrahedron(length):
     assert flipped_faces(v, f, out["vertices"], out["faces"]) == 0
     if length == 10.0:
         assert len(out["vertices"]) == 4  # nothing to collapse: a tetrahedron is minimal
+
+
+def _hand_with_authors_sizing():
+    path = SHARED / "data" / "hand.obj"
+    sizing = SHARED / "data" / "authors-code" / "hand_sizing.txt"
+    if not (path.exists() and sizing.exists()):
+        pytest.skip("shared hand.obj / authors' sizing dump not available")
+    import trimesh
+
+    m = trimesh.load(path, process=False)
+    v, f = np.asarray(m.vertices, float), np.asarray(m.faces, np.int32)
+    lengths = np.loadtxt(sizing, skiprows=5)  # header: 5 lines, then one length per vertex
+    assert len(lengths) == len(v)
+    return v, f, lengths
+
+
+def test_hand_with_a_real_csf_sizing_meets_the_quality_bar():
+    """The authors' CSF target lengths on hand.obj (graded, 5 classes): valid, Q_avg >= 0.87 and
+    Q_min >= 0.5 at ~10k vertices, despite the scan's folded slivers."""
+    v, f, lengths = _hand_with_authors_sizing()
+    out = remesh(v, f, lengths, scale=1.25)
+    vo, fo = out["vertices"], out["faces"]
+    assert 9000 < len(vo) < 11000
+    assert_valid_like(vo, fo, summary(v, f))
+    q = quality(vo, fo)
+    assert q.mean() >= 0.87 and q.min() >= 0.5, (q.mean(), q.min())
+
+
+def test_authors_code_variant_matches_the_released_code_vertex_count():
+    """At scale 1 the released code gives 21,605 vertices on hand.obj (data/PROVENANCE.md)."""
+    v, f, lengths = _hand_with_authors_sizing()
+    out = remesh(v, f, lengths, variant="authors-code")
+    assert abs(len(out["vertices"]) - 21605) < 0.05 * 21605
+    assert_valid_like(out["vertices"], out["faces"], summary(v, f))
