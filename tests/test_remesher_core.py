@@ -208,7 +208,7 @@ def test_hand_with_a_real_csf_sizing_meets_the_quality_bar():
 
 
 def test_authors_code_variant_matches_the_released_code_vertex_count():
-    """At scale 1 the released code gives 21,605 vertices on hand.obj (data/PROVENANCE.md)."""
+    """At scale 1 the released code gives 21,605 vertices on hand.obj (shared docs/csf-method.md)."""
     v, f, lengths = _hand_with_authors_sizing()
     out = remesh(v, f, lengths, variant="authors-code")
     assert abs(len(out["vertices"]) - 21605) < 0.05 * 21605
