@@ -305,11 +305,20 @@ class RemeshRun {
         if (!collapse_geometry_ok(a, b, p, Lp) &&
             !(edge_touches_degenerate(h) && unfold_collapse_ok(a, b, p, Lp)))
           continue;
-        Index hint = hint_[b];
         mesh_.collapse(h, p);  // removes a, keeps b at p
+        // L at the midpoint: paper interpolates linearly on the input surface, so the mean of the
+        // two ends is what the closest-point lookup would give up to the projection (which
+        // re-reads it exactly at the end of the iteration) -- and saves a tree query per
+        // collapse (half the collapse time); the kept vertex's hint stays a good seed.
+        // authors-code reads the nearest input vertex, and (never projecting) refreshes the hint.
         if (midpoint) {
-          L_[b] = sizing_at(p, hint);
-          hint_[b] = hint;
+          if (paper()) {
+            L_[b] = Lp;
+          } else {
+            Index hint = hint_[b];
+            L_[b] = sizing_at(p, hint);
+            hint_[b] = hint;
+          }
         }
         ++count;
       }
@@ -371,6 +380,19 @@ class RemeshRun {
       }
     }
     return true;
+  }
+
+  // Unit area-weighted normal of the mesh at v.
+  Vec3 vertex_normal(Index v) const {
+    Vec3 n;
+    const Index h0 = mesh_.halfedge(v);
+    Index h = h0;
+    do {
+      if (mesh_.face(h) >= 0)
+        n += triangle_cross(pos(v), pos(mesh_.to_vertex(h)), pos(mesh_.to_vertex(mesh_.next(h))));
+      h = mesh_.rotate(h);
+    } while (h != h0);
+    return normalized(n);
   }
 
   // ------------------------------------------------------------------ relaxation
@@ -578,12 +600,22 @@ class RemeshRun {
     const Vec3 &p0 = pos(v0), &p1 = pos(v1), &p2 = pos(v2), &p3 = pos(v3);
     const Vec3 nA = triangle_cross(p1, p0, p2), nB = triangle_cross(p0, p1, p3);
     const Vec3 nC = triangle_cross(p3, p2, p1), nD = triangle_cross(p2, p3, p0);
+    if (!check_input) {
+      // Removing a needle or cap (possibly folded against its neighbour, so the pair's mean
+      // normal means nothing): compare the new faces with the mesh's vertex normals at the four
+      // vertices (the local majority orientation) instead.
+      const Vec3 ref = vertex_normal(v0) + vertex_normal(v1) + vertex_normal(v2) + vertex_normal(v3);
+      for (const Vec3& n : {nC, nD}) {
+        double a = norm(n);
+        if (!(a > 0) || dot(n, ref) < p_.min_normal_cos * a * norm(ref)) return false;
+      }
+      return true;
+    }
     const Vec3 n_old = normalized(normalized(nA) + normalized(nB));
     for (const Vec3& n : {nC, nD}) {
       double a = norm(n);
       if (!(a > 0) || dot(n, n_old) < p_.min_normal_cos * a) return false;
     }
-    if (!check_input) return true;
     return faces_input(normalized(nC), (p3 + p2 + p1) / 3.0, {hint_[v3], hint_[v2], hint_[v1]}) &&
            faces_input(normalized(nD), (p2 + p3 + p0) / 3.0, {hint_[v2], hint_[v3], hint_[v0]});
   }
