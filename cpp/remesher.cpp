@@ -70,6 +70,14 @@ RemeshParams resolve(RemeshParams p) {
   return p;
 }
 
+// A face whose doubled area |cross| is below 1e-6 x its longest edge squared (quality ~1e-6) counts
+// as zero-area: operations may not create one. (An absolute "area > 0" test lets float noise
+// through.)
+bool degenerate(const Vec3& a, const Vec3& b, const Vec3& c) {
+  const double l2 = std::max(sqnorm(b - a), std::max(sqnorm(c - b), sqnorm(a - c)));
+  return !(norm(triangle_cross(a, b, c)) > 1e-6 * l2);
+}
+
 double max_angle(const Vec3& a, const Vec3& b, const Vec3& c) {
   return std::max(corner_angle(a, b, c), std::max(corner_angle(b, c, a), corner_angle(c, a, b)));
 }
@@ -214,6 +222,7 @@ class RemeshRun {
         const Index a = mesh_.to_vertex(2 * e), b = mesh_.to_vertex(2 * e + 1);
         if (!too_long(distance(pos(a), pos(b)), L_[a], L_[b])) continue;
         const Vec3 m = 0.5 * (pos(a) + pos(b));
+        if (!split_quality_ok(e, m)) continue;
         Index h = hint_[a];
         const double Lm = sizing_at(m, h);
         mesh_.split(e, m);
@@ -224,6 +233,22 @@ class RemeshRun {
       if (count == before) break;
     }
     return count;
+  }
+
+  // Splitting the long edge of a needle or cap at its midpoint gives children of about half its
+  // quality, so ten passes can take a face from 1e-3 to 1e-6 (and five iterations to zero area,
+  // where nothing relaxes it: authors-code, flat CAD faces). A split may not create a face of
+  // quality < 1e-4 unless it keeps at least 0.9 x the worst quality of the faces it replaces.
+  bool split_quality_ok(Index e, const Vec3& m) const {
+    double q_old = 1, q_new = 1;
+    for (Index h : {2 * e, 2 * e + 1}) {
+      if (mesh_.face(h) < 0) continue;
+      const Vec3 &pa = pos(mesh_.from_vertex(h)), &pb = pos(mesh_.to_vertex(h));
+      const Vec3& pc = pos(mesh_.to_vertex(mesh_.next(h)));
+      q_old = std::min(q_old, triangle_quality(pa, pb, pc));
+      q_new = std::min(q_new, std::min(triangle_quality(pa, m, pc), triangle_quality(m, pb, pc)));
+    }
+    return q_new >= 1e-4 || q_new >= 0.9 * q_old;
   }
 
   // ------------------------------------------------------------------ collapse
@@ -247,7 +272,7 @@ class RemeshRun {
               const Vec3 &pw = pos(w), &px = pos(x), &pv = pos(v);
               Vec3 n_old = triangle_cross(pv, pw, px), n_new = triangle_cross(p, pw, px);
               double a_old = norm(n_old), a_new = norm(n_new);
-              if (!(a_new > 0) || dot(n_old, n_new) < p_.min_normal_cos * a_old * a_new) return false;
+              if (degenerate(p, pw, px) || dot(n_old, n_new) < p_.min_normal_cos * a_old * a_new) return false;
               if (check_input &&
                   !faces_input(n_new / a_new, (p + pw + px) / 3.0, {hint_[v0], hint_[v1], hint_[w], hint_[x]}))
                 return false;
@@ -259,7 +284,9 @@ class RemeshRun {
         h = mesh_.rotate(h);
       } while (h != h0);
     }
-    return worst_new >= std::min(p_.collapse_min_quality, worst_old);
+    // Never below 0.01 though: with midpoints of midpoints on a flat region (no relaxation to
+    // undo it, as in authors-code on a CAD face) the rule alone let caps degrade to zero area.
+    return worst_new >= std::min(p_.collapse_min_quality, std::max(worst_old, 0.01));
   }
 
   // Is either face of h's edge a needle or cap? (Then the collapse may use the looser
@@ -371,6 +398,11 @@ class RemeshRun {
       if (d < 0.8 * m || d > 4.0 / 3.0 * m) return false;
     }
     if (!flip_normals_ok(v0, v1, v2, v3)) return false;
+    // No needle or cap below quality 0.01 unless the pair had one already (authors-code has no
+    // angle rule; without this its valence flips slowly degrade flat regions to zero area).
+    const double q_new = std::min(triangle_quality(p3, p2, p1), triangle_quality(p2, p3, p0));
+    if (q_new < 0.01 && q_new < std::min(triangle_quality(p1, p0, p2), triangle_quality(p0, p1, p3)))
+      return false;
     if (p_.reject_obtuse_flips) {
       const double right = 0.5 * M_PI;
       double after = std::max(max_angle(p3, p2, p1), max_angle(p2, p3, p0));
@@ -498,7 +530,7 @@ class RemeshRun {
         const Vec3 n_old = triangle_cross(pos(t[0]), pos(t[1]), pos(t[2]));
         const Vec3 n_new = triangle_cross(at(t[0]), at(t[1]), at(t[2]));
         const double a_new = norm(n_new), a_old = norm(n_old);
-        if (!(a_new > 1e-12 * a_old)) {
+        if (degenerate(at(t[0]), at(t[1]), at(t[2]))) {
           bad[f] = 1;
           return;
         }
@@ -609,8 +641,9 @@ class RemeshRun {
         double a = norm(n);
         if (!(a > 0) || dot(n, ref) < p_.min_normal_cos * a * norm(ref)) return false;
       }
-      return true;
+      return !degenerate(p3, p2, p1) && !degenerate(p2, p3, p0);
     }
+    if (degenerate(p3, p2, p1) || degenerate(p2, p3, p0)) return false;
     const Vec3 n_old = normalized(normalized(nA) + normalized(nB));
     for (const Vec3& n : {nC, nD}) {
       double a = norm(n);
@@ -715,7 +748,7 @@ class RemeshRun {
           const Vec3 n_new = triangle_cross(p, pos(w), pos(x));
           const Vec3 n_old = triangle_cross(pos(v), pos(w), pos(x));
           const double a = norm(n_new);
-          if (!(a > 0)) return false;
+          if (degenerate(p, pos(w), pos(x))) return false;
           // A face that agreed with the majority must still agree; one that was folded already
           // may stay folded (a later step can unfold it).
           if (dot(n_new, n_ring) < p_.min_normal_cos * a &&

@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from remeshbench import _core
 from remeshbench.errors import InvalidInputError, TopologyError
@@ -213,3 +215,26 @@ def test_authors_code_variant_matches_the_released_code_vertex_count():
     out = remesh(v, f, lengths, variant="authors-code")
     assert abs(len(out["vertices"]) - 21605) < 0.05 * 21605
     assert_valid_like(out["vertices"], out["faces"], summary(v, f))
+
+
+SMALL = {name: shape(name, n) for name, n in
+         [("sphere", 600), ("torus", 600), ("open_patch", 600), ("cad_box", 100), ("genus3", 1500)]}
+
+
+@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(name=st.sampled_from(sorted(SMALL)), variant=st.sampled_from(["paper", "authors-code"]),
+       seed=st.integers(0, 2**31 - 1), spread=st.floats(0.0, 1.5), target=st.integers(300, 1500))
+def test_random_sizing_fields_keep_the_output_valid(name, variant, seed, spread, target):
+    """A random per-vertex sizing (up to 4.5x contrast between neighbours) must give a valid mesh
+    with the input's topology. Not tested (known limits, docs/remesher.md): authors-code on raw
+    CAD slivers (it needs sub-remeshing first), and target lengths wider than a CAD part's
+    features."""
+    if variant == "authors-code" and name.startswith("cad_"):
+        name = "sphere"
+    v, f = SMALL[name]
+    rng = np.random.default_rng(seed)
+    s = uniform_sizing(v, f, target) * np.exp(spread * rng.uniform(-1, 1, len(v)))
+    out = remesh(v, f, s, variant=variant)
+    assert_valid_like(out["vertices"], out["faces"], summary(v, f))
+    if variant == "paper" and target >= 800:  # coarser: the genus-3 plate's bars are thinner than L
+        assert flipped_faces(v, f, out["vertices"], out["faces"]) == 0
