@@ -51,8 +51,17 @@ _EQUILIBRIUM_DENSITY = {"paper": 0.62, "authors-code": 0.75}
 
 
 def _core():
-    from .. import _core as core  # compiled extension; imported lazily for a clear error
+    """The compiled extension, imported lazily so a missing build gives a clear error."""
+    try:
+        from .. import _core as core
+    except ImportError as exc:
+        from ..errors import MethodUnavailableError
 
+        raise MethodUnavailableError(
+            "the compiled core remeshbench._core cannot be imported "
+            f"({exc}); install the package with `pip install .` (or run ./scripts/dev-build.sh "
+            "in a work tree). Python started in the repository root imports the source tree, "
+            "which holds no compiled core: run from elsewhere or use `pytest`.") from exc
     return core
 
 
@@ -281,10 +290,13 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
     info["cleaning"] = {key: val for key, val in report.items() if key != "vertex_map"}
 
     t = time.perf_counter()
+    user_lengths = not (sizing is None or isinstance(sizing, str))
+    if user_lengths:  # checked before sub-remeshing, which would renumber the vertices
+        _sizing(core, v, f, sizing, variant, None, threads, info)
     run_sub = subremesh is True or (subremesh == "auto" and core.has_long_edges(v, f, 2.0))
     info["subremesh"] = {"ran": bool(run_sub)}
     if run_sub:
-        if not (sizing is None or isinstance(sizing, str)):
+        if user_lengths:
             raise InvalidInputError("a per-vertex sizing array refers to the input vertices; "
                                     "pass subremesh=False to use it on a mesh with long edges")
         sub = core.subremesh(v, f, variant=variant, ratio=2.0, max_passes=8)
