@@ -108,7 +108,7 @@ HalfedgeMesh::HalfedgeMesh(const TriMesh& mesh) {
   edel_.assign(nh / 2, 0);
   for (Index f = 0; f < nf; ++f) {
     for (int k = 0; k < 3; ++k) link(fh2h[3 * f + k], fh2h[3 * f + (k + 1) % 3]);
-    fhalf_[f] = fh2h[3 * f];
+    fhalf_[f] = fh2h[3 * f + 2];  // the halfedge ending at corner 0, so face_vertices keeps (a, b, c)
   }
   for (Index h = 0; h < nh; ++h)
     if (hface_[h] >= 0 && vhalf_[from_vertex(h)] < 0) vhalf_[from_vertex(h)] = h;

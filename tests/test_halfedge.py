@@ -67,7 +67,7 @@ def test_valid_meshes_construct_and_round_trip():
         v2, f2 = m.to_arrays()
         assert v2.dtype == np.float64 and f2.dtype == np.int32
         np.testing.assert_array_equal(v2, v)
-        assert set(map(tuple, np.sort(f2, 1))) == set(map(tuple, np.sort(f, 1)))
+        np.testing.assert_array_equal(f2, f)  # same faces, same corner order
 
 
 def test_tetrahedron_cannot_collapse_and_boundary_cannot_flip():
