@@ -70,6 +70,8 @@ nb::dict result_dict(rb::RemeshResult&& r) {
   d["seconds"] = sec;
   d["cleanup_flips"] = r.cleanup_flips;
   d["cleanup_collapses"] = r.cleanup_collapses;
+  d["scale"] = r.scale;
+  d["scale_trace"] = to_numpy(std::move(r.scale_trace));
   return d;
 }
 
@@ -120,17 +122,19 @@ void bind_remesher(nb::module_& m) {
            "Edge-reconnection remesher over a fixed input surface and per-vertex sizing (scale 1). "
            "None = the variant's default. Raises InvalidInputError / TopologyError.")
       .def("run",
-           [](const rb::Remesher& r, double scale) {
+           [](const rb::Remesher& r, double scale, int64_t target_vertices, int adjust_iterations) {
              rb::RemeshResult res;
              {
                nb::gil_scoped_release release;
-               res = r.run(scale);
+               res = r.run(scale, target_vertices, adjust_iterations);
              }
              return result_dict(std::move(res));
            },
-           nb::arg("scale") = 1.0,
-           "Remeshes at target length sizing * scale. Returns a dict: vertices (n, 3) float64, faces "
-           "(m, 3) int32, target_length (n,), iterations (list of dicts), seconds (dict per stage).")
+           nb::arg("scale") = 1.0, nb::arg("target_vertices") = 0, nb::arg("adjust_iterations") = 2,
+           "Remeshes at target length sizing * scale. target_vertices > 0: in-loop target control "
+           "(see remesher.h). Returns a dict: vertices (n, 3) float64, faces (m, 3) int32, "
+           "target_length (n,), iterations (list of dicts), seconds (dict per stage), scale, "
+           "scale_trace.")
       .def_prop_ro("params", [](const rb::Remesher& r) { return params_dict(r.params()); },
                    "The parameters with every variant default resolved.");
 }

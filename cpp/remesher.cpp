@@ -86,8 +86,9 @@ double max_angle(const Vec3& a, const Vec3& b, const Vec3& c) {
 // closest-input-face hint, kept parallel to the mesh's vertex indices.
 class RemeshRun {
  public:
-  RemeshRun(const Remesher::Impl& in, double scale)
-      : in_(in), p_(in.params), scale_(scale), mesh_(in.base) {
+  RemeshRun(const Remesher::Impl& in, double scale, int64_t target = 0, int adjust_iterations = 0)
+      : in_(in), p_(in.params), scale_(scale), target_(target),
+        adjust_iterations_(adjust_iterations), mesh_(in.base) {
     const Index nv = mesh_.vertices_capacity();
     L_.resize(nv);
     hint_ = in.vertex_face;
@@ -108,7 +109,10 @@ class RemeshRun {
       st.faces = mesh_.n_faces();
       st.seconds = seconds_since(t0);
       res_.iterations.push_back(st);
+      res_.scale_trace.push_back(scale_);
+      if (target_ > 0 && it < adjust_iterations_ && it + 1 < p_.iterations) rescale_towards_target();
     }
+    res_.scale = scale_;
     if (p_.final_cleanup && p_.iterations > 0)
       timed(res_.seconds_cleanup, [&] { final_cleanup(); return 0; });
     mesh_.garbage_collection_into(L_, hint_);
@@ -122,7 +126,19 @@ class RemeshRun {
  private:
   const Remesher::Impl& in_;
   const RemeshParams& p_;
-  const double scale_;
+  double scale_;  // changes only between iterations, under in-loop target control
+  const int64_t target_;
+  const int adjust_iterations_;
+
+  // In-loop target control: an isotropic mesh's vertex count goes as 1/scale^2, so scaling by
+  // sqrt(n / target) moves the density towards the target; the clamp keeps one noisy count (an
+  // iteration that has not settled yet) from throwing the sizing far off.
+  void rescale_towards_target() {
+    const double ratio =
+        std::clamp(std::sqrt(double(mesh_.n_vertices()) / double(target_)), 0.7, 1.4);
+    scale_ *= ratio;
+    for (double& l : L_) l *= ratio;
+  }
   struct Mesh : HalfedgeMesh {
     explicit Mesh(const HalfedgeMesh& m) : HalfedgeMesh(m) {}
     // Compacts and remaps the per-vertex arrays with it.
@@ -828,10 +844,12 @@ Remesher::~Remesher() { delete impl_; }
 const TriMesh& Remesher::input() const { return impl_->input; }
 const RemeshParams& Remesher::params() const { return impl_->params; }
 
-RemeshResult Remesher::run(double scale) const {
+RemeshResult Remesher::run(double scale, int64_t target_vertices, int adjust_iterations) const {
   if (!(scale > 0) || !std::isfinite(scale))
     throw InvalidInput("scale must be finite and > 0, got " + std::to_string(scale));
-  RemeshRun r(*impl_, scale);
+  if (target_vertices < 0 || adjust_iterations < 0)
+    throw InvalidInput("target_vertices and adjust_iterations must be >= 0");
+  RemeshRun r(*impl_, scale, target_vertices, adjust_iterations);
   return r.run();
 }
 

@@ -75,6 +75,8 @@ struct RemeshResult {
   double seconds_split = 0, seconds_collapse = 0, seconds_flip = 0, seconds_relax = 0,
          seconds_project = 0, seconds_cleanup = 0, seconds_total = 0;
   int64_t cleanup_flips = 0, cleanup_collapses = 0;
+  double scale = 0;                 // the scale of the last iteration (the one to report)
+  std::vector<double> scale_trace;  // scale used by each iteration (in-loop target control)
 };
 
 class Remesher {
@@ -85,7 +87,14 @@ class Remesher {
   ~Remesher();
   Remesher(const Remesher&) = delete;
   Remesher& operator=(const Remesher&) = delete;
-  RemeshResult run(double scale) const;
+  // Remeshes at target length sizing * scale.
+  // target_vertices > 0 turns on in-loop target control: after each of the first
+  // adjust_iterations iterations (never the last one), the scale is multiplied by
+  // sqrt(vertices / target_vertices), clamped to [0.7, 1.4], and every target length with it, so
+  // that the remaining iterations settle the mesh at the corrected density. One run then usually
+  // lands within a few percent of the target; the caller checks and falls back to fixed-scale
+  // runs otherwise. Deterministic like every run.
+  RemeshResult run(double scale, int64_t target_vertices = 0, int adjust_iterations = 2) const;
   const TriMesh& input() const;
   // The parameters with every "-1 = variant default" resolved.
   const RemeshParams& params() const;

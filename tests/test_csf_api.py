@@ -173,3 +173,22 @@ def test_authors_code_field_matches_reference_through_the_api():
     lines = (SHARED / "data" / "authors-code" / "hand_sizing.txt").read_text().splitlines()
     reference = np.array([float(x) for x in lines[5:]])
     assert np.abs(field["target_length"] - reference).max() < 1e-9
+
+
+def test_search_strategy_result_is_a_fixed_scale_run():
+    v, f = procedural.torus(4000, seed=3)
+    a_v, a_f, info = remesh(v, f, target_vertices=1200, target_strategy="search")
+    assert abs(len(a_v) - 1200) <= 60 and not any(x.get("inloop") for x in info["scale_search"])
+    b_v, b_f, _ = remesh(v, f, scale=info["scale"])
+    assert np.array_equal(a_v, b_v) and np.array_equal(a_f, b_f)
+
+
+def test_inloop_strategy_records_its_scale_trace():
+    v, f = procedural.torus_knot(8000, seed=1)
+    out_v, _, info = remesh(v, f, target_vertices=2000, iterations=5)
+    first = info["scale_search"][0]
+    assert first["inloop"] and len(first["scale_trace"]) == 5
+    # the scale moves only between iterations and stays put for the last one
+    assert first["scale_trace"][-1] == pytest.approx(first["scale"])
+    with pytest.raises(InvalidInputError, match="target_strategy"):
+        remesh(v, f, target_vertices=2000, target_strategy="guess")

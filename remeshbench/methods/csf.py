@@ -47,7 +47,7 @@ DEFAULT_FACTORS = (1.8, 1.4, 1.0, 0.8, 0.6)
 # unit area; the edges the loop settles on are longer than L (between 4/5 L and 5/3 L), hence
 # fewer vertices. Measured on the procedural suite (docs/csf-method.md, "target count"); it only
 # seeds the scale search, so its accuracy changes the number of trial runs, never the result.
-_EQUILIBRIUM_DENSITY = {"paper": 0.62, "authors-code": 0.75}
+_EQUILIBRIUM_DENSITY = {"paper": 0.53, "authors-code": 0.52}
 
 
 def _core():
@@ -190,10 +190,9 @@ def _initial_scale(v, f, lengths, target, variant):
     return math.sqrt(_EQUILIBRIUM_DENSITY[variant] * 2.0 / math.sqrt(3.0) * density / target)
 
 
-def _search_scale(run, v, f, lengths, target, variant, tolerance, max_runs, attempts):
-    """Secant search on log(count) vs log(scale); returns the run closest to target."""
-    scale = _initial_scale(v, f, lengths, target, variant)
-    best = None
+def _search_scale(run, scale, target, tolerance, max_runs, attempts, best=None):
+    """Secant search on log(count) vs log(scale) with fixed-scale runs, from ``scale``; returns
+    ((scale, result) closest to target, reached)."""
     slope = -2.0  # count ~ scale^-2 for any sizing field
     prev = None
     for _ in range(max_runs):
@@ -216,7 +215,8 @@ def _search_scale(run, v, f, lengths, target, variant, tolerance, max_runs, atte
 def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_vertices=None,
            scale=None, iterations: int = 5, k: int = 5, factors=DEFAULT_FACTORS,
            mu: float = 0.5, tol: float = 0.005, max_iter: int = 100, subremesh="auto",
-           threads: int | None = None, target_tolerance: float = 0.05, max_scale_runs: int = 8):
+           threads: int | None = None, target_tolerance: float = 0.05, max_scale_runs: int = 8,
+           target_strategy: str = "inloop"):
     """Adaptively isotropic remeshing guided by the curvature smoothed field.
 
     Parameters
@@ -245,6 +245,11 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
         Relative tolerance on ``target_vertices`` (default 5 %).
     max_scale_runs : int
         Cap on remeshing runs of the scale search.
+    target_strategy : {"inloop", "search"}
+        How ``target_vertices`` is reached. "inloop" (default): one run from the area estimate
+        whose scale is corrected after iterations 1 and 2 by sqrt(count / target), so the last
+        iterations settle at the corrected density; fixed-scale secant runs only if it misses.
+        "search": fixed-scale runs only, so the result is exactly ``remesh(scale=info["scale"])``.
 
     Returns
     -------
@@ -279,6 +284,8 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
     if scale is not None and not (isinstance(scale, (int, float)) and math.isfinite(scale)
                                   and scale > 0):
         raise InvalidInputError(f"scale must be a finite positive number, got {scale!r}")
+    if target_strategy not in ("inloop", "search"):
+        raise InvalidInputError(f"target_strategy must be 'inloop' or 'search', got {target_strategy!r}")
     if subremesh not in ("auto", True, False):
         raise InvalidInputError(f"subremesh must be 'auto', True or False, got {subremesh!r}")
     threads = int(threads or 0)
@@ -320,10 +327,29 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
     t = time.perf_counter()
     reached = True
     if target_vertices is not None:
-        (used_scale, result), reached = _search_scale(
-            remesher.run, v, f, lengths, int(target_vertices), variant, target_tolerance,
-            max_scale_runs, attempts)
-        info["scale_method"] = "secant search on log(vertices) vs log(scale) from the area estimate"
+        target = int(target_vertices)
+        scale0 = _initial_scale(v, f, lengths, target, variant)
+        best = None
+        if target_strategy == "inloop":
+            # rescale after every iteration but the last, which settles the mesh
+            result = remesher.run(scale0, target_vertices=target,
+                                  adjust_iterations=max(0, int(iterations) - 1))
+            count = len(result["vertices"])
+            attempts.append({"scale": float(result["scale"]), "vertices": count, "inloop": True,
+                             "scale_trace": list(result["scale_trace"])})
+            best = (float(result["scale"]), result)
+            scale0 = float(result["scale"])
+        if best is not None and abs(count - target) <= target_tolerance * target:
+            (used_scale, result), reached = best, True
+            info["scale_method"] = ("in-loop: area estimate, rescaled towards the target after "
+                                    "every iteration but the last")
+        else:
+            (used_scale, result), reached = _search_scale(
+                remesher.run, scale0, target, target_tolerance, max_scale_runs - len(attempts),
+                attempts, best)
+            info["scale_method"] = ("secant search on log(vertices) vs log(scale) with "
+                                    "fixed-scale runs" + (", after an in-loop run missed"
+                                                          if target_strategy == "inloop" else ""))
     else:
         used_scale = float(scale) if scale is not None else 1.0
         result = remesher.run(used_scale)
