@@ -36,11 +36,14 @@ inline Vec3 normalized(const Vec3& a) {
   double n = norm(a);
   return n > 0 ? a / n : Vec3{0, 0, 0};
 }
+// Component-wise min/max. Plain comparisons, not std::fmin/fmax: those are out-of-line calls on
+// the AABB tree's hot path, and coordinates are finite by precondition (NaN is rejected at the
+// boundary), so their NaN handling buys nothing.
 inline Vec3 vmin(const Vec3& a, const Vec3& b) {
-  return {std::fmin(a.x, b.x), std::fmin(a.y, b.y), std::fmin(a.z, b.z)};
+  return {a.x < b.x ? a.x : b.x, a.y < b.y ? a.y : b.y, a.z < b.z ? a.z : b.z};
 }
 inline Vec3 vmax(const Vec3& a, const Vec3& b) {
-  return {std::fmax(a.x, b.x), std::fmax(a.y, b.y), std::fmax(a.z, b.z)};
+  return {a.x > b.x ? a.x : b.x, a.y > b.y ? a.y : b.y, a.z > b.z ? a.z : b.z};
 }
 
 // Twice the area vector of triangle (a, b, c): direction = normal, length = 2 * area.

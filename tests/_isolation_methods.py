@@ -38,3 +38,12 @@ class Hog(Method):
 class Duplicates(Method):
     def remesh(self, vertices, faces, *, target_vertices=None):
         return RemeshOutput(vertices, np.vstack([faces, faces[:5]]), {})
+
+
+class MissesTarget(Method):
+    def remesh(self, vertices, faces, *, target_vertices=None):
+        from remeshbench.errors import SolverError
+
+        err = SolverError("target of 10 vertices not reached")
+        err.result = (vertices, faces, {"scale": 2.0})
+        raise err

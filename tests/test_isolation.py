@@ -53,3 +53,9 @@ def test_memory_limit_gives_oom(mesh):
 def test_unknown_and_unavailable_methods_are_recorded(mesh):
     r = run_isolated("no-such-method", *mesh)
     assert r.status == "exception" and "unknown method" in r.error
+
+
+def test_missed_target_keeps_the_closest_mesh(mesh):
+    r = run_isolated("_isolation_methods:MissesTarget", *mesh, target_vertices=10)
+    assert r.status == "target_not_reached" and "not reached" in r.error
+    assert np.array_equal(r.faces, mesh[1]) and r.info == {"scale": 2.0}

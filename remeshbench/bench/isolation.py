@@ -1,7 +1,8 @@
 """Run one method on one mesh in a child process, so that a crash, a hang or a memory blow-up
 becomes a recorded status (the paper's "Nan") instead of a dead benchmark.
 
-Statuses: ``ok``; ``exception`` (the method raised; message kept); ``crash`` (killed by a
+Statuses: ``ok``; ``target_not_reached`` (a valid result that missed the asked vertex count,
+kept and evaluated); ``exception`` (the method raised; message kept); ``crash`` (killed by a
 signal, e.g. a segfault in a C++ competitor); ``timeout``; ``oom`` (memory limit hit);
 ``unavailable`` (an optional dependency is missing); ``invalid_output`` is decided later by the
 runner from the metrics' validity fields.

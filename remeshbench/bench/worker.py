@@ -46,6 +46,8 @@ def main(job_dir: str) -> int:
             np.savez(job_path / "output.npz", vertices=np.asarray(v, dtype=np.float64),
                      faces=np.asarray(f, dtype=np.int64))
             result["info"] = info
+            # a usable mesh that missed the asked size: evaluated, but marked as such
+            result["status"] = "target_not_reached"
         result.update(error_type=type(exc).__name__, error=str(exc),
                       traceback=traceback.format_exc(limit=8))
         from ..errors import MethodUnavailableError
