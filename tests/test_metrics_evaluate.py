@@ -180,6 +180,18 @@ def test_cli_evaluate_json(tmp_path, capsys):
     assert "missing.obj" in capsys.readouterr().err
 
 
+def test_cli_evaluate_gives_a_row_for_a_broken_remesh_file(tmp_path, capsys):
+    from remeshbench.cli import main
+
+    a, empty = tmp_path / "a.obj", tmp_path / "empty.obj"
+    trimesh.Trimesh(*ORIGINAL, process=False).export(a)
+    empty.write_text("")
+    assert main(["evaluate", str(a), str(empty), "--json", "--samples", "500"]) == 0
+    row = json.loads(capsys.readouterr().out)
+    assert row["vertices"] == 0 and row["Hd"] is None
+    assert "empty.obj" in row["reason"]
+
+
 def test_metrics_share_no_code_with_methods():
     root = Path(__file__).resolve().parents[1] / "remeshbench" / "metrics"
     for path in root.glob("*.py"):

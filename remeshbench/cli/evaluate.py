@@ -23,43 +23,34 @@ def register(subparsers) -> None:
     p.set_defaults(func=run)
 
 
-def _read(path):
-    """(vertices, faces) of a mesh file; ``remeshbench.io.read_mesh`` when it exists."""
-    try:
-        from ..io import read_mesh
-    except ImportError:
-        read_mesh = None
-    if read_mesh is not None:
-        return read_mesh(path)
-    import os
-
-    import trimesh
-
-    from ..errors import MeshFileError
-
-    if not os.path.isfile(path):
-        raise MeshFileError(path, "no such file")
-    try:
-        mesh = trimesh.load(path, process=False, force="mesh")
-    except Exception as exc:  # noqa: BLE001 -- trimesh raises many kinds
-        raise MeshFileError(path, f"cannot read mesh: {exc}") from None
-    return mesh.vertices, mesh.faces
-
-
 def run(args) -> int:
+    import numpy as np
+
+    from ..errors import MeshFileError, RemeshError
+    from ..io import read_mesh
     from ..metrics import METRICS, evaluate
     from ..metrics.distance import DEFAULT_SAMPLES
 
-    from ..errors import RemeshError
-
     samples = DEFAULT_SAMPLES if args.samples is None else args.samples
     try:
-        row = evaluate(_read(args.original), _read(args.remeshed), samples=samples,
-                       seed=args.seed, target_vertices=args.target_vertices,
-                       details=args.details)
-    except RemeshError as exc:  # a bad original or an unreadable file: say so, no traceback
+        original = read_mesh(args.original)
+    except RemeshError as exc:  # a bad original: say so, no traceback
         print(f"remeshbench evaluate: {type(exc).__name__}: {exc}", file=sys.stderr)
         return 2
+    file_problem = ""
+    try:
+        remeshed = read_mesh(args.remeshed)
+    except MeshFileError as exc:
+        # a broken remesh still gets a row (the metrics say what is wrong), as in the Python API
+        remeshed, file_problem = (np.zeros((0, 3)), np.zeros((0, 3), np.int64)), str(exc)
+    try:
+        row = evaluate(original, remeshed, samples=samples, seed=args.seed,
+                       target_vertices=args.target_vertices, details=args.details)
+    except RemeshError as exc:
+        print(f"remeshbench evaluate: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return 2
+    if file_problem:
+        row["reason"] = "; ".join(x for x in (file_problem, row.get("reason", "")) if x)
     if args.json:
         print(json.dumps({k: _jsonable(v) for k, v in row.items()}, indent=1))
         return 0
