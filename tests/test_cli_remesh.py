@@ -3,6 +3,7 @@
 import json
 import subprocess
 import sys
+import tempfile
 
 import numpy as np
 import pytest
@@ -12,8 +13,13 @@ from remeshbench.io import read_mesh, write_mesh
 
 
 def cli(*args):
+    """The CLI in a child process that imports the same remeshbench as the tests (not a source
+    tree that happens to be the working directory)."""
+    from remeshbench.bench.isolation import child_environment
+
     return subprocess.run([sys.executable, "-m", "remeshbench", *map(str, args)],
-                          capture_output=True, text=True, timeout=300)
+                          capture_output=True, text=True, timeout=300, cwd=tempfile.gettempdir(),
+                          env=child_environment())
 
 
 @pytest.fixture(scope="module")

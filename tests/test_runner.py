@@ -63,10 +63,13 @@ def test_run_command_writes_results_and_report(tmp_path):
     import sys
 
     out = tmp_path / "res"
+    from remeshbench.bench.isolation import child_environment
+
     r = subprocess.run([sys.executable, "-m", "remeshbench", "run", "--suite", "quick", "--limit",
                         "2", "--methods", "csf,isotropic-ours", "--target-vertices", "600",
                         "--samples", "20000", "--out", str(out)],
-                       capture_output=True, text=True, timeout=600)
+                       capture_output=True, text=True, timeout=600, cwd=tmp_path,
+                       env=child_environment())
     assert r.returncode == 0, r.stderr
     document = load_results(out / "results.json")
     assert len(document["rows"]) == 4 and {row["status"] for row in document["rows"]} == {"ok"}

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["RunResult", "run_isolated"]
+__all__ = ["RunResult", "run_isolated", "child_environment"]
 
 
 @dataclasses.dataclass
@@ -66,6 +66,22 @@ def _limit_memory(memory_mb):
     return apply
 
 
+def child_environment() -> dict:
+    """Environment for a child Python that imports the SAME remeshbench as this process.
+
+    The child runs in its job directory (``python -m`` puts the working directory first on
+    ``sys.path``, where a source checkout would shadow the installed, compiled package), and the
+    directory this process imported remeshbench from goes first on ``PYTHONPATH``.
+    """
+    import remeshbench
+
+    package_parent = str(Path(remeshbench.__file__).resolve().parents[1])
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(
+        [package_parent] + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p])
+    return env
+
+
 def run_isolated(method: str, vertices, faces, *, params: dict | None = None,
                  target_vertices: int | None = None, timeout: float = 600.0,
                  memory_mb: int | None = None) -> RunResult:
@@ -91,8 +107,8 @@ def run_isolated(method: str, vertices, faces, *, params: dict | None = None,
             {"method": method, "params": params or {}, "target": target_vertices}))
         start = time.perf_counter()
         proc = subprocess.Popen([sys.executable, "-m", "remeshbench.bench.worker", str(job)],
-                                stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                                preexec_fn=_limit_memory(memory_mb))
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=job,
+                                env=child_environment(), preexec_fn=_limit_memory(memory_mb))
         try:
             _, stderr = proc.communicate(timeout=timeout)
         except subprocess.TimeoutExpired:
