@@ -51,8 +51,10 @@ def _memory_gb() -> float | None:
 
 def capture_environment() -> dict:
     """A JSON-serialisable description of this machine and software."""
-    packages = {}
-    for name in PACKAGES:
+    from .. import __version__
+
+    packages = {"remeshbench": __version__}  # also when running from a work tree, uninstalled
+    for name in PACKAGES[1:]:
         try:
             packages[name] = version(name)
         except PackageNotFoundError:

@@ -50,8 +50,10 @@ def render_markdown(document: dict, *, title: str = "remeshbench report") -> str
         meta = document.get("meshes", {}).get(mesh_id, {})
         lines.append(f"## {mesh_id}")
         lines.append("")
+        checksum = meta.get("sha256_bytes")
         lines.append(f"{meta.get('vertices', '?')} vertices, {meta.get('faces', '?')} faces; "
-                     f"target {rows[0].get('target_vertices', '?')} vertices.")
+                     f"target {rows[0].get('target_vertices', '?')} vertices"
+                     + (f"; input sha256 {checksum[:16]}…" if checksum else "") + ".")
         lines.append("")
         header = ["method", "status", "seconds"] + [title for _, title, _ in COLUMNS]
         lines.append("| " + " | ".join(header) + " |")
