@@ -54,6 +54,7 @@ RemeshParams resolve(RemeshParams p) {
   if (p.reject_obtuse_flips < 0) p.reject_obtuse_flips = paper ? 1 : 0;
   if (p.relax_weighting < 0) p.relax_weighting = paper ? 0 : 1;
   if (p.final_cleanup < 0) p.final_cleanup = 1;
+  if (p.collapse_no_worse < 0) p.collapse_no_worse = 1;
   auto bad = [](const std::string& what) { throw InvalidInput("remesher parameter " + what); };
   if (p.iterations < 0 || p.iterations > 1000) bad("iterations must be in [0, 1000], got " + std::to_string(p.iterations));
   if (!(p.split_ratio > 0) || !std::isfinite(p.split_ratio)) bad("split_ratio must be > 0");
@@ -67,6 +68,9 @@ RemeshParams resolve(RemeshParams p) {
   if (!(p.min_input_cos > -1 && p.min_input_cos < 1)) bad("min_input_cos must be in (-1, 1)");
   if (!(p.collapse_min_quality >= 0 && p.collapse_min_quality < 1)) bad("collapse_min_quality must be in [0, 1)");
   if (!(p.cleanup_quality >= 0 && p.cleanup_quality <= 1)) bad("cleanup_quality must be in [0, 1]");
+  if (p.collapse_no_worse > 1) bad("collapse_no_worse must be -1, 0 or 1");
+  if (!(p.initial_collapse_ratio >= 0 && p.initial_collapse_ratio <= 1))
+    bad("initial_collapse_ratio must be in [0, 1]");
   return p;
 }
 
@@ -145,6 +149,8 @@ class RemeshRun {
   std::vector<double> L_;
   std::vector<Index> hint_;
   RemeshResult res_;
+  bool first_split_ = true;        // the initial collapse runs before the first split only
+  int64_t pending_collapses_ = 0;  // its count, reported with iteration 1's collapses
 
   template <class Fn>
   int64_t timed(double& acc, Fn&& fn) {
@@ -213,6 +219,13 @@ class RemeshRun {
 
   // ------------------------------------------------------------------ split
   int64_t split_long_edges() {
+    if (first_split_) {
+      // Iteration 1 only: thin edges far below the collapse threshold before anything is split
+      // (see RemeshParams::initial_collapse_ratio). Counted with this iteration's collapses.
+      first_split_ = false;
+      if (p_.initial_collapse_ratio > 0)
+        pending_collapses_ += collapse_pass_loop(p_.initial_collapse_ratio, true);
+    }
     int64_t count = 0;
     for (int pass = 0; pass < p_.max_split_passes; ++pass) {
       int64_t before = count;
@@ -252,11 +265,46 @@ class RemeshRun {
   }
 
   // ------------------------------------------------------------------ collapse
+  // Would the new edge p-w (after collapsing v0-v1 to p, target length Lp) be too long? The
+  // spec's rule: it may not pass the split test. With collapse_no_worse it may, when it is no
+  // longer than the longest edge now incident to v0 or v1 (`longest`, computed on first need;
+  // pass -1): such a collapse does not make the longest edge there worse, and it is what lets a
+  // CAD fan's dense rim (every rim vertex carries a long spoke) be thinned.
+  bool new_edge_too_long(const Vec3& p, Index w, double Lp, Index v0, Index v1, double& longest) const {
+    const double len = distance(p, pos(w));
+    if (!too_long(len, Lp, L_[w])) return false;
+    if (!p_.collapse_no_worse) return true;
+    if (longest < 0) {
+      double l2 = 0;
+      for (Index v : {v0, v1}) {
+        const Index h0 = mesh_.halfedge(v);
+        Index h = h0;
+        do {
+          const Index x = mesh_.to_vertex(h);
+          if (x != v0 && x != v1) l2 = std::max(l2, sqnorm(pos(v) - pos(x)));
+          h = mesh_.rotate(h);
+        } while (h != h0);
+      }
+      // Up to 1 %: a rim vertex sliding along the rim by a fraction of the rim spacing d
+      // lengthens the slanted strip edges of length H next to it by ~ d^2 / H (relative
+      // (d / H)^2, < 1 % while d < H / 10). Not an absolute slack (say, the distance moved): a
+      // midpoint that goes on swallowing its next neighbour moves half-way each time and would
+      // then run around a whole rim, its new edges growing by a little each step.
+      longest = 1.01 * std::sqrt(l2);
+    }
+    return len > longest;
+  }
+
   // Would moving v0 and v1 to p (removing edge v0-v1) keep every remaining incident face
   // unflipped, non-degenerate, and every new edge not too long?
   // check_input = false (cleanup of a near-degenerate face only): skip the input-normal bound.
   bool collapse_geometry_ok(Index v0, Index v1, const Vec3& p, double Lp, bool check_input = true) const {
-    double worst_old = 1.0, worst_new = 1.0;
+    double worst_old = 1.0, worst_new = 1.0, longest = -1;
+    // The input-facing test may query the tree (at creases): run it last, only for candidates
+    // that passed every cheap test (same result, a fraction of the queries).
+    struct Deferred { Vec3 n, c; Index w, x; };
+    thread_local std::vector<Deferred> deferred;
+    deferred.clear();
     for (Index v : {v0, v1}) {
       const Index other = v == v0 ? v1 : v0;
       const Index h0 = mesh_.halfedge(v);
@@ -264,7 +312,7 @@ class RemeshRun {
       do {
         const Index w = mesh_.to_vertex(h);
         if (w != other) {
-          if (too_long(distance(p, pos(w)), Lp, L_[w])) return false;
+          if (new_edge_too_long(p, w, Lp, v0, v1, longest)) return false;
           const Index f = mesh_.face(h);
           if (f >= 0) {
             const Index x = mesh_.to_vertex(mesh_.next(h));
@@ -273,9 +321,7 @@ class RemeshRun {
               Vec3 n_old = triangle_cross(pv, pw, px), n_new = triangle_cross(p, pw, px);
               double a_old = norm(n_old), a_new = norm(n_new);
               if (degenerate(p, pw, px) || dot(n_old, n_new) < p_.min_normal_cos * a_old * a_new) return false;
-              if (check_input &&
-                  !faces_input(n_new / a_new, (p + pw + px) / 3.0, {hint_[v0], hint_[v1], hint_[w], hint_[x]}))
-                return false;
+              if (check_input) deferred.push_back({n_new / a_new, (p + pw + px) / 3.0, w, x});
               worst_old = std::min(worst_old, triangle_quality(pv, pw, px));
               worst_new = std::min(worst_new, triangle_quality(p, pw, px));
             }
@@ -286,7 +332,21 @@ class RemeshRun {
     }
     // Never below 0.01 though: with midpoints of midpoints on a flat region (no relaxation to
     // undo it, as in authors-code on a CAD face) the rule alone let caps degrade to zero area.
-    return worst_new >= std::min(p_.collapse_min_quality, std::max(worst_old, 0.01));
+    if (!quality_ok(worst_old, worst_new)) return false;
+    for (const Deferred& d : deferred)
+      if (!faces_input(d.n, d.c, {hint_[v0], hint_[v1], hint_[d.w], hint_[d.x]})) return false;
+    return true;
+  }
+
+  // The collapse's quality rule (see collapse_geometry_ok).
+  bool quality_ok(double worst_old, double worst_new) const {
+    if (worst_new >= std::min(p_.collapse_min_quality, std::max(worst_old, 0.01))) return true;
+    // collapse_no_worse: among slivers already below that floor (a CAD sliver strip, whose faces
+    // keep their area and height when a vertex slides along the strip) a collapse that keeps the
+    // worst quality around (up to 0.1 %: such moves change it by ~1e-5 relative, either way) is
+    // allowed; otherwise a strip denser than the target could never be thinned.
+    return p_.collapse_no_worse && worst_old < p_.collapse_min_quality &&
+           worst_new >= (1 - 1e-3) * worst_old;
   }
 
   // Is either face of h's edge a needle or cap? (Then the collapse may use the looser
@@ -298,15 +358,29 @@ class RemeshRun {
   }
 
   int64_t collapse_short_edges() {
+    const int64_t pending = pending_collapses_;
+    pending_collapses_ = 0;
+    return pending + collapse_pass_loop(1.0);
+  }
+
+  // Collapse passes on the edges shorter than `factor` x the collapse threshold. once_per_pass:
+  // a vertex takes part in at most one collapse per pass (the initial collapse: a midpoint that
+  // goes on swallowing its next neighbour moves only half-way each time, so along a rim of
+  // spacing d it runs on while d/2 + d is short, thinning far past the threshold; one collapse
+  // per pass halves the density instead, stopping between 1 and 2 x the threshold).
+  int64_t collapse_pass_loop(double factor, bool once_per_pass = false) {
     int64_t count = 0;
+    std::vector<char> touched;
     for (int pass = 0; pass < p_.max_collapse_passes; ++pass) {
       int64_t before = count;
       const Index ne = mesh_.edges_capacity();
+      if (once_per_pass) touched.assign(mesh_.vertices_capacity(), 0);
       for (Index e = 0; e < ne; ++e) {
         if (mesh_.is_deleted_edge(e)) continue;
         Index h = 2 * e;
         Index a = mesh_.from_vertex(h), b = mesh_.to_vertex(h);
-        if (!too_short(distance(pos(a), pos(b)), L_[a], L_[b])) continue;
+        if (once_per_pass && (touched[a] || touched[b])) continue;
+        if (!too_short(distance(pos(a), pos(b)) / factor, L_[a], L_[b])) continue;
         const bool ba = mesh_.is_boundary_vertex(a), bb = mesh_.is_boundary_vertex(b);
         Vec3 p;
         double Lp;
@@ -333,6 +407,7 @@ class RemeshRun {
             !(edge_touches_degenerate(h) && unfold_collapse_ok(a, b, p, Lp)))
           continue;
         mesh_.collapse(h, p);  // removes a, keeps b at p
+        if (once_per_pass) touched[b] = 1;
         // L at the midpoint: paper interpolates linearly on the input surface, so the mean of the
         // two ends is what the closest-point lookup would give up to the projection (which
         // re-reads it exactly at the end of the iteration) -- and saves a tree query per
@@ -680,10 +755,17 @@ class RemeshRun {
 
   // Tries to collapse halfedge h (removing from_vertex) to its midpoint so that every new face
   // has quality > q_floor. Interior vertices only.
+  // Either direction: both give the same midpoint and the same geometric checks (symmetric in
+  // the two ends), so only the topology test can tell them apart -- one closest-point query, not
+  // two (the queries are most of the cleanup's cost on CAD fans).
   bool try_cleanup_collapse(Index h, double q_floor) {
+    if (mesh_.is_boundary_vertex(mesh_.from_vertex(h)) || mesh_.is_boundary_vertex(mesh_.to_vertex(h)))
+      return false;
+    if (!mesh_.is_collapse_ok(h)) {
+      h ^= 1;
+      if (!mesh_.is_collapse_ok(h)) return false;
+    }
     const Index a = mesh_.from_vertex(h), b = mesh_.to_vertex(h);
-    if (mesh_.is_boundary_vertex(a) || mesh_.is_boundary_vertex(b)) return false;
-    if (!mesh_.is_collapse_ok(h)) return false;
     // The midpoint, on the input surface when projecting (cleanup collapses also run after the
     // last projection).
     Vec3 p = 0.5 * (pos(a) + pos(b));
@@ -723,7 +805,7 @@ class RemeshRun {
   // majority orientation) instead, and the worst quality around must strictly improve.
   bool unfold_collapse_ok(Index v0, Index v1, const Vec3& p, double Lp) const {
     Vec3 ring;
-    double worst_old = 1.0, worst_new = 1.0;
+    double worst_old = 1.0, worst_new = 1.0, longest = -1;
     for (Index v : {v0, v1}) {
       const Index h0 = mesh_.halfedge(v);
       Index h = h0;
@@ -743,7 +825,7 @@ class RemeshRun {
       Index h = h0;
       do {
         const Index w = mesh_.to_vertex(h), x = mesh_.to_vertex(mesh_.next(h));
-        if (w != other && too_long(distance(p, pos(w)), Lp, L_[w])) return false;
+        if (w != other && new_edge_too_long(p, w, Lp, v0, v1, longest)) return false;
         if (mesh_.face(h) >= 0 && w != other && x != other) {
           const Vec3 n_new = triangle_cross(p, pos(w), pos(x));
           const Vec3 n_old = triangle_cross(pos(v), pos(w), pos(x));
@@ -790,7 +872,7 @@ class RemeshRun {
       }
       std::sort(cand.begin(), cand.end());
       for (const auto& c : cand) {
-        if (try_cleanup_collapse(c.second, q) || try_cleanup_collapse(c.second ^ 1, q)) {
+        if (try_cleanup_collapse(c.second, q)) {
           ++count;
           break;
         }

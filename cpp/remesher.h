@@ -60,6 +60,16 @@ struct RemeshParams {
   // relaxation + projection (-1 default: on for both variants; 0 off; 1 on).
   int final_cleanup = -1;
   double cleanup_quality = 0.5;
+  // CAD-like inputs (fans from a centre to a very dense rim; see docs/remesher.md "Dense fans"):
+  // collapse_no_worse (-1 default: on, 0 off, 1 on): a collapse may create an edge that passes
+  // the split test when it is no longer than the longest edge incident to the collapsed edge's
+  // two ends (the collapse does not make the longest edge there worse), so a dense rim whose
+  // vertices all carry a long spoke can be thinned.
+  int collapse_no_worse = -1;
+  // initial_collapse_ratio: in the first iteration only, before the first split, collapse the
+  // edges shorter than initial_collapse_ratio x the collapse threshold (0 = off, the literal loop).
+  // Without it, splitting fan spokes copies the rim's density inward ring after ring.
+  double initial_collapse_ratio = 0.5;
 };
 
 struct IterationStats {
