@@ -68,7 +68,7 @@ RemeshParams resolve(RemeshParams p) {
   if (!(p.min_input_cos > -1 && p.min_input_cos < 1)) bad("min_input_cos must be in (-1, 1)");
   if (!(p.collapse_min_quality >= 0 && p.collapse_min_quality < 1)) bad("collapse_min_quality must be in [0, 1)");
   if (!(p.cleanup_quality >= 0 && p.cleanup_quality <= 1)) bad("cleanup_quality must be in [0, 1]");
-  if (p.collapse_no_worse > 1) bad("collapse_no_worse must be -1, 0 or 1");
+  if (p.collapse_no_worse > 2) bad("collapse_no_worse must be -1, 0, 1 or 2");
   if (!(p.initial_collapse_ratio >= 0 && p.initial_collapse_ratio <= 1))
     bad("initial_collapse_ratio must be in [0, 1]");
   return p;
@@ -149,6 +149,14 @@ class RemeshRun {
   std::vector<double> L_;
   std::vector<Index> hint_;
   RemeshResult res_;
+  // The no-worse collapse rules apply in the initial collapse only (collapse_no_worse = 1), or
+  // in every collapse (2). In the loop's own collapse stage the spokes have been split already,
+  // and there, on graded sizings (CSF jumps up to 3x between neighbours) they let collapses
+  // create long edges that the next split undoes: -0.01 Q_avg on the torus knot.
+  bool in_initial_collapse_ = false;
+  bool no_worse_now() const {
+    return p_.collapse_no_worse == 2 || (p_.collapse_no_worse == 1 && in_initial_collapse_);
+  }
   bool first_split_ = true;        // the initial collapse runs before the first split only
   int64_t pending_collapses_ = 0;  // its count, reported with iteration 1's collapses
 
@@ -223,8 +231,11 @@ class RemeshRun {
       // Iteration 1 only: thin edges far below the collapse threshold before anything is split
       // (see RemeshParams::initial_collapse_ratio). Counted with this iteration's collapses.
       first_split_ = false;
-      if (p_.initial_collapse_ratio > 0)
+      if (p_.initial_collapse_ratio > 0) {
+        in_initial_collapse_ = true;
         pending_collapses_ += collapse_pass_loop(p_.initial_collapse_ratio, true);
+        in_initial_collapse_ = false;
+      }
     }
     int64_t count = 0;
     for (int pass = 0; pass < p_.max_split_passes; ++pass) {
@@ -273,7 +284,7 @@ class RemeshRun {
   bool new_edge_too_long(const Vec3& p, Index w, double Lp, Index v0, Index v1, double& longest) const {
     const double len = distance(p, pos(w));
     if (!too_long(len, Lp, L_[w])) return false;
-    if (!p_.collapse_no_worse) return true;
+    if (!no_worse_now()) return true;
     if (longest < 0) {
       double l2 = 0;
       for (Index v : {v0, v1}) {
@@ -345,7 +356,7 @@ class RemeshRun {
     // keep their area and height when a vertex slides along the strip) a collapse that keeps the
     // worst quality around (up to 0.1 %: such moves change it by ~1e-5 relative, either way) is
     // allowed; otherwise a strip denser than the target could never be thinned.
-    return p_.collapse_no_worse && worst_old < p_.collapse_min_quality &&
+    return no_worse_now() && worst_old < p_.collapse_min_quality &&
            worst_new >= (1 - 1e-3) * worst_old;
   }
 
@@ -767,20 +778,29 @@ class RemeshRun {
     }
     const Index a = mesh_.from_vertex(h), b = mesh_.to_vertex(h);
     // The midpoint, on the input surface when projecting (cleanup collapses also run after the
-    // last projection).
+    // last projection). The checks run first at the plain midpoint, and only a candidate that
+    // passes there is projected (a tree query) and checked again: on CAD inputs whose features
+    // are finer than the target most faces are "bad", and querying the tree for every candidate
+    // made the cleanup 80 % of the run.
     Vec3 p = 0.5 * (pos(a) + pos(b));
     Index hint = hint_[b];
+    if (!cleanup_collapse_ok(a, b, p, q_floor)) return false;
     if (p_.project) {
       const ClosestHit hit = in_.tree.closest(p, hint);
       p = hit.point;
       hint = hit.face;
+      if (!cleanup_collapse_ok(a, b, p, q_floor)) return false;
     }
-    if (q_floor >= kDegenerate) {
-      if (!collapse_geometry_ok(a, b, p, 0.5 * (L_[a] + L_[b]))) return false;
-    } else if (!unfold_collapse_ok(a, b, p, 0.5 * (L_[a] + L_[b]))) {
-      return false;
-    }
-    for (Index v : {a, b}) {
+    mesh_.collapse(h, p);
+    L_[b] = sizing_at(p, hint);
+    hint_[b] = hint;
+    return true;
+  }
+
+  // Collapsing a-b to p: the loop's checks (or unfold_collapse_ok for a needle or cap), and every
+  // new face beats q_floor.
+  bool cleanup_collapse_ok(Index a, Index b, const Vec3& p, double q_floor) const {
+    for (Index v : {a, b}) {  // the cheapest test first
       const Index other = v == a ? b : a;
       const Index h0 = mesh_.halfedge(v);
       Index g = h0;
@@ -792,10 +812,8 @@ class RemeshRun {
         g = mesh_.rotate(g);
       } while (g != h0);
     }
-    mesh_.collapse(h, p);
-    L_[b] = sizing_at(p, hint);
-    hint_[b] = hint;
-    return true;
+    if (q_floor >= kDegenerate) return collapse_geometry_ok(a, b, p, 0.5 * (L_[a] + L_[b]));
+    return unfold_collapse_ok(a, b, p, 0.5 * (L_[a] + L_[b]));
   }
 
   // Collapse test for removing a near-degenerate face (quality < kDegenerate). Such faces sit

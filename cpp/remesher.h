@@ -61,14 +61,17 @@ struct RemeshParams {
   int final_cleanup = -1;
   double cleanup_quality = 0.5;
   // CAD-like inputs (fans from a centre to a very dense rim; see docs/remesher.md "Dense fans"):
-  // collapse_no_worse (-1 default: on, 0 off, 1 on): a collapse may create an edge that passes
-  // the split test when it is no longer than the longest edge incident to the collapsed edge's
-  // two ends (the collapse does not make the longest edge there worse), so a dense rim whose
-  // vertices all carry a long spoke can be thinned.
+  // collapse_no_worse (-1 default = 1): where it applies, a collapse may create an edge that
+  // passes the split test when it is no longer than 1.01 x the longest edge now at the
+  // collapsed edge's two ends, and among faces already below collapse_min_quality it may keep the
+  // worst quality around (up to 0.1 %) instead of reaching 0.01 -- "a collapse that does not
+  // make things worse", so a dense rim whose vertices all carry a long spoke can be thinned.
+  // 0: never; 1: in the initial collapse only (below); 2: in every collapse.
   int collapse_no_worse = -1;
   // initial_collapse_ratio: in the first iteration only, before the first split, collapse the
-  // edges shorter than initial_collapse_ratio x the collapse threshold (0 = off, the literal loop).
-  // Without it, splitting fan spokes copies the rim's density inward ring after ring.
+  // edges shorter than initial_collapse_ratio x the collapse threshold, each vertex at most once
+  // per pass (0 = off: the literal loop). Without it, splitting fan spokes copies the rim's
+  // density inward ring after ring (millions of splits).
   double initial_collapse_ratio = 0.5;
 };
 

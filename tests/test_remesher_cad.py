@@ -1,0 +1,69 @@
+"""CAD-like inputs (fan caps from a centre to a very dense rim, sliver strips): the remesher must
+not balloon in its first iteration (docs/remesher.md, "Dense fans"). The bound is on operation
+counts, not time: before the initial collapse and the no-worse collapse rule, iteration 1 of
+cad_cylinder(3000) -> 1500 made 234k splits (78 x the input vertices), cad_box(3000) 84k."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from remeshbench import _core
+from remeshbench.datasets import procedural
+from remeshbench.methods.csf import remesh
+
+from _mesh_checks import assert_valid_like, summary
+from _meshes_for_core import flipped_faces
+
+SPLIT_BOUND = 5  # iteration-1 splits per input vertex
+
+
+@pytest.mark.parametrize("variant", ["paper", "authors-code"])
+@pytest.mark.parametrize("name,n", [("cad_cylinder", 3000), ("cad_box", 3000)])
+def test_dense_fans_reach_the_target_without_ballooning(name, n, variant):
+    v, f = getattr(procedural, name)(n)
+    target = n // 2
+    vo, fo, info = remesh(v, f, variant=variant, sizing="uniform", target_vertices=target)
+    assert abs(len(vo) - target) <= 0.05 * target
+    assert_valid_like(vo, fo, summary(v, f))
+    for attempt_its in [info["iterations"]]:
+        assert attempt_its[0]["splits"] < SPLIT_BOUND * len(v), attempt_its[0]
+    if variant == "paper":  # authors-code never projects: only its validity is checked (docs)
+        assert flipped_faces(v, f, vo, fo) == 0
+
+
+def _core_run(v, f, variant, target, **kw):
+    """One remesher run at the area-estimate scale for `target` vertices (no scale search)."""
+    sub = _core.subremesh(v, f.astype(np.int32), variant=variant)
+    sv, sf = sub["vertices"], sub["faces"]
+    lengths = _core.uniform_sizing(sv, sf)
+    tri = sv[sf]
+    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1).sum()
+    h = np.sqrt(2 * area / (np.sqrt(3) * target))
+    return sv, sf, _core.Remesher(sv, sf, lengths, variant=variant, **kw).run(h / lengths[0])
+
+
+@pytest.mark.parametrize("variant", ["paper", "authors-code"])
+def test_dense_gear_first_iteration_is_bounded_and_valid(variant):
+    # 500 teeth narrower than the target length: the vertex count is not a smooth function of
+    # the scale there (docs: known limits), so this checks one run, not the target search.
+    v, f = procedural.cad_gear(4000)
+    sv, sf, out = _core_run(v, f, variant, 2000)
+    assert out["iterations"][0]["splits"] < SPLIT_BOUND * len(v), out["iterations"][0]
+    assert_valid_like(out["vertices"], out["faces"], summary(sv, sf))
+    assert 1000 < len(out["vertices"]) < 2 * len(v)  # coarser than the input, not ballooned
+
+
+@pytest.mark.parametrize("variant", ["paper", "authors-code"])
+def test_literal_loop_still_available_and_valid(variant):
+    """initial_collapse_ratio=0 and collapse_no_worse=0 give the literal loop (slow on fans):
+    it still balloons on a small cylinder, which is what the defaults avoid."""
+    v, f = procedural.cad_cylinder(600)
+    try:
+        sv, sf, lit = _core_run(v, f, variant, 300, initial_collapse_ratio=0.0, collapse_no_worse=0)
+    except TypeError:
+        pytest.skip("binding does not expose initial_collapse_ratio / collapse_no_worse yet")
+    sv, sf, new = _core_run(v, f, variant, 300)
+    assert new["iterations"][0]["splits"] * 3 < lit["iterations"][0]["splits"]
+    for out in (lit, new):
+        assert_valid_like(out["vertices"], out["faces"], summary(sv, sf))
