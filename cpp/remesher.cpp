@@ -424,8 +424,11 @@ class RemeshRun {
         // re-reads it exactly at the end of the iteration) -- and saves a tree query per
         // collapse (half the collapse time); the kept vertex's hint stays a good seed.
         // authors-code reads the nearest input vertex, and (never projecting) refreshes the hint.
+        // In the initial collapse authors-code takes the mean too: its tree + nearest-vertex
+        // queries doubled the cost there, and L is re-read everywhere after the relaxation
+        // that ends the iteration.
         if (midpoint) {
-          if (paper()) {
+          if (paper() || once_per_pass) {
             L_[b] = Lp;
           } else {
             Index hint = hint_[b];
