@@ -391,7 +391,15 @@ class RemeshRun {
         Index h = 2 * e;
         Index a = mesh_.from_vertex(h), b = mesh_.to_vertex(h);
         if (once_per_pass && (touched[a] || touched[b])) continue;
-        if (!too_short(distance(pos(a), pos(b)) / factor, L_[a], L_[b])) continue;
+        // The initial collapse (once_per_pass) takes edges far below the threshold at BOTH ends
+        // (min L, for either variant): with paper's max(La, Lb) an edge from a crease (small L
+        // under a curvature sizing) to a face interior (large L) qualified, and its midpoint
+        // collapse pulled the crease vertex off the crease (cad_box, Dunyach sizing: Q_avg 0.81
+        // -> 0.67).
+        const double len = distance(pos(a), pos(b)) / factor;
+        if (once_per_pass ? !(len < p_.collapse_ratio * std::min(L_[a], L_[b]))
+                          : !too_short(len, L_[a], L_[b]))
+          continue;
         const bool ba = mesh_.is_boundary_vertex(a), bb = mesh_.is_boundary_vertex(b);
         Vec3 p;
         double Lp;
