@@ -345,22 +345,34 @@ def cad_cylinder(n_vertices: int = 2000, *, radius: float = 1.0, height: float =
     return _extrude_star_polygon(profile, height)
 
 
-def cad_gear(n_vertices: int = 2000, *, teeth: int | None = None, height: float = 0.6, seed: int = 0):
-    """Extruded gear profile with fan caps: sharp creases at every tooth and long thin triangles.
+def cad_gear(n_vertices: int = 2000, *, teeth: int = 24, height: float = 0.6, seed: int = 0):
+    """Extruded spur-gear profile with fan caps, as CAD exporters triangulate it: a densely
+    sampled outline (so thousands of long thin cap triangles), sharp creases along both rims and
+    at every tooth flank.
+
+    The tooth count is fixed (default 24, like a real gear) and the size goes into the outline's
+    sampling, so a larger mesh is the same part exported more finely, not a part with more,
+    ever narrower teeth.
 
     Returns
     -------
     vertices : (n, 3) float64
-        ``n`` = 2 * 4 * teeth + 2, with teeth chosen so n is within 2 % of ``n_vertices``.
-    faces : (m, 3) int64
+        ``n`` = 2 * teeth * k + 2 for the k points per tooth chosen, within 2 % of
+        ``n_vertices`` (``teeth`` is lowered for very small sizes).
+    faces : (2n - 4, 3) int64
     """
     n = _check_size(n_vertices, 26)
-    teeth = teeth or max(3, int(round((n - 2) / 8)))
+    teeth = max(3, min(int(teeth), (n - 2) // 8))
+    per_tooth = max(4, int(round((n - 2) / (2 * teeth))))
     rng = np.random.default_rng(seed)
-    # per tooth: root, rise, tip, fall -> 4 profile points
-    base = np.arange(teeth)[:, None] + np.array([0.0, 0.3, 0.5, 0.8])[None, :]
-    a = (base.ravel() + rng.uniform(-0.02, 0.02)) * (2 * math.pi / teeth)
-    r = np.tile([1.0, 1.15, 1.15, 1.0], teeth)
+    # one tooth period in [0, 1): root land, rising flank, tip land, falling flank
+    t = (np.arange(per_tooth) + 0.5) / per_tooth
+    knots_t = np.array([0.0, 0.3, 0.45, 0.75, 0.9, 1.0])
+    knots_r = np.array([1.0, 1.0, 1.15, 1.15, 1.0, 1.0])
+    r_tooth = np.interp(t, knots_t, knots_r)
+    phase = rng.uniform(0.0, 2 * math.pi)
+    a = phase + (np.arange(teeth)[:, None] + t[None, :]).ravel() * (2 * math.pi / teeth)
+    r = np.tile(r_tooth, teeth)
     profile = np.stack([r * np.cos(a), r * np.sin(a)], 1)
     return _extrude_star_polygon(profile, height)
 
