@@ -52,7 +52,8 @@ class CleanReport:
         return ", ".join(p for p in parts if p)
 
 
-def clean(vertices, faces, *, merge_tolerance: float = 0.0, drop_zero_area: bool = False):
+def clean(vertices, faces, *, merge_tolerance: float = 0.0, drop_zero_area: bool = False,
+          zero_area_eps: float = 0.0):
     """Merge duplicate vertices, drop degenerate and duplicate faces and unreferenced vertices.
 
     Parameters
@@ -65,6 +66,10 @@ def clean(vertices, faces, *, merge_tolerance: float = 0.0, drop_zero_area: bool
     drop_zero_area : bool
         Also drop faces with three distinct but collinear corners (area exactly 0). Off by default:
         CAD meshes legitimately contain slivers and dropping them opens holes.
+    zero_area_eps : float
+        With ``drop_zero_area``: a face counts as zero-area when twice its area is at most
+        ``zero_area_eps`` times its longest edge squared (scale-free; 0 = exactly zero). The
+        remesher's input check uses 1e-14 (:func:`remeshbench.methods._input.clean_mesh`).
 
     Returns
     -------
@@ -88,9 +93,13 @@ def clean(vertices, faces, *, merge_tolerance: float = 0.0, drop_zero_area: bool
     rep.degenerate_faces = int(deg.sum())
     F = F[~deg]
     if drop_zero_area and len(F):
-        tri = V[F]
-        area2 = np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
-        zero = area2 == 0
+        p0, p1, p2 = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
+        u, w, x = p1 - p0, p2 - p0, p2 - p1
+        c = np.stack([u[:, 1] * w[:, 2] - u[:, 2] * w[:, 1], u[:, 2] * w[:, 0] - u[:, 0] * w[:, 2],
+                      u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0]], axis=1)  # faster than np.cross
+        sq = lambda a: np.einsum("ij,ij->i", a, a)  # noqa: E731
+        edge2 = np.maximum(np.maximum(sq(u), sq(w)), sq(x))
+        zero = sq(c) <= (zero_area_eps * edge2) ** 2
         rep.zero_area_faces_dropped = int(zero.sum())
         F = F[~zero]
 
@@ -122,6 +131,9 @@ def _first_of_equal_rows(key: np.ndarray) -> np.ndarray:
     n = len(key)
     if n == 0:
         return np.zeros(0, np.int64)
+    xs = np.sort(key[:, 0])  # equal rows share their first column: one float sort rules most out
+    if not (xs[1:] == xs[:-1]).any():
+        return np.arange(n, dtype=np.int64)
     order = np.lexsort(key.T[::-1])  # stable: equal rows keep their input order
     srt = key[order]
     start = np.ones(n, bool)

@@ -97,6 +97,9 @@ def validate_mesh(vertices, faces) -> tuple[np.ndarray, np.ndarray]:
 def clean_mesh(vertices: np.ndarray, faces: np.ndarray, *, area_eps: float = 1e-14):
     """Merge duplicate vertices, drop degenerate and duplicate faces and unreferenced vertices.
 
+    The datasets' :func:`remeshbench.datasets.cleaning.clean` with zero-area faces dropped (the
+    core cannot orient them), reported in the remesher's ``info["cleaning"]`` vocabulary.
+
     Parameters
     ----------
     vertices : (n, 3) float64
@@ -120,97 +123,21 @@ def clean_mesh(vertices: np.ndarray, faces: np.ndarray, *, area_eps: float = 1e-
     InvalidInputError
         When no face survives cleaning (all degenerate).
     """
-    n_in, m_in = len(vertices), len(faces)
-    rank = _first_occurrence_ranks(vertices)
-    merged_v = vertices if rank is None else _merged(vertices, rank)
-    f = faces if rank is None else rank[faces]
-    repeated = (f[:, 0] == f[:, 1]) | (f[:, 1] == f[:, 2]) | (f[:, 0] == f[:, 2])
-    p0, p1, p2 = merged_v[f[:, 0]], merged_v[f[:, 1]], merged_v[f[:, 2]]
-    u, w, x = p1 - p0, p2 - p0, p2 - p1
-    cross2 = _sqnorm(_cross(u, w))
-    edge2 = np.maximum(np.maximum(_sqnorm(u), _sqnorm(w)), _sqnorm(x))
-    zero_area = ~repeated & (cross2 <= (area_eps * edge2) ** 2)
-    keep = ~repeated & ~zero_area
-    f = f[keep] if not keep.all() else f
-    # duplicate faces: the same vertex set, whatever the order or orientation; keep the first
-    dup_mask = _repeated_rows(np.sort(f, axis=1), len(merged_v))
-    f = f[~dup_mask] if dup_mask.any() else f
+    from ..datasets.cleaning import clean
+
+    v, f, rep = clean(vertices, faces, drop_zero_area=True, zero_area_eps=area_eps)
     if len(f) == 0:
-        raise InvalidInputError(f"all {m_in} faces are degenerate (repeated vertices or zero area)")
-    used = np.zeros(len(merged_v), bool)
-    used[f.ravel()] = True
-    remap = np.full(len(merged_v), -1, np.int64)
-    remap[used] = np.arange(int(used.sum()))
-    if rank is None:
-        rank = np.arange(n_in)
+        raise InvalidInputError(f"all {len(faces)} faces are degenerate (repeated vertices or "
+                                "zero area)")
     report = {
-        "duplicate_vertices": int(n_in - len(merged_v)),
-        "repeated_index_faces": int(repeated.sum()),
-        "zero_area_faces": int(zero_area.sum()),
-        "duplicate_faces": int(dup_mask.sum()),
-        "unreferenced_vertices": int((~used).sum()),
-        "vertex_map": remap[rank],
+        "duplicate_vertices": rep.merged_vertices,
+        "repeated_index_faces": rep.degenerate_faces,
+        "zero_area_faces": rep.zero_area_faces_dropped,
+        "duplicate_faces": rep.duplicate_faces,
+        "unreferenced_vertices": rep.unreferenced_vertices,
+        "vertex_map": rep.vertex_map,
     }
-    if used.all():  # the common case: nothing to renumber
-        return np.ascontiguousarray(merged_v), np.ascontiguousarray(f, dtype=np.int32), report
-    return (np.ascontiguousarray(merged_v[used]), np.ascontiguousarray(remap[f], dtype=np.int32),
-            report)
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    # explicit components: several times faster than np.cross on (m, 3) arrays
-    return np.stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1], a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
-                     a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]], axis=1)
-
-
-def _sqnorm(a: np.ndarray) -> np.ndarray:
-    return np.einsum("ij,ij->i", a, a)
-
-
-def _first_occurrence_ranks(vertices: np.ndarray):
-    """For exact duplicate rows: the merged index of every vertex, numbered in order of first
-    occurrence (so a mesh without duplicates keeps its order). None when there are none."""
-    # exact duplicates share x: look for equal x first (one float sort), full sort only if any
-    xs = np.sort(vertices[:, 0])
-    if not (xs[1:] == xs[:-1]).any():
-        return None
-    order = np.lexsort(vertices.T[::-1])
-    sorted_v = vertices[order]
-    same = (sorted_v[1:] == sorted_v[:-1]).all(axis=1)
-    if not same.any():
-        return None
-    group = np.concatenate([[0], np.cumsum(~same)])  # group id per sorted position
-    first = np.full(group[-1] + 1, len(vertices), dtype=np.int64)
-    np.minimum.at(first, group, order)               # first input index of each group
-    group_of = np.empty(len(vertices), dtype=np.int64)
-    group_of[order] = group
-    rank_of_group = np.empty_like(first)
-    rank_of_group[np.argsort(first, kind="stable")] = np.arange(len(first))
-    return rank_of_group[group_of]
-
-
-def _merged(vertices: np.ndarray, rank: np.ndarray) -> np.ndarray:
-    out = np.empty((int(rank.max()) + 1, 3), dtype=vertices.dtype)
-    out[rank[::-1]] = vertices[::-1]  # reversed, so the first occurrence is written last
-    return out
-
-
-def _repeated_rows(rows: np.ndarray, n: int) -> np.ndarray:
-    """Mask of rows (m, 3) int that repeat an earlier row."""
-    if len(rows) == 0:
-        return np.zeros(0, bool)
-    if n < 2_000_000:  # n**3 fits in int64: one integer key per row, a fast 1-D sort
-        r = rows.astype(np.int64)
-        keys = (r[:, 0] * n + r[:, 1]) * n + r[:, 2]
-        order = np.argsort(keys, kind="stable")
-        sk = keys[order]
-    else:
-        order = np.lexsort(rows.T[::-1])
-        sk = rows[order]
-    repeat = np.zeros(len(rows), bool)
-    same = sk[1:] == sk[:-1] if sk.ndim == 1 else (sk[1:] == sk[:-1]).all(axis=1)
-    repeat[order[1:][same]] = True  # stable order: the earlier row of a run is kept
-    return repeat
+    return np.ascontiguousarray(v), np.ascontiguousarray(f, dtype=np.int32), report
 
 
 def cleaning_changed(report: dict) -> bool:
