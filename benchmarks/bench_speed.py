@@ -65,7 +65,7 @@ def main() -> None:
     print(f"ours (paper)  {len(v)} -> {len(ov)} vertices: {t_ours:.3f} s  "
           f"Q_avg {q_ours[0]:.3f} Q_min {q_ours[1]:.3f}  ({len(info['scale_search'])} scale runs)")
     try:
-        t_ml, (mv, mf) = best_of(lambda: meshlab(v, f, 10000), 1)
+        t_ml, (mv, mf) = best_of(lambda: meshlab(v, f, 10000), args.repeat)  # same rule as ours
     except ImportError:
         print("pymeshlab not installed: no ratio")
     else:

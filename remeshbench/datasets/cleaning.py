@@ -85,8 +85,9 @@ def clean(vertices, faces, *, merge_tolerance: float = 0.0, drop_zero_area: bool
     # 1. merge duplicate vertices, keeping the first occurrence and the original order
     key = V if merge_tolerance <= 0 else np.round(V / merge_tolerance)
     rep_of = _first_of_equal_rows(key)  # representative (first) input index of every vertex
-    rep.merged_vertices = int(len(V) - len(np.unique(rep_of)))
-    F = rep_of[F] if len(F) else F
+    rep.merged_vertices = int((rep_of != np.arange(len(V))).sum())
+    if rep.merged_vertices and len(F):
+        F = rep_of[F]
 
     # 2. degenerate faces (a repeated corner)
     deg = (F[:, 0] == F[:, 1]) | (F[:, 1] == F[:, 2]) | (F[:, 2] == F[:, 0])
@@ -107,11 +108,18 @@ def clean(vertices, faces, *, merge_tolerance: float = 0.0, drop_zero_area: bool
     if len(F):
         S = np.sort(F, axis=1)
         n = len(V) + 1
-        key = (S[:, 0] * n + S[:, 1]) * n + S[:, 2] if n < 2_000_000 else S
-        _, keep = np.unique(key, axis=0 if key.ndim == 2 else None, return_index=True)
-        keep.sort()
-        rep.duplicate_faces = int(len(F) - len(keep))
-        F = F[keep]
+        if n < 2_000_000:  # one int64 key per face: a 1-D sort instead of a row sort
+            key = (S[:, 0] * n + S[:, 1]) * n + S[:, 2]
+            order = np.argsort(key, kind="stable")
+            repeat = key[order][1:] == key[order][:-1]
+        else:
+            order = np.lexsort(S.T[::-1])
+            repeat = (S[order][1:] == S[order][:-1]).all(axis=1)
+        if repeat.any():  # stable order: the first face of a run of equal ones is kept
+            dup = np.zeros(len(F), bool)
+            dup[order[1:][repeat]] = True
+            rep.duplicate_faces = int(dup.sum())
+            F = F[~dup]
 
     # 4. unreferenced vertices (includes the merged-away duplicates)
     used = np.zeros(len(V), bool)
@@ -119,8 +127,10 @@ def clean(vertices, faces, *, merge_tolerance: float = 0.0, drop_zero_area: bool
     rep.unreferenced_vertices = int(len(V) - used.sum() - rep.merged_vertices)
     new_index = np.full(len(V), -1, np.int64)
     new_index[used] = np.arange(int(used.sum()))
-    V_out = V[used]
-    F_out = new_index[F]
+    if used.all():  # the common case: nothing to renumber
+        V_out, F_out = V, F
+    else:
+        V_out, F_out = V[used], new_index[F]
     rep.vertex_map = new_index[rep_of] if len(V) else new_index
     rep.vertices_out, rep.faces_out = len(V_out), len(F_out)
     return V_out, F_out, rep
