@@ -8,8 +8,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <memory>
 #include <string>
+#include <thread>
 
 #include "aabb.h"
 #include "errors.h"
@@ -22,18 +24,50 @@ struct Remesher::Impl {
   TriMesh input;
   std::vector<double> sizing;
   RemeshParams params;
-  HalfedgeMesh base;  // the input's connectivity, built once (throws TopologyError first)
-  AABBTree tree;
+  // Declared before `base`: build_base fills them (on a second thread) while it builds `base`.
+  std::unique_ptr<AABBTree> tree;
   std::unique_ptr<PointKdTree> kd;  // nearest input vertex; built for authors-code only
+  std::vector<Vec3> face_normal;    // unit normals of the input faces
+  HalfedgeMesh base;  // the input's connectivity, built once (throws TopologyError first)
   std::vector<Index> vertex_face;  // one input face per input vertex (projection hint)
-  std::vector<Vec3> face_normal;   // unit normals of the input faces
   Impl(TriMesh in, std::vector<double> s, const RemeshParams& p)
-      : input(std::move(in)), sizing(std::move(s)), params(p), base(input), tree(input.V, input.F) {
+      : input(std::move(in)), sizing(std::move(s)), params(p), base(build_base()) {}
+
+ private:
+  void build_search_structures() {
+    tree = std::make_unique<AABBTree>(input.V, input.F);
     if (params.variant == Variant::AuthorsCode) kd = std::make_unique<PointKdTree>(input.V);
     face_normal.resize(input.nf());
     for (Index f = 0; f < input.nf(); ++f) {
       const auto& t = input.F[f];
       face_normal[f] = normalized(triangle_cross(input.V[t[0]], input.V[t[1]], input.V[t[2]]));
+    }
+  }
+  // The halfedge mesh, with the trees and face normals built meanwhile on a second thread when
+  // one is allowed (independent read-only work on `input`: the same result, a third of the
+  // build time saved). The halfedge mesh's errors take precedence, as when built in sequence.
+  HalfedgeMesh build_base() {
+    if (resolve_threads(params.threads) < 2) {
+      HalfedgeMesh m(input);
+      build_search_structures();
+      return m;
+    }
+    std::exception_ptr side_error;
+    std::thread side([&] {
+      try {
+        build_search_structures();
+      } catch (...) {
+        side_error = std::current_exception();
+      }
+    });
+    try {
+      HalfedgeMesh m(input);
+      side.join();
+      if (side_error) std::rethrow_exception(side_error);
+      return m;
+    } catch (...) {
+      if (side.joinable()) side.join();
+      throw;
     }
   }
 };
@@ -195,7 +229,7 @@ class RemeshRun {
   // the geometric checks use as the input normal near the vertex (so both variants query the
   // tree; authors-code then reads the nearest input vertex's sizing).
   double sizing_at(const Vec3& p, Index& hint) const {
-    ClosestHit hit = in_.tree.closest(p, hint);
+    ClosestHit hit = in_.tree->closest(p, hint);
     hint = hit.face;
     return sizing_of(hit, p);
   }
@@ -228,7 +262,7 @@ class RemeshRun {
         if (*b >= 0 && *b != *a) agree = std::min(agree, dot(na, in_.face_normal[*b]));
     }
     if (agree > 0.5) return best > p_.min_input_cos;
-    const ClosestHit hit = in_.tree.closest(c, first);
+    const ClosestHit hit = in_.tree->closest(c, first);
     return dot(n, in_.face_normal[hit.face]) > p_.min_input_cos;
   }
 
@@ -690,7 +724,7 @@ class RemeshRun {
     std::vector<Vec3> target(nv);
     parallel_for(0, nv, p_.threads, [&](int64_t v) {
       if (mesh_.is_deleted_vertex(v)) return;
-      hits[v] = in_.tree.closest(pos(v), hint_[v]);
+      hits[v] = in_.tree->closest(pos(v), hint_[v]);
       target[v] = hits[v].point;
     }, 1024);
     std::vector<char> moved = guard_moves(target, vertex_normals());
@@ -813,7 +847,7 @@ class RemeshRun {
     Index hint = hint_[b];
     if (!cleanup_collapse_ok(a, b, p, q_floor)) return false;
     if (p_.project) {
-      const ClosestHit hit = in_.tree.closest(p, hint);
+      const ClosestHit hit = in_.tree->closest(p, hint);
       p = hit.point;
       hint = hit.face;
       if (!cleanup_collapse_ok(a, b, p, q_floor)) return false;
