@@ -116,6 +116,15 @@ bool degenerate(const Vec3& a, const Vec3& b, const Vec3& c) {
   return !(norm(triangle_cross(a, b, c)) > 1e-6 * l2);
 }
 
+// triangle_quality(a, b, c) given norm(triangle_cross(a, b, c)) and the edge lengths
+// la = |bc|, lb = |ac|, lc = |ab| (the same arithmetic, for callers that have them already).
+inline double quality_from(double cross_norm, double la, double lb, double lc) {
+  double p = 0.5 * (la + lb + lc);
+  double h = std::fmax(la, std::fmax(lb, lc));
+  if (p <= 0 || h <= 0) return 0.0;
+  return 6.0 / std::sqrt(3.0) * (0.5 * cross_norm) / (p * h);
+}
+
 double max_angle(const Vec3& a, const Vec3& b, const Vec3& c) {
   return std::max(corner_angle(a, b, c), std::max(corner_angle(b, c, a), corner_angle(c, a, b)));
 }
@@ -381,10 +390,17 @@ class RemeshRun {
               const Vec3 &pw = pos(w), &px = pos(x), &pv = pos(v);
               Vec3 n_old = triangle_cross(pv, pw, px), n_new = triangle_cross(p, pw, px);
               double a_old = norm(n_old), a_new = norm(n_new);
-              if (degenerate(p, pw, px) || dot(n_old, n_new) < p_.min_normal_cos * a_old * a_new) return false;
+              // degenerate() and triangle_quality() of both faces from the cross products and
+              // squared edge lengths computed once (the same expressions, so the same bits).
+              const double s_wx = sqnorm(px - pw);
+              const double s_pw = sqnorm(pw - p), s_px = sqnorm(px - p);
+              if (!(a_new > 1e-6 * std::max(s_pw, std::max(s_wx, s_px))) ||
+                  dot(n_old, n_new) < p_.min_normal_cos * a_old * a_new)
+                return false;
               if (check_input) deferred.push_back({n_new / a_new, (p + pw + px) / 3.0, w, x});
-              worst_old = std::min(worst_old, triangle_quality(pv, pw, px));
-              worst_new = std::min(worst_new, triangle_quality(p, pw, px));
+              const double l_wx = std::sqrt(s_wx);
+              worst_old = std::min(worst_old, quality_from(a_old, l_wx, distance(pv, px), distance(pv, pw)));
+              worst_new = std::min(worst_new, quality_from(a_new, l_wx, std::sqrt(s_px), std::sqrt(s_pw)));
             }
           }
         }
