@@ -189,7 +189,8 @@ class RemeshRun {
   struct Mesh : HalfedgeMesh {
     explicit Mesh(const HalfedgeMesh& m) : HalfedgeMesh(m) {}
     // Compacts and remaps the per-vertex arrays with it.
-    void garbage_collection_into(std::vector<double>& L, std::vector<Index>& hint) {
+    void garbage_collection_into(std::vector<double>& L, std::vector<Index>& hint,
+                                 std::vector<int>* stamp = nullptr) {
       if (n_vertices() == vertices_capacity() && n_faces() == faces_capacity() &&
           n_edges() == edges_capacity())
         return;
@@ -199,10 +200,12 @@ class RemeshRun {
         if (vmap[v] >= 0) {
           L[vmap[v]] = L[v];
           hint[vmap[v]] = hint[v];
+          if (stamp) (*stamp)[vmap[v]] = (*stamp)[v];
           n = std::max(n, vmap[v] + 1);
         }
       L.resize(n);
       hint.resize(n);
+      if (stamp) stamp->resize(n);
     }
   } mesh_;
   std::vector<double> L_;
@@ -448,6 +451,14 @@ class RemeshRun {
   int64_t collapse_pass_loop(double factor, bool once_per_pass = false) {
     int64_t count = 0;
     std::vector<char> touched;
+    // Skipping edges whose outcome cannot have changed: a candidate's test reads positions, L
+    // and hints of its ends and their neighbours, and the connectivity within two rings of its
+    // ends; a collapse changes only such data within two rings of the kept vertex. So after each
+    // collapse the kept vertex's two-ring is stamped with the pass number, and in a later pass an
+    // edge neither of whose ends was stamped since the previous pass began failed its test then
+    // and would fail it again: it is skipped (the same collapses, a fraction of the tests).
+    std::vector<int>& stamp = collapse_stamp_;
+    stamp.assign(mesh_.vertices_capacity(), 0);
     for (int pass = 0; pass < p_.max_collapse_passes; ++pass) {
       int64_t before = count;
       const Index ne = mesh_.edges_capacity();
@@ -456,6 +467,7 @@ class RemeshRun {
         if (mesh_.is_deleted_edge(e)) continue;
         Index h = 2 * e;
         Index a = mesh_.from_vertex(h), b = mesh_.to_vertex(h);
+        if (pass > 0 && stamp[a] < pass && stamp[b] < pass) continue;
         if (once_per_pass && (touched[a] || touched[b])) continue;
         // The initial collapse (once_per_pass) takes edges far below the threshold at BOTH ends
         // (min L, for either variant): with paper's max(La, Lb) an edge from a crease (small L
@@ -493,6 +505,7 @@ class RemeshRun {
           continue;
         mesh_.collapse(h, p);  // removes a, keeps b at p
         if (once_per_pass) touched[b] = 1;
+        stamp_two_ring(b, pass + 1);
         // L at the midpoint: paper interpolates linearly on the input surface, so the mean of the
         // two ends is what the closest-point lookup would give up to the projection (which
         // re-reads it exactly at the end of the iteration) -- and saves a tree query per
@@ -512,10 +525,29 @@ class RemeshRun {
         }
         ++count;
       }
-      mesh_.garbage_collection_into(L_, hint_);
+      mesh_.garbage_collection_into(L_, hint_, &stamp);
       if (count == before) break;
     }
     return count;
+  }
+  std::vector<int> collapse_stamp_;  // see collapse_pass_loop
+  void stamp_two_ring(Index v, int value) {
+    std::vector<int>& stamp = collapse_stamp_;
+    stamp[v] = value;
+    const Index h0 = mesh_.halfedge(v);
+    if (h0 < 0) return;
+    Index h = h0;
+    do {
+      const Index w = mesh_.to_vertex(h);
+      stamp[w] = value;
+      const Index g0 = mesh_.halfedge(w);
+      Index g = g0;
+      do {
+        stamp[mesh_.to_vertex(g)] = value;
+        g = mesh_.rotate(g);
+      } while (g != g0);
+      h = mesh_.rotate(h);
+    } while (h != h0);
   }
 
   // ------------------------------------------------------------------ flip
