@@ -564,12 +564,28 @@ class RemeshRun {
       return paper() ? d * d : std::abs(d);
     };
     int64_t count = 0;
+    // As in collapse_pass_loop: an edge's test reads the valences, rings and positions of its
+    // four quad vertices (positions do not change here); a flip changes only those of its own
+    // four, so it stamps them and their neighbours with the pass number, and a later pass skips
+    // an edge neither of whose ends was stamped since the previous pass began (it failed then and
+    // would fail again).
+    std::vector<int> stamp(nv, 0);
+    auto stamp_ring = [&](Index v, int value) {
+      stamp[v] = value;
+      const Index g0 = mesh_.halfedge(v);
+      Index g = g0;
+      do {
+        stamp[mesh_.to_vertex(g)] = value;
+        g = mesh_.rotate(g);
+      } while (g != g0);
+    };
     for (int pass = 0; pass < p_.max_flip_passes; ++pass) {
       int64_t before = count;
       for (Index e = 0; e < ne; ++e) {
         if (mesh_.is_deleted_edge(e) || mesh_.is_boundary_edge(e)) continue;
         const Index h0 = 2 * e, h1 = 2 * e + 1;
         const Index v0 = mesh_.to_vertex(h0), v1 = mesh_.to_vertex(h1);
+        if (pass > 0 && stamp[v0] < pass && stamp[v1] < pass) continue;
         const Index v2 = mesh_.to_vertex(mesh_.next(h0)), v3 = mesh_.to_vertex(mesh_.next(h1));
         const int dev_before = dev(v0, 0) + dev(v1, 0) + dev(v2, 0) + dev(v3, 0);
         const int dev_after = dev(v0, -1) + dev(v1, -1) + dev(v2, 1) + dev(v3, 1);
@@ -578,6 +594,7 @@ class RemeshRun {
         if (!mesh_.is_flip_ok(e)) continue;
         mesh_.flip(e);
         --val[v0]; --val[v1]; ++val[v2]; ++val[v3];
+        for (Index v : {v0, v1, v2, v3}) stamp_ring(v, pass + 1);
         ++count;
       }
       if (count == before) break;
