@@ -253,11 +253,27 @@ bool HalfedgeMesh::is_collapse_ok(Index h) const {
   // An interior edge joining two boundary vertices would pinch the surface there.
   if (is_boundary_vertex(v0) && is_boundary_vertex(v1) && hface_[h] >= 0 && hface_[o] >= 0)
     return false;
-  // Link condition: common neighbours of v0 and v1 are exactly vl and vr.
+  // Link condition: common neighbours of v0 and v1 are exactly vl and vr. v1's neighbours are
+  // marked first (a generation stamp per vertex, so nothing is cleared): O(valence), where a
+  // find_halfedge per neighbour of v0 was O(valence^2) and most of the collapse test's time.
+  thread_local std::vector<uint32_t> mark;
+  thread_local uint32_t generation = 0;
+  if (mark.size() < vhalf_.size()) mark.resize(vhalf_.size(), 0);
+  if (++generation == 0) {
+    std::fill(mark.begin(), mark.end(), 0);
+    generation = 1;
+  }
+  {
+    Index g0 = vhalf_[v1], g = g0;
+    do {
+      mark[hvert_[g]] = generation;
+      g = rotate(g);
+    } while (g != g0);
+  }
   Index g0 = vhalf_[v0], g = g0;
   do {
     Index w = hvert_[g];
-    if (w != v1 && w != vl && w != vr && find_halfedge(w, v1) >= 0) return false;
+    if (w != v1 && w != vl && w != vr && mark[w] == generation) return false;
     g = rotate(g);
   } while (g != g0);
   // An interior opposite vertex of valence 3 would end with valence 2: its two faces would coincide
