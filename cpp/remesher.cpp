@@ -867,13 +867,19 @@ class RemeshRun {
 
   int64_t cleanup_flips() {
     int64_t count = 0;
-    const Index ne = mesh_.edges_capacity();
+    const Index ne = mesh_.edges_capacity(), nf = mesh_.faces_capacity();
+    // Face qualities, computed once (no vertex moves here) and refreshed for the two faces of
+    // each flip: every face was otherwise evaluated three times per pass.
+    std::vector<double> fq(nf, 0.0);
+    parallel_for(0, nf, p_.threads, [&](int64_t f) {
+      if (!mesh_.is_deleted_face(f)) fq[f] = face_quality(f);
+    });
     for (int pass = 0; pass < 5; ++pass) {
       int64_t before = count;
       for (Index e = 0; e < ne; ++e) {
         if (mesh_.is_deleted_edge(e) || mesh_.is_boundary_edge(e)) continue;
         const Index h0 = 2 * e, h1 = 2 * e + 1;
-        const double q_old = std::min(face_quality(mesh_.face(h0)), face_quality(mesh_.face(h1)));
+        const double q_old = std::min(fq[mesh_.face(h0)], fq[mesh_.face(h1)]);
         if (q_old >= p_.cleanup_quality) continue;
         const Index v0 = mesh_.to_vertex(h0), v1 = mesh_.to_vertex(h1);
         const Index v2 = mesh_.to_vertex(mesh_.next(h0)), v3 = mesh_.to_vertex(mesh_.next(h1));
@@ -882,6 +888,8 @@ class RemeshRun {
         if (!(q_new > q_old + 1e-6)) continue;
         if (!flip_normals_ok(v0, v1, v2, v3, q_old >= kDegenerate) || !mesh_.is_flip_ok(e)) continue;
         mesh_.flip(e);
+        fq[mesh_.face(h0)] = face_quality(mesh_.face(h0));
+        fq[mesh_.face(h1)] = face_quality(mesh_.face(h1));
         ++count;
       }
       if (count == before) break;
