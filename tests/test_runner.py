@@ -76,3 +76,16 @@ def test_run_command_writes_results_and_report(tmp_path):
     assert document["config"]["methods"] == ["csf", "isotropic-ours"]
     report = (out / "report.md").read_text()
     assert report.count("| csf | ok |") == 2
+
+
+def test_environment_names_the_commit_of_the_checkout():
+    import re
+    import subprocess
+
+    from remeshbench.bench.environment import capture_environment
+
+    head = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True).stdout.strip()
+    if not head:
+        pytest.skip("not run from a git checkout")
+    git = capture_environment()["git"]
+    assert re.fullmatch(r"[0-9a-f]{40}", git["commit"]) and git["source"] in ("package", "cwd")

@@ -18,15 +18,22 @@ PACKAGES = ("remeshbench", "numpy", "scipy", "trimesh", "open3d", "open3d-cpu", 
 
 
 def _git_commit() -> dict:
-    here = Path(__file__).resolve().parent
-    try:
-        commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True,
-                                text=True, timeout=5).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=here,
-                               capture_output=True, text=True, timeout=5).stdout.strip()
-    except (OSError, subprocess.SubprocessError):
-        return {"commit": None, "dirty": None}
-    return {"commit": commit or None, "dirty": bool(dirty) if commit else None}
+    """The commit of the code that runs: the package's own checkout when run from a work tree;
+    for an installed package (site-packages is no repository), the checkout in the working
+    directory, which is where the README's commands run from (``source`` says which)."""
+    for source, where in (("package", Path(__file__).resolve().parent), ("cwd", Path.cwd())):
+        try:
+            commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=where, capture_output=True,
+                                    text=True, timeout=5).stdout.strip()
+            if not commit:
+                continue
+            dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
+                                   cwd=where, capture_output=True, text=True,
+                                   timeout=5).stdout.strip()
+        except (OSError, subprocess.SubprocessError):
+            continue
+        return {"commit": commit, "dirty": bool(dirty), "source": source}
+    return {"commit": None, "dirty": None, "source": None}
 
 
 def _cpu_model() -> str:
