@@ -534,21 +534,25 @@ class RemeshRun {
     return count;
   }
   std::vector<int> collapse_stamp_;  // see collapse_pass_loop
-  void stamp_two_ring(Index v, int value) {
-    std::vector<int>& stamp = collapse_stamp_;
+  // Marks v and its 1-ring with value (the pass-skipping stamps of collapse and flip passes).
+  void stamp_one_ring(std::vector<int>& stamp, Index v, int value) const {
     stamp[v] = value;
     const Index h0 = mesh_.halfedge(v);
     if (h0 < 0) return;
     Index h = h0;
     do {
-      const Index w = mesh_.to_vertex(h);
-      stamp[w] = value;
-      const Index g0 = mesh_.halfedge(w);
-      Index g = g0;
-      do {
-        stamp[mesh_.to_vertex(g)] = value;
-        g = mesh_.rotate(g);
-      } while (g != g0);
+      stamp[mesh_.to_vertex(h)] = value;
+      h = mesh_.rotate(h);
+    } while (h != h0);
+  }
+  // Marks v's 2-ring: the 1-rings of v and of each of its neighbours.
+  void stamp_two_ring(Index v, int value) {
+    stamp_one_ring(collapse_stamp_, v, value);
+    const Index h0 = mesh_.halfedge(v);
+    if (h0 < 0) return;
+    Index h = h0;
+    do {
+      stamp_one_ring(collapse_stamp_, mesh_.to_vertex(h), value);
       h = mesh_.rotate(h);
     } while (h != h0);
   }
@@ -573,15 +577,6 @@ class RemeshRun {
     // an edge neither of whose ends was stamped since the previous pass began (it failed then and
     // would fail again).
     std::vector<int> stamp(nv, 0);
-    auto stamp_ring = [&](Index v, int value) {
-      stamp[v] = value;
-      const Index g0 = mesh_.halfedge(v);
-      Index g = g0;
-      do {
-        stamp[mesh_.to_vertex(g)] = value;
-        g = mesh_.rotate(g);
-      } while (g != g0);
-    };
     for (int pass = 0; pass < p_.max_flip_passes; ++pass) {
       int64_t before = count;
       for (Index e = 0; e < ne; ++e) {
@@ -597,7 +592,7 @@ class RemeshRun {
         if (!mesh_.is_flip_ok(e)) continue;
         mesh_.flip(e);
         --val[v0]; --val[v1]; ++val[v2]; ++val[v3];
-        for (Index v : {v0, v1, v2, v3}) stamp_ring(v, pass + 1);
+        for (Index v : {v0, v1, v2, v3}) stamp_one_ring(stamp, v, pass + 1);
         ++count;
       }
       if (count == before) break;
