@@ -139,7 +139,3 @@ def clean_mesh(vertices: np.ndarray, faces: np.ndarray, *, area_eps: float = 1e-
     }
     return np.ascontiguousarray(v), np.ascontiguousarray(f, dtype=np.int32), report
 
-
-def cleaning_changed(report: dict) -> bool:
-    """True when :func:`clean_mesh` changed anything."""
-    return any(v for k, v in report.items() if k != "vertex_map")

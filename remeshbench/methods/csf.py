@@ -34,7 +34,7 @@ import time
 import numpy as np
 
 from ..errors import InvalidInputError, SolverError
-from ._input import clean_mesh, cleaning_changed, validate_mesh
+from ._input import clean_mesh, validate_mesh
 
 __all__ = ["remesh", "csf_field", "VARIANTS", "SIZINGS"]
 
@@ -379,7 +379,3 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
         raise err
     return out_v, out_f, info
 
-
-def cleaning_report_changed(info: dict) -> bool:
-    """True when the input needed cleaning (for callers that want to warn)."""
-    return cleaning_changed(info.get("cleaning", {}))
