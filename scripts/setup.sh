@@ -1,21 +1,99 @@
 #!/usr/bin/env bash
-# Installs remeshbench and everything it needs on a fresh Debian machine (run as root).
-# Idempotent: Debian packages are installed only when missing; pip builds the C++ core from source.
+# Installs remeshbench and everything it needs, on a bare Debian 12 machine as root or anywhere
+# with the packages already there.
+#
+#   bash scripts/setup.sh            # set up (idempotent; a second run with nothing changed is quick)
+#   bash scripts/setup.sh --dry-run  # print what it would do, change nothing
+#
+# 1. Debian packages listed in scripts/debian-packages.txt, only those missing (apt-get as root).
+# 2. A virtual environment: the active one ($VIRTUAL_ENV) if any, else .venv in the checkout
+#    (Debian's python3 is externally managed, PEP 668: no pip install into it).
+# 3. pip install ".[test,competitors]" into it, which builds the C++ core (scikit-build-core +
+#    nanobind from PyPI), skipped when the sources are unchanged since the last install
+#    (stamp: <venv>/.remeshbench-install-stamp); CMake's build dir (build/) is kept, so a Python-only
+#    change reinstalls without recompiling the core.
+# 4. Post-install steps of the package itself (scripts/post-setup.sh, when present).
+#
+# Environment: PYTHON (interpreter to make the venv with, default python3), REMESHBENCH_VENV (venv
+# path instead of .venv), REMESHBENCH_EXTRAS (default test,competitors), DPKG_QUERY / APT_GET
+# (commands, replaceable in tests).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+root=$PWD
+dry=0
+[ "${1:-}" = "--dry-run" ] && dry=1
 py=${PYTHON:-python3}
+extras=${REMESHBENCH_EXTRAS:-test,competitors}
+dpkg_query=${DPKG_QUERY:-dpkg-query}
+apt_get=${APT_GET:-apt-get}
+say() { echo "setup: $*"; }
 
-# Debian packages: open3d needs libusb-1.0-0 at import time; libgomp1 for its OpenMP kernels.
+# --- 1. Debian packages -------------------------------------------------------------------------
+wanted=()
+while read -r pkg _; do
+  case "$pkg" in ""|\#*) continue ;; esac
+  wanted+=("$pkg")
+done < scripts/debian-packages.txt
 missing=()
-for pkg in libusb-1.0-0 libgomp1; do
-  dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing+=("$pkg")
-done
+if command -v "$dpkg_query" >/dev/null 2>&1; then
+  for pkg in "${wanted[@]}"; do
+    "$dpkg_query" -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing+=("$pkg")
+  done
+else
+  say "no $dpkg_query (not Debian?): skipping Debian packages; install the equivalents of: ${wanted[*]}"
+fi
 if [ ${#missing[@]} -gt 0 ]; then
-  echo "setup: installing Debian packages: ${missing[*]}"
-  export DEBIAN_FRONTEND=noninteractive
-  apt-get update -qq
-  apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  say "Debian packages to install: ${missing[*]}"
+  if [ $dry -eq 0 ]; then
+    if [ "$(id -u)" -ne 0 ]; then
+      say "not root: run 'sudo apt-get install ${missing[*]}' first"; exit 1
+    fi
+    export DEBIAN_FRONTEND=noninteractive
+    "$apt_get" update -qq
+    "$apt_get" install -y -qq --no-install-recommends "${missing[@]}"
+  fi
+else
+  say "Debian packages: all present"
 fi
 
-# The package with its test and competitor extras (competitor versions are pinned there).
-"$py" -m pip install --disable-pip-version-check -q ".[test,competitors]"
+# --- 2. The virtual environment -----------------------------------------------------------------
+if [ -n "${VIRTUAL_ENV:-}" ] && [ -x "$VIRTUAL_ENV/bin/python" ]; then
+  venv=$VIRTUAL_ENV
+  say "using the active virtual environment $venv"
+else
+  venv=${REMESHBENCH_VENV:-$root/.venv}
+  if [ -x "$venv/bin/python" ] && "$venv/bin/python" -c "import sys; sys.exit(sys.prefix == sys.base_prefix)" 2>/dev/null; then
+    say "reusing the virtual environment $venv"
+  else
+    say "creating the virtual environment $venv with $py"
+    if [ $dry -eq 0 ]; then
+      rm -rf "$venv"
+      "$py" -m venv "$venv"
+      "$venv/bin/python" -m pip install --disable-pip-version-check -q --upgrade pip
+    fi
+  fi
+fi
+
+# --- 3. The package -----------------------------------------------------------------------------
+# What an install depends on: the sources that go into the wheel and the asked extras.
+stamp_file=$venv/.remeshbench-install-stamp
+stamp=$( { echo "extras=$extras"; find pyproject.toml CMakeLists.txt cpp remeshbench -type f \
+           ! -name '*.pyc' ! -name '*.so' ! -path '*/__pycache__/*' -print0 | sort -z \
+           | xargs -0 sha256sum; } | sha256sum | cut -d' ' -f1)
+if [ -f "$stamp_file" ] && [ "$(cat "$stamp_file")" = "$stamp" ] \
+   && "$venv/bin/python" -c "import remeshbench._core" 2>/dev/null; then
+  say "remeshbench is installed and up to date in $venv (nothing to build)"
+else
+  say "installing remeshbench[$extras] into $venv (builds the C++ core)"
+  if [ $dry -eq 0 ]; then
+    "$venv/bin/python" -m pip install --disable-pip-version-check -q ".[$extras]"
+    echo "$stamp" > "$stamp_file"
+  fi
+fi
+
+# --- 4. Post-install steps ----------------------------------------------------------------------
+if [ -f scripts/post-setup.sh ]; then
+  say "post-install steps (scripts/post-setup.sh)"
+  [ $dry -eq 0 ] && PATH="$venv/bin:$PATH" bash scripts/post-setup.sh
+fi
+say "done: $venv/bin/remeshbench, $venv/bin/pytest"

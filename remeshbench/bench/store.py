@@ -1,39 +1,311 @@
-"""Result files: one self-describing JSON document per benchmark run (asv/pyperf style).
+"""Result store: one self-describing run directory per benchmark run (asv/pyperf style).
 
-Schema ``remeshbench.results/1``::
+A run directory holds (schema ``remeshbench.run/2``, documented in docs/results-format.md):
 
-    {"schema": ..., "environment": {...}, "config": {...},
-     "meshes": {id: {source, sha256, vertices, faces, ...}},
-     "rows": [{"mesh", "method", "status", "error", "seconds", "metrics": {...}, ...}, ...]}
+``run.json``
+    ``{"schema", "spec", "environment", "started", "finished", "meshes", "mesh_failures",
+    "tasks_total", "notes"}``: the run specification, everything needed to say whether two runs
+    are comparable (:func:`remeshbench.bench.environment.capture_environment`), and each input's
+    metadata (source, checksums, topology, preparation) keyed by mesh id. Rewritten atomically.
+``records.csv``
+    One row per finished task, appended (flushed and fsync'ed) as tasks finish, so a killed run
+    loses only the tasks in flight. Columns: :data:`ID_COLUMNS`, :data:`RUN_COLUMNS`, then every
+    metric of :data:`remeshbench.metrics.METRICS`, then :data:`JSON_COLUMNS` (nested values as
+    JSON text). A partly written last line (the process was killed mid-write) is ignored on load.
+``records.parquet``
+    The same table, written at the end of a run when pyarrow is installed.
 
-Written atomically after every row, so an interrupted run keeps everything computed so far.
+The single-file ``results.json`` of schema ``remeshbench.results/1`` (before run directories)
+still loads through :func:`load_run`.
 """
 
 from __future__ import annotations
 
+import csv
+import dataclasses
+import hashlib
+import io
 import json
+import math
 import os
 from pathlib import Path
 
 from .._json import jsonable
 from ..errors import InvalidInputError
 
-SCHEMA = "remeshbench.results/1"
+__all__ = ["RUN_SCHEMA", "LEGACY_SCHEMA", "ID_COLUMNS", "RUN_COLUMNS", "JSON_COLUMNS",
+           "record_columns", "task_key", "RunWriter", "RunData", "load_run", "write_json_atomic",
+           "save_results", "load_results", "SCHEMA"]
 
-__all__ = ["SCHEMA", "save_results", "load_results"]
+RUN_SCHEMA = "remeshbench.run/2"
+LEGACY_SCHEMA = "remeshbench.results/1"
+SCHEMA = LEGACY_SCHEMA  # the single-file schema (save_results / load_results)
+
+#: What identifies a task; (method, method_version, params, mesh_sha256, target, repeat, seed)
+#: is the resume key (:func:`task_key`).
+ID_COLUMNS = ["task_key", "suite", "mesh", "mesh_sha256", "mesh_vertices", "mesh_faces",
+              "method", "method_version", "params", "target_vertices", "repeat", "seed"]
+#: What happened: status is one of the run statuses (docs/results-format.md).
+RUN_COLUMNS = ["status", "error", "seconds", "search_seconds", "wall_seconds", "peak_rss_mb",
+               "knob", "tries", "finished_at"]
+#: Nested values, stored as JSON text in the CSV.
+JSON_COLUMNS = ["knob_tries", "info", "details"]
+
+STATUSES = ("ok", "target_not_reached", "invalid_output", "exception", "crash", "timeout", "oom",
+            "unavailable")
 
 
-def save_results(path, document: dict) -> Path:
+def record_columns() -> list[str]:
+    """Every column of ``records.csv``, in order."""
+    from ..metrics import METRICS
+
+    metric_columns = [name for name in METRICS if name not in ID_COLUMNS + RUN_COLUMNS]
+    return ID_COLUMNS + RUN_COLUMNS + metric_columns + JSON_COLUMNS
+
+
+def task_key(method: str, method_version: str, params, mesh_sha256: str, target, repeat: int,
+             seed: int) -> str:
+    """The resume key of a task: a short hash of what makes two tasks the same computation."""
+    blob = json.dumps([method, method_version, jsonable(params or {}), mesh_sha256,
+                       None if target is None else int(target), int(repeat), int(seed)],
+                      sort_keys=True)
+    return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+def write_json_atomic(path, document) -> Path:
+    """Write JSON to ``path`` through a temporary file and a rename: never a half-written file."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(json.dumps(jsonable({"schema": SCHEMA, **document}, nan_to_none=True), indent=1))
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "w") as fh:
+        fh.write(json.dumps(jsonable(document, nan_to_none=True), indent=1))
+        fh.flush()
+        os.fsync(fh.fileno())
     os.replace(tmp, path)
     return path
 
 
+def _cell(column: str, value):
+    if column in JSON_COLUMNS or column == "params":
+        return json.dumps(jsonable(value if value is not None else {}, nan_to_none=True),
+                          sort_keys=True)
+    if value is None:
+        return ""
+    if isinstance(value, float) and not math.isfinite(value):
+        return "nan" if math.isnan(value) else ("inf" if value > 0 else "-inf")
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return value
+
+
+class RunWriter:
+    """Writes one run directory: ``run.json`` and appended ``records.csv`` rows.
+
+    Parameters
+    ----------
+    path : path-like
+        The run directory; created (with parents) at once, so a bad output path fails before the
+        first task.
+    resume : bool
+        Keep existing records (their task keys are in :attr:`done`); otherwise an existing
+        ``records.csv`` is an error, so no finished run is overwritten by accident.
+
+    Raises
+    ------
+    InvalidInputError
+        The directory cannot be created or written, or holds records and ``resume`` is False.
+    """
+
+    def __init__(self, path, *, resume: bool = False):
+        self.path = Path(path)
+        self.records_path = self.path / "records.csv"
+        self.columns = record_columns()
+        try:
+            self.path.mkdir(parents=True, exist_ok=True)
+            probe = self.path / ".write-probe"
+            probe.write_text("")
+            probe.unlink()
+        except OSError as exc:
+            raise InvalidInputError(f"output directory {self.path} is not writable: {exc}") from None
+        self.done: set[str] = set()
+        if self.records_path.exists() and self.records_path.stat().st_size > 0:
+            if not resume:
+                raise InvalidInputError(
+                    f"{self.path} already holds a run (records.csv); use --resume to continue it "
+                    "or choose another --out")
+            existing = _read_records_csv(self.records_path)
+            self.columns = list(existing[0].keys()) if existing else self.columns
+            self.done = {r["task_key"] for r in existing}
+            _truncate_partial_last_line(self.records_path)
+        else:
+            with open(self.records_path, "w", newline="") as fh:
+                csv.writer(fh).writerow(self.columns)
+                fh.flush()
+                os.fsync(fh.fileno())
+
+    def write_meta(self, meta: dict) -> None:
+        """(Re)write ``run.json`` atomically with ``meta`` (schema added)."""
+        write_json_atomic(self.path / "run.json", {"schema": RUN_SCHEMA, **meta})
+
+    def append(self, record: dict) -> None:
+        """Append one task's record (missing columns are empty; unknown keys are an error)."""
+        unknown = set(record) - set(self.columns)
+        if unknown:
+            raise InvalidInputError(f"record has columns the store does not know: {sorted(unknown)}")
+        buf = io.StringIO()
+        csv.writer(buf).writerow([_cell(c, record.get(c)) for c in self.columns])
+        with open(self.records_path, "a", newline="") as fh:
+            fh.write(buf.getvalue())
+            fh.flush()
+            os.fsync(fh.fileno())
+        if record.get("task_key"):
+            self.done.add(record["task_key"])
+
+    def write_parquet(self) -> Path | None:
+        """``records.parquet`` beside the CSV when pyarrow is installed; None otherwise."""
+        try:
+            import pyarrow  # noqa: F401
+        except ImportError:
+            return None
+        frame = load_run(self.path).records
+        out = self.path / "records.parquet"
+        frame.to_parquet(out, index=False)
+        return out
+
+
+def _truncate_partial_last_line(path: Path) -> None:
+    """Drop a last line without its newline (a write cut by SIGKILL) so appends stay aligned."""
+    data = path.read_bytes()
+    if data and not data.endswith(b"\n"):
+        with open(path, "r+b") as fh:
+            fh.truncate(data.rfind(b"\n") + 1)
+
+
+def _read_records_csv(path: Path) -> list[dict]:
+    text = path.read_text()
+    if text and not text.endswith("\n"):
+        text = text[: text.rfind("\n") + 1]  # a partly written last line is not a record
+    return list(csv.DictReader(io.StringIO(text)))
+
+
+@dataclasses.dataclass
+class RunData:
+    """A loaded run.
+
+    Attributes
+    ----------
+    path : Path
+    meta : dict
+        ``run.json`` (for a legacy file: its environment, config, meshes, mesh_failures).
+    records : pandas.DataFrame
+        One row per task with the columns of :func:`record_columns`; numeric columns as floats
+        (NaN where empty), ``params``/JSON columns decoded to Python objects.
+    """
+
+    path: Path
+    meta: dict
+    records: object
+
+
+_TEXT_COLUMNS = {"task_key", "suite", "mesh", "mesh_sha256", "method", "method_version", "status",
+                 "error", "knob", "finished_at", "reason"}
+
+
+def _decode(frame):
+    import numpy as np
+
+    for column in frame.columns:
+        if column in JSON_COLUMNS or column == "params":
+            frame[column] = [json.loads(x) if isinstance(x, str) and x else {} for x in frame[column]]
+        elif column in _TEXT_COLUMNS:
+            frame[column] = frame[column].fillna("").astype(str)
+        else:
+            converted = frame[column].replace({"true": 1.0, "false": 0.0, "": np.nan})
+            try:
+                frame[column] = converted.astype(float)
+            except (TypeError, ValueError):
+                frame[column] = frame[column].fillna("").astype(str)
+    return frame
+
+
+def load_run(path) -> RunData:
+    """Load a run directory, its ``run.json``/``records.csv``, or a legacy ``results.json``.
+
+    Raises
+    ------
+    InvalidInputError
+        Nothing loadable at ``path`` (the message says what was looked for).
+    """
+    import pandas as pd
+
+    path = Path(path)
+    if path.is_dir():
+        if (path / "records.csv").exists() or (path / "run.json").exists():
+            run_dir = path
+        elif (path / "results.json").exists():
+            return _load_legacy(path / "results.json")
+        else:
+            raise InvalidInputError(f"{path}: no run.json, records.csv or results.json in it")
+    elif path.name in ("run.json", "records.csv"):
+        run_dir = path.parent
+    elif path.suffix == ".json" and path.exists():
+        return _load_legacy(path)
+    else:
+        raise InvalidInputError(f"{path}: not a run directory or result file")
+    meta = {}
+    if (run_dir / "run.json").exists():
+        try:
+            meta = json.loads((run_dir / "run.json").read_text())
+        except (OSError, ValueError) as exc:
+            raise InvalidInputError(f"{run_dir / 'run.json'}: not readable JSON ({exc})") from None
+        if meta.get("schema") != RUN_SCHEMA:
+            raise InvalidInputError(f"{run_dir / 'run.json'}: not a {RUN_SCHEMA} file")
+    rows = _read_records_csv(run_dir / "records.csv") if (run_dir / "records.csv").exists() else []
+    frame = pd.DataFrame(rows, columns=record_columns() if not rows else list(rows[0].keys()))
+    return RunData(run_dir, meta, _decode(frame))
+
+
+def _load_legacy(path: Path) -> RunData:
+    import pandas as pd
+
+    document = load_results(path)
+    records = []
+    meshes = document.get("meshes", {})
+    config = document.get("config", {})
+    for row in document.get("rows", []):
+        mesh = meshes.get(row["mesh"], {})
+        record = {"suite": config.get("suite", ""), "mesh": row["mesh"],
+                  "mesh_sha256": mesh.get("sha256_arrays") or mesh.get("sha256_bytes") or "",
+                  "mesh_vertices": mesh.get("vertices"), "mesh_faces": mesh.get("faces"),
+                  "method": row["method"], "method_version": row.get("method_version", ""),
+                  "params": (config.get("params") or {}).get(row["method"]) or {},
+                  "target_vertices": row.get("target_vertices"), "repeat": 0,
+                  "seed": config.get("seed", 0), "status": row["status"],
+                  "error": row.get("error", ""), "seconds": row.get("seconds"),
+                  "wall_seconds": row.get("wall_seconds"), "peak_rss_mb": row.get("peak_rss_mb"),
+                  "info": row.get("info", {}), "knob_tries": [], "details": {}}
+        record["task_key"] = task_key(record["method"], record["method_version"],
+                                      record["params"], record["mesh_sha256"],
+                                      record["target_vertices"], 0, record["seed"])
+        for key, value in (row.get("metrics") or {}).items():
+            record.setdefault(key, value)
+        records.append(record)
+    columns = record_columns()
+    frame = pd.DataFrame([[_cell(c, r.get(c)) for c in columns] for r in records], columns=columns)
+    meta = {"schema": LEGACY_SCHEMA, "environment": document.get("environment", {}),
+            "spec": config, "meshes": meshes, "mesh_failures": document.get("mesh_failures", [])}
+    return RunData(path, meta, _decode(frame.astype(object)))
+
+
+# --- the single-file format of schema remeshbench.results/1 --------------------------------------
+
+def save_results(path, document: dict) -> Path:
+    """Write a ``remeshbench.results/1`` document atomically."""
+    return write_json_atomic(path, {"schema": LEGACY_SCHEMA, **document})
+
+
 def load_results(path) -> dict:
-    """Read a result file, checking its schema.
+    """Read a ``remeshbench.results/1`` file, checking its schema.
 
     Raises
     ------
@@ -45,6 +317,6 @@ def load_results(path) -> dict:
         document = json.loads(path.read_text())
     except (OSError, ValueError) as exc:
         raise InvalidInputError(f"{path}: not a readable result file ({exc})") from None
-    if not isinstance(document, dict) or document.get("schema") != SCHEMA:
-        raise InvalidInputError(f"{path}: not a {SCHEMA} file")
+    if not isinstance(document, dict) or document.get("schema") != LEGACY_SCHEMA:
+        raise InvalidInputError(f"{path}: not a {LEGACY_SCHEMA} file")
     return document

@@ -33,6 +33,25 @@ BUILTIN: dict[str, MethodInfo] = {
         MethodInfo("adaptive-dunyach", "remeshbench.methods.ours:AdaptiveDunyach", "ours",
                    "our engine with Dunyach et al. 2013 sizing (paper's 'Adaptive remeshing [13]')",
                    paper_name="adaptive", adaptive=True),
+        MethodInfo("csf-nosmooth", "remeshbench.methods.ours:CSFNoSmooth", "ours",
+                   "our engine on the raw Eq. 1 field, no smoothing (isolates what the CSF "
+                   "smoothing contributes)", adaptive=True),
+        # The paper's CVT [49] and Particle [43] rows: no implementation exists to install, so
+        # these are ours (remeshbench.methods.cvt / .particle), named as ours.
+        MethodInfo("cvt-lloyd", "remeshbench.methods.cvt:CVTLloyd", "cvt",
+                   "ours: Lloyd CVT on the surface (uniform density), restricted-Voronoi dual "
+                   "triangulation; stands for the paper's CVT [49]", paper_name="cvt",
+                   requires=("open3d", "scipy")),
+        MethodInfo("cvt-lloyd-adaptive", "remeshbench.methods.cvt:CVTLloydAdaptive", "cvt",
+                   "ours: Lloyd CVT with a density from a curvature sizing field",
+                   requires=("open3d", "scipy"), adaptive=True),
+        MethodInfo("particle", "remeshbench.methods.particle:Particle", "particle",
+                   "ours: particle resampling (Gaussian repulsion on the surface); stands for "
+                   "the paper's Particle [43]", paper_name="particle",
+                   requires=("open3d", "scipy")),
+        MethodInfo("particle-adaptive", "remeshbench.methods.particle:ParticleAdaptive",
+                   "particle", "ours: particle resampling with a curvature sizing field",
+                   requires=("open3d", "scipy"), adaptive=True),
     ]
 }
 
