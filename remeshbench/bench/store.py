@@ -42,8 +42,11 @@ LEGACY_SCHEMA = "remeshbench.results/1"
 SCHEMA = LEGACY_SCHEMA  # the single-file schema (save_results / load_results)
 
 #: What identifies a task; (method, method_version, params, mesh_sha256, target, repeat, seed)
-#: is the resume key (:func:`task_key`).
-ID_COLUMNS = ["task_key", "suite", "mesh", "mesh_sha256", "mesh_vertices", "mesh_faces",
+#: is the resume key (:func:`task_key`). ``group`` is the spec section the task belongs to
+#: (e.g. ``quality`` for Tables 1-4, ``timing`` for Table 5 / Figure 16); ``method`` is the
+#: method's label in the spec (its registry name unless the spec gives a label, e.g.
+#: ``csf-1thread`` for csf with ``params = {threads = 1}``).
+ID_COLUMNS = ["task_key", "group", "suite", "mesh", "mesh_sha256", "mesh_vertices", "mesh_faces",
               "method", "method_version", "params", "target_vertices", "repeat", "seed"]
 #: What happened: status is one of the run statuses (docs/results-format.md).
 RUN_COLUMNS = ["status", "error", "seconds", "search_seconds", "wall_seconds", "peak_rss_mb",
@@ -207,7 +210,7 @@ class RunData:
     records: object
 
 
-_TEXT_COLUMNS = {"task_key", "suite", "mesh", "mesh_sha256", "method", "method_version", "status",
+_TEXT_COLUMNS = {"task_key", "group", "suite", "mesh", "mesh_sha256", "method", "method_version", "status",
                  "error", "knob", "finished_at", "reason"}
 
 

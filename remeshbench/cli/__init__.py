@@ -8,7 +8,8 @@ import importlib
 import sys
 
 # Subcommand modules, imported lazily only when present, so the CLI grows one file at a time.
-_COMMANDS = ["remesh", "evaluate", "datasets", "methods", "run"]
+_COMMANDS = ["remesh", "evaluate", "datasets", "methods", "run", "report", "compare", "history",
+             "check_method"]
 
 
 def build_parser() -> argparse.ArgumentParser:
