@@ -24,6 +24,9 @@ Sizings (``sizing=``)
     Dunyach et al. 2013 (max |principal curvature|), the paper's "Adaptive remeshing [13]".
 an array ``(n,)``
     Target lengths per input vertex, at scale 1 (requires ``subremesh=False`` or no long edges).
+
+``smoothing=False`` (CSF sizing) takes the classes on the raw Eq. 1 field, skipping Eqs. 2-4: the
+ablation registered as method ``csf-nosmooth``.
 """
 
 from __future__ import annotations
@@ -100,14 +103,36 @@ def _prepare(vertices, faces, timings):
     return v, f, report
 
 
-def _field(core, v, f, variant, k, factors, mu, tol, max_iter, threads):
-    return core.csf_field(v, f, variant=variant, k=k, factors=list(factors), mu=mu, tol=tol,
-                          max_iter=max_iter, eta=1e-4, bins=40, threads=threads)
+def _field(core, v, f, variant, k, factors, mu, tol, max_iter, threads, smoothing=True):
+    if smoothing:
+        return core.csf_field(v, f, variant=variant, k=k, factors=list(factors), mu=mu, tol=tol,
+                              max_iter=max_iter, eta=1e-4, bins=40, threads=threads)
+    return _raw_field(core, v, f, variant, k, factors, threads)
+
+
+def _raw_field(core, v, f, variant, k, factors, threads):
+    """The field without smoothing: the classes of Eqs. 5-6 taken on the raw Eq. 1 values.
+
+    The same building blocks as the core's csf_field (the variant's Eq. 1, its mean edge l, its
+    histogram classes), minus Eqs. 2-4, so a comparison with the smoothed field isolates what the
+    smoothing contributes (method ``csf-nosmooth``). Same keys as the core's dict; ``smoothed`` is
+    a copy of ``raw``, ``trace`` is empty and ``iterations`` is 0.
+    """
+    raw = np.asarray(core.curvature_eq1(v, f, variant=variant, threads=threads), dtype=np.float64)
+    classes = dict(core.classify(raw, k=k, factors=list(factors), bins=40, variant=variant))
+    mean_edge = float(core.mean_edge_length(v, f, variant=variant))
+    field = {key: classes[key] for key in ("thresholds", "class_counts", "vertex_class", "factors",
+                                           "histogram", "base_value", "base_bin", "base_rank")}
+    field.update(raw=raw, smoothed=raw.copy(), intermediate=np.zeros(0), trace=np.zeros(0),
+                 fixed_vertices=np.zeros(0, dtype=np.int32), mean_edge=mean_edge,
+                 target_length=np.asarray(classes["factors"], dtype=np.float64) * mean_edge,
+                 iterations=0, converged=False)
+    return field
 
 
 def csf_field(vertices, faces, *, variant: str = "paper", k: int = 5,
               factors=DEFAULT_FACTORS, mu: float = 0.5, tol: float = 0.005,
-              max_iter: int = 100, threads: int | None = None) -> dict:
+              max_iter: int = 100, threads: int | None = None, smoothing: bool = True) -> dict:
     """Compute the curvature smoothed field without remeshing.
 
     Parameters
@@ -127,6 +152,10 @@ def csf_field(vertices, faces, *, variant: str = "paper", k: int = 5,
         Cap on smoothing iterations.
     threads : int, optional
         Worker threads (default: all cores). Results do not depend on it.
+    smoothing : bool
+        False skips Eqs. 2-4: the classes are taken on the raw Eq. 1 values (``smoothed`` is then
+        a copy of ``raw``, ``trace`` is empty, ``iterations`` is 0; ``mu``, ``tol`` and
+        ``max_iter`` are unused). An ablation, not the paper's method: method ``csf-nosmooth``.
 
     Returns
     -------
@@ -143,7 +172,8 @@ def csf_field(vertices, faces, *, variant: str = "paper", k: int = 5,
     timings: dict[str, float] = {}
     v, f, report = _prepare(vertices, faces, timings)
     t = time.perf_counter()
-    field = dict(_field(_core(), v, f, variant, k, factors, mu, tol, max_iter, threads or 0))
+    field = dict(_field(_core(), v, f, variant, k, factors, mu, tol, max_iter, threads or 0,
+                        smoothing=bool(smoothing)))
     timings["field"] = time.perf_counter() - t
     field["cleaning"] = report
     field["vertices"], field["faces"] = v, f
@@ -151,10 +181,10 @@ def csf_field(vertices, faces, *, variant: str = "paper", k: int = 5,
     return field
 
 
-def _sizing(core, v, f, sizing, variant, field_args, threads, info):
+def _sizing(core, v, f, sizing, variant, field_args, threads, info, smoothing=True):
     """Per-vertex target lengths at scale 1 on the (sub-remeshed) input."""
     if sizing is None or (isinstance(sizing, str) and sizing == "csf"):
-        field = _field(core, v, f, variant, *field_args, threads)
+        field = _field(core, v, f, variant, *field_args, threads, smoothing=smoothing)
         info["field"] = {key: field[key] for key in (
             "trace", "thresholds", "class_counts", "mean_edge", "base_value", "iterations",
             "converged", "fixed_vertices")}
@@ -223,7 +253,7 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
            scale=None, iterations: int = 5, k: int = 5, factors=DEFAULT_FACTORS,
            mu: float = 0.5, tol: float = 0.005, max_iter: int = 100, subremesh="auto",
            threads: int | None = None, target_tolerance: float = 0.05, max_scale_runs: int = 8,
-           target_strategy: str = "inloop"):
+           target_strategy: str = "inloop", smoothing: bool = True):
     """Adaptively isotropic remeshing guided by the curvature smoothed field.
 
     Parameters
@@ -257,6 +287,9 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
         whose scale is corrected after iterations 1 and 2 by sqrt(count / target), so the last
         iterations settle at the corrected density; fixed-scale secant runs only if it misses.
         "search": fixed-scale runs only, so the result is exactly ``remesh(scale=info["scale"])``.
+    smoothing : bool
+        CSF sizing only: False takes the classes on the raw Eq. 1 field (no Eqs. 2-4), see
+        :func:`csf_field`. The ablation behind method ``csf-nosmooth``; other sizings ignore it.
 
     Returns
     -------
@@ -299,7 +332,8 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
     core = _core()
     timings: dict[str, float] = {}
     info: dict = {"variant": variant, "sizing": sizing if isinstance(sizing, str) or sizing is None
-                  else "array", "threads": threads, "seconds": timings}
+                  else "array", "threads": threads, "smoothing": bool(smoothing),
+                  "seconds": timings}
     v, f, report = _prepare(vertices, faces, timings)
     info["cleaning"] = {key: val for key, val in report.items() if key != "vertex_map"}
 
@@ -321,7 +355,8 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
     timings["subremesh"] = time.perf_counter() - t
 
     t = time.perf_counter()
-    lengths = _sizing(core, v, f, sizing, variant, (k, factors, mu, tol, max_iter), threads, info)
+    lengths = _sizing(core, v, f, sizing, variant, (k, factors, mu, tol, max_iter), threads, info,
+                      smoothing=bool(smoothing))
     timings["sizing"] = time.perf_counter() - t
 
     t = time.perf_counter()

@@ -12,11 +12,14 @@ class _OurEngine(Method):
 
     variant = "paper"
     sizing = None
+    smoothing = True
 
     def remesh(self, vertices, faces, *, target_vertices=None) -> RemeshOutput:
         from .csf import remesh
 
         params = {"variant": self.variant, "sizing": self.sizing, **self.params}
+        if not self.smoothing:  # only passed when off, so other sizings never see the flag
+            params.setdefault("smoothing", False)
         v, f, info = remesh(vertices, faces, target_vertices=target_vertices, **params)
         return RemeshOutput(v, f, jsonable(info))
 
@@ -38,3 +41,10 @@ class IsotropicOurs(_OurEngine):
 class AdaptiveDunyach(_OurEngine):
     info = get_info("adaptive-dunyach")
     sizing = "dunyach"
+
+
+class CSFNoSmooth(_OurEngine):
+    """The paper variant's classes taken on the raw Eq. 1 field: the smoothing ablation."""
+
+    info = get_info("csf-nosmooth")
+    smoothing = False
