@@ -73,3 +73,26 @@ def assert_valid_like(vertices, faces, reference: dict) -> dict:
     for key in ("boundary_loops", "components", "euler"):
         assert s[key] == reference[key], f"{key}: {s[key]} != {reference[key]}"
     return s
+
+
+def flipped_against(reference_v, reference_f, v, f):
+    """Output faces whose normal opposes the normal of the reference face closest to their
+    centroid (exact closest points by trimesh, independent of the core's AABB tree)."""
+    import trimesh
+
+    ref = trimesh.Trimesh(reference_v, reference_f, process=False)
+    centroids = v[f].mean(1)
+    _, _, face_index = trimesh.proximity.closest_point(ref, centroids)
+    normals = np.cross(v[f][:, 1] - v[f][:, 0], v[f][:, 2] - v[f][:, 0])
+    return int((np.einsum("ij,ij->i", normals, ref.face_normals[face_index]) < 0).sum())
+
+
+def max_distance_to(reference_v, reference_f, v) -> float:
+    """Largest distance of the points ``v`` (k, 3) to the reference surface, over its bounding-box
+    diagonal (exact closest points by trimesh)."""
+    import trimesh
+
+    ref = trimesh.Trimesh(reference_v, reference_f, process=False)
+    dist = trimesh.proximity.closest_point(ref, np.asarray(v, float))[1]
+    return float(np.abs(dist).max() / np.linalg.norm(np.ptp(np.asarray(reference_v), axis=0)))
+

@@ -10,7 +10,7 @@ from remeshbench.datasets import procedural
 from remeshbench.errors import InvalidInputError, RemeshError, SolverError, TopologyError
 from remeshbench.methods.csf import csf_field, remesh
 
-from _mesh_checks import assert_valid_like, summary
+from _mesh_checks import assert_valid_like, flipped_against, summary
 
 SHARED = Path(__file__).resolve().parents[1].parent / "shared"
 
@@ -22,18 +22,6 @@ ZOO = {
     "genus3": lambda: procedural.genus3(4000, seed=1),
     "cad_cylinder": lambda: procedural.cad_cylinder(400, seed=1),
 }
-
-
-def flipped_against(reference_v, reference_f, v, f):
-    """Output faces whose normal opposes the normal of the reference face closest to their
-    centroid (exact closest points by trimesh, independent of the core's AABB tree)."""
-    import trimesh
-
-    ref = trimesh.Trimesh(reference_v, reference_f, process=False)
-    centroids = v[f].mean(1)
-    _, _, face_index = trimesh.proximity.closest_point(ref, centroids)
-    normals = np.cross(v[f][:, 1] - v[f][:, 0], v[f][:, 2] - v[f][:, 0])
-    return int((np.einsum("ij,ij->i", normals, ref.face_normals[face_index]) < 0).sum())
 
 
 @pytest.mark.parametrize("name", sorted(ZOO))
