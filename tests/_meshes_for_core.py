@@ -14,6 +14,11 @@ from remeshbench import _core
 from remeshbench.datasets import procedural
 
 
+# cpp/parallel.h: parallel_for runs serially below 2 x this many items (min_per_thread = 4096);
+# thread-count determinism tests use inputs and outputs above 2 x this, or they test nothing.
+PARALLEL_MIN_PER_THREAD = 4096
+
+
 def _arrays(v, f):
     return np.ascontiguousarray(v, dtype=np.float64), np.ascontiguousarray(f, dtype=np.int32)
 

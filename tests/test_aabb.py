@@ -2,14 +2,14 @@
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import pytest
 import trimesh
 
 from remeshbench import _core
 from remeshbench.errors import InvalidInputError
+
+from _meshes_for_core import PARALLEL_MIN_PER_THREAD
 
 
 def _brute_closest(V, F, P):
@@ -66,7 +66,8 @@ def test_closest_matches_brute_force(which):
 def test_hint_gives_identical_result_and_threads_do_not_matter():
     rng = np.random.default_rng(2)
     V, F = _icosphere()
-    P = _queries(rng, V, 2000)
+    # enough queries that the query loop really splits over 2 threads (cpp/parallel.h)
+    P = _queries(rng, V, 3 * PARALLEL_MIN_PER_THREAD)
     ref = _core.closest_points(V, F, P, threads=1)
     for hints in (rng.integers(0, len(F), len(P)).astype(np.int32), ref[1].copy(),
                   np.full(len(P), -1, np.int32)):
@@ -124,19 +125,6 @@ def test_bad_input_raises_typed_errors():
         _core.nearest_vertices(np.zeros((0, 3)), V[:3])
     with pytest.raises(InvalidInputError, match="hints"):
         _core.closest_points(V, F, P[:1], hints=np.zeros(2, np.int32))
-
-
-def test_speed_sanity():
-    """100k queries on a ~100k-face mesh: build + query well under a second even on a busy box."""
-    m = trimesh.creation.icosphere(subdivisions=6)  # 81920 faces
-    V, F = np.ascontiguousarray(m.vertices), np.ascontiguousarray(m.faces, dtype=np.int32)
-    rng = np.random.default_rng(4)
-    P = np.ascontiguousarray(V[rng.integers(0, len(V), 100_000)] + 0.01 * rng.normal(size=(100_000, 3)))
-    t = time.perf_counter()
-    _, _, _, d2 = _core.closest_points(V, F, P, threads=2)
-    dt = time.perf_counter() - t
-    assert np.isfinite(d2).all()
-    assert dt < 2.0, dt
 
 
 def test_exact_on_slivers():

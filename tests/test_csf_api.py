@@ -11,6 +11,7 @@ from remeshbench.errors import InvalidInputError, RemeshError, SolverError, Topo
 from remeshbench.methods.csf import csf_field, remesh
 
 from _mesh_checks import assert_valid_like, flipped_against, summary
+from _meshes_for_core import PARALLEL_MIN_PER_THREAD
 
 SHARED = Path(__file__).resolve().parents[1].parent / "shared"
 
@@ -52,9 +53,14 @@ def test_smaller_scale_gives_more_vertices():
 
 
 def test_identical_output_for_any_thread_count():
-    v, f = procedural.torus_knot(6000, seed=4)
-    a = remesh(v, f, target_vertices=2000, threads=1)
-    b = remesh(v, f, target_vertices=2000, threads=2)
+    # input and output both large enough that every per-vertex and per-face loop splits over
+    # 2 threads (cpp/parallel.h: 4096 items per thread); smaller meshes would run serially
+    v, f = procedural.torus_knot(20000, seed=4)
+    target = 10000
+    assert target >= 2 * PARALLEL_MIN_PER_THREAD
+    a = remesh(v, f, target_vertices=target, threads=1)
+    b = remesh(v, f, target_vertices=target, threads=2)
+    assert len(a[0]) >= 2 * PARALLEL_MIN_PER_THREAD
     assert np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1])
 
 
@@ -71,8 +77,8 @@ def test_info_reports_stages_field_and_operations():
     assert info["scale"] == 1.0 and info["scale_method"] == "given"
 
 
-def test_sizings_change_density_where_it_bends():
-    # CSF puts smaller triangles where the knot bends most; uniform does not discriminate.
+def test_every_sizing_reaches_the_target():
+    # (whether the sizings follow curvature is tests/test_adaptivity.py's job)
     v, f = procedural.torus_knot(8000, seed=0)
     for sizing in (None, "uniform", "dunyach"):
         out_v, out_f, _ = remesh(v, f, sizing=sizing, target_vertices=2000)
@@ -148,7 +154,12 @@ def test_csf_field_api_shapes():
     for key in ("raw", "smoothed", "factors", "target_length", "vertex_class"):
         assert np.asarray(field[key]).shape == (n,), key
     assert len(field["thresholds"]) == 4
-    assert np.all(np.diff(field["trace"][:5]) <= 1e-12) or field["converged"]
+    trace = np.asarray(field["trace"])
+    # the Jacobi smoothing's mean |ds| never grows on this mesh (measured: strictly decreasing
+    # over all its iterations); converged means exactly "stopped below tol"
+    assert len(trace) == field["iterations"] >= 2
+    assert np.all(np.diff(trace) < 0), trace
+    assert field["converged"] == (trace[-1] < 0.005) and field["converged"]
 
 
 @pytest.mark.skipif(not (SHARED / "data" / "hand.obj").exists(), reason="../shared absent")

@@ -59,10 +59,8 @@ def test_literal_loop_still_available_and_valid(variant):
     """initial_collapse_ratio=0 and collapse_no_worse=0 give the literal loop (slow on fans):
     it still balloons on a small cylinder, which is what the defaults avoid."""
     v, f = procedural.cad_cylinder(600)
-    try:
-        sv, sf, lit = _core_run(v, f, variant, 300, initial_collapse_ratio=0.0, collapse_no_worse=0)
-    except TypeError:
-        pytest.skip("binding does not expose initial_collapse_ratio / collapse_no_worse yet")
+    # the binding exposes both knobs: a TypeError here is a failure, not a reason to skip
+    sv, sf, lit = _core_run(v, f, variant, 300, initial_collapse_ratio=0.0, collapse_no_worse=0)
     sv, sf, new = _core_run(v, f, variant, 300)
     assert new["iterations"][0]["splits"] * 3 < lit["iterations"][0]["splits"]
     for out in (lit, new):

@@ -15,7 +15,7 @@ from remeshbench import _core
 from remeshbench.errors import InvalidInputError, TopologyError
 
 from _mesh_checks import assert_valid_like, summary
-from _meshes_for_core import (flipped_faces, grid, quality, shape, tetrahedron, tube,
+from _meshes_for_core import (PARALLEL_MIN_PER_THREAD, flipped_faces, grid, quality, shape, tetrahedron, tube,
                               two_spheres_and_a_stray_vertex, uniform_sizing)
 
 SHARED = Path(__file__).resolve().parents[1].parent / "shared"
@@ -51,10 +51,12 @@ def test_output_is_valid_and_keeps_topology(name, n, variant):
 
 
 def test_identical_output_for_one_and_two_threads():
-    v, f = shape("torus_knot", 12000)
-    s = uniform_sizing(v, f, 6000)
+    # output of ~10k vertices: the per-vertex loops split over 2 threads too (cpp/parallel.h)
+    v, f = shape("torus_knot", 20000)
+    s = uniform_sizing(v, f, 14000)  # the equilibrium density gives ~0.7 x the estimate: ~10k
     a = remesh(v, f, s, threads=1)
     b = remesh(v, f, s, threads=2)
+    assert len(a["vertices"]) >= 2 * PARALLEL_MIN_PER_THREAD, len(a["vertices"])
     np.testing.assert_array_equal(a["vertices"], b["vertices"])
     np.testing.assert_array_equal(a["faces"], b["faces"])
     np.testing.assert_array_equal(a["target_length"], b["target_length"])
