@@ -1,10 +1,23 @@
 """Speed of our CSF remesher against pymeshlab's isotropic explicit remeshing, timed in one run.
 
-    python benchmarks/bench_speed.py            # 50k -> 10k (both) and 100k -> 10k (ours)
+    python benchmarks/bench_speed.py            # 50k -> 10k (both tools) and 100k -> 10k (ours)
     python benchmarks/bench_speed.py --large    # also 1M -> 100k with peak memory (ours)
 
-Targets (docs/benchmarks.md): 50k -> 10k under 1 s and at most 0.15 x pymeshlab's time;
-100k -> 10k under 2 s; 1M -> 100k under 25 s with peak memory under 2 GB.
+Fairness rules (issue 13): both tools get the same input, a target of the same size (ours:
+``target_vertices``; pymeshlab: the equilateral edge length for that count over the same area),
+one untimed warm-up run each, then best of ``--repeat`` for each. Every row prints the output's
+vertex count, Q_avg, Q_min and the sampled Hausdorff distance (remeshbench.metrics, / bbox
+diagonal) next to the time, so a faster but worse or smaller result shows as such.
+
+Two comparisons, and which target refers to which:
+- "equal iterations": pymeshlab at 5 iterations, ours at 5 (our default). No target; reported
+  because it is the like-for-like loop count.
+- "defaults": pymeshlab at its default 10 iterations, ours at its default 5. The target
+  "ours <= 0.15 x pymeshlab" (docs/benchmarks.md) refers to THIS comparison, as does the spec's
+  speed table (pymeshlab, 50k knot, 10 iterations).
+Absolute targets: 50k -> 10k under 1 s (ours, default threads); 100k -> 10k under 2 s; 1M -> 100k
+under 25 s with peak memory under 2 GB. pymeshlab runs on one thread; ours uses all cores unless
+``threads=1`` (also printed, the paper's "Ours" vs "Ours-P").
 """
 
 from __future__ import annotations
@@ -16,18 +29,20 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import best_of, environment_line, isotropic_edge_for, quality  # noqa: E402
+from _common import best_of, environment_line, isotropic_edge_for  # noqa: E402
 
 from remeshbench.datasets import procedural  # noqa: E402
 from remeshbench.methods.csf import remesh  # noqa: E402
 
-
-def ours(v, f, target, variant="paper"):
-    out_v, out_f, info = remesh(v, f, variant=variant, target_vertices=target)
-    return out_v, out_f, info
+RATIO_TARGET = 0.15  # ours / pymeshlab, "defaults" comparison (module docstring)
 
 
-def meshlab(v, f, target, iterations=10):
+def ours(v, f, target, **kw):
+    out_v, out_f, _ = remesh(v, f, target_vertices=target, **kw)
+    return out_v, out_f
+
+
+def meshlab(v, f, target, iterations):
     import pymeshlab
 
     ms = pymeshlab.MeshSet()
@@ -38,55 +53,81 @@ def meshlab(v, f, target, iterations=10):
     return m.vertex_matrix(), m.face_matrix()
 
 
+def timed(fn, repeat):
+    """One untimed warm-up, then best of ``repeat`` (same rule for every tool)."""
+    fn()
+    return best_of(fn, repeat)
+
+
+def describe(v, f, out, seconds):
+    """One row: time, vertex count, Q_avg, Q_min, Hd / diagonal, validity of the output."""
+    from remeshbench.metrics import evaluate
+
+    row = evaluate((v, f), out)
+    valid = (row["edge_manifold"] and row["vertex_manifold"] and row["euler_kept"]
+             and row["duplicate_faces"] == 0 and row["degenerate_faces"] == 0)
+    return (f"{seconds:7.3f} s  {len(out[0]):>6} v  Q_avg {row['Q_avg']:.3f}  Q_min "
+            f"{row['Q_min']:.3f}  Hd {row['Hd']:.5f}  valid {'yes' if valid else 'NO'}")
+
+
 def _large_child(n_in: int, n_out: int) -> None:
     """Runs in a fresh process so its peak RSS is the remesher's alone (plus the input)."""
     from _common import peak_rss_mb
 
     v, f = procedural.torus_knot(n_in)
     base = peak_rss_mb()
-    seconds, (out_v, out_f, info) = best_of(lambda: ours(v, f, n_out), 1)
+    seconds, (out_v, _) = best_of(lambda: ours(v, f, n_out), 1)
     print(json.dumps({"seconds": seconds, "vertices": len(out_v), "peak_rss_mb": peak_rss_mb(),
-                      "rss_before_mb": base, "runs": len(info["scale_search"])}))
+                      "rss_before_mb": base}))
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--large", action="store_true", help="also 1M -> 100k (about a minute)")
-    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--repeat", type=int, default=5, help="best of N after one warm-up")
     parser.add_argument("--child", nargs=2, type=int, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.child:
         _large_child(*args.child)
         return
     print(environment_line())
+    print(f"best of {args.repeat} after one warm-up run, each tool")
     v, f = procedural.torus_knot(50000)
-    t_ours, (ov, of, info) = best_of(lambda: ours(v, f, 10000), args.repeat)
-    q_ours = quality(ov, of)
-    print(f"ours (paper)  {len(v)} -> {len(ov)} vertices: {t_ours:.3f} s  "
-          f"Q_avg {q_ours[0]:.3f} Q_min {q_ours[1]:.3f}  ({len(info['scale_search'])} scale runs)")
+    n = 10000
+    t_ours, out = timed(lambda: ours(v, f, n), args.repeat)
+    print(f"50k knot -> {n}")
+    print(f"  ours, 5 iterations (default), all cores   {describe(v, f, out, t_ours)}")
+    t1, out1 = timed(lambda: ours(v, f, n, threads=1), args.repeat)
+    print(f"  ours, 5 iterations (default), 1 thread    {describe(v, f, out1, t1)}")
     try:
-        t_ml, (mv, mf) = best_of(lambda: meshlab(v, f, 10000), args.repeat)  # same rule as ours
+        import pymeshlab  # noqa: F401
     except ImportError:
-        print("pymeshlab not installed: no ratio")
+        print("  pymeshlab not installed: no ratio")
     else:
-        q_ml = quality(mv, mf)
-        print(f"pymeshlab     {len(v)} -> {len(mv)} vertices: {t_ml:.3f} s  "
-              f"Q_avg {q_ml[0]:.3f} Q_min {q_ml[1]:.3f}  (isotropic explicit, 10 iterations)")
-        ratio = t_ours / t_ml
-        print(f"ratio ours / pymeshlab = {ratio:.3f}  (target <= 0.15: "
-              f"{'met' if ratio <= 0.15 else 'NOT met'}); 50k -> 10k under 1 s: "
-              f"{'met' if t_ours < 1 else 'NOT met'}")
+        t5, m5 = timed(lambda: meshlab(v, f, n, 5), args.repeat)
+        print(f"  pymeshlab, 5 iterations                   {describe(v, f, m5, t5)}")
+        t10, m10 = timed(lambda: meshlab(v, f, n, 10), args.repeat)
+        print(f"  pymeshlab, 10 iterations (default)        {describe(v, f, m10, t10)}")
+        print(f"  equal iterations (5 / 5): ours / pymeshlab = {t_ours / t5:.3f} "
+              f"(1 thread: {t1 / t5:.3f}); no target")
+        ratio = t_ours / t10
+        print(f"  defaults (ours 5 / pymeshlab 10): ours / pymeshlab = {ratio:.3f} "
+              f"(1 thread: {t1 / t10:.3f}); target <= {RATIO_TARGET} (all cores): "
+              f"{'met' if ratio <= RATIO_TARGET else 'NOT met'}")
+    print(f"  50k -> 10k under 1 s: {'met' if t_ours < 1 else 'NOT met'}")
     v, f = procedural.torus_knot(100000)
-    t100, (ov, _, _) = best_of(lambda: ours(v, f, 10000), args.repeat)
-    print(f"ours (paper)  {len(v)} -> {len(ov)} vertices: {t100:.3f} s  (target < 2 s: "
-          f"{'met' if t100 < 2 else 'NOT met'})")
+    t100, out = timed(lambda: ours(v, f, n), args.repeat)
+    print(f"100k knot -> {n}")
+    print(f"  ours, default                             {describe(v, f, out, t100)}")
+    print(f"  under 2 s: {'met' if t100 < 2 else 'NOT met'}")
     if args.large:
-        out = subprocess.run([sys.executable, __file__, "--child", "1000000", "100000"],
+        res = subprocess.run([sys.executable, __file__, "--child", "1000000", "100000"],
                              capture_output=True, text=True, check=True).stdout
-        r = json.loads(out.strip().splitlines()[-1])
-        print(f"ours (paper)  1000000 -> {r['vertices']} vertices: {r['seconds']:.2f} s, peak RSS "
-              f"{r['peak_rss_mb']:.0f} MB (input alone {r['rss_before_mb']:.0f} MB)  (targets < 25 s, "
-              f"< 2048 MB: {'met' if r['seconds'] < 25 and r['peak_rss_mb'] < 2048 else 'NOT met'})")
+        r = json.loads(res.strip().splitlines()[-1])
+        print(f"1M knot -> 100k (one run, fresh process): {r['seconds']:.2f} s, {r['vertices']} v, "
+              f"peak RSS {r['peak_rss_mb']:.0f} MB (input alone {r['rss_before_mb']:.0f} MB); "
+              f"targets < 25 s, < 2048 MB: "
+              f"{'met' if r['seconds'] < 25 and r['peak_rss_mb'] < 2048 else 'NOT met'}")
 
 
 if __name__ == "__main__":

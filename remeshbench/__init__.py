@@ -3,11 +3,15 @@
 Subpackages (imported lazily, so that a missing optional dependency never breaks ``import
 remeshbench``):
 
-- :mod:`remeshbench.methods` -- our CSF remesher and adapters for competitors;
+- :mod:`remeshbench.methods` -- one interface to every remesher: our CSF engine (variants
+  ``paper`` and ``authors-code``; uniform, Dunyach and no-smoothing sizings) and adapters for
+  third-party remeshers, each listed by ``remeshbench methods`` with whether it is installed here
+  (one that is not runs as ``unavailable``, never with invented numbers);
 - :mod:`remeshbench.metrics` -- distances, triangle quality, curvature sensitivity, validity, cost;
 - :mod:`remeshbench.datasets` -- built-in and procedural meshes, loaders for user collections;
-- :mod:`remeshbench.bench` -- runner, isolation, result store, comparisons;
-- :mod:`remeshbench.reports` -- the paper's tables and figures.
+- :mod:`remeshbench.bench` -- runner, process isolation, result store;
+- :mod:`remeshbench.reports` -- tables and figures from a run directory (the paper's Tables 1-5
+  and Figures 12, 13, 15, 16: see :func:`remeshbench.reports.write_report`).
 """
 
 from __future__ import annotations
