@@ -2,7 +2,12 @@
 50k (cells where the output exceeds the input are skipped, as in the paper), side by side with
 the paper's times. Also prints time per input vertex to show linear growth.
 
-    python benchmarks/bench_table5.py [--variant paper|authors-code]
+    python benchmarks/bench_table5.py [--variant paper|authors-code] [--cad]
+
+``--cad`` adds the CAD-like inputs of docs/remesher.md ("Dense fans": fan caps, long slivers),
+which cost more per vertex: cad_cylinder(12000) -> 6k, cad_box(10000) -> 5k, cad_gear(20000) -> 10k.
+One run per cell (after one warm-up run on the first input), wall time of the call alone with the
+scale search included.
 """
 
 from __future__ import annotations
@@ -20,6 +25,7 @@ from remeshbench.methods.csf import remesh  # noqa: E402
 
 INPUTS = [5000, 10000, 50000, 100000]
 OUTPUTS = [1000, 5000, 10000, 50000]
+CAD = [("cad_cylinder", 12000, 6000), ("cad_box", 10000, 5000), ("cad_gear", 20000, 10000)]
 PAPER_TABLES = Path(__file__).resolve().parents[1].parent / "shared" / "paper" / "tables.csv"
 
 
@@ -38,10 +44,13 @@ def paper_times() -> dict:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--variant", default="paper", choices=["paper", "authors-code"])
+    parser.add_argument("--cad", action="store_true", help="also the CAD-like inputs")
     args = parser.parse_args()
     print(environment_line())
     paper = paper_times()
     print("input -> output: ours seconds (vertices)  [paper]")
+    warm = procedural.torus_knot(INPUTS[0])
+    remesh(*warm, variant=args.variant, target_vertices=OUTPUTS[0])  # untimed warm-up
     for n_in in INPUTS:
         v, f = procedural.torus_knot(n_in)
         for n_out in OUTPUTS:
@@ -52,6 +61,15 @@ def main() -> None:
             ref = paper.get(f"in{n_in}_out{n_out}", "")
             print(f"{n_in:>7} -> {n_out:>6}: {seconds:7.3f} s ({len(ov)})  [{ref}]"
                   f"   {1e6 * seconds / n_in:.2f} us/input vertex")
+
+
+    if args.cad:
+        for name, n_in, n_out in CAD:
+            v, f = procedural.make(name, n_in)
+            seconds, (ov, of, _) = best_of(
+                lambda: remesh(v, f, variant=args.variant, target_vertices=n_out), 1)
+            print(f"{name}({n_in}) -> {n_out}: {seconds:7.3f} s ({len(ov)})   "
+                  f"{1e6 * seconds / len(v):.2f} us/input vertex")
 
 
 if __name__ == "__main__":

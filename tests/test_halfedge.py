@@ -84,6 +84,49 @@ def test_tetrahedron_cannot_collapse_and_boundary_cannot_flip():
         g.flip(10_000)
 
 
+def _ring_torus(rings=3, around=3):
+    """Closed torus of ``rings`` rings of ``around`` vertices (triangular cross-section at 3):
+    each ring is a cycle of edges bounding no face."""
+    v = [[(2 + np.cos(2 * np.pi * j / around)) * np.cos(2 * np.pi * i / rings),
+          (2 + np.cos(2 * np.pi * j / around)) * np.sin(2 * np.pi * i / rings),
+          np.sin(2 * np.pi * j / around)] for i in range(rings) for j in range(around)]
+    f = []
+    for i in range(rings):
+        for j in range(around):
+            a, b = i * around + j, i * around + (j + 1) % around
+            c, d = ((i + 1) % rings) * around + j, ((i + 1) % rings) * around + (j + 1) % around
+            f += [[a, c, d], [a, d, b]]
+    return np.array(v, float), np.array(f, dtype=np.int32)
+
+
+def _link_ok(f, a, b):
+    """Independent link condition: the common neighbours of a and b are exactly the opposite
+    vertices of the faces on edge ab."""
+    nb = {}
+    for t in f:
+        for k in range(3):
+            nb.setdefault(t[k], set()).update((t[(k + 1) % 3], t[(k + 2) % 3]))
+    opposite = {x for t in f if a in t and b in t for x in t if x not in (a, b)}
+    return nb[a] & nb[b] == opposite
+
+
+@pytest.mark.parametrize("mesh", ["ring_torus", "torus", "icosphere"])
+def test_collapse_respects_the_link_condition(mesh):
+    v, f = _ring_torus() if mesh == "ring_torus" else MESHES[mesh]
+    m = _core.HalfedgeMesh(v, f)
+    refused = 0
+    for e in range(m.edges_capacity()):
+        a, b = m.edge_vertices(e)
+        if not _link_ok(f, a, b):
+            refused += 1
+            assert not m.collapse_ok(2 * e) and not m.collapse_ok(2 * e + 1), (a, b)
+    if mesh == "ring_torus":
+        # with 3 rings each vertex neighbours 6 of the other 8 and all 27 edges fail the link
+        # condition (the ring 3-cycles most plainly); valence 6 everywhere, so no other rule
+        # of collapse_ok refuses them
+        assert refused == m.n_edges() == 27
+
+
 def test_single_triangle_and_triangle_hole_stay():
     v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], float)
     m = _core.HalfedgeMesh(v, faces([0, 1, 2]))

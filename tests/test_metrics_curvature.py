@@ -50,7 +50,8 @@ def test_eq1_is_zero_on_a_plane_and_matches_neighbour_angles_on_a_sphere():
     expect = np.zeros(len(sv))
     np.maximum.at(expect, edges[:, 0], ang)
     np.maximum.at(expect, edges[:, 1], ang)
-    assert np.allclose(s, expect, rtol=0.1)  # vertex normals of a sphere are nearly radial
+    # vertex normals of an icosphere are nearly radial: measured max relative error 0.060
+    assert np.allclose(s, expect, rtol=0.07, atol=0)
 
 
 def test_eq1_on_an_octahedron_is_a_right_angle():

@@ -52,9 +52,11 @@ def test_scaled_sphere_gives_epsilon_times_radius():
     r, eps = 2.0, 0.01
     v, f = _sphere(4, r)
     row = distances(Surface(v, f), Surface(v * (1 + eps), f), samples=20000)
-    assert row["Hd_abs"] == pytest.approx(eps * r, rel=2e-3)
-    assert row["Hd_vertex_abs"] == pytest.approx(eps * r, rel=1e-6)  # vertex above vertex
-    assert row["Md_abs"] == pytest.approx(eps * r, rel=2e-2)
+    # Hd includes the vertices, each exactly eps * r above its original: measured rel 1e-14
+    assert row["Hd_abs"] == pytest.approx(eps * r, rel=1e-9)
+    assert row["Hd_vertex_abs"] == pytest.approx(eps * r, rel=1e-9)  # vertex above vertex
+    # face interiors of the scaled sphere sit slightly closer than eps * r: measured rel 9.7e-4
+    assert row["Md_abs"] == pytest.approx(eps * r, rel=2e-3)
     diag = np.linalg.norm(v.max(0) - v.min(0))
     assert row["Hd"] == pytest.approx(row["Hd_abs"] / diag)
 
@@ -102,8 +104,10 @@ def test_sampled_values_are_stable_to_three_digits():
     w = v * (1 + 0.002 * np.sin(7 * v[:, :1]))  # a wavy remesh
     a = distances(Surface(v, f), Surface(w, f), seed=0)
     b = distances(Surface(v, f), Surface(w, f), seed=1)
-    assert a["Md"] == pytest.approx(b["Md"], rel=5e-3)
-    assert a["Hd"] == pytest.approx(b["Hd"], rel=5e-3)
+    # measured over seed pairs (0,1), (2,3), (4,5): Md differs by <= 4.7e-4 relative; Hd by 0
+    # (its refinement grid finds the same maximum whatever the seed)
+    assert a["Md"] == pytest.approx(b["Md"], rel=2e-3)
+    assert a["Hd"] == pytest.approx(b["Hd"], rel=1e-6)
 
 
 def test_evaluate_headline_is_sampled():
