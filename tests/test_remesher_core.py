@@ -122,6 +122,20 @@ def test_paper_variant_moves_vertices_onto_the_input_surface():
     assert np.sqrt(d2.max()) < 1e-9
 
 
+def test_obtuse_flip_rule_refuses_flips():
+    # The paper's rule (refuse a flip that creates an obtuse angle) has no fingerprint in the
+    # output quality: measured with the CSF sizing at scale 1, turning it OFF raises Q_avg
+    # (sphere 0.8746 -> 0.8799, torus knot 0.8646 -> 0.8689, genus3 0.8768 -> 0.8819) and lowers
+    # the share of obtuse faces (sphere 0.0186 -> 0.0152). What it does visibly is refuse flips:
+    # sphere(5000) 1526 flips with the rule, 4154 without (ratio 0.37; knot 0.33).
+    v, f = shape("sphere", 5000)
+    lengths = np.asarray(_core.csf_field(v, f)["target_length"])
+    flips = {rule: sum(it["flips"] for it in remesh(v, f, lengths,
+                                                     reject_obtuse_flips=rule)["iterations"])
+             for rule in (True, False)}
+    assert flips[True] < 0.6 * flips[False], flips
+
+
 def test_parameters_resolve_per_variant():
     v, f = grid(6)
     s = np.ones(len(v))
