@@ -63,6 +63,19 @@ def test_default_remesh_meets_the_quality_bar(name):
     assert info["scale"] == 1.0 and len(info["iterations"]) == 5 and info["variant"] == "paper"
 
 
+def test_default_sizing_on_the_50k_knot_to_10k():
+    # the benchmark case (issue 13: "on the 50k knot the default gives Q_avg 0.854, Q_min 0.483"):
+    # defaults plus a target. Measured: 9,913 vertices, Q_min 0.4827, Q_avg 0.8540 (1 iteration:
+    # Q_min 0.5048, Q_avg 0.8491). Q_min sits below the 0.5 of the smaller shapes at scale 1.
+    v, f = procedural.torus_knot(50000)
+    out_v, out_f, _ = remesh(v, f, target_vertices=10000)
+    q = quality(out_v, out_f)
+    assert abs(len(out_v) - 10000) <= 500
+    assert q.min() >= 0.475, q.min()
+    assert q.mean() >= 0.851, q.mean()
+    assert_valid_like(out_v, out_f, summary(v, f))
+
+
 def test_default_iteration_count():
     # 5, the authors' code's count (the paper gives none); documented in docs/csf-method.md
     assert inspect.signature(remesh).parameters["iterations"].default == 5
