@@ -44,8 +44,15 @@ def environment_line() -> str:
         commit = "unknown"
     from remeshbench import __version__
 
+    import os
+
+    try:  # the machine is often shared: say how busy it was when the timings were taken
+        load = "load average %.1f / %.1f / %.1f (1 / 5 / 15 min)" % os.getloadavg()
+    except OSError:
+        load = "load average unknown"
     return (f"remeshbench {__version__} (git {commit}), Python {platform.python_version()}, "
-            f"{platform.machine()}, {__import__('os').cpu_count()} cores")
+            f"{platform.machine()}, {os.cpu_count()} cores, {load}, "
+            f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}")
 
 
 def quality(vertices, faces):

@@ -57,6 +57,10 @@ def main(argv=None) -> int:
     from remeshbench.metrics.quality import quality
     from remeshbench.metrics.validity import validity
 
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from _common import environment_line
+
+    print(environment_line())
     original, remesh = _meshes(args.original, args.remesh)
     print(f"original {len(original[0])} vertices {len(original[1])} faces; "
           f"remesh {len(remesh[0])} vertices {len(remesh[1])} faces; samples {DEFAULT_SAMPLES}")

@@ -330,9 +330,12 @@ def test_authors_code_reproduces_reference_dumps():
         pytest.skip("shared reference data not available")
     V, F = load_obj(SHARED / "data" / "hand.obj")
     r = _core.csf_field(V, F, variant="authors-code")
-    np.testing.assert_allclose(r["raw"], np.loadtxt(ref / "hand_rawN.txt"), rtol=0, atol=1e-5)
-    np.testing.assert_allclose(r["intermediate"], np.loadtxt(ref / "hand_HN.txt"), rtol=0, atol=1e-5)
-    np.testing.assert_allclose(r["smoothed"], np.loadtxt(ref / "hand_curv.txt"), rtol=0, atol=1e-5)
+    # the spec allows ~1e-5 (that code computes in single precision); ours rounds the coordinates
+    # to float the same way and matches far closer: measured max 2.2e-11 / 5.8e-12 / 1.6e-12
+    # (benchmarks/bench_authors_code.py), so 1e-9 leaves room for the dumps' printed digits only
+    np.testing.assert_allclose(r["raw"], np.loadtxt(ref / "hand_rawN.txt"), rtol=0, atol=1e-9)
+    np.testing.assert_allclose(r["intermediate"], np.loadtxt(ref / "hand_HN.txt"), rtol=0, atol=1e-9)
+    np.testing.assert_allclose(r["smoothed"], np.loadtxt(ref / "hand_curv.txt"), rtol=0, atol=1e-9)
 
     lines = (ref / "hand_sizing.txt").read_text().split("\n")
     header = {}
