@@ -10,6 +10,14 @@ import time
 
 import numpy as np
 
+# A work tree with a built core (./scripts/dev-build.sh) benchmarks its own code; otherwise the
+# installed package runs (a clean clone's source tree holds no compiled core).
+_ROOT = __import__("pathlib").Path(__file__).resolve().parents[1]
+if any((_ROOT / "remeshbench").glob("_core*.so")):
+    import sys
+
+    sys.path.insert(0, str(_ROOT))
+
 
 def surface_area(vertices, faces) -> float:
     tri = vertices[faces]

@@ -34,22 +34,6 @@ DEFAULT_SHARED = Path(__file__).resolve().parents[1].parent / "shared"
 RELEASED_VERTICES = 21605  # the released code's output on hand.obj at scale 1 (docs)
 
 
-def read_sizing_dump(path: Path):
-    """hand_sizing.txt: 4 header lines (key value pairs; ``li`` thresholds), the 40 bin counts,
-    then one target length per vertex. Returns (header dict, bins (40,), sizes (n,))."""
-    lines = path.read_text().split("\n")
-    header = {}
-    for line in lines[:4]:
-        tok = line.split()
-        if tok[0] == "li":
-            header["li"] = [float(x) for x in tok[1:]]
-        else:
-            header.update({tok[i]: float(tok[i + 1]) for i in range(0, len(tok), 2)})
-    bins = np.array([int(x) for x in lines[4].split()])
-    sizes = np.array([float(x) for x in lines[5:] if x.strip()])
-    return header, bins, sizes
-
-
 def _mesh_row(v, f, reference):
     from remeshbench.metrics import evaluate
 
@@ -72,6 +56,7 @@ def main() -> int:
         return 2
 
     from remeshbench.io import read_mesh
+    from remeshbench.methods.authors_dumps import read_sizing_dump
     from remeshbench.methods.csf import csf_field, remesh
 
     print(environment_line())

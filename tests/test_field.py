@@ -337,16 +337,9 @@ def test_authors_code_reproduces_reference_dumps():
     np.testing.assert_allclose(r["intermediate"], np.loadtxt(ref / "hand_HN.txt"), rtol=0, atol=1e-9)
     np.testing.assert_allclose(r["smoothed"], np.loadtxt(ref / "hand_curv.txt"), rtol=0, atol=1e-9)
 
-    lines = (ref / "hand_sizing.txt").read_text().split("\n")
-    header = {}
-    for line in lines[:4]:
-        tok = line.split()
-        if tok[0] == "li":
-            header["li"] = [float(x) for x in tok[1:]]
-        else:
-            header.update({tok[i]: float(tok[i + 1]) for i in range(0, len(tok), 2)})
-    bins = np.array([int(x) for x in lines[4].split()])
-    sizes = np.array([float(x) for x in lines[5:] if x.strip()])
+    from remeshbench.methods.authors_dumps import read_sizing_dump
+
+    header, bins, sizes = read_sizing_dump(ref / "hand_sizing.txt")
     assert len(sizes) == header["N"] == len(V)
     assert np.isclose(r["mean_edge"], header["L_ave"], rtol=0, atol=1e-15)
     assert np.isclose(r["smoothed"].min(), header["min"], atol=1e-9)
