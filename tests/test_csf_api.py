@@ -33,7 +33,8 @@ def test_output_is_valid_and_keeps_topology(name, variant):
     out_v, out_f, info = remesh(v, f, variant=variant, target_vertices=1500)
     assert_valid_like(out_v, out_f, ref)
     if variant == "paper":  # the released code never projects, so it may drift; ours may not
-        assert flipped_against(v, f, out_v, out_f) <= 0.002 * len(out_f)
+        # measured 0 flipped faces on every shape of the zoo (was: <= 0.2 % allowed)
+        assert flipped_against(v, f, out_v, out_f) == 0
     if name == "cad_cylinder":  # its side slivers are 2x longer than the mean edge
         assert info["subremesh"]["ran"] and info["subremesh"]["inserted_vertices"] > 0
 

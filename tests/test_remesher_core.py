@@ -229,7 +229,7 @@ def test_authors_code_variant_matches_the_released_code_vertex_count():
     """At scale 1 the released code gives 21,605 vertices on hand.obj (shared docs/csf-method.md)."""
     v, f, lengths = _hand_with_authors_sizing()
     out = remesh(v, f, lengths, variant="authors-code")
-    assert abs(len(out["vertices"]) - 21605) < 0.05 * 21605
+    assert abs(len(out["vertices"]) - 21605) < 0.02 * 21605  # measured 21,874 (+1.2 %)
     assert_valid_like(out["vertices"], out["faces"], summary(v, f))
 
 

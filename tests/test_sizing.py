@@ -41,7 +41,9 @@ def test_dunyach_on_sphere_follows_the_formula():
     V, F = sphere(r)
     e = 0.001
     h = _core.dunyach_sizing(V, F, e, 1e-6, 1e6, 1, 1)
-    np.testing.assert_allclose(h, np.sqrt(6 * e * r - 3 * e * e), rtol=0.02)
+    # the discrete max |principal curvature| of an icosphere(4) is 1/r to a few 1e-6 (measured
+    # max relative error of h 2.9e-6), so 2e-5 still fails any formula slip
+    np.testing.assert_allclose(h, np.sqrt(6 * e * r - 3 * e * e), rtol=2e-5)
     # e >= 1/kappa: the formula is continued by sqrt(3) e, exactly
     big = _core.dunyach_sizing(V, F, 3.0, 1e-6, 1e6, 1, 1)
     np.testing.assert_allclose(big, np.sqrt(3) * 3.0, rtol=1e-12)
@@ -79,7 +81,7 @@ def test_defaults_and_determinism():
     l = mean_edge(V, F)
     e = 0.001 * diag
     want = np.clip(np.sqrt(6 * e * 1.0 - 3 * e * e), 0.1 * l, 10 * l)
-    np.testing.assert_allclose(a, want, rtol=0.02)
+    np.testing.assert_allclose(a, want, rtol=1e-5)  # measured max relative error 7.3e-7
     assert np.array_equal(_core.max_abs_curvature(V, F, 1), _core.max_abs_curvature(V, F, 2))
 
 
