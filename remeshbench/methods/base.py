@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["MethodInfo", "Method", "RemeshOutput"]
+__all__ = ["MethodInfo", "Method", "RemeshOutput", "Competitor"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -36,6 +36,20 @@ class MethodInfo:
         The pip extra that installs it (``pip install remeshbench[extra]``).
     adaptive : bool
         Whether the method adapts its sizing to curvature.
+    knob : str or None
+        The parameter searched to reach the asked size (e.g. ``"targetlen"``), see
+        :mod:`remeshbench.methods.size_search`; None when the method takes the vertex count
+        directly (exact-count methods and ours, which search internally).
+    distribution : str or None
+        The installed distribution whose version is reported as ``method_version``
+        (None: remeshbench itself).
+    install : str or None
+        The exact command that installs what the method needs (shown when it is unavailable).
+    unavailable : str or None
+        A static reason why the method can never run here (it is listed so that its paper values
+        still show, e.g. ``delaunay-gpu``).
+    reference : str or None
+        What the method is in the literature (paper reference, e.g. ``"[28]"`` of the CSF paper).
     """
 
     name: str
@@ -46,6 +60,17 @@ class MethodInfo:
     requires: tuple[str, ...] = ()
     extra: str | None = None
     adaptive: bool = False
+    knob: str | None = None
+    distribution: str | None = None
+    install: str | None = None
+    unavailable: str | None = None
+    reference: str | None = None
+
+    def install_command(self) -> str:
+        """The exact command that installs the method's requirements ("" if built in)."""
+        if self.install:
+            return self.install
+        return f'pip install "remeshbench[{self.extra}]"' if self.extra else ""
 
 
 @dataclasses.dataclass
@@ -75,13 +100,51 @@ class Method:
 
     @classmethod
     def version(cls) -> str:
-        """Version string of what actually runs (package version of the wrapped library)."""
+        """Version string of what actually runs: the version of ``info.distribution`` (the
+        wrapped library), or remeshbench's own for our methods."""
+        info = getattr(cls, "info", None)
+        distribution = getattr(info, "distribution", None)
+        if distribution:
+            from ._tools import distribution_version
+
+            return distribution_version(distribution)
         from .. import __version__
 
         return __version__
+
+    @classmethod
+    def available(cls) -> tuple[bool, str]:
+        """Cheap check that the method can run here beyond its importable modules (e.g. that a
+        bundled binary is present); ``(True, "")`` or ``(False, why)``."""
+        return True, ""
 
     def remesh(self, vertices: np.ndarray, faces: np.ndarray, *,
                target_vertices: int | None = None) -> RemeshOutput:
         """Remesh ``(vertices (n, 3) float64, faces (m, 3) int64)`` towards
         ``target_vertices`` vertices (the method's own default size when None)."""
         raise NotImplementedError
+
+
+class Competitor(Method):
+    """Base of the third-party adapters: parameters checked against :attr:`defaults`.
+
+    ``defaults`` maps every parameter the adapter accepts to its default; an unknown name is an
+    :class:`~remeshbench.errors.InvalidInputError` (a typo must not silently run the default).
+    """
+
+    defaults: dict[str, Any] = {}
+
+    def __init__(self, **params):
+        unknown = sorted(set(params) - set(self.defaults) - {"max_tries"})
+        if unknown:
+            from ..errors import InvalidInputError
+
+            raise InvalidInputError(
+                f"{type(self).__name__}: unknown parameter(s) {', '.join(unknown)}; accepted: "
+                f"{', '.join(sorted(self.defaults)) or 'none'}")
+        super().__init__(**params)
+
+    def param(self, name: str):
+        """The parameter's value, or its default."""
+        value = self.params.get(name)
+        return self.defaults[name] if value is None else value

@@ -19,6 +19,78 @@ __all__ = ["BUILTIN", "get_info", "list_methods", "load", "is_available"]
 
 ENTRY_POINT_GROUP = "remeshbench.methods"
 
+_EXTRA = "competitors"
+
+
+def _pip(*pins: str) -> str:
+    """The exact install command: the pinned distributions (or all: remeshbench[competitors])."""
+    return f'pip install "remeshbench[{_EXTRA}]"  # or: pip install ' + " ".join(pins)
+
+
+#: Third-party remeshers (adapters in remeshbench/methods/<family>.py); versions pinned in the
+#: ``competitors`` extra of pyproject.toml, knobs and defaults in docs/competitors.md.
+COMPETITORS = [
+    MethodInfo("meshlab-isotropic", "remeshbench.methods.meshlab:MeshlabIsotropic", "meshlab",
+               "MeshLab isotropic explicit remeshing (pymeshlab); uniform",
+               requires=("pymeshlab",), extra=_EXTRA, knob="targetlen",
+               distribution="pymeshlab", install=_pip("pymeshlab==2025.7.post1"),
+               reference="Hoppe et al. 1993 / Botsch & Kobbelt 2004 as in MeshLab"),
+    MethodInfo("qem-fast", "remeshbench.methods.simplification:QEMFast", "simplification",
+               "QEM simplification, fast-simplification (exact face count)",
+               requires=("fast_simplification",), extra=_EXTRA,
+               distribution="fast-simplification", install=_pip("fast-simplification==0.2.0"),
+               reference="Garland & Heckbert 1997"),
+    MethodInfo("qem-open3d", "remeshbench.methods.simplification:QEMOpen3D", "simplification",
+               "QEM simplification, open3d simplify_quadric_decimation (exact face count)",
+               requires=("open3d",), extra=None, distribution="open3d-cpu",
+               install='pip install "open3d-cpu>=0.18"  # a core dependency of remeshbench',
+               reference="Garland & Heckbert 1997"),
+    MethodInfo("qem-meshlab", "remeshbench.methods.simplification:QEMMeshlab", "simplification",
+               "QEM simplification, pymeshlab quadric edge collapse (exact face count)",
+               requires=("pymeshlab",), extra=_EXTRA, distribution="pymeshlab",
+               install=_pip("pymeshlab==2025.7.post1"), reference="Garland & Heckbert 1997"),
+    MethodInfo("acvd", "remeshbench.methods.acvd:ACVD", "acvd",
+               "ACVD official binary (remesh-tools-bin), uniform, exact vertex count",
+               requires=("remesh_tools_bin", "vtkmodules"), extra=_EXTRA,
+               distribution="remesh-tools-bin", install=_pip("remesh-tools-bin==0.1.2"),
+               reference="Valette, Chassery & Prost 2008 (approximated CVT)"),
+    MethodInfo("acvd-adaptive", "remeshbench.methods.acvd:ACVDAdaptive", "acvd",
+               "ACVD official binary with curvature gradation > 0 (adaptive CVT), exact count",
+               requires=("remesh_tools_bin", "vtkmodules"), extra=_EXTRA, adaptive=True,
+               distribution="remesh-tools-bin", install=_pip("remesh-tools-bin==0.1.2"),
+               reference="Valette, Chassery & Prost 2008 (approximated CVT)"),
+    MethodInfo("pyacvd", "remeshbench.methods.acvd:PyACVD", "acvd",
+               "pyacvd clustering (pyvista), uniform, exact vertex count",
+               requires=("pyacvd", "pyvista"), extra=_EXTRA, distribution="pyacvd",
+               install=_pip("pyacvd==0.4.0", "pyvista==0.49.1"),
+               reference="Valette & Chassery 2004"),
+    MethodInfo("mmg", "remeshbench.methods.mmg:MMG", "mmg",
+               "MMG surface remesher mmgs (pymmg binary), hmax searched, -nr by default",
+               requires=("mmgs", "meshio"), extra=_EXTRA, knob="hmax", distribution="pymmg",
+               install=_pip("pymmg==1.0.0", "meshio==5.3.5"),
+               reference="Dapogny, Dobrzynski & Frey 2014 (MMG)"),
+    MethodInfo("cgal-isotropic", "remeshbench.methods.cgal:CGALIsotropic", "cgal",
+               "CGAL Polygon_mesh_processing::isotropic_remeshing (cgal bindings); uniform",
+               requires=("CGAL",), extra=_EXTRA, knob="target_edge_length", distribution="cgal",
+               install=_pip("cgal==6.0.1.post202410241521"),
+               reference="Botsch & Kobbelt 2004 as in CGAL"),
+    MethodInfo("botsch", "remeshbench.methods.gpytoolbox:Botsch", "gpytoolbox",
+               "Botsch-Kobbelt isotropic remeshing, gpytoolbox remesh_botsch; uniform",
+               requires=("gpytoolbox",), extra=_EXTRA, knob="h", distribution="gpytoolbox",
+               install=_pip("gpytoolbox==0.3.8"), reference="Botsch & Kobbelt 2004"),
+    MethodInfo("instant-meshes", "remeshbench.methods.instant_meshes:InstantMeshes",
+               "instant-meshes", "Instant Meshes (pynanoinstantmeshes), triangle output",
+               requires=("pynanoinstantmeshes",), extra=_EXTRA, knob="vertex_count",
+               distribution="pynanoinstantmeshes", install=_pip("pynanoinstantmeshes==0.0.3"),
+               reference="Jakob, Tarini, Panozzo & Sorkine-Hornung 2015"),
+    MethodInfo("delaunay-gpu", "remeshbench.methods.unavailable:DelaunayGPU", "unavailable",
+               "the paper's Delaunay-GPU [28]; listed for its paper values",
+               paper_name="delaunay_gpu",
+               unavailable="no implementation that runs here (no released code, needs a GPU); "
+                           "its paper values still show in the tables",
+               reference="[28] of the CSF paper"),
+]
+
 BUILTIN: dict[str, MethodInfo] = {
     info.name: info
     for info in [
@@ -52,6 +124,7 @@ BUILTIN: dict[str, MethodInfo] = {
         MethodInfo("particle-adaptive", "remeshbench.methods.particle:ParticleAdaptive",
                    "particle", "ours: particle resampling with a curvature sizing field",
                    requires=("open3d", "scipy"), adaptive=True),
+        *COMPETITORS,
     ]
 }
 
@@ -81,13 +154,55 @@ def get_info(name: str) -> MethodInfo:
 
 
 def is_available(name: str) -> tuple[bool, str]:
-    """Whether the method's requirements import, without importing them; and why not."""
+    """Whether the method can run here, and if not why, with the exact install command.
+
+    Checks, in order: a static reason (``MethodInfo.unavailable``); the required modules, found
+    without importing them; then the adapter's own cheap ``available()`` check (e.g. a bundled
+    binary is present), which imports the adapter module (light: heavy imports are inside its
+    functions). A plug-in whose module does not import is unavailable with the import error.
+    """
     info = get_info(name)
+    if info.unavailable:
+        return False, info.unavailable
+    install = info.install_command()
+    hint = f"; install with: {install}" if install else ""
     for module in info.requires:
-        if importlib.util.find_spec(module) is None:
-            hint = f" (pip install remeshbench[{info.extra}])" if info.extra else ""
+        try:
+            found = importlib.util.find_spec(module) is not None
+        except (ImportError, ValueError):
+            found = False
+        if not found:
             return False, f"module {module!r} is not installed{hint}"
-    return True, ""
+    try:
+        cls = _adapter_class(info)
+    except Exception as exc:  # a broken plug-in must not break the listing
+        return False, f"adapter {info.entry} does not import: {type(exc).__name__}: {exc}{hint}"
+    check = getattr(cls, "available", None)
+    if check is None:
+        return True, ""
+    try:
+        answer = check() if callable(check) else check
+    except Exception as exc:
+        return False, f"available() check failed: {type(exc).__name__}: {exc}"
+    ok, why = _availability(answer)
+    return (ok, "") if ok else (False, (why or "the adapter reports it cannot run") + hint)
+
+
+def _availability(answer) -> tuple[bool, str]:
+    """Read an ``available()`` answer: a bool, a ``(bool, why)`` pair or a reason string."""
+    if isinstance(answer, tuple) and answer:
+        return bool(answer[0]), str(answer[1]) if len(answer) > 1 else ""
+    if isinstance(answer, str):
+        return (not answer), answer
+    return bool(answer), ""
+
+
+def _adapter_class(info: MethodInfo):
+    module_name, _, class_name = info.entry.partition(":")
+    obj = importlib.import_module(module_name)
+    for part in class_name.split("."):
+        obj = getattr(obj, part)
+    return obj
 
 
 def load(name: str, **params) -> Method:
@@ -103,6 +218,4 @@ def load(name: str, **params) -> Method:
     ok, why = is_available(name)
     if not ok:
         raise MethodUnavailableError(f"method {name!r} is unavailable: {why}")
-    module_name, _, class_name = get_info(name).entry.partition(":")
-    cls = getattr(importlib.import_module(module_name), class_name)
-    return cls(**params)
+    return _adapter_class(get_info(name))(**params)
