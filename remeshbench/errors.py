@@ -10,6 +10,8 @@ runner, which must record a failure and go on) can catch them all in one place, 
 - :class:`SolverError` -- a numerical procedure failed (no convergence, target count not reached).
 - :class:`MeshFileError` -- a mesh file is missing, unreadable, truncated or malformed.
 - :class:`ChecksumError` -- a file's bytes do not match the checksum recorded for it.
+- :class:`InvalidOutputError` -- a method returned something that is not a triangle mesh
+  (wrong type or shape, NaN coordinates, out-of-range indices); recorded ``invalid_output``.
 
 The C++ core raises these same classes (see ``cpp/module.cpp``).
 """
@@ -24,6 +26,7 @@ __all__ = [
     "MeshFileError",
     "ChecksumError",
     "MethodUnavailableError",
+    "InvalidOutputError",
 ]
 
 
@@ -61,3 +64,8 @@ class ChecksumError(RemeshError):
 
 class MethodUnavailableError(RemeshError):
     """A method's optional dependency is not installed (the method is reported unavailable)."""
+
+
+class InvalidOutputError(RemeshError):
+    """A method returned something that is not a valid triangle mesh (the run's status is
+    ``invalid_output``); the message names what is wrong."""

@@ -43,6 +43,12 @@ class RunResult:
         Peak resident memory of the child (input copy and imports included).
     info : dict
     error : str
+    search_seconds : float
+        The whole remesh call, a size-knob search included (= ``seconds`` without a search).
+    knob : str
+        Name of the searched size knob ("" when the method took the count directly).
+    knob_tries : list of dict
+        Every run of the search: ``{"value", "vertices", "seconds"}``.
     """
 
     status: str
@@ -54,6 +60,14 @@ class RunResult:
     method_version: str = ""
     info: dict = dataclasses.field(default_factory=dict)
     error: str = ""
+    search_seconds: float = float("nan")
+    knob: str = ""
+    knob_tries: list = dataclasses.field(default_factory=list)
+
+    @property
+    def tries(self) -> int:
+        """Number of runs of the method (1 without a size search)."""
+        return len(self.knob_tries) or (0 if self.vertices is None else 1)
 
 
 def _limit_memory(memory_mb):
@@ -82,6 +96,14 @@ def child_environment() -> dict:
     return env
 
 
+def _tail(path: Path, size: int = 8192) -> str:
+    """The last ``size`` bytes of a log file, decoded."""
+    with open(path, "rb") as fh:
+        fh.seek(0, os.SEEK_END)
+        fh.seek(max(0, fh.tell() - size))
+        return fh.read().decode(errors="replace")
+
+
 def run_isolated(method: str, vertices, faces, *, params: dict | None = None,
                  target_vertices: int | None = None, timeout: float = 600.0,
                  memory_mb: int | None = None) -> RunResult:
@@ -106,21 +128,26 @@ def run_isolated(method: str, vertices, faces, *, params: dict | None = None,
         (job / "job.json").write_text(json.dumps(
             {"method": method, "params": params or {}, "target": target_vertices}))
         start = time.perf_counter()
-        proc = subprocess.Popen([sys.executable, "-m", "remeshbench.bench.worker", str(job)],
-                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=job,
-                                env=child_environment(), preexec_fn=_limit_memory(memory_mb))
-        try:
-            _, stderr = proc.communicate(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.communicate()
-            return RunResult("timeout", wall_seconds=time.perf_counter() - start,
-                             error=f"no result after {timeout:g} s; killed")
+        # the child's output goes to files, never to this process's terminal or memory: some
+        # competitors print megabytes (Instant Meshes, ACVD's loops); only the tail is kept
+        with open(job / "stdout.log", "wb") as out_log, open(job / "stderr.log", "wb") as err_log:
+            proc = subprocess.Popen([sys.executable, "-m", "remeshbench.bench.worker", str(job)],
+                                    stdout=out_log, stderr=err_log, stdin=subprocess.DEVNULL,
+                                    cwd=job, env=child_environment(),
+                                    preexec_fn=_limit_memory(memory_mb))
+            try:
+                proc.wait(timeout=timeout)
+            except subprocess.TimeoutExpired:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait()
+                return RunResult("timeout", wall_seconds=time.perf_counter() - start,
+                                 error=f"no result after {timeout:g} s; killed")
         wall = time.perf_counter() - start
+        stderr = _tail(job / "stderr.log")
         result_file = job / "result.json"
         if proc.returncode < 0 or not result_file.exists():
             sig = -proc.returncode if proc.returncode < 0 else None
-            tail = stderr.decode(errors="replace").strip().splitlines()[-3:]
+            tail = stderr.strip().splitlines()[-3:]
             if sig is not None:
                 name = signal.Signals(sig).name
                 status, why = "crash", f"killed by signal {sig} ({name})"
@@ -134,7 +161,9 @@ def run_isolated(method: str, vertices, faces, *, params: dict | None = None,
         out = RunResult(record["status"], seconds=record.get("seconds", float("nan")),
                         wall_seconds=wall, peak_rss_mb=record.get("peak_rss_mb", float("nan")),
                         method_version=record.get("method_version", ""),
-                        info=record.get("info", {}), error=record.get("error", ""))
+                        info=record.get("info", {}), error=record.get("error", ""),
+                        search_seconds=record.get("search_seconds", float("nan")),
+                        knob=record.get("knob", ""), knob_tries=record.get("knob_tries", []))
         if (job / "output.npz").exists():
             data = np.load(job / "output.npz")
             out.vertices, out.faces = data["vertices"], data["faces"]

@@ -114,7 +114,9 @@ def run_benchmark(meshes: Iterable[BenchMesh], config: RunConfig, out_path, *,
                                timeout=config.timeout, memory_mb=config.memory_mb)
             row = {"mesh": mesh.id, "method": method, "method_version": run.method_version,
                    "status": run.status, "error": run.error, "target_vertices": target,
-                   "seconds": run.seconds, "wall_seconds": run.wall_seconds,
+                   "seconds": run.seconds, "search_seconds": run.search_seconds,
+                   "knob": run.knob, "tries": run.tries, "knob_tries": run.knob_tries,
+                   "wall_seconds": run.wall_seconds,
                    "peak_rss_mb": run.peak_rss_mb, "info": run.info, "metrics": {}}
             if run.vertices is not None:
                 kwargs = {"seed": config.seed, "target_vertices": target}

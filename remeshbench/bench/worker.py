@@ -4,7 +4,11 @@
 
 Reads ``JOB_DIR/job.json`` (method, params, target) and ``JOB_DIR/input.npz``; writes
 ``JOB_DIR/output.npz`` and ``JOB_DIR/result.json``. Kept tiny: the parent judges crashes,
-timeouts and memory from outside.
+timeouts and memory from outside. What the method returns is checked here (a plug-in may return
+anything): a wrong type, NaN coordinates or out-of-range indices give ``invalid_output`` with
+the reason, and no mesh is kept. Timing follows the size-search contract (docs/competitors.md):
+``seconds`` is the final run of a searched knob (``info["size_search"]["final_seconds"]``), else
+the whole remesh call; ``search_seconds`` is always the whole call.
 """
 
 from __future__ import annotations
@@ -19,6 +23,23 @@ from pathlib import Path
 import numpy as np
 
 from .._json import jsonable
+from ..errors import InvalidOutputError, MethodUnavailableError
+
+
+def _save(job_path: Path, vertices, faces) -> None:
+    np.savez(job_path / "output.npz", vertices=np.asarray(vertices, dtype=np.float64),
+             faces=np.asarray(faces, dtype=np.int64))
+
+
+def _timing(result: dict, info, whole: float) -> None:
+    """Fill seconds / search_seconds / knob / knob_tries from the size-search contract."""
+    search = info.get("size_search") if isinstance(info, dict) else None
+    result["search_seconds"] = whole
+    result["seconds"] = whole
+    if isinstance(search, dict):
+        result["seconds"] = float(search.get("final_seconds", whole))
+        result["knob"] = search.get("knob", "")
+        result["knob_tries"] = search.get("tries", [])
 
 
 def main(job_dir: str) -> int:
@@ -27,32 +48,45 @@ def main(job_dir: str) -> int:
     data = np.load(job_path / "input.npz")
     result: dict = {"status": "exception"}
     try:
-        from ..methods import load
+        from ..methods import get_info, load
+        from ..methods.plugins import method_version, remesh_output
 
+        info_meta = get_info(job["method"])
         method = load(job["method"], **job.get("params", {}))
-        result["method_version"] = method.version()
+        result["method_version"] = method_version(method, info_meta)
         t = time.perf_counter()
-        out = method.remesh(data["vertices"], data["faces"], target_vertices=job.get("target"))
-        result["seconds"] = time.perf_counter() - t
-        np.savez(job_path / "output.npz", vertices=np.asarray(out.vertices, dtype=np.float64),
-                 faces=np.asarray(out.faces, dtype=np.int64))
-        result.update(status="ok", info=out.info)
+        try:
+            out = method.remesh(data["vertices"], data["faces"],
+                                target_vertices=job.get("target"))
+        finally:
+            result["search_seconds"] = time.perf_counter() - t
+        v, f, info = remesh_output(out)
+        _timing(result, info, result["search_seconds"])
+        _save(job_path, v, f)
+        result.update(status="ok", info=info)
     except MemoryError:
         result.update(status="oom", error="MemoryError in the method")
     except Exception as exc:  # every failure of the method becomes a recorded status
         partial = getattr(exc, "result", None)
         if partial is not None:  # e.g. SolverError carrying its closest result
-            v, f, info = partial
-            np.savez(job_path / "output.npz", vertices=np.asarray(v, dtype=np.float64),
-                     faces=np.asarray(f, dtype=np.int64))
-            result["info"] = info
-            # a usable mesh that missed the asked size: evaluated, but marked as such
-            result["status"] = "target_not_reached"
-        result.update(error_type=type(exc).__name__, error=str(exc),
-                      traceback=traceback.format_exc(limit=8))
-        from ..errors import MethodUnavailableError
+            try:
+                from ..methods.plugins import remesh_output
 
-        if isinstance(exc, MethodUnavailableError):
+                v, f, info = remesh_output(partial)
+            except InvalidOutputError as bad:
+                result.update(status="invalid_output", error=f"{exc}; {bad}")
+            else:
+                _save(job_path, v, f)
+                result["info"] = info
+                _timing(result, info, result.get("search_seconds", float("nan")))
+                # a usable mesh that missed the asked size: evaluated, but marked as such
+                result["status"] = "target_not_reached"
+        if result["status"] != "invalid_output":
+            result.update(error=str(exc))
+        result.update(error_type=type(exc).__name__, traceback=traceback.format_exc(limit=8))
+        if isinstance(exc, InvalidOutputError):
+            result["status"] = "invalid_output"
+        elif isinstance(exc, MethodUnavailableError):
             result["status"] = "unavailable"
     result["peak_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     (job_path / "result.json").write_text(json.dumps(jsonable(result), default=str))

@@ -1,4 +1,5 @@
-"""``remeshbench methods``: every known method, its family, and whether it can run here."""
+"""``remeshbench methods``: every known method, its family, version, size knob, install command,
+and whether it can run here (with the reason when not)."""
 
 from __future__ import annotations
 
@@ -12,19 +13,48 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def run(args) -> int:
+def _version(info) -> str:
+    """Version that a run would record, read from the installed metadata (nothing imported)."""
+    if info.distribution:
+        from ..methods._tools import distribution_version
+
+        return distribution_version(info.distribution)
+    if info.family == "third-party":
+        return ""
+    from .. import __version__
+
+    return __version__
+
+
+def method_rows() -> list[dict]:
+    """One dict per known method: name, family, available, why, version, knob, extra, install,
+    paper_name, reference, adaptive, description."""
     from ..methods import is_available, list_methods
 
     rows = []
     for name, info in list_methods().items():
         ok, why = is_available(name)
         rows.append({"name": name, "family": info.family, "available": ok, "why": why,
-                     "paper_name": info.paper_name, "adaptive": info.adaptive,
-                     "description": info.description})
+                     "version": _version(info) if not info.unavailable else "",
+                     "knob": info.knob or ("" if info.unavailable else "vertices (direct)"),
+                     "extra": info.extra, "install": info.install_command(),
+                     "paper_name": info.paper_name, "reference": info.reference,
+                     "adaptive": info.adaptive, "description": info.description})
+    return rows
+
+
+def run(args) -> int:
+    rows = method_rows()
     if args.json:
         print(json.dumps(rows, indent=1))
         return 0
+    print(f"{'method':20s} {'family':15s} {'version':24s} {'size knob':20s} status")
     for r in rows:
         state = "available" if r["available"] else f"unavailable: {r['why']}"
-        print(f"{r['name']:20s} {r['family']:10s} {state:12s}  {r['description']}")
+        print(f"{r['name']:20s} {r['family']:15s} {r['version'] or '-':24s} "
+              f"{r['knob'] or '-':20s} {state}")
+        if not r["available"] and r["install"] and r["install"] not in r["why"]:
+            print(f"{'':20s} install: {r['install']}")
+    n_ok = sum(r["available"] for r in rows)
+    print(f"\n{len(rows)} methods listed, {n_ok} available")
     return 0

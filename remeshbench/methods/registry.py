@@ -1,9 +1,10 @@
 """The method registry: metadata of every known method, adapters imported lazily.
 
-Built-in methods are listed in :data:`BUILTIN`; third-party remeshers register a
-:class:`~remeshbench.methods.base.MethodInfo` (or a ``"module:Class"`` string of a
-:class:`~remeshbench.methods.base.Method` subclass) under the entry-point group
-``remeshbench.methods``.
+Built-in methods are listed in :data:`BUILTIN` (ours) and :data:`COMPETITORS`; third-party
+remeshers register ``"module:Class"`` under the entry-point group ``remeshbench.methods``: a
+:class:`~remeshbench.methods.base.Method` subclass, or any plain class with the same ``remesh``
+signature (duck typing, :mod:`remeshbench.methods.plugins`, docs/plugins.md), or a
+:class:`~remeshbench.methods.base.MethodInfo` whose ``entry`` names one.
 """
 
 from __future__ import annotations
@@ -134,7 +135,13 @@ def _third_party() -> dict[str, MethodInfo]:
     for ep in entry_points(group=ENTRY_POINT_GROUP):
         if ep.name in BUILTIN:
             continue  # a plug-in may not shadow a built-in method
-        found[ep.name] = MethodInfo(ep.name, ep.value, "third-party", f"plug-in from {ep.value}")
+        dist = getattr(ep, "dist", None)
+        dist_name = getattr(dist, "name", None) if dist is not None else None
+        found[ep.name] = MethodInfo(
+            ep.name, ep.value, "third-party",
+            f"plug-in {ep.value}" + (f" (distribution {dist_name})" if dist_name else ""),
+            distribution=dist_name,
+            install=f"pip install {dist_name}" if dist_name else None)
     return found
 
 
@@ -202,6 +209,8 @@ def _adapter_class(info: MethodInfo):
     obj = importlib.import_module(module_name)
     for part in class_name.split("."):
         obj = getattr(obj, part)
+    if isinstance(obj, MethodInfo):  # a plug-in may register its metadata; follow its entry
+        return _adapter_class(obj)
     return obj
 
 
