@@ -144,18 +144,16 @@ def search_size(run: Callable[[float], tuple], *, knob: str, start: float, targe
 def _next_log_knob(points, log_n, slope) -> float:
     """Next log knob value from the tries so far (secant / bisection in log-log)."""
     lx, ln = points[-1]
-    below = [p for p in points if p[1] < log_n]
-    above = [p for p in points if p[1] > log_n]
-    if below and above:
-        # tightest bracket: the tries closest to N on either side
-        a = max(below, key=lambda p: p[1])
-        b = min(above, key=lambda p: p[1])
-        if a[1] != b[1]:
-            guess = a[0] + (log_n - a[1]) * (b[0] - a[0]) / (b[1] - a[1])
-            lo, hi = sorted((a[0], b[0]))
-            margin = 0.05 * (hi - lo)
-            if lo + margin < guess < hi - margin:
-                return guess
+    # brackets: neighbours in knob order whose counts lie on either side of N; the narrowest
+    ordered = sorted(points)
+    brackets = [(a, b) for a, b in zip(ordered, ordered[1:])
+                if (a[1] - log_n) * (b[1] - log_n) < 0]
+    if brackets:
+        a, b = min(brackets, key=lambda ab: ab[1][0] - ab[0][0])
+        guess = a[0] + (log_n - a[1]) * (b[0] - a[0]) / (b[1] - a[1])
+        margin = 0.05 * (b[0] - a[0])
+        if a[0] + margin < guess < b[0] - margin:
+            return guess
         return 0.5 * (a[0] + b[0])
     b_est = slope
     if len(points) >= 2:
