@@ -8,11 +8,13 @@ timeouts and memory from outside. What the method returns is checked here (a plu
 anything): a wrong type, NaN coordinates or out-of-range indices give ``invalid_output`` with
 the reason, and no mesh is kept. Timing follows the size-search contract (docs/competitors.md):
 ``seconds`` is the final run of a searched knob (``info["size_search"]["final_seconds"]``), else
-the whole remesh call; ``search_seconds`` is always the whole call.
+the whole remesh call; ``search_seconds`` is always the whole call. The modules a method
+``requires`` are imported before the clock starts (adapters import them lazily).
 """
 
 from __future__ import annotations
 
+import importlib
 import json
 import resource
 import sys
@@ -54,6 +56,8 @@ def main(job_dir: str) -> int:
         info_meta = get_info(job["method"])
         method = load(job["method"], **job.get("params", {}))
         result["method_version"] = method_version(method, info_meta)
+        for module in info_meta.requires:  # import time is not remeshing time
+            importlib.import_module(module)
         t = time.perf_counter()
         try:
             out = method.remesh(data["vertices"], data["faces"],
