@@ -107,5 +107,25 @@ def test_methods_cli_lists_versions_knobs_and_reasons():
     assert rows["mmg"]["knob"] == "hmax" and rows["mmg"]["install"].startswith("pip install")
     assert rows["qem-fast"]["version"] == version("fast-simplification")
     assert not rows["delaunay-gpu"]["available"] and rows["delaunay-gpu"]["why"]
-    available = [r for r in rows.values() if r["available"]]
-    assert len(available) >= 14 - 4  # cvt/particle come from another branch
+    import importlib.util
+
+    for info in COMPETITORS:  # installed requirements => available (the extra checks agree)
+        if not info.unavailable and all(importlib.util.find_spec(m) for m in info.requires):
+            assert rows[info.name]["available"], rows[info.name]["why"]
+
+
+def test_mmg_ridge_detection_is_a_parameter(monkeypatch, meshes):
+    from remeshbench.methods import mmg
+
+    seen = []
+
+    def fake_run(argv, cwd, **kw):
+        seen.append([str(a) for a in argv])
+        raise RuntimeError("stop")
+
+    monkeypatch.setattr(mmg, "run_binary", fake_run)
+    for ridges in (False, True):
+        with pytest.raises(RuntimeError):
+            mmg.MMG(ridges=ridges, hmax=0.1).remesh(*meshes["sphere"])
+    assert "-nr" in seen[0] and "-nr" not in seen[1]
+    assert seen[0][seen[0].index("-hmax") + 1] == "0.1"

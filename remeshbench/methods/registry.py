@@ -153,6 +153,8 @@ def list_methods() -> dict[str, MethodInfo]:
 def get_info(name: str) -> MethodInfo:
     if ":" in name:  # a direct "module:Class" reference (plug-in development, tests)
         return MethodInfo(name, name, "direct", f"adapter {name}")
+    if name in BUILTIN:  # no entry-point scan (it reads every installed distribution)
+        return BUILTIN[name]
     try:
         return list_methods()[name]
     except KeyError:
