@@ -74,10 +74,11 @@ class ACVD(Competitor):
 
 
 class ACVDAdaptive(ACVD):
-    """The ``ACVD`` binary with a curvature gradation (default 1.0; any value > 0 adapts)."""
+    """The ``ACVD`` binary with a curvature gradation (default 0.5, chosen by measurement in
+    docs/competitors.md: about the curvature sensitivity of csf with ACVD's uniform Q_min)."""
 
     info = get_info("acvd-adaptive")
-    defaults = {"gradation": 1.0, "subsample": None}
+    defaults = {"gradation": 0.5, "subsample": None}
 
 
 class PyACVD(Competitor):
