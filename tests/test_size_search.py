@@ -106,3 +106,16 @@ def test_runner_rows_carry_the_search(tmp_path, mesh):
     assert ok["status"] == "ok" and ok["knob"] == "length" and ok["tries"] >= 2
     assert ok["search_seconds"] >= ok["seconds"] and len(ok["knob_tries"]) == ok["tries"]
     assert stuck["status"] == "target_not_reached" and stuck["metrics"]["vertices"] == 900
+
+
+def test_a_failing_later_try_keeps_the_best_so_far():
+    def run(x):
+        if x != 1.0:
+            raise RuntimeError("binary rejects this value")
+        return np.zeros((900, 3)), np.zeros((1, 3), dtype=np.int64), {}
+
+    v, _, info = search_size(run, knob="h", start=1.0, target=1000, slope=-2.0)
+    tries = info["size_search"]["tries"]
+    assert len(v) == 900 and len(tries) == 2 and "rejects" in tries[1]["error"]
+    with pytest.raises(RuntimeError, match="rejects"):
+        search_size(run, knob="h", start=2.0, target=1000, slope=-2.0)

@@ -9,7 +9,9 @@ the area estimate of the knob, then the knob is corrected on the log of the vert
 - after two tries ``b`` is re-estimated from them (a secant) when it has the expected sign and a
   sane size; once tries lie on both sides of N the step is a secant inside that bracket,
   falling back to bisection (in log x) when the secant leaves it;
-- it stops when the count is within ``tolerance`` (±5 %) of N or after ``max_tries`` runs.
+- it stops when the count is within ``tolerance`` (±5 %) of N or after ``max_tries`` runs; a
+  try that raises after a successful one ends the search (recorded with its ``error``; the best
+  run so far is kept), a first try that raises is the method's failure.
 
 Every try is recorded (knob value, count, seconds). The kept result is the try inside the
 paper's window ``[0.9 N, 1.3 N]`` closest to N (else the closest one); outside the window it is
@@ -103,7 +105,16 @@ def search_size(run: Callable[[float], tuple], *, knob: str, start: float, targe
     x = float(round(start)) if integer else float(start)
     for _ in range(max_tries):
         t = time.perf_counter()
-        v, f, info = run(int(x) if integer else x)
+        try:
+            v, f, info = run(int(x) if integer else x)
+        except Exception as exc:
+            if best is None:
+                raise
+            # a later try failed (e.g. a binary rejects an extreme knob): keep the best so far
+            tries.append({"value": int(x) if integer else x, "vertices": None,
+                          "seconds": time.perf_counter() - t,
+                          "error": f"{type(exc).__name__}: {exc}"[:300]})
+            break
         seconds = time.perf_counter() - t
         n = _count(v)
         tries.append({"value": int(x) if integer else x, "vertices": n, "seconds": seconds})
