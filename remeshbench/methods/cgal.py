@@ -60,8 +60,8 @@ class CGALIsotropic(KnobMethod):
     target_edge_length : float, optional
         Given, it runs once (no size search).
     iterations : int
-        Remeshing iterations (default 3; CGAL's default is 1, the measured quality gain levels
-        off after a few).
+        Remeshing iterations (default 3, between the 1 (CGAL's default) and 5 timed in
+        docs/metrics-and-competitors.md; not tuned further).
     max_tries : int
         Cap of the size search (default 6).
     """
