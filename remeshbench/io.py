@@ -87,6 +87,26 @@ def format_of(path) -> str:
 # reading
 
 
+#: Environment variable with the largest mesh file the readers load, in bytes (default 1 GiB:
+#: a 1M-vertex OBJ is about 80 MB). A larger file is refused before it is read into memory.
+MAX_FILE_BYTES_ENV = "REMESHBENCH_MAX_FILE_BYTES"
+
+
+def max_file_bytes() -> int:
+    """The readers' size limit in bytes (:data:`MAX_FILE_BYTES_ENV`, default 1 GiB)."""
+    try:
+        return int(os.environ.get(MAX_FILE_BYTES_ENV, 1024**3))
+    except ValueError:
+        return 1024**3
+
+
+def _file_size(path: Path) -> int:
+    try:
+        return path.stat().st_size
+    except OSError:
+        return 0  # the read below reports why
+
+
 def read_mesh(path, *, triangulate: bool = True) -> MeshData:
     """Read a triangle mesh from an OBJ, PLY, OFF or STL file.
 
@@ -106,7 +126,7 @@ def read_mesh(path, *, triangulate: bool = True) -> MeshData:
     Raises
     ------
     MeshFileError
-        The file is missing, unreadable, empty, truncated (fewer vertices or faces than its header
+        The file is missing, unreadable, larger than :func:`max_file_bytes`, empty, truncated (fewer vertices or faces than its header
         declares), not of the format its extension says, has non-finite coordinates, a face index
         out of range, a face with fewer than three corners, or no faces at all.
     """
@@ -116,6 +136,10 @@ def read_mesh(path, *, triangulate: bool = True) -> MeshData:
         raise MeshFileError(path, "file does not exist")
     if path.is_dir():
         raise MeshFileError(path, "is a directory, not a mesh file")
+    limit, size = max_file_bytes(), _file_size(path)
+    if size > limit:
+        raise MeshFileError(path, f"file is {size / 1024**3:.2f} GiB, over the readers' limit of "
+                                  f"{limit / 1024**3:.2f} GiB (set {MAX_FILE_BYTES_ENV} to raise it)")
     try:
         data = path.read_bytes()
     except OSError as exc:

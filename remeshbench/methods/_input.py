@@ -21,6 +21,11 @@ def _first(mask: np.ndarray) -> int:
     return int(np.flatnonzero(mask)[0])
 
 
+# Squared edge lengths and cross products of coordinates beyond this overflow float64 (1e308)
+# long before a mesh this large means anything; such input is rejected, not silently degenerate.
+MAX_COORDINATE = 1e100
+
+
 def validate_mesh(vertices, faces) -> tuple[np.ndarray, np.ndarray]:
     """Check shapes, dtypes, finiteness and index range; return contiguous core arrays.
 
@@ -39,7 +44,8 @@ def validate_mesh(vertices, faces) -> tuple[np.ndarray, np.ndarray]:
     Raises
     ------
     InvalidInputError
-        Empty mesh, wrong shape (including polygons), non-finite coordinates, non-integer,
+        Empty mesh, wrong shape (including polygons), non-finite coordinates or coordinates
+        beyond :data:`MAX_COORDINATE`, non-integer,
         negative or out-of-range indices, too many vertices for 32-bit indices.
     """
     try:
@@ -73,6 +79,12 @@ def validate_mesh(vertices, faces) -> tuple[np.ndarray, np.ndarray]:
         raise InvalidInputError(
             f"{int(bad.sum())} vertices have NaN or infinite coordinates (first: vertex {i} = "
             f"{v[i].tolist()})")
+    huge = (np.abs(v) > MAX_COORDINATE).any(axis=1)
+    if huge.any():
+        i = _first(huge)
+        raise InvalidInputError(
+            f"{int(huge.sum())} vertices have coordinates beyond {MAX_COORDINATE:g} (first: vertex "
+            f"{i} = {v[i].tolist()}): squared lengths and areas would overflow; rescale the mesh")
     if np.issubdtype(f.dtype, np.floating):
         if not np.isfinite(f).all() or not (f == np.round(f)).all():
             raise InvalidInputError("face indices must be integers (got non-integral values)")
