@@ -66,6 +66,24 @@ def _limit_memory(memory_mb):
     return apply
 
 
+def _kill_group(pgid: int) -> None:
+    """SIGKILL the child's process group (the child called setsid, so pgid == its pid)."""
+    try:
+        os.killpg(pgid, signal.SIGKILL)
+    except (ProcessLookupError, PermissionError):
+        pass
+
+
+def _tail(path: Path, limit: int = 16384) -> bytes:
+    """The last ``limit`` bytes of a log file (what a failure message quotes)."""
+    try:
+        with open(path, "rb") as fh:
+            fh.seek(max(0, path.stat().st_size - limit))
+            return fh.read()
+    except OSError:
+        return b""
+
+
 def child_environment() -> dict:
     """Environment for a child Python that imports the SAME remeshbench as this process.
 
@@ -106,17 +124,23 @@ def run_isolated(method: str, vertices, faces, *, params: dict | None = None,
         (job / "job.json").write_text(json.dumps(
             {"method": method, "params": params or {}, "target": target_vertices}))
         start = time.perf_counter()
-        proc = subprocess.Popen([sys.executable, "-m", "remeshbench.bench.worker", str(job)],
-                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=job,
-                                env=child_environment(), preexec_fn=_limit_memory(memory_mb))
-        try:
-            _, stderr = proc.communicate(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.communicate()
-            return RunResult("timeout", wall_seconds=time.perf_counter() - start,
-                             error=f"no result after {timeout:g} s; killed")
+        # The child's output goes to files, not pipes: a verbose method cannot grow this process,
+        # and a grandchild holding an inherited pipe open cannot keep us waiting for EOF.
+        with open(job / "stdout.log", "wb") as out, open(job / "stderr.log", "wb") as err:
+            proc = subprocess.Popen([sys.executable, "-m", "remeshbench.bench.worker", str(job)],
+                                    stdout=out, stderr=err, stdin=subprocess.DEVNULL, cwd=job,
+                                    env=child_environment(), preexec_fn=_limit_memory(memory_mb))
+            try:
+                proc.wait(timeout=timeout)
+            except subprocess.TimeoutExpired:
+                _kill_group(proc.pid)
+                proc.wait()
+                return RunResult("timeout", wall_seconds=time.perf_counter() - start,
+                                 error=f"no result after {timeout:g} s; killed")
+            finally:
+                _kill_group(proc.pid)  # whatever the method started is ended with it
         wall = time.perf_counter() - start
+        stderr = _tail(job / "stderr.log")
         result_file = job / "result.json"
         if proc.returncode < 0 or not result_file.exists():
             sig = -proc.returncode if proc.returncode < 0 else None

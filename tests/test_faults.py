@@ -1,0 +1,76 @@
+"""Faults of a method cost only its own row: heavy output, leftover processes, a hang with
+children, memory; and a bad output folder fails before any work is done."""
+
+import os
+import resource
+import time
+from pathlib import Path
+
+import pytest
+
+from remeshbench.bench.isolation import run_isolated
+from remeshbench.datasets import procedural
+
+HERE = str(Path(__file__).resolve().parent)
+
+
+@pytest.fixture(autouse=True)
+def _child_sees_test_methods(monkeypatch):
+    monkeypatch.setenv("PYTHONPATH", HERE + os.pathsep + os.environ.get("PYTHONPATH", ""))
+
+
+@pytest.fixture(scope="module")
+def mesh():
+    return procedural.sphere(300)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    # a zombie is dead for our purpose
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().split()[2] != "Z"
+    except OSError:
+        return False
+
+
+def test_heavy_output_does_not_grow_the_parent(mesh):
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    run = run_isolated("_isolation_methods:Chatty", *mesh, timeout=120)
+    grown_mb = (resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before) / 1024
+    assert run.status == "ok", run.error
+    # 128 MB were written; the parent keeps only a bounded tail of it
+    assert grown_mb < 40, f"parent grew by {grown_mb:.0f} MB"
+
+
+def test_leftover_children_are_killed(mesh, tmp_path):
+    pidfile = tmp_path / "pid"
+    run = run_isolated("_isolation_methods:LeavesChild", *mesh,
+                       params={"pidfile": str(pidfile)}, timeout=120)
+    assert run.status == "ok", run.error
+    pid = int(pidfile.read_text())
+    for _ in range(50):
+        if not _alive(pid):
+            break
+        time.sleep(0.1)
+    assert not _alive(pid), "the method's child process outlived the run"
+
+
+def test_timeout_kills_the_method_and_its_children(mesh, tmp_path):
+    pidfile = tmp_path / "pid"
+    run = run_isolated("_isolation_methods:HangsWithChild", *mesh,
+                       params={"pidfile": str(pidfile)}, timeout=5)
+    assert run.status == "timeout"
+    pid = int(pidfile.read_text())
+    for _ in range(50):
+        if not _alive(pid):
+            break
+        time.sleep(0.1)
+    assert not _alive(pid)
+
+
+def test_memory_hog_is_oom_under_a_cap(mesh):
+    run = run_isolated("_isolation_methods:Hog", *mesh, timeout=120, memory_mb=1500)
+    assert run.status == "oom", (run.status, run.error)
