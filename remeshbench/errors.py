@@ -10,6 +10,7 @@ runner, which must record a failure and go on) can catch them all in one place, 
 - :class:`SolverError` -- a numerical procedure failed (no convergence, target count not reached).
 - :class:`MeshFileError` -- a mesh file is missing, unreadable, truncated or malformed.
 - :class:`ChecksumError` -- a file's bytes do not match the checksum recorded for it.
+- :class:`ResultStoreError` -- a run directory cannot be written (no space, not writable).
 
 The C++ core raises these same classes (see ``cpp/module.cpp``).
 """
@@ -24,6 +25,7 @@ __all__ = [
     "MeshFileError",
     "ChecksumError",
     "MethodUnavailableError",
+    "ResultStoreError",
 ]
 
 
@@ -61,3 +63,8 @@ class ChecksumError(RemeshError):
 
 class MethodUnavailableError(RemeshError):
     """A method's optional dependency is not installed (the method is reported unavailable)."""
+
+
+class ResultStoreError(RemeshError, OSError):
+    """A run directory cannot be created or written (unwritable, no space left); the records
+    written before stay intact."""

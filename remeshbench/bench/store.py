@@ -28,10 +28,11 @@ import io
 import json
 import math
 import os
+import shutil
 from pathlib import Path
 
 from .._json import jsonable
-from ..errors import InvalidInputError
+from ..errors import InvalidInputError, ResultStoreError
 
 __all__ = ["RUN_SCHEMA", "LEGACY_SCHEMA", "ID_COLUMNS", "RUN_COLUMNS", "JSON_COLUMNS",
            "record_columns", "task_key", "RunWriter", "RunData", "load_run", "write_json_atomic",
@@ -53,6 +54,9 @@ RUN_COLUMNS = ["status", "error", "seconds", "search_seconds", "wall_seconds", "
                "knob", "tries", "finished_at"]
 #: Nested values, stored as JSON text in the CSV.
 JSON_COLUMNS = ["knob_tries", "info", "details"]
+
+#: Free space (MB) a run directory's device must have before a run starts.
+MIN_FREE_MB = 50.0
 
 STATUSES = ("ok", "target_not_reached", "invalid_output", "exception", "crash", "timeout", "oom",
             "unavailable")
@@ -76,15 +80,25 @@ def task_key(method: str, method_version: str, params, mesh_sha256: str, target,
 
 
 def write_json_atomic(path, document) -> Path:
-    """Write JSON to ``path`` through a temporary file and a rename: never a half-written file."""
+    """Write JSON to ``path`` through a temporary file and a rename: never a half-written file.
+
+    Raises
+    ------
+    ResultStoreError
+        The file cannot be written (the previous version, if any, is left as it was).
+    """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "w") as fh:
-        fh.write(json.dumps(jsonable(document, nan_to_none=True), indent=1))
-        fh.flush()
-        os.fsync(fh.fileno())
-    os.replace(tmp, path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with open(tmp, "w") as fh:
+            fh.write(json.dumps(jsonable(document, nan_to_none=True), indent=1))
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except OSError as exc:
+        tmp.unlink(missing_ok=True)
+        raise ResultStoreError(f"cannot write {path}: {exc.strerror or exc}") from None
     return path
 
 
@@ -98,6 +112,10 @@ def _cell(column: str, value):
         return "nan" if math.isnan(value) else ("inf" if value > 0 else "-inf")
     if isinstance(value, bool):
         return "true" if value else "false"
+    if isinstance(value, str) and ("\n" in value or "\r" in value):
+        # one record = one physical line, so a write cut by SIGKILL is recognised by its missing
+        # newline (a multi-line error message would otherwise span lines)
+        return " | ".join(part for part in value.replace("\r", "\n").split("\n") if part)
     return value
 
 
@@ -113,13 +131,19 @@ class RunWriter:
         Keep existing records (their task keys are in :attr:`done`); otherwise an existing
         ``records.csv`` is an error, so no finished run is overwritten by accident.
 
+    min_free_mb : float
+        Refuse to start with less free space than this where the run is written.
+
     Raises
     ------
+    ResultStoreError
+        The directory cannot be created or written, or its device has less than ``min_free_mb``
+        free.
     InvalidInputError
-        The directory cannot be created or written, or holds records and ``resume`` is False.
+        The directory holds records and ``resume`` is False.
     """
 
-    def __init__(self, path, *, resume: bool = False):
+    def __init__(self, path, *, resume: bool = False, min_free_mb: float = MIN_FREE_MB):
         self.path = Path(path)
         self.records_path = self.path / "records.csv"
         self.columns = record_columns()
@@ -129,7 +153,13 @@ class RunWriter:
             probe.write_text("")
             probe.unlink()
         except OSError as exc:
-            raise InvalidInputError(f"output directory {self.path} is not writable: {exc}") from None
+            raise ResultStoreError(f"output directory {self.path} is not writable: "
+                                   f"{exc.strerror or exc}") from None
+        free_mb = shutil.disk_usage(self.path).free / 2**20
+        if free_mb < min_free_mb:
+            raise ResultStoreError(f"only {free_mb:.1f} MB free where the run would be written "
+                                   f"({self.path}); at least {min_free_mb:g} MB are needed: free "
+                                   "space or choose another --out")
         self.done: set[str] = set()
         if self.records_path.exists() and self.records_path.stat().st_size > 0:
             if not resume:
@@ -157,10 +187,17 @@ class RunWriter:
             raise InvalidInputError(f"record has columns the store does not know: {sorted(unknown)}")
         buf = io.StringIO()
         csv.writer(buf).writerow([_cell(c, record.get(c)) for c in self.columns])
-        with open(self.records_path, "a", newline="") as fh:
-            fh.write(buf.getvalue())
-            fh.flush()
-            os.fsync(fh.fileno())
+        line = buf.getvalue().encode()
+        try:
+            with open(self.records_path, "ab") as fh:
+                fh.write(line)
+                fh.flush()
+                os.fsync(fh.fileno())
+        except OSError as exc:
+            _truncate_partial_last_line(self.records_path)  # never leave half a record behind
+            raise ResultStoreError(f"cannot append to {self.records_path}: "
+                                   f"{exc.strerror or exc}; the records written before are intact "
+                                   "(continue with --resume once there is room)") from None
         if record.get("task_key"):
             self.done.add(record["task_key"])
 
