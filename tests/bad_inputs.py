@@ -97,8 +97,10 @@ def _text_cases() -> dict:
                                    _obj(v, []) + "f -1 -2 -9\n")
     cases["index-zero"] = ("index-zero.obj", "error", ("range", "index", "0", "1-based"),
                            _obj(v, []) + "f 0 1 2\n")
-    cases["quads"] = ("quads.obj", "loads", (),
-                      _obj(v, []) + "f 1 2 3 4\nf 1 2 4\n")
+    cube = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]]
+    cases["quads"] = ("quads.obj", "loads", (), _obj(cube, []) + "".join(
+        "f " + " ".join(str(i) for i in q) + "\n" for q in
+        ([1, 4, 3, 2], [5, 6, 7, 8], [1, 2, 6, 5], [2, 3, 7, 6], [3, 4, 8, 7], [4, 1, 5, 8])))
     cases["polygons"] = ("polygons.off", "loads", (),
                          "OFF\n6 1 0\n0 0 0\n1 0 0\n2 1 0\n1 2 0\n0 2 0\n-1 1 0\n6 0 1 2 3 4 5\n")
     cases["isolated-vertices"] = ("isolated-vertices.obj", "loads", (),
