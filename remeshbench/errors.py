@@ -12,6 +12,7 @@ runner, which must record a failure and go on) can catch them all in one place, 
 - :class:`ChecksumError` -- a file's bytes do not match the checksum recorded for it.
 - :class:`InvalidOutputError` -- a method returned something that is not a triangle mesh
   (wrong type or shape, NaN coordinates, out-of-range indices); recorded ``invalid_output``.
+- :class:`ResultStoreError` -- a run directory cannot be written (no space, not writable).
 
 The C++ core raises these same classes (see ``cpp/module.cpp``).
 """
@@ -27,6 +28,7 @@ __all__ = [
     "ChecksumError",
     "MethodUnavailableError",
     "InvalidOutputError",
+    "ResultStoreError",
 ]
 
 
@@ -69,3 +71,8 @@ class MethodUnavailableError(RemeshError):
 class InvalidOutputError(RemeshError):
     """A method returned something that is not a valid triangle mesh (the run's status is
     ``invalid_output``); the message names what is wrong."""
+
+
+class ResultStoreError(RemeshError, OSError):
+    """A run directory cannot be created or written (unwritable, no space left); the records
+    written before stay intact."""

@@ -80,6 +80,14 @@ def _limit_memory(memory_mb):
     return apply
 
 
+def _kill_group(pgid: int) -> None:
+    """SIGKILL the child's process group (the child called setsid, so pgid == its pid)."""
+    try:
+        os.killpg(pgid, signal.SIGKILL)
+    except (ProcessLookupError, PermissionError):
+        pass
+
+
 def child_environment() -> dict:
     """Environment for a child Python that imports the SAME remeshbench as this process.
 
@@ -97,11 +105,14 @@ def child_environment() -> dict:
 
 
 def _tail(path: Path, size: int = 8192) -> str:
-    """The last ``size`` bytes of a log file, decoded."""
-    with open(path, "rb") as fh:
-        fh.seek(0, os.SEEK_END)
-        fh.seek(max(0, fh.tell() - size))
-        return fh.read().decode(errors="replace")
+    """The last ``size`` bytes of a log file, decoded (what a failure message quotes)."""
+    try:
+        with open(path, "rb") as fh:
+            fh.seek(0, os.SEEK_END)
+            fh.seek(max(0, fh.tell() - size))
+            return fh.read().decode(errors="replace")
+    except OSError:
+        return ""
 
 
 def run_isolated(method: str, vertices, faces, *, params: dict | None = None,
@@ -128,20 +139,21 @@ def run_isolated(method: str, vertices, faces, *, params: dict | None = None,
         (job / "job.json").write_text(json.dumps(
             {"method": method, "params": params or {}, "target": target_vertices}))
         start = time.perf_counter()
-        # the child's output goes to files, never to this process's terminal or memory: some
-        # competitors print megabytes (Instant Meshes, ACVD's loops); only the tail is kept
-        with open(job / "stdout.log", "wb") as out_log, open(job / "stderr.log", "wb") as err_log:
+        # The child's output goes to files, not pipes: a verbose method cannot grow this process,
+        # and a grandchild holding an inherited pipe open cannot keep us waiting for EOF.
+        with open(job / "stdout.log", "wb") as out, open(job / "stderr.log", "wb") as err:
             proc = subprocess.Popen([sys.executable, "-m", "remeshbench.bench.worker", str(job)],
-                                    stdout=out_log, stderr=err_log, stdin=subprocess.DEVNULL,
-                                    cwd=job, env=child_environment(),
-                                    preexec_fn=_limit_memory(memory_mb))
+                                    stdout=out, stderr=err, stdin=subprocess.DEVNULL, cwd=job,
+                                    env=child_environment(), preexec_fn=_limit_memory(memory_mb))
             try:
                 proc.wait(timeout=timeout)
             except subprocess.TimeoutExpired:
-                os.killpg(proc.pid, signal.SIGKILL)
+                _kill_group(proc.pid)
                 proc.wait()
                 return RunResult("timeout", wall_seconds=time.perf_counter() - start,
                                  error=f"no result after {timeout:g} s; killed")
+            finally:
+                _kill_group(proc.pid)  # whatever the method started is ended with it
         wall = time.perf_counter() - start
         stderr = _tail(job / "stderr.log")
         result_file = job / "result.json"
