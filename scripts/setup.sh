@@ -2,31 +2,51 @@
 # Installs remeshbench and everything it needs, on a bare Debian 12 machine as root or anywhere
 # with the packages already there.
 #
-#   bash scripts/setup.sh            # set up (idempotent; a second run with nothing changed is quick)
-#   bash scripts/setup.sh --dry-run  # print what it would do, change nothing
+#   bash scripts/setup.sh              # set up (idempotent; a second run with nothing changed is quick)
+#   bash scripts/setup.sh --dry-run    # print what it would do, change nothing
+#   bash scripts/setup.sh --print-venv # print the virtual environment it uses, and nothing else
 #
 # 1. Debian packages listed in scripts/debian-packages.txt, only those missing (apt-get as root).
 # 2. A virtual environment: the active one ($VIRTUAL_ENV) if any, else .venv in the checkout
 #    (Debian's python3 is externally managed, PEP 668: no pip install into it).
 # 3. pip install ".[test,competitors]" into it, which builds the C++ core (scikit-build-core +
 #    nanobind from PyPI), skipped when the sources are unchanged since the last install
-#    (stamp: <venv>/.remeshbench-install-stamp); CMake's build dir (build/) is kept, so a Python-only
-#    change reinstalls without recompiling the core.
+#    (stamp: <venv>/.remeshbench-install-stamp) and the installed core imports; CMake's build dir
+#    (build/) is kept between installs.
 # 4. Post-install steps of the package itself (scripts/post-setup.sh, when present).
 #
 # Environment: PYTHON (interpreter to make the venv with, default python3), REMESHBENCH_VENV (venv
 # path instead of .venv), REMESHBENCH_EXTRAS (default test,competitors), DPKG_QUERY / APT_GET
-# (commands, replaceable in tests).
+# (commands, replaceable in tests: tests/test_setup_script.py). docs/setup.md has the details.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
 dry=0
-[ "${1:-}" = "--dry-run" ] && dry=1
+print_venv=0
+for arg in "$@"; do
+  case "$arg" in
+    --dry-run) dry=1 ;;
+    --print-venv) print_venv=1 ;;
+    -h|--help) sed -n '2,20s/^# \{0,1\}//p' "$0"; exit 0 ;;
+    *) echo "setup: unknown argument '$arg' (known: --dry-run, --print-venv, --help)" >&2; exit 2 ;;
+  esac
+done
 py=${PYTHON:-python3}
 extras=${REMESHBENCH_EXTRAS:-test,competitors}
 dpkg_query=${DPKG_QUERY:-dpkg-query}
 apt_get=${APT_GET:-apt-get}
 say() { echo "setup: $*"; }
+
+# The virtual environment: an active one wins (the user chose it), else the checkout's .venv.
+if [ -n "${VIRTUAL_ENV:-}" ] && [ -x "$VIRTUAL_ENV/bin/python" ]; then
+  venv=$VIRTUAL_ENV
+  venv_active=1
+else
+  venv=${REMESHBENCH_VENV:-$root/.venv}
+  venv_active=0
+fi
+if [ $print_venv -eq 1 ]; then echo "$venv"; exit 0; fi
+[ $dry -eq 1 ] && say "dry run: nothing is installed or changed"
 
 # --- 1. Debian packages -------------------------------------------------------------------------
 wanted=()
@@ -46,7 +66,8 @@ if [ ${#missing[@]} -gt 0 ]; then
   say "Debian packages to install: ${missing[*]}"
   if [ $dry -eq 0 ]; then
     if [ "$(id -u)" -ne 0 ]; then
-      say "not root: run 'sudo apt-get install ${missing[*]}' first"; exit 1
+      say "not root: run 'sudo apt-get install ${missing[*]}' first, then this script again" >&2
+      exit 1
     fi
     export DEBIAN_FRONTEND=noninteractive
     "$apt_get" update -qq
@@ -57,20 +78,20 @@ else
 fi
 
 # --- 2. The virtual environment -----------------------------------------------------------------
-if [ -n "${VIRTUAL_ENV:-}" ] && [ -x "$VIRTUAL_ENV/bin/python" ]; then
-  venv=$VIRTUAL_ENV
+is_venv() {  # a working interpreter that runs in a virtual environment
+  [ -x "$1/bin/python" ] \
+    && "$1/bin/python" -c "import sys; sys.exit(sys.prefix == sys.base_prefix)" 2>/dev/null
+}
+if [ $venv_active -eq 1 ]; then
   say "using the active virtual environment $venv"
+elif is_venv "$venv"; then
+  say "reusing the virtual environment $venv"
 else
-  venv=${REMESHBENCH_VENV:-$root/.venv}
-  if [ -x "$venv/bin/python" ] && "$venv/bin/python" -c "import sys; sys.exit(sys.prefix == sys.base_prefix)" 2>/dev/null; then
-    say "reusing the virtual environment $venv"
-  else
-    say "creating the virtual environment $venv with $py"
-    if [ $dry -eq 0 ]; then
-      rm -rf "$venv"
-      "$py" -m venv "$venv"
-      "$venv/bin/python" -m pip install --disable-pip-version-check -q --upgrade pip
-    fi
+  say "creating the virtual environment $venv with $py"
+  if [ $dry -eq 0 ]; then
+    rm -rf "$venv"
+    "$py" -m venv "$venv"
+    "$venv/bin/python" -m pip install --disable-pip-version-check -q --upgrade pip
   fi
 fi
 
@@ -80,11 +101,17 @@ stamp_file=$venv/.remeshbench-install-stamp
 stamp=$( { echo "extras=$extras"; find pyproject.toml CMakeLists.txt cpp remeshbench -type f \
            ! -name '*.pyc' ! -name '*.so' ! -path '*/__pycache__/*' -print0 | sort -z \
            | xargs -0 sha256sum; } | sha256sum | cut -d' ' -f1)
-if [ -f "$stamp_file" ] && [ "$(cat "$stamp_file")" = "$stamp" ] \
-   && "$venv/bin/python" -c "import remeshbench._core" 2>/dev/null; then
+# The import check runs outside the checkout and ignores PYTHON* variables: from the checkout,
+# `import remeshbench` would find the source tree (and a developer's linked _core*.so) instead of
+# what is installed in the venv.
+core_imports() { (cd / && "$venv/bin/python" -E -c "import remeshbench._core") 2>/dev/null; }
+if [ -f "$stamp_file" ] && [ "$(cat "$stamp_file")" = "$stamp" ] && core_imports; then
   say "remeshbench is installed and up to date in $venv (nothing to build)"
 else
-  say "installing remeshbench[$extras] into $venv (builds the C++ core)"
+  if [ ! -f "$stamp_file" ]; then why="not installed by this script yet"
+  elif [ "$(cat "$stamp_file")" != "$stamp" ]; then why="the sources changed since the last install"
+  else why="the installed core does not import"; fi
+  say "installing remeshbench[$extras] into $venv ($why; builds the C++ core)"
   if [ $dry -eq 0 ]; then
     "$venv/bin/python" -m pip install --disable-pip-version-check -q ".[$extras]"
     echo "$stamp" > "$stamp_file"
@@ -94,6 +121,6 @@ fi
 # --- 4. Post-install steps ----------------------------------------------------------------------
 if [ -f scripts/post-setup.sh ]; then
   say "post-install steps (scripts/post-setup.sh)"
-  [ $dry -eq 0 ] && PATH="$venv/bin:$PATH" bash scripts/post-setup.sh
+  if [ $dry -eq 0 ]; then PATH="$venv/bin:$PATH" bash scripts/post-setup.sh; fi
 fi
 say "done: $venv/bin/remeshbench, $venv/bin/pytest"
