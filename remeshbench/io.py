@@ -18,6 +18,10 @@ Choices (documented because the formats leave them open):
   mentioned in the notes when present.
 - STL stores every triangle with its own three corners; corners with bit-identical coordinates are
   merged (first occurrence order), so the result is an indexed mesh.
+- Error messages name vertices, faces and indices as the file numbers them: OBJ counts vertices
+  and faces from 1 (as its indices do) and shows a face's indices as written (negative ones too),
+  OFF and PLY count from 0 (as their indices do), STL facets count from 1; text formats add the
+  line number (``hand.obj: line 812: face 301 has vertex index 97 out of range 1..96``).
 - Writing: OBJ and OFF as text with 17 significant digits (exact round trip), PLY as binary
   little-endian (``ascii=True`` for text), STL as binary float32 (its format has no float64).
 """
@@ -125,15 +129,15 @@ def read_mesh(path, *, triangulate: bool = True) -> MeshData:
 
     reader = {"obj": _read_obj, "ply": _read_ply, "off": _read_off, "stl": _read_stl}[fmt]
     try:
-        vertices, polygons, encoding, notes = reader(path, data)
+        vertices, polygons, encoding, notes, where = reader(path, data)
     except MeshFileError:
         raise
     except (ValueError, IndexError, struct.error, UnicodeDecodeError) as exc:
         raise MeshFileError(path, f"malformed {fmt.upper()} file: {exc}") from exc
-    faces, n_poly = _triangulate(path, polygons, triangulate)
+    faces, n_poly = _triangulate(path, polygons, triangulate, where)
     if n_poly:
         notes.append(f"{n_poly} polygon(s) with more than 3 corners fan-triangulated")
-    _validate(path, vertices, faces)
+    _validate(path, vertices, polygons, where)
     return MeshData(
         vertices=vertices,
         faces=faces,
@@ -145,24 +149,76 @@ def read_mesh(path, *, triangulate: bool = True) -> MeshData:
     )
 
 
-def _validate(path, vertices: np.ndarray, faces: np.ndarray) -> None:
+class _Where:
+    """Names a vertex, a face or an index of a file in messages the way the file numbers them.
+
+    Parameters
+    ----------
+    base : int
+        What the file counts from (1 for OBJ, 0 for OFF and PLY).
+    vertex_lines, face_lines : (n,) int, optional
+        1-based line number of each vertex / face record (text formats).
+    written : (k,) int, optional
+        Every face index as written in the file, in the order of ``_Polygons.flat`` (OBJ, whose
+        negative indices are relative).
+    face_word : str
+        What the format calls a face (``"facet"`` in STL).
+    """
+
+    def __init__(self, base=0, vertex_lines=None, face_lines=None, written=None, face_word="face"):
+        self.base = base
+        self.vertex_lines, self.face_lines = vertex_lines, face_lines
+        self.written = written
+        self.face_word = face_word
+
+    @staticmethod
+    def _line(lines, i) -> str:
+        return f"line {int(lines[i])}: " if lines is not None and i < len(lines) else ""
+
+    def vertex(self, i: int) -> str:
+        return f"{self._line(self.vertex_lines, i)}vertex {i + self.base}"
+
+    def face(self, j: int) -> str:
+        return f"{self._line(self.face_lines, j)}{self.face_word} {j + self.base}"
+
+    def index(self, k: int, value: int) -> str:
+        return str(int(self.written[k]) if self.written is not None else int(value) + self.base)
+
+    def index_range(self, n: int) -> str:
+        return f"{self.base}..{n - 1 + self.base}" if n else "none (no vertices)"
+
+
+class _StlWhere(_Where):
+    """STL has no vertices of its own: a vertex is named by the first facet that has the corner."""
+
+    def __init__(self, first_corner):
+        super().__init__(base=1, face_word="facet")
+        self.first_corner = first_corner
+
+    def vertex(self, i: int) -> str:
+        return f"a corner of facet {int(self.first_corner[i]) // 3 + 1}"
+
+
+def _validate(path, vertices: np.ndarray, polys: "_Polygons", where: _Where) -> None:
     if len(vertices) == 0:
         raise MeshFileError(path, "no vertices")
     bad = ~np.isfinite(vertices).all(axis=1)
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
         raise MeshFileError(
-            path, f"{int(bad.sum())} vertex(es) with NaN/inf coordinates, first: vertex {i}"
+            path, f"{int(bad.sum())} vertex(es) with NaN/inf coordinates, first: {where.vertex(i)}"
         )
-    if len(faces) == 0:
+    if len(polys.counts) == 0:
         raise MeshFileError(path, "no faces (a point cloud or line set, not a surface)")
-    out = (faces < 0) | (faces >= len(vertices))
+    # on the file's polygons (before triangulation), so the face named is the file's own
+    out = (polys.flat < 0) | (polys.flat >= len(vertices))
     if out.any():
-        f = int(np.flatnonzero(out.any(axis=1))[0])
+        k = int(np.flatnonzero(out)[0])
+        j = int(np.searchsorted(np.cumsum(polys.counts), k, side="right"))
         raise MeshFileError(
             path,
-            f"face {f} has vertex index {int(faces[f][out[f]][0])} out of range "
-            f"[0, {len(vertices)})",
+            f"{where.face(j)} has vertex index {where.index(k, polys.flat[k])} out of range "
+            f"{where.index_range(len(vertices))} ({int(out.sum())} such index(es) in the file)",
         )
 
 
@@ -180,14 +236,14 @@ class _Polygons:
         return cls(np.full(len(faces), k), faces.reshape(-1))
 
 
-def _triangulate(path, polys: _Polygons, triangulate: bool):
+def _triangulate(path, polys: _Polygons, triangulate: bool, where: _Where):
     counts, flat = polys.counts, polys.flat
     if len(counts) == 0:
         return np.zeros((0, 3), np.int64), 0
     small = np.flatnonzero(counts < 3)
     if len(small):
         raise MeshFileError(
-            path, f"face {int(small[0])} has {int(counts[small[0]])} corner(s); a face needs 3"
+            path, f"{where.face(int(small[0]))} has {int(counts[small[0]])} corner(s); a face needs 3"
         )
     if np.all(counts == 3):
         return flat.reshape(-1, 3), 0
@@ -195,7 +251,7 @@ def _triangulate(path, polys: _Polygons, triangulate: bool):
     if not triangulate:
         f = int(np.flatnonzero(counts > 3)[0])
         raise MeshFileError(
-            path, f"face {f} has {int(counts[f])} corners and triangulate=False ({n_poly} polygons)"
+            path, f"{where.face(f)} has {int(counts[f])} corners and triangulate=False ({n_poly} polygons)"
         )
     starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
     n_tri = counts - 2
@@ -226,6 +282,7 @@ def _floats(path, what: str, lineno: int, tokens):
 def _read_obj(path, data: bytes):
     text = _text(path, data, "OBJ")
     verts, counts, flat, ignored = [], [], [], set()
+    vertex_lines, face_lines, written = [], [], []
     for lineno, line in enumerate(text.splitlines(), 1):
         if not line or line[0] == "#":
             continue
@@ -237,6 +294,7 @@ def _read_obj(path, data: bytes):
             if len(parts) < 4:
                 raise MeshFileError(path, f"line {lineno}: vertex needs 3 coordinates: {line[:60]!r}")
             verts.append(_floats(path, "vertex", lineno, parts[1:4]))
+            vertex_lines.append(lineno)
         elif tag == "f":
             nv = len(verts)
             corners = []
@@ -249,8 +307,10 @@ def _read_obj(path, data: bytes):
                 if i == 0:
                     raise MeshFileError(path, f"line {lineno}: face index 0 (OBJ is 1-based)")
                 corners.append(i - 1 if i > 0 else nv + i)
+                written.append(i)
             counts.append(len(corners))
             flat.extend(corners)
+            face_lines.append(lineno)
         elif tag in ("vn", "vt", "vp", "l", "p", "g", "o", "s", "usemtl", "mtllib"):
             if tag in ("l", "p"):
                 ignored.add("line/point elements")
@@ -260,7 +320,8 @@ def _read_obj(path, data: bytes):
         raise MeshFileError(path, "no OBJ vertex or face records (not an OBJ file?)")
     notes = [f"ignored {x}" for x in sorted(ignored)]
     V = np.array(verts, dtype=np.float64).reshape(-1, 3)
-    return V, _Polygons(counts, flat), "ascii", notes
+    where = _Where(1, np.array(vertex_lines), np.array(face_lines), np.array(written, np.int64))
+    return V, _Polygons(counts, flat), "ascii", notes, where
 
 
 # -- OFF
@@ -310,9 +371,20 @@ def _read_off(path, data: bytes):
             path,
             f"truncated: header declares {nf} faces, file holds only {len(body) - nv} face lines",
         )
-    V = _number_block(body[:nv], float)
-    if V is None:  # ragged (e.g. some lines with colours): per line
-        V = np.array([[float(t) for t in ln.split()[:3]] for ln in body[:nv]], dtype=np.float64)
+    line_of = np.asarray(idx[pos:], dtype=np.int64) + 1  # 1-based file line of each body line
+    where = _Where(0, line_of[:nv], line_of[nv : nv + nf])
+    try:
+        V = _number_block(body[:nv], float)
+    except ValueError:
+        V = None
+    if V is None:  # ragged (e.g. some lines with colours) or non-numeric: per line, to name it
+        rows = []
+        for i, ln in enumerate(body[:nv]):
+            toks = ln.split()[:3]
+            if len(toks) < 3:
+                raise MeshFileError(path, f"{where.vertex(i)} needs 3 coordinates: {ln[:60]!r}")
+            rows.append(_floats(path, f"vertex {i}", int(line_of[i]), toks))
+        V = np.array(rows, dtype=np.float64)
     elif V.shape[1] < 3:
         raise MeshFileError(path, f"OFF vertices have {V.shape[1]} coordinates, need 3")
     V = np.ascontiguousarray(V[:, :3], dtype=np.float64)
@@ -324,13 +396,18 @@ def _read_off(path, data: bytes):
         counts, flat = [], []
         for j, ln in enumerate(flines):
             toks = ln.split()
-            k = int(toks[0])
-            if len(toks) < 1 + k:
-                raise MeshFileError(path, f"face {j} declares {k} corners but lists {len(toks) - 1}")
+            try:
+                k = int(toks[0])
+                corners = [int(t) for t in toks[1 : 1 + k]]
+            except ValueError:
+                raise MeshFileError(path, f"{where.face(j)} is not a list of integers: {ln[:60]!r}")
+            if len(corners) < k:
+                raise MeshFileError(path, f"{where.face(j)} declares {k} corners but lists "
+                                          f"{len(toks) - 1}")
             counts.append(k)
-            flat.extend(int(t) for t in toks[1 : 1 + k])
+            flat.extend(corners)
         polys = _Polygons(counts, flat)
-    return V, polys, "ascii", notes
+    return V, polys, "ascii", notes, where
 
 
 def _number_block(lines, dtype):
@@ -389,8 +466,11 @@ def _read_ply(path, data: bytes):
     names = [e[0] for e in elements]
     if "vertex" not in names:
         raise MeshFileError(path, "PLY has no 'vertex' element")
-    reader = _ply_ascii if encoding == "ascii" else _ply_binary
-    values = reader(path, body, elements, "<" if encoding == "binary_little_endian" else ">")
+    if encoding == "ascii":
+        values = _ply_ascii(path, body, elements, first_line=data[: nl + 1].count(b"\n") + 1)
+    else:
+        values = _ply_binary(path, body, elements,
+                             "<" if encoding == "binary_little_endian" else ">")
     vert = values["vertex"]
     for c in "xyz":
         if c not in vert:
@@ -404,7 +484,8 @@ def _read_ply(path, data: bytes):
     notes = []
     if "face" not in values:
         notes.append("PLY has no face element")
-    return V, polys, encoding, notes
+    where = _Where(0, vert.get("#lines"), face.get("#lines"))
+    return V, polys, encoding, notes, where
 
 
 def _ptype(path, name):
@@ -488,10 +569,14 @@ def _ply_binary_lists(path, body, off, name, count, props, bo):
     return res, o
 
 
-def _ply_ascii(path, body: bytes, elements, _bo):
+def _ply_ascii(path, body: bytes, elements, first_line: int):
+    """Element values by property name, plus ``"#lines"``: each record's 1-based file line."""
     if b"\x00" in body[:65536]:
         raise MeshFileError(path, "binary content (NUL bytes) in an ascii PLY body")
-    lines = [ln for ln in body.decode("utf-8", errors="replace").splitlines() if ln.strip()]
+    numbered = [(i, ln) for i, ln in enumerate(body.decode("utf-8", errors="replace").splitlines())
+                if ln.strip()]
+    lines = [ln for _, ln in numbered]
+    line_of = np.array([i for i, _ in numbered], dtype=np.int64) + first_line
     out, pos = {}, 0
     for name, count, props in elements:
         block = lines[pos : pos + count]
@@ -506,6 +591,7 @@ def _ply_ascii(path, body: bytes, elements, _bo):
             if arr is None or arr.shape[1] != len(props):
                 raise MeshFileError(path, f"{name} records do not have {len(props)} values each")
             out[name] = {p[0]: arr[:, j] for j, p in enumerate(props)}
+            out[name]["#lines"] = line_of[pos - count : pos]
             continue
         cols = {p[0]: [] for p in props}
         counts = {p[0]: [] for p in props}
@@ -519,8 +605,8 @@ def _ply_ascii(path, body: bytes, elements, _bo):
                     if len(vals) < k:
                         raise MeshFileError(
                             path,
-                            f"truncated or malformed: {name} record {j} declares {k} values, "
-                            f"has {len(vals)}",
+                            f"line {int(line_of[pos - count + j])}: truncated or malformed: {name} "
+                            f"record {j} declares {k} values, has {len(vals)}",
                         )
                     cols[pname].extend(int(v) for v in vals)
                     counts[pname].append(k)
@@ -532,6 +618,7 @@ def _ply_ascii(path, body: bytes, elements, _bo):
             p[0]: (_Polygons(counts[p[0]], cols[p[0]]) if isinstance(p[1], tuple) else np.array(cols[p[0]]))
             for p in props
         }
+        out[name]["#lines"] = line_of[pos - count : pos]
     return out
 
 
@@ -583,7 +670,7 @@ def _stl_ascii(path, data):
 
 def _stl_index(corners: np.ndarray, encoding, notes):
     if len(corners) == 0:
-        return np.zeros((0, 3)), _Polygons([], []), encoding, notes
+        return np.zeros((0, 3)), _Polygons([], []), encoding, notes, _StlWhere(np.zeros(0, np.int64))
     uniq, first, inverse = np.unique(corners, axis=0, return_index=True, return_inverse=True)
     order = np.argsort(first, kind="stable")  # keep first-occurrence order
     rank = np.empty_like(order)
@@ -591,7 +678,7 @@ def _stl_index(corners: np.ndarray, encoding, notes):
     V = uniq[order]
     F = rank[inverse.reshape(-1)].reshape(-1, 3)
     notes = notes + [f"merged {len(corners)} STL corners into {len(V)} vertices (identical coordinates)"]
-    return V, _Polygons.uniform(F), encoding, notes
+    return V, _Polygons.uniform(F), encoding, notes, _StlWhere(first[order])
 
 
 # ----------------------------------------------------------------------------------------------

@@ -175,16 +175,17 @@ def test_binary_garbage(tmp_path, ext):
 def test_nan_coordinates(tmp_path):
     p = tmp_path / "n.obj"
     p.write_text("v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n")
-    expect(p, "NaN/inf coordinates, first: vertex 1")
+    # the file's own numbering: OBJ counts from 1, OFF from 0; the line where the vertex is
+    expect(p, "NaN/inf coordinates, first: line 2: vertex 2$")
     q = tmp_path / "n.off"
     q.write_text("OFF\n3 1 0\n0 0 0\n1 inf 0\n0 1 0\n3 0 1 2\n")
-    expect(q, "vertex 1")
+    expect(q, "first: line 4: vertex 1$")
 
 
 def test_index_out_of_range(tmp_path):
     p = tmp_path / "r.off"
     p.write_text("OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 1 7\n")
-    expect(p, "face 1 has vertex index 7 out of range")
+    expect(p, r"line 7: face 1 has vertex index 7 out of range 0\.\.2 ")
 
 
 def test_no_faces(tmp_path):
@@ -196,7 +197,7 @@ def test_no_faces(tmp_path):
 def test_degenerate_face_record(tmp_path):
     p = tmp_path / "d.obj"
     p.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2\n")
-    expect(p, "face 0 has 2 corner")
+    expect(p, "line 4: face 1 has 2 corner")
 
 
 def test_write_rejects_bad_arrays(tmp_path):
@@ -287,3 +288,77 @@ def test_damaged_files_only_raise_mesh_file_error(tmp_path, name, cut, flips):
         assert m.faces.ndim == 2 and m.faces.shape[1] == 3 and len(m.faces) > 0
         assert m.faces.min() >= 0 and m.faces.max() < len(m.vertices)
         assert np.isfinite(m.vertices).all()
+
+
+# ------------------------------------------- messages name the file's own numbers and lines
+
+
+def test_obj_index_out_of_range_is_one_based_with_its_line(tmp_path):
+    p = tmp_path / "r.obj"
+    # comments and other records shift the lines: the message must count file lines, not records
+    p.write_text("# a comment\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\n\nf 1 2 3\nf 1 3 4\n")
+    e = expect(p, r"line 8: face 2 has vertex index 4 out of range 1\.\.3 \(1 such")
+    assert "index 3 " not in str(e)  # not the 0-based value
+
+
+def test_obj_negative_index_is_shown_as_written(tmp_path):
+    p = tmp_path / "neg.obj"
+    p.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf -1 -2 -3\nf -1 -2 -9\n")
+    expect(p, r"line 5: face 2 has vertex index -9 out of range")
+
+
+def test_obj_polygon_numbering_is_the_files_not_the_triangles(tmp_path):
+    # a quad before the bad face: after triangulation it is triangle 2, in the file face 2
+    p = tmp_path / "q.obj"
+    p.write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\nf 1 2 5\n")
+    expect(p, r"line 6: face 2 has vertex index 5 out of range 1\.\.4")
+
+
+def test_obj_bad_vertex_names_its_line(tmp_path):
+    p = tmp_path / "b.obj"
+    p.write_text("v 0 0 0\nv 1 zero 0\n")
+    expect(p, r"line 2: vertex is not numeric")
+
+
+def test_off_face_errors_name_their_line(tmp_path):
+    p = tmp_path / "f.off"
+    p.write_text("OFF\n# counts\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n4 0 1 2\n")
+    expect(p, r"line 8: face 1 declares 4 corners but lists 3")
+    p.write_text("OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 x 2\n")
+    expect(p, r"line 7: face 1 is not a list of integers")
+    p.write_text("OFF\n3 1 0\n0 0 0\n1 zero 0\n0 1 0\n3 0 1 2\n")
+    expect(p, r"line 4: vertex 1 is not numeric")
+
+
+def test_ply_ascii_errors_name_their_line(tmp_path):
+    head = ("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+            "property float z\nelement face 2\nproperty list uchar int vertex_indices\nend_header\n")
+    p = tmp_path / "a.ply"
+    p.write_text(head + "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 1 3\n")
+    expect(p, r"line 14: face 1 has vertex index 3 out of range 0\.\.2")
+    p.write_text(head + "0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n3 0 1 2\n")
+    expect(p, r"first: line 11: vertex 1$")
+
+
+def test_ply_binary_names_the_record(tmp_path):
+    V = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], "<f4")
+    head = ("ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
+            "property float y\nproperty float z\nelement face 2\n"
+            "property list uchar int vertex_indices\nend_header\n")
+    body = V.tobytes()
+    for tri in ([0, 1, 2], [0, 5, 2]):
+        body += bytes([3]) + np.array(tri, "<i4").tobytes()
+    p = tmp_path / "b.ply"
+    p.write_bytes(head.encode() + body)
+    e = expect(p, r": face 1 has vertex index 5 out of range 0\.\.2")
+    assert "line" not in e.problem  # a binary file has no lines to name
+
+
+def test_stl_nan_names_the_facet(tmp_path):
+    tri = np.array([[[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 0, 0], [0, 1, 0], [np.nan, 0, 1]]])
+    dt = np.dtype([("normal", "<f4", (3,)), ("corners", "<f4", (3, 3)), ("attr", "<u2")])
+    rec = np.zeros(2, dt)
+    rec["corners"] = tri
+    p = tmp_path / "n.stl"
+    p.write_bytes(b" " * 80 + np.uint32(2).tobytes() + rec.tobytes())
+    expect(p, r"first: a corner of facet 2$")
