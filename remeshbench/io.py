@@ -38,7 +38,8 @@ import numpy as np
 
 from .errors import MeshFileError
 
-__all__ = ["MeshData", "read_mesh", "write_mesh", "SUPPORTED_FORMATS", "format_of"]
+__all__ = ["MeshData", "read_mesh", "write_mesh", "check_output_path", "SUPPORTED_FORMATS",
+           "format_of"]
 
 SUPPORTED_FORMATS = ("obj", "ply", "off", "stl")
 
@@ -683,6 +684,58 @@ def _stl_index(corners: np.ndarray, encoding, notes):
 
 # ----------------------------------------------------------------------------------------------
 # writing
+
+
+def check_output_path(path, *, mkdir: bool = False, hint: str = "") -> Path:
+    """Check, before any work is done, that a mesh can be written to ``path``.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file to write; its extension must name a supported format.
+    mkdir : bool
+        Create the missing folders; otherwise a missing folder is an error (nothing is created
+        behind the caller's back).
+    hint : str
+        Appended to the missing-folder message (the CLI names its ``--mkdir`` flag).
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    MeshFileError
+        Unknown extension, ``path`` is a folder, its folder is missing (without ``mkdir``), is
+        not a folder, or cannot be written into.
+    """
+    path = Path(path)
+    format_of(path)
+    if path.is_dir():
+        raise MeshFileError(path, "is a folder; give a file name with a mesh extension")
+    folder = path.parent
+    if not folder.exists():
+        if not mkdir:
+            raise MeshFileError(path, f"folder {str(folder)!r} does not exist{hint}")
+        try:
+            folder.mkdir(parents=True)
+        except OSError as exc:
+            raise MeshFileError(path, f"cannot create folder {str(folder)!r}: "
+                                      f"{exc.strerror or exc}") from exc
+    if not folder.is_dir():
+        raise MeshFileError(path, f"{str(folder)!r} is not a folder")
+    # Try it: permission bits say nothing for root or on a read-only file system.
+    import tempfile
+
+    try:
+        with tempfile.NamedTemporaryFile(dir=folder, prefix=".remeshbench-write-check-"):
+            pass
+    except OSError as exc:
+        raise MeshFileError(path, f"cannot write into folder {str(folder)!r}: "
+                                  f"{exc.strerror or exc}") from exc
+    if path.exists() and not os.access(path, os.W_OK):
+        raise MeshFileError(path, "exists and is not writable")
+    return path
 
 
 def write_mesh(path, vertices, faces, *, ascii: bool = False) -> Path:

@@ -186,7 +186,8 @@ def test_cli_evaluate_gives_a_row_for_a_broken_remesh_file(tmp_path, capsys):
     a, empty = tmp_path / "a.obj", tmp_path / "empty.obj"
     trimesh.Trimesh(*ORIGINAL, process=False).export(a)
     empty.write_text("")
-    assert main(["evaluate", str(a), str(empty), "--json", "--samples", "500"]) == 0
+    # exit 1: a script notices the unreadable file; the row is still printed
+    assert main(["evaluate", str(a), str(empty), "--json", "--samples", "500"]) == 1
     row = json.loads(capsys.readouterr().out)
     assert row["vertices"] == 0 and row["Hd"] is None
     assert "empty.obj" in row["reason"]

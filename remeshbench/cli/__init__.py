@@ -1,23 +1,56 @@
 """The ``remeshbench`` command line. Each subcommand lives in its own module of this package and
-exposes ``register(subparsers)``; this module only assembles them."""
+exposes ``register(subparsers)``; this module only assembles them, turns the reST of docstrings
+used as help texts into plain text, and makes a typed error a one-line message, not a traceback.
+"""
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import re
 import sys
 
 # Subcommand modules, imported lazily only when present, so the CLI grows one file at a time.
 _COMMANDS = ["remesh", "evaluate", "datasets", "methods", "run", "report", "compare", "history",
              "check_method"]
 
+#: The top-level --help text (plain text, not the module docstring: that one is for developers).
+DESCRIPTION = (
+    "remeshbench remeshes triangle meshes with the CSF method and its competitors, measures each "
+    "result against its original, and runs benchmark suites that end in the paper's tables and "
+    "figures. Run 'remeshbench COMMAND --help' for the options of one command.")
+
+_ROLE = re.compile(r":[a-z]+(?::[a-z]+)?:`(~?)([^`<]*?)(?:\s*<[^>]*>)?`")
+
+
+def plain_text(text: str) -> str:
+    """Help text without reST markup: ``code`` -> 'code', :func:`~a.b.c` -> c (a.b.c without ~)."""
+    text = _ROLE.sub(lambda m: m.group(2).rsplit(".", 1)[-1] if m.group(1) else m.group(2), text)
+    text = re.sub(r"``([^`]+)``", r"'\1'", text)
+    return re.sub(r"(?<![\w`])`([^`]+)`(?![\w`])", r"'\1'", text)
+
+
+def _plain_subparsers(sub) -> None:
+    """Every subcommand's description/help/epilog goes through :func:`plain_text` (modules pass
+    their docstrings)."""
+    add_parser = sub.add_parser
+
+    def add(name, **kwargs):
+        for key in ("description", "help", "epilog"):
+            if isinstance(kwargs.get(key), str):
+                kwargs[key] = plain_text(kwargs[key])
+        return add_parser(name, **kwargs)
+
+    sub.add_parser = add
+
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="remeshbench", description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(prog="remeshbench", description=DESCRIPTION)
     from .. import __version__
 
     parser.add_argument("--version", action="version", version=f"remeshbench {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True)
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    _plain_subparsers(sub)
     for name in _COMMANDS:
         try:
             module = importlib.import_module(f"{__name__}.{name}")
@@ -30,9 +63,18 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    from ..errors import RemeshError
+
     parser = build_parser()
     args = parser.parse_args(argv)
-    return int(args.func(args) or 0)
+    try:
+        return int(args.func(args) or 0)
+    except RemeshError as err:  # a typed error no command caught: one line, no traceback
+        print(f"remeshbench {args.command}: {type(err).__name__}: {err}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"remeshbench {args.command}: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

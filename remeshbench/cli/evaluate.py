@@ -1,16 +1,33 @@
 """``remeshbench evaluate ORIGINAL REMESHED [--json]``: every metric of a remesh against its
-original, printed as a table (or one JSON object)."""
+original, printed as a table (or one JSON object).
+
+Exit codes: 0 the remeshed file was read and measured; 1 the remeshed file is missing or
+unreadable (the row of NaN metrics with its ``reason`` is still printed, so a script gets both
+the row and a failure); 2 nothing was measured (unreadable original, bad arguments).
+"""
 
 from __future__ import annotations
 
+import argparse
+import textwrap
 import json
-import math
 import sys
+
+EPILOG = """\
+exit codes:
+  0  the remeshed file was read and measured (its validity fields say whether it is valid)
+  1  the remeshed file is missing or unreadable; the row (NaN metrics, "reason") is still printed
+  2  nothing was measured: unreadable original or bad arguments
+"""
 
 
 def register(subparsers) -> None:
     p = subparsers.add_parser("evaluate", help="metrics of a remeshed mesh against its original",
-                              description=__doc__.split("\n")[0])
+                              description=textwrap.fill(
+                                  'Measure a remeshed mesh against its original: distances, triangle '
+                                  'quality, angles, curvature, validity and cost, printed as a table or '
+                                  'as one JSON object.', 79),
+                              epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("original", help="original mesh file")
     p.add_argument("remeshed", help="remeshed mesh file")
     p.add_argument("--json", action="store_true", help="print one JSON object")
@@ -26,6 +43,7 @@ def register(subparsers) -> None:
 def run(args) -> int:
     import numpy as np
 
+    from .._json import jsonable
     from ..errors import MeshFileError, RemeshError
     from ..io import read_mesh
     from ..metrics import METRICS, evaluate
@@ -51,22 +69,19 @@ def run(args) -> int:
         return 2
     if file_problem:
         row["reason"] = "; ".join(x for x in (file_problem, row.get("reason", "")) if x)
+    status = 1 if file_problem else 0
+    if file_problem:
+        print(f"remeshbench evaluate: MeshFileError: {file_problem}", file=sys.stderr)
     if args.json:
-        print(json.dumps({k: _jsonable(v) for k, v in row.items()}, indent=1))
-        return 0
+        print(json.dumps(jsonable(row, nan_to_none=True), indent=1))
+        return status
     width = max(len(k) for k in row)
     for key, value in row.items():
         info = METRICS.get(key)
         unit = f"  [{info.unit}]" if info is not None and info.unit not in ("1", "count", "bool",
                                                                            "text") else ""
         print(f"{key:<{width}}  {_fmt(value)}{unit}")
-    return 0
-
-
-def _jsonable(value):
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
+    return status
 
 
 def _fmt(value) -> str:
