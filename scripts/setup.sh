@@ -11,8 +11,9 @@
 #    (Debian's python3 is externally managed, PEP 668: no pip install into it).
 # 3. pip install ".[test,competitors]" into it, which builds the C++ core (scikit-build-core +
 #    nanobind from PyPI), skipped when the sources are unchanged since the last install
-#    (stamp: <venv>/.remeshbench-install-stamp) and the installed core imports; CMake's build dir
-#    (build/) is kept between installs.
+#    (stamp: <venv>/.remeshbench-install-stamp) and the installed core imports. The build runs in
+#    the venv (its build requirements installed there), so CMake's build dir (build/) stays valid
+#    and a Python-only change does not recompile the core.
 # 4. Post-install steps of the package itself (scripts/post-setup.sh, when present).
 #
 # Environment: PYTHON (interpreter to make the venv with, default python3), REMESHBENCH_VENV (venv
@@ -113,7 +114,19 @@ else
   else why="the installed core does not import"; fi
   say "installing remeshbench[$extras] into $venv ($why; builds the C++ core)"
   if [ $dry -eq 0 ]; then
-    "$venv/bin/python" -m pip install --disable-pip-version-check -q ".[$extras]"
+    # The build requirements go into the venv and the wheel is built without pip's isolated
+    # build environment: that one lives in a new temporary folder each time, so CMake would see
+    # nanobind move and recompile the whole core after a Python-only change. Built in the venv,
+    # CMake's build dir (build/<wheel tag>) stays valid and only what changed is rebuilt.
+    # (No tomllib before Python 3.11: then pip's isolated build, which always works.)
+    build_reqs=$("$venv/bin/python" -c 'import tomllib; print("\n".join(tomllib.load(open("pyproject.toml", "rb"))["build-system"]["requires"]))' 2>/dev/null || true)
+    if [ -n "$build_reqs" ]; then
+      mapfile -t reqs <<< "$build_reqs"
+      "$venv/bin/python" -m pip install --disable-pip-version-check -q "${reqs[@]}"
+      "$venv/bin/python" -m pip install --disable-pip-version-check -q --no-build-isolation ".[$extras]"
+    else
+      "$venv/bin/python" -m pip install --disable-pip-version-check -q ".[$extras]"
+    fi
     echo "$stamp" > "$stamp_file"
   fi
 fi

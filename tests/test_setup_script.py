@@ -75,6 +75,8 @@ case "$*" in
   *"-m venv "*) mkdir -p "$3/bin"; cp "$0" "$3/bin/python"; exit 0 ;;
   *sys.prefix*) [ -e "$(dirname "$0")/../NOT-A-VENV" ] && exit 1; exit 0 ;;
   *remeshbench._core*) [ -e "$(dirname "$0")/../CORE-BROKEN" ] && exit 1; exit 0 ;;
+  *tomllib*) [ -e "$(dirname "$0")/../NO-TOMLLIB" ] && exit 1
+             printf 'scikit-build-core>=0.10\nnanobind>=2.4\n'; exit 0 ;;
 esac
 exit 0
 """)
@@ -176,9 +178,21 @@ def test_creating_the_venv_uses_PYTHON_then_installs(box):
     assert r.returncode == 0, r.stderr
     venv = box.checkout / ".venv"
     assert r.calls[0] == f"python -m venv {venv}"
-    assert "python -m pip install --disable-pip-version-check -q --upgrade pip" in r.calls
-    assert "python -m pip install --disable-pip-version-check -q .[test,competitors]" in r.calls
+    pip = "python -m pip install --disable-pip-version-check -q"
+    assert f"{pip} --upgrade pip" in r.calls
+    # build requirements into the venv, then a build in it (no isolated build env), in order
+    i = r.calls.index(f"{pip} scikit-build-core>=0.10 nanobind>=2.4")
+    assert r.calls[i + 1] == f"{pip} --no-build-isolation .[test,competitors]"
     assert (venv / ".remeshbench-install-stamp").exists()
+
+
+def test_without_tomllib_the_build_is_pips_isolated_one(box):
+    venv = box.make_venv(box.checkout / ".venv")
+    (venv / "NO-TOMLLIB").touch()
+    r = box.run()
+    assert r.returncode == 0, r.stderr
+    assert "python -m pip install --disable-pip-version-check -q .[test,competitors]" in r.calls
+    assert not [c for c in r.calls if "no-build-isolation" in c or "nanobind" in c]
 
 
 def test_an_active_venv_is_used_instead_of_dot_venv(box):
@@ -224,7 +238,8 @@ def test_changed_sources_or_extras_reinstall(box):
     assert len(_installs(r)) == 1 and "the sources changed" in r.stdout
     assert "up to date" in box.run().stdout
     r = box.run(REMESHBENCH_EXTRAS="test")
-    assert "python -m pip install --disable-pip-version-check -q .[test]" in r.calls
+    assert "python -m pip install --disable-pip-version-check -q --no-build-isolation .[test]" \
+        in r.calls
 
 
 def test_a_core_that_does_not_import_is_reinstalled(box):
