@@ -260,3 +260,51 @@ def test_dry_run_writes_no_stamp(box):
 def test_unknown_argument_is_refused(box):
     r = box.run("--dryrun")
     assert r.returncode == 2 and "unknown argument '--dryrun'" in r.stderr
+
+
+# --- .ci/run -------------------------------------------------------------------------------------
+
+
+def _ci(box, pytest_exit: int, **env):
+    """.ci/run in the sandbox; the venv's pytest is a fake that logs where it ran and exits with
+    ``pytest_exit``."""
+    (box.checkout / ".ci").mkdir(exist_ok=True)
+    shutil.copy(REPO / ".ci" / "run", box.checkout / ".ci" / "run")
+    box.installed.write_text("\n".join(_listed_packages()) + "\n")
+    venv = Path(env.get("VIRTUAL_ENV", box.checkout / ".venv"))
+    box.make_venv(venv)
+    _executable(venv / "bin" / "pytest", f"""#!/bin/sh
+echo "pytest $* in $PWD" >> {box.log}
+exit {pytest_exit}
+""")
+    full = {k: v for k, v in os.environ.items() if k != "VIRTUAL_ENV"}
+    full.update(DPKG_QUERY=str(box.dpkg), APT_GET=str(box.apt), PYTHON=str(box.python),
+                PATH="/usr/bin:/bin")  # no other pytest to fall back on
+    full.update({k: str(v) for k, v in env.items()})
+    box.log.write_text("")
+    r = subprocess.run(["bash", str(box.checkout / ".ci" / "run")], capture_output=True,
+                       text=True, env=full, timeout=60)
+    r.calls = box.log.read_text().splitlines()
+    return r
+
+
+def test_ci_runs_the_venvs_pytest_from_the_checkout(box):
+    r = _ci(box, 0)
+    assert r.returncode == 0, r.stderr
+    assert f"pytest -q in {box.checkout}" in r.calls
+
+
+def test_ci_uses_the_active_venv(box):
+    active = box.tmp / "active-env"
+    r = _ci(box, 0, VIRTUAL_ENV=active)
+    assert r.returncode == 0, r.stderr
+    assert f"pytest -q in {box.checkout}" in r.calls and "using the active" in r.stdout
+    assert not (box.checkout / ".venv").exists()
+
+
+@pytest.mark.parametrize("pytest_exit, ci_exit", [(1, 1), (5, 1)])
+def test_ci_fails_when_tests_fail_or_none_were_collected(box, pytest_exit, ci_exit):
+    r = _ci(box, pytest_exit)
+    assert r.returncode == ci_exit
+    if pytest_exit == 5:
+        assert "collected no tests" in r.stderr
