@@ -224,6 +224,19 @@ def test_params_reach_the_method_in_its_process(sphere_file, tmp_path, capsys):
     assert record["info"] == {"params": {"k": [1, 2], "mode": "fast"}, "target": 77}
 
 
+def test_what_reading_changed_is_reported(tmp_path, capsys):
+    quads = tmp_path / "quads.obj"
+    quads.write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\n"
+                     "f 1 2 3 4\nf 1 2 5\nf 2 3 5\nf 3 4 5\nf 4 1 5\n")
+    code, stdout, _ = run_main(capsys, "remesh", quads, tmp_path / "o.obj",
+                               "--method", "_isolation_methods:Identity", "--json")
+    record = last_record(stdout)
+    assert code == 0 and any("fan-triangulated" in n for n in record["input_notes"])
+    code, _, stderr = run_main(capsys, "remesh", quads, tmp_path / "o.obj",
+                               "--method", "_isolation_methods:Identity")
+    assert code == 0 and "1 polygon(s) with more than 3 corners fan-triangulated" in stderr
+
+
 def test_shortcuts_are_for_our_engine_only(sphere_file, tmp_path, capsys):
     code, _, stderr = run_main(capsys, "remesh", sphere_file, tmp_path / "o.obj",
                                "--method", "_cli_methods:EchoParams", "--variant", "paper")

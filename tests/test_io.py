@@ -301,23 +301,19 @@ def test_obj_index_out_of_range_is_one_based_with_its_line(tmp_path):
     assert "index 3 " not in str(e)  # not the 0-based value
 
 
-def test_obj_negative_index_is_shown_as_written(tmp_path):
-    p = tmp_path / "neg.obj"
-    p.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf -1 -2 -3\nf -1 -2 -9\n")
-    expect(p, r"line 5: face 2 has vertex index -9 out of range")
-
-
-def test_obj_polygon_numbering_is_the_files_not_the_triangles(tmp_path):
-    # a quad before the bad face: after triangulation it is triangle 2, in the file face 2
-    p = tmp_path / "q.obj"
-    p.write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\nf 1 2 5\n")
-    expect(p, r"line 6: face 2 has vertex index 5 out of range 1\.\.4")
-
-
-def test_obj_bad_vertex_names_its_line(tmp_path):
-    p = tmp_path / "b.obj"
-    p.write_text("v 0 0 0\nv 1 zero 0\n")
-    expect(p, r"line 2: vertex is not numeric")
+@pytest.mark.parametrize("name, text, pattern", [
+    # a negative (relative) OBJ index is shown as written
+    ("neg.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf -1 -2 -3\nf -1 -2 -9\n",
+     r"line 5: face 2 has vertex index -9 out of range"),
+    # a quad before the bad face: after triangulation it is triangle 3, in the file face 2
+    ("q.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\nf 1 2 5\n",
+     r"line 6: face 2 has vertex index 5 out of range 1\.\.4"),
+    ("b.obj", "v 0 0 0\nv 1 zero 0\n", r"line 2: vertex is not numeric"),
+])
+def test_obj_messages_use_the_files_numbers(tmp_path, name, text, pattern):
+    p = tmp_path / name
+    p.write_text(text)
+    expect(p, pattern)
 
 
 def test_off_face_errors_name_their_line(tmp_path):

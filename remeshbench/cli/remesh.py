@@ -203,6 +203,12 @@ def run(args) -> int:
     except RemeshError as err:
         return _refuse(args, record, err)
 
+    if mesh.notes:  # what reading changed (polygons triangulated, STL corners merged): said
+        record["input_notes"] = list(mesh.notes)
+        if not args.json:
+            for note in mesh.notes:
+                print(f"remeshbench remesh: {args.input}: {note}", file=sys.stderr)
+
     # -- the method, in its own process
     label = f"remeshing {Path(args.input).name} with {args.method}"
     try:
