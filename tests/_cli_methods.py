@@ -35,3 +35,15 @@ class Marks(Method):
 
         Path(self.params["marker"]).write_text("ran")
         return RemeshOutput(vertices, faces, {})
+
+
+class SleepsWithPid(Method):
+    """Writes its process id to params["pidfile"], then sleeps: a test can look for it later."""
+
+    def remesh(self, vertices, faces, *, target_vertices=None):
+        import os
+        import time
+        from pathlib import Path
+
+        Path(self.params["pidfile"]).write_text(str(os.getpid()))
+        time.sleep(120)

@@ -201,6 +201,39 @@ def test_unknown_method_lists_the_known_ones(sphere_file, tmp_path, capsys):
     assert "Traceback" not in stderr
 
 
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state not in ("Z", "X")  # a killed, not yet reaped process is not running
+
+
+@pytest.mark.skipif(not Path("/proc/self/task").exists(), reason="needs Linux /proc")
+def test_ctrl_c_stops_the_methods_process_too(sphere_file, tmp_path):
+    import signal
+
+    pidfile = tmp_path / "pid"
+    proc = subprocess.Popen([sys.executable, "-m", "remeshbench", "remesh", str(sphere_file),
+                             str(tmp_path / "o.obj"), "--method", "_cli_methods:SleepsWithPid",
+                             "--param", f"pidfile={pidfile}"], env=_env(),
+                            cwd=tempfile.gettempdir(), stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while not pidfile.exists() or not pidfile.read_text():
+        assert time.monotonic() < deadline and proc.poll() is None, proc.communicate()
+        time.sleep(0.1)
+    child = int(pidfile.read_text())
+    assert _alive(child)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 130 and "interrupted" in err and "Traceback" not in err
+    deadline = time.monotonic() + 10
+    while _alive(child) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not _alive(child), "the method's process outlived the interrupted command"
+
+
 # --- --param ---------------------------------------------------------------------------------
 
 
