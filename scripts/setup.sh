@@ -119,7 +119,10 @@ else
     # nanobind move and recompile the whole core after a Python-only change. Built in the venv,
     # CMake's build dir (build/<wheel tag>) stays valid and only what changed is rebuilt.
     # (No tomllib before Python 3.11: then pip's isolated build, which always works.)
-    build_reqs=$("$venv/bin/python" -c 'import tomllib; print("\n".join(tomllib.load(open("pyproject.toml", "rb"))["build-system"]["requires"]))' 2>/dev/null || true)
+    read_requires='import tomllib
+with open("pyproject.toml", "rb") as fh:
+    print("\n".join(tomllib.load(fh)["build-system"]["requires"]))'
+    build_reqs=$("$venv/bin/python" -c "$read_requires" 2>/dev/null || true)
     if [ -n "$build_reqs" ]; then
       mapfile -t reqs <<< "$build_reqs"
       "$venv/bin/python" -m pip install --disable-pip-version-check -q "${reqs[@]}"

@@ -24,9 +24,9 @@ exit codes:
 def register(subparsers) -> None:
     p = subparsers.add_parser("evaluate", help="metrics of a remeshed mesh against its original",
                               description=textwrap.fill(
-                                  'Measure a remeshed mesh against its original: distances, triangle '
-                                  'quality, angles, curvature, validity and cost, printed as a table or '
-                                  'as one JSON object.', 79),
+                                  "Measure a remeshed mesh against its original: distances, "
+                                  "triangle quality, angles, curvature, validity and cost, "
+                                  "printed as a table or as one JSON object.", 79),
                               epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("original", help="original mesh file")
     p.add_argument("remeshed", help="remeshed mesh file")
