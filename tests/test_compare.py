@@ -36,8 +36,8 @@ def _timed(mesh, method, times, **values):
     return [_record(mesh, method, repeat=i, seconds=t, **values) for i, t in enumerate(times)]
 
 
-@pytest.fixture()
-def runs(tmp_path):
+def make_runs(tmp_path):
+    """BASE and NEW runs with one known change of each kind (also docs/track-regressions.md)."""
     base = [
         *_timed("m1", "A", [1.0]),                                   # regression in NEW
         *_timed("m2", "A", [1.0], status="exception", error="boom"),  # fixed in NEW
@@ -61,6 +61,11 @@ def runs(tmp_path):
         *_timed("m5", "B", [1.0]),
     ]
     return _write(tmp_path / "base", base), _write(tmp_path / "new", new, commit="bbbb")
+
+
+@pytest.fixture()
+def runs(tmp_path):
+    return make_runs(tmp_path)
 
 
 def _marks(comparison):
