@@ -47,6 +47,16 @@ def run_quick(out: Path) -> Path:
     proc = subprocess.run(cmd, cwd=out.parent, env=child_environment(), capture_output=True,
                           text=True, timeout=1800)
     if proc.returncode != 0:
+        # a run whose records are written is still judged (e.g. only its report failed);
+        # compare says what failed in it
+        from remeshbench.bench.store import load_run
+        from remeshbench.errors import RemeshError
+
+        try:
+            if len(load_run(out).records):
+                return out
+        except RemeshError:
+            pass
         raise RuntimeError(f"{' '.join(cmd)} failed ({proc.returncode}):\n{proc.stderr[-3000:]}")
     return out
 

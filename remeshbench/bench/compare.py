@@ -469,11 +469,12 @@ def _unchanged_line(comparison: Comparison) -> str:
 def render_markdown(comparison: Comparison) -> str:
     """Short Markdown for a pull request: summary, per-method table, changed tasks only."""
     verdict = "FAIL" if comparison.failed else "ok"
-    lines = [f"**remeshbench compare: {verdict}** -- {_headline_counts(comparison)}", "",
-             _run_line("base", comparison.base) + "  ", _run_line("new", comparison.new)]
+    head = [_run_line("base", comparison.base), _run_line("new", comparison.new)]
     if comparison.thresholds:
-        lines.append("  \nthresholds: " + ", ".join(f"{m}={t}" for m, t in comparison.thresholds.items()))
-    lines += [f"  \n**warning:** {w}" for w in comparison.warnings]
+        head.append("thresholds: " + ", ".join(f"{m}={t}" for m, t in comparison.thresholds.items()))
+    head += [f"**warning:** {w}" for w in comparison.warnings]
+    lines = [f"**remeshbench compare: {verdict}** -- {_headline_counts(comparison)}", "",
+             "  \n".join(head)]  # Markdown line breaks: one paragraph, one line each
     lines += [""] + _md_table(*_method_rows(comparison))
     header, rows = _change_rows(comparison)
     if rows:

@@ -74,11 +74,18 @@ def resolve(ref: str):
     """
     from .registry import get_info
 
+    from .base import MethodInfo
+
     info = get_info(ref)
-    module_name, _, class_name = info.entry.partition(":")
-    cls = importlib.import_module(module_name)
-    for part in class_name.split("."):
-        cls = getattr(cls, part)
+    entry = info.entry
+    for _ in range(3):  # a plug-in may register a MethodInfo whose entry names the class
+        module_name, _, class_name = entry.partition(":")
+        cls = importlib.import_module(module_name)
+        for part in class_name.split("."):
+            cls = getattr(cls, part)
+        if not isinstance(cls, MethodInfo):
+            break
+        entry = cls.entry
     return info, cls
 
 
@@ -88,7 +95,13 @@ def _availability(ref, cls) -> tuple[bool, str]:
     ok, why = is_available(ref)
     if ok and hasattr(cls, "available"):  # a duck-typed plug-in may say so itself
         answer = _call_or_value(cls, "available")
-        ok, why = answer if isinstance(answer, tuple) else (bool(answer), "available() is False")
+        # as docs/plugins.md: a bool, a (bool, why) pair, or a reason string (= unavailable)
+        if isinstance(answer, tuple) and answer:
+            ok, why = bool(answer[0]), str(answer[1]) if len(answer) > 1 else ""
+        elif isinstance(answer, str):
+            ok, why = not answer, answer
+        else:
+            ok, why = bool(answer), "" if answer else "available() is False"
     return ok, why
 
 
@@ -221,6 +234,11 @@ def check_method(ref: str, *, params: dict | None = None, meshes=None, timeout: 
         if first is None:
             first = (vertices, faces, target, run)
         has_mesh = run.vertices is not None
+        if run.status == "invalid_output":  # the worker checked the output and refused it
+            add(f"runs on {label}", "pass", "ran; returned an invalid mesh")
+            add(f"target window on {label}", "skip", "no usable output")
+            add(f"valid output on {label}", "fail", _run_detail(run))
+            continue
         add(f"runs on {label}", "pass" if run.status in ("ok", "target_not_reached") else "fail",
             f"{_run_detail(run)} in {run.seconds:.2f} s" if has_mesh else _run_detail(run))
         if not has_mesh:
@@ -272,6 +290,8 @@ def check_method(ref: str, *, params: dict | None = None, meshes=None, timeout: 
             add(name, "fail" if problem else "pass",
                 f"accepted the bad input and returned garbage: {problem}" if problem
                 else "accepted the bad input and returned a finite, indexable mesh")
+        elif run.status == "invalid_output":
+            add(name, "fail", f"accepted the bad input and returned garbage: {run.error}")
         else:
             add(name, "fail", f"{_run_detail(run)} after {time.perf_counter() - t:.1f} s "
                               "(expected a clean error)")
