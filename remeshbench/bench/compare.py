@@ -257,6 +257,36 @@ def _nanlist(values) -> bool:
     return any(isinstance(v, float) and math.isnan(v) for v in values)
 
 
+def _judge_pair(entry: Entry, rb, rn, judged, thresholds, ignore, min_samples) -> None:
+    """Set ``entry``'s mark, reason and metric changes from its BASE and NEW rows."""
+    why = _not_comparable(rb, rn, ignore)
+    if why:
+        entry.mark, entry.reason = "not comparable", why
+        return
+    base_ok, new_ok = (rb["status"] == "ok").all(), (rn["status"] == "ok").all()
+    if base_ok and not new_ok:
+        failing = rn[rn["status"] != "ok"].iloc[0]
+        entry.mark = "newly failing"
+        entry.reason = f"{failing['status']}: {_first_line(failing.get('error', ''))}".rstrip(": ")
+        return
+    if new_ok and not base_ok:
+        entry.mark, entry.reason = "fixed", f"was {entry.base_status}"
+        return
+    if not base_ok:
+        entry.reason = f"failing in both ({entry.base_status} -> {entry.new_status})"
+        return
+    for metric in judged:
+        if metric in TIME_METRICS:
+            change = _judge_time(metric, rb, rn, thresholds.get(metric, DEFAULT_TIME), min_samples)
+        else:
+            change = _judge_quality(metric, METRICS[metric].direction, rb, rn,
+                                    thresholds.get(metric, DEFAULT_QUALITY))
+        if change is not None:
+            entry.changes.append(change)
+    marks = {c.mark for c in entry.changes}
+    entry.mark = "worse" if "worse" in marks else ("better" if "better" in marks else "unchanged")
+
+
 def _describe_run(run) -> dict:
     env = run.meta.get("environment", {}) or {}
     git = env.get("git") or {}
@@ -302,7 +332,9 @@ def compare_runs(base, new, *, thresholds: dict | None = None, metrics=None, ign
         raise InvalidInputError(f"unknown metric(s): {', '.join(unknown)}")
 
     a, b = base_run.records, new_run.records
-    use_group = all("group" in r.columns and (r["group"] != "").any() for r in (a, b)) if len(a) and len(b) else False
+    # a legacy results.json has no group: then tasks match on the rest of the key
+    use_group = bool(len(a) and len(b)) and all(
+        "group" in r.columns and (r["group"] != "").any() for r in (a, b))
     key_columns = (["group"] if use_group else []) + ["mesh", "method", "target_vertices"]
 
     def groups(frame):
@@ -321,44 +353,18 @@ def compare_runs(base, new, *, thresholds: dict | None = None, metrics=None, ign
         if isinstance(keyd.get("target_vertices"), float) and math.isfinite(keyd["target_vertices"]):
             keyd["target_vertices"] = int(keyd["target_vertices"])
         if key not in gb or key not in ga:
-            rows = ga.get(key, gb.get(key))
-            side = "BASE" if key in ga else "NEW"
+            side, rows = ("BASE", ga[key]) if key in ga else ("NEW", gb[key])
+            status = "/".join(_uniq(rows, "status"))
             entries.append(Entry(keyd, "not comparable", f"only in {side}",
-                                 *(("/".join(_uniq(rows, "status")), "") if side == "BASE"
-                                   else ("", "/".join(_uniq(rows, "status"))))))
+                                 base_status=status if side == "BASE" else "",
+                                 new_status=status if side == "NEW" else ""))
             continue
         rb, rn = ga[key], gb[key]
         entry = Entry(keyd, "unchanged", base_status="/".join(_uniq(rb, "status")),
                       new_status="/".join(_uniq(rn, "status")), n_base=len(rb), n_new=len(rn))
+        _judge_pair(entry, rb, rn, judged, thresholds, set(ignore), min_samples)
         entries.append(entry)
         pairs.append((entry, rb, rn))
-        why = _not_comparable(rb, rn, set(ignore))
-        if why:
-            entry.mark, entry.reason = "not comparable", why
-            continue
-        base_ok, new_ok = (rb["status"] == "ok").all(), (rn["status"] == "ok").all()
-        if base_ok and not new_ok:
-            failing = rn[rn["status"] != "ok"].iloc[0]
-            entry.mark = "newly failing"
-            entry.reason = f"{failing['status']}: {_first_line(failing.get('error', ''))}".rstrip(": ")
-            continue
-        if new_ok and not base_ok:
-            entry.mark, entry.reason = "fixed", f"was {entry.base_status}"
-            continue
-        if not base_ok:
-            entry.reason = f"failing in both ({entry.base_status} -> {entry.new_status})"
-            continue
-        for metric in judged:
-            if metric in TIME_METRICS:
-                change = _judge_time(metric, rb, rn, thresholds.get(metric, DEFAULT_TIME),
-                                     min_samples)
-            else:
-                change = _judge_quality(metric, METRICS[metric].direction, rb, rn,
-                                        thresholds.get(metric, DEFAULT_QUALITY))
-            if change is not None:
-                entry.changes.append(change)
-        marks = {c.mark for c in entry.changes}
-        entry.mark = "worse" if "worse" in marks else ("better" if "better" in marks else "unchanged")
 
     warnings = []
     db, dn = _describe_run(base_run), _describe_run(new_run)
