@@ -86,3 +86,16 @@ def test_bad_arguments_are_exit_2(capsys):
     assert main(["check-method", "csf", "--params", "[1]"]) == 2
     assert main(["check-method", "csf", "--mesh", "teapot"]) == 2
     assert "InvalidInputError" in capsys.readouterr().err
+
+
+def test_found_by_entry_point_name(tmp_path, monkeypatch):
+    # an installed plug-in distribution, as pip would leave it (metadata + entry points)
+    dist = tmp_path / "site" / "demo_remesher-0.1.dist-info"
+    dist.mkdir(parents=True)
+    (dist / "METADATA").write_text("Metadata-Version: 2.1\nName: demo-remesher\nVersion: 0.1\n")
+    (dist / "entry_points.txt").write_text("[remeshbench.methods]\ndemo-good = _broken_methods:Good\n")
+    monkeypatch.syspath_prepend(str(tmp_path / "site"))
+    monkeypatch.setenv("PYTHONPATH", str(tmp_path / "site") + os.pathsep + os.environ["PYTHONPATH"])
+    items = check_method("demo-good", meshes=["sphere"])
+    assert items[0].detail == "_broken_methods:Good (third-party)"
+    assert passed(items), render_checklist("demo-good", items)

@@ -216,7 +216,8 @@ def check_method(ref: str, *, params: dict | None = None, meshes=None, timeout: 
         version = None
         why_version = f"version() raised {type(exc).__name__}: {exc}"
     else:
-        why_version = "no version reported: results cannot say what ran"
+        why_version = ("no version attribute (a run records the version of the installed "
+                       "distribution instead, if any)")
     add("version", "pass" if isinstance(version, str) and version else "fail",
         str(version) if isinstance(version, str) and version else why_version, required=False)
     if not ok:
