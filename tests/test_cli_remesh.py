@@ -160,8 +160,8 @@ def test_invalid_output_is_reported_and_written_unrepaired(sphere_file, tmp_path
     assert len(read_mesh(out).faces) == n_in + 5  # as the method returned it, not cleaned
 
 
-@pytest.mark.parametrize("method, why", [("_cli_methods:BadIndices", "indices outside"),
-                                         ("_cli_methods:NaNVertices", "non-finite")])
+@pytest.mark.parametrize("method, why", [("_cli_methods:BadIndices", "out of range"),
+                                         ("_cli_methods:NaNVertices", "NaN or infinite")])
 def test_output_no_file_can_hold_is_invalid_and_not_written(sphere_file, tmp_path, capsys,
                                                               method, why):
     out = tmp_path / "bad.obj"

@@ -63,6 +63,7 @@ class RunResult:
     search_seconds: float = float("nan")
     knob: str = ""
     knob_tries: list = dataclasses.field(default_factory=list)
+    error_type: str = ""
 
     @property
     def tries(self) -> int:
@@ -175,7 +176,8 @@ def run_isolated(method: str, vertices, faces, *, params: dict | None = None,
                         method_version=record.get("method_version", ""),
                         info=record.get("info", {}), error=record.get("error", ""),
                         search_seconds=record.get("search_seconds", float("nan")),
-                        knob=record.get("knob", ""), knob_tries=record.get("knob_tries", []))
+                        knob=record.get("knob", ""), knob_tries=record.get("knob_tries", []),
+                        error_type=record.get("error_type", ""))
         if (job / "output.npz").exists():
             data = np.load(job / "output.npz")
             out.vertices, out.faces = data["vertices"], data["faces"]
