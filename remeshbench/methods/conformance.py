@@ -27,14 +27,15 @@ import time
 
 import numpy as np
 
+from .registry import is_available
+from .size_search import WINDOW
+
 __all__ = ["CheckItem", "MESHES", "VALIDITY", "check_method", "resolve", "render_checklist",
            "passed", "WINDOW"]
 
 #: Checklist label -> (procedural generator, input vertices). Targets are half the input.
 MESHES = {"sphere": ("sphere", 2000), "open patch": ("open_patch", 2000),
           "genus-3": ("genus3", 3000), "CAD part": ("cad_gear", 2000)}
-#: The paper's target window, as fractions of the asked vertex count.
-WINDOW = (0.9, 1.3)
 #: (metric, what it must be, description): the validity fields a usable remesh must satisfy.
 VALIDITY = (("nan_vertices", 0, "non-finite vertices"), ("bad_index_faces", 0, "faces out of range"),
             ("nonmanifold_edges", 0, "non-manifold edges"),
@@ -72,9 +73,8 @@ def resolve(ref: str):
     ImportError, AttributeError
         The module or class does not import.
     """
-    from .registry import get_info
-
     from .base import MethodInfo
+    from .registry import get_info
 
     info = get_info(ref)
     entry = info.entry
@@ -87,22 +87,6 @@ def resolve(ref: str):
             break
         entry = cls.entry
     return info, cls
-
-
-def _availability(ref, cls) -> tuple[bool, str]:
-    from .registry import is_available
-
-    ok, why = is_available(ref)
-    if ok and hasattr(cls, "available"):  # a duck-typed plug-in may say so itself
-        answer = _call_or_value(cls, "available")
-        # as docs/plugins.md: a bool, a (bool, why) pair, or a reason string (= unavailable)
-        if isinstance(answer, tuple) and answer:
-            ok, why = bool(answer[0]), str(answer[1]) if len(answer) > 1 else ""
-        elif isinstance(answer, str):
-            ok, why = not answer, answer
-        else:
-            ok, why = bool(answer), "" if answer else "available() is False"
-    return ok, why
 
 
 def _shape_problem(vertices, faces) -> str:
@@ -206,7 +190,7 @@ def check_method(ref: str, *, params: dict | None = None, meshes=None, timeout: 
         return items
     add("found", "pass", f"{info.entry} ({info.family})")
     try:
-        ok, why = _availability(ref, cls)
+        ok, why = is_available(ref)  # also reads the class's own available(), as a run does
     except Exception as exc:
         ok, why = False, f"available() raised {type(exc).__name__}: {exc}"
     add("available", "pass" if ok else "fail", why or "yes")
