@@ -1,131 +1,261 @@
-"""The benchmark runner: every method on every mesh, isolated, evaluated, stored row by row."""
+"""The benchmark runner: a spec's tasks, isolated, evaluated, appended to a run directory.
+
+Stages (the CLI calls them in this order so that every check comes before the first task):
+
+1. :func:`~remeshbench.bench.plan.resolve_methods` -- unknown names stop the run;
+2. :func:`~remeshbench.bench.plan.resolve_suites` -- a suite with no mesh stops the run;
+3. :func:`check_out` -- the run directory must be writable (and not hold a run, unless resumed);
+4. :func:`~remeshbench.bench.plan.load_meshes` and :func:`~remeshbench.bench.plan.build_tasks`;
+5. :func:`execute` -- unavailable methods get ``unavailable`` records without running; tasks of
+   ordinary groups run ``jobs`` at a time; tasks of ``timing`` groups after them, one at a time;
+   each record is appended as its task finishes; finished tasks are skipped on resume.
+
+:func:`run_spec` does all of it in one call (the Python API).
+"""
 
 from __future__ import annotations
 
 import dataclasses
-import time
+import datetime
+import json
+import os
 from pathlib import Path
-from typing import Callable, Iterable
 
-import numpy as np
-
+from ..errors import InvalidInputError
 from .environment import capture_environment
-from .isolation import run_isolated
-from .store import save_results
+from .plan import (BenchMesh, EmptySuiteError, Task, UnknownMethodError, build_tasks,
+                   load_meshes, resolve_methods, resolve_suites, targets_for)
+from .progress import Progress
+from .spec import RunSpec
+from .store import RunWriter, load_run
 
-__all__ = ["BenchMesh", "RunConfig", "run_benchmark", "target_for"]
-
-
-@dataclasses.dataclass
-class BenchMesh:
-    """An input of the benchmark.
-
-    Attributes
-    ----------
-    id : str
-    vertices : (n, 3) float64
-    faces : (m, 3) int64
-    meta : dict
-        Source, license, checksums, topology (recorded in the result file as given).
-    """
-
-    id: str
-    vertices: np.ndarray
-    faces: np.ndarray
-    meta: dict = dataclasses.field(default_factory=dict)
+__all__ = ["BenchMesh", "Task", "Plan", "UnknownMethodError", "EmptySuiteError", "plan_run",
+           "check_out", "execute", "run_spec", "summarize", "format_summary", "targets_for"]
 
 
 @dataclasses.dataclass
-class RunConfig:
-    """How a benchmark runs.
+class Plan:
+    """Everything decided before the first task."""
 
-    Attributes
-    ----------
-    methods : list of str
-    target_vertices : int
-        Output size asked of every method (the paper compares at 9k-13k vertices)...
-    max_target_ratio : float
-        ...but at most this fraction of the input's vertices (a remesh is not an upsampling).
-    timeout : float
-        Seconds per run before it is recorded as ``timeout``.
-    memory_mb : int or None
-        Address-space limit per run.
-    samples : int or None
-        Samples per surface of the sampled distances (None: the metrics' default).
-    seed : int
-        Seed of the metrics' sampling.
-    params : dict
-        Per-method adapter parameters, by method name.
+    spec: RunSpec
+    methods: dict  # group -> [ResolvedMethod]
+    suites: dict  # (group, suite) -> Suite
+    meshes: dict = dataclasses.field(default_factory=dict)  # (group, suite) -> [BenchMesh]
+    mesh_failures: list = dataclasses.field(default_factory=list)
+    tasks: list = dataclasses.field(default_factory=list)
+
+    def unavailable(self) -> list:
+        """(group, ResolvedMethod) of every method that cannot run here."""
+        return [(g, m) for g, ms in self.methods.items() for m in ms if not m.available]
+
+
+def plan_run(spec: RunSpec) -> Plan:
+    """Stages 1-2: methods and suites resolved (nothing loaded, nothing written).
+
+    Raises
+    ------
+    UnknownMethodError, EmptySuiteError, InvalidInputError
     """
-
-    methods: list
-    target_vertices: int = 10000
-    max_target_ratio: float = 0.5
-    timeout: float = 600.0
-    memory_mb: int | None = None
-    samples: int | None = None
-    seed: int = 0
-    params: dict = dataclasses.field(default_factory=dict)
+    methods = resolve_methods(spec)
+    return Plan(spec, methods, resolve_suites(spec))
 
 
-def target_for(n_input: int, config: RunConfig) -> int:
-    return int(max(4, min(config.target_vertices, round(config.max_target_ratio * n_input))))
+def load_plan(plan: Plan, log=None) -> Plan:
+    """Stage 4: load the meshes and build the tasks.
 
-
-def _valid(metrics: dict) -> tuple[bool, str]:
-    problems = [name for name, bad in (
-        ("non-manifold edges", not metrics.get("edge_manifold", False)),
-        ("non-manifold vertices", not metrics.get("vertex_manifold", False)),
-        (f"{metrics.get('duplicate_faces')} duplicate faces", (metrics.get("duplicate_faces") or 0) > 0),
-        (f"{metrics.get('degenerate_faces')} zero-area faces", (metrics.get("degenerate_faces") or 0) > 0),
-    ) if bad]
-    return not problems, ", ".join(problems)
-
-
-def run_benchmark(meshes: Iterable[BenchMesh], config: RunConfig, out_path, *,
-                  failures: list | None = None,
-                  progress: Callable[[str], None] | None = None) -> dict:
-    """Run ``config.methods`` on ``meshes``; write and return the result document.
-
-    Every (mesh, method) pair gets a row whatever happens: a method that raises, crashes, hangs
-    or returns an invalid mesh is recorded with its status and reason, and the run goes on.
-    ``failures`` lists meshes that could not be loaded (recorded too).
+    Raises
+    ------
+    EmptySuiteError
+        No mesh of any suite could be loaded (the reasons are in the message).
     """
-    from ..metrics import Reference, evaluate
+    plan.meshes, plan.mesh_failures = load_meshes(plan.suites, log)
+    if not any(plan.meshes.values()):
+        reasons = "; ".join(f"{f['id']}: {f['reason']}" for f in plan.mesh_failures[:3])
+        raise EmptySuiteError(f"no mesh could be loaded ({reasons})")
+    plan.tasks = build_tasks(plan.spec, plan.methods, plan.meshes)
+    return plan
 
-    say = progress or (lambda message: None)
-    document = {
+
+def _nearest_existing(path: Path) -> Path:
+    p = path.absolute()
+    while not p.exists() and p != p.parent:
+        p = p.parent
+    return p
+
+
+def check_out(path, *, resume: bool = False) -> Path:
+    """Stage 3: the run directory can be written and does not hold a run (unless ``resume``),
+    checked without creating anything.
+
+    Raises
+    ------
+    InvalidInputError
+        Not writable, not a directory, or already holding records without ``resume``.
+    """
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise InvalidInputError(f"--out {path}: exists and is not a directory")
+    base = _nearest_existing(path)
+    if not base.is_dir() or not os.access(base, os.W_OK | os.X_OK):
+        raise InvalidInputError(f"--out {path}: {base} is not a writable directory")
+    records = path / "records.csv"
+    if records.exists() and records.stat().st_size > 0 and not resume:
+        raise InvalidInputError(f"--out {path} already holds a run (records.csv); pass --resume "
+                                "to continue it or choose another --out")
+    return path
+
+
+def _now() -> str:
+    return datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
+
+
+def _meta(plan: Plan, executor_info: dict, started: str, previous: dict | None) -> dict:
+    meshes: dict = {}
+    for (group, suite), members in plan.meshes.items():
+        for m in members:
+            entry = meshes.setdefault(m.id, {**m.meta, "sha256": m.sha256, "suites": [], "groups": []})
+            if suite not in entry["suites"]:
+                entry["suites"].append(suite)
+            if group not in entry["groups"]:
+                entry["groups"].append(group)
+    timing = [g.name for g in plan.spec.groups if g.timing]
+    notes = []
+    if timing:
+        notes.append(f"tasks of the timing group{'s' if len(timing) > 1 else ''} "
+                     f"{', '.join(timing)} ran one at a time, after the other groups, so their "
+                     "seconds do not compete with other tasks")
+    others = [g.name for g in plan.spec.groups if not g.timing]
+    if others:
+        width = executor_info.get("jobs") or executor_info.get("workers")
+        notes.append(f"tasks of {', '.join(others)} ran up to {width} at a time "
+                     f"({executor_info.get('executor')}); their seconds are indicative")
+    for group, m in plan.unavailable():
+        notes.append(f"{m.spec.label} ({group}) is unavailable here: {m.why}"
+                     + (f"; install: {m.install}" if m.install and m.install not in m.why else ""))
+    meta = {
+        "spec": plan.spec.to_dict(),
         "environment": capture_environment(),
-        "config": dataclasses.asdict(config),
-        "meshes": {},
-        "mesh_failures": list(failures or []),
-        "rows": [],
+        "executor": executor_info,
+        "started": started,
+        "finished": None,
+        "seeds": sorted({s for g in plan.spec.groups for s in g.seeds}),
+        "methods": {g: [{"label": m.spec.label, "name": m.spec.name, "params": m.spec.params,
+                         "version": m.version, "available": m.available, "why": m.why,
+                         "install": m.install} for m in ms] for g, ms in plan.methods.items()},
+        "meshes": meshes,
+        "mesh_failures": plan.mesh_failures,
+        "tasks_total": len(plan.tasks),
+        "notes": notes,
     }
-    out_path = Path(out_path)
-    for mesh in meshes:
-        document["meshes"][mesh.id] = {**mesh.meta, "vertices": int(len(mesh.vertices)),
-                                       "faces": int(len(mesh.faces))}
-        reference = Reference((mesh.vertices, mesh.faces))
-        target = target_for(len(mesh.vertices), config)
-        for method in config.methods:
-            t = time.perf_counter()
-            run = run_isolated(method, mesh.vertices, mesh.faces,
-                               params=config.params.get(method), target_vertices=target,
-                               timeout=config.timeout, memory_mb=config.memory_mb)
-            row = {"mesh": mesh.id, "method": method, "method_version": run.method_version,
-                   "status": run.status, "error": run.error, "target_vertices": target,
-                   "seconds": run.seconds, "wall_seconds": run.wall_seconds,
-                   "peak_rss_mb": run.peak_rss_mb, "info": run.info, "metrics": {}}
-            if run.vertices is not None:
-                kwargs = {"seed": config.seed, "target_vertices": target}
-                if config.samples:
-                    kwargs["samples"] = config.samples
-                row["metrics"] = evaluate(reference, (run.vertices, run.faces), **kwargs)
-                ok, why = _valid(row["metrics"])
-                if run.status == "ok" and not ok:
-                    row.update(status="invalid_output", error=why)
-            document["rows"].append(row)
-            save_results(out_path, document)
-            say(f"{mesh.id:24s} {method:18s} {row['status']:15s} "
-                f"{row['metrics'].get('vertices', '-')!s:>7} v  {time.perf_counter() - t:6.1f} s")
-    return document
+    if previous:  # a resumed run keeps when it first started
+        meta["started"] = previous.get("started", started)
+        meta["resumed"] = list(previous.get("resumed", [])) + [started]
+    return meta
+
+
+def execute(plan: Plan, out, *, resume: bool = False, log=None, progress_stream=None,
+            tty: bool | None = None, executor=None) -> Path:
+    """Stage 5: run the plan's tasks into the run directory ``out``; returns its path.
+
+    Parameters
+    ----------
+    executor : object, optional
+        An executor (:mod:`~remeshbench.bench.executors`); default: the spec's.
+    """
+    from .executors import make_executor, unavailable_record
+
+    say = log or (lambda message: None)
+    out = Path(out)
+    previous = None
+    if resume and (out / "run.json").exists():
+        try:
+            previous = json.loads((out / "run.json").read_text())
+        except (OSError, ValueError):
+            previous = None
+    writer = RunWriter(out, resume=resume)
+    started = _now()
+    meshes = {m.id: m for members in plan.meshes.values() for m in members}
+    spec = plan.spec
+    own_executor = executor is None
+    if own_executor:
+        executor = make_executor(spec.executor, meshes, spec.effective_jobs(), spec.scheduler)
+    try:
+        meta = _meta(plan, executor.describe(), started, previous)
+        todo = [t for t in plan.tasks if t.key not in writer.done]
+        meta["tasks_skipped"] = len(plan.tasks) - len(todo)
+        writer.write_meta(meta)
+        if meta["tasks_skipped"]:
+            say(f"resuming: {meta['tasks_skipped']} of {len(plan.tasks)} tasks already recorded")
+        with Progress(len(todo), stream=progress_stream, tty=tty) as progress:
+            def record(row):
+                writer.append(row)
+                progress.update(row)
+
+            for t in todo:
+                if not t.available:
+                    record(unavailable_record(t))
+            runnable = [t for t in todo if t.available]
+            executor.run([t for t in runnable if not t.timing], record)
+            executor.run([t for t in runnable if t.timing], record, concurrency=1)
+        meta["finished"] = _now()
+        writer.write_meta(meta)
+        writer.write_parquet()
+    finally:
+        if own_executor:
+            executor.close()
+    return out
+
+
+def run_spec(spec: RunSpec, out=None, *, resume: bool = False, log=None, progress_stream=None,
+             tty: bool | None = None) -> Path:
+    """Plan, check, load and execute ``spec`` in one call; returns the run directory.
+
+    Raises
+    ------
+    UnknownMethodError, EmptySuiteError, InvalidInputError
+        Before anything is written.
+    """
+    out = out or spec.out
+    if not out:
+        raise InvalidInputError("no output directory: give out= (or out in the spec)")
+    plan = plan_run(spec)
+    check_out(out, resume=resume)
+    load_plan(plan, log)
+    return execute(plan, out, resume=resume, log=log, progress_stream=progress_stream, tty=tty)
+
+
+def summarize(run_dir):
+    """Per (group, method): tasks, valid (status ok), median Q_min, Hd and seconds of the valid.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``group, method, tasks, valid, Q_min, Hd, seconds`` (medians; NaN if none valid).
+    """
+    import pandas as pd
+
+    frame = load_run(run_dir).records
+    rows = []
+    for (group, method), part in frame.groupby(["group", "method"], sort=False):
+        ok = part[part["status"] == "ok"]
+        rows.append({"group": group, "method": method, "tasks": len(part), "valid": len(ok),
+                     "Q_min": ok["Q_min"].median() if len(ok) else float("nan"),
+                     "Hd": ok["Hd"].median() if len(ok) else float("nan"),
+                     "seconds": ok["seconds"].median() if len(ok) else float("nan")})
+    return pd.DataFrame(rows, columns=["group", "method", "tasks", "valid", "Q_min", "Hd",
+                                       "seconds"])
+
+
+def format_summary(summary) -> str:
+    """A compact fixed-width table of :func:`summarize`."""
+    def num(x, fmt):
+        return "-" if x != x else format(x, fmt)
+
+    header = f"{'group':10s} {'method':24s} {'valid':>9s} {'Q_min':>7s} {'Hd':>9s} {'seconds':>8s}"
+    lines = [header, "-" * len(header)]
+    for r in summary.itertuples(index=False):
+        lines.append(f"{str(r.group)[:10]:10s} {str(r.method)[:24]:24s} "
+                     f"{f'{r.valid}/{r.tasks}':>9s} {num(r.Q_min, '.3f'):>7s} "
+                     f"{num(r.Hd, '.2e'):>9s} {num(r.seconds, '.2f'):>8s}")
+    lines.append("(medians over valid results: status ok)")
+    return "\n".join(lines)

@@ -1,0 +1,323 @@
+"""From a :class:`~remeshbench.bench.spec.RunSpec` to tasks: which methods are known and
+available, which meshes the suites resolve, and one :class:`Task` per
+(group, mesh, method, target, repeat, seed).
+
+Everything here runs BEFORE the first task, so that a bad method name or an empty suite stops the
+run with nothing written.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib
+import inspect
+
+import numpy as np
+
+from ..errors import InvalidInputError
+from .spec import ALL_AVAILABLE, GroupSpec, MethodSpec, RunSpec
+from .store import task_key
+
+__all__ = ["ResolvedMethod", "BenchMesh", "Task", "UnknownMethodError", "EmptySuiteError",
+           "resolve_methods", "resolve_suites", "load_meshes", "targets_for", "build_tasks"]
+
+
+class UnknownMethodError(InvalidInputError):
+    """A spec or ``--methods`` names a method the registry does not know."""
+
+
+class EmptySuiteError(InvalidInputError):
+    """A suite resolves no mesh (``where`` says where its meshes are looked for)."""
+
+    def __init__(self, message: str, suite: str = "", where: str = ""):
+        super().__init__(message)
+        self.suite, self.where = suite, where
+
+
+@dataclasses.dataclass(frozen=True)
+class ResolvedMethod:
+    """A method of a group, checked against the registry.
+
+    Attributes
+    ----------
+    spec : MethodSpec
+    version : str
+        ``method_version`` (part of the resume key); "" when unavailable.
+    available : bool
+    why : str
+        Why it is unavailable ("" if available).
+    install : str
+        The command that installs it ("" if unknown or built in).
+    """
+
+    spec: MethodSpec
+    version: str
+    available: bool
+    why: str = ""
+    install: str = ""
+
+
+@dataclasses.dataclass
+class BenchMesh:
+    """An input of the benchmark.
+
+    Attributes
+    ----------
+    id : str
+    suite : str
+    vertices : (n, 3) float64
+    faces : (m, 3) int64
+    meta : dict
+        Source, license, checksums, topology, preparation (recorded in run.json as given).
+    sha256 : str
+        Checksum of the arrays the methods get (part of the resume key).
+    """
+
+    id: str
+    suite: str
+    vertices: np.ndarray
+    faces: np.ndarray
+    meta: dict = dataclasses.field(default_factory=dict)
+    sha256: str = ""
+
+    def __post_init__(self):
+        if not self.sha256:
+            from ..datasets import array_sha256
+
+            self.sha256 = self.meta.get("sha256_arrays") or array_sha256(self.vertices, self.faces)
+
+
+@dataclasses.dataclass
+class Task:
+    """One isolated run plus its evaluation; everything a worker needs except the mesh arrays."""
+
+    key: str
+    group: str
+    suite: str
+    mesh: str
+    mesh_sha256: str
+    mesh_vertices: int
+    mesh_faces: int
+    method: str  # the label
+    name: str  # the registry name
+    method_version: str
+    params: dict
+    target: int
+    repeat: int
+    seed: int
+    timeout: float
+    memory_mb: int | None
+    samples: int | None
+    window: tuple | None
+    timing: bool
+    available: bool = True
+    unavailable_reason: str = ""
+
+    def id_columns(self) -> dict:
+        return {"task_key": self.key, "group": self.group, "suite": self.suite, "mesh": self.mesh,
+                "mesh_sha256": self.mesh_sha256, "mesh_vertices": self.mesh_vertices,
+                "mesh_faces": self.mesh_faces, "method": self.method,
+                "method_version": self.method_version, "params": self.params,
+                "target_vertices": self.target, "repeat": self.repeat, "seed": self.seed}
+
+
+def _method_version(name: str) -> str:
+    """The adapter's version without running it (the worker reports the same one)."""
+    from ..methods import get_info
+
+    module_name, _, class_name = get_info(name).entry.partition(":")
+    try:
+        cls = getattr(importlib.import_module(module_name), class_name)
+        version = getattr(cls, "version", "")
+        return str(version() if callable(version) else version)
+    except Exception:  # noqa: BLE001 -- a broken plug-in shows in its task's status, not here
+        return ""
+
+
+def resolve_methods(spec: RunSpec) -> dict:
+    """Check every method of every group against the registry.
+
+    Returns
+    -------
+    dict
+        group name -> list of :class:`ResolvedMethod` (``all-available`` expanded to every method
+        that can run here).
+
+    Raises
+    ------
+    UnknownMethodError
+        Names the unknown methods, where they appear, and every known name.
+    """
+    from ..methods import get_info, is_available, list_methods
+
+    resolved, unknown = {}, []
+    for group in spec.groups:
+        if group.methods == ALL_AVAILABLE:
+            names = [n for n in list_methods() if is_available(n)[0]]
+            group_methods = [MethodSpec(n, n, {}) for n in names]
+        else:
+            group_methods = list(group.methods)
+        out = []
+        for m in group_methods:
+            try:
+                info = get_info(m.name)
+            except InvalidInputError:
+                unknown.append(f"{m.name!r} (group {group.name!r})")
+                continue
+            ok, why = is_available(m.name)
+            install = getattr(info, "install_command", None)
+            install = install() if callable(install) else ""
+            out.append(ResolvedMethod(m, _method_version(m.name) if ok else "", ok, why, install))
+        resolved[group.name] = out
+    if unknown:
+        raise UnknownMethodError(f"unknown method{'s' if len(unknown) > 1 else ''} "
+                                 f"{', '.join(unknown)} in {spec.source}; known: "
+                                 f"{', '.join(sorted(list_methods()))}")
+    return resolved
+
+
+def _suite_kwargs(group: GroupSpec) -> dict:
+    """Keyword arguments of :func:`remeshbench.datasets.suite` for a group; ``repair`` only when
+    the installed datasets package takes it by name (a ``**options`` catch-all would drop it)."""
+    from .. import datasets
+
+    kwargs = dict(group.suite_options)
+    if group.root is not None:
+        kwargs["root"] = group.root
+    if "repair" in inspect.signature(datasets.suite).parameters:
+        kwargs["repair"] = group.repair
+    return kwargs
+
+
+def _where_looked(name: str, root) -> tuple[str, str]:
+    """(where the suite's meshes are looked for, how to point at them), in the CLI's words."""
+    from ..datasets import folders
+
+    kind = {"paper-shrec": "shrec", "shrec": "shrec", "shrec-standin": None,
+            "paper-modelnet": "modelnet", "modelnet": "modelnet",
+            "thingi10k": "thingi10k"}.get(name)
+    if kind:
+        env = folders.COLLECTION_ENV[kind]
+        try:
+            folder = (folders.modelnet_root(root) if kind == "modelnet"
+                      else folders.collection_root(kind, root))
+        except InvalidInputError:
+            folder = None
+        where = f"in {folder}" if folder else f"in the folder of {env} or --root (neither is set)"
+        return where, f"set {env}=DIR or pass --root DIR"
+    if name == "folder":
+        return (f"under {root}" if root else "under --root (not given)",
+                "pass --root DIR (a directory or a glob)")
+    if name in ("cgal", "glmark2", "real", "shrec-standin", "modelnet-standin"):
+        return ("in the data installed by `remeshbench datasets install`",
+                f"run `remeshbench datasets install {'all' if name not in ('cgal', 'glmark2') else name}`")
+    return "in the suite's sources", "see `remeshbench datasets list`"
+
+
+def resolve_suites(spec: RunSpec) -> dict:
+    """The :class:`~remeshbench.datasets.Suite` of every (group, suite) pair, limited.
+
+    Returns
+    -------
+    dict
+        (group name, suite name) -> Suite.
+
+    Raises
+    ------
+    EmptySuiteError
+        A suite has no entry at all (message: where its meshes are looked for and how to point
+        at them).
+    InvalidInputError
+        Unknown suite or bad suite option (from :func:`remeshbench.datasets.suite`).
+    """
+    from .. import datasets
+
+    out = {}
+    for group in spec.groups:
+        for name in group.suites:
+            s = datasets.suite(name, **_suite_kwargs(group))
+            if group.limit:
+                s.entries = s.entries[: group.limit]
+            if not s.entries:
+                where, how = _where_looked(name, group.root)
+                reasons = sorted({f.reason for f in s.missing})[:3]
+                raise EmptySuiteError(
+                    f"suite {name!r} resolves no mesh"
+                    + (f" ({'; '.join(reasons)})" if reasons else "")
+                    + f". Its meshes are looked for {where}; to point at them, {how}.",
+                    name, where)
+            out[(group.name, name)] = s
+    return out
+
+
+def load_meshes(suites: dict, log=None) -> tuple[dict, list]:
+    """Load every suite member once (a suite shared by two groups is loaded once).
+
+    Returns
+    -------
+    meshes : dict
+        (group, suite) -> list of :class:`BenchMesh`.
+    failures : list of dict
+        ``{"id", "suite", "reason", "error"}`` of members that could not be loaded.
+    """
+    say = log or (lambda message: None)
+    cache, meshes, failures = {}, {}, []
+    for (group, name), s in suites.items():
+        key = (name, tuple(e.id for e in s.entries))
+        if key not in cache:
+            say(f"loading suite {name!r} ({len(s.entries)} meshes)")
+            loaded, failed = s.load()
+            cache[key] = ([BenchMesh(m.id, name, m.vertices, m.faces,
+                                     {**m.info(), "vertices": int(len(m.vertices)),
+                                      "faces": int(len(m.faces))}) for m in loaded],
+                          [{**f.info(), "suite": name} for f in failed])
+            failures += cache[key][1]
+            for f in cache[key][1]:
+                say(f"  not loaded: {f['id']}: {f['reason']}")
+        meshes[(group, name)] = cache[key][0]
+    return meshes, failures
+
+
+def targets_for(n_input: int, group: GroupSpec) -> list[int]:
+    """The group's targets for an input of ``n_input`` vertices: each capped at
+    ``max_target_ratio * n_input`` (a remesh is not an upsampling), duplicates dropped, in order.
+
+    >>> from remeshbench.bench.spec import GroupSpec
+    >>> targets_for(5000, GroupSpec("t", ["s"], targets=[1000, 5000, 10000], max_target_ratio=1.0))
+    [1000, 5000]
+    """
+    out = []
+    for t in group.targets:
+        capped = int(max(4, min(t, round(group.max_target_ratio * n_input))))
+        if capped not in out:
+            out.append(capped)
+    return out
+
+
+def build_tasks(spec: RunSpec, methods: dict, meshes: dict) -> list[Task]:
+    """Every task of the run, in spec order (groups, suites, meshes, methods, targets, seeds,
+    repeats). The resume key is :func:`~remeshbench.bench.store.task_key` of (group/method name,
+    method version, params, mesh checksum, target, repeat, seed)."""
+    tasks, seen = [], set()
+    for group in spec.groups:
+        for name in group.suites:
+            for mesh in meshes[(group.name, name)]:
+                for rm in methods[group.name]:
+                    for target in targets_for(len(mesh.vertices), group):
+                        for seed in group.seeds:
+                            for repeat in range(group.repeats):
+                                m = rm.spec
+                                key = task_key(f"{group.name}/{m.name}", rm.version, m.params,
+                                               mesh.sha256, target, repeat, seed)
+                                if key in seen:  # one mesh in two suites of a group: run once
+                                    continue
+                                seen.add(key)
+                                tasks.append(Task(
+                                    key, group.name, name, mesh.id, mesh.sha256,
+                                    int(len(mesh.vertices)), int(len(mesh.faces)), m.label,
+                                    m.name, rm.version, dict(m.params), target, repeat, seed,
+                                    group.timeout, group.memory_mb, group.samples, group.window,
+                                    group.timing, rm.available,
+                                    "" if rm.available else
+                                    (rm.why + (f"; install: {rm.install}" if rm.install and rm.install not in rm.why else ""))))
+    return tasks
