@@ -1,16 +1,23 @@
-"""The runner end to end: rows for every (mesh, method), failures recorded, results + report."""
+"""The runner end to end on hand-made meshes: a run directory with a record per task, unavailable
+methods recorded without running, timing groups alone and last, resume, legacy results."""
 
+import csv
 import json
 import os
 from pathlib import Path
 
 import pytest
 
-from remeshbench.bench.runner import BenchMesh, RunConfig, run_benchmark, target_for
-from remeshbench.bench.store import load_results
+from _runner_support import make_plan
+from remeshbench.bench import runner
+from remeshbench.bench.executors import LocalExecutor
+from remeshbench.bench.plan import BenchMesh, build_tasks, resolve_methods
+from remeshbench.bench.spec import parse_spec
+from remeshbench.bench.store import load_results, load_run, save_results
 from remeshbench.datasets import procedural
 from remeshbench.errors import InvalidInputError
-from remeshbench.reports.markdown import render_markdown
+from remeshbench.methods import registry
+from remeshbench.methods.base import MethodInfo
 
 HERE = str(Path(__file__).resolve().parent)
 
@@ -20,35 +27,129 @@ def _child_sees_test_methods(monkeypatch):
     monkeypatch.setenv("PYTHONPATH", HERE + os.pathsep + os.environ.get("PYTHONPATH", ""))
 
 
-def test_rows_statuses_and_report(tmp_path):
-    meshes = [BenchMesh("sphere-2k", *procedural.sphere(2000), {"source": "procedural"}),
-              BenchMesh("knot-3k", *procedural.torus_knot(3000), {"source": "procedural"})]
-    config = RunConfig(methods=["csf", "_isolation_methods:Segfault",
-                                "_isolation_methods:Duplicates"], target_vertices=800,
-                       samples=20000, timeout=120)
-    out = tmp_path / "results.json"
-    document = run_benchmark(meshes, config, out, failures=[{"id": "gone", "reason": "missing"}])
-    rows = document["rows"]
-    assert len(rows) == 6
-    by = {(r["mesh"], r["method"]): r for r in rows}
-    ok = by[("sphere-2k", "csf")]
-    assert ok["status"] == "ok" and abs(ok["metrics"]["vertices"] - 800) <= 40
-    assert ok["metrics"]["Q_avg"] > 0.8 and ok["seconds"] > 0
-    assert by[("knot-3k", "_isolation_methods:Segfault")]["status"] == "crash"
-    dup = by[("knot-3k", "_isolation_methods:Duplicates")]
-    assert dup["status"] == "invalid_output" and "duplicate" in dup["error"]
-    stored = load_results(out)
-    assert stored["environment"]["packages"]["numpy"]
-    assert stored["meshes"]["knot-3k"]["vertices"] == len(meshes[1].vertices)
-    assert stored["mesh_failures"][0]["id"] == "gone"
-    text = render_markdown(stored)
-    assert "## sphere-2k" in text and "| csf | ok |" in text and "crash" in text
-    assert "gone: missing" in text
+@pytest.fixture
+def missing_method(monkeypatch):
+    """A registered method whose requirement is not installed."""
+    monkeypatch.setitem(registry.BUILTIN, "fake-missing", MethodInfo(
+        "fake-missing", "no_such_module_xyz:Nope", "test", "needs a module that is not here",
+        requires=("no_such_module_xyz",), extra="fake"))
+    return "fake-missing"
 
 
-def test_target_is_capped_by_input_size():
-    config = RunConfig(methods=[], target_vertices=10000, max_target_ratio=0.5)
-    assert target_for(50000, config) == 10000 and target_for(5000, config) == 2500
+@pytest.fixture(scope="module")
+def meshes():
+    return [("sphere", procedural.sphere(600)), ("torus", procedural.torus(700))]
+
+
+def _rows(run_dir):
+    return list(csv.DictReader(open(Path(run_dir) / "records.csv")))
+
+
+def test_a_run_directory_holds_every_task(tmp_path, meshes, missing_method):
+    plan = make_plan(meshes, ["csf", "_isolation_methods:Raises", missing_method],
+                     targets=[300], samples=2000, seeds=[3])
+    assert [(g, m.spec.name) for g, m in plan.unavailable()] == [("quality", missing_method)]
+    out = runner.execute(plan, tmp_path / "run", tty=False, progress_stream=open(os.devnull, "w"))
+    run = load_run(out)
+    frame = run.records
+    assert len(frame) == 6 and frame["task_key"].is_unique
+    status = dict(zip(zip(frame["mesh"], frame["method"]), frame["status"]))
+    assert status[("sphere", "csf")] == "ok" and status[("torus", "_isolation_methods:Raises")] == "exception"
+    gone = frame[frame["method"] == missing_method]
+    assert set(gone["status"]) == {"unavailable"} and gone["seconds"].isna().all()
+    assert "no_such_module_xyz" in gone["error"].iloc[0] and (gone["tries"] == 0).all()
+    assert set(frame["seed"]) == {3.0} and set(frame["group"]) == {"quality"}
+    meta = run.meta
+    assert meta["schema"] == "remeshbench.run/2" and meta["finished"] >= meta["started"]
+    env = meta["environment"]
+    assert env["packages"]["numpy"] and env["cores"] and env["python"] and "git" in env
+    assert meta["seeds"] == [3] and meta["tasks_total"] == 6
+    assert meta["meshes"]["sphere"]["sha256"] == frame[frame["mesh"] == "sphere"]["mesh_sha256"].iloc[0]
+    assert meta["spec"]["groups"]["quality"]["targets"] == [300]
+    assert any(missing_method in note and "unavailable" in note for note in meta["notes"])
+
+
+def test_timing_groups_run_alone_after_the_others(tmp_path, meshes):
+    spec = parse_spec({"groups": {
+        "timing": {"suites": ["hand"], "methods": ["csf"], "targets": [300], "samples": 2000,
+                   "timing": True, "repeats": 2},
+        "quality": {"suites": ["hand"], "methods": ["csf", "isotropic-ours"], "targets": [300],
+                    "samples": 2000}}}, "test")
+    methods = resolve_methods(spec)
+    plan = runner.Plan(spec, methods, {})
+    members = [BenchMesh(i, "hand", v, f) for i, (v, f) in meshes]
+    plan.meshes = {("timing", "hand"): members, ("quality", "hand"): members}
+    plan.tasks = build_tasks(spec, methods, plan.meshes)
+    calls = []
+
+    class Spy(LocalExecutor):
+        def run(self, tasks, on_record, concurrency=None):
+            tasks = list(tasks)
+            calls.append(({t.group for t in tasks}, concurrency))
+            super().run(tasks, on_record, concurrency)
+
+    spy = Spy({m.id: m for m in members}, 2)
+    out = runner.execute(plan, tmp_path / "run", tty=False, executor=spy,
+                         progress_stream=open(os.devnull, "w"))
+    assert calls == [({"quality"}, None), ({"timing"}, 1)]
+    groups = [r["group"] for r in _rows(out)]
+    assert groups == ["quality"] * 4 + ["timing"] * 4  # listed first in the spec, run last
+    assert sorted(int(r["repeat"]) for r in _rows(out) if r["group"] == "timing") == [0, 0, 1, 1]
+    notes = load_run(out).meta["notes"]
+    assert any("timing" in n and "one at a time" in n for n in notes)
+
+
+def test_resume_runs_only_what_is_missing(tmp_path, meshes):
+    plan = make_plan(meshes, ["csf", "_isolation_methods:Identity"], targets=[300], samples=2000,
+                     max_target_ratio=1.0)
+    out = runner.execute(plan, tmp_path / "run", tty=False, progress_stream=open(os.devnull, "w"))
+    full = {r["task_key"]: r for r in _rows(out)}
+    # what a SIGKILL leaves: two finished rows and half a row being written
+    lines = (out / "records.csv").read_text().splitlines(keepends=True)
+    (out / "records.csv").write_text("".join(lines[:3]) + lines[3][:40])
+    with pytest.raises(InvalidInputError, match="--resume"):
+        runner.check_out(out)
+    runner.check_out(out, resume=True)
+    plan2 = make_plan(meshes, ["csf", "_isolation_methods:Identity"], targets=[300],
+                      samples=2000, max_target_ratio=1.0)
+    runner.execute(plan2, out, resume=True, tty=False, progress_stream=open(os.devnull, "w"))
+    again = _rows(out)
+    assert len(again) == 4 and {r["task_key"] for r in again} == set(full)
+    for r in again:
+        for column in ("status", "vertices", "Q_min", "Hd", "mesh_sha256"):
+            assert r[column] == full[r["task_key"]][column]
+    meta = load_run(out).meta
+    assert meta["tasks_skipped"] == 2 and len(meta["resumed"]) == 1
+
+
+def test_check_out_leaves_nothing_behind(tmp_path):
+    runner.check_out(tmp_path / "a" / "b")
+    assert not (tmp_path / "a").exists()
+    (tmp_path / "file").write_text("x")
+    with pytest.raises(InvalidInputError, match="not a directory"):
+        runner.check_out(tmp_path / "file")
+
+
+def test_summary_counts_valid_results_and_takes_medians(tmp_path, meshes):
+    plan = make_plan(meshes, ["csf", "_isolation_methods:Raises"], targets=[300], samples=2000)
+    out = runner.execute(plan, tmp_path / "run", tty=False, progress_stream=open(os.devnull, "w"))
+    frame = load_run(out).records
+    summary = runner.summarize(out).set_index("method")
+    assert summary.loc["csf", "valid"] == 2 and summary.loc["_isolation_methods:Raises", "valid"] == 0
+    assert summary.loc["csf", "Q_min"] == pytest.approx(frame[frame.method == "csf"]["Q_min"].median())
+    text = runner.format_summary(summary.reset_index())
+    assert "2/2" in text and "0/2" in text and "median" in text
+
+
+def test_legacy_results_json_still_loads(tmp_path):
+    path = tmp_path / "results.json"
+    save_results(path, {"environment": {}, "config": {"suite": "quick", "seed": 0},
+                        "meshes": {"m": {"vertices": 10, "faces": 16, "sha256_arrays": "ab"}},
+                        "rows": [{"mesh": "m", "method": "csf", "status": "ok",
+                                  "target_vertices": 5, "seconds": 0.5,
+                                  "metrics": {"Q_min": 0.5, "Hd": 0.01}}]})
+    frame = load_run(tmp_path).records
+    assert list(frame["method"]) == ["csf"] and frame["Q_min"].iloc[0] == 0.5
 
 
 def test_load_results_rejects_other_files(tmp_path):
@@ -56,26 +157,6 @@ def test_load_results_rejects_other_files(tmp_path):
     path.write_text(json.dumps({"rows": []}))
     with pytest.raises(InvalidInputError, match="not a remeshbench.results"):
         load_results(path)
-
-
-def test_run_command_writes_results_and_report(tmp_path):
-    import subprocess
-    import sys
-
-    out = tmp_path / "res"
-    from remeshbench.bench.isolation import child_environment
-
-    r = subprocess.run([sys.executable, "-m", "remeshbench", "run", "--suite", "quick", "--limit",
-                        "2", "--methods", "csf,isotropic-ours", "--target-vertices", "600",
-                        "--samples", "20000", "--out", str(out)],
-                       capture_output=True, text=True, timeout=600, cwd=tmp_path,
-                       env=child_environment())
-    assert r.returncode == 0, r.stderr
-    document = load_results(out / "results.json")
-    assert len(document["rows"]) == 4 and {row["status"] for row in document["rows"]} == {"ok"}
-    assert document["config"]["methods"] == ["csf", "isotropic-ours"]
-    report = (out / "report.md").read_text()
-    assert report.count("| csf | ok |") == 2
 
 
 def test_environment_names_the_commit_of_the_checkout():

@@ -96,8 +96,27 @@ def check_out(path, *, resume: bool = False) -> Path:
     if path.exists() and not path.is_dir():
         raise InvalidInputError(f"--out {path}: exists and is not a directory")
     base = _nearest_existing(path)
-    if not base.is_dir() or not os.access(base, os.W_OK | os.X_OK):
-        raise InvalidInputError(f"--out {path}: {base} is not a writable directory")
+    if not base.is_dir():
+        raise InvalidInputError(f"--out {path}: {base} is not a directory")
+    # Try it (os.access says yes to root everywhere, also on read-only file systems), then
+    # remove what the try created: a run stopped by a later check leaves nothing behind.
+    created = []
+    try:
+        for p in reversed([path.absolute(), *path.absolute().parents]):
+            if not p.exists():
+                p.mkdir()
+                created.append(p)
+        probe = path / ".write-probe"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as exc:
+        raise InvalidInputError(f"--out {path}: not writable ({exc.strerror or exc})") from None
+    finally:
+        for p in reversed(created):
+            try:
+                p.rmdir()
+            except OSError:
+                pass
     records = path / "records.csv"
     if records.exists() and records.stat().st_size > 0 and not resume:
         raise InvalidInputError(f"--out {path} already holds a run (records.csv); pass --resume "

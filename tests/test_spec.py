@@ -1,0 +1,137 @@
+"""Run specifications: TOML parsing, shipped presets, CLI overrides, errors naming file and key."""
+
+import pytest
+
+from remeshbench.bench.plan import targets_for
+from remeshbench.bench.spec import (ALL_AVAILABLE, GroupSpec, SpecError, list_presets, load_preset,
+                                    load_spec, parse_spec)
+from remeshbench.cli import build_parser
+from remeshbench.cli.run import build_spec
+
+
+def _args(*argv):
+    return build_parser().parse_args(["run", *argv])
+
+
+def test_presets_ship_the_papers_protocol():
+    assert {"default", "paper"} <= set(list_presets())
+    paper = load_preset("paper")
+    quality, timing = paper.groups
+    assert (quality.name, timing.name) == ("quality", "timing")
+    assert quality.suites == ["paper-shrec", "paper-modelnet"]
+    assert [m.name for m in quality.methods] == ["adaptive-dunyach", "cvt-lloyd", "particle",
+                                                 "delaunay-gpu", "csf", "csf-authors-code"]
+    assert quality.targets == [10000] and quality.window == (0.9, 1.3)
+    assert timing.suites == ["scaling"] and timing.timing and timing.repeats == 3
+    assert timing.suite_options == {"sizes": [5000, 10000, 50000, 100000]}
+    assert [(m.name, m.label, m.params) for m in timing.methods] == [
+        ("csf", "csf", {}), ("csf", "csf-1thread", {"threads": 1})]
+    assert timing.targets == [1000, 5000, 10000, 50000] and timing.max_target_ratio == 1.0
+    default = load_preset("default")
+    assert default.groups[0].suites == ["builtin"] and default.groups[0].methods == ALL_AVAILABLE
+
+
+def test_a_spec_file_round_trips(tmp_path):
+    path = tmp_path / "mine.toml"
+    path.write_text("""
+executor = "dask"
+jobs = 3
+out = "results/mine"
+[groups.a]
+suites = ["quick"]
+methods = ["csf", {name = "csf", label = "csf-1t", params = {threads = 1}}]
+targets = [500, 800]
+seeds = [0, 1]
+repeats = 2
+timeout = 30
+memory_mb = 2000
+samples = 2000
+timing = true
+repair = false
+window = []
+""")
+    spec = load_spec(path)
+    g = spec.groups[0]
+    assert (spec.executor, spec.jobs, spec.out, spec.source) == ("dask", 3, "results/mine", str(path))
+    assert [m.label for m in g.methods] == ["csf", "csf-1t"] and g.methods[1].params == {"threads": 1}
+    assert (g.targets, g.seeds, g.repeats, g.timeout, g.memory_mb, g.samples) == (
+        [500, 800], [0, 1], 2, 30.0, 2000, 2000)
+    assert g.timing and not g.repair and g.window is None
+    assert spec.to_dict()["groups"]["a"]["methods"][1] == {"name": "csf", "label": "csf-1t",
+                                                           "params": {"threads": 1}}
+
+
+@pytest.mark.parametrize("body, key, problem", [
+    ('[groups.a]\nsuites = ["quick"]\ntargets = ["many"]', "groups.a.targets[0]", "integer"),
+    ('[groups.a]\nsuites = ["quick"]\nrepeats = 0', "groups.a.repeats", ">= 1"),
+    ('[groups.a]\nmethods = ["csf"]', "groups.a.suites", "missing"),
+    ('[groups.a]\nsuites = ["quick"]\nmethods = "csf"', "groups.a.methods", "all-available"),
+    ('[groups.a]\nsuites = ["quick"]\nmethods = [{name = "csf", params = 3}]',
+     "groups.a.methods[0].params", "table"),
+    ('[groups.a]\nsuites = ["quick"]\nmethods = ["csf", "csf"]', "groups.a.methods[1].label", "twice"),
+    ('[groups.a]\nsuites = ["quick"]\ntimeout = -1', "groups.a.timeout", "> 0"),
+    ('[groups.a]\nsuites = ["quick"]\ntiming = "yes"', "groups.a.timing", "true or false"),
+    ('[groups.a]\nsuites = ["quick"]\nwindow = [1.2, 1.3]', "groups.a.window", "low <= 1"),
+    ('[groups.a]\nsuites = ["quick"]\ntargts = [5]', "groups.a", "unknown keys ['targts']"),
+    ('executor = "slurm"\n[groups.a]\nsuites = ["quick"]', "executor", "local, dask"),
+    ('jobs = 2', "groups", "at least one"),
+])
+def test_errors_name_the_file_and_the_key(tmp_path, body, key, problem):
+    path = tmp_path / "bad.toml"
+    path.write_text(body)
+    with pytest.raises(SpecError) as err:
+        load_spec(path)
+    assert str(err.value).startswith(f"{path}: {key}: ") and problem in str(err.value)
+
+
+def test_unreadable_and_invalid_toml_are_spec_errors(tmp_path):
+    with pytest.raises(SpecError, match="cannot read"):
+        load_spec(tmp_path / "absent.toml")
+    (tmp_path / "x.toml").write_text("[groups.a\n")
+    with pytest.raises(SpecError, match="not valid TOML"):
+        load_spec(tmp_path / "x.toml")
+    with pytest.raises(SpecError, match="unknown preset 'nope' .*default"):
+        load_preset("nope")
+
+
+def test_flags_override_every_group():
+    spec = build_spec(_args("--preset", "paper", "--suite", "quick", "--methods", "csf,isotropic-ours",
+                            "--target-vertices", "500,900", "--repeats", "2", "--seed", "4",
+                            "--timeout", "9", "--samples", "2000", "--limit", "1", "--root", "/x",
+                            "--no-repair", "--jobs", "3", "--out", "o"))
+    for g in spec.groups:
+        assert g.suites == ["quick"] and g.suite_options == {}
+        assert [m.name for m in g.methods] == ["csf", "isotropic-ours"]
+        assert (g.targets, g.repeats, g.seeds, g.timeout, g.samples, g.limit, g.root, g.repair) == (
+            [500, 900], 2, [4], 9.0, 2000, 1, "/x", False)
+    assert spec.groups[1].timing  # what a flag does not name stays as the spec says
+    assert (spec.jobs, spec.out) == (3, "o") and "--suite" in spec.source
+
+
+def test_no_arguments_is_the_default_preset():
+    spec = build_spec(_args())
+    assert spec.source == "preset:default" and spec.out == "results/default"
+    assert spec.groups[0].methods == ALL_AVAILABLE
+
+
+@pytest.mark.parametrize("argv, problem", [
+    (["--target-vertices", "5,x"], "--target-vertices"),
+    (["--repeats", "0"], "--repeats"),
+    (["--scheduler", "tcp://h:1"], "--scheduler needs --executor dask"),
+])
+def test_bad_flags_are_spec_errors_in_cli_words(argv, problem):
+    with pytest.raises(SpecError, match=problem):
+        build_spec(_args(*argv))
+
+
+def test_targets_are_capped_by_the_input_and_deduplicated():
+    quality = GroupSpec("q", ["s"], targets=[10000], max_target_ratio=0.5)
+    assert targets_for(50000, quality) == [10000] and targets_for(5000, quality) == [2500]
+    timing = GroupSpec("t", ["s"], targets=[1000, 5000, 10000, 50000], max_target_ratio=1.0)
+    assert targets_for(5000, timing) == [1000, 5000]
+    assert targets_for(100000, timing) == [1000, 5000, 10000, 50000]
+
+
+def test_parse_spec_without_a_file_names_its_source():
+    with pytest.raises(SpecError, match="^here: groups.g.samples: "):
+        parse_spec({"groups": {"g": {"suites": ["quick"], "samples": 1.5}}}, "here")
