@@ -170,3 +170,27 @@ def test_environment_names_the_commit_of_the_checkout():
         pytest.skip("not run from a git checkout")
     git = capture_environment()["git"]
     assert re.fullmatch(r"[0-9a-f]{40}", git["commit"]) and git["source"] in ("package", "cwd")
+
+
+def test_progress_is_a_bar_on_a_terminal_and_lines_otherwise():
+    import io
+
+    from remeshbench.bench.progress import Progress
+
+    done = {"status": "ok", "seconds": 0.5, "group": "g", "mesh": "m", "method": "csf",
+            "target_vertices": 9}
+    failed = {**done, "status": "crash", "error": "killed by signal 11 (SIGSEGV)", "method": "x"}
+    lines = io.StringIO()
+    with Progress(2, stream=lines, tty=False) as p:
+        p.update(done)
+        p.update(failed)
+    first, second = lines.getvalue().splitlines()
+    assert first.startswith("[1/2] g m csf t=9 ok 0.50 s | no failures | eta ")
+    assert second.startswith("[2/2] g m x t=9 crash") and "failures 1 (crash 1)" in second
+    bar = io.StringIO()
+    with Progress(2, stream=bar, tty=True) as p:
+        p.update(done)
+        p.update(failed)
+    text = bar.getvalue()
+    assert "2/2" in text and "failures 1 (crash 1)" in text and "SIGSEGV" in text
+    assert "[1/2]" not in text

@@ -270,10 +270,12 @@ def format_summary(summary) -> str:
     def num(x, fmt):
         return "-" if x != x else format(x, fmt)
 
-    header = f"{'group':10s} {'method':24s} {'valid':>9s} {'Q_min':>7s} {'Hd':>9s} {'seconds':>8s}"
+    gw = max([5] + [len(str(g)) for g in summary["group"]])
+    mw = max([6] + [len(str(m)) for m in summary["method"]])
+    header = f"{'group':{gw}s} {'method':{mw}s} {'valid':>9s} {'Q_min':>7s} {'Hd':>9s} {'seconds':>8s}"
     lines = [header, "-" * len(header)]
     for r in summary.itertuples(index=False):
-        lines.append(f"{str(r.group)[:10]:10s} {str(r.method)[:24]:24s} "
+        lines.append(f"{str(r.group):{gw}s} {str(r.method):{mw}s} "
                      f"{f'{r.valid}/{r.tasks}':>9s} {num(r.Q_min, '.3f'):>7s} "
                      f"{num(r.Hd, '.2e'):>9s} {num(r.seconds, '.2f'):>8s}")
     lines.append("(medians over valid results: status ok)")

@@ -1,0 +1,117 @@
+"""``remeshbench run`` as a user runs it: checks before the first task, plain progress lines when
+not on a terminal, and a run killed with SIGKILL then resumed equals an uninterrupted one."""
+
+import csv
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from remeshbench.bench.isolation import child_environment
+from remeshbench.datasets import procedural
+from remeshbench.io import write_mesh
+
+HERE = str(Path(__file__).resolve().parent)
+
+
+def _env():
+    env = child_environment()
+    env["PYTHONPATH"] = HERE + os.pathsep + env["PYTHONPATH"]
+    env.pop("REMESHBENCH_SHREC", None)
+    return env
+
+
+def _cli(*argv, cwd, timeout=300):
+    return subprocess.run([sys.executable, "-m", "remeshbench", "run", *argv], capture_output=True,
+                          text=True, timeout=timeout, cwd=cwd, env=_env())
+
+
+@pytest.fixture(scope="module")
+def mesh_folder(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("meshes")
+    write_mesh(folder / "sphere.obj", *procedural.sphere(600))
+    write_mesh(folder / "torus.obj", *procedural.torus(700))
+    return folder
+
+
+def _records(out):
+    return list(csv.DictReader(open(out / "records.csv")))
+
+
+def test_unknown_method_stops_at_once_writing_nothing(tmp_path):
+    r = _cli("--suite", "quick", "--methods", "csf,no-such-method", "--out", "res", cwd=tmp_path)
+    assert r.returncode == 2
+    assert "unknown method 'no-such-method'" in r.stderr and "csf-authors-code" in r.stderr
+    assert "Traceback" not in r.stderr and not (tmp_path / "res").exists()
+
+
+def test_a_suite_without_meshes_says_where_to_put_them(tmp_path):
+    r = _cli("--suite", "shrec", "--methods", "csf", "--out", "res", cwd=tmp_path)
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert "REMESHBENCH_SHREC" in r.stderr and "--root DIR" in r.stderr and "root=" not in r.stderr
+    assert not (tmp_path / "res").exists()
+    r = _cli("--suite", "folder", "--root", str(tmp_path / "empty"), "--methods", "csf",
+             "--out", "res", cwd=tmp_path)
+    assert r.returncode == 2 and "Traceback" not in r.stderr and not (tmp_path / "res").exists()
+
+
+def test_an_unwritable_out_stops_before_loading(tmp_path):
+    (tmp_path / "f").write_text("a file, not a folder")
+    r = _cli("--suite", "quick", "--methods", "csf", "--out", "f/res", cwd=tmp_path)
+    assert r.returncode == 2 and "--out f/res" in r.stderr and "loading" not in r.stderr
+
+
+def test_a_run_prints_plain_progress_and_a_summary(tmp_path, mesh_folder):
+    r = _cli("--suite", "folder", "--root", str(mesh_folder), "--methods",
+             "csf,_isolation_methods:Raises", "--target-vertices", "300", "--samples", "2000",
+             "--jobs", "2", "--out", "res", "--no-repair", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    progress = [line for line in r.stderr.splitlines() if line.startswith("[")]
+    assert [line[:5] for line in progress] == ["[1/4]", "[2/4]", "[3/4]", "[4/4]"]
+    assert "eta" in progress[0] and "\x1b[" not in r.stderr  # no terminal codes into a pipe
+    assert "failures 2 (exception 2)" in progress[-1]
+    summary = r.stdout.splitlines()
+    assert any(line.split()[:3] == ["quality", "csf", "2/2"] for line in summary)
+    assert any("_isolation_methods:Raises" in line and "0/2" in line for line in summary)
+    assert "run directory: res" in r.stdout
+    assert {row["status"] for row in _records(tmp_path / "res")} == {"ok", "exception"}
+    again = _cli("--suite", "folder", "--root", str(mesh_folder), "--methods", "csf",
+                 "--out", "res", cwd=tmp_path)
+    assert again.returncode == 2 and "--resume" in again.stderr
+
+
+def test_sigkill_then_resume_equals_an_uninterrupted_run(tmp_path, mesh_folder):
+    argv = ["--suite", "folder", "--root", str(mesh_folder), "--methods",
+            "csf,_isolation_methods:Identity,_runner_support:Slow", "--target-vertices", "300",
+            "--samples", "2000", "--jobs", "1", "--max-target-ratio", "1.0", "--no-report"]
+    whole = _cli(*argv, "--out", "whole", cwd=tmp_path)
+    assert whole.returncode == 0, whole.stderr
+    proc = subprocess.Popen([sys.executable, "-m", "remeshbench", "run", *argv, "--out", "cut"],
+                            cwd=tmp_path, env=_env(), stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    records = tmp_path / "cut" / "records.csv"
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and proc.poll() is None:
+        if records.exists() and len(records.read_text().splitlines()) >= 3:  # header + 2 tasks
+            break
+        time.sleep(0.05)
+    assert proc.poll() is None, "the run finished before it could be killed"
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    cut = _records(tmp_path / "cut")
+    assert 2 <= len(cut) < 6
+    resumed = _cli(*argv, "--out", "cut", "--resume", cwd=tmp_path)
+    assert resumed.returncode == 0, resumed.stderr
+    assert f"{len(cut)} of 6 tasks already recorded" in resumed.stderr
+    a = {r["task_key"]: r for r in _records(tmp_path / "whole")}
+    rows = _records(tmp_path / "cut")
+    b = {r["task_key"]: r for r in rows}
+    assert len(rows) == len(b) == 6 and set(a) == set(b)
+    for key, row in a.items():
+        for column in ("mesh", "method", "method_version", "status", "target_vertices", "vertices",
+                       "faces", "Q_min", "Q_avg", "Hd", "Md", "Hd_vertex", "euler"):
+            assert row[column] == b[key][column], (row["mesh"], row["method"], column)
