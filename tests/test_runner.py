@@ -194,3 +194,18 @@ def test_progress_is_a_bar_on_a_terminal_and_lines_otherwise():
     text = bar.getvalue()
     assert "2/2" in text and "failures 1 (crash 1)" in text and "SIGSEGV" in text
     assert "[1/2]" not in text
+
+
+def test_the_results_format_doc_names_every_column_and_run_key():
+    doc = Path(__file__).resolve().parents[1] / "docs" / "results-format.md"
+    if not doc.exists():
+        pytest.skip("docs not in this checkout")
+    text = doc.read_text()
+    from remeshbench.bench.store import RUN_SCHEMA, record_columns
+
+    assert RUN_SCHEMA in text
+    missing = [c for c in record_columns() if f"`{c}`" not in text]
+    assert not missing, f"undocumented columns: {missing}"
+    for key in ("spec", "environment", "started", "finished", "meshes", "mesh_failures",
+                "tasks_total", "notes", "seeds", "methods", "executor"):
+        assert f"`{key}`" in text, key

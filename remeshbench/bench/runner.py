@@ -253,9 +253,15 @@ def summarize(run_dir):
     """
     import pandas as pd
 
-    frame = load_run(run_dir).records
+    run = load_run(run_dir)
+    frame = run.records
+    # the spec's order of groups and methods, not the order in which tasks happened to finish
+    order = {(g, m.get("label")): i for i, (g, m) in enumerate(
+        (g, m) for g, ms in (run.meta.get("methods") or {}).items() for m in ms)}
     rows = []
-    for (group, method), part in frame.groupby(["group", "method"], sort=False):
+    pairs = sorted(frame.groupby(["group", "method"], sort=False),
+                   key=lambda item: order.get(item[0], len(order)))
+    for (group, method), part in pairs:
         ok = part[part["status"] == "ok"]
         rows.append({"group": group, "method": method, "tasks": len(part), "valid": len(ok),
                      "Q_min": ok["Q_min"].median() if len(ok) else float("nan"),
