@@ -91,3 +91,23 @@ def test_a_result_outside_the_window_is_target_not_reached(meshes):
     no_window = make_plan(meshes[:1], ["_isolation_methods:Identity"], targets=[100],
                           samples=2000, max_target_ratio=1.0, window=[]).tasks[0]
     assert run_task(no_window, *meshes[0][1])["status"] == "ok"
+
+
+def test_dask_on_an_existing_scheduler(local_records):
+    distributed = pytest.importorskip("dask.distributed")
+    plan, local = local_records
+    by_id = {m.id: m for m in plan.meshes[("quality", "hand")]}
+    csf = [t for t in plan.tasks if t.name == "csf"]
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, dashboard_address=None,
+                                  processes=True) as cluster:
+        executor = DaskExecutor(by_id, 1, scheduler=cluster.scheduler_address)
+        assert executor.describe()["scheduler"] == cluster.scheduler_address
+        records = []
+        try:
+            executor.run(csf, records.append)
+        finally:
+            executor.close()
+    assert {r["task_key"] for r in records} == {t.key for t in csf}
+    for r in records:
+        assert (r["status"], r["vertices"], r["Q_min"], r["Hd"]) == tuple(
+            local[r["task_key"]][c] for c in ("status", "vertices", "Q_min", "Hd"))

@@ -115,3 +115,42 @@ def test_sigkill_then_resume_equals_an_uninterrupted_run(tmp_path, mesh_folder):
         for column in ("mesh", "method", "method_version", "status", "target_vertices", "vertices",
                        "faces", "Q_min", "Q_avg", "Hd", "Md", "Hd_vertex", "euler"):
             assert row[column] == b[key][column], (row["mesh"], row["method"], column)
+
+
+def test_an_unavailable_method_is_named_with_its_install_command_and_recorded(
+        tmp_path, mesh_folder, monkeypatch, capsys):
+    from remeshbench.cli import main
+    from remeshbench.methods import registry
+    from remeshbench.methods.base import MethodInfo
+
+    monkeypatch.setitem(registry.BUILTIN, "fake-missing", MethodInfo(
+        "fake-missing", "no_such_module_xyz:Nope", "test", "needs a module that is not here",
+        requires=("no_such_module_xyz",), extra="fake"))
+    rc = main(["run", "--suite", "folder", "--root", str(mesh_folder), "--methods",
+               "fake-missing,csf", "--target-vertices", "300", "--samples", "2000",
+               "--out", str(tmp_path / "res"), "--no-report"])
+    err = capsys.readouterr().err
+    assert rc == 0, err
+    line = next(x for x in err.splitlines() if "'fake-missing'" in x)
+    assert "unavailable" in line and "remeshbench[fake]" in line and "not run" in line
+    assert err.index(line) < err.index("loading suite")
+    rows = _records(tmp_path / "res")
+    assert sorted((r["method"], r["status"]) for r in rows) == [
+        ("csf", "ok"), ("csf", "ok"), ("fake-missing", "unavailable"), ("fake-missing", "unavailable")]
+
+
+def test_the_paper_preset_lists_delaunay_gpu_as_unavailable(monkeypatch):
+    from remeshbench.bench.plan import resolve_methods
+    from remeshbench.bench.spec import load_preset
+    from remeshbench.methods import registry
+    from remeshbench.methods.base import MethodInfo
+
+    if "delaunay-gpu" not in registry.list_methods():  # registered by the competitors' branch
+        monkeypatch.setitem(registry.BUILTIN, "delaunay-gpu", MethodInfo(
+            "delaunay-gpu", "no_such_module_xyz:Nope", "test", "no implementation runs here",
+            requires=("no_such_gpu_module",)))
+    methods = resolve_methods(load_preset("paper"))
+    quality = {m.spec.name: m for m in methods["quality"]}
+    assert not quality["delaunay-gpu"].available and quality["delaunay-gpu"].why
+    assert quality["csf"].available and quality["csf"].version
+    assert [m.spec.label for m in methods["timing"]] == ["csf", "csf-1thread"]
