@@ -15,16 +15,7 @@ class Slow(Method):
 
 
 def make_plan(meshes, methods, **group):
-    """A runner Plan over ``meshes`` ([(id, (V, F))]) in one group "quality" (or group["name"])."""
-    from remeshbench.bench.plan import BenchMesh, build_tasks, resolve_methods
-    from remeshbench.bench.runner import Plan
-    from remeshbench.bench.spec import parse_spec
+    """A runner Plan over ``meshes`` ([(id, (V, F))]) in one group "quality" of suite "hand"."""
+    from remeshbench.bench.runner import plan_for_meshes
 
-    name = group.pop("name", "quality")
-    spec = parse_spec({"groups": {name: {"suites": ["hand"], "methods": methods, **group}}}, "test")
-    resolved = resolve_methods(spec)
-    plan = Plan(spec, resolved, {})
-    plan.meshes = {(name, "hand"): [BenchMesh(i, "hand", v, f, {"source": "test"})
-                                    for i, (v, f) in meshes]}
-    plan.tasks = build_tasks(spec, resolved, plan.meshes)
-    return plan
+    return plan_for_meshes([(i, v, f) for i, (v, f) in meshes], methods, suite="hand", **group)

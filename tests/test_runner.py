@@ -76,9 +76,9 @@ def test_timing_groups_run_alone_after_the_others(tmp_path, meshes):
         "quality": {"suites": ["hand"], "methods": ["csf", "isotropic-ours"], "targets": [300],
                     "samples": 2000}}}, "test")
     methods = resolve_methods(spec)
-    plan = runner.Plan(spec, methods, {})
     members = [BenchMesh(i, "hand", v, f) for i, (v, f) in meshes]
-    plan.meshes = {("timing", "hand"): members, ("quality", "hand"): members}
+    plan = runner.Plan(spec, methods, {}, meshes={("timing", "hand"): members,
+                                                  ("quality", "hand"): members})
     plan.tasks = build_tasks(spec, methods, plan.meshes)
     calls = []
 
@@ -209,3 +209,17 @@ def test_the_results_format_doc_names_every_column_and_run_key():
     for key in ("spec", "environment", "started", "finished", "meshes", "mesh_failures",
                 "tasks_total", "notes", "seeds", "methods", "executor"):
         assert f"`{key}`" in text, key
+
+
+def test_meshes_of_a_standin_suite_say_so_in_their_meta():
+    from remeshbench.bench.plan import load_meshes
+    from remeshbench.datasets import Suite, procedural_entry
+
+    standin = Suite("paper-shrec", "d", [procedural_entry("sphere", 500, 0)])
+    standin.standin_for, standin.note = "SHREC (paper Tables 1-2)", "ran on the stand-ins"
+    plain = Suite("quick", "d", [procedural_entry("torus", 500, 0)])
+    meshes, failures = load_meshes({("quality", "paper-shrec"): standin, ("quality", "quick"): plain})
+    [m] = meshes[("quality", "paper-shrec")]
+    assert m.meta["standin"] == "SHREC (paper Tables 1-2)" and m.meta["suite_note"] == "ran on the stand-ins"
+    assert m.meta["sha256_arrays"] == m.sha256 and m.meta["vertices"] == len(m.vertices)
+    assert meshes[("quality", "quick")][0].meta["standin"] is None and not failures

@@ -267,8 +267,11 @@ def load_meshes(suites: dict, log=None) -> tuple[dict, list]:
         if key not in cache:
             say(f"loading suite {name!r} ({len(s.entries)} meshes)")
             loaded, failed = s.load()
+            # a suite standing in for the paper's data set says so on every mesh (reports label
+            # those tables); read with defaults, older datasets packages have no such fields
+            standin = {"standin": getattr(s, "standin_for", None), "suite_note": getattr(s, "note", "")}
             cache[key] = ([BenchMesh(m.id, name, m.vertices, m.faces,
-                                     {**m.info(), "vertices": int(len(m.vertices)),
+                                     {**m.info(), **standin, "vertices": int(len(m.vertices)),
                                       "faces": int(len(m.faces))}) for m in loaded],
                           [{**f.info(), "suite": name} for f in failed])
             failures += cache[key][1]

@@ -30,6 +30,7 @@ from .spec import RunSpec
 from .store import RunWriter, load_run
 
 __all__ = ["BenchMesh", "Task", "Plan", "UnknownMethodError", "EmptySuiteError", "plan_run",
+           "plan_for_meshes", "load_plan",
            "check_out", "execute", "run_spec", "summarize", "format_summary", "targets_for"]
 
 
@@ -58,6 +59,39 @@ def plan_run(spec: RunSpec) -> Plan:
     """
     methods = resolve_methods(spec)
     return Plan(spec, methods, resolve_suites(spec))
+
+
+def plan_for_meshes(meshes, methods, *, group: str = "quality", suite: str = "arrays",
+                    **keys) -> Plan:
+    """A plan over meshes already in memory (no dataset suite): the Python API's way to run
+    methods on one's own arrays, e.g. ``execute(plan_for_meshes([("m", V, F)], ["csf"],
+    targets=[1000]), "results/mine")``.
+
+    Parameters
+    ----------
+    meshes : list
+        :class:`BenchMesh` or ``(id, vertices (n, 3), faces (m, 3))``.
+    methods : list or "all-available"
+        As a spec's ``methods`` (names or ``{name, label, params}``).
+    group, suite : str
+        The records' ``group`` and ``suite``.
+    **keys
+        Any other key of a spec group (``targets``, ``samples``, ``window``, ``timeout``, ...).
+
+    Raises
+    ------
+    SpecError, UnknownMethodError
+    """
+    from .spec import parse_spec
+
+    spec = parse_spec({"groups": {group: {"suites": [suite], "methods": methods, **keys}}},
+                      "plan_for_meshes")
+    resolved = resolve_methods(spec)
+    members = [m if isinstance(m, BenchMesh) else BenchMesh(m[0], suite, m[1], m[2])
+               for m in meshes]
+    plan = Plan(spec, resolved, {}, meshes={(group, suite): members})
+    plan.tasks = build_tasks(spec, resolved, plan.meshes)
+    return plan
 
 
 def load_plan(plan: Plan, log=None) -> Plan:
@@ -161,6 +195,12 @@ def _meta(plan: Plan, executor_info: dict, started: str, previous: dict | None) 
         "methods": {g: [{"label": m.spec.label, "name": m.spec.name, "params": m.spec.params,
                          "version": m.version, "available": m.available, "why": m.why,
                          "install": m.install} for m in ms] for g, ms in plan.methods.items()},
+        "suites": {name: {"description": getattr(s, "description", ""),
+                          "standin_for": getattr(s, "standin_for", None),
+                          "note": getattr(s, "note", ""), "repair": getattr(s, "repair", None),
+                          "members": len(s.entries),
+                          "excluded": [list(x) for x in getattr(s, "excluded", [])]}
+                   for (_, name), s in plan.suites.items()},
         "meshes": meshes,
         "mesh_failures": plan.mesh_failures,
         "tasks_total": len(plan.tasks),
