@@ -245,15 +245,20 @@ def execute(plan: Plan, out, *, resume: bool = False, log=None, progress_stream=
         writer.write_meta(meta)
         if meta["tasks_skipped"]:
             say(f"resuming: {meta['tasks_skipped']} of {len(plan.tasks)} tasks already recorded")
-        with Progress(len(todo), stream=progress_stream, tty=tty) as progress:
+        # unavailable methods: their rows first, without running; outside the progress count
+        # so that the ETA is the rate of tasks that run
+        gone = [t for t in todo if not t.available]
+        for t in gone:
+            writer.append(unavailable_record(t))
+        if gone:
+            say(f"recorded {len(gone)} `unavailable` rows without running "
+                f"({', '.join(sorted({t.method for t in gone}))})")
+        runnable = [t for t in todo if t.available]
+        with Progress(len(runnable), stream=progress_stream, tty=tty) as progress:
             def record(row):
                 writer.append(row)
                 progress.update(row)
 
-            for t in todo:
-                if not t.available:
-                    record(unavailable_record(t))
-            runnable = [t for t in todo if t.available]
             executor.run([t for t in runnable if not t.timing], record)
             executor.run([t for t in runnable if t.timing], record, concurrency=1)
         meta["finished"] = _now()
