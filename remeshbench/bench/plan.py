@@ -263,7 +263,7 @@ def load_meshes(suites: dict, log=None) -> tuple[dict, list]:
     say = log or (lambda message: None)
     cache, meshes, failures = {}, {}, []
     for (group, name), s in suites.items():
-        key = (name, tuple(e.id for e in s.entries))
+        key = (name, getattr(s, "repair", None), tuple(e.id for e in s.entries))
         if key not in cache:
             say(f"loading suite {name!r} ({len(s.entries)} meshes)")
             loaded, failed = s.load()
