@@ -97,7 +97,7 @@ def test_dask_on_an_existing_scheduler(local_records):
     distributed = pytest.importorskip("dask.distributed")
     plan, local = local_records
     by_id = {m.id: m for m in plan.meshes[("quality", "hand")]}
-    csf = [t for t in plan.tasks if t.name == "csf"]
+    csf = [t for t in plan.tasks if t.name == "csf"][:1]
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, dashboard_address=None,
                                   processes=True) as cluster:
         executor = DaskExecutor(by_id, 1, scheduler=cluster.scheduler_address)

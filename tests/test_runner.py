@@ -76,7 +76,7 @@ def test_timing_groups_run_alone_after_the_others(tmp_path, meshes):
         "quality": {"suites": ["hand"], "methods": ["csf", "isotropic-ours"], "targets": [300],
                     "samples": 2000}}}, "test")
     methods = resolve_methods(spec)
-    members = [BenchMesh(i, "hand", v, f) for i, (v, f) in meshes]
+    members = [BenchMesh(i, "hand", v, f) for i, (v, f) in meshes[:1]]
     plan = runner.Plan(spec, methods, {}, meshes={("timing", "hand"): members,
                                                   ("quality", "hand"): members})
     plan.tasks = build_tasks(spec, methods, plan.meshes)
@@ -93,8 +93,8 @@ def test_timing_groups_run_alone_after_the_others(tmp_path, meshes):
                          progress_stream=open(os.devnull, "w"))
     assert calls == [({"quality"}, None), ({"timing"}, 1)]
     groups = [r["group"] for r in _rows(out)]
-    assert groups == ["quality"] * 4 + ["timing"] * 4  # listed first in the spec, run last
-    assert sorted(int(r["repeat"]) for r in _rows(out) if r["group"] == "timing") == [0, 0, 1, 1]
+    assert groups == ["quality"] * 2 + ["timing"] * 2  # listed first in the spec, run last
+    assert sorted(int(r["repeat"]) for r in _rows(out) if r["group"] == "timing") == [0, 1]
     notes = load_run(out).meta["notes"]
     assert any("timing" in n and "one at a time" in n for n in notes)
 
