@@ -193,9 +193,8 @@ def _where_looked(name: str, root) -> tuple[str, str]:
     """(where the suite's meshes are looked for, how to point at them), in the CLI's words."""
     from ..datasets import folders
 
-    kind = {"paper-shrec": "shrec", "shrec": "shrec", "shrec-standin": None,
-            "paper-modelnet": "modelnet", "modelnet": "modelnet",
-            "thingi10k": "thingi10k"}.get(name)
+    kind = {"paper-shrec": "shrec", "shrec": "shrec", "paper-modelnet": "modelnet",
+            "modelnet": "modelnet", "thingi10k": "thingi10k"}.get(name)
     if kind:
         env = folders.COLLECTION_ENV[kind]
         try:
