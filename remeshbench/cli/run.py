@@ -1,12 +1,11 @@
-"""``remeshbench run``: run methods on dataset suites, each run isolated and evaluated, into a
-run directory (run.json + records.csv, docs/results-format.md), then write the report.
+"""remeshbench run: run methods on dataset suites, each run isolated and evaluated, into a run
+directory (run.json + records.csv, see docs/results-format.md), then write the report.
 
-What runs comes from a TOML spec (``remeshbench run SPEC.toml``), a shipped preset
-(``--preset paper``) or, with neither, the ``default`` preset (the builtin suite, every
-available method); the flags below override the spec for every group. Everything is checked
-before the first task: unknown methods and suites without meshes stop the run (exit 2) with
-nothing written; unavailable methods are named with their install command and recorded as
-``unavailable`` without running.
+What runs comes from a TOML spec (remeshbench run SPEC.toml), a shipped preset (--preset paper)
+or, with neither, the default preset (the builtin suite, every available method); the flags
+below override the spec in every group. Everything is checked before the first task: unknown
+methods and suites without meshes stop the run (exit 2) with nothing written; unavailable
+methods are named with their install command and recorded as unavailable without running.
 """
 
 from __future__ import annotations
@@ -20,28 +19,28 @@ def register(sub) -> None:
     p = sub.add_parser("run", help="run methods on suites into a run directory, then the report",
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("spec", nargs="?", help="a TOML run specification (default: the default preset)")
-    p.add_argument("--preset", help="a shipped spec instead of a file: default, paper")
-    p.add_argument("--suite", help="comma-separated dataset suites (see `remeshbench datasets list`)")
-    p.add_argument("--methods", help="comma-separated method names, or all-available "
+    p.add_argument("--preset", metavar="NAME", help="a shipped spec instead of a file: default, paper")
+    p.add_argument("--suite", metavar="NAMES", help="comma-separated dataset suites (see `remeshbench datasets list`)")
+    p.add_argument("--methods", metavar="NAMES", help="comma-separated method names, or all-available "
                                      "(see `remeshbench methods`)")
-    p.add_argument("--target-vertices", help="comma-separated output sizes asked of every method, "
+    p.add_argument("--target-vertices", metavar="N[,N...]", help="comma-separated output sizes asked of every method, "
                                              "each capped at max_target_ratio of the input")
     p.add_argument("--max-target-ratio", type=float,
-                   help="cap of a target as a fraction of the input's vertices")
-    p.add_argument("--repeats", type=int, help="runs of every task")
-    p.add_argument("--seed", help="comma-separated seeds of the metrics' sampling")
-    p.add_argument("--timeout", type=float, help="seconds per run")
-    p.add_argument("--memory-mb", type=int, help="address-space limit per run")
-    p.add_argument("--samples", type=int, help="samples per surface for the sampled distances")
-    p.add_argument("--limit", type=int, help="only the first N meshes of each suite")
-    p.add_argument("--root", help="folder of a folder-based suite (folder, shrec, modelnet, "
+                   metavar="R", help="cap of a target as a fraction of the input's vertices")
+    p.add_argument("--repeats", type=int, metavar="N", help="runs of every task")
+    p.add_argument("--seed", metavar="S[,S...]", help="comma-separated seeds of the metrics' sampling")
+    p.add_argument("--timeout", type=float, metavar="SECONDS", help="seconds per run")
+    p.add_argument("--memory-mb", type=int, metavar="MB", help="address-space limit per run")
+    p.add_argument("--samples", type=int, metavar="N", help="samples per surface for the sampled distances")
+    p.add_argument("--limit", type=int, metavar="N", help="only the first N meshes of each suite")
+    p.add_argument("--root", metavar="DIR", help="folder of a folder-based suite (folder, shrec, modelnet, "
                                   "thingi10k, paper-shrec, paper-modelnet)")
     p.add_argument("--no-repair", action="store_true",
                    help="keep the meshes as read (no preparation/repair stage)")
     p.add_argument("--executor", choices=["local", "dask"], help="where tasks run")
-    p.add_argument("--jobs", type=int, help="tasks at a time (default: the cores)")
-    p.add_argument("--scheduler", help="address of an existing Dask scheduler (--executor dask)")
-    p.add_argument("--out", help="run directory (default: the spec's, e.g. results/default)")
+    p.add_argument("--jobs", type=int, metavar="N", help="tasks at a time (default: the cores)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="address of an existing Dask scheduler (--executor dask)")
+    p.add_argument("--out", metavar="DIR", help="run directory (default: the spec's, e.g. results/default)")
     p.add_argument("--resume", action="store_true",
                    help="continue the run in --out: finished tasks are skipped")
     p.add_argument("--no-report", action="store_true", help="do not write the report at the end")
