@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 from remeshbench.bench.isolation import run_isolated
-from remeshbench.bench.runner import BenchMesh, RunConfig, run_benchmark
+from remeshbench.bench import runner
+from remeshbench.bench.store import load_run
 from remeshbench.datasets import procedural
 from remeshbench.methods import get_info, is_available, list_methods
 
@@ -160,11 +161,11 @@ def test_each_plugin_gives_its_status_through_run_isolated(name, mesh):
 
 def test_the_runner_records_every_plugin_and_goes_on(tmp_path, mesh):
     names = sorted(METHODS)
-    config = RunConfig(methods=names, target_vertices=100, timeout=4, samples=2000)
-    document = run_benchmark([BenchMesh("sphere-200", *mesh, {})], config,
-                             tmp_path / "results.json")
-    rows = {r["method"]: r for r in document["rows"]}
+    plan = runner.plan_for_meshes([("sphere-200", *mesh)], names, targets=[100], timeout=4,
+                                  samples=2000, window=[])
+    out = runner.execute(plan, tmp_path / "run", tty=False)
+    rows = {r["method"]: r for r in load_run(out).records.to_dict("records")}
     assert set(rows) == set(names)
     for name in names:
         assert rows[name]["status"] == METHODS[name][1], (name, rows[name]["error"])
-    assert rows["tp-identity"]["metrics"]["vertices"] == len(mesh[0])
+    assert rows["tp-identity"]["vertices"] == len(mesh[0])

@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from remeshbench.bench.isolation import run_isolated
-from remeshbench.bench.runner import BenchMesh, RunConfig, run_benchmark
+from remeshbench.bench import runner
+from remeshbench.bench.store import load_run
 from remeshbench.datasets import procedural
 from remeshbench.errors import InvalidInputError, SolverError
 from remeshbench.methods.size_search import in_window, search_size
@@ -98,14 +99,14 @@ def test_worker_keeps_the_mesh_when_the_window_is_missed(mesh):
 
 
 def test_runner_rows_carry_the_search(tmp_path, mesh):
-    config = RunConfig(methods=["_size_methods:Monotone", "_size_methods:Stuck"],
-                       target_vertices=150, samples=2000)
-    rows = {r["method"]: r for r in run_benchmark([BenchMesh("s", *mesh, {})], config,
-                                                  tmp_path / "r.json")["rows"]}
+    plan = runner.plan_for_meshes([("s", *mesh)], ["_size_methods:Monotone", "_size_methods:Stuck"],
+                                  targets=[150], samples=2000)
+    out = runner.execute(plan, tmp_path / "run", tty=False)
+    rows = {r["method"]: r for r in load_run(out).records.to_dict("records")}
     ok, stuck = rows["_size_methods:Monotone"], rows["_size_methods:Stuck"]
     assert ok["status"] == "ok" and ok["knob"] == "length" and ok["tries"] >= 2
     assert ok["search_seconds"] >= ok["seconds"] and len(ok["knob_tries"]) == ok["tries"]
-    assert stuck["status"] == "target_not_reached" and stuck["metrics"]["vertices"] == 900
+    assert stuck["status"] == "target_not_reached" and stuck["vertices"] == 900
 
 
 def test_a_failing_later_try_keeps_the_best_so_far():

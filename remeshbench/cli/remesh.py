@@ -153,7 +153,7 @@ def _kill_children() -> None:
 def _judge(vertices, faces) -> tuple[str, bool, str]:
     """(status change or "", whether the mesh can be written, why) for a mesh a method returned.
 
-    The same judgement as the runner's (bench/runner.py ``_valid`` on the metrics' validity
+    The same judgement as the runner's (metrics.validity.validity_problems on the validity
     fields): non-manifold edges or vertices, duplicate or zero-area faces make ``invalid_output``;
     such a mesh is still written (the user asked for the file and may want to look at it; it is
     not repaired). Content no file can hold -- wrong shapes, non-finite coordinates, indices out
@@ -161,9 +161,8 @@ def _judge(vertices, faces) -> tuple[str, bool, str]:
     """
     import numpy as np
 
-    from ..bench.runner import _valid
     from ..metrics._mesh import problems
-    from ..metrics.validity import validity
+    from ..metrics.validity import validity, validity_problems
 
     vertices, faces = np.asarray(vertices), np.asarray(faces)
     if vertices.ndim != 2 or vertices.shape[1] != 3 or faces.ndim != 2 or faces.shape[1] != 3:
@@ -172,8 +171,8 @@ def _judge(vertices, faces) -> tuple[str, bool, str]:
     found = problems(vertices, faces)
     if found:
         return "invalid_output", False, "; ".join(found)
-    ok, why = _valid(validity(vertices, faces))
-    return ("", True, "") if ok else ("invalid_output", True, why)
+    why = validity_problems(validity(vertices, faces))
+    return ("invalid_output", True, why) if why else ("", True, "")
 
 
 def run(args) -> int:

@@ -13,7 +13,7 @@ from scipy.sparse.csgraph import connected_components
 
 from ._mesh import bbox_diagonal, face_areas, face_normals, unique_edges
 
-__all__ = ["validity", "DEFAULT_AREA_TOL"]
+__all__ = ["validity", "validity_problems", "DEFAULT_AREA_TOL"]
 
 #: A face is degenerate if it repeats a vertex index or its area is <= DEFAULT_AREA_TOL * d**2,
 #: d the mesh's bounding-box diagonal.
@@ -114,6 +114,19 @@ def validity(vertices, faces, *, reference_normals=None, target_vertices=None,
         out["flipped_faces"] = int(np.sum(dot < 0))
         out["share_flipped"] = out["flipped_faces"] / m
     return out
+
+
+def validity_problems(row: dict) -> str:
+    """Why a metrics row (of :func:`validity` or :func:`~remeshbench.metrics.evaluate`) is not a
+    usable mesh, "" if it is: non-manifold edges or vertices, duplicate or zero-area faces. The
+    one judgement behind the ``invalid_output`` status of the runner and of ``remesh``."""
+    problems = [name for name, bad in (
+        ("non-manifold edges", not row.get("edge_manifold", False)),
+        ("non-manifold vertices", not row.get("vertex_manifold", False)),
+        (f"{row.get('duplicate_faces')} duplicate faces", (row.get("duplicate_faces") or 0) > 0),
+        (f"{row.get('degenerate_faces')} zero-area faces", (row.get("degenerate_faces") or 0) > 0),
+    ) if bad]
+    return ", ".join(problems)
 
 
 def _next_corner(slot):
