@@ -1,0 +1,34 @@
+"""Load at a CI budget: benchmarks/load_test.py's checks on a few dozen tasks per executor
+(every record present once, runner memory flat, no leftover process or job folder). The 500-task
+run is the benchmark script's (docs/reliability.md)."""
+
+import importlib.util
+import os
+import tempfile
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def load_test():
+    spec = importlib.util.spec_from_file_location("load_test", ROOT / "benchmarks" / "load_test.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.parametrize("executor", ["local", "dask"])
+def test_many_small_tasks(load_test, executor, tmp_path, monkeypatch):
+    private = tmp_path / "tmp"
+    private.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(private))
+    monkeypatch.setenv("TMPDIR", str(private))
+    r = load_test.run_load(24, executor, 2, tmp_path / "run")
+    assert r["records"] == r["tasks"] == r["unique"] == 24
+    assert r["ok"] == 24
+    assert r["rss_growth"] < 0.25, r  # looser than the script's 10 %: a short run has few samples
+    assert not r["leaked_processes"], [load_test.cmdline(p) for p in r["leaked_processes"]]
+    assert not r["leaked_dirs"]
