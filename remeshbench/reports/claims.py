@@ -1,0 +1,274 @@
+"""Which of the paper's claims hold in a run: every sentence is computed from the records.
+
+Each claim is a :class:`Claim` with the paper's statement, what the records say (a sentence built
+from counts and medians of the records) and a verdict: ``holds``, ``does not hold``, ``no data``
+or ``information`` (a comparison the paper makes without a threshold). The thresholds a verdict
+uses are the paper's own numbers (70 %, 53 %, "most" = more than half, ...): docs/reports.md.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import statistics
+
+from .figures import PAPER_TRACE_LINE, timing_points, traces
+from .paper_values import paper_values
+from .selection import QUALITY_GROUP, VALUE_STATUSES, finite, group_records, summarise
+from .tables import DISTANCE_COLUMNS
+
+__all__ = ["Claim", "paper_claims", "claims_markdown"]
+
+HOLDS, FAILS, NO_DATA, INFO = "holds", "does not hold", "no data", "information"
+
+
+@dataclasses.dataclass
+class Claim:
+    """One claim of the paper and what this run says about it."""
+
+    topic: str
+    paper: str
+    finding: str
+    verdict: str
+
+
+def _pct(a: int, b: int) -> str:
+    return f"{a} of {b} ({100.0 * a / b:.0f}%)" if b else f"{a} of {b}"
+
+
+def _wins(summary, metric: str, ours: str, direction: str):
+    """(meshes where ``ours`` has the best value of ``metric``, meshes compared, rivals seen).
+
+    A mesh counts when ``ours`` and at least one other method have a finite value; ties count
+    as wins (the tables bold them all)."""
+    wins, compared, rivals = 0, 0, set()
+    if metric not in summary.columns:
+        return 0, 0, rivals
+    for _, part in summary.groupby("mesh", sort=False):
+        values = {m: v for m, v in zip(part["method"], part[metric]) if finite(v)}
+        if ours not in values or len(values) < 2:
+            continue
+        compared += 1
+        rivals |= set(values) - {ours}
+        best = min(values.values()) if direction == "lower" else max(values.values())
+        wins += values[ours] == best
+    return wins, compared, rivals
+
+
+def _paper_share(tables, metrics, method="csf", direction="lower"):
+    """The share of (model, measure) cells of the paper's own tables where ``method`` is best."""
+    import pandas as pd
+
+    frame = pd.concat([paper_values(t) for t in tables])
+    wide = frame[frame["metric"].isin(metrics)].pivot_table(
+        index=["table", "model", "metric"], columns="method", values="value")
+    best = wide.idxmin(axis=1) if direction == "lower" else wide.idxmax(axis=1)
+    return int((best == method).sum()), len(best)
+
+
+def _medians(summary, metric, methods):
+    out = []
+    for method in methods:
+        values = summary.loc[summary["method"] == method, metric]
+        values = [v for v in values if finite(v)]
+        if values:
+            values.sort()
+            mid = len(values) // 2
+            median = values[mid] if len(values) % 2 else 0.5 * (values[mid - 1] + values[mid])
+            out.append(f"{method} {median:.3g}")
+    return ", ".join(out)
+
+
+def paper_claims(run, *, ours: str = "csf", adaptive: str = "adaptive-dunyach",
+                 one_thread: str = "csf-1thread", distance: str = "sampled",
+                 value_statuses=VALUE_STATUSES, group: str = QUALITY_GROUP) -> list:
+    """The paper's claims checked against a run's records (list of :class:`Claim`)."""
+    hd, md = DISTANCE_COLUMNS[(distance, "abs")]
+    metrics = [hd, md, "Q_avg", "Q_min", "monotone_share", "spearman_area_curvature",
+               "share_obtuse"]
+    records = group_records(run.records, group)
+    summary = summarise(records, metrics, value_statuses=value_statuses) if len(records) else None
+    claims = []
+
+    # 1. Tables 1 and 3: smaller distances on 70 % of the meshes.
+    stated = ("our method obtains smaller Hausdorff and mean distances for 70% test meshes "
+              "(Sec. 5.2, Tables 1 and 3)")
+    if summary is None or not len(summary):
+        claims.append(Claim("geometric consistency", stated, f"No data: no records in group "
+                                                             f"'{group}'.", NO_DATA))
+    else:
+        w_hd, n_hd, rivals_hd = _wins(summary, hd, ours, "lower")
+        w_md, n_md, rivals_md = _wins(summary, md, ours, "lower")
+        n, w = n_hd + n_md, w_hd + w_md
+        pw, pn = _paper_share((1, 3), ("Hd", "Md"))
+        if not n:
+            claims.append(Claim("geometric consistency", stated,
+                                f"No data: {ours} and another method never both have a "
+                                f"distance on the same mesh.", NO_DATA))
+        else:
+            rivals = ", ".join(sorted(rivals_hd | rivals_md))
+            claims.append(Claim(
+                "geometric consistency", stated,
+                f"{ours} has the smallest Hd ({distance}) on {w_hd} of {n_hd} models and the "
+                f"smallest Md on {w_md} of {n_md}, i.e. {_pct(w, n)} model-measure pairs "
+                f"(compared with {rivals}); the paper's own Tables 1 and 3 give {ours} "
+                f"{_pct(pw, pn)}.", HOLDS if w / n >= 0.7 else FAILS))
+
+    # 2. Tables 2 and 4: best Q on 53 % of the meshes.
+    stated = ("our method obtains the best Q(t) values for 53% test meshes, Delaunay-GPU for "
+              "only 22% (Sec. 5.2, Tables 2 and 4)")
+    if summary is None or not len(summary):
+        claims.append(Claim("mesh quality", stated, "No data: no quality records.", NO_DATA))
+    else:
+        w_a, n_a, rivals_a = _wins(summary, "Q_avg", ours, "higher")
+        w_m, n_m, rivals_m = _wins(summary, "Q_min", ours, "higher")
+        n, w = n_a + n_m, w_a + w_m
+        pw, pn = _paper_share((2, 4), ("Q_avg", "Q_min"), direction="higher")
+        if not n:
+            claims.append(Claim("mesh quality", stated, f"No data: {ours} and another method "
+                                                        "never both have Q on the same mesh.",
+                                NO_DATA))
+        else:
+            gpu = "delaunay-gpu"
+            g_w = sum(_wins(summary, m, gpu, "higher")[0] for m in ("Q_avg", "Q_min"))
+            g_n = sum(_wins(summary, m, gpu, "higher")[1] for m in ("Q_avg", "Q_min"))
+            gpu_text = (f"; {gpu} is best on {_pct(g_w, g_n)}" if g_n else
+                        f"; {gpu}: no data (not run or unavailable here)")
+            claims.append(Claim(
+                "mesh quality", stated,
+                f"{ours} has the best Q_avg on {w_a} of {n_a} models and the best Q_min on "
+                f"{w_m} of {n_m}, i.e. {_pct(w, n)} model-measure pairs (compared with "
+                f"{', '.join(sorted(rivals_a | rivals_m))}){gpu_text}; the paper's own "
+                f"Tables 2 and 4 give {ours} {_pct(pw, pn)}.", HOLDS if w / n >= 0.53 else FAILS))
+
+    # 3. Figure 12: better monotonicity of the area-curvature curve.
+    stated = ("the curves generated by our method have better monotonicity, i.e. better "
+              "curvature sensitivity (Sec. 5.3, Figure 12)")
+    w, n, rivals = (_wins(summary, "monotone_share", ours, "higher") if summary is not None
+                    else (0, 0, set()))
+    if not n:
+        claims.append(Claim("curvature sensitivity", stated,
+                            f"No data: no mesh with monotone_share of {ours} and another method.",
+                            NO_DATA))
+    else:
+        methods = [ours] + sorted(rivals)
+        claims.append(Claim(
+            "curvature sensitivity", stated,
+            f"{ours}'s curve is the most monotone (highest share of decreasing consecutive bins) "
+            f"on {_pct(w, n)} meshes; median monotone_share: "
+            f"{_medians(summary, 'monotone_share', methods)}; median Spearman rho(area, "
+            f"curvature): {_medians(summary, 'spearman_area_curvature', methods)}.",
+            HOLDS if w > n / 2 else FAILS))
+
+    # 4. Figure 13 / abstract: fewer obtuse triangles than the adaptive remeshing.
+    stated = ("compared with adaptive remeshing [13], our method avoids obtuse triangles as much "
+              "as possible and keeps geometric features better (abstract, Figure 13)")
+    pairs = []
+    if summary is not None and len(summary):
+        for _, part in summary.groupby("mesh", sort=False):
+            by = {m: r for m, r in zip(part["method"], part.to_dict("records"))}
+            if ours in by and adaptive in by:
+                pairs.append((by[ours], by[adaptive]))
+    obtuse = [(a["share_obtuse"], b["share_obtuse"]) for a, b in pairs
+              if finite(a["share_obtuse"]) and finite(b["share_obtuse"])]
+    dist = [(a[hd], b[hd]) for a, b in pairs if finite(a[hd]) and finite(b[hd])]
+    if not obtuse:
+        claims.append(Claim("obtuse triangles", stated,
+                            f"No data: no mesh with values of both {ours} and {adaptive}.",
+                            NO_DATA))
+    else:
+        fewer = sum(a < b for a, b in obtuse)
+        closer = sum(a < b for a, b in dist)
+        claims.append(Claim(
+            "obtuse triangles", stated,
+            f"{ours} has a smaller share of obtuse faces than {adaptive} on "
+            f"{_pct(fewer, len(obtuse))} meshes and a smaller Hd on {_pct(closer, len(dist))}.",
+            HOLDS if fewer > len(obtuse) / 2 and closer > len(dist) / 2 else FAILS))
+
+    # 5. Figure 15: mean |ds| < 0.005 after 8 iterations for most models.
+    stated = ("most test models achieve a mean |Δs| < 0.005 after 8 iterations (Sec. 5.4, "
+              "Figure 15)")
+    data = traces(run, method=ours, group=group, value_statuses=value_statuses)
+    if not data:
+        claims.append(Claim("CSF convergence", stated,
+                            f"No data: no {ours} record with a smoothing trace.", NO_DATA))
+    else:
+        reached = sum(any(x < PAPER_TRACE_LINE for x in trace[:8]) for _, trace in data.values())
+        lengths = sorted(len(trace) for _, trace in data.values())
+        claims.append(Claim(
+            "CSF convergence", stated,
+            f"The smoothing trace of {ours} falls below {PAPER_TRACE_LINE:g} within 8 "
+            f"iterations on {_pct(reached, len(data))} meshes (iterations run: "
+            f"{lengths[0]}-{lengths[-1]}).", HOLDS if reached > len(data) / 2 else FAILS))
+
+    # 6. Figure 16: parallel acceleration (Ours-P faster than Ours); Delaunay-GPU fastest.
+    stated = ("our method with parallel acceleration (Ours-P) is faster than without (Ours); "
+              "Delaunay-GPU is the fastest (Sec. 5.4, Figure 16)")
+    target, points = timing_points(run)
+    if ours not in points or one_thread not in points:
+        missing = [m for m in (ours, one_thread) if m not in points]
+        claims.append(Claim("parallel speed-up", stated,
+                            f"No data: no timing records of {', '.join(missing)}.", NO_DATA))
+    else:
+        a = {p[0]: p[1] for p in points[ours]}
+        b = {p[0]: p[1] for p in points[one_thread]}
+        common = sorted(set(a) & set(b))
+        faster = sum(a[s] < b[s] for s in common)
+        speedups = [b[s] / a[s] for s in common if a[s] > 0]
+        median = statistics.median(speedups) if speedups else float("nan")
+        gpu = "delaunay-gpu"
+        if gpu in points:
+            medians = {m: {p[0]: p[1] for p in v} for m, v in points.items()}
+            sizes = sorted(medians[gpu])
+            fastest = sum(medians[gpu][s] <= min(v.get(s, math.inf) for v in medians.values())
+                          for s in sizes)
+            gpu_text = f"; {gpu} is the fastest method at {_pct(fastest, len(sizes))} input sizes"
+        else:
+            gpu_text = f"; {gpu}: no data (not run or unavailable here)"
+        claims.append(Claim(
+            "parallel speed-up", stated,
+            f"At {target:,} output vertices, {ours} (all cores) is faster than {one_thread} at "
+            f"{_pct(faster, len(common))} input sizes (median speed-up {median:.2f}x; "
+            f"{run.meta.get('environment', {}).get('cores', '?')} cores){gpu_text}.",
+            HOLDS if common and faster > len(common) / 2 else FAILS))
+
+    # 7. Table 5: run time grows with the input size.
+    stated = ("more time is required for larger inputs and outputs; the method is not real-time "
+              "(Sec. 5.4, Table 5: 26 s to > 5 min)")
+    from .tables import table5
+
+    grid = table5(run).long
+    ours_grid = grid[(grid["source"] == "ours") & (grid["method"] == ours)]
+    ours_grid = ours_grid[[finite(v) for v in ours_grid["value"]]]
+    if not len(ours_grid):
+        claims.append(Claim("run time", stated, f"No data: no timing records of {ours}.",
+                            NO_DATA))
+    else:
+        rows = grown = 0
+        for _, row in ours_grid.groupby("output"):
+            series = row.sort_values("input")["value"].tolist()
+            if len(series) >= 2:
+                rows += 1
+                grown += all(x <= y for x, y in zip(series, series[1:]))
+        paper = grid[(grid["source"] == "paper")].set_index(["input", "output"])["value"]
+        ratios = [paper.get((i, o)) / v for i, o, v in
+                  zip(ours_grid["input"], ours_grid["output"], ours_grid["value"])
+                  if finite(paper.get((i, o))) and v > 0]
+        ratio_text = (f"; the paper's seconds are {statistics.median(ratios):.0f}x ours "
+                      f"(median over the {len(ratios)} cells both have; other machine and "
+                      "implementation)" if ratios else "; no cell in common with the paper")
+        growth = (f"{ours}'s seconds grow with the input size in {grown} of {rows} output rows"
+                  if rows else "only one input size per output row was timed")
+        claims.append(Claim("run time", stated, growth + ratio_text + ".",
+                            (HOLDS if grown == rows else FAILS) if rows else INFO))
+    return claims
+
+
+def claims_markdown(claims) -> str:
+    """The claims as a Markdown list (also written as claims.md)."""
+    lines = ["**Which of the paper's claims hold here** (every sentence computed from the "
+             "records)", ""]
+    for claim in claims:
+        lines.append(f"- **{claim.topic}: {claim.verdict}.** Paper: \"{claim.paper}\". "
+                     f"Here: {claim.finding}")
+    return "\n".join(lines) + "\n"

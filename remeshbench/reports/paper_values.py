@@ -1,0 +1,116 @@
+"""The paper's own numbers (Tables 1-5), shipped as package data, and how our runs map onto them.
+
+``data/paper_tables.csv`` is the transcription of the paper's tables (see ``data/README.md``).
+This module reads it and answers two questions the tables ask: which paper column a method label
+stands for (:func:`paper_method`) and which paper model a mesh is (:func:`paper_model`).
+"""
+
+from __future__ import annotations
+
+import functools
+import re
+from pathlib import Path
+
+__all__ = ["PAPER_METHODS", "PAPER_METHOD_TITLES", "PAPER_DISTANCE_NOTE", "paper_values",
+           "paper_method", "paper_model", "paper_models", "paper_seconds"]
+
+_DATA = Path(__file__).with_name("data") / "paper_tables.csv"
+
+#: Our method label -> the paper's column (``method`` of paper_tables.csv). Labels not listed
+#: are looked up in the method registry's ``paper_name``; ``csf-1thread`` is the paper's "Ours"
+#: without parallel acceleration (Figure 16), the same algorithm as ``csf``.
+PAPER_METHODS = {
+    "adaptive-dunyach": "adaptive",
+    "cvt-lloyd": "cvt",
+    "particle": "particle",
+    "delaunay-gpu": "delaunay_gpu",
+    "csf": "csf",
+}
+
+#: The paper's column titles, in the paper's column order (Tables 1-4).
+PAPER_METHOD_TITLES = {
+    "adaptive": "Adaptive Remeshing [13]",
+    "cvt": "CVT [49]",
+    "particle": "Particle [43]",
+    "delaunay_gpu": "Delaunay-GPU [28]",
+    "csf": "Ours",
+}
+
+#: What the paper's distance units are, as far as anyone can tell (docs/metrics-and-competitors).
+PAPER_DISTANCE_NOTE = ("the paper does not say whether its distances are absolute or divided by "
+                       "the bounding-box diagonal; its hand row sits closer to absolute units")
+
+
+@functools.lru_cache(maxsize=1)
+def _frame():
+    import pandas as pd
+
+    frame = pd.read_csv(_DATA, dtype={"table": int, "dataset": str, "model": str, "method": str,
+                                      "metric": str, "note": str}, keep_default_na=False,
+                        na_values={"value": [""]})
+    frame["value"] = frame["value"].astype(float)
+    return frame
+
+
+def paper_values(table: int | None = None):
+    """The paper's values as a DataFrame (columns table, dataset, model, method, metric, value,
+    note; ``value`` NaN where the paper prints "Nan" or "-"). ``table`` selects one table."""
+    frame = _frame()
+    if table is not None:
+        frame = frame[frame["table"] == int(table)]
+    return frame.reset_index(drop=True).copy()
+
+
+def paper_models(table: int) -> list[str]:
+    """The models (rows) of a paper table, in the paper's order."""
+    return list(dict.fromkeys(paper_values(table)["model"]))
+
+
+def paper_method(label: str) -> str | None:
+    """The paper column a method label stands for, or None (a method the paper did not run).
+
+    Read from :data:`PAPER_METHODS`, then from the registry's ``paper_name`` of the label (a
+    label that is not a registry name, e.g. ``csf-1thread``, maps only through the table)."""
+    if label in PAPER_METHODS:
+        return PAPER_METHODS[label]
+    try:
+        from ..methods.registry import list_methods
+
+        info = list_methods().get(label)
+    except Exception:  # noqa: BLE001 -- a broken plug-in must not break a report
+        info = None
+    name = getattr(info, "paper_name", None) if info is not None else None
+    return name if name in PAPER_METHOD_TITLES else None
+
+
+_SUFFIX = re.compile(r"\.(obj|ply|off|stl|glb|gltf)$", re.IGNORECASE)
+
+
+def paper_model(mesh_id: str, meta: dict | None, models) -> str | None:
+    """The paper model (one of ``models``) a mesh is, or None.
+
+    A mesh meta key ``paper_model`` (or ``model``) wins; otherwise the mesh id's last path
+    component without extension and without a trailing ``_<digits>`` (ModelNet's
+    ``airplane_0627``), compared case-insensitively."""
+    meta = meta or {}
+    names = {m.lower(): m for m in models}
+    for key in ("paper_model", "model"):
+        value = meta.get(key)
+        if isinstance(value, str) and value.lower() in names:
+            return names[value.lower()]
+    stem = _SUFFIX.sub("", str(mesh_id).replace("\\", "/").split("/")[-1]).lower()
+    for candidate in (stem, re.sub(r"[_-]\d+$", "", stem)):
+        if candidate in names:
+            return names[candidate]
+    return None
+
+
+def paper_seconds() -> dict:
+    """Table 5: ``{(input_vertices, output_vertices): (seconds or None, note)}``."""
+    out = {}
+    for row in paper_values(5).itertuples():
+        match = re.fullmatch(r"in(\d+)_out(\d+)", row.model)
+        if match:
+            value = None if row.value != row.value else float(row.value)
+            out[(int(match.group(1)), int(match.group(2)))] = (value, row.note)
+    return out

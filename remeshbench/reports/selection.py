@@ -1,0 +1,160 @@
+"""Which records feed which table or figure: groups, suite families, stand-ins, method order, and
+one value per (mesh, method) when a task ran more than once.
+
+Everything here is read from the run's records (``store.load_run(run_dir).records``) and its
+``run.json``; nothing is computed that the records do not hold.
+"""
+
+from __future__ import annotations
+
+import math
+
+__all__ = ["VALUE_STATUSES", "QUALITY_GROUP", "TIMING_GROUP", "group_records", "suite_family",
+           "is_standin", "standin_suites", "method_order", "summarise", "finite", "short_error"]
+
+#: Statuses whose metrics are shown as numbers. ``target_not_reached`` is a usable mesh that
+#: missed the asked size (shown, with a footnote); ``invalid_output`` is the paper's "significant
+#: error" (shown as Nan, with the reason in a footnote). A parameter of every table.
+VALUE_STATUSES = ("ok", "target_not_reached")
+QUALITY_GROUP = "quality"
+TIMING_GROUP = "timing"
+
+
+def finite(value) -> bool:
+    """True for a real, finite number (not None, NaN, text)."""
+    try:
+        return value is not None and not isinstance(value, bool) and math.isfinite(float(value))
+    except (TypeError, ValueError):
+        return False
+
+
+def group_records(records, group: str):
+    """The records of one spec group.
+
+    A run without a ``group`` column (or with it empty everywhere: a legacy ``results.json``)
+    counts as all ``quality``: that is what the old runner measured.
+    """
+    if "group" not in records.columns or not (records["group"] != "").any():
+        return records.iloc[0:0] if group != QUALITY_GROUP else records
+    return records[records["group"] == group]
+
+
+def suite_family(suite: str) -> str:
+    """``"shrec"`` (Tables 1-2), ``"modelnet"`` (Tables 3-4) or ``"other"``, from the suite name
+    (``paper-shrec``, ``shrec-standin``, ``shrec`` ... all count as SHREC)."""
+    name = str(suite).lower()
+    if "shrec" in name:
+        return "shrec"
+    if "modelnet" in name:
+        return "modelnet"
+    return "other"
+
+
+def _marked(value) -> bool:
+    if isinstance(value, bool):
+        return value
+    if isinstance(value, str):
+        return "standin" in value.lower().replace("-", "").replace("_", "").replace(" ", "")
+    return False
+
+
+def is_standin(suite: str, meta: dict | None) -> bool:
+    """Whether a mesh is a stand-in for the paper's data set, leniently.
+
+    True when the suite name says so (``*-standin``, ``stand_in`` ...) or the mesh meta carries a
+    truthy ``standin``/``stand_in``/``stand-in`` key, or a ``role``/``kind``/``source``/``suite``
+    value that says stand-in."""
+    if _marked(str(suite)):
+        return True
+    meta = meta or {}
+    for key in ("standin", "stand_in", "stand-in", "is_standin"):
+        value = meta.get(key)
+        if value not in (None, False, "", 0, "false", "no"):
+            return True
+    for key in ("role", "kind", "source", "suite", "note", "label"):
+        value = meta.get(key)
+        if isinstance(value, dict):
+            value = value.get("name") or value.get("kind") or ""
+        if _marked(value) if isinstance(value, str) else False:
+            return True
+    return False
+
+
+def standin_suites(frame, meshes_meta: dict) -> list[str]:
+    """The suites of ``frame`` with at least one stand-in mesh, sorted."""
+    found = set()
+    for suite, mesh in zip(frame["suite"], frame["mesh"]):
+        if is_standin(suite, meshes_meta.get(mesh)):
+            found.add(suite or "(no suite)")
+    return sorted(found)
+
+
+def method_order(labels, *, paper_first: bool = True) -> list[str]:
+    """Method labels in the paper's column order (Adaptive, CVT, Particle, Delaunay-GPU, Ours),
+    other methods after them in their order of appearance, and our CSF variants last as the
+    paper puts "Ours" last."""
+    from .paper_values import PAPER_METHOD_TITLES, paper_method
+
+    labels = list(dict.fromkeys(labels))
+    if not paper_first:
+        return labels
+    rank = {name: i for i, name in enumerate(PAPER_METHOD_TITLES)}
+
+    def key(item):
+        index, label = item
+        paper = paper_method(label)
+        if paper == "csf" or label.startswith("csf"):
+            return (2, rank.get(paper, 99), index)
+        if paper is not None:
+            return (0, rank[paper], index)
+        return (1, 0, index)
+
+    return [label for _, label in sorted(enumerate(labels), key=key)]
+
+
+def short_error(text: str, limit: int = 160) -> str:
+    """The first line of an error message, cut to ``limit`` characters."""
+    line = str(text or "").strip().splitlines()[0] if str(text or "").strip() else ""
+    return line if len(line) <= limit else line[: limit - 1] + "…"
+
+
+def summarise(frame, metrics, *, value_statuses=VALUE_STATUSES, by=("mesh", "method")):
+    """One row per ``by`` key: the median of each metric over the records with a value status,
+    the status (``ok`` if any record has a value status, else the first record's), its error,
+    the number of records, the suite and the achieved vertex count.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        Records (a subset of ``load_run(...).records``).
+    metrics : list of str
+        Metric columns to aggregate; a missing column gives NaN.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``by`` + ``suite, status, error, n`` + metrics.
+    """
+    import numpy as np
+    import pandas as pd
+
+    rows = []
+    for key, part in frame.groupby(list(by), sort=False):
+        good = part[part["status"].isin(value_statuses)]
+        chosen = good if len(good) else part
+        first = chosen.iloc[0]
+        status = first["status"]
+        if len(good) and (good["status"] == "ok").any():
+            status = "ok"
+        row = dict(zip(by, key if isinstance(key, tuple) else (key,)))
+        row.update(suite=first.get("suite", ""), status=status,
+                   error=short_error(first.get("error", "")), n=len(part))
+        for metric in metrics:
+            if metric in part.columns and len(good):
+                values = pd.to_numeric(good[metric], errors="coerce").to_numpy(float)
+                values = values[np.isfinite(values)]
+                row[metric] = float(np.median(values)) if len(values) else float("nan")
+            else:
+                row[metric] = float("nan")
+        rows.append(row)
+    return pd.DataFrame(rows, columns=list(by) + ["suite", "status", "error", "n"] + list(metrics))
