@@ -152,12 +152,13 @@ def paper_claims(run, *, ours: str = "csf", adaptive: str = "adaptive-dunyach",
                             NO_DATA))
     else:
         methods = [ours] + sorted(rivals)
+        rho = _medians(summary, "spearman_area_curvature", methods)
         claims.append(Claim(
             "curvature sensitivity", stated,
             f"{ours}'s curve is the most monotone (highest share of decreasing consecutive bins) "
             f"on {_pct(w, n)} meshes; median monotone_share: "
-            f"{_medians(summary, 'monotone_share', methods)}; median Spearman rho(area, "
-            f"curvature): {_medians(summary, 'spearman_area_curvature', methods)}.",
+            f"{_medians(summary, 'monotone_share', methods)}"
+            + (f"; median Spearman rho(area, curvature): {rho}." if rho else "."),
             HOLDS if w > n / 2 else FAILS))
 
     # 4. Figure 13 / abstract: fewer obtuse triangles than the adaptive remeshing.

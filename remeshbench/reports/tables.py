@@ -345,8 +345,10 @@ def _quality_notes(run, part, number, kind, distance, units, methods, meshes, ma
     if family == "shrec" and "shrec" not in families:
         notes.append(f"No SHREC suite in this run: the table shows suite(s) {suites} in the "
                      "layout of the paper's SHREC table.")
-    notes.append(f"Ours: {len(meshes)} meshes of suite(s) {suites}, group '{group}'; "
-                 f"{sum(1 for m in meshes if matched[m])} of them are models the paper lists.")
+    listed = sum(1 for m in meshes if matched[m])
+    notes.append(f"Ours: {len(meshes)} mesh{'es' if len(meshes) != 1 else ''} of suite(s) "
+                 f"{suites}, group '{group}'; {listed} of them "
+                 f"{'is a model' if listed == 1 else 'are models'} the paper lists.")
     if kind == "distance":
         notes.append(f"Distances: {_CONVENTION_TEXT[distance]}; in {_UNITS_TEXT[units]}. "
                      f"Paper rows: the paper's Hd/Md ({PAPER_DISTANCE_NOTE}). The other "
@@ -485,7 +487,12 @@ def table5(run, *, methods=("csf", "csf-1thread"), statistic: str = "median",
                      f"{max(repeats) if repeats else 0} repeats per cell of the method's remesh "
                      "call alone (no file I/O, no process start-up), group "
                      f"'{group}', on {env.get('cpu', 'an unrecorded CPU')} with "
-                     f"{env.get('cores', '?')} cores; timing tasks ran one at a time.")
+                     f"{env.get('cores', '?')} cores.")
+        # how the timing tasks were scheduled is the runner's to say (run.json notes)
+        run_notes = (run.meta or {}).get("notes") or []
+        notes += [f"Run note: {n}" for n in (run_notes if isinstance(run_notes, list)
+                                             else [run_notes])
+                  if isinstance(n, str) and "timing" in n.lower()]
         missing = [m for m in methods if m not in present]
         if missing:
             notes.append(f"Not run: {', '.join(missing)}.")

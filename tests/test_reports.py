@@ -1,0 +1,263 @@
+"""Reports: the paper's tables on hand-made records (bold, Nan + footnote, not run, paper values
+beside ours, conventions, stand-ins, Table 5), the claims, the CLI, and write_report on a small
+real run (every table and figure written, figures drawn from the records)."""
+
+from __future__ import annotations
+
+import csv
+import io
+import time
+
+import numpy as np
+import pytest
+
+from _report_runs import handmade_run, real_run
+from remeshbench.bench.store import load_run
+from remeshbench.errors import InvalidInputError
+from remeshbench.reports import write_report
+from remeshbench.reports.claims import paper_claims
+from remeshbench.reports.figures import figure12, figure13, figure15, figure16
+from remeshbench.reports.paper_values import paper_model, paper_models, paper_values
+from remeshbench.reports.selection import is_standin
+from remeshbench.reports.tables import quality_table, table5, to_csv, to_latex, to_markdown
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    return load_run(handmade_run(tmp_path_factory.mktemp("handmade") / "run"))
+
+
+def _row(table, label):
+    matches = [r for r in table.rows if r.label == label]
+    assert matches, f"no row {label!r} in {[r.label for r in table.rows]}"
+    return matches[0]
+
+
+def _cell(table, label, method, metric):
+    methods = [g for g, _ in table.groups]
+    subs = table.groups[0][1]
+    return _row(table, label).cells[methods.index(method) * len(subs) + subs.index(metric)]
+
+
+def test_paper_values_are_the_shipped_transcription():
+    frame = paper_values()
+    assert len(frame) == 376
+    hand = paper_values(1).set_index(["model", "method", "metric"])["value"]
+    assert hand[("hand", "csf", "Hd")] == pytest.approx(0.0088)
+    assert np.isnan(paper_values(1).set_index(["model", "method", "metric"])["value"][
+        ("ant", "delaunay_gpu", "Hd")])
+    assert paper_models(3)[:2] == ["bed", "bottle"]
+    assert paper_model("shrec/hand.obj", {}, paper_models(1)) == "hand"
+    assert paper_model("airplane_0627.off", {}, paper_models(3)) == "airplane"
+    assert paper_model("x", {"paper_model": "Bed"}, paper_models(3)) == "bed"
+    assert paper_model("handle", {}, paper_models(1)) is None
+
+
+def test_best_per_row_is_bold(run):
+    table = quality_table(run, 1)
+    # hand: csf has the lower Hd (0.005 < 0.007), adaptive-dunyach the lower Md (1e-4 < 3e-4)
+    assert _cell(table, "hand", "csf", "Hd").bold
+    assert not _cell(table, "hand", "adaptive-dunyach", "Hd").bold
+    assert _cell(table, "hand", "adaptive-dunyach", "Md").bold
+    assert not _cell(table, "hand", "csf", "Md").bold
+    quality = quality_table(run, 2)  # higher is better for Q
+    assert _cell(quality, "hand", "csf", "Q_avg").bold
+    assert _cell(quality, "hand", "adaptive-dunyach", "Q_min").bold
+    assert not _cell(quality, "hand", "csf", "Q_min").bold
+    md = to_markdown(table)
+    assert "| hand | 0.007 | **0.0001** |" in md
+
+
+def test_failure_is_nan_with_status_footnote(run):
+    table = quality_table(run, 1)
+    cell = _cell(table, "hand", "particle", "Hd")
+    assert cell.text == "Nan" and cell.mark and not cell.bold
+    notes = dict(table.footnotes)
+    assert "crash" in notes[cell.mark] and "SIGSEGV" in notes[cell.mark]
+    assert "particle on hand" in notes[cell.mark]
+    md = to_markdown(table)
+    assert f"Nan [{cell.mark}]" in md and f"[{cell.mark}] crash: killed by signal 11" in md
+    tex = to_latex(table)
+    assert rf"Nan$^{{\mathrm{{{cell.mark}}}}}$" in tex and r"\toprule" in tex
+
+
+def test_missing_methods_say_not_run(run):
+    table = quality_table(run, 1)
+    methods = [g for g, _ in table.groups]
+    # the paper's columns are kept for methods this run never ran...
+    assert "cvt-lloyd" in methods and "delaunay-gpu" in methods
+    assert _cell(table, "hand", "cvt-lloyd", "Hd").text == "not run"
+    # ...and a method that ran elsewhere but not on this mesh says so too
+    assert _cell(table, "blob", "particle", "Md").text == "not run"
+    # paper order: Adaptive, CVT, Particle, Delaunay-GPU, Ours last
+    assert methods == ["adaptive-dunyach", "cvt-lloyd", "particle", "delaunay-gpu", "csf"]
+
+
+def test_paper_values_beside_ours(run):
+    table = quality_table(run, 1)
+    labels = [r.label for r in table.rows]
+    assert labels.index("hand (paper)") == labels.index("hand") + 1
+    assert "blob (paper)" not in labels  # blob is no model of the paper
+    assert _cell(table, "hand (paper)", "csf", "Hd").text == "0.0088"
+    assert _cell(table, "hand (paper)", "delaunay-gpu", "Md").text == "0.00025"
+    assert _cell(table, "hand (paper)", "delaunay-gpu", "Md").bold  # lowest Md of the paper row
+    # the paper's own Nan (Table 2, hand, adaptive Q_min) is a Nan with its footnote
+    quality = quality_table(run, 2)
+    cell = _cell(quality, "hand (paper)", "adaptive-dunyach", "Q_min")
+    assert cell.text == "Nan" and "Nan in the paper" in dict(quality.footnotes)[cell.mark]
+    modelnet = quality_table(run, 3)
+    assert _cell(modelnet, "airplane_0001 (paper: airplane)", "csf", "Hd").text == "0.0147"
+
+
+def test_distance_conventions_are_named_and_read_from_their_columns(run):
+    sampled = quality_table(run, 1)
+    assert _cell(sampled, "hand", "csf", "Hd").value == pytest.approx(0.005)  # Hd_abs
+    assert any("sampled" in n and "absolute model units" in n for n in sampled.notes)
+    diag = quality_table(run, 1, units="diag")
+    assert _cell(diag, "hand", "csf", "Hd").value == pytest.approx(0.0025)  # Hd
+    vertex = quality_table(run, 1, distance="vertex")
+    assert _cell(vertex, "hand", "csf", "Hd").value == pytest.approx(0.0005)  # Hd_vertex_abs
+    assert any("Eqs. 7-8" in n for n in vertex.notes)
+    with pytest.raises(InvalidInputError):
+        quality_table(run, 1, distance="metro")
+
+
+def test_standins_are_flagged(run):
+    assert any("STAND-INS" in n and "modelnet-standin" in n for n in quality_table(run, 3).notes)
+    shrec = quality_table(run, 1)
+    assert any("STAND-INS" in n and "builtin" in n for n in shrec.notes)  # knot's meta marker
+    assert not any("paper-shrec" in n for n in shrec.notes if "STAND-INS" in n)
+    assert is_standin("shrec-standin", {}) and is_standin("real", {"stand_in": True})
+    assert is_standin("x", {"role": "stand-in for SHREC"}) and not is_standin("paper-shrec", {})
+
+
+def test_target_not_reached_is_shown_with_a_footnote(run):
+    table = quality_table(run, 3)
+    cell = _cell(table, "airplane_0001", "adaptive-dunyach", "Hd")
+    assert cell.text == "0.02" and cell.mark
+    assert "target_not_reached" in dict(table.footnotes)[cell.mark]
+
+
+def test_table5_median_or_best_beside_the_paper(run):
+    table = table5(run)
+    groups = [g for g, _ in table.groups]
+    subs = table.groups[0][1]
+    assert subs == ["csf", "csf-1thread", "paper"]
+    row = _row(table, "1k")
+    at = lambda size, sub: row.cells[groups.index(size) * len(subs) + subs.index(sub)]  # noqa: E731
+    assert at("5k", "csf").value == pytest.approx(0.30)  # median of 0.3, 0.2, 0.4 (5,002 v)
+    assert at("5k", "csf-1thread").value == pytest.approx(0.60)
+    assert at("5k", "paper").text == "26.2"
+    assert at("50k", "csf").text == "Nan" and "timeout" in dict(table.footnotes)[
+        at("50k", "csf").mark]
+    assert at("10k", "csf").text == "not run"
+    assert any("median" in n for n in table.notes)
+    best = table5(run, statistic="best")
+    assert _row(best, "1k").cells[0].value == pytest.approx(0.20)
+    rows = list(csv.DictReader(io.StringIO(to_csv(table))))
+    cell = [r for r in rows if r["source"] == "ours" and r["method"] == "csf"
+            and r["input"] == "5000" and r["output"] == "1000"][0]
+    assert cell["n"] == "3" and float(cell["min"]) == pytest.approx(0.2)
+
+
+def test_csv_is_long_format_with_bold_flags(run):
+    rows = list(csv.DictReader(io.StringIO(to_csv(quality_table(run, 1)))))
+    hit = [r for r in rows if r["model"] == "hand" and r["method"] == "csf"
+           and r["metric"] == "Hd_abs" and r["source"] == "ours"][0]
+    assert float(hit["value"]) == pytest.approx(0.005) and hit["bold"] == "True"
+    paper = [r for r in rows if r["source"] == "paper" and r["method"] == "csf"
+             and r["metric"] == "Hd"][0]
+    assert float(paper["value"]) == pytest.approx(0.0088)
+
+
+def test_claims_are_computed_from_the_records(run):
+    claims = {c.topic: c for c in paper_claims(run)}
+    # Hd: csf best on hand, airplane_0001, knot is alone (not compared), loses on blob
+    geo = claims["geometric consistency"]
+    assert "smallest Hd (sampled) on 2 of 3 models" in geo.finding
+    assert "23 of 36 (64%)" in geo.finding and geo.verdict == "does not hold"
+    assert "Q_avg on 3 of 3" in claims["mesh quality"].finding
+    assert claims["mesh quality"].verdict == "holds"
+    assert claims["CSF convergence"].verdict == "no data"
+    assert claims["CSF convergence"].finding.startswith("No data")
+    assert "median speed-up 2.00x" in claims["parallel speed-up"].finding
+
+
+def test_write_report_formats_and_errors(run, tmp_path):
+    paths = write_report(run.path, tmp_path / "md-only", formats=("md",))
+    names = {p.name for p in paths}
+    assert {"table1.md", "table5.md", "claims.md", "fig12.png", "fig16.svg"} <= names
+    assert not any(n.endswith((".tex", ".csv", ".html")) for n in names)
+    with pytest.raises(InvalidInputError, match="pdf"):
+        write_report(run.path, tmp_path / "x", formats=("pdf",))
+    with pytest.raises(InvalidInputError):
+        write_report(tmp_path / "nothing-here")
+
+
+def test_cli_report(run, tmp_path, capsys):
+    from remeshbench.cli import main
+
+    assert main(["report", str(run.path), "--out", str(tmp_path / "r"), "--format", "md,csv",
+                 "--quiet"]) == 0
+    assert (tmp_path / "r" / "table3.csv").exists() and not (tmp_path / "r" / "table3.tex").exists()
+    assert main(["report", str(tmp_path / "missing")]) == 2
+    assert "remeshbench report: InvalidInputError" in capsys.readouterr().err
+
+
+EXPECTED = ([f"table{n}.{ext}" for n in range(1, 6) for ext in ("md", "tex", "csv")]
+            + [f"table{n}_vertex.{ext}" for n in (1, 3) for ext in ("md", "tex", "csv")]
+            + [f"fig{n}.{ext}" for n in (12, 13, 15, 16) for ext in ("png", "svg")]
+            + ["index.html", "claims.md"])
+
+
+@pytest.mark.slow
+def test_real_run_writes_every_table_and_figure(tmp_path):
+    run_dir = real_run()
+    start = time.perf_counter()
+    paths = write_report(run_dir, tmp_path / "report")
+    elapsed = time.perf_counter() - start
+    assert sorted(p.name for p in paths) == sorted(EXPECTED)
+    for path in paths:
+        assert path.stat().st_size > 0, path
+    # no ModelNet suite in this run: Tables 3-4 say so instead of inventing rows
+    assert "Not computed: this run has no ModelNet suite" in (
+        tmp_path / "report" / "table3.md").read_text()
+    assert elapsed < 30  # the target is < 10 s; the margin is for a loaded 2-core machine
+    loaded = load_run(run_dir)
+    assert set(loaded.records["status"]) == {"ok"}
+    table1 = (tmp_path / "report" / "table1.md").read_text()
+    for mesh in ("sphere", "torus"):
+        assert f"| {mesh} |" in table1
+    assert "No SHREC suite in this run" in table1
+    table5_md = (tmp_path / "report" / "table5.md").read_text()
+    assert "csf-1thread" in table5_md and "26.2" in table5_md
+
+
+@pytest.mark.slow
+def test_real_run_figures_are_drawn_from_the_records():
+    run = load_run(real_run())
+    fig = figure12(run)
+    # pooled + 2 meshes; each mesh panel has one curve per method
+    assert len(fig.axes) == 3 and all(len(ax.lines) == 2 for ax in fig.axes)
+    curve = run.records["details"][0]["curvature_curve"]
+    xs = fig.axes[1].lines[0].get_xdata()
+    assert np.allclose(xs, curve["curvature"]) or np.allclose(
+        fig.axes[1].lines[1].get_xdata(), curve["curvature"])
+    fig13 = figure13(run)
+    assert "adaptive-dunyach: no data" in fig13.get_suptitle()  # csf only in this run
+    assert sum(len(ax.patches) for ax in fig13.axes) >= 2 * 3  # csf's stairs in every panel
+    fig15 = figure15(run)
+    csf = run.records[(run.records["method"] == "csf") & (run.records["group"] == "quality")]
+    trace = csf["info"].iloc[0]["field"]["trace"]
+    ys = [list(line.get_ydata()) for line in fig15.axes[0].lines]
+    assert any(np.allclose(y, trace) for y in ys if len(y) == len(trace))
+    assert any(np.allclose(y, 0.005) for y in ys)  # the paper's line
+    fig16 = figure16(run)
+    labels = [t.get_text() for t in fig16.axes[0].get_legend().get_texts()]
+    assert any("Ours-P" in t for t in labels) and any("Ours (" in t for t in labels)
+
+
+def test_figures_without_data_say_so(run):
+    fig = figure15(run)  # the hand-made records have no smoothing trace
+    texts = " ".join(t.get_text() for ax in fig.axes for t in ax.texts)
+    assert "No smoothing traces" in texts
