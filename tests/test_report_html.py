@@ -52,6 +52,15 @@ class _Dom(HTMLParser):
             self.cells.append(data.strip())
 
 
+def _dump_dom(tmp_path, page):
+    """(page source after chromium loaded it, parsed _Dom)."""
+    result = _chromium(tmp_path, "--dump-dom", page.as_uri())
+    assert result.returncode == 0, result.stderr[-2000:]
+    dom = _Dom()
+    dom.feed(result.stdout)
+    return result.stdout, dom
+
+
 @pytest.fixture(scope="module")
 def pages(tmp_path_factory):
     """index.html of the small real run and of the hand-made run (with failures)."""
@@ -64,10 +73,7 @@ def pages(tmp_path_factory):
 
 @pytest.mark.slow
 def test_dom_shows_tables_figures_and_sections(pages, tmp_path):
-    result = _chromium(tmp_path, "--dump-dom", pages["real"].as_uri())
-    assert result.returncode == 0, result.stderr[-2000:]
-    dom = _Dom()
-    dom.feed(result.stdout)
+    source, dom = _dump_dom(tmp_path, pages["real"])
     for name in ("table1", "table2", "table3", "table4", "table5", "fig12", "fig13", "fig15",
                  "fig16", "claims", "failures", "environment"):
         assert name in dom.ids, name
@@ -76,20 +82,17 @@ def test_dom_shows_tables_figures_and_sections(pages, tmp_path):
                                         for src in dom.images)
     assert not dom.external  # self-contained
     assert "sphere" in dom.cells and "torus" in dom.cells
-    assert "Which of the paper's claims hold here" in result.stdout
+    assert "Which of the paper's claims hold here" in source
 
 
 @pytest.mark.slow
 def test_dom_of_failures_and_missing_methods(pages, tmp_path):
-    result = _chromium(tmp_path, "--dump-dom", pages["made"].as_uri())
-    assert result.returncode == 0, result.stderr[-2000:]
-    dom = _Dom()
-    dom.feed(result.stdout)
+    source, dom = _dump_dom(tmp_path, pages["made"])
     assert "Nan" in dom.cells and "not run" in dom.cells
-    assert "killed by signal 11 (SIGSEGV)" in result.stdout  # footnote and failures list
-    assert "broken.obj" in result.stdout  # a mesh that could not be loaded
-    assert "Computed on stand-ins" in result.stdout
-    assert "<strong>0.005</strong>" in result.stdout  # hand: csf's Hd is the best of its row
+    assert "killed by signal 11 (SIGSEGV)" in source  # footnote and failures list
+    assert "broken.obj" in source  # a mesh that could not be loaded
+    assert "Computed on stand-ins" in source
+    assert "<strong>0.005</strong>" in source  # hand: csf's Hd is the best of its row
 
 
 @pytest.mark.slow

@@ -174,9 +174,9 @@ def test_claims_are_computed_from_the_records(run):
     claims = {c.topic: c for c in paper_claims(run)}
     # Hd: csf best on hand, airplane_0001, knot is alone (not compared), loses on blob
     geo = claims["geometric consistency"]
-    assert "smallest Hd (sampled) on 2 of 3 models" in geo.finding
+    assert "the smallest Hd (sampled) on 2 of 3 models" in geo.finding
     assert "23 of 36 (64%)" in geo.finding and geo.verdict == "does not hold"
-    assert "Q_avg on 3 of 3" in claims["mesh quality"].finding
+    assert "best Q_avg on 3 of 3" in claims["mesh quality"].finding
     assert claims["mesh quality"].verdict == "holds"
     assert claims["CSF convergence"].verdict == "no data"
     assert claims["CSF convergence"].finding.startswith("No data")

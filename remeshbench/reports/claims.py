@@ -79,6 +79,37 @@ def _medians(summary, metric, methods):
     return ", ".join(out)
 
 
+def _best_share_claim(summary, ours, topic, stated, measures, direction, paper_tables,
+                      paper_metrics, threshold, also=None) -> Claim:
+    """A "csf is best on X % of the meshes" claim: the share of (mesh, measure) pairs where
+    ``ours`` has the best value, against ``threshold`` (the paper's number), with the share the
+    paper's own tables give under the same count; ``also``: a second method whose share the
+    paper states too."""
+    if summary is None or not len(summary):
+        return Claim(topic, stated, "No data: no records in the quality group.", NO_DATA)
+    counts = [(_wins(summary, column, ours, direction), text) for column, text in measures]
+    w = sum(c[0] for c, _ in counts)
+    n = sum(c[1] for c, _ in counts)
+    if not n:
+        return Claim(topic, stated, f"No data: {ours} and another method never both have a "
+                                    f"value of {', '.join(c for c, _ in measures)} on the same "
+                                    "mesh.", NO_DATA)
+    rivals = sorted(set().union(*(c[2] for c, _ in counts)))
+    parts = " and ".join(f"the {text} on {c[0]} of {c[1]} models" for c, text in counts)
+    extra = ""
+    if also is not None:
+        a_w = sum(_wins(summary, column, also, direction)[0] for column, _ in measures)
+        a_n = sum(_wins(summary, column, also, direction)[1] for column, _ in measures)
+        extra = (f"; {also} is best on {_pct(a_w, a_n)}" if a_n else
+                 f"; {also}: no data (not run or unavailable here)")
+    pw, pn = _paper_share(paper_tables, paper_metrics, direction=direction)
+    tables = " and ".join(str(t) for t in paper_tables)
+    return Claim(topic, stated,
+                 f"{ours} has {parts}, i.e. {_pct(w, n)} model-measure pairs (compared with "
+                 f"{', '.join(rivals)}){extra}; the paper's own Tables {tables} give {ours} "
+                 f"{_pct(pw, pn)}.", HOLDS if w / n >= threshold else FAILS)
+
+
 def paper_claims(run, *, ours: str = "csf", adaptive: str = "adaptive-dunyach",
                  one_thread: str = "csf-1thread", distance: str = "sampled",
                  value_statuses=VALUE_STATUSES, group: str = QUALITY_GROUP) -> list:
@@ -90,56 +121,17 @@ def paper_claims(run, *, ours: str = "csf", adaptive: str = "adaptive-dunyach",
     summary = summarise(records, metrics, value_statuses=value_statuses) if len(records) else None
     claims = []
 
-    # 1. Tables 1 and 3: smaller distances on 70 % of the meshes.
-    stated = ("our method obtains smaller Hausdorff and mean distances for 70% test meshes "
-              "(Sec. 5.2, Tables 1 and 3)")
-    if summary is None or not len(summary):
-        claims.append(Claim("geometric consistency", stated, f"No data: no records in group "
-                                                             f"'{group}'.", NO_DATA))
-    else:
-        w_hd, n_hd, rivals_hd = _wins(summary, hd, ours, "lower")
-        w_md, n_md, rivals_md = _wins(summary, md, ours, "lower")
-        n, w = n_hd + n_md, w_hd + w_md
-        pw, pn = _paper_share((1, 3), ("Hd", "Md"))
-        if not n:
-            claims.append(Claim("geometric consistency", stated,
-                                f"No data: {ours} and another method never both have a "
-                                f"distance on the same mesh.", NO_DATA))
-        else:
-            rivals = ", ".join(sorted(rivals_hd | rivals_md))
-            claims.append(Claim(
-                "geometric consistency", stated,
-                f"{ours} has the smallest Hd ({distance}) on {w_hd} of {n_hd} models and the "
-                f"smallest Md on {w_md} of {n_md}, i.e. {_pct(w, n)} model-measure pairs "
-                f"(compared with {rivals}); the paper's own Tables 1 and 3 give {ours} "
-                f"{_pct(pw, pn)}.", HOLDS if w / n >= 0.7 else FAILS))
-
-    # 2. Tables 2 and 4: best Q on 53 % of the meshes.
-    stated = ("our method obtains the best Q(t) values for 53% test meshes, Delaunay-GPU for "
-              "only 22% (Sec. 5.2, Tables 2 and 4)")
-    if summary is None or not len(summary):
-        claims.append(Claim("mesh quality", stated, "No data: no quality records.", NO_DATA))
-    else:
-        w_a, n_a, rivals_a = _wins(summary, "Q_avg", ours, "higher")
-        w_m, n_m, rivals_m = _wins(summary, "Q_min", ours, "higher")
-        n, w = n_a + n_m, w_a + w_m
-        pw, pn = _paper_share((2, 4), ("Q_avg", "Q_min"), direction="higher")
-        if not n:
-            claims.append(Claim("mesh quality", stated, f"No data: {ours} and another method "
-                                                        "never both have Q on the same mesh.",
-                                NO_DATA))
-        else:
-            gpu = "delaunay-gpu"
-            g_w = sum(_wins(summary, m, gpu, "higher")[0] for m in ("Q_avg", "Q_min"))
-            g_n = sum(_wins(summary, m, gpu, "higher")[1] for m in ("Q_avg", "Q_min"))
-            gpu_text = (f"; {gpu} is best on {_pct(g_w, g_n)}" if g_n else
-                        f"; {gpu}: no data (not run or unavailable here)")
-            claims.append(Claim(
-                "mesh quality", stated,
-                f"{ours} has the best Q_avg on {w_a} of {n_a} models and the best Q_min on "
-                f"{w_m} of {n_m}, i.e. {_pct(w, n)} model-measure pairs (compared with "
-                f"{', '.join(sorted(rivals_a | rivals_m))}){gpu_text}; the paper's own "
-                f"Tables 2 and 4 give {ours} {_pct(pw, pn)}.", HOLDS if w / n >= 0.53 else FAILS))
+    # 1-2. Tables 1-4: csf best on 70 % (distances) / 53 % (Q) of the model-measure pairs.
+    claims.append(_best_share_claim(
+        summary, ours, "geometric consistency",
+        "our method obtains smaller Hausdorff and mean distances for 70% test meshes "
+        "(Sec. 5.2, Tables 1 and 3)", [(hd, f"smallest Hd ({distance})"), (md, "smallest Md")],
+        "lower", (1, 3), ("Hd", "Md"), 0.70))
+    claims.append(_best_share_claim(
+        summary, ours, "mesh quality",
+        "our method obtains the best Q(t) values for 53% test meshes, Delaunay-GPU for only 22% "
+        "(Sec. 5.2, Tables 2 and 4)", [("Q_avg", "best Q_avg"), ("Q_min", "best Q_min")],
+        "higher", (2, 4), ("Q_avg", "Q_min"), 0.53, also="delaunay-gpu"))
 
     # 3. Figure 12: better monotonicity of the area-curvature curve.
     stated = ("the curves generated by our method have better monotonicity, i.e. better "

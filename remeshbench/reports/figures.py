@@ -315,6 +315,9 @@ def save_figure(fig, out_dir, name: str, formats=("png", "svg")) -> list:
             metadata = {"Date": None} if fmt == "svg" else {"Software": None}
             fig.savefig(path, format=fmt, metadata=metadata, dpi=110 if fmt == "png" else None)
             paths.append(path)
+            # the constrained layout is half the drawing time: compute it once, keep it for the
+            # other formats
+            fig.set_layout_engine("none")
     return paths
 
 

@@ -9,6 +9,7 @@ import json
 from collections import Counter
 
 from .selection import VALUE_STATUSES, is_standin, short_error
+from .tables import decorate
 
 __all__ = ["table_html", "render_index"]
 
@@ -68,11 +69,7 @@ def table_html(table, *, max_rows: int = 200) -> str:
         cls = ' class="paper"' if row.kind == "paper" else ""
         out.append(f'<tr{cls}><td class="label">{_e(row.label)}</td>')
         for cell in row.cells:
-            text = _e(cell.text)
-            if cell.bold:
-                text = f"<strong>{text}</strong>"
-            if cell.mark:
-                text += f"<sup>{_e(cell.mark)}</sup>"
+            text = decorate(cell, _e, "<strong>{}</strong>", "<sup>{}</sup>")
             klass = {"not run": ' class="notrun"', "Nan": ' class="nan"'}.get(cell.text, "")
             out.append(f"<td{klass}>{text}</td>")
         out.append("</tr>")

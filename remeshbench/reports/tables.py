@@ -16,7 +16,7 @@ from .selection import (QUALITY_GROUP, TIMING_GROUP, VALUE_STATUSES, finite, gro
                         method_order, short_error, standin_suites, suite_family, summarise)
 
 __all__ = ["Cell", "Row", "Table", "DISTANCE_COLUMNS", "QUALITY_TABLES", "quality_table",
-           "table5", "all_tables", "to_markdown", "to_latex", "to_csv"]
+           "table5", "all_tables", "decorate", "to_markdown", "to_latex", "to_csv"]
 
 #: (distance convention, units) -> (Hd column, Md column) of the records.
 DISTANCE_COLUMNS = {
@@ -530,13 +530,19 @@ def _md_escape(text: str) -> str:
     return str(text).replace("|", "\\|").replace("\n", " ")
 
 
-def _md_cell(cell: Cell) -> str:
-    text = _md_escape(cell.text)
+def decorate(cell: Cell, escape, bold: str, mark: str) -> str:
+    """A cell's text escaped, then wrapped by the ``bold`` pattern and followed by the ``mark``
+    pattern (both with ``{}`` for the text / mark) as the format needs."""
+    text = escape(cell.text)
     if cell.bold:
-        text = f"**{text}**"
+        text = bold.format(text)
     if cell.mark:
-        text += f" [{cell.mark}]"
+        text += mark.format(cell.mark)
     return text
+
+
+def _md_cell(cell: Cell) -> str:
+    return decorate(cell, _md_escape, "**{}**", " [{}]")
 
 
 def to_markdown(table: Table) -> str:
@@ -568,12 +574,7 @@ def _tex(text: str) -> str:
 
 
 def _tex_cell(cell: Cell) -> str:
-    text = _tex(cell.text)
-    if cell.bold:
-        text = rf"\textbf{{{text}}}"
-    if cell.mark:
-        text += rf"$^{{\mathrm{{{cell.mark}}}}}$"
-    return text
+    return decorate(cell, _tex, r"\textbf{{{}}}", r"$^{{\mathrm{{{}}}}}$")
 
 
 def to_latex(table: Table) -> str:
