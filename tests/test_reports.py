@@ -261,3 +261,47 @@ def test_figures_without_data_say_so(run):
     fig = figure15(run)  # the hand-made records have no smoothing trace
     texts = " ".join(t.get_text() for ax in fig.axes for t in ax.texts)
     assert "No smoothing traces" in texts
+
+
+def test_empty_run_writes_every_file_saying_what_is_missing(tmp_path):
+    from remeshbench.bench.store import RunWriter
+
+    RunWriter(tmp_path / "empty").write_meta({"meshes": {}, "environment": {}})
+    paths = write_report(tmp_path / "empty")
+    assert sorted(p.name for p in paths) == sorted(EXPECTED)
+    assert "Not computed" in (tmp_path / "empty" / "report" / "table1.md").read_text()
+    claims = (tmp_path / "empty" / "report" / "claims.md").read_text()
+    assert claims.count("no data.") == 7
+    fig = figure12(load_run(tmp_path / "empty"))
+    assert "No curvature curves" in " ".join(t.get_text() for ax in fig.axes for t in ax.texts)
+
+
+def test_legacy_results_json_still_reports(tmp_path):
+    from remeshbench.bench.store import save_results
+
+    save_results(tmp_path / "results.json", {
+        "environment": {"cores": 2}, "config": {"suite": "builtin"},
+        "meshes": {"hand": {"vertices": 20470}}, "mesh_failures": [],
+        "rows": [{"mesh": "hand", "method": "csf", "status": "ok", "seconds": 0.3,
+                  "metrics": {"Hd_abs": 0.004, "Md_abs": 0.0002, "Q_avg": 0.88,
+                              "Q_min": 0.51}}]})
+    write_report(tmp_path / "results.json", tmp_path / "report", formats=("md",))
+    table1 = (tmp_path / "report" / "table1.md").read_text()
+    assert "| hand |" in table1 and "| *hand (paper)* |" in table1 and "0.004" in table1
+
+
+def test_figure15_summarises_many_meshes(run):
+    import copy
+
+    big = copy.copy(run)
+    rows = []
+    for i in range(80):
+        rows.append({"group": "quality", "suite": "modelnet", "mesh": f"m{i}", "method": "csf",
+                     "status": "ok", "info": {"field": {"trace": [0.02, 0.01 + i * 1e-5]}}})
+    import pandas as pd
+
+    big.records = pd.DataFrame(rows)
+    fig = figure15(big, max_lines=60)
+    assert "median of 80 meshes" in fig.axes[0].get_title()
+    median = [line for line in fig.axes[0].lines if line.get_label() == "median"][0]
+    assert np.allclose(median.get_ydata(), [0.02, np.median([0.01 + i * 1e-5 for i in range(80)])])

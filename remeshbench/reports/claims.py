@@ -36,23 +36,32 @@ def _pct(a: int, b: int) -> str:
     return f"{a} of {b} ({100.0 * a / b:.0f}%)" if b else f"{a} of {b}"
 
 
+def _wide(summary, metric):
+    """mesh x method table of one metric (NaN where missing or not finite)."""
+    import numpy as np
+    import pandas as pd
+
+    values = pd.to_numeric(summary[metric], errors="coerce").replace([np.inf, -np.inf], np.nan)
+    frame = pd.DataFrame({"mesh": summary["mesh"].tolist(), "method": summary["method"].tolist(),
+                          "v": values.tolist()})
+    return frame.pivot_table(index="mesh", columns="method", values="v", aggfunc="first",
+                             dropna=False)
+
+
 def _wins(summary, metric: str, ours: str, direction: str):
     """(meshes where ``ours`` has the best value of ``metric``, meshes compared, rivals seen).
 
     A mesh counts when ``ours`` and at least one other method have a finite value; ties count
     as wins (the tables bold them all)."""
-    wins, compared, rivals = 0, 0, set()
-    if metric not in summary.columns:
-        return 0, 0, rivals
-    for _, part in summary.groupby("mesh", sort=False):
-        values = {m: v for m, v in zip(part["method"], part[metric]) if finite(v)}
-        if ours not in values or len(values) < 2:
-            continue
-        compared += 1
-        rivals |= set(values) - {ours}
-        best = min(values.values()) if direction == "lower" else max(values.values())
-        wins += values[ours] == best
-    return wins, compared, rivals
+    if metric not in summary.columns or not len(summary):
+        return 0, 0, set()
+    wide = _wide(summary, metric)
+    if ours not in wide.columns:
+        return 0, 0, set()
+    rows = wide[wide[ours].notna() & (wide.notna().sum(axis=1) >= 2)]
+    best = rows.min(axis=1) if direction == "lower" else rows.max(axis=1)
+    rivals = {m for m in rows.columns if m != ours and rows[m].notna().any()}
+    return int((rows[ours] == best).sum()), len(rows), rivals
 
 
 def _paper_share(tables, metrics, method="csf", direction="lower"):
@@ -156,15 +165,17 @@ def paper_claims(run, *, ours: str = "csf", adaptive: str = "adaptive-dunyach",
     # 4. Figure 13 / abstract: fewer obtuse triangles than the adaptive remeshing.
     stated = ("compared with adaptive remeshing [13], our method avoids obtuse triangles as much "
               "as possible and keeps geometric features better (abstract, Figure 13)")
-    pairs = []
-    if summary is not None and len(summary):
-        for _, part in summary.groupby("mesh", sort=False):
-            by = {m: r for m, r in zip(part["method"], part.to_dict("records"))}
-            if ours in by and adaptive in by:
-                pairs.append((by[ours], by[adaptive]))
-    obtuse = [(a["share_obtuse"], b["share_obtuse"]) for a, b in pairs
-              if finite(a["share_obtuse"]) and finite(b["share_obtuse"])]
-    dist = [(a[hd], b[hd]) for a, b in pairs if finite(a[hd]) and finite(b[hd])]
+    def pairs(metric):
+        """(ours, adaptive) values of the meshes where both have one."""
+        if summary is None or not len(summary):
+            return []
+        wide = _wide(summary, metric)
+        if ours not in wide.columns or adaptive not in wide.columns:
+            return []
+        both = wide[[ours, adaptive]].dropna()
+        return list(zip(both[ours].tolist(), both[adaptive].tolist()))
+
+    obtuse, dist = pairs("share_obtuse"), pairs(hd)
     if not obtuse:
         claims.append(Claim("obtuse triangles", stated,
                             f"No data: no mesh with values of both {ours} and {adaptive}.",

@@ -82,7 +82,8 @@ def _detail(record_details, key):
 def _per_mesh(records, key, methods, max_meshes):
     """{mesh: {method: detail dict}} of the first record with that detail, meshes in order."""
     data: dict = {}
-    for mesh, method, details in zip(records["mesh"], records["method"], records["details"]):
+    for mesh, method, details in zip(records["mesh"].tolist(), records["method"].tolist(),
+                                     records["details"].tolist()):
         if methods is not None and method not in methods:
             continue
         detail = _detail(details, key)
@@ -202,7 +203,8 @@ def traces(run, *, method: str = "csf", group: str = QUALITY_GROUP,
     if not len(records):
         return out
     part = records[records["method"] == method]
-    for mesh, suite, info in zip(part["mesh"], part["suite"], part["info"]):
+    for mesh, suite, info in zip(part["mesh"].tolist(), part["suite"].tolist(),
+                                 part["info"].tolist()):
         trace = _trace(info)
         if trace is not None and mesh not in out:
             out[mesh] = (suite, trace)
@@ -210,10 +212,12 @@ def traces(run, *, method: str = "csf", group: str = QUALITY_GROUP,
 
 
 def figure15(run, *, method: str = "csf", group: str = QUALITY_GROUP,
-             value_statuses=VALUE_STATUSES, line: float = PAPER_TRACE_LINE):
-    """Figure 15: the CSF smoothing trace (mean |Δs| per iteration), one line per mesh, a panel
-    for SHREC-like suites and one for ModelNet ones (as the paper's left/right pictures), with
-    the paper's 0.005 line."""
+             value_statuses=VALUE_STATUSES, line: float = PAPER_TRACE_LINE,
+             max_lines: int = 60):
+    """Figure 15: the CSF smoothing trace (mean |Δs| per iteration), one line per mesh (the
+    median and 10-90 % band when a panel has more than ``max_lines`` meshes), a panel for
+    SHREC-like suites and one for ModelNet ones (as the paper's left/right pictures), with the
+    paper's 0.005 line."""
     from matplotlib.ticker import MaxNLocator
 
     data = traces(run, method=method, group=group, value_statuses=value_statuses)
@@ -226,23 +230,41 @@ def figure15(run, *, method: str = "csf", group: str = QUALITY_GROUP,
         name = "ModelNet" if suite_family(suite) == "modelnet" else (
             "SHREC" if suite_family(suite) == "shrec" else "other suites")
         panels.setdefault(name, []).append((mesh, trace))
+    import numpy as np
+
     order = [p for p in ("SHREC", "other suites", "ModelNet") if p in panels]
     fig = _figure(5.0 * len(order), 3.8)
     axes = [fig.add_subplot(1, len(order), i + 1) for i in range(len(order))]
     for ax, name in zip(axes, order):
         lines = panels[name]
-        for mesh, trace in lines:
-            ax.plot(range(1, len(trace) + 1), trace, "-o", ms=2.5, lw=1.1,
-                    label=str(mesh) if len(lines) <= 12 else None,
-                    alpha=1.0 if len(lines) <= 12 else 0.4)
+        if len(lines) <= max_lines:
+            for mesh, trace in lines:
+                ax.plot(range(1, len(trace) + 1), trace, "-o", ms=2.5, lw=1.1,
+                        label=str(mesh) if len(lines) <= 12 else None,
+                        alpha=1.0 if len(lines) <= 12 else 0.5)
+            shown = f"{len(lines)} meshes"
+        else:
+            # thousands of lines read as a smear (and draw slowly): the median and the 10-90 %
+            # band per iteration, over the meshes whose smoothing is still running there
+            longest = max(len(t) for _, t in lines)
+            padded = np.full((len(lines), longest), np.nan)
+            for i, (_, trace) in enumerate(lines):
+                padded[i, : len(trace)] = trace
+            x = np.arange(1, longest + 1)
+            ax.fill_between(x, np.nanpercentile(padded, 10, axis=0),
+                            np.nanpercentile(padded, 90, axis=0), color="#d62728", alpha=0.2,
+                            label="10-90 %")
+            ax.plot(x, np.nanmedian(padded, axis=0), "-o", ms=2.5, color="#d62728",
+                    label="median")
+            shown = f"median of {len(lines)} meshes"
         ax.axhline(line, color="k", ls="--", lw=0.9, label=f"paper's {line:g}")
         ax.set_yscale("log")
         ax.xaxis.set_major_locator(MaxNLocator(integer=True))
         ax.set_xlabel("smoothing iteration", fontsize=8)
         ax.set_ylabel("mean |Δs|", fontsize=8)
-        ax.set_title(f"{name} ({len(lines)} meshes)", fontsize=9)
+        ax.set_title(f"{name} ({shown})", fontsize=9)
         ax.tick_params(labelsize=7)
-        ax.legend(fontsize=6, ncols=2 if len(lines) > 6 else 1)
+        ax.legend(fontsize=6, ncols=2 if 6 < len(lines) <= max_lines else 1, loc="upper right")
     fig.suptitle(title, fontsize=11)
     return fig
 

@@ -8,7 +8,7 @@ import html
 import json
 from collections import Counter
 
-from .selection import VALUE_STATUSES, is_standin, short_error
+from .selection import VALUE_STATUSES, short_error, standin_suites
 from .tables import decorate
 
 __all__ = ["table_html", "render_index"]
@@ -154,8 +154,7 @@ def render_index(run, tables, figures_png: dict, claims, *,
     records = run.records
     name = getattr(run.path, "name", str(run.path))
     meshes = meta.get("meshes") or {}
-    standins = sorted({s for s, m in zip(records["suite"], records["mesh"])
-                       if is_standin(s, meshes.get(m))}) if len(records) else []
+    standins = standin_suites(records, meshes) if len(records) else []
     out = ["<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
            f"<title>remeshbench report: {_e(name)}</title>", f"<style>{_STYLE}</style>",
            "</head><body>", f"<h1>remeshbench report: {_e(name)}</h1>"]

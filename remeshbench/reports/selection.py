@@ -83,8 +83,8 @@ def is_standin(suite: str, meta: dict | None) -> bool:
 def standin_suites(frame, meshes_meta: dict) -> list[str]:
     """The suites of ``frame`` with at least one stand-in mesh, sorted."""
     found = set()
-    for suite, mesh in zip(frame["suite"], frame["mesh"]):
-        if is_standin(suite, meshes_meta.get(mesh)):
+    for suite, mesh in set(zip(frame["suite"].tolist(), frame["mesh"].tolist())):
+        if suite not in found and is_standin(suite, meshes_meta.get(mesh)):
             found.add(suite or "(no suite)")
     return sorted(found)
 
@@ -120,8 +120,9 @@ def short_error(text: str, limit: int = 160) -> str:
 
 def summarise(frame, metrics, *, value_statuses=VALUE_STATUSES, by=("mesh", "method")):
     """One row per ``by`` key: the median of each metric over the records with a value status,
-    the status (``ok`` if any record has a value status, else the first record's), its error,
-    the number of records, the suite and the achieved vertex count.
+    and the status, error, suite and ``reason`` of the record that speaks for the key (an ``ok``
+    record if any, else another record with a value status, else the first record), with the
+    number of records.
 
     Parameters
     ----------
@@ -133,28 +134,38 @@ def summarise(frame, metrics, *, value_statuses=VALUE_STATUSES, by=("mesh", "met
     Returns
     -------
     pandas.DataFrame
-        Columns ``by`` + ``suite, status, error, n`` + metrics.
+        Columns ``by`` + ``suite, status, error, reason, n`` + metrics, keys in order of first
+        appearance.
     """
-    import numpy as np
     import pandas as pd
 
-    rows = []
-    for key, part in frame.groupby(list(by), sort=False):
-        good = part[part["status"].isin(value_statuses)]
-        chosen = good if len(good) else part
-        first = chosen.iloc[0]
-        status = first["status"]
-        if len(good) and (good["status"] == "ok").any():
-            status = "ok"
-        row = dict(zip(by, key if isinstance(key, tuple) else (key,)))
-        row.update(suite=first.get("suite", ""), status=status,
-                   error=short_error(first.get("error", "")), n=len(part))
-        for metric in metrics:
-            if metric in part.columns and len(good):
-                values = pd.to_numeric(good[metric], errors="coerce").to_numpy(float)
-                values = values[np.isfinite(values)]
-                row[metric] = float(np.median(values)) if len(values) else float("nan")
-            else:
-                row[metric] = float("nan")
-        rows.append(row)
-    return pd.DataFrame(rows, columns=list(by) + ["suite", "status", "error", "n"] + list(metrics))
+    by = list(by)
+    columns = by + ["suite", "status", "error", "reason", "n"] + list(metrics)
+    if not len(frame):
+        return pd.DataFrame(columns=columns)
+    work = frame.copy()
+    for column in ("suite", "error", "reason"):
+        if column not in work.columns:
+            work[column] = ""
+    good = work["status"].isin(value_statuses)
+    # vectorised (a ModelNet run has ~10^5 records): the speaking record is the first after a
+    # stable sort by priority, the metrics the group medians of the records with a value status
+    work["_priority"] = (~good).astype(int) + (work["status"] != "ok").astype(int)
+    work["_order"] = range(len(work))
+    first = (work.sort_values(["_priority", "_order"], kind="stable")
+             .groupby(by, sort=False).first()[["suite", "status", "error", "reason"]])
+    order = work.groupby(by, sort=False)["_order"].min()
+    sizes = work.groupby(by, sort=False).size().rename("n")
+    values = {}
+    for metric in metrics:
+        if metric in work.columns:
+            numeric = pd.to_numeric(work[metric], errors="coerce").where(good)
+            values[metric] = numeric.groupby([work[b] for b in by], sort=False).median()
+    out = first.join(sizes).join(pd.DataFrame(values)) if values else first.join(sizes)
+    out = out.loc[order.sort_values().index].reset_index()
+    out["error"] = [short_error(e) for e in out["error"]]
+    out["reason"] = out["reason"].fillna("").astype(str)
+    for metric in metrics:
+        if metric not in out.columns:
+            out[metric] = float("nan")
+    return out[columns]

@@ -109,20 +109,20 @@ class _Footnotes:
 
     def __init__(self):
         self.keys: dict = {}
-        self.where: dict = {}
+        self.where: dict = {}  # text -> {place: None}, an ordered set
 
     def mark(self, text: str, where: str) -> str:
         if text not in self.keys:
             self.keys[text] = _letter(len(self.keys))
-        self.where.setdefault(text, [])
-        if where and where not in self.where[text]:
-            self.where[text].append(where)
+        places = self.where.setdefault(text, {})
+        if where:
+            places[where] = None
         return self.keys[text]
 
     def items(self) -> list:
         out = []
         for text, mark in self.keys.items():
-            where = self.where[text]
+            where = list(self.where[text])
             shown = ", ".join(where[:6]) + (f" and {len(where) - 6} more" if len(where) > 6 else "")
             out.append((mark, text + (f" ({shown})" if shown else "")))
         return out
@@ -229,13 +229,7 @@ def quality_table(run, number: int, *, distance: str = "sampled", units: str = "
     if meshes and not any(matched.values()):
         missing = []  # no paper row to sit beside: columns of "not run" would only be noise
     methods = method_order(run_methods + missing)
-    summary = summarise(part, columns + ["vertices"], value_statuses=value_statuses) if len(part) \
-        else pd.DataFrame(columns=["mesh", "method", "suite", "status", "error", "n"] + columns)
-    summary["reason"] = ""
-    if len(part) and "reason" in part.columns:
-        reasons = part.groupby(["mesh", "method"], sort=False)["reason"].first()
-        summary["reason"] = [str(reasons.get((m, k), "") or "") for m, k in
-                             zip(summary["mesh"], summary["method"])]
+    summary = summarise(part, columns + ["vertices"], value_statuses=value_statuses)
     cell_of = {(r.mesh, r.method): r for r in summary.itertuples(index=False)}
     order = {model: i for i, model in enumerate(models)}
     meshes.sort(key=lambda m: (0, order[matched[m]]) if matched[m] else (1, 0))
