@@ -60,6 +60,8 @@ def handmade_run(path) -> Path:
                 **_quality(0.007, 0.0001, 0.850, 0.520, share_obtuse=0.03, monotone_share=0.7)),
         _record(q, "paper-shrec", "hand", "particle", status="crash",
                 error="killed by signal 11 (SIGSEGV)"),
+        _record(q, "paper-shrec", "blob", "delaunay-gpu", status="unavailable",
+                error="no implementation here (needs a GPU)"),
         _record(q, "paper-shrec", "blob", "csf", **_quality(0.004, 0.0002, 0.870, 0.450,
                                                               share_obtuse=0.02,
                                                               monotone_share=0.8)),

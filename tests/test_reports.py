@@ -89,6 +89,10 @@ def test_missing_methods_say_not_run(run):
     assert _cell(table, "hand", "cvt-lloyd", "Hd").text == "not run"
     # ...and a method that ran elsewhere but not on this mesh says so too
     assert _cell(table, "blob", "particle", "Md").text == "not run"
+    # a method that cannot run here says unavailable (never a number), with the reason
+    cell = _cell(table, "blob", "delaunay-gpu", "Hd")
+    assert cell.text == "unavailable" and "needs a GPU" in dict(table.footnotes)[cell.mark]
+    assert _cell(table, "hand", "delaunay-gpu", "Hd").text == "not run"
     # paper order: Adaptive, CVT, Particle, Delaunay-GPU, Ours last
     assert methods == ["adaptive-dunyach", "cvt-lloyd", "particle", "delaunay-gpu", "csf"]
 
@@ -305,3 +309,21 @@ def test_figure15_summarises_many_meshes(run):
     assert "median of 80 meshes" in fig.axes[0].get_title()
     median = [line for line in fig.axes[0].lines if line.get_label() == "median"][0]
     assert np.allclose(median.get_ydata(), [0.02, np.median([0.01 + i * 1e-5 for i in range(80)])])
+
+
+def test_write_report_logs_to_a_callable_or_a_logger(run, tmp_path):
+    import logging
+
+    lines = []
+    write_report(run.path, tmp_path / "a", formats=("csv",), log=lines.append)
+    assert any(line.endswith("table5.csv") for line in lines)
+
+    class Collect(logging.Handler):
+        def emit(self, record):
+            lines.append("logger: " + record.getMessage())
+
+    logger = logging.getLogger("remeshbench-report-test")
+    logger.setLevel(logging.INFO)
+    logger.addHandler(Collect())
+    write_report(run.path, tmp_path / "b", formats=("csv",), log=logger)
+    assert any(line.startswith("logger: wrote") for line in lines)

@@ -34,8 +34,8 @@ def write_report(run_dir, out_dir=None, formats=FORMATS, log=None, *, distance: 
     formats : iterable of str
         Any of ``md``, ``tex``, ``csv`` (tables, and claims.md with ``md``) and ``html``
         (index.html). Figures fig12/13/15/16 are always written as PNG and SVG.
-    log : callable, optional
-        Called with one line per written file.
+    log : callable or logging.Logger, optional
+        Called (``log(line)`` or ``log.info(line)``) with one line per written file.
     distance : {"sampled", "vertex"}
         Distance convention of table1/table3 (the other one goes to ``table1_<other>``...).
     units : {"abs", "diag"}
@@ -67,7 +67,8 @@ def write_report(run_dir, out_dir=None, formats=FORMATS, log=None, *, distance: 
     if unknown:
         raise InvalidInputError(f"unknown report format(s) {', '.join(unknown)}; known: "
                                 f"{', '.join(FORMATS)}")
-    say = log or (lambda line: None)
+    # a callable, or a logging.Logger-like object (the runner may pass either)
+    say = getattr(log, "info", log) or (lambda line: None)
     run = load_run(run_dir)
     base = run.path if run.path.is_dir() else run.path.parent
     out = Path(out_dir) if out_dir is not None else base / "report"

@@ -70,7 +70,8 @@ def table_html(table, *, max_rows: int = 200) -> str:
         out.append(f'<tr{cls}><td class="label">{_e(row.label)}</td>')
         for cell in row.cells:
             text = decorate(cell, _e, "<strong>{}</strong>", "<sup>{}</sup>")
-            klass = {"not run": ' class="notrun"', "Nan": ' class="nan"'}.get(cell.text, "")
+            klass = {"not run": ' class="notrun"', "unavailable": ' class="notrun"',
+                     "Nan": ' class="nan"'}.get(cell.text, "")
             out.append(f"<td{klass}>{text}</td>")
         out.append("</tr>")
     out.append("</tbody></table></div>")

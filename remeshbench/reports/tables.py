@@ -143,6 +143,12 @@ def _fmt(value, kind: str) -> str:
     return f"{value:.3g}"
 
 
+def _failed_text(status: str) -> str:
+    """What a cell without a value says: ``unavailable`` for a method that cannot run here
+    (not installed), the paper's ``Nan`` for every other failure."""
+    return "unavailable" if status == "unavailable" else "Nan"
+
+
 def _paper_fmt(value) -> str:
     return "Nan" if not finite(value) else f"{value:g}"
 
@@ -258,7 +264,8 @@ def quality_table(run, number: int, *, distance: str = "sampled", units: str = "
                             + (f", {vertices:.0f} v" if finite(vertices) else ""))
                 else:
                     message = f"{record.status}" + (f": {record.error}" if record.error else "")
-                    cell = Cell("Nan", mark=notes_fn.mark(message, f"{method} on {mesh}"))
+                    cell = Cell(_failed_text(record.status),
+                                mark=notes_fn.mark(message, f"{method} on {mesh}"))
                 cells.append(cell)
                 long_rows.append({"table": number, "suite": getattr(record, "suite", ""),
                                   "model": mesh, "paper_model": matched[mesh] or "",
@@ -442,8 +449,8 @@ def table5(run, *, methods=("csf", "csf-1thread"), statistic: str = "median",
                     first = sel.iloc[0]
                     message = first["status"] + (f": {short_error(first['error'])}"
                                                  if first["error"] else "")
-                    cell = Cell("Nan", mark=notes_fn.mark(message, f"{method}, "
-                                                          f"{_size_label(size)} -> {_size_label(out)}"))
+                    where = f"{method}, {_size_label(size)} -> {_size_label(out)}"
+                    cell = Cell(_failed_text(first["status"]), mark=notes_fn.mark(message, where))
                 else:
                     value = float(np.median(seconds) if statistic == "median" else seconds.min())
                     cell = Cell(_fmt(value, "seconds"), value)
