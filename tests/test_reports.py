@@ -110,7 +110,7 @@ def test_paper_values_beside_ours(run):
     cell = _cell(quality, "hand (paper)", "adaptive-dunyach", "Q_min")
     assert cell.text == "Nan" and "Nan in the paper" in dict(quality.footnotes)[cell.mark]
     modelnet = quality_table(run, 3)
-    assert _cell(modelnet, "airplane_0001 (paper: airplane)", "csf", "Hd").text == "0.0147"
+    assert _cell(modelnet, "airplane_0001 (paper: airplane; ours is a stand-in)", "csf", "Hd").text == "0.0147"
 
 
 def test_distance_conventions_are_named_and_read_from_their_columns(run):
@@ -133,6 +133,30 @@ def test_standins_are_flagged(run):
     assert not any("paper-shrec" in n for n in shrec.notes if "STAND-INS" in n)
     assert is_standin("shrec-standin", {}) and is_standin("real", {"stand_in": True})
     assert is_standin("x", {"role": "stand-in for SHREC"}) and not is_standin("paper-shrec", {})
+    # paper-shrec run without a SHREC folder: the suite's standin_for (Suite.info()) or a mesh
+    # from a source other than the paper's data set says so
+    assert is_standin("paper-shrec", {}, {"paper-shrec": {"standin_for": "SHREC (Tables 1-2)"}})
+    assert is_standin("paper-shrec", {"source": "cgal"})
+    assert not is_standin("paper-shrec", {"source": "shrec"})
+    assert not is_standin("builtin", {"source": "procedural"})
+    assert is_standin("paper-modelnet", {"standin_for": "ModelNet"})
+
+
+def test_standin_cards_name_their_paper_model(tmp_path):
+    from remeshbench.bench.store import RunWriter
+
+    writer = RunWriter(tmp_path / "run")
+    card = "quadruped, closed: stands in for 'crocodile' / 'ant' (long thin legs)"
+    writer.write_meta({"meshes": {"cgal/camel": {"source": "cgal", "card": card}},
+                       "environment": {}})
+    writer.append({"task_key": "1", "group": "quality", "suite": "paper-shrec",
+                   "mesh": "cgal/camel", "method": "csf", "status": "ok", "Hd_abs": 0.01,
+                   "Md_abs": 0.001})
+    table = quality_table(load_run(tmp_path / "run"), 1)
+    assert [r.label for r in table.rows] == ["cgal/camel",
+                                             "cgal/camel (paper: crocodile; ours is a stand-in)"]
+    assert _cell(table, table.rows[1].label, "csf", "Hd").text == "0.0119"  # paper's crocodile
+    assert any("STAND-INS" in n and "paper-shrec" in n for n in table.notes)
 
 
 def test_target_not_reached_is_shown_with_a_footnote(run):

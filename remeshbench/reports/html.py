@@ -155,7 +155,7 @@ def render_index(run, tables, figures_png: dict, claims, *,
     records = run.records
     name = getattr(run.path, "name", str(run.path))
     meshes = meta.get("meshes") or {}
-    standins = standin_suites(records, meshes) if len(records) else []
+    standins = standin_suites(records, meshes, meta.get("suites")) if len(records) else []
     out = ["<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
            f"<title>remeshbench report: {_e(name)}</title>", f"<style>{_STYLE}</style>",
            "</head><body>", f"<h1>remeshbench report: {_e(name)}</h1>"]

@@ -83,21 +83,30 @@ def paper_method(label: str) -> str | None:
     return name if name in PAPER_METHOD_TITLES else None
 
 
+_STANDS_IN = re.compile(r"stands? in for (.*)", re.IGNORECASE | re.DOTALL)
 _SUFFIX = re.compile(r"\.(obj|ply|off|stl|glb|gltf)$", re.IGNORECASE)
 
 
 def paper_model(mesh_id: str, meta: dict | None, models) -> str | None:
     """The paper model (one of ``models``) a mesh is, or None.
 
-    A mesh meta key ``paper_model`` (or ``model``) wins; otherwise the mesh id's last path
-    component without extension and without a trailing ``_<digits>`` (ModelNet's
-    ``airplane_0627``), compared case-insensitively."""
+    A mesh meta key ``paper_model`` (or ``model``) wins; then a stand-in card that names the
+    model (``card``/``standin_for``/``note``: "stands in for the paper's 'elephant'", the first
+    quoted paper model after "stands in for"); otherwise the mesh id's last path component
+    without extension and without a trailing ``_<digits>`` (ModelNet's ``airplane_0627``),
+    compared case-insensitively."""
     meta = meta or {}
     names = {m.lower(): m for m in models}
     for key in ("paper_model", "model"):
         value = meta.get(key)
         if isinstance(value, str) and value.lower() in names:
             return names[value.lower()]
+    for key in ("card", "standin_for", "stands_in_for", "note"):
+        text = meta.get(key)
+        found = _STANDS_IN.search(text) if isinstance(text, str) else None
+        for name in (re.findall(r"'([^']+)'", found.group(1)) if found else []):
+            if name.lower() in names:
+                return names[name.lower()]
     stem = _SUFFIX.sub("", str(mesh_id).replace("\\", "/").split("/")[-1]).lower()
     for candidate in (stem, re.sub(r"[_-]\d+$", "", stem)):
         if candidate in names:

@@ -54,37 +54,54 @@ def _marked(value) -> bool:
     if isinstance(value, bool):
         return value
     if isinstance(value, str):
-        return "standin" in value.lower().replace("-", "").replace("_", "").replace(" ", "")
+        return "standin" in _norm(value)
     return False
 
 
-def is_standin(suite: str, meta: dict | None) -> bool:
-    """Whether a mesh is a stand-in for the paper's data set, leniently.
+def _norm(text: str) -> str:
+    return str(text).lower().replace("-", "").replace("_", "").replace(" ", "").replace(
+        "standsin", "standin")
 
-    True when the suite name says so (``*-standin``, ``stand_in`` ...) or the mesh meta carries a
-    truthy ``standin``/``stand_in``/``stand-in`` key, or a ``role``/``kind``/``source``/``suite``
-    value that says stand-in."""
+
+#: Mesh ``source`` values of the real paper data sets (a mesh of a SHREC/ModelNet suite from any
+#: other source, e.g. ``cgal`` or ``pymeshlab``, is a stand-in).
+PAPER_SOURCES = ("shrec", "modelnet", "folder", "thingi10k", "")
+
+
+def is_standin(suite: str, meta: dict | None, suites_meta: dict | None = None) -> bool:
+    """Whether a mesh is a stand-in for the paper's data set, leniently. True when:
+
+    - the suite name says so (``shrec-standin``, ``stand_in`` ...);
+    - run.json's ``suites`` entry of the suite has a truthy ``standin_for`` (what
+      ``datasets.Suite.info()`` records, e.g. ``paper-shrec`` run without a SHREC folder);
+    - the mesh meta has a truthy key that says stand-in (``standin``, ``stand_in``,
+      ``standin_for``, ``stands_in_for`` ...), or a ``role``/``kind``/``note``/``label`` value
+      that does;
+    - the suite is a SHREC or ModelNet one and the mesh's ``source`` is not one of
+      :data:`PAPER_SOURCES` (a ``cgal/...`` mesh in ``paper-shrec`` is no SHREC model)."""
     if _marked(str(suite)):
         return True
+    suite_info = (suites_meta or {}).get(suite) if isinstance(suites_meta, dict) else None
+    if isinstance(suite_info, dict) and suite_info.get("standin_for"):
+        return True
     meta = meta or {}
-    for key in ("standin", "stand_in", "stand-in", "is_standin"):
-        value = meta.get(key)
-        if value not in (None, False, "", 0, "false", "no"):
+    for key, value in meta.items():
+        if "standin" in _norm(key) and value not in (None, False, "", 0, "false", "no"):
             return True
-    for key in ("role", "kind", "source", "suite", "note", "label"):
-        value = meta.get(key)
-        if isinstance(value, dict):
-            value = value.get("name") or value.get("kind") or ""
-        if _marked(value) if isinstance(value, str) else False:
+    for key in ("role", "kind", "note", "label"):
+        if _marked(meta.get(key)) if isinstance(meta.get(key), str) else False:
             return True
+    source = meta.get("source")
+    if isinstance(source, str) and suite_family(suite) != "other":
+        return source.split("/")[0].lower() not in PAPER_SOURCES
     return False
 
 
-def standin_suites(frame, meshes_meta: dict) -> list[str]:
+def standin_suites(frame, meshes_meta: dict, suites_meta: dict | None = None) -> list[str]:
     """The suites of ``frame`` with at least one stand-in mesh, sorted."""
     found = set()
     for suite, mesh in set(zip(frame["suite"].tolist(), frame["mesh"].tolist())):
-        if suite not in found and is_standin(suite, meshes_meta.get(mesh)):
+        if suite not in found and is_standin(suite, meshes_meta.get(mesh), suites_meta):
             found.add(suite or "(no suite)")
     return sorted(found)
 

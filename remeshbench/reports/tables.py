@@ -13,7 +13,7 @@ import math
 from .paper_values import (PAPER_DISTANCE_NOTE, PAPER_METHOD_TITLES, PAPER_METHODS, paper_method,
                            paper_model, paper_models, paper_seconds, paper_values)
 from .selection import (QUALITY_GROUP, TIMING_GROUP, VALUE_STATUSES, finite, group_records,
-                        method_order, short_error, standin_suites, suite_family, summarise)
+                        is_standin, method_order, short_error, standin_suites, suite_family, summarise)
 
 __all__ = ["Cell", "Row", "Table", "DISTANCE_COLUMNS", "QUALITY_TABLES", "quality_table",
            "table5", "all_tables", "decorate", "to_markdown", "to_latex", "to_csv"]
@@ -237,6 +237,9 @@ def quality_table(run, number: int, *, distance: str = "sampled", units: str = "
     methods = method_order(run_methods + missing)
     summary = summarise(part, columns + ["vertices"], value_statuses=value_statuses)
     cell_of = {(r.mesh, r.method): r for r in summary.itertuples(index=False)}
+    suites_meta = (run.meta or {}).get("suites")
+    standin_meshes = {m for s, m in set(zip(part["suite"].tolist(), part["mesh"].tolist()))
+                      if is_standin(s, meta.get(m), suites_meta)} if len(part) else set()
     order = {model: i for i, model in enumerate(models)}
     meshes.sort(key=lambda m: (0, order[matched[m]]) if matched[m] else (1, 0))
 
@@ -297,8 +300,11 @@ def quality_table(run, number: int, *, distance: str = "sampled", units: str = "
                                   "metric": paper_metric[column], "value": cell.value,
                                   "status": "", "note": f"paper {PAPER_METHOD_TITLES[pm]}"})
         _bold_row(pcells, columns, len(methods), METRICS)
-        rows.append(Row(f"{mesh} (paper: {model})" if model != mesh else f"{mesh} (paper)",
-                        "paper", pcells))
+        if mesh in standin_meshes:
+            label = f"{mesh} (paper: {model}; ours is a stand-in)"
+        else:
+            label = f"{mesh} (paper: {model})" if model != mesh else f"{mesh} (paper)"
+        rows.append(Row(label, "paper", pcells))
     long = pd.DataFrame(long_rows, columns=["table", "suite", "model", "paper_model", "source",
                                             "method", "metric", "value", "status", "note",
                                             "bold"])
@@ -335,7 +341,7 @@ def _quality_notes(run, part, number, kind, distance, units, methods, meshes, ma
         notes.append(f"Not computed: this run has no {other} suite in group '{group}'; the "
                      "paper's values are listed in paper_tables.csv.")
         return notes
-    standins = standin_suites(part, _meshes_meta(run))
+    standins = standin_suites(part, _meshes_meta(run), (run.meta or {}).get("suites"))
     names = {"shrec": "SHREC", "modelnet": "ModelNet"}
     suites = _suites_text(part)
     if standins:
@@ -498,7 +504,7 @@ def table5(run, *, methods=("csf", "csf-1thread"), statistic: str = "median",
         if missing:
             notes.append(f"Not run: {', '.join(missing)}.")
         suites = _suites_text(part)
-        standins = standin_suites(part, _meshes_meta(run))
+        standins = standin_suites(part, _meshes_meta(run), (run.meta or {}).get("suites"))
         notes.append(f"Inputs: meshes of suite(s) {suites}; a size within "
                      f"{tolerance:.0%} of one of the paper's counts is shown as that count."
                      + (f" Stand-ins: {', '.join(standins)}." if standins else ""))
