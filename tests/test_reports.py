@@ -117,6 +117,7 @@ def test_distance_conventions_are_named_and_read_from_their_columns(run):
     sampled = quality_table(run, 1)
     assert _cell(sampled, "hand", "csf", "Hd").value == pytest.approx(0.005)  # Hd_abs
     assert any("sampled" in n and "absolute model units" in n for n in sampled.notes)
+    assert sampled.title.endswith("[ours: sampled distances, absolute units]")
     diag = quality_table(run, 1, units="diag")
     assert _cell(diag, "hand", "csf", "Hd").value == pytest.approx(0.0025)  # Hd
     vertex = quality_table(run, 1, distance="vertex")

@@ -8,7 +8,9 @@ import sys
 
 def register(subparsers) -> None:
     p = subparsers.add_parser("report", help="tables, figures and index.html of a run directory",
-                              description=__doc__.split("\n")[0])
+                              description="The paper's Tables 1-5, Figures 12, 13, 15, 16 "
+                                          "and a self-contained index.html from a run "
+                                          "directory (docs/reports.md).")
     p.add_argument("run_dir", help="run directory (run.json + records.csv) or a results.json")
     p.add_argument("--out", default=None, help="output directory (default: RUN_DIR/report)")
     p.add_argument("--format", default="md,tex,csv,html",

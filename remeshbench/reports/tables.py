@@ -310,6 +310,9 @@ def quality_table(run, number: int, *, distance: str = "sampled", units: str = "
                                             "bold"])
     notes = _quality_notes(run, part, number, kind, distance, units, methods, meshes, matched,
                            models, value_statuses, group)
+    if kind == "distance":  # the convention belongs in the caption, not only in the notes
+        title += (f" [ours: {distance} distances, "
+                  f"{'absolute units' if units == 'abs' else 'fraction of bbox diagonal'}]")
     return Table(number, name or f"table{number}", f"Table {number}. {title}",
                  [(m, titles) for m in methods], "Model", rows, notes, notes_fn.items(), long)
 
