@@ -12,7 +12,7 @@ import dataclasses
 import math
 import statistics
 
-from .figures import PAPER_TRACE_LINE, timing_points, traces
+from .figures import PAPER_TRACE_LINE, plural, timing_points, traces
 from .paper_values import paper_values
 from .selection import QUALITY_GROUP, VALUE_STATUSES, finite, group_records, summarise
 from .tables import DISTANCE_COLUMNS
@@ -104,7 +104,7 @@ def _best_share_claim(summary, ours, topic, stated, measures, direction, paper_t
                                     f"value of {', '.join(c for c, _ in measures)} on the same "
                                     "mesh.", NO_DATA)
     rivals = sorted(set().union(*(c[2] for c, _ in counts)))
-    parts = " and ".join(f"the {text} on {c[0]} of {c[1]} models" for c, text in counts)
+    parts = " and ".join(f"the {text} on {c[0]} of {plural(c[1], 'model')}" for c, text in counts)
     extra = ""
     if also is not None:
         a_w = sum(_wins(summary, column, also, direction)[0] for column, _ in measures)

@@ -21,7 +21,7 @@ from pathlib import Path
 from .selection import (QUALITY_GROUP, TIMING_GROUP, VALUE_STATUSES, finite, group_records,
                         method_order, suite_family)
 
-__all__ = ["figure12", "figure13", "figure15", "figure16", "all_figures", "save_figure",
+__all__ = ["figure12", "figure13", "figure15", "figure16", "all_figures", "save_figure", "plural",
            "PAPER_TRACE_LINE", "method_colors"]
 
 #: Figure 15's reference: the paper's "most test models achieve mean |Δs| < 0.005 after 8
@@ -36,6 +36,11 @@ _PALETTE = ["#17becf", "#bcbd22", "#98df8a", "#393b79", "#637939", "#8c6d31", "#
 
 #: How the paper names our two CSF runs in Figure 16.
 FIG16_LABELS = {"csf": "Ours-P (csf, all cores)", "csf-1thread": "Ours (csf-1thread, 1 thread)"}
+
+
+def plural(count: int, noun: str = "mesh") -> str:
+    """``"1 mesh"``, ``"3 meshes"``."""
+    return f"{count} {noun}{'' if count == 1 else ('es' if noun.endswith('sh') else 's')}"
 
 
 def method_colors(methods) -> dict:
@@ -118,7 +123,7 @@ def figure12(run, *, group: str = QUALITY_GROUP, value_statuses=VALUE_STATUSES,
         x = (np.arange(length) + 0.5) / length
         pooled.plot(x, mean, "-o", ms=2.5, lw=1.4, color=colors[method],
                     label=f"{method} ({len(curves)})")
-    pooled.set_title(f"pooled over {len(data)} meshes", fontsize=9)
+    pooled.set_title(f"pooled over {plural(len(data))}", fontsize=9)
     pooled.set_xlabel("curvature quantile (equal-count bin)", fontsize=8)
     pooled.set_ylabel("normalised area", fontsize=8)
     for ax, mesh in zip(axes[1:], meshes):
@@ -166,8 +171,8 @@ def figure13(run, *, methods=("csf", "adaptive-dunyach"), group: str = QUALITY_G
         hists = [per[method] for per in data.values() if method in per]
         edges = np.asarray(hists[0]["edges"], float)
         same = [np.asarray(h["share"], float) for h in hists if len(h["edges"]) == len(edges)]
-        draw(axes[0], method, edges, np.mean(same, axis=0), f"{method} ({len(same)} meshes)")
-    axes[0].set_title(f"pooled over {len(data)} meshes", fontsize=9)
+        draw(axes[0], method, edges, np.mean(same, axis=0), f"{method} ({plural(len(same))})")
+    axes[0].set_title(f"pooled over {plural(len(data))}", fontsize=9)
     axes[0].set_ylabel("share of angles", fontsize=8)
     for ax, mesh in zip(axes[1:], meshes):
         for method in present:
@@ -242,7 +247,7 @@ def figure15(run, *, method: str = "csf", group: str = QUALITY_GROUP,
                 ax.plot(range(1, len(trace) + 1), trace, "-o", ms=2.5, lw=1.1,
                         label=str(mesh) if len(lines) <= 12 else None,
                         alpha=1.0 if len(lines) <= 12 else 0.5)
-            shown = f"{len(lines)} meshes"
+            shown = plural(len(lines))
         else:
             # thousands of lines read as a smear (and draw slowly): the median and the 10-90 %
             # band per iteration, over the meshes whose smoothing is still running there
