@@ -110,7 +110,8 @@ def test_paper_values_beside_ours(run):
     cell = _cell(quality, "hand (paper)", "adaptive-dunyach", "Q_min")
     assert cell.text == "Nan" and "Nan in the paper" in dict(quality.footnotes)[cell.mark]
     modelnet = quality_table(run, 3)
-    assert _cell(modelnet, "airplane_0001 (paper: airplane; ours is a stand-in)", "csf", "Hd").text == "0.0147"
+    label = "airplane_0001 (paper: airplane; ours is a stand-in)"
+    assert _cell(modelnet, label, "csf", "Hd").text == "0.0147"
 
 
 def test_distance_conventions_are_named_and_read_from_their_columns(run):

@@ -16,10 +16,12 @@ __all__ = ["table_html", "render_index"]
 _STYLE = """
 body{font-family:system-ui,-apple-system,"Segoe UI",sans-serif;margin:1.5em auto;max-width:1400px;
 padding:0 1em;color:#222;line-height:1.4}
-h1{font-size:1.5em}h2{font-size:1.25em;border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:2em}
+h1{font-size:1.5em}
+h2{font-size:1.25em;border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:2em}
 table.rb{border-collapse:collapse;font-size:.82em;margin:.6em 0}
 p.tcap{font-weight:600;margin:1.2em 0 .2em 0;font-size:.9em}
-table.rb th,table.rb td{border:1px solid #ccc;padding:.2em .45em;text-align:right;white-space:nowrap}
+table.rb th,table.rb td{border:1px solid #ccc;padding:.2em .45em;text-align:right;
+white-space:nowrap}
 table.rb th{background:#f0f0f0}table.rb td.label,table.rb th.label{text-align:left}
 table.rb tr.paper td{background:#f7f7fb;font-style:italic;color:#444}
 td.notrun{color:#999}td.nan{color:#b00}
@@ -29,7 +31,8 @@ ul.notes{font-size:.8em;color:#333;margin:.2em 0 1em 0}
 figure{margin:1em 0}figure img{max-width:100%;border:1px solid #ddd}
 figcaption{font-size:.85em;color:#333}
 .verdict{font-weight:600;padding:0 .3em;border-radius:3px}
-.holds{background:#d4edda}.fails{background:#f8d7da}.nodata{background:#e2e3e5}.info{background:#d1ecf1}
+.holds{background:#d4edda}.fails{background:#f8d7da}.nodata{background:#e2e3e5}
+.info{background:#d1ecf1}
 pre{background:#f6f6f6;padding:.6em;overflow-x:auto;font-size:.8em}
 """
 

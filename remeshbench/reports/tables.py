@@ -13,7 +13,8 @@ import math
 from .paper_values import (PAPER_DISTANCE_NOTE, PAPER_METHOD_TITLES, PAPER_METHODS, paper_method,
                            paper_model, paper_models, paper_seconds, paper_values)
 from .selection import (QUALITY_GROUP, TIMING_GROUP, VALUE_STATUSES, finite, group_records,
-                        is_standin, method_order, short_error, standin_suites, suite_family, summarise)
+                        is_standin, method_order, short_error, standin_suites, suite_family,
+                        summarise)
 
 __all__ = ["Cell", "Row", "Table", "DISTANCE_COLUMNS", "QUALITY_TABLES", "quality_table",
            "table5", "all_tables", "decorate", "to_markdown", "to_latex", "to_csv"]
@@ -45,7 +46,8 @@ QUALITY_TABLES = {
     3: ("modelnet", "distance",
         "Geometric consistency measurements (Hd and Md) of different methods for ModelNet models."),
     4: ("modelnet", "quality",
-        "Mesh quality measurements (Q_avg and Q_min) of the remeshing results for ModelNet models."),
+        "Mesh quality measurements (Q_avg and Q_min) of the remeshing results for ModelNet "
+        "models."),
 }
 
 
