@@ -353,3 +353,23 @@ def test_write_report_logs_to_a_callable_or_a_logger(run, tmp_path):
     logger.addHandler(Collect())
     write_report(run.path, tmp_path / "b", formats=("csv",), log=logger)
     assert any(line.startswith("logger: wrote") for line in lines)
+
+
+def test_groups_named_otherwise_are_found(tmp_path):
+    from remeshbench.bench.store import RunWriter
+
+    writer = RunWriter(tmp_path / "run")
+    writer.write_meta({"meshes": {}, "environment": {}})
+    writer.append({"task_key": "1", "group": "main", "suite": "builtin", "mesh": "hand",
+                   "method": "csf", "status": "ok", "Q_avg": 0.9, "Q_min": 0.6})
+    writer.append({"task_key": "2", "group": "speed-scaling", "suite": "scaling",
+                   "mesh": "s10k", "method": "csf", "status": "ok", "seconds": 1.5,
+                   "mesh_vertices": 10000, "target_vertices": 1000})
+    run = load_run(tmp_path / "run")
+    table = quality_table(run, 2)
+    assert _cell(table, "hand", "csf", "Q_min").text == "0.600"
+    assert any("group 'main'" in n for n in table.notes)
+    grid = table5(run)
+    assert grid.groups[1] == ("10k", ["csf", "paper"])
+    assert _row(grid, "1k").cells[2].value == pytest.approx(1.5)  # 10k input, csf
+    assert all(r.label != "s10k" for r in table.rows)  # timing records stay out of Table 2

@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 
 __all__ = ["VALUE_STATUSES", "QUALITY_GROUP", "TIMING_GROUP", "group_records", "suite_family",
-           "is_standin", "standin_suites", "method_order", "summarise", "finite", "short_error"]
+           "groups_text", "is_standin", "standin_suites", "method_order", "summarise", "finite", "short_error"]
 
 #: Statuses whose metrics are shown as numbers. ``target_not_reached`` is a usable mesh that
 #: missed the asked size (shown, with a footnote); ``invalid_output`` is the paper's "significant
@@ -29,14 +29,31 @@ def finite(value) -> bool:
 
 
 def group_records(records, group: str):
-    """The records of one spec group.
+    """The records of one spec group, leniently.
 
-    A run without a ``group`` column (or with it empty everywhere: a legacy ``results.json``)
-    counts as all ``quality``: that is what the old runner measured.
+    - A run without a ``group`` column (or with it empty everywhere: a legacy ``results.json``)
+      counts as all ``quality``: that is what the old runner measured.
+    - No record of group ``quality`` (a user's spec named its sections otherwise): every record
+      that is not of a timing group.
+    - No record of group ``timing``: the groups whose name contains ``timing`` or ``scaling``.
     """
     if "group" not in records.columns or not (records["group"] != "").any():
         return records.iloc[0:0] if group != QUALITY_GROUP else records
-    return records[records["group"] == group]
+    exact = records[records["group"] == group]
+    if len(exact):
+        return exact
+    timing_like = records["group"].str.lower().str.contains("timing|scaling", regex=True)
+    if group == QUALITY_GROUP:
+        return records[~timing_like & (records["group"] != TIMING_GROUP)]
+    if group == TIMING_GROUP:
+        return records[timing_like]
+    return exact
+
+
+def groups_text(frame) -> str:
+    """The groups of ``frame`` as text for a note (``'quality'``, ``'a', 'b'``)."""
+    names = sorted(set(frame["group"].tolist())) if "group" in frame.columns and len(frame) else []
+    return ", ".join(f"'{g}'" for g in names if g) or "(no group)"
 
 
 def suite_family(suite: str) -> str:

@@ -13,7 +13,7 @@ import math
 from .paper_values import (PAPER_DISTANCE_NOTE, PAPER_METHOD_TITLES, PAPER_METHODS, paper_method,
                            paper_model, paper_models, paper_seconds, paper_values)
 from .selection import (QUALITY_GROUP, TIMING_GROUP, VALUE_STATUSES, finite, group_records,
-                        is_standin, method_order, short_error, standin_suites, suite_family,
+                        groups_text, is_standin, method_order, short_error, standin_suites, suite_family,
                         summarise)
 
 __all__ = ["Cell", "Row", "Table", "DISTANCE_COLUMNS", "QUALITY_TABLES", "quality_table",
@@ -359,7 +359,7 @@ def _quality_notes(run, part, number, kind, distance, units, methods, meshes, ma
                      "layout of the paper's SHREC table.")
     listed = sum(1 for m in meshes if matched[m])
     notes.append(f"Ours: {len(meshes)} mesh{'es' if len(meshes) != 1 else ''} of suite(s) "
-                 f"{suites}, group '{group}'; {listed} of them "
+                 f"{suites}, group {groups_text(part)}; {listed} of them "
                  f"{'is a model' if listed == 1 else 'are models'} the paper lists.")
     if kind == "distance":
         notes.append(f"Distances: {_CONVENTION_TEXT[distance]}; in {_UNITS_TEXT[units]}. "
@@ -498,7 +498,7 @@ def table5(run, *, methods=("csf", "csf-1thread"), statistic: str = "median",
         notes.append(f"Ours: the {stat} of {min(repeats) if repeats else 0}-"
                      f"{max(repeats) if repeats else 0} repeats per cell of the method's remesh "
                      "call alone (no file I/O, no process start-up), group "
-                     f"'{group}', on {env.get('cpu', 'an unrecorded CPU')} with "
+                     f"{groups_text(part)}, on {env.get('cpu', 'an unrecorded CPU')} with "
                      f"{env.get('cores', '?')} cores.")
         # how the timing tasks were scheduled is the runner's to say (run.json notes)
         run_notes = (run.meta or {}).get("notes") or []
