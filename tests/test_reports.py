@@ -131,7 +131,8 @@ def test_distance_conventions_are_named_and_read_from_their_columns(run):
 def test_standins_are_flagged(run):
     assert any("STAND-INS" in n and "modelnet-standin" in n for n in quality_table(run, 3).notes)
     shrec = quality_table(run, 1)
-    assert any("STAND-INS" in n and "builtin" in n for n in shrec.notes)  # knot's meta marker
+    assert any("STAND-INS: 1 of 3 meshes" in n and "builtin" in n  # knot's meta marker
+               for n in shrec.notes)
     assert not any("paper-shrec" in n for n in shrec.notes if "STAND-INS" in n)
     assert is_standin("shrec-standin", {}) and is_standin("real", {"stand_in": True})
     assert is_standin("x", {"role": "stand-in for SHREC"}) and not is_standin("paper-shrec", {})

@@ -311,7 +311,7 @@ def quality_table(run, number: int, *, distance: str = "sampled", units: str = "
                                             "method", "metric", "value", "status", "note",
                                             "bold"])
     notes = _quality_notes(run, part, number, kind, distance, units, methods, meshes, matched,
-                           models, value_statuses, group)
+                           value_statuses, group, standin_meshes)
     if kind == "distance":  # the convention belongs in the caption, not only in the notes
         title += (f" [ours: {distance} distances, "
                   f"{'absolute units' if units == 'abs' else 'fraction of bbox diagonal'}]")
@@ -337,8 +337,8 @@ def _suites_text(part) -> str:
     return ", ".join(s or "(no suite)" for s in suites)
 
 
-def _quality_notes(run, part, number, kind, distance, units, methods, meshes, matched, models,
-                   value_statuses, group) -> list:
+def _quality_notes(run, part, number, kind, distance, units, methods, meshes, matched,
+                   value_statuses, group, standin_meshes) -> list:
     family = QUALITY_TABLES[number][0]
     notes = []
     if not len(part):
@@ -350,9 +350,10 @@ def _quality_notes(run, part, number, kind, distance, units, methods, meshes, ma
     names = {"shrec": "SHREC", "modelnet": "ModelNet"}
     suites = _suites_text(part)
     if standins:
-        notes.append(f"COMPUTED ON STAND-INS: suite(s) {', '.join(standins)} stand in for the "
-                     f"paper's {names[family]} models; the paper's rows are shown only for "
-                     "meshes of the same name.")
+        notes.append(f"COMPUTED ON STAND-INS: {len(standin_meshes)} of {len(meshes)} meshes "
+                     f"(suite(s) {', '.join(standins)}) stand in for the paper's "
+                     f"{names[family]} models, and are not those models; a paper row sits "
+                     "beside a stand-in only where its name or card names the paper's model.")
     families = {suite_family(s) for s in part["suite"]}
     if family == "shrec" and "shrec" not in families:
         notes.append(f"No SHREC suite in this run: the table shows suite(s) {suites} in the "
