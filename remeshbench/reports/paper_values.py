@@ -66,6 +66,7 @@ def paper_models(table: int) -> list[str]:
     return list(dict.fromkeys(paper_values(table)["model"]))
 
 
+@functools.lru_cache(maxsize=256)  # the registry scans entry points; tables ask per cell
 def paper_method(label: str) -> str | None:
     """The paper column a method label stands for, or None (a method the paper did not run).
 
