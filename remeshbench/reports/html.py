@@ -156,7 +156,8 @@ def render_index(run, tables, figures_png: dict, claims, *,
     meta = run.meta or {}
     env = meta.get("environment") or {}
     records = run.records
-    name = getattr(run.path, "name", str(run.path))
+    spec = meta.get("spec") if isinstance(meta.get("spec"), dict) else {}
+    name = spec.get("name") or spec.get("preset") or getattr(run.path, "name", str(run.path))
     meshes = meta.get("meshes") or {}
     standins = standin_suites(records, meshes, meta.get("suites")) if len(records) else []
     out = ["<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
@@ -206,7 +207,6 @@ def render_index(run, tables, figures_png: dict, claims, *,
     packages = env.get("packages") or {}
     if packages:
         out.append(_kv_table(packages, "package versions"))
-    spec = meta.get("spec")
     if spec:
         out.append("<p>Run specification (run.json spec):</p><pre>"
                    + _e(json.dumps(spec, indent=1, sort_keys=True, default=str)) + "</pre>")
