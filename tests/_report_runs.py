@@ -9,6 +9,8 @@
 
 from __future__ import annotations
 
+import atexit
+import shutil
 import tempfile
 from pathlib import Path
 
@@ -99,7 +101,9 @@ def real_run() -> Path:
     from remeshbench.datasets import procedural
     from remeshbench.metrics import Reference, evaluate
 
-    path = Path(tempfile.mkdtemp(prefix="remeshbench-report-test-")) / "run"
+    base = Path(tempfile.mkdtemp(prefix="remeshbench-report-test-"))
+    atexit.register(shutil.rmtree, base, True)  # shared by the session, removed at its end
+    path = base / "run"
     writer = RunWriter(path)
     meshes = {"sphere": procedural.sphere(1200), "torus": procedural.torus(1200)}
     writer.write_meta({**_META, "meshes": {k: {"vertices": len(v), "faces": len(f),
