@@ -5,8 +5,7 @@
 - :mod:`.tables` -- Tables 1-5 (Markdown, LaTeX, CSV);
 - :mod:`.figures` -- Figures 12, 13, 15, 16 (PNG, SVG; matplotlib, headless);
 - :mod:`.claims` -- which of the paper's claims hold, computed from the records;
-- :mod:`.html` -- ``index.html``, self-contained;
-- :mod:`.markdown` -- the older one-table-per-mesh Markdown of a result document.
+- :mod:`.html` -- ``index.html``, self-contained.
 
 :func:`write_report` writes them all. What each file shows: docs/reports.md.
 """
