@@ -64,10 +64,22 @@ def test_paper_constants_match_the_paper_tables():
     assert set(datasets.PAPER_MODELNET_CLASSES) == {r["model"] for r in rows if r["dataset"] == "modelnet"}
 
 
-def test_paper_shrec_without_folder_lists_all_missing(monkeypatch):
+def test_paper_suites_without_folder_are_the_standins_and_say_so(monkeypatch):
     monkeypatch.delenv("REMESHBENCH_SHREC", raising=False)
-    meshes, failures = datasets.suite("paper-shrec").load()
-    assert meshes == [] and len(failures) == 10 and "REMESHBENCH_SHREC" in failures[0].reason
+    monkeypatch.delenv("REMESHBENCH_MODELNET", raising=False)
+    for paper, standin, env in (("paper-shrec", "shrec-standin", "REMESHBENCH_SHREC"),
+                                ("paper-modelnet", "modelnet-standin", "REMESHBENCH_MODELNET")):
+        s, ref = datasets.suite(paper), datasets.suite(standin)
+        assert s.name == paper and s.standin_for == ref.standin_for and s.standin_for
+        assert env in s.note and standin in s.note and "not comparable" in s.note
+        assert s.ids() + [m.id for m in s.missing] == ref.ids() + [m.id for m in ref.missing]
+        assert len(s) == (10 if paper == "paper-shrec" else 8)
+        assert s.info()["note"] == s.note
+
+
+def test_paper_shrec_with_a_missing_folder_lists_all_missing(tmp_path):
+    s = datasets.suite("paper-shrec", root=tmp_path / "nope")  # asked for: no silent fallback
+    assert s.entries == [] and len(s.missing) == 10 and s.standin_for is None
 
 
 def test_paper_shrec_resolves_names(tmp_path):

@@ -21,7 +21,8 @@ BUILTIN = [e.id for e in datasets.suite("builtin").entries]
 
 @pytest.mark.parametrize("mesh_id", BUILTIN)
 def test_builtin_mesh_loads_with_stated_topology(mesh_id):
-    entry = datasets.get(mesh_id)
+    """The stated topology is that of the strict load (repair=False: cleaning only)."""
+    entry = datasets.get(mesh_id, repair=False)
     if not entry.available:
         pytest.skip(entry.unavailable)  # a packaged source whose pip package is absent
     mesh = entry.load()
@@ -43,7 +44,7 @@ def test_builtin_mixes_kinds():
 
 
 def test_quick_suite_is_small():
-    meshes, failures = datasets.suite("quick").load()
+    meshes, failures = datasets.suite("quick", repair=False).load()
     assert not [f for f in failures if f.error != "DatasetUnavailableError"]
     assert len(meshes) >= 5
     for m in meshes:

@@ -254,7 +254,8 @@ def debian_entries(name: str, cache=None) -> list:
                 id=mesh_id, source=name, license=spec["license"],
                 reader=_verified_reader(base / rel, meta["sha256"], mesh_id),
                 description=f"{rel} from {manifest['package']} {manifest['version']}",
-                tags=("debian",),
+                tags=("debian",), expected_sha256=meta["sha256"], path=str(base / rel),
+                checksum_origin="the install manifest",
             )  # fmt: skip
         )
     return entries

@@ -28,6 +28,7 @@ __all__ = [
     "file_sha256",
     "array_sha256",
     "DatasetUnavailableError",
+    "cache_options",
 ]
 
 
@@ -57,6 +58,13 @@ def array_sha256(vertices, faces) -> str:
     h.update(V.tobytes())
     h.update(F.tobytes())
     return h.hexdigest()
+
+
+def cache_options(clean_options=None, repair_options=None) -> dict:
+    """The preparation options that key the prepared-mesh cache (defaults filled in)."""
+    from .prepare import DEFAULT_REPAIR_OPTIONS
+
+    return {"clean": dict(clean_options or {}), "repair": {**DEFAULT_REPAIR_OPTIONS, **(repair_options or {})}}
 
 
 @dataclass
@@ -93,6 +101,10 @@ class LoadedMesh:
     path : str or None
     notes : list of str
         What the reader did (polygons triangulated, ...) and checksum verification.
+    preparation : dict
+        The preparation stage's record (:func:`~remeshbench.datasets.prepare.prepare`): whether
+        it repaired, what it did with counts, ``sha256_before`` / ``sha256_after``,
+        ``topology_after``, and ``cache`` ("hit", "stored", "off").
     """
 
     id: str
@@ -107,6 +119,7 @@ class LoadedMesh:
     raw_topology: dict
     path: Optional[str] = None
     notes: list = field(default_factory=list)
+    preparation: dict = field(default_factory=dict)
 
     def info(self) -> dict:
         """JSON-serialisable description (no arrays)."""
@@ -121,6 +134,7 @@ class LoadedMesh:
             "topology": self.topology,
             "raw_topology": self.raw_topology,
             "notes": list(self.notes),
+            "preparation": self.preparation,
         }
 
 
@@ -150,6 +164,15 @@ class MeshEntry:
         E.g. ``"scan"``, ``"organic"``, ``"cad"``, ``"open"``, ``"dirty"``.
     unavailable : str or None
         Set when it is known up front that the entry cannot load (the reason).
+    path : str or None
+        The file the reader reads, when known without reading (lets :meth:`load` find a cached
+        prepared mesh by the file's checksum without parsing the file).
+    repair : bool
+        Default of :meth:`load`'s ``repair`` (``suite(..., repair=)`` / ``get(..., repair=)``).
+    card : str
+        Why this mesh is in its suite (stand-in suites: what property of the paper's set it covers).
+    checksum_origin : str
+        Where ``expected_sha256`` comes from, for the notes ("the install manifest" for Debian data).
     """
 
     id: str
@@ -161,18 +184,32 @@ class MeshEntry:
     expected: dict = field(default_factory=dict)
     tags: tuple = ()
     unavailable: Optional[str] = None
+    path: Optional[str] = None
+    repair: bool = True
+    card: str = ""
+    checksum_origin: str = "the recorded checksum"
 
     @property
     def available(self) -> bool:
         return self.unavailable is None
 
-    def load(self, *, do_clean: bool = True, **clean_options) -> LoadedMesh:
-        """Read, verify, clean and summarise.
+    def load(self, *, do_clean: bool = True, repair=None, cache: bool = True, repair_options=None,
+             **clean_options) -> LoadedMesh:
+        """Read, verify and prepare (clean, then repair unless ``repair=False``), and summarise.
 
         Parameters
         ----------
         do_clean : bool
-            False keeps the arrays exactly as read (the report then says nothing changed).
+            False keeps the arrays exactly as read (no cleaning, no repair).
+        repair : bool, optional
+            The preparation's repair step (:func:`~remeshbench.datasets.prepare.repair`); default
+            ``self.repair`` (True unless the suite or ``get`` said otherwise). False is today's
+            strict behaviour: cleaning only, a non-manifold mesh stays non-manifold.
+        cache : bool
+            Use the prepared-mesh cache (:mod:`~remeshbench.datasets.prepared_cache`) when
+            repairing: the second load of a file is a checksum plus an ``.npz`` read.
+        repair_options : dict, optional
+            Keyword arguments of :func:`~remeshbench.datasets.prepare.repair`.
         **clean_options
             Passed to :func:`~remeshbench.datasets.clean` (``merge_tolerance``, ``drop_zero_area``).
 
@@ -180,43 +217,96 @@ class MeshEntry:
         ------
         DatasetUnavailableError, MeshFileError, ChecksumError
         """
+        from . import prepared_cache
+        from .prepare import prepare
+
         if self.unavailable is not None:
             raise DatasetUnavailableError(f"{self.id}: unavailable: {self.unavailable}")
+        repair = (self.repair if repair is None else bool(repair)) and do_clean
+        options = cache_options(clean_options, repair_options)
+        use_cache = repair and cache and prepared_cache.enabled()
+        if use_cache and self.expected_sha256 and self.path and Path(self.path).is_file():
+            # the bytes' checksum is known: when the file still has it, the cache needs no parsing
+            # (a changed file goes on to the reader, which raises its own precise error)
+            if file_sha256(self.path) == self.expected_sha256:
+                hit = prepared_cache.read(prepared_cache.cache_key(self.expected_sha256, options))
+                if hit is not None:
+                    notes = [n for n in hit[3]["notes"] if not n.startswith("SHA-256 verified")]
+                    return self._from_cache(hit, self.path, notes + [f"SHA-256 verified against {self.checksum_origin}"])
         raw = self.reader()
         notes = list(raw.notes)
         if self.expected_sha256 is not None:
-            if raw.sha256_bytes != self.expected_sha256:
-                raise ChecksumError(
-                    f"{self.id}: {raw.path or 'generated arrays'}: SHA-256 {raw.sha256_bytes} "
-                    f"differs from the recorded {self.expected_sha256}"
-                )
-            notes.append("SHA-256 verified against the recorded checksum")
+            self._check_sha(raw.sha256_bytes, raw.path)
+            if f"SHA-256 verified against {self.checksum_origin}" not in notes:
+                notes.append(f"SHA-256 verified against {self.checksum_origin}")
+        key = prepared_cache.cache_key(raw.sha256_bytes, options) if use_cache else None
+        if key is not None:
+            hit = prepared_cache.read(key)
+            if hit is not None:
+                return self._from_cache(hit, raw.path, notes)
         raw_topo = summary(raw.vertices, raw.faces)
         if do_clean:
-            V, F, report = clean(raw.vertices, raw.faces, **clean_options)
+            V, F, report, prep = prepare(raw.vertices, raw.faces, repair_mesh=repair,
+                                         repair_options=repair_options, clean_options=clean_options,
+                                         raw_topology=raw_topo)  # fmt: skip
+            topo = prep["topology_after"]
         else:
             V, F = raw.vertices, raw.faces
             report = CleanReport(
                 vertices_in=len(V), faces_in=len(F), vertices_out=len(V), faces_out=len(F),
                 vertex_map=np.arange(len(V)),
             )  # fmt: skip
-        topo = raw_topo if not report.changed else summary(V, F)
+            topo = raw_topo
+            sha = array_sha256(V, F)
+            prep = {"repair": False, "summary": "arrays as read (do_clean=False)", "steps": None,
+                    "sha256_before": sha, "sha256_after": sha, "topology_after": topo}  # fmt: skip
         if topo["faces"] == 0:
             raise MeshFileError(raw.path or self.id, "no faces left after cleaning")
-        return LoadedMesh(
+        prep["cache"] = "off"
+        mesh = LoadedMesh(
             id=self.id,
             source=self.source,
             license=self.license,
             vertices=V,
             faces=F,
             sha256_bytes=raw.sha256_bytes,
-            sha256_arrays=array_sha256(V, F),
+            sha256_arrays=prep["sha256_after"],
             cleaning=report,
             topology=topo,
             raw_topology=raw_topo,
             path=raw.path,
             notes=notes,
+            preparation=prep,
         )
+        if key is not None:
+            prep["cache"] = "stored"
+            meta = {"sha256_bytes": raw.sha256_bytes, "cleaning": report.to_dict(), "raw_topology": raw_topo,
+                    "topology": topo, "notes": notes, "preparation": prep}  # fmt: skip
+            if not prepared_cache.write(key, V, F, report.vertex_map, meta):
+                prep["cache"] = "off (cache not writable)"
+        return mesh
+
+    def _check_sha(self, actual: str, path) -> None:
+        if actual != self.expected_sha256:
+            raise ChecksumError(
+                f"{self.id}: {path or 'generated arrays'}: SHA-256 {actual} "
+                f"differs from the recorded {self.expected_sha256}"
+            )
+
+    def _from_cache(self, hit, path, notes) -> LoadedMesh:
+        """A LoadedMesh from a cache hit; ``notes``: this entry's own (the cache is keyed by bytes,
+        so the stored ones may come from another entry with the same file)."""
+        V, F, vmap, meta = hit
+        c = {k: v for k, v in meta["cleaning"].items() if k != "changed"}
+        prep = {**meta["preparation"], "cache": "hit"}
+        return LoadedMesh(
+            id=self.id, source=self.source, license=self.license, vertices=V, faces=F,
+            sha256_bytes=meta["sha256_bytes"], sha256_arrays=prep["sha256_after"],
+            cleaning=CleanReport(**c, vertex_map=vmap), topology=meta["topology"],
+            raw_topology=meta["raw_topology"], path=str(path) if path else None,
+            notes=list(notes) + ["prepared mesh read from the cache (same bytes checksum and options)"],
+            preparation=prep,
+        )  # fmt: skip
 
     def info(self) -> dict:
         return {
@@ -229,6 +319,8 @@ class MeshEntry:
             "unavailable": self.unavailable,
             "expected": {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.expected.items()},
             "expected_sha256": self.expected_sha256,
+            "repair": self.repair,
+            "card": self.card,
         }
 
 
@@ -246,12 +338,31 @@ class SuiteFailure:
 
 @dataclass
 class Suite:
-    """A named list of entries, plus members that could not even be resolved (``missing``)."""
+    """A named list of entries, plus members that could not even be resolved (``missing``).
+
+    Attributes
+    ----------
+    repair : bool
+        Whether :meth:`load` repairs (the preparation stage); ``suite(name, repair=False)`` keeps
+        the strict behaviour.
+    standin_for : str or None
+        Set when the members stand in for a data set that is not here (``paper-shrec`` without a
+        SHREC folder: ``"SHREC (paper Tables 1-2)"``); None when they are the real thing.
+    note : str
+        One sentence saying what the suite really holds, for reports to print with every table
+        (e.g. that ``paper-shrec`` ran on the offline stand-ins, not the paper's models).
+    excluded : list of (id, reason)
+        Candidates left out by the suite's rules (``real``: outside the vertex range, duplicates).
+    """
 
     name: str
     description: str
     entries: list
     missing: list = field(default_factory=list)  # SuiteFailure for members not found at all
+    repair: bool = True
+    standin_for: Optional[str] = None
+    note: str = ""
+    excluded: list = field(default_factory=list)
 
     def __len__(self):
         return len(self.entries) + len(self.missing)
@@ -269,6 +380,7 @@ class Suite:
             Members missing from the source (e.g. a paper model absent from the user's SHREC
             folder), unavailable, unreadable or failing their checksum, each with its reason.
         """
+        load_options.setdefault("repair", self.repair)
         meshes, failures = [], list(self.missing)
         for entry in self.entries:
             try:
@@ -281,8 +393,12 @@ class Suite:
         return {
             "name": self.name,
             "description": self.description,
+            "repair": self.repair,
+            "standin_for": self.standin_for,
+            "note": self.note,
             "entries": [e.info() for e in self.entries],
             "missing": [m.info() for m in self.missing],
+            "excluded": [{"id": i, "reason": r} for i, r in self.excluded],
         }
 
 

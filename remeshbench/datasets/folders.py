@@ -58,7 +58,7 @@ def file_entry(path, *, source="folder", mesh_id=None, description="") -> MeshEn
     path = Path(path)
     return MeshEntry(
         id=mesh_id or f"file:{path}", source=source, license=LICENSES.get(source, LICENSES["folder"]),
-        reader=file_reader(path), description=description or str(path), tags=(source,),
+        reader=file_reader(path), description=description or str(path), tags=(source,), path=str(path),
     )  # fmt: skip
 
 

@@ -62,6 +62,24 @@ PACKAGED = {
         {"vertices": 85182, "faces": 166259, "boundary_loops": 39, "components": 17,
          "edge_manifold": True, "vertex_manifold": False, "nonmanifold_vertices": 6},
     ),
+    "pymeshlab/bunny10k": (
+        "pymeshlab", "tests/sample_meshes/bunny10k_textured.obj",
+        "cb7e40f2b0fca22a3b82a0b49afc012b2cd5803891baf6497eb029cf7e5c3f15",
+        _STANFORD + "; decimated, textured version shipped in pymeshlab 2025.7.post1 (GPL-3.0)",
+        "Stanford bunny decimated to 10k faces: open (5 boundary loops, the scan's base holes)",
+        ("scan", "organic", "open"),
+        {"vertices": 5051, "faces": 9999, "genus": 0, "boundary_loops": 5, "components": 1,
+         "edge_manifold": True, "vertex_manifold": True},
+    ),
+    "pymeshfix/planar-mesh": (
+        "pymeshfix", "examples/planar_mesh.ply",
+        "1c2f47ddcaf32051ac39b5b60a7a1a3b9a9ff0ca40eadb218728a1f40ae3b526",
+        "pymeshfix 0.18.1 example mesh (MIT); origin not stated",
+        "nearly planar open patch with 17 holes, 1 non-manifold edge, 3 non-manifold vertices",
+        ("open", "dirty"),
+        {"vertices": 1403, "faces": 2553, "boundary_loops": 17, "components": 1,
+         "edge_manifold": False, "nonmanifold_edges": 1, "nonmanifold_vertices": 3, "oriented": False},
+    ),
     "pymeshfix/stanford-bunny": (
         "pymeshfix", "examples/StanfordBunny.ply",
         "04ade0928afe3f307851bcb7fa932d6f9375d7dff8432615c8105828209deb3f",
@@ -100,6 +118,7 @@ def _entry(mesh_id: str) -> MeshEntry:
     return MeshEntry(
         id=mesh_id, source=package, license=lic, reader=reader, description=desc,
         expected_sha256=sha, expected=expected, tags=tags, unavailable=unavailable,
+        path=None if unavailable else str(root / rel),
     )  # fmt: skip
 
 

@@ -6,7 +6,10 @@ Suites (see docs/datasets.md for the data cards):
   organic, CAD-like and open meshes, 5k-100k vertices.
 - ``quick``: a handful of 1.5k-5k-vertex meshes for CI.
 - ``scaling``: one shape (torus knot) at 5k, 10k, 50k, 100k and 1M vertices (Table 5, Figure 16).
-- ``paper-shrec`` / ``paper-modelnet``: the paper's models, resolved in the user's folders.
+- ``paper-shrec`` / ``paper-modelnet``: the paper's models, resolved in the user's folders; without
+  a folder, the stand-ins (``suite.standin_for`` and ``suite.note`` say so).
+- ``shrec-standin`` / ``modelnet-standin``: real offline meshes standing in for the paper's sets.
+- ``real``: every real mesh installed, prepared, 1k-200k vertices (a remesher's release sweep).
 - ``cgal`` / ``glmark2``: everything an install of that Debian source holds.
 - ``shrec`` / ``modelnet`` / ``thingi10k`` / ``folder``: a whole user collection (``root=``).
 """
@@ -15,16 +18,18 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..errors import InvalidInputError
-from . import debian, folders
-from .entries import MeshEntry, Suite, SuiteFailure
+from ..errors import InvalidInputError, MeshFileError, RemeshError
+from . import debian, folders, prepared_cache
+from .entries import MeshEntry, Suite, SuiteFailure, cache_options
 from .packaged import PACKAGED, packaged_entries
 from .procedural_source import parse_procedural_id, procedural_entry
+from .standins import MODELNET_STANDINS, SHREC_STANDINS
 
 __all__ = [
     "PAPER_SHREC_MODELS",
     "PAPER_MODELNET_CLASSES",
     "SCALING_SIZES",
+    "REAL_VERTEX_RANGE",
     "SUITES",
     "suite",
     "list_suites",
@@ -42,6 +47,7 @@ PAPER_SHREC_MODELS = (
 PAPER_MODELNET_CLASSES = ("airplane", "bathtub", "bed", "bottle", "bowl", "car", "person", "sofa")
 
 SCALING_SIZES = (5_000, 10_000, 50_000, 100_000, 1_000_000)  # Table 5's inputs and Figure 16's x
+REAL_VERTEX_RANGE = (1_000, 200_000)  # the ``real`` suite: prepared vertex count, both ends included
 
 # (generator, vertices) of the procedural members; seed 0 throughout.
 _BUILTIN_PROCEDURAL = (
@@ -57,8 +63,16 @@ SUITES = {
     "a face range scan, and procedural organic, high-genus, open and CAD-like meshes (5k-100k vertices)",
     "quick": "small meshes for CI (1.5k-5k vertices): closed, genus 1, sharp CAD, open",
     "scaling": "torus knot at 5k, 10k, 50k, 100k, 1M vertices (Table 5, Figure 16)",
-    "paper-shrec": "the paper's 10 SHREC models (Tables 1-2), from the folder in REMESHBENCH_SHREC or root=",
-    "paper-modelnet": "one model per paper ModelNet class (Tables 3-4), from REMESHBENCH_MODELNET or root=",
+    "paper-shrec": "the paper's 10 SHREC models (Tables 1-2), from the folder in REMESHBENCH_SHREC or "
+    "root=; without one, the shrec-standin meshes (and the suite says so)",
+    "paper-modelnet": "one model per paper ModelNet class (Tables 3-4), from REMESHBENCH_MODELNET or "
+    "root=; without one, the modelnet-standin meshes (and the suite says so)",
+    "shrec-standin": "10 real organic meshes (scans and sculpts; genus 0-3; closed and open) standing "
+    "in for the paper's SHREC models (after `remeshbench datasets install all`)",
+    "modelnet-standin": "8 real man-made meshes (CAD parts: sharp creases, thin parts, genus up to 133) "
+    "standing in for the paper's ModelNet classes (after `remeshbench datasets install all`)",
+    "real": "every real mesh installed (Debian CGAL + glmark2 data, pymeshlab/pymeshfix samples), "
+    "prepared, 1k-200k vertices, duplicates removed",
     "cgal": "all meshes of Debian's libcgal-demo (after `remeshbench datasets install cgal`)",
     "glmark2": "glmark2-data's bunny (after `remeshbench datasets install glmark2`)",
     "shrec": "every mesh of a SHREC folder (root= or REMESHBENCH_SHREC)",
@@ -73,11 +87,15 @@ def list_suites() -> dict:
     return dict(SUITES)
 
 
-def suite(name: str, *, root=None, seed: int = 0, **options) -> Suite:
+def suite(name: str, *, root=None, seed: int = 0, repair: bool = True, **options) -> Suite:
     """The suite ``name`` (see :data:`SUITES`).
 
     Parameters
     ----------
+    repair : bool
+        True (default): every member goes through the preparation stage's repair when loaded
+        (:func:`~remeshbench.datasets.prepare.repair`, recorded under ``"preparation"``). False:
+        today's strict behaviour, cleaning only (a non-manifold file stays non-manifold).
     root : path, optional
         The user's folder for ``paper-*``, ``shrec``, ``modelnet``, ``thingi10k``, ``folder``
         (defaults to the environment variables of :mod:`~remeshbench.datasets.folders`).
@@ -86,10 +104,19 @@ def suite(name: str, *, root=None, seed: int = 0, **options) -> Suite:
     **options
         ``paper-modelnet``: ``split`` ("test"), ``instances`` ({class: file stem}); ``paper-shrec``:
         ``instances`` ({model: path relative to root}); ``modelnet``:
-        ``classes``, ``splits``; ``scaling``: ``sizes``; ``cgal``/``glmark2``: ``cache``.
+        ``classes``, ``splits``; ``scaling``: ``sizes``; ``cgal``/``glmark2``/``real``/stand-ins:
+        ``cache`` (the Debian install cache); ``real``: ``vertex_range`` ((lo, hi)).
     """
     if name not in SUITES:
         raise InvalidInputError(f"unknown suite {name!r} (known: {', '.join(SUITES)})")
+    s = _build(name, root, seed, bool(repair), options)
+    s.repair = bool(repair)
+    for e in s.entries:
+        e.repair = bool(repair)
+    return s
+
+
+def _build(name, root, seed, repair, options) -> Suite:
     desc = SUITES[name]
     if name == "builtin":
         entries = [_packaged(i) for i in _BUILTIN_PACKAGED]
@@ -106,9 +133,19 @@ def suite(name: str, *, root=None, seed: int = 0, **options) -> Suite:
         entries = debian.debian_entries(name, options.get("cache"))
         missing = [] if entries else [SuiteFailure(name, debian.not_installed_reason(name), "NotInstalled")]
         return Suite(name, desc, entries, missing)
+    if name in ("shrec-standin", "modelnet-standin"):
+        return _standin_suite(name, options.get("cache"))
+    if name == "real":
+        return _real_suite(options.get("cache"), repair, options.get("vertex_range", REAL_VERTEX_RANGE))
     if name == "paper-shrec":
+        if folders.collection_root("shrec", root) is None:
+            return _standin_for("paper-shrec", "shrec-standin", "SHREC (paper Tables 1-2)",
+                                "REMESHBENCH_SHREC", options.get("cache"))  # fmt: skip
         return _paper_shrec(root, options.get("instances") or {})
     if name == "paper-modelnet":
+        if folders.collection_root("modelnet", root) is None:
+            return _standin_for("paper-modelnet", "modelnet-standin", "ModelNet (paper Tables 3-4)",
+                                "REMESHBENCH_MODELNET", options.get("cache"))  # fmt: skip
         return _paper_modelnet(root, options.get("split", "test"), options.get("instances") or {})
     if name == "shrec":
         return Suite(name, desc, folders.shrec_entries(root))
@@ -120,6 +157,87 @@ def suite(name: str, *, root=None, seed: int = 0, **options) -> Suite:
     if root is None:
         raise InvalidInputError("suite 'folder' needs root= (a directory or a glob)")
     return Suite(name, desc, folders.folder_entries(root))
+
+
+def _standin_suite(name, cache) -> Suite:
+    """The members of a stand-in suite, each with its card; absent ones listed as missing."""
+    cards = SHREC_STANDINS if name == "shrec-standin" else MODELNET_STANDINS
+    entries, missing = [], []
+    for mesh_id, card in cards.items():
+        try:
+            e = get(mesh_id, cache=cache)
+        except InvalidInputError as err:  # the installed source lacks the file (other version)
+            missing.append(SuiteFailure(mesh_id, str(err), "MissingModel"))
+            continue
+        if not e.available:
+            missing.append(SuiteFailure(mesh_id, f"{e.unavailable} (or `remeshbench datasets install all`)",
+                                        "NotInstalled"))  # fmt: skip
+            continue
+        e.card = card
+        e.description = f"{e.description}; stand-in: {card}"
+        entries.append(e)
+    kind = "SHREC (paper Tables 1-2)" if name == "shrec-standin" else "ModelNet (paper Tables 3-4)"
+    note = (f"{name}: real offline meshes standing in for the paper's {kind} models; not the paper's "
+            "models, so values are not comparable one-to-one with the paper's")  # fmt: skip
+    return Suite(name, SUITES[name], entries, missing, standin_for=kind, note=note)
+
+
+def _standin_for(paper_name, standin_name, kind, env, cache) -> Suite:
+    s = _standin_suite(standin_name, cache)
+    s.name = paper_name
+    s.description = SUITES[paper_name]
+    s.note = (f"{paper_name}: no {kind.split(' ')[0]} folder ({env} unset, no root=): ran on the "
+              f"{len(s.entries)} {standin_name} meshes, real offline stand-ins for the paper's {kind} "
+              "models; values are not comparable one-to-one with the paper's")  # fmt: skip
+    return s
+
+
+def _real_suite(cache, repair: bool, vertex_range) -> Suite:
+    """Every real mesh installed, prepared, with ``vertex_range[0] <= vertices <= vertex_range[1]``.
+
+    Candidates: the pip packages' samples, then glmark2, then CGAL (that order decides which id a
+    duplicate keeps; duplicates = the same bytes, e.g. pymeshlab's and CGAL's cow). The size is the
+    prepared mesh's vertex count: read from the prepared-mesh cache when there, else the candidate
+    is loaded (and so cached) now, which makes the first call slow (~1 min) and later ones quick.
+    """
+    lo, hi = vertex_range
+    candidates = [e for e in packaged_entries() if e.available]
+    not_installed = []
+    for src in ("glmark2", "cgal"):
+        got = debian.debian_entries(src, cache)
+        candidates += got
+        if not got:
+            not_installed.append(SuiteFailure(src, debian.not_installed_reason(src) + " (or `all`)", "NotInstalled"))
+    entries, missing, excluded, seen = [], list(not_installed), [], {}
+    for e in candidates:
+        e.repair = repair
+        if e.expected_sha256 in seen:
+            excluded.append((e.id, f"same file as {seen[e.expected_sha256]}"))
+            continue
+        seen[e.expected_sha256] = e.id
+        try:
+            n = _prepared_vertices(e, repair)
+        except MeshFileError as err:  # e.g. CGAL's b9.ply, a point cloud: not a surface mesh
+            excluded.append((e.id, f"not a surface mesh: {err.problem}"))
+            continue
+        except (RemeshError, OSError) as err:
+            missing.append(SuiteFailure(e.id, str(err), type(err).__name__))
+            continue
+        if lo <= n <= hi:
+            entries.append(e)
+        else:
+            excluded.append((e.id, f"{n} vertices, outside [{lo}, {hi}]"))
+    note = f"real: {len(entries)} real meshes ({'prepared' if repair else 'strict, not repaired'}), {lo}-{hi} vertices"
+    return Suite("real", SUITES["real"], entries, missing, note=note, excluded=excluded)
+
+
+def _prepared_vertices(entry: MeshEntry, repair: bool) -> int:
+    """Vertex count of the entry as its methods get it (from the prepared-mesh cache if there)."""
+    if repair and entry.expected_sha256 and prepared_cache.enabled():
+        meta = prepared_cache.read_meta(prepared_cache.cache_key(entry.expected_sha256, cache_options()))
+        if meta is not None:
+            return int(meta["topology"]["vertices"])
+    return int(entry.load(repair=repair).topology["vertices"])
 
 
 def _packaged(mesh_id):
@@ -189,8 +307,8 @@ def _paper_modelnet(root, split: str, instances: dict) -> Suite:
     return Suite("paper-modelnet", desc, entries, missing)
 
 
-def get(mesh_id: str, *, root=None, cache=None) -> MeshEntry:
-    """The entry of a mesh id.
+def get(mesh_id: str, *, root=None, cache=None, repair: bool = True) -> MeshEntry:
+    """The entry of a mesh id; ``repair`` is its :meth:`~MeshEntry.load` default (see :func:`suite`).
 
     Ids: ``pymeshlab/<name>``, ``pymeshfix/<name>``, ``procedural/<gen>-n<N>[-s<seed>]``,
     ``cgal/<name>``, ``glmark2/bunny``, ``shrec/<stem>``, ``modelnet/<class>/<split>/<name>``,
@@ -199,6 +317,12 @@ def get(mesh_id: str, *, root=None, cache=None) -> MeshEntry:
     An entry whose source is absent (package not installed, source not installed) is returned with
     ``unavailable`` set; an id that cannot exist raises InvalidInputError.
     """
+    e = _get(mesh_id, root, cache)
+    e.repair = bool(repair)
+    return e
+
+
+def _get(mesh_id: str, root, cache) -> MeshEntry:
     if mesh_id in PACKAGED:
         return _packaged(mesh_id)
     if mesh_id.startswith("procedural/"):
