@@ -1,6 +1,7 @@
 """csf on every member of the ``real`` suite, each run isolated; a per-mesh table of the outcome.
 
-    nice python benchmarks/bench_real_suite.py [--method csf] [--limit N] [--timeout S] [--no-repair]
+    nice python benchmarks/bench_real_suite.py [--suite real] [--method csf] [--limit N] [--timeout S]
+                                               [--no-repair]
 
 Each prepared mesh is remeshed in a child process (remeshbench.bench.isolation.run_isolated) with a
 target of min(10k, n/2) vertices and judged by remeshbench.metrics.validity: valid = edge- and
@@ -30,6 +31,7 @@ def valid(m: dict) -> tuple[bool, str]:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--method", default="csf")
+    ap.add_argument("--suite", default="real", help="any suite (default real)")
     ap.add_argument("--limit", type=int)
     ap.add_argument("--timeout", type=float, default=300.0)
     ap.add_argument("--no-repair", action="store_true", help="strict loading (no preparation repair)")
@@ -40,12 +42,12 @@ def main(argv=None) -> int:
     from remeshbench.metrics.validity import validity
 
     t0 = time.perf_counter()
-    suite = datasets.suite("real", repair=not args.no_repair)
+    suite = datasets.suite(args.suite, repair=not args.no_repair)
     meshes, failures = suite.load()
     prep_s = time.perf_counter() - t0
     if args.limit:
         meshes = meshes[: args.limit]
-    print(f"suite real: {len(meshes)} meshes prepared in {prep_s:.1f} s; {len(failures)} not loaded, "
+    print(f"suite {args.suite}: {len(meshes)} meshes prepared in {prep_s:.1f} s; {len(failures)} not loaded, "
           f"{len(suite.excluded)} excluded ({suite.note})\n")  # fmt: skip
     for f in failures:
         print(f"not loaded: {f.id}: {f.reason}")

@@ -4,7 +4,9 @@ Sources: real meshes shipped in pip packages (:mod:`.packaged`), seeded procedur
 size (:mod:`.procedural_source` over :mod:`.procedural`), Debian data installed on request into a
 cache (:mod:`.debian`), and the user's own folders -- SHREC, ModelNet, Thingi10K, any folder or glob
 (:mod:`.folders`). Suites (:mod:`.suites`) group them: ``builtin``, ``quick``, ``scaling``,
-``paper-shrec``, ``paper-modelnet``, ...
+``paper-shrec``, ``paper-modelnet``, ``shrec-standin``, ``modelnet-standin`` (:mod:`.standins`),
+``real``, ... Every loaded mesh goes through the preparation stage (:mod:`.prepare`: cleaning, then
+repair unless ``repair=False``), cached by checksum (:mod:`.prepared_cache`).
 
 >>> from remeshbench import datasets
 >>> meshes, failures = datasets.suite("quick").load()     # doctest: +SKIP
@@ -26,11 +28,13 @@ from .entries import (
     array_sha256,
     file_sha256,
 )
+from .prepare import DEFAULT_REPAIR_OPTIONS, RepairReport, prepare, repair
 from .folders import folder_entries, modelnet_entries, shrec_entries, thingi10k_entries
 from .procedural_source import PROCEDURAL_SHAPES, procedural_entry
 from .suites import (
     PAPER_MODELNET_CLASSES,
     PAPER_SHREC_MODELS,
+    REAL_VERTEX_RANGE,
     SCALING_SIZES,
     get,
     list_entries,

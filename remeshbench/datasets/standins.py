@@ -14,8 +14,8 @@ __all__ = ["SHREC_STANDINS", "MODELNET_STANDINS"]
 
 # id -> card. Topology measured after preparation (docs/datasets.md, "Stand-in suites").
 SHREC_STANDINS = {
-    "cgal/refined_elephant": "elephant, closed, genus 3, 44k vertices: the paper's SHREC 'elephant' "
-    "model itself is one of the ten, and genus > 0 organic shapes are part of SHREC",
+    "cgal/refined_elephant": "elephant, closed, genus 3, 44k vertices: stands in for the paper's "
+    "'elephant' (the same animal, not the SHREC file), and for SHREC's organic shapes of genus > 0",
     "cgal/triceratops": "dinosaur, closed, genus 0, 2.8k vertices: stands in for 'tyrannosaurus' "
     "(a sculpted reptile with horns and a tail, i.e. thin protrusions)",
     "cgal/man": "human figure, closed, genus 0, 17k vertices: stands in for 'centaur' (a sculpted "
