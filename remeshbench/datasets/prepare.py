@@ -41,6 +41,10 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import breadth_first_order, connected_components
 
+from .topology import edge_ids as _edge_ids
+from .topology import fan_labels, glued_pairs as _glued_pairs
+from .topology import halfedges as _halfedges
+
 __all__ = ["RepairReport", "repair", "PREPARE_VERSION", "DEFAULT_REPAIR_OPTIONS"]
 
 # Bump when the output of ``repair`` changes for some input: it is part of the prepared-mesh cache
@@ -94,49 +98,6 @@ class RepairReport:
             if self.components_dropped else "",
         ]  # fmt: skip
         return ", ".join(p for p in parts if p)
-
-
-def _halfedges(F):
-    """Start and end vertex of every half-edge ``h = 3 f + k`` (``F[f, k] -> F[f, (k+1) % 3]``)."""
-    return F.reshape(-1), F[:, [1, 2, 0]].reshape(-1)
-
-
-def _edge_ids(src, dst):
-    """Undirected edge id of every half-edge (3m,) and the number of half-edges of each edge."""
-    lo, hi = np.minimum(src, dst), np.maximum(src, dst)
-    base = int(hi.max(initial=0)) + 1
-    _, inv, counts = np.unique(lo * base + hi, return_inverse=True, return_counts=True)
-    return inv.reshape(-1), counts
-
-
-def _glued_pairs(eid, glue):
-    """Pairs of half-edges (h1, h2) of edges that have exactly two half-edges, both gluable."""
-    order = np.argsort(eid, kind="stable")
-    e = eid[order]
-    same = e[1:] == e[:-1]
-    h1, h2 = order[:-1][same], order[1:][same]
-    ok = glue[h1] & glue[h2]
-    return h1[ok], h2[ok]
-
-
-def fan_labels(F, h1, h2):
-    """Fan (wedge component) label of every corner ``3 f + k`` when half-edge pairs (h1, h2) glue.
-
-    Gluing half-edges h1 (a -> b) and h2 (of the same undirected edge) joins the corners at ``a`` of
-    both faces and the corners at ``b`` of both faces.
-    """
-    m = len(F)
-    src = F.reshape(-1)
-    end_corner = lambda h: (h // 3) * 3 + (h % 3 + 1) % 3  # noqa: E731  corner at the end vertex
-    # the corner of h2's face at h1's start vertex is h2's start corner if h2 runs the same way,
-    # else its end corner
-    same_dir = src[h1] == src[h2]
-    a1, b1 = h1, end_corner(h1)
-    a2 = np.where(same_dir, h2, end_corner(h2))
-    b2 = np.where(same_dir, end_corner(h2), h2)
-    rows, cols = np.concatenate([a1, b1]), np.concatenate([a2, b2])
-    g = coo_matrix((np.ones(len(rows), np.int8), (rows, cols)), shape=(3 * m, 3 * m))
-    return connected_components(g, directed=False)[1]
 
 
 def _split_fans(V, F, labels, offset):

@@ -22,7 +22,7 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
-__all__ = ["summary", "edge_face_counts"]
+__all__ = ["summary", "edge_face_counts", "fan_labels", "halfedges", "edge_ids", "glued_pairs"]
 
 
 def _n_components(n, a, b):
@@ -139,29 +139,55 @@ def summary(vertices: np.ndarray, faces: np.ndarray) -> dict:
     }
 
 
-def _nonmanifold_vertices(F: np.ndarray, n: int, used: np.ndarray) -> int:
-    """Vertices whose incident faces form more than one fan.
+def halfedges(F):
+    """Start and end vertex of every half-edge ``h = 3 f + k`` (``F[f, k] -> F[f, (k+1) % 3]``)."""
+    return F.reshape(-1), F[:, [1, 2, 0]].reshape(-1)
 
-    Nodes are wedges (face, corner); two wedges of the same vertex are joined when their faces share
-    an edge through that vertex. A manifold vertex has exactly one wedge component.
+
+def edge_ids(src, dst):
+    """Undirected edge id of every half-edge (3m,) and the number of half-edges of each edge."""
+    lo, hi = np.minimum(src, dst), np.maximum(src, dst)
+    base = int(hi.max(initial=0)) + 1
+    _, inv, counts = np.unique(lo * base + hi, return_inverse=True, return_counts=True)
+    return inv.reshape(-1), counts
+
+
+def glued_pairs(eid, glue):
+    """Pairs of half-edges (h1, h2) of edges that have exactly two half-edges, both gluable."""
+    order = np.argsort(eid, kind="stable")
+    e = eid[order]
+    same = e[1:] == e[:-1]
+    h1, h2 = order[:-1][same], order[1:][same]
+    ok = glue[h1] & glue[h2]
+    return h1[ok], h2[ok]
+
+
+def fan_labels(F, h1, h2):
+    """Fan (wedge component) label of every corner ``3 f + k`` when half-edge pairs (h1, h2) glue.
+
+    Gluing half-edges h1 (a -> b) and h2 (of the same undirected edge) joins the corners at ``a`` of
+    both faces and the corners at ``b`` of both faces.
     """
     m = len(F)
-    # half-edge h = 3f + k goes from F[f, k] to F[f, (k+1) % 3]; its start wedge is 3f+k, its end
-    # wedge is 3f+(k+1)%3.
     src = F.reshape(-1)
-    dst = F[:, [1, 2, 0]].reshape(-1)
-    w_src = np.arange(3 * m)
-    w_dst = (np.arange(m)[:, None] * 3 + np.array([1, 2, 0])).reshape(-1)
-    lo, hi = np.minimum(src, dst), np.maximum(src, dst)
-    # wedge at lo-vertex and at hi-vertex for each half-edge
-    w_lo = np.where(src <= dst, w_src, w_dst)
-    w_hi = np.where(src <= dst, w_dst, w_src)
-    order = np.lexsort((hi, lo))
-    lo, hi, w_lo, w_hi = lo[order], hi[order], w_lo[order], w_hi[order]
-    same = (lo[1:] == lo[:-1]) & (hi[1:] == hi[:-1])  # consecutive half-edges on one edge
-    a = np.concatenate([w_lo[:-1][same], w_hi[:-1][same]])
-    b = np.concatenate([w_lo[1:][same], w_hi[1:][same]])
-    _, labels = _n_components(3 * m, a, b)
+    end_corner = lambda h: (h // 3) * 3 + (h % 3 + 1) % 3  # noqa: E731  corner at the end vertex
+    # the corner of h2's face at h1's start vertex is h2's start corner if h2 runs the same way,
+    # else its end corner
+    same_dir = src[h1] == src[h2]
+    a1, b1 = h1, end_corner(h1)
+    a2 = np.where(same_dir, h2, end_corner(h2))
+    b2 = np.where(same_dir, end_corner(h2), h2)
+    rows, cols = np.concatenate([a1, b1]), np.concatenate([a2, b2])
+    g = coo_matrix((np.ones(len(rows), np.int8), (rows, cols)), shape=(3 * m, 3 * m))
+    return connected_components(g, directed=False)[1]
+
+
+def _nonmanifold_vertices(F: np.ndarray, n: int, used: np.ndarray) -> int:
+    """Vertices whose incident faces form more than one fan (:func:`fan_labels`, every pair of
+    half-edges of an edge glued, so a non-manifold edge joins all its faces' corners)."""
+    src, dst = halfedges(F)
+    eid, _ = edge_ids(src, dst)
+    labels = fan_labels(F, *glued_pairs(eid, np.ones(len(src), bool)))
     keys, base = _unique_pairs(src, labels)
     fans = np.bincount(keys // base, minlength=n)
     return int(np.count_nonzero(fans[used] > 1))
