@@ -42,14 +42,18 @@ class CleanReport:
     def summary(self) -> str:
         if not self.changed:
             return "unchanged"
-        parts = [
-            f"{self.merged_vertices} duplicate vertices merged" if self.merged_vertices else "",
-            f"{self.degenerate_faces} degenerate faces dropped" if self.degenerate_faces else "",
-            f"{self.duplicate_faces} duplicate faces dropped" if self.duplicate_faces else "",
-            f"{self.zero_area_faces_dropped} zero-area faces dropped" if self.zero_area_faces_dropped else "",
-            f"{self.unreferenced_vertices} unreferenced vertices dropped" if self.unreferenced_vertices else "",
-        ]
-        return ", ".join(p for p in parts if p)
+        return count_phrases(
+            (self.merged_vertices, "{} duplicate vertices merged"),
+            (self.degenerate_faces, "{} degenerate faces dropped"),
+            (self.duplicate_faces, "{} duplicate faces dropped"),
+            (self.zero_area_faces_dropped, "{} zero-area faces dropped"),
+            (self.unreferenced_vertices, "{} unreferenced vertices dropped"),
+        )
+
+
+def count_phrases(*pairs) -> str:
+    """``"3 faces flipped, 2 vertices split"`` from (count, "{} template") pairs; zero counts left out."""
+    return ", ".join(template.format(n) for n, template in pairs if n)
 
 
 def clean(vertices, faces, *, merge_tolerance: float = 0.0, drop_zero_area: bool = False,

@@ -86,18 +86,18 @@ class RepairReport:
     def summary(self) -> str:
         if not self.changed:
             return "nothing to repair"
-        parts = [
-            f"{self.nonmanifold_edges_in} non-manifold edges cut" if self.nonmanifold_edges_in else "",
-            f"{self.nonmanifold_vertices_in} non-manifold vertices" if self.nonmanifold_vertices_in else "",
-            f"{self.vertices_split} vertices split" if self.vertices_split else "",
-            f"{self.faces_removed_nonmanifold} faces removed on non-manifold edges"
-            if self.faces_removed_nonmanifold else "",
-            f"{self.orientation_cuts} edges cut to orient" if self.orientation_cuts else "",
-            f"{self.faces_flipped} faces flipped" if self.faces_flipped else "",
-            f"{self.components_dropped} small components dropped ({self.faces_dropped_small_components} faces)"
-            if self.components_dropped else "",
-        ]  # fmt: skip
-        return ", ".join(p for p in parts if p)
+        from .cleaning import count_phrases
+
+        return count_phrases(
+            (self.nonmanifold_edges_in, "{} non-manifold edges cut"),
+            (self.nonmanifold_vertices_in, "{} non-manifold vertices"),
+            (self.vertices_split, "{} vertices split"),
+            (self.faces_removed_nonmanifold, "{} faces removed on non-manifold edges"),
+            (self.orientation_cuts, "{} edges cut to orient"),
+            (self.faces_flipped, "{} faces flipped"),
+            (self.components_dropped,
+             f"{{}} small components dropped ({self.faces_dropped_small_components} faces)"),
+        )
 
 
 def _split_fans(V, F, labels, offset):
