@@ -1,6 +1,6 @@
 """csf on every member of the ``real`` suite, each run isolated; a per-mesh table of the outcome.
 
-    nice python benchmarks/bench_real_suite.py [--suite real] [--method csf] [--limit N] [--timeout S]
+    nice python benchmarks/bench_real_suite.py [--suite real] [--methods csf,...] [--limit N] [--timeout S]
                                                [--no-repair]
 
 Each prepared mesh is remeshed in a child process (remeshbench.bench.isolation.run_isolated) with a
@@ -30,7 +30,7 @@ def valid(m: dict) -> tuple[bool, str]:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--method", default="csf")
+    ap.add_argument("--methods", default="csf", help="comma-separated registry names (default csf)")
     ap.add_argument("--suite", default="real", help="any suite (default real)")
     ap.add_argument("--limit", type=int)
     ap.add_argument("--timeout", type=float, default=300.0)
@@ -51,29 +51,33 @@ def main(argv=None) -> int:
           f"{len(suite.excluded)} excluded ({suite.note})\n")  # fmt: skip
     for f in failures:
         print(f"not loaded: {f.id}: {f.reason}")
-    print("| mesh | V in | target | status | V out | valid | Euler in/out | s | problem |")
-    print("|---|---:|---:|---|---:|---|---|---:|---|")
-    n_valid, bad = 0, []
+    methods = [m.strip() for m in args.methods.split(",") if m.strip()]
+    print("| mesh | method | V in | target | status | V out | valid | Euler in/out | s | problem |")
+    print("|---|---|---:|---:|---|---:|---|---|---:|---|")
+    n_valid, bad = dict.fromkeys(methods, 0), {m: [] for m in methods}
     for m in meshes:
         n = len(m.vertices)
         target = int(max(4, min(10_000, n // 2)))
-        run = run_isolated(args.method, m.vertices, m.faces, target_vertices=target, timeout=args.timeout)
-        if run.vertices is not None and len(run.faces):
-            v = validity(run.vertices, run.faces, target_vertices=target)
-            ok, why = valid(v)
-            euler = f"{m.topology['euler']}/{v['euler']}"
-            out = len(run.vertices)
-        else:
-            ok, why, euler, out = False, (run.error or "no output").splitlines()[0][:120], "-", "-"
-        n_valid += ok
-        if not ok:
-            bad.append((m.id, run.status, why))
-        print(f"| {m.id} | {n} | {target} | {run.status} | {out} | {'yes' if ok else 'NO'} | {euler} | "
-              f"{run.seconds:.2f} | {why} |", flush=True)  # fmt: skip
-    print(f"\n{args.method}: valid output on {n_valid} of {len(meshes)} meshes")
-    for mesh_id, status, why in bad:
-        print(f"  {mesh_id}: {status}: {why}")
-    return 0 if n_valid == len(meshes) else 1
+        for method in methods:
+            run = run_isolated(method, m.vertices, m.faces, target_vertices=target, timeout=args.timeout)
+            if run.vertices is not None and len(run.faces):
+                v = validity(run.vertices, run.faces, target_vertices=target)
+                ok, why = valid(v)
+                euler = f"{m.topology['euler']}/{v['euler']}"
+                out = len(run.vertices)
+            else:
+                ok, why, euler, out = False, (run.error or "no output").splitlines()[0][:120], "-", "-"
+            n_valid[method] += ok
+            if not ok:
+                bad[method].append((m.id, run.status, why))
+            print(f"| {m.id} | {method} | {n} | {target} | {run.status} | {out} | {'yes' if ok else 'NO'} | "
+                  f"{euler} | {run.seconds:.2f} | {why} |", flush=True)  # fmt: skip
+    print()
+    for method in methods:
+        print(f"{method}: valid output on {n_valid[method]} of {len(meshes)} meshes")
+        for mesh_id, status, why in bad[method]:
+            print(f"  {mesh_id}: {status}: {why}")
+    return 0 if all(n_valid[m] == len(meshes) for m in methods) else 1
 
 
 if __name__ == "__main__":

@@ -239,7 +239,8 @@ class MeshEntry:
             self._check_sha(raw.sha256_bytes, raw.path)
             if f"SHA-256 verified against {self.checksum_origin}" not in notes:
                 notes.append(f"SHA-256 verified against {self.checksum_origin}")
-        key = prepared_cache.cache_key(raw.sha256_bytes, options) if use_cache else None
+        # generated meshes (no file) are not stored: regenerating them is what the cache would save
+        key = prepared_cache.cache_key(raw.sha256_bytes, options) if use_cache and raw.path else None
         if key is not None:
             hit = prepared_cache.read(key)
             if hit is not None:

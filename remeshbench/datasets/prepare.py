@@ -279,13 +279,16 @@ def repair(vertices, faces, *, min_component_faces: int = 20, min_component_frac
                 rep.faces_flipped = int(flip.sum())
                 # corners permuted: half-edge flags no longer line up, but nothing is left to cut
             break
-    # small components (faces sharing a vertex are connected: after the split, an edge or a fan)
+    # small components (faces sharing a vertex are connected: after the split, an edge or a fan);
+    # a mesh of one component has none to drop (a whole mesh is never dropped)
     m, n = len(F), len(V)
-    a = np.repeat(np.arange(m), 3)
-    g = coo_matrix((np.ones(3 * m, np.int8), (a, m + F.reshape(-1))), shape=(m + n, m + n))
-    _, lab = connected_components(g, directed=False)
-    size = np.bincount(lab[:m], minlength=m + n)
-    small = size[lab[:m]] < threshold
+    small = np.zeros(m, bool)
+    if needs_topology or topo["components"] > 1:
+        a = np.repeat(np.arange(m), 3)
+        g = coo_matrix((np.ones(3 * m, np.int8), (a, m + F.reshape(-1))), shape=(m + n, m + n))
+        _, lab = connected_components(g, directed=False)
+        size = np.bincount(lab[:m], minlength=m + n)
+        small = size[lab[:m]] < threshold
     if small.any() and not small.all():  # never drop everything: a tiny mesh stays as it is
         rep.components_dropped = int(len(np.unique(lab[:m][small])))
         rep.faces_dropped_small_components = int(small.sum())
