@@ -246,3 +246,52 @@ def test_real_suite_has_at_least_60_prepared_meshes_in_range():
         assert ok, m.id
     reasons = dict(s.excluded)
     assert "outside" in reasons["cgal/tetrahedron"] and "not a surface mesh" in reasons["cgal/b9"]
+
+
+@pytest.mark.skipif(__import__("shutil").which("dpkg-deb") is None, reason="dpkg-deb not installed")
+def test_real_suite_rules_offline(tmp_path, monkeypatch):
+    """Size range, duplicate files, point clouds, and the second call served without parsing."""
+    import io
+    import tarfile
+
+    from remeshbench.datasets import suites
+    from remeshbench.io import write_mesh
+    from test_datasets_debian import build_deb
+
+    monkeypatch.setenv("REMESHBENCH_CACHE", str(tmp_path / "cache"))
+    monkeypatch.delenv("REMESHBENCH_NO_PREPARED_CACHE", raising=False)
+    monkeypatch.setattr(suites, "packaged_entries", lambda: [])  # only the fake Debian data
+    V, F = sphere(1200, seed=0)
+    V2, F2 = sphere(1500, seed=1)
+    files = {
+        "big.off": write_mesh(tmp_path / "src" / "big.off", V, F).read_bytes(),
+        "big_copy.off": write_mesh(tmp_path / "src" / "big_copy.off", V, F).read_bytes(),
+        "other.ply": write_mesh(tmp_path / "src" / "other.ply", V2, F2).read_bytes(),
+        "tetra.off": write_mesh(tmp_path / "src" / "tetra.off", OCTA_V, OCTA_F).read_bytes(),
+        "cloud.off": b"OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n",
+    }
+    buf = io.BytesIO()
+    with tarfile.open(fileobj=buf, mode="w:gz") as tar:
+        for name, data in files.items():
+            info = tarfile.TarInfo("data/meshes/" + name)
+            info.size = len(data)
+            tar.addfile(info, io.BytesIO(data))
+    deb = build_deb(tmp_path, "libcgal-demo", {"usr/share/doc/libcgal-dev/data.tar.gz": buf.getvalue()})
+    datasets.install_from_deb("cgal", deb)
+    s = datasets.suite("real")
+    assert s.ids() == ["cgal/big", "cgal/other"]
+    reasons = dict(s.excluded)
+    assert reasons["cgal/big_copy"] == "same file as cgal/big"
+    assert "outside [1000, 200000]" in reasons["cgal/tetra"] and "not a surface mesh" in reasons["cgal/cloud"]
+    assert [m.id for m in s.missing] == ["glmark2"] and "install" in s.missing[0].reason
+    assert datasets.suite("real", vertex_range=(1300, 2000)).ids() == ["cgal/other"]
+
+    def no_parsing(*a, **k):
+        raise AssertionError("parsed a file although its prepared mesh is cached")
+
+    monkeypatch.setattr("remeshbench.io.read_mesh", no_parsing)
+    again = datasets.suite("real")
+    meshes, failures = again.load()
+    assert again.ids() == s.ids() and failures == [s.missing[0]]
+    assert [m.preparation["cache"] for m in meshes] == ["hit", "hit"]
+    assert np.array_equal(meshes[0].vertices, V) and meshes[0].preparation["sha256_before"] == meshes[0].sha256_arrays

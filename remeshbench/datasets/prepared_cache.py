@@ -5,6 +5,7 @@ hash plus one ``.npz`` read. Layout: ``<cache_dir>/prepared/<key>.npz`` (arrays:
 ``faces``, ``vertex_map``) and ``<key>.json`` (cleaning report, topologies, preparation record),
 where ``key`` = SHA-256 of (bytes checksum, preparation options, :data:`~.prepare.PREPARE_VERSION`).
 A cached mesh whose arrays no longer hash to the recorded ``sha256_after`` is ignored and rebuilt.
+Bytes that are no surface mesh (a point cloud) get a ``{"failure": ...}`` record instead.
 Set ``REMESHBENCH_NO_PREPARED_CACHE=1`` (or pass ``cache=False`` to ``MeshEntry.load``) to bypass it.
 """
 
@@ -19,7 +20,7 @@ import numpy as np
 
 from .prepare import PREPARE_VERSION
 
-__all__ = ["prepared_dir", "cache_key", "read", "write", "enabled"]
+__all__ = ["prepared_dir", "cache_key", "read", "read_meta", "write", "write_failure", "enabled"]
 
 
 def enabled() -> bool:
@@ -47,12 +48,26 @@ def read_meta(key: str):
         return None
 
 
+def write_failure(key: str, problem: str) -> bool:
+    """Record that these bytes are not a loadable surface mesh (``{"failure": problem}``), so that a
+    suite's rules need not parse them again; :func:`read` ignores such records."""
+    d = prepared_dir()
+    try:
+        d.mkdir(parents=True, exist_ok=True)
+        tmp = d / f".{key}.{os.getpid()}.json"
+        tmp.write_text(json.dumps({"failure": problem}))
+        os.replace(tmp, d / f"{key}.json")
+        return True
+    except OSError:
+        return False
+
+
 def read(key: str):
     """(vertices, faces, vertex_map, meta) of a cached prepared mesh, or None (absent or corrupt)."""
     from .entries import array_sha256
 
     meta = read_meta(key)
-    if meta is None:
+    if meta is None or "failure" in meta:
         return None
     try:
         with np.load(prepared_dir() / f"{key}.npz") as data:

@@ -233,11 +233,20 @@ def _real_suite(cache, repair: bool, vertex_range) -> Suite:
 
 def _prepared_vertices(entry: MeshEntry, repair: bool) -> int:
     """Vertex count of the entry as its methods get it (from the prepared-mesh cache if there)."""
+    key = None
     if repair and entry.expected_sha256 and prepared_cache.enabled():
-        meta = prepared_cache.read_meta(prepared_cache.cache_key(entry.expected_sha256, cache_options()))
+        key = prepared_cache.cache_key(entry.expected_sha256, cache_options())
+        meta = prepared_cache.read_meta(key)
+        if meta is not None and "failure" in meta:  # the same bytes failed before: no re-parsing
+            raise MeshFileError(entry.path or entry.id, meta["failure"])
         if meta is not None:
             return int(meta["topology"]["vertices"])
-    return int(entry.load(repair=repair).topology["vertices"])
+    try:
+        return int(entry.load(repair=repair).topology["vertices"])
+    except MeshFileError as err:
+        if key is not None and entry.path and Path(entry.path).is_file():
+            prepared_cache.write_failure(key, err.problem)
+        raise
 
 
 def _packaged(mesh_id):
