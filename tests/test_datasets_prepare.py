@@ -295,3 +295,10 @@ def test_real_suite_rules_offline(tmp_path, monkeypatch):
     assert again.ids() == s.ids() and failures == [s.missing[0]]
     assert [m.preparation["cache"] for m in meshes] == ["hit", "hit"]
     assert np.array_equal(meshes[0].vertices, V) and meshes[0].preparation["sha256_before"] == meshes[0].sha256_arrays
+
+
+def test_repair_that_cannot_converge_raises_a_typed_error():
+    F = OCTA_F.copy()
+    F[[1, 4, 6]] = F[[1, 4, 6]][:, [0, 2, 1]]
+    with pytest.raises(TopologyError, match="did not converge in 0 rounds"):
+        datasets.repair(OCTA_V, F, max_rounds=0)

@@ -219,6 +219,11 @@ def repair(vertices, faces, *, min_component_faces: int = 20, min_component_frac
         fan (``split_offset``; the largest step is ``report.max_split_offset``); no other vertex moves.
     faces : (m', 3) int64
     report : RepairReport
+
+    Raises
+    ------
+    TopologyError
+        The cut / split / orient rounds did not converge within ``max_rounds``.
     """
     from .topology import summary
 
@@ -279,6 +284,11 @@ def repair(vertices, faces, *, min_component_faces: int = 20, min_component_frac
                 rep.faces_flipped = int(flip.sum())
                 # corners permuted: half-edge flags no longer line up, but nothing is left to cut
             break
+        else:  # never seen on a real mesh; say so rather than hand on a half-repaired mesh
+            from ..errors import TopologyError
+
+            raise TopologyError(f"repair did not converge in {max_rounds} rounds "
+                                f"({rep.vertices_split} vertices split so far)")  # fmt: skip
     # small components (faces sharing a vertex are connected: after the split, an edge or a fan);
     # a mesh of one component has none to drop (a whole mesh is never dropped)
     m, n = len(F), len(V)
