@@ -14,8 +14,7 @@ HERE = str(Path(__file__).resolve().parent)
 
 
 @pytest.fixture(autouse=True)
-def _child_sees_test_methods(monkeypatch):
-    monkeypatch.setenv("PYTHONPATH", HERE + os.pathsep + os.environ.get("PYTHONPATH", ""))
+def _tests_importable(child_sees_test_methods, monkeypatch):
     monkeypatch.syspath_prepend(HERE)
 
 

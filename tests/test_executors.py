@@ -16,9 +16,7 @@ METHODS = ["csf", "_isolation_methods:Raises", "_isolation_methods:Segfault",
            "_isolation_methods:Duplicates"]
 
 
-@pytest.fixture(autouse=True)
-def _child_sees_test_methods(monkeypatch):
-    monkeypatch.setenv("PYTHONPATH", HERE + os.pathsep + os.environ.get("PYTHONPATH", ""))
+pytestmark = pytest.mark.usefixtures("child_sees_test_methods")
 
 
 @pytest.fixture(scope="module")

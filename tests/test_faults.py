@@ -11,12 +11,9 @@ import pytest
 from remeshbench.bench.isolation import run_isolated
 from remeshbench.datasets import procedural
 
-HERE = str(Path(__file__).resolve().parent)
 
 
-@pytest.fixture(autouse=True)
-def _child_sees_test_methods(monkeypatch):
-    monkeypatch.setenv("PYTHONPATH", HERE + os.pathsep + os.environ.get("PYTHONPATH", ""))
+pytestmark = pytest.mark.usefixtures("child_sees_test_methods")
 
 
 @pytest.fixture(scope="module")

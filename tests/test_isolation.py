@@ -1,6 +1,5 @@
 """Every way a method can fail becomes a recorded status, never a dead run."""
 
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -8,14 +7,9 @@ import pytest
 from remeshbench.bench.isolation import run_isolated
 from remeshbench.datasets import procedural
 
-HERE = str(Path(__file__).resolve().parent)
 
 
-@pytest.fixture(autouse=True)
-def _child_sees_test_methods(monkeypatch):
-    import os
-
-    monkeypatch.setenv("PYTHONPATH", HERE + os.pathsep + os.environ.get("PYTHONPATH", ""))
+pytestmark = pytest.mark.usefixtures("child_sees_test_methods")
 
 
 @pytest.fixture(scope="module")

@@ -19,12 +19,9 @@ from remeshbench.errors import InvalidInputError
 from remeshbench.methods import registry
 from remeshbench.methods.base import MethodInfo
 
-HERE = str(Path(__file__).resolve().parent)
 
 
-@pytest.fixture(autouse=True)
-def _child_sees_test_methods(monkeypatch):
-    monkeypatch.setenv("PYTHONPATH", HERE + os.pathsep + os.environ.get("PYTHONPATH", ""))
+pytestmark = pytest.mark.usefixtures("child_sees_test_methods")
 
 
 @pytest.fixture

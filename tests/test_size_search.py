@@ -3,8 +3,6 @@ raises SolverError with the closest result when the window cannot be reached; th
 runner carry seconds / search_seconds / knob / knob_tries through."""
 
 import math
-import os
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,12 +14,9 @@ from remeshbench.datasets import procedural
 from remeshbench.errors import InvalidInputError, SolverError
 from remeshbench.methods.size_search import in_window, search_size
 
-HERE = str(Path(__file__).resolve().parent)
 
 
-@pytest.fixture(autouse=True)
-def _child_sees_test_methods(monkeypatch):
-    monkeypatch.setenv("PYTHONPATH", HERE + os.pathsep + os.environ.get("PYTHONPATH", ""))
+pytestmark = pytest.mark.usefixtures("child_sees_test_methods")
 
 
 def _fake(count_of):
