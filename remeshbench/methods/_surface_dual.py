@@ -1,0 +1,655 @@
+"""Shared machinery of our point-relaxation remeshers (``cvt-lloyd``, ``particle``).
+
+Both methods move N sites over the input surface and then triangulate them by the dual of their
+restricted Voronoi cells. This module holds what they share (docs/cvt-particle.md):
+
+- :class:`Domain`: the cleaned input, a refined copy of it (1-to-4 midpoint subdivision until it
+  has ``samples_per_site`` vertices per site; its vertices are the dense samples, weighted by
+  their barycentric area), an open3d closest-point structure on the input, the boundary loops,
+  an optional per-vertex sizing field and the sites' initial placement;
+- :func:`Domain.project`: closest points (and face normals) on the input surface;
+- :func:`Domain.triangulate`: the dual triangulation. The refined mesh's vertices are labelled
+  with their nearest site along the mesh's edge graph (multi-source Dijkstra, so a cell cannot
+  jump across a thin part), boundary vertices with the nearest boundary site along their loop;
+  every refined face whose three vertices carry three distinct labels is a place where three
+  cells meet and gives one dual triangle, oriented as that face (so as the input's normals).
+  Triangles of the same three sites are summed with their orientation sign (a folded pair
+  cancels, a repeated one is kept once); what still breaks manifoldness (the combinatorics of
+  near-four-cell junctions, cells that are not disks) is cut out and the hole re-triangulated.
+  Every step is counted in the returned info.
+
+Boundaries: sites on boundary loops are placed at equal (sizing-weighted) arc length along the
+loop and held fixed, so the dual's boundary edges follow the input's boundary.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from ..errors import InvalidInputError
+
+__all__ = ["Domain", "subdivide", "boundary_loops", "prepare_input", "check_target",
+           "delaunay_flips"]
+
+
+def check_target(target_vertices, n_input: int) -> int:
+    """The site count for ``target_vertices`` (default: as many as the input has vertices)."""
+    if target_vertices is None:
+        return int(n_input)
+    if (not isinstance(target_vertices, (int, np.integer)) or isinstance(target_vertices, bool)
+            or target_vertices < 8):
+        raise InvalidInputError(f"target_vertices must be an integer >= 8, got {target_vertices!r}")
+    return int(target_vertices)
+
+
+def prepare_input(vertices, faces, *, adaptive: bool, field_params: dict | None = None):
+    """Validate and clean the input (as our engine does); with ``adaptive`` also compute the CSF
+    sizing field.
+
+    Returns
+    -------
+    vertices : (n, 3) float64
+    faces : (m, 3) int64
+    lengths : (n,) float64 or None
+        Target edge length per cleaned vertex (``csf_field``'s ``target_length``).
+    info : dict
+        ``cleaning`` counts, ``field`` summary when adaptive, ``seconds``.
+    """
+    from .csf import _prepare, csf_field
+
+    timings: dict[str, float] = {}
+    info: dict = {}
+    if adaptive:
+        t = time.perf_counter()
+        field = csf_field(vertices, faces, **(field_params or {}))
+        timings["field"] = time.perf_counter() - t
+        v, f = field["vertices"], field["faces"]
+        report = field["cleaning"]
+        lengths = np.asarray(field["target_length"], dtype=np.float64)
+        info["field"] = {key: field[key] for key in ("iterations", "converged", "class_counts",
+                                                     "mean_edge")}
+    else:
+        v, f, report = _prepare(vertices, faces, timings)
+        lengths = None
+    info["cleaning"] = {key: val for key, val in report.items() if key != "vertex_map"}
+    info["seconds"] = timings
+    return (np.ascontiguousarray(v, dtype=np.float64), np.ascontiguousarray(f, dtype=np.int64),
+            lengths, info)
+
+
+def _edge_keys(faces, n):
+    e = np.sort(faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1).astype(np.int64)
+    return e[:, 0] * n + e[:, 1]
+
+
+def subdivide(vertices, faces, values=None):
+    """One 1-to-4 midpoint subdivision (orientation kept).
+
+    Parameters
+    ----------
+    vertices : (n, 3) float64
+    faces : (m, 3) int64
+    values : (n,) float64, optional
+        A per-vertex field, interpolated linearly onto the new vertices.
+
+    Returns
+    -------
+    vertices : (n + e, 3) float64
+    faces : (4 m, 3) int64
+    values : (n + e,) float64 or None
+    """
+    n = len(vertices)
+    keys, inv = np.unique(_edge_keys(faces, n), return_inverse=True)
+    a, b = keys // n, keys % n
+    mid = (n + inv).reshape(-1, 3)  # midpoints of edges (0,1), (1,2), (2,0)
+    v = np.concatenate([vertices, 0.5 * (vertices[a] + vertices[b])])
+    f0, f1, f2 = faces[:, 0], faces[:, 1], faces[:, 2]
+    m01, m12, m20 = mid[:, 0], mid[:, 1], mid[:, 2]
+    f = np.concatenate([np.stack([f0, m01, m20], 1), np.stack([m01, f1, m12], 1),
+                        np.stack([m20, m12, f2], 1), np.stack([m01, m12, m20], 1)])
+    if values is not None:
+        values = np.concatenate([values, 0.5 * (values[a] + values[b])])
+    return v, f, values
+
+
+def vertex_areas(vertices, faces):
+    """(n,) one third of the incident faces' areas per vertex."""
+    tri = vertices[faces]
+    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+    return np.bincount(faces.ravel(), weights=np.repeat(area / 3.0, 3), minlength=len(vertices))
+
+
+def boundary_loops(faces, n, boundary_keys=None):
+    """Ordered boundary loops (each a (k,) int64 array of vertex indices, in the direction of the
+    faces' half-edges).
+
+    ``boundary_keys`` (min * n + max of every edge with one face), when known, saves a sort.
+
+    Raises
+    ------
+    InvalidInputError
+        A boundary vertex with more than one outgoing boundary edge (not vertex-manifold).
+    """
+    he = faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2).astype(np.int64)
+    if boundary_keys is None:
+        keys, counts = np.unique(_edge_keys(faces, n), return_counts=True)
+        boundary_keys = keys[counts == 1]
+    und = np.minimum(he[:, 0], he[:, 1]) * n + np.maximum(he[:, 0], he[:, 1])
+    bnd = he[np.isin(und, boundary_keys)]
+    if len(bnd) == 0:
+        return []
+    if len(np.unique(bnd[:, 0])) != len(bnd):
+        raise InvalidInputError("a boundary vertex has two outgoing boundary edges "
+                                "(non-manifold boundary)")
+    nxt = dict(zip(bnd[:, 0].tolist(), bnd[:, 1].tolist()))
+    loops, seen = [], set()
+    for start in bnd[:, 0].tolist():  # O(boundary vertices) walk; boundaries are short
+        if start in seen:
+            continue
+        loop, cur = [], start
+        while cur not in seen:
+            seen.add(cur)
+            loop.append(cur)
+            cur = nxt[cur]
+        loops.append(np.asarray(loop, dtype=np.int64))
+    return loops
+
+
+class Domain:
+    """The surface the sites live on (see the module docstring).
+
+    Parameters
+    ----------
+    vertices : (n, 3) float64
+    faces : (m, 3) int64
+        The cleaned input.
+    n_sites : int
+        Number of sites N (the output's vertex count).
+    lengths : (n,) float64, optional
+        Target edge length per input vertex (adaptive methods); None is uniform.
+    samples_per_site : float
+        Subdivide the input until it has at least this many vertices per site.
+    max_samples : int
+        Never subdivide beyond this many refined vertices.
+    seed : int
+        Seed of the initial site placement.
+    """
+
+    def __init__(self, vertices, faces, n_sites, *, lengths=None, samples_per_site=16.0,
+                 max_samples=3_000_000, seed=0):
+        import open3d as o3d
+
+        if not samples_per_site > 0:
+            raise InvalidInputError(f"samples_per_site must be positive, got {samples_per_site}")
+        self.seconds: dict[str, float] = {}
+        t = time.perf_counter()
+        self.vertices, self.faces = vertices, faces
+        self.n_sites = int(n_sites)
+        self.rng = np.random.default_rng(seed)
+        rv, rf, rh = vertices, faces, lengths
+        self.subdivisions = 0
+        while len(rv) < samples_per_site * n_sites and len(rv) + 3 * len(rf) // 2 <= max_samples:
+            rv, rf, rh = subdivide(rv, rf, rh)
+            self.subdivisions += 1
+        self.rv, self.rf, self.rh = rv, rf, rh
+        self.area_weights = vertex_areas(rv, rf)
+        self.area = float(self.area_weights.sum())
+        if not self.area > 0:
+            raise InvalidInputError("the input has zero surface area")
+        self.seconds["refine"] = time.perf_counter() - t
+
+        t = time.perf_counter()
+        self.scene = o3d.t.geometry.RaycastingScene()
+        self.scene.add_triangles(o3d.core.Tensor(np.asarray(vertices, np.float32)),
+                                 o3d.core.Tensor(np.asarray(faces, np.uint32)))
+        tri = vertices[faces]
+        nrm = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+        self.face_normals = nrm / np.maximum(np.linalg.norm(nrm, axis=1, keepdims=True), 1e-300)
+        self.seconds["closest_point_structure"] = time.perf_counter() - t
+
+        # sizing: spacing(x) = scale * h(x), scale chosen so that N equilateral triangles' worth
+        # of vertices (2 / (sqrt3 spacing^2) per unit area) fill the area
+        inv_h2 = np.ones(len(rv)) if rh is None else 1.0 / rh**2
+        density_sum = float((self.area_weights * inv_h2).sum())
+        self.scale = math.sqrt(2.0 / math.sqrt(3.0) * density_sum / n_sites)
+        self.spacing = self.scale * (np.ones(len(rv)) if rh is None else rh)  # (M,) per sample
+        self.number_density = inv_h2  # sites per unit area, up to a constant
+
+        t = time.perf_counter()
+        m = len(rv)
+        keys, counts = np.unique(_edge_keys(rf, m), return_counts=True)
+        self.edges = np.stack([keys // m, keys % m], 1)  # (E, 2) unique edges of the refined mesh
+        self.loops = boundary_loops(rf, m, boundary_keys=keys[counts == 1])
+        self._place_boundary_sites()
+        self.seconds["boundary"] = time.perf_counter() - t
+
+    # ----------------------------------------------------------------------------- placement
+    def _place_boundary_sites(self):
+        """Sites at equal sizing-weighted arc length on every boundary loop; the 1D nearest
+        boundary site of every boundary vertex (its label in the dual)."""
+        pos, vert_ids, vert_lab = [], [], []
+        count = 0
+        for loop in self.loops:
+            p = self.rv[loop]
+            q = np.roll(p, -1, axis=0)
+            seg = np.linalg.norm(q - p, axis=1)
+            s = self.spacing[loop]
+            w = seg / (0.5 * (s + np.roll(s, -1)))  # arc length in units of the local spacing
+            total = float(w.sum())
+            k = max(3, int(round(total)))
+            cum = np.concatenate([[0.0], np.cumsum(w)])
+            t = (np.arange(k) + 0.5) * total / k
+            i = np.clip(np.searchsorted(cum, t, side="right") - 1, 0, len(loop) - 1)
+            frac = ((t - cum[i]) / np.maximum(w[i], 1e-300))[:, None]
+            pos.append(p[i] * (1 - frac) + q[i] * frac)
+            vert_ids.append(loop)
+            vert_lab.append(count + np.minimum((cum[:-1] * k / total).astype(np.int64), k - 1))
+            count += k
+        self.n_boundary = count
+        if count >= self.n_sites - 3:
+            raise InvalidInputError(
+                f"{self.n_sites} vertices are too few for this mesh's boundary ({count} boundary "
+                "vertices at the target spacing); ask for more")
+        self.boundary_sites = np.concatenate(pos) if pos else np.zeros((0, 3))
+        self.boundary_vertices = np.concatenate(vert_ids) if vert_ids else np.zeros(0, np.int64)
+        self.boundary_labels = np.concatenate(vert_lab) if vert_lab else np.zeros(0, np.int64)
+
+    def initial_sites(self):
+        """(N, 3) sites: the fixed boundary sites first, then N - n_boundary distinct refined
+        vertices drawn with probability proportional to area x number density (seeded)."""
+        p = self.area_weights * self.number_density
+        interior = np.ones(len(self.rv), bool)
+        interior[self.boundary_vertices] = False
+        p = np.where(interior, p, 0.0)
+        pick = self.rng.choice(len(self.rv), size=self.n_sites - self.n_boundary, replace=False,
+                               p=p / p.sum())
+        return np.concatenate([self.boundary_sites, self.rv[np.sort(pick)]])
+
+    # ---------------------------------------------------------------------------- projection
+    def project(self, points, *, with_lengths: bool = False):
+        """Closest points on the input surface and the unit normals of the faces hit.
+
+        Parameters
+        ----------
+        points : (k, 3) float64
+        with_lengths : bool
+            Also return the sizing field (target length, linear on the input's faces) there.
+
+        Returns
+        -------
+        closest : (k, 3) float64
+        normals : (k, 3) float64
+        lengths : (k,) float64, only with ``with_lengths`` (ones when uniform)
+        """
+        import open3d as o3d
+
+        res = self.scene.compute_closest_points(o3d.core.Tensor(np.asarray(points, np.float32)))
+        closest = res["points"].numpy().astype(np.float64)
+        prim = res["primitive_ids"].numpy().astype(np.int64)
+        if not with_lengths:
+            return closest, self.face_normals[prim]
+        if self.rh is None:
+            return closest, self.face_normals[prim], np.ones(len(closest))
+        uv = res["primitive_uvs"].numpy().astype(np.float64)
+        h = self.rh[self.faces[prim]]  # the input's vertices come first in the refined mesh
+        lengths = (1 - uv[:, 0] - uv[:, 1]) * h[:, 0] + uv[:, 0] * h[:, 1] + uv[:, 1] * h[:, 2]
+        return closest, self.face_normals[prim], lengths
+
+    # --------------------------------------------------------------------------- triangulate
+    def label(self, sites, *, mode: str = "connected"):
+        """(M,) nearest site of every refined vertex; boundary vertices always get their 1D
+        nearest boundary site.
+
+        ``mode``: ``"euclidean"`` (kd-tree); ``"connected"`` (default: kd-tree, then every piece of
+        a cell that is not its largest connected piece -- a cell that jumped across a thin part,
+        or was cut by the boundary labels -- is handed to the neighbouring cells); ``"graph"``
+        (multi-source Dijkstra along the edges, slower, the same connectivity guarantee).
+        """
+        from scipy.spatial import cKDTree
+
+        m, s = len(self.rv), len(sites)
+        if mode == "graph":
+            from scipy.sparse import coo_matrix
+            from scipy.sparse.csgraph import dijkstra
+
+            a, b = self.edges[:, 0], self.edges[:, 1]
+            w = np.linalg.norm(self.rv[a] - self.rv[b], axis=1)
+            # each site is a virtual node joined to its 4 nearest refined vertices by their
+            # true distance, so nearby sites never collide on one source vertex
+            d, near = cKDTree(self.rv).query(sites, k=min(4, m))
+            src = np.repeat(np.arange(m, m + s), near.shape[1])
+            rows = np.concatenate([a, b, src])
+            cols = np.concatenate([b, a, near.ravel()])
+            vals = np.concatenate([w, w, d.ravel()]) + 1e-300  # zero weights would be dropped
+            g = coo_matrix((vals, (rows, cols)), shape=(m + s, m + s)).tocsr()
+            _, _, origin = dijkstra(g, directed=True, indices=np.arange(m, m + s),
+                                    min_only=True, return_predecessors=True)
+            origin = origin[:m]
+            _, lab = cKDTree(sites).query(self.rv)
+            lab = np.where(origin >= 0, origin - m, lab)  # a component without a site: kd label
+        elif mode in ("euclidean", "connected"):
+            _, lab = cKDTree(sites).query(self.rv)
+        else:
+            raise InvalidInputError(f"unknown labelling {mode!r}; choose connected, euclidean "
+                                    "or graph")
+        lab = np.asarray(lab, dtype=np.int64)
+        lab[self.boundary_vertices] = self.boundary_labels
+        if mode == "connected":
+            lab = _connect_cells(lab, self.edges, m, keep=self.boundary_vertices)
+        return lab
+
+    def triangulate(self, sites, *, flips: bool = True, labelling: str = "connected"):
+        """Dual triangulation of the sites' restricted Voronoi cells.
+
+        Parameters
+        ----------
+        sites : (N, 3) float64
+            On the surface; the first ``n_boundary`` are the boundary sites.
+        flips : bool
+            Finish with :func:`delaunay_flips`.
+        labelling : {"connected", "euclidean", "graph"}
+            See :meth:`label`.
+
+        Returns
+        -------
+        vertices : (N', 3) float64
+            The sites that are a corner of some dual triangle (N' <= N).
+        faces : (F, 3) int64
+        kept : (N',) int64
+            Index of every output vertex among the sites.
+        info : dict
+            Counts of every clean-up step.
+        """
+        t = time.perf_counter()
+        lab = self.label(sites, mode=labelling)
+        t_label = time.perf_counter() - t
+        t = time.perf_counter()
+        tri, info = _dual_faces(self.rf, lab, len(sites))
+        tri, fix = _repair(sites, tri, self.n_boundary)
+        info.update(fix)
+        used = np.zeros(len(sites), bool)
+        used[tri.ravel()] = True
+        remap = np.cumsum(used) - 1
+        info["sites_dropped"] = int(len(sites) - used.sum())
+        out_v, out_f = sites[used], remap[tri]
+        info["seconds"] = {"label": t_label, "dual": time.perf_counter() - t}
+        if flips:
+            t = time.perf_counter()
+            out_f, info["delaunay_flips"] = delaunay_flips(out_v, out_f)
+            info["seconds"]["flips"] = time.perf_counter() - t
+        return out_v, out_f, np.flatnonzero(used), info
+
+
+def _connect_cells(lab, edges, m, keep=(), max_rounds=100):
+    """Keep each label's largest connected piece; hand the other pieces' vertices, layer by
+    layer, to the label of a neighbouring vertex that is kept. Vertices in ``keep`` (the
+    boundary's, labelled along their loop) are never handed over."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    a, b = edges[:, 0], edges[:, 1]
+    same = lab[a] == lab[b]
+    g = coo_matrix((np.ones(int(same.sum())), (a[same], b[same])), shape=(m, m))
+    _, comp = connected_components(g, directed=False)
+    pairs, size = np.unique(np.stack([lab, comp], 1), axis=0, return_counts=True)
+    if len(pairs) == len(np.unique(lab)):
+        return lab  # every cell is one piece
+    order = np.lexsort((-size, pairs[:, 0]))  # per label, the largest piece first
+    first = np.ones(len(order), bool)
+    first[1:] = pairs[order[1:], 0] != pairs[order[:-1], 0]
+    main_comp = np.full(lab.max() + 1, -1)
+    main_comp[pairs[order[first], 0]] = pairs[order[first], 1]
+    orphan = comp != main_comp[lab]
+    orphan[keep] = False
+    lab = lab.copy()
+    for _ in range(max_rounds):
+        if not orphan.any():
+            break
+        for x, y in ((a, b), (b, a)):
+            give = orphan[x] & ~orphan[y]
+            lab[x[give]] = lab[y[give]]
+            orphan[x[give]] = False
+    return lab
+
+
+def _decode(keys, s):
+    return np.stack([keys // (s * s), (keys // s) % s, keys % s], 1)
+
+
+def _dual_faces(rf, lab, s):
+    """Oriented dual triangles from the refined faces whose corners carry 3 distinct labels,
+    summed per site triple with their orientation sign."""
+    lab_f = lab[rf]
+    junction = ((lab_f[:, 0] != lab_f[:, 1]) & (lab_f[:, 1] != lab_f[:, 2])
+                & (lab_f[:, 0] != lab_f[:, 2]))
+    t = lab_f[junction]
+    r = np.argmin(t, axis=1)
+    rolled = t[np.arange(len(t))[:, None], (r[:, None] + np.arange(3)) % 3]
+    sign = np.where(rolled[:, 1] < rolled[:, 2], 1, -1)
+    srt = np.sort(t, axis=1)
+    keys, inv = np.unique((srt[:, 0] * s + srt[:, 1]) * s + srt[:, 2], return_inverse=True)
+    net = np.bincount(inv, weights=sign, minlength=len(keys)).astype(np.int64)
+    keep = net != 0
+    abc = _decode(keys[keep], s)
+    pos = net[keep] > 0
+    tri = np.where(pos[:, None], abc, abc[:, [0, 2, 1]])
+    info = {"junction_faces": int(junction.sum()), "dual_triangles": int(len(tri)),
+            "cancelled_triples": int((~keep).sum()),
+            "repeated_triples": int((np.abs(net) > 1).sum())}
+    return tri.astype(np.int64), info
+
+
+def _half_edges(tri):
+    return tri[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
+
+
+def _bad_faces(tri, n):
+    """Faces on a non-manifold edge (> 2 faces, or two faces with the same direction)."""
+    he = _half_edges(tri)
+    key = he[:, 0] * n + he[:, 1]
+    und = np.minimum(he[:, 0], he[:, 1]) * n + np.maximum(he[:, 0], he[:, 1])
+    _, inv_d, cnt_d = np.unique(key, return_inverse=True, return_counts=True)
+    _, inv_u, cnt_u = np.unique(und, return_inverse=True, return_counts=True)
+    bad_he = (cnt_d[inv_d] > 1) | (cnt_u[inv_u] > 2)
+    return bad_he.reshape(-1, 3).any(axis=1)
+
+
+def _nonmanifold_vertices(tri, n):
+    """(n,) bool: vertices whose faces form more than one fan."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    centre = tri.ravel()
+    corner = np.arange(len(centre))
+    nxt = tri[:, [1, 2, 0]].ravel()
+    prv = tri[:, [2, 0, 1]].ravel()
+    # corner c (centre v, next w) and corner c' (centre v, prev w) are neighbours in v's fan
+    k_out = centre * n + nxt
+    k_in = centre * n + prv
+    order = np.argsort(k_in)
+    pos = np.searchsorted(k_in[order], k_out)
+    pos = np.minimum(pos, len(order) - 1)
+    match = k_in[order][pos] == k_out
+    a, b = corner[match], order[pos[match]]
+    g = coo_matrix((np.ones(len(a)), (a, b)), shape=(len(centre), len(centre)))
+    _, comp = connected_components(g, directed=False)
+    fans = np.unique(np.stack([centre, comp], 1), axis=0)[:, 0]
+    return np.bincount(fans, minlength=n) > 1
+
+
+def _repair(sites, tri, n_boundary, rounds=4):
+    """Cut out the faces around non-manifold edges and vertices and re-triangulate the holes.
+
+    A hole is a loop of half-edges without a twin whose vertices are not all boundary sites; it
+    is filled by ear clipping, best-shaped ear first. Returns the faces and counts."""
+    n = len(sites)
+    info = {"repair_removed": 0, "repair_added": 0, "repair_rounds": 0, "repair_unfilled": 0}
+    for _ in range(rounds):
+        bad = _bad_faces(tri, n)
+        nmv = _nonmanifold_vertices(tri, n)
+        if nmv.any():
+            bad |= nmv[tri].any(axis=1)
+        if not bad.any():
+            break
+        info["repair_rounds"] += 1
+        info["repair_removed"] += int(bad.sum())
+        tri = tri[~bad]
+        added, unfilled = _fill_holes(sites, tri, n_boundary)
+        info["repair_added"] += len(added)
+        info["repair_unfilled"] += unfilled
+        if len(added):
+            tri = np.concatenate([tri, added])
+    return tri, info
+
+
+def _fill_holes(sites, tri, n_boundary):
+    """Ear-clip every loop of twinless half-edges that is not the input's boundary."""
+    n = len(sites)
+    he = _half_edges(tri)
+    key = he[:, 0] * n + he[:, 1]
+    rev = he[:, 1] * n + he[:, 0]
+    open_he = he[~np.isin(rev, key)]
+    # the hole is traversed against the open half-edges' direction, so new faces use the
+    # reversed loop and get the orientation of the faces around them
+    out: dict[int, list[int]] = {}
+    for a, b in open_he.tolist():
+        out.setdefault(b, []).append(a)
+    added, unfilled, seen = [], 0, set()
+    for start in list(out):
+        if start in seen or len(out[start]) != 1:
+            continue
+        loop, cur, simple = [], start, True
+        while cur not in seen:
+            seen.add(cur)
+            loop.append(cur)
+            nxt = out.get(cur)
+            if nxt is None or len(nxt) != 1:
+                simple = False
+                break
+            cur = nxt[0]
+        if not simple or cur != start:
+            unfilled += 1
+            continue
+        on_boundary = sum(v < n_boundary for v in loop)
+        if on_boundary == len(loop):
+            continue  # the input's own boundary
+        if on_boundary:
+            unfilled += 1  # a hole merged with the input's boundary: filling would close it
+            continue
+        added.extend(_ear_clip(sites, loop))
+    return np.asarray(added, dtype=np.int64).reshape(-1, 3), unfilled
+
+
+def _ear_clip(sites, loop):
+    """Triangulate a small closed polygon of surface points, best (Eq. 9 quality) ear first."""
+    loop = list(loop)
+    faces = []
+    while len(loop) > 3:
+        best, best_q = 0, -1.0
+        for i in range(len(loop)):  # holes are a handful of vertices: the loop is short
+            q = _tri_quality(sites[loop[i - 1]], sites[loop[i]], sites[loop[(i + 1) % len(loop)]])
+            if q > best_q:
+                best, best_q = i, q
+        faces.append([loop[best - 1], loop[best], loop[(best + 1) % len(loop)]])
+        del loop[best]
+    faces.append(loop)
+    return faces
+
+
+def _tri_quality(a, b, c):
+    e = [np.linalg.norm(b - a), np.linalg.norm(c - b), np.linalg.norm(a - c)]
+    area = 0.5 * np.linalg.norm(np.cross(b - a, c - a))
+    return 6.0 / math.sqrt(3.0) * area / (0.5 * sum(e) * max(e) + 1e-300)
+
+
+def delaunay_flips(vertices, faces, *, max_rounds: int = 30, min_cos_dihedral: float = 0.5):
+    """Flip edges whose two opposite angles sum to more than pi (Lawson flips on the surface).
+
+    The dual of a Voronoi diagram built from samples gets the diagonal of a near-four-cell
+    junction from the samples' noise; the restricted Delaunay triangulation, which the dual
+    approximates, takes the Delaunay one. Flips are done in rounds of independent edges; an edge
+    is flipped only when both endpoints keep valence >= 3, the new edge is not already there and
+    the two faces are nearly coplanar (normals' cosine >= ``min_cos_dihedral``), so creases and
+    topology are untouched.
+
+    Parameters
+    ----------
+    vertices : (n, 3) float64
+    faces : (m, 3) int64
+
+    Returns
+    -------
+    faces : (m, 3) int64
+    flips : int
+        Number of edges flipped.
+    """
+    f = faces.copy()
+    n = len(vertices)
+    total = 0
+    for _ in range(max_rounds):
+        a = f.ravel()
+        b = f[:, [1, 2, 0]].ravel()
+        c = f[:, [2, 0, 1]].ravel()  # opposite corner of half-edge a -> b
+        key = a * n + b
+        order = np.argsort(key)
+        rk = b * n + a
+        pos = np.minimum(np.searchsorted(key[order], rk), len(key) - 1)
+        has_twin = key[order][pos] == rk
+        twin = np.where(has_twin, order[pos], -1)
+        h = np.flatnonzero(has_twin & (a < b))
+        if len(h) == 0:
+            break
+        t = twin[h]
+        pa, pb, pc, pd = vertices[a[h]], vertices[b[h]], vertices[c[h]], vertices[c[t]]
+
+        def angle(p, q, r):  # angle at p of triangle p, q, r
+            u, w = q - p, r - p
+            cos = np.einsum("ij,ij->i", u, w) / np.maximum(
+                np.linalg.norm(u, axis=1) * np.linalg.norm(w, axis=1), 1e-300)
+            return np.arccos(np.clip(cos, -1.0, 1.0))
+
+        excess = angle(pc, pa, pb) + angle(pd, pa, pb) - math.pi
+        cand = excess > 1e-9
+        if not cand.any():
+            break
+        h, t, excess = h[cand], t[cand], excess[cand]
+        pa, pb, pc, pd = pa[cand], pb[cand], pc[cand], pd[cand]
+        n1 = np.cross(pa - pc, pd - pc)  # new face (c, a, d)
+        n2 = np.cross(pb - pd, pc - pd)  # new face (d, b, c)
+        old1 = np.cross(pb - pa, pc - pa)
+        old2 = np.cross(pa - pb, pd - pb)
+
+        def cosine(x, y):
+            return np.einsum("ij,ij->i", x, y) / np.maximum(
+                np.linalg.norm(x, axis=1) * np.linalg.norm(y, axis=1), 1e-300)
+
+        valence = np.bincount(f.ravel(), minlength=n)
+        va, vb, vc, vd = a[h], b[h], c[h], c[t]
+        new_key = np.minimum(vc, vd) * n + np.maximum(vc, vd)
+        undirected = np.minimum(a, b) * n + np.maximum(a, b)
+        ok = ((cosine(old1, old2) >= min_cos_dihedral) & (cosine(n1, n2) >= min_cos_dihedral)
+              & (cosine(n1, old1 + old2) > 0) & (cosine(n2, old1 + old2) > 0)
+              & (valence[va] > 3) & (valence[vb] > 3) & (vc != vd)
+              & ~np.isin(new_key, undirected))
+        h, t, excess, new_key = h[ok], t[ok], excess[ok], new_key[ok]
+        if len(h) == 0:
+            break
+        # independent set: an edge flips this round when it is the worst one on both its faces
+        rank = np.empty(len(h), np.int64)
+        rank[np.argsort(-excess, kind="stable")] = np.arange(len(h))
+        f1, f2 = h // 3, t // 3
+        best = np.full(len(f), len(h), np.int64)
+        np.minimum.at(best, f1, rank)
+        np.minimum.at(best, f2, rank)
+        take = (best[f1] == rank) & (best[f2] == rank)
+        _, first = np.unique(new_key[take], return_index=True)
+        sel = np.flatnonzero(take)[first]
+        h, t = h[sel], t[sel]
+        va, vb, vc, vd = a[h], b[h], c[h], c[t]
+        f[h // 3] = np.stack([vc, va, vd], 1)
+        f[t // 3] = np.stack([vd, vb, vc], 1)
+        total += len(h)
+    return f, total

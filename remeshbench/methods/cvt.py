@@ -1,0 +1,231 @@
+"""Ours: Lloyd CVT on the surface, standing in for the paper's CVT [49] row.
+
+No ready-made CVT remesher runs here, so this is our own (docs/cvt-particle.md): N sites on the
+surface; the input's refined copy gives dense, area-weighted samples; each Lloyd iteration labels
+every sample with its nearest site (Euclidean kd-tree), moves every site to the weighted centroid
+of its samples and projects it back onto the input surface (open3d closest points); then the
+sites are triangulated by the dual of their restricted Voronoi cells
+(:class:`remeshbench.methods._surface_dual.Domain`). The vertex count is N minus the (rare)
+sites whose cell gives no dual triangle.
+
+Adaptive variant (``cvt-lloyd-adaptive``): h = our CSF target length per vertex
+(:func:`remeshbench.methods.csf.csf_field`); sites are seeded with number density 1 / h^2 and the
+centroids weighted by rho = h^(-density_power). A CVT of density rho in 2D has cells of diameter
+~ rho^(-1/4) (Gersho's asymptotics), so ``density_power = 4`` (default) makes the cell size follow
+h; ``density_power = 2`` (rho ~ 1 / h^2, the sites' number density) grades only by sqrt(h).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from .._json import jsonable
+from ..errors import InvalidInputError
+from ._surface_dual import Domain, check_target, delaunay_flips, prepare_input
+from .base import Method, RemeshOutput
+from .registry import get_info
+
+__all__ = ["CVTLloyd", "CVTLloydAdaptive", "lloyd_remesh", "dual_cell_centroids"]
+
+
+def dual_cell_centroids(vertices, faces, density=None):
+    """Centroids of the circumcentric (Voronoi) cells of a Delaunay-like triangle mesh.
+
+    The cell of vertex p is cut by each incident face (p, q, r) into the sub-triangles
+    (p, m_pq, cc) and (p, cc, m_pr) (edge midpoints m, circumcentre cc); their areas are signed
+    along the face normal, so obtuse faces (cc outside) add up to the Voronoi polygon.
+
+    Parameters
+    ----------
+    vertices : (n, 3) float64
+    faces : (m, 3) int64
+    density : (n,) float64, optional
+        Density per vertex, taken linear over each sub-triangle (weighted centroids).
+
+    Returns
+    -------
+    centroids : (n, 3) float64
+    mass : (n,) float64
+        Cell area (times density); <= 0 marks a vertex whose centroid is meaningless.
+    """
+    n = len(vertices)
+    a, b, c = (vertices[faces[:, k]] for k in range(3))
+    u, w = b - a, c - a
+    cr = np.cross(u, w)
+    cr2 = np.maximum(np.einsum("ij,ij->i", cr, cr), 1e-300)
+    unit = cr / np.sqrt(cr2)[:, None]
+    uu, ww = np.einsum("ij,ij->i", u, u), np.einsum("ij,ij->i", w, w)
+    cc = a + np.cross(uu[:, None] * w - ww[:, None] * u, cr) / (2.0 * cr2[:, None])
+    mass = np.zeros(n)
+    moment = np.zeros((n, 3))
+    rho_f = None if density is None else density[faces]
+    for k in range(3):
+        p, q, r = (vertices[faces[:, (k + j) % 3]] for j in range(3))
+        mq, mr = 0.5 * (p + q), 0.5 * (p + r)
+        for x, y in ((mq, cc), (cc, mr)):
+            area = 0.5 * np.einsum("ij,ij->i", np.cross(x - p, y - p), unit)
+            centroid = (p + x + y) / 3.0
+            if rho_f is not None:  # density at the sub-triangle's centroid, from the corners
+                rp, rq, rr = rho_f[:, k], rho_f[:, (k + 1) % 3], rho_f[:, (k + 2) % 3]
+                area = area * (0.5 * rp + 0.25 * (rq + rr) if x is mq else
+                               0.5 * rp + 0.25 * (rq + rr))
+            mass += np.bincount(faces[:, k], weights=area, minlength=n)
+            for d in range(3):
+                moment[:, d] += np.bincount(faces[:, k], weights=area * centroid[:, d],
+                                            minlength=n)
+    safe = np.where(mass > 0, mass, 1.0)
+    return moment / safe[:, None], mass
+
+
+def lloyd_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = False,
+                 iterations: int = 8, mesh_iterations: int = 30, tol: float = 1e-3,
+                 relaxation: float = 1.0,
+                 density_power: float = 4.0, samples_per_site: float = 16.0, seed: int = 0,
+                 workers: int = 1, field_params: dict | None = None):
+    """Remesh by Lloyd relaxation of a surface CVT and its restricted-Voronoi dual.
+
+    Parameters
+    ----------
+    vertices : (n, 3) float
+    faces : (m, 3) int
+        Manifold, consistently oriented; boundaries allowed.
+    target_vertices : int, optional
+        Number of sites N (default: the input's vertex count).
+    adaptive : bool
+        Density from our CSF sizing field (module docstring).
+    iterations : int
+        Cap on the sample-based Lloyd iterations.
+    mesh_iterations : int
+        Cap on the Lloyd iterations on the dual mesh (circumcentric cell centroids, projection,
+        Delaunay flips) that follow.
+    tol : float
+        Each stage stops when the mean site movement falls below ``tol`` x the mean spacing.
+    relaxation : float
+        Over-relaxation factor of the centroid step (1 = plain Lloyd).
+    density_power : float
+        Adaptive only: centroid weight rho = h^(-density_power).
+    samples_per_site : float
+        Refine the input until it has this many vertices per site.
+    seed : int
+        Seed of the initial sites; the same seed gives the same mesh.
+    workers : int
+        Threads of the kd-tree queries (-1: all cores).
+    field_params : dict, optional
+        Passed to :func:`remeshbench.methods.csf.csf_field` (adaptive only).
+
+    Returns
+    -------
+    vertices : (N', 3) float64
+    faces : (F, 3) int64
+    info : dict
+        ``iterations``, per-iteration ``energy`` (sum of w |x - site|^2) and ``movement`` (mean
+        site movement / mean spacing), ``seconds`` per stage, ``dual`` (clean-up counts), ...
+    """
+    if not isinstance(iterations, (int, np.integer)) or iterations < 0:
+        raise InvalidInputError(f"iterations must be a non-negative integer, got {iterations!r}")
+    if not 0 < relaxation < 2:
+        raise InvalidInputError(f"relaxation must lie in (0, 2), got {relaxation}")
+    from scipy.spatial import cKDTree
+
+    t_total = time.perf_counter()
+    v, f, lengths, info = prepare_input(vertices, faces, adaptive=adaptive,
+                                        field_params=field_params)
+    timings = info["seconds"]
+    n = check_target(target_vertices, len(v))
+    dom = Domain(v, f, n, lengths=lengths, samples_per_site=samples_per_site, seed=seed)
+    timings.update(dom.seconds)
+
+    t = time.perf_counter()
+    sites = dom.initial_sites()
+    weights = dom.area_weights
+    if adaptive:
+        weights = weights * (dom.rh / dom.rh.mean()) ** (-float(density_power))
+    mean_spacing = float(dom.spacing.mean())
+    fixed = dom.n_boundary
+    x = dom.rv
+    energy, movement = [], []
+    for _ in range(int(iterations)):
+        d, lab = cKDTree(sites).query(x, workers=workers)
+        energy.append(float((weights * d * d).sum()))
+        mass = np.bincount(lab, weights=weights, minlength=n)
+        centroid = np.stack([np.bincount(lab, weights=weights * x[:, k], minlength=n)
+                             for k in range(3)], 1)
+        filled = mass > 0
+        goal = sites.copy()
+        goal[filled] = sites[filled] + relaxation * (centroid[filled] / mass[filled, None]
+                                                     - sites[filled])
+        proj, _ = dom.project(goal[fixed:])
+        step = np.linalg.norm(proj - sites[fixed:], axis=1)
+        sites[fixed:] = proj
+        movement.append(float(step.mean() / mean_spacing))
+        if movement[-1] < tol:
+            break
+    timings["lloyd"] = time.perf_counter() - t
+
+    out_v, out_f, kept, dual = dom.triangulate(sites)
+    timings.update({f"dual_{k}": s for k, s in dual.pop("seconds").items()})
+
+    # Lloyd on the dual mesh: exact (circumcentric) cell centroids instead of the samples'
+    # quantised ones, which stall the sample-based iterations at a discrete fixed point
+    t = time.perf_counter()
+    movable = kept >= fixed
+    mesh_movement, mesh_flips = [], 0
+    for _ in range(int(mesh_iterations)):
+        density = None
+        if adaptive:
+            _, _, h = dom.project(out_v, with_lengths=True)
+            density = (h / dom.rh.mean()) ** (-float(density_power))
+        centroid, mass = dual_cell_centroids(out_v, out_f, density)
+        ok = movable & (mass > 0)
+        goal = out_v[ok] + relaxation * (centroid[ok] - out_v[ok])
+        proj, _ = dom.project(goal)
+        mesh_movement.append(float(np.linalg.norm(proj - out_v[ok], axis=1).mean()
+                                   / mean_spacing))
+        out_v = out_v.copy()
+        out_v[ok] = proj
+        out_f, k = delaunay_flips(out_v, out_f, max_rounds=1)  # one round keeps up with Lloyd
+        mesh_flips += k
+        if mesh_movement[-1] < tol:
+            break
+    if mesh_movement:
+        out_f, k = delaunay_flips(out_v, out_f)
+        mesh_flips += k
+    timings["mesh_lloyd"] = time.perf_counter() - t
+    timings["total"] = time.perf_counter() - t_total
+    info.update({
+        "method": "lloyd-cvt (ours)", "adaptive": adaptive, "target_vertices": n,
+        "sites": n, "boundary_sites": fixed, "samples": len(x),
+        "subdivisions": dom.subdivisions, "iterations": len(energy), "energy": energy,
+        "movement": movement, "dual": dual, "seed": seed,
+        "mesh_iterations": len(mesh_movement), "mesh_movement": mesh_movement,
+        "mesh_flips": mesh_flips,
+        "density_power": float(density_power) if adaptive else None,
+        "target_spacing": mean_spacing,
+    })
+    return out_v, out_f, info
+
+
+class CVTLloyd(Method):
+    """Ours: uniform Lloyd CVT on the surface + restricted-Voronoi dual (paper's CVT [49] row).
+
+    Parameters are those of :func:`lloyd_remesh` (``iterations``, ``tol``, ``relaxation``,
+    ``samples_per_site``, ``seed``, ``workers``).
+    """
+
+    info = get_info("cvt-lloyd")
+    adaptive = False
+
+    def remesh(self, vertices, faces, *, target_vertices=None) -> RemeshOutput:
+        params = {"adaptive": self.adaptive, **self.params}
+        v, f, info = lloyd_remesh(vertices, faces, target_vertices=target_vertices, **params)
+        return RemeshOutput(v, f, jsonable(info, nan_to_none=True))
+
+
+class CVTLloydAdaptive(CVTLloyd):
+    """Ours: Lloyd CVT with density rho = h^-4 from our CSF sizing field h (``density_power``)."""
+
+    info = get_info("cvt-lloyd-adaptive")
+    adaptive = True
+

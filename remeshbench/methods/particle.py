@@ -1,0 +1,168 @@
+"""Ours: particle resampling with a Gaussian repulsion energy, standing in for the paper's
+Particle [43] row.
+
+No implementation of [43] runs here, so this is our own (docs/cvt-particle.md): N particles on the
+surface repel each other with the energy E = sum_{i<j} exp(-|x_i - x_j|^2 / (4 sigma_ij^2)),
+sigma_ij = ``sigma`` x the mean of the two particles' target spacings; every iteration takes a
+gradient step projected onto the tangent plane (normal of the closest input face), with a
+global step size that grows while the energy falls and halves when it rises, clamped per particle
+to a fraction of its spacing, then projects the particles back onto the surface (open3d closest
+points). The particles are then triangulated by the same restricted-Voronoi dual as the CVT
+(:class:`remeshbench.methods._surface_dual.Domain`), with its Delaunay flips.
+
+Adaptive variant (``particle-adaptive``): the target spacing follows h, our CSF target length
+(:func:`remeshbench.methods.csf.csf_field`), scaled so that N particles fill the surface;
+particles are seeded with number density 1 / h^2.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from .._json import jsonable
+from ..errors import InvalidInputError
+from ._surface_dual import Domain, check_target, prepare_input
+from .base import Method, RemeshOutput
+from .registry import get_info
+
+__all__ = ["Particle", "ParticleAdaptive", "particle_remesh"]
+
+
+def _forces(x, spacing, sigma, k, workers):
+    """Energy, (n, 3) repulsion forces (minus the gradient) over each particle's k nearest."""
+    from scipy.spatial import cKDTree
+
+    d, j = cKDTree(x).query(x, k=k + 1, workers=workers)
+    d, j = d[:, 1:], j[:, 1:]
+    sig = sigma * 0.5 * (spacing[:, None] + spacing[j])
+    e = np.exp(-(d * d) / (4.0 * sig * sig))
+    coef = e / (2.0 * sig * sig)
+    force = np.einsum("ij,ijk->ik", coef, x[:, None, :] - x[j])
+    return 0.5 * float(e.sum()), force
+
+
+def particle_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = False,
+                    iterations: int = 80, sigma: float = 0.3, step: float = 1.0,
+                    max_move: float = 0.3, neighbours: int = 10, tol: float = 1e-3,
+                    samples_per_site: float = 16.0, seed: int = 0, workers: int = 1,
+                    field_params: dict | None = None):
+    """Remesh by Gaussian-repulsion particles on the surface and their restricted-Voronoi dual.
+
+    Parameters
+    ----------
+    vertices : (n, 3) float
+    faces : (m, 3) int
+        Manifold, consistently oriented; boundaries allowed (boundary particles are fixed on
+        the boundary at equal spacing).
+    target_vertices : int, optional
+        Number of particles N (default: the input's vertex count).
+    adaptive : bool
+        Spacing from our CSF sizing field (module docstring).
+    iterations : int
+        Cap on gradient steps.
+    sigma : float
+        Kernel width in units of the local target spacing.
+    step : float
+        Initial step size, in units of sigma^2 x force.
+    max_move : float
+        Largest move of a particle per step, in units of its target spacing.
+    neighbours : int
+        Nearest particles each particle interacts with (the kernel is ~1e-4 at the second ring).
+    tol : float
+        Stop when the mean move falls below ``tol`` x the mean target spacing.
+    samples_per_site : float
+        Vertices of the refined input per particle (for the dual triangulation).
+    seed : int
+        Seed of the initial particles; the same seed gives the same mesh.
+    workers : int
+        Threads of the kd-tree queries (-1: all cores).
+    field_params : dict, optional
+        Passed to :func:`remeshbench.methods.csf.csf_field` (adaptive only).
+
+    Returns
+    -------
+    vertices : (N', 3) float64
+    faces : (F, 3) int64
+    info : dict
+        ``iterations``, per-iteration ``energy`` and ``movement`` (mean move / mean spacing),
+        ``step`` sizes, ``seconds`` per stage, ``dual`` (clean-up counts), ...
+    """
+    if not isinstance(iterations, (int, np.integer)) or iterations < 0:
+        raise InvalidInputError(f"iterations must be a non-negative integer, got {iterations!r}")
+    for name, val in (("sigma", sigma), ("step", step), ("max_move", max_move)):
+        if not (isinstance(val, (int, float)) and val > 0):
+            raise InvalidInputError(f"{name} must be a positive number, got {val!r}")
+    if not isinstance(neighbours, (int, np.integer)) or neighbours < 3:
+        raise InvalidInputError(f"neighbours must be an integer >= 3, got {neighbours!r}")
+
+    t_total = time.perf_counter()
+    v, f, lengths, info = prepare_input(vertices, faces, adaptive=adaptive,
+                                        field_params=field_params)
+    timings = info["seconds"]
+    n = check_target(target_vertices, len(v))
+    dom = Domain(v, f, n, lengths=lengths, samples_per_site=samples_per_site, seed=seed)
+    timings.update(dom.seconds)
+
+    t = time.perf_counter()
+    x = dom.initial_sites()
+    fixed = dom.n_boundary
+    x, normal, h = dom.project(x, with_lengths=True)
+    x[:fixed] = dom.boundary_sites  # exactly on the boundary polyline
+    spacing = dom.scale * h
+    mean_spacing = float(dom.spacing.mean())
+    k = min(int(neighbours), n - 1)
+    energy, movement, steps = [], [], []
+    tau = float(step)
+    prev_energy = None
+    for _ in range(int(iterations)):
+        e, force = _forces(x, spacing, sigma, k, workers)
+        if prev_energy is not None:
+            tau = tau * 1.1 if e <= prev_energy else tau * 0.5
+        prev_energy = e
+        energy.append(e)
+        steps.append(tau)
+        force -= np.einsum("ij,ij->i", force, normal)[:, None] * normal  # tangential part
+        move = tau * (sigma * spacing)[:, None] ** 2 * force
+        length = np.linalg.norm(move, axis=1)
+        limit = max_move * spacing
+        move *= np.minimum(1.0, limit / np.maximum(length, 1e-300))[:, None]
+        proj, nrm, hh = dom.project(x[fixed:] + move[fixed:], with_lengths=True)
+        movement.append(float(np.linalg.norm(proj - x[fixed:], axis=1).mean() / mean_spacing))
+        x[fixed:], normal[fixed:], spacing[fixed:] = proj, nrm, dom.scale * hh
+        if movement[-1] < tol:
+            break
+    timings["particles"] = time.perf_counter() - t
+
+    out_v, out_f, _, dual = dom.triangulate(x)
+    timings.update({f"dual_{key}": s for key, s in dual.pop("seconds").items()})
+    timings["total"] = time.perf_counter() - t_total
+    info.update({
+        "method": "gaussian-repulsion particles (ours)", "adaptive": adaptive,
+        "target_vertices": n, "sites": n, "boundary_sites": fixed, "samples": len(dom.rv),
+        "subdivisions": dom.subdivisions, "iterations": len(energy), "energy": energy,
+        "movement": movement, "step": steps, "dual": dual, "seed": seed, "sigma": sigma,
+        "target_spacing": mean_spacing,
+    })
+    return out_v, out_f, info
+
+
+class Particle(Method):
+    """Ours: Gaussian-repulsion particles on the surface + restricted-Voronoi dual (the paper's
+    Particle [43] row). Parameters are those of :func:`particle_remesh`."""
+
+    info = get_info("particle")
+    adaptive = False
+
+    def remesh(self, vertices, faces, *, target_vertices=None) -> RemeshOutput:
+        params = {"adaptive": self.adaptive, **self.params}
+        v, f, info = particle_remesh(vertices, faces, target_vertices=target_vertices, **params)
+        return RemeshOutput(v, f, jsonable(info, nan_to_none=True))
+
+
+class ParticleAdaptive(Particle):
+    """Ours: particles whose spacing follows our CSF sizing field."""
+
+    info = get_info("particle-adaptive")
+    adaptive = True
