@@ -191,8 +191,10 @@ class Domain:
         self.rng = np.random.default_rng(seed)
         rv, rf, rh = vertices, faces, lengths
         self.subdivisions = 0
+        self.levels = [(rv, rf, rh)]  # every refinement level, coarsest first
         while len(rv) < samples_per_site * n_sites and len(rv) + 3 * len(rf) // 2 <= max_samples:
             rv, rf, rh = subdivide(rv, rf, rh)
+            self.levels.append((rv, rf, rh))
             self.subdivisions += 1
         self.rv, self.rf, self.rh = rv, rf, rh
         self.area_weights = vertex_areas(rv, rf)
@@ -256,6 +258,14 @@ class Domain:
         self.boundary_sites = np.concatenate(pos) if pos else np.zeros((0, 3))
         self.boundary_vertices = np.concatenate(vert_ids) if vert_ids else np.zeros(0, np.int64)
         self.boundary_labels = np.concatenate(vert_lab) if vert_lab else np.zeros(0, np.int64)
+
+    def samples(self, per_site: float):
+        """The coarsest refinement level with at least ``per_site`` vertices per site (the finest
+        when none has): vertices (k, 3), their area weights (k,) and sizing (k,) or None."""
+        for lv, lf, lh in self.levels:
+            if len(lv) >= per_site * self.n_sites:
+                break
+        return lv, vertex_areas(lv, lf), lh
 
     def initial_sites(self):
         """(N, 3) sites: the fixed boundary sites first, then N - n_boundary distinct refined

@@ -10,9 +10,11 @@ sites whose cell gives no dual triangle.
 
 Adaptive variant (``cvt-lloyd-adaptive``): h = our CSF target length per vertex
 (:func:`remeshbench.methods.csf.csf_field`); sites are seeded with number density 1 / h^2 and the
-centroids weighted by rho = h^(-density_power). A CVT of density rho in 2D has cells of diameter
-~ rho^(-1/4) (Gersho's asymptotics), so ``density_power = 4`` (default) makes the cell size follow
-h; ``density_power = 2`` (rho ~ 1 / h^2, the sites' number density) grades only by sqrt(h).
+centroids weighted by rho = h^(-density_power), default 2 (rho ~ 1 / h^2, the sites' number
+density). A continuous CVT of density rho in 2D has cells of diameter ~ rho^(-1/4) (Gersho's
+asymptotics), so 4 would make the cell size follow h exactly; measured here, 4 grades about as
+much (the seeding already grades) but with worse shapes and distances, because the dual-mesh
+iterations read the density only at the cells' corners (docs/cvt-particle.md).
 """
 
 from __future__ import annotations
@@ -80,9 +82,10 @@ def dual_cell_centroids(vertices, faces, density=None):
 
 
 def lloyd_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = False,
-                 iterations: int = 8, mesh_iterations: int = 30, tol: float = 1e-3,
-                 relaxation: float = 1.0,
-                 density_power: float = 4.0, samples_per_site: float = 16.0, seed: int = 0,
+                 iterations: int = 8, mesh_iterations: int = 20, tol: float = 1e-3,
+                 relaxation: float = 1.0, mesh_relaxation: float = 1.5,
+                 lloyd_samples_per_site: float = 4.0,
+                 density_power: float = 2.0, samples_per_site: float = 16.0, seed: int = 0,
                  workers: int = 1, field_params: dict | None = None):
     """Remesh by Lloyd relaxation of a surface CVT and its restricted-Voronoi dual.
 
@@ -102,12 +105,17 @@ def lloyd_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = Fals
         Delaunay flips) that follow.
     tol : float
         Each stage stops when the mean site movement falls below ``tol`` x the mean spacing.
-    relaxation : float
-        Over-relaxation factor of the centroid step (1 = plain Lloyd).
+    relaxation, mesh_relaxation : float
+        Over-relaxation factor of the centroid step of the sample-based and of the dual-mesh
+        iterations (1 = plain Lloyd).
     density_power : float
         Adaptive only: centroid weight rho = h^(-density_power).
+    lloyd_samples_per_site : float
+        The sample-based iterations use the coarsest refinement level with this many vertices
+        per site (they only need to bring the sites near a CVT; the dual-mesh iterations make it
+        precise).
     samples_per_site : float
-        Refine the input until it has this many vertices per site.
+        Refine the input until it has this many vertices per site (for the dual).
     seed : int
         Seed of the initial sites; the same seed gives the same mesh.
     workers : int
@@ -125,8 +133,9 @@ def lloyd_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = Fals
     """
     if not isinstance(iterations, (int, np.integer)) or iterations < 0:
         raise InvalidInputError(f"iterations must be a non-negative integer, got {iterations!r}")
-    if not 0 < relaxation < 2:
-        raise InvalidInputError(f"relaxation must lie in (0, 2), got {relaxation}")
+    for name, val in (("relaxation", relaxation), ("mesh_relaxation", mesh_relaxation)):
+        if not 0 < val < 2:
+            raise InvalidInputError(f"{name} must lie in (0, 2), got {val}")
     from scipy.spatial import cKDTree
 
     t_total = time.perf_counter()
@@ -139,12 +148,11 @@ def lloyd_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = Fals
 
     t = time.perf_counter()
     sites = dom.initial_sites()
-    weights = dom.area_weights
+    x, weights, xh = dom.samples(lloyd_samples_per_site)
     if adaptive:
-        weights = weights * (dom.rh / dom.rh.mean()) ** (-float(density_power))
+        weights = weights * (xh / dom.rh.mean()) ** (-float(density_power))
     mean_spacing = float(dom.spacing.mean())
     fixed = dom.n_boundary
-    x = dom.rv
     energy, movement = [], []
     for _ in range(int(iterations)):
         d, lab = cKDTree(sites).query(x, workers=workers)
@@ -174,12 +182,18 @@ def lloyd_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = Fals
     mesh_movement, mesh_flips = [], 0
     for _ in range(int(mesh_iterations)):
         density = None
+        _, _, h = dom.project(out_v, with_lengths=True)
         if adaptive:
-            _, _, h = dom.project(out_v, with_lengths=True)
             density = (h / dom.rh.mean()) ** (-float(density_power))
         centroid, mass = dual_cell_centroids(out_v, out_f, density)
         ok = movable & (mass > 0)
-        goal = out_v[ok] + relaxation * (centroid[ok] - out_v[ok])
+        delta = mesh_relaxation * (centroid[ok] - out_v[ok])
+        # a step longer than half the local spacing is a cell the corner-density estimate got
+        # wrong (strong gradation): clamp it rather than let the vertex jump over its ring
+        limit = 0.5 * dom.scale * h[ok]
+        norm = np.linalg.norm(delta, axis=1)
+        delta *= np.minimum(1.0, limit / np.maximum(norm, 1e-300))[:, None]
+        goal = out_v[ok] + delta
         proj, _ = dom.project(goal)
         mesh_movement.append(float(np.linalg.norm(proj - out_v[ok], axis=1).mean()
                                    / mean_spacing))
@@ -224,7 +238,7 @@ class CVTLloyd(Method):
 
 
 class CVTLloydAdaptive(CVTLloyd):
-    """Ours: Lloyd CVT with density rho = h^-4 from our CSF sizing field h (``density_power``)."""
+    """Ours: Lloyd CVT with density rho = h^-2 from our CSF sizing field h (``density_power``)."""
 
     info = get_info("cvt-lloyd-adaptive")
     adaptive = True

@@ -30,21 +30,26 @@ from .registry import get_info
 __all__ = ["Particle", "ParticleAdaptive", "particle_remesh"]
 
 
-def _forces(x, spacing, sigma, k, workers):
-    """Energy, (n, 3) repulsion forces (minus the gradient) over each particle's k nearest."""
+def _neighbours(x, k, workers):
     from scipy.spatial import cKDTree
 
-    d, j = cKDTree(x).query(x, k=k + 1, workers=workers)
-    d, j = d[:, 1:], j[:, 1:]
+    return cKDTree(x).query(x, k=k + 1, workers=workers)[1][:, 1:]
+
+
+def _forces(x, spacing, sigma, j):
+    """Energy, (n, 3) repulsion forces (minus the gradient) over the neighbours j (n, k)."""
+    diff = x[:, None, :] - x[j]
+    d = np.sqrt(np.einsum("ijk,ijk->ij", diff, diff))
     sig = sigma * 0.5 * (spacing[:, None] + spacing[j])
     e = np.exp(-(d * d) / (4.0 * sig * sig))
     coef = e / (2.0 * sig * sig)
-    force = np.einsum("ij,ijk->ik", coef, x[:, None, :] - x[j])
+    force = np.einsum("ij,ijk->ik", coef, diff)
     return 0.5 * float(e.sum()), force
 
 
 def particle_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = False,
-                    iterations: int = 80, sigma: float = 0.3, step: float = 1.0,
+                    iterations: int = 60, sigma: float = 0.3, step: float = 1.0,
+                    rebuild: int = 5,
                     max_move: float = 0.3, neighbours: int = 10, tol: float = 1e-3,
                     samples_per_site: float = 16.0, seed: int = 0, workers: int = 1,
                     field_params: dict | None = None):
@@ -62,6 +67,8 @@ def particle_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = F
         Spacing from our CSF sizing field (module docstring).
     iterations : int
         Cap on gradient steps.
+    rebuild : int
+        After the first 10 steps, nearest-neighbour lists are rebuilt every ``rebuild`` steps.
     sigma : float
         Kernel width in units of the local target spacing.
     step : float
@@ -116,8 +123,12 @@ def particle_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = F
     energy, movement, steps = [], [], []
     tau = float(step)
     prev_energy = None
-    for _ in range(int(iterations)):
-        e, force = _forces(x, spacing, sigma, k, workers)
+    for it in range(int(iterations)):
+        # neighbour lists (4 spare) are rebuilt every step while particles move far, then
+        # every ``rebuild`` steps
+        if it < 10 or it % rebuild == 0:
+            j = _neighbours(x, min(k + 4, n - 1), workers)
+        e, force = _forces(x, spacing, sigma, j)
         if prev_energy is not None:
             tau = tau * 1.1 if e <= prev_energy else tau * 0.5
         prev_energy = e
