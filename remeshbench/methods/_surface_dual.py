@@ -255,9 +255,53 @@ class Domain:
             raise InvalidInputError(
                 f"{self.n_sites} vertices are too few for this mesh's boundary ({count} boundary "
                 "vertices at the target spacing); ask for more")
+        self._inward = None
         self.boundary_sites = np.concatenate(pos) if pos else np.zeros((0, 3))
         self.boundary_vertices = np.concatenate(vert_ids) if vert_ids else np.zeros(0, np.int64)
         self.boundary_labels = np.concatenate(vert_lab) if vert_lab else np.zeros(0, np.int64)
+
+    def keep_off_boundary(self, points, spacing, margin: float = 0.4):
+        """Push interior sites closer than ``margin`` x ``spacing`` to the boundary back inside
+        (then onto the surface): a site sliding onto the boundary between two boundary sites would
+        make a flat dual triangle with them.
+
+        Parameters
+        ----------
+        points : (k, 3) float64
+            Interior sites on the surface.
+        spacing : float or (k,) float64
+            Target spacing at each site.
+
+        Returns
+        -------
+        points : (k, 3) float64
+        pushed : int
+            How many sites were moved.
+        """
+        if not self.loops:
+            return points, 0
+        from scipy.spatial import cKDTree
+
+        if self._inward is None:
+            b = self.boundary_vertices
+            nxt = np.concatenate([np.roll(loop, -1) for loop in self.loops])
+            prv = np.concatenate([np.roll(loop, 1) for loop in self.loops])
+            _, nrm = self.project(self.rv[b])
+            # the faces lie left of their boundary half-edges: normal x direction points inside
+            inward = np.cross(nrm, self.rv[nxt] - self.rv[prv])
+            inward /= np.maximum(np.linalg.norm(inward, axis=1, keepdims=True), 1e-300)
+            self._inward = (cKDTree(self.rv[b]), self.rv[b], inward)
+        tree, bpos, inward = self._inward
+        _, i = tree.query(points)
+        depth = np.einsum("ij,ij->i", points - bpos[i], inward[i])
+        lack = margin * np.broadcast_to(spacing, depth.shape) - depth
+        close = lack > 0
+        if not close.any():
+            return points, 0
+        points = points.copy()
+        moved, _ = self.project(points[close] + lack[close, None] * inward[i[close]])
+        points[close] = moved
+        return points, int(close.sum())
 
     def samples(self, per_site: float):
         """The coarsest refinement level with at least ``per_site`` vertices per site (the finest
@@ -581,7 +625,7 @@ def delaunay_flips(vertices, faces, *, max_rounds: int = 30, min_cos_dihedral: f
     The dual of a Voronoi diagram built from samples gets the diagonal of a near-four-cell
     junction from the samples' noise; the restricted Delaunay triangulation, which the dual
     approximates, takes the Delaunay one. Flips are done in rounds of independent edges; an edge
-    is flipped only when both endpoints keep valence >= 3, the new edge is not already there and
+    is flipped only when both endpoints keep enough faces (3 inside, 1 on a boundary), the new edge is not already there and
     the two faces are nearly coplanar (normals' cosine >= ``min_cos_dihedral``), so creases and
     topology are untouched.
 
@@ -636,13 +680,16 @@ def delaunay_flips(vertices, faces, *, max_rounds: int = 30, min_cos_dihedral: f
             return np.einsum("ij,ij->i", x, y) / np.maximum(
                 np.linalg.norm(x, axis=1) * np.linalg.norm(y, axis=1), 1e-300)
 
-        valence = np.bincount(f.ravel(), minlength=n)
+        valence = np.bincount(f.ravel(), minlength=n)  # faces per vertex
+        # a flip takes one face from a and b: interior ones keep >= 3, boundary ones >= 1
+        least = np.full(n, 3)
+        least[a[~has_twin]] = 1
         va, vb, vc, vd = a[h], b[h], c[h], c[t]
         new_key = np.minimum(vc, vd) * n + np.maximum(vc, vd)
         undirected = np.minimum(a, b) * n + np.maximum(a, b)
         ok = ((cosine(old1, old2) >= min_cos_dihedral) & (cosine(n1, n2) >= min_cos_dihedral)
               & (cosine(n1, old1 + old2) > 0) & (cosine(n2, old1 + old2) > 0)
-              & (valence[va] > 3) & (valence[vb] > 3) & (vc != vd)
+              & (valence[va] > least[va]) & (valence[vb] > least[vb]) & (vc != vd)
               & ~np.isin(new_key, undirected))
         h, t, excess, new_key = h[ok], t[ok], excess[ok], new_key[ok]
         if len(h) == 0:

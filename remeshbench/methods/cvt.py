@@ -165,6 +165,7 @@ def lloyd_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = Fals
         goal[filled] = sites[filled] + relaxation * (centroid[filled] / mass[filled, None]
                                                      - sites[filled])
         proj, _ = dom.project(goal[fixed:])
+        proj, _ = dom.keep_off_boundary(proj, mean_spacing)
         step = np.linalg.norm(proj - sites[fixed:], axis=1)
         sites[fixed:] = proj
         movement.append(float(step.mean() / mean_spacing))
@@ -195,6 +196,7 @@ def lloyd_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = Fals
         delta *= np.minimum(1.0, limit / np.maximum(norm, 1e-300))[:, None]
         goal = out_v[ok] + delta
         proj, _ = dom.project(goal)
+        proj, _ = dom.keep_off_boundary(proj, dom.scale * h[ok])
         mesh_movement.append(float(np.linalg.norm(proj - out_v[ok], axis=1).mean()
                                    / mean_spacing))
         out_v = out_v.copy()

@@ -139,7 +139,8 @@ def particle_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = F
         length = np.linalg.norm(move, axis=1)
         limit = max_move * spacing
         move *= np.minimum(1.0, limit / np.maximum(length, 1e-300))[:, None]
-        proj, nrm, hh = dom.project(x[fixed:] + move[fixed:], with_lengths=True)
+        goal, _ = dom.keep_off_boundary(x[fixed:] + move[fixed:], spacing[fixed:])
+        proj, nrm, hh = dom.project(goal, with_lengths=True)
         movement.append(float(np.linalg.norm(proj - x[fixed:], axis=1).mean() / mean_spacing))
         x[fixed:], normal[fixed:], spacing[fixed:] = proj, nrm, dom.scale * hh
         if movement[-1] < tol:

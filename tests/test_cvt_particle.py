@@ -1,0 +1,213 @@
+"""Our CVT [49] and Particle [43] baselines (remeshbench.methods.cvt / .particle): valid output
+checked by independent numpy code (tests/_mesh_checks.py), vertex count, shape quality,
+determinism, adaptivity, the shared dual's pieces, and bad input."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+pytest.importorskip("open3d")
+pytest.importorskip("scipy")
+
+from _mesh_checks import assert_valid_like, summary  # noqa: E402
+
+from remeshbench.datasets import procedural  # noqa: E402
+from remeshbench.errors import InvalidInputError  # noqa: E402
+from remeshbench.methods import registry  # noqa: E402
+from remeshbench.methods._surface_dual import delaunay_flips, subdivide  # noqa: E402
+
+UNIFORM = ("cvt-lloyd", "particle")
+ADAPTIVE = ("cvt-lloyd-adaptive", "particle-adaptive")
+METHODS = UNIFORM + ADAPTIVE
+
+# (mesh, input vertices, target N)
+CASES = [("sphere", 2000, 500), ("torus", 3000, 800), ("open_patch", 2000, 500)]
+
+# Q_avg lower bounds, from the values measured on 2026-12-16 (seed 0) written beside them; the
+# bound sits ~0.02 below the measurement, so a real loss of shape quality fails.
+Q_AVG_MIN = {
+    ("cvt-lloyd", "sphere"): 0.86,           # measured 0.886
+    ("cvt-lloyd", "torus"): 0.86,            # measured 0.890
+    ("cvt-lloyd", "open_patch"): 0.85,       # measured 0.879
+    ("particle", "sphere"): 0.87,            # measured 0.896
+    ("particle", "torus"): 0.87,             # measured 0.897
+    ("particle", "open_patch"): 0.85,        # measured 0.881
+    ("cvt-lloyd-adaptive", "sphere"): 0.86,  # measured 0.886 (the sphere's field is ~uniform)
+    ("cvt-lloyd-adaptive", "torus"): 0.85,   # measured 0.880
+    ("cvt-lloyd-adaptive", "open_patch"): 0.84,  # measured 0.873
+    ("particle-adaptive", "sphere"): 0.77,   # measured 0.802
+    ("particle-adaptive", "torus"): 0.79,    # measured 0.824
+    ("particle-adaptive", "open_patch"): 0.82,  # measured 0.857
+}
+
+
+def _quality(v, f):
+    """Eq. 9 per face, computed here (not by the package)."""
+    t = v[f]
+    e = np.linalg.norm(t - np.roll(t, 1, axis=1), axis=2)
+    area = 0.5 * np.linalg.norm(np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]), axis=1)
+    return 6.0 / np.sqrt(3.0) * area / (0.5 * e.sum(1) * e.max(1))
+
+
+@pytest.fixture(scope="module")
+def meshes():
+    return {name: procedural.make(name, n) for name, n, _ in CASES}
+
+
+@pytest.fixture(scope="module")
+def results(meshes):
+    """Each method on each small mesh, run once for the module."""
+    out = {}
+    for method in METHODS:
+        adapter = registry.load(method)
+        for name, _, target in CASES:
+            v, f = meshes[name]
+            out[method, name] = adapter.remesh(v, f, target_vertices=target)
+    return out
+
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("case", CASES, ids=[c[0] for c in CASES])
+def test_valid_count_quality(method, case, meshes, results):
+    name, _, target = case
+    v, f = meshes[name]
+    res = results[method, name]
+    assert res.vertices.dtype == np.float64 and res.faces.dtype == np.int64
+    # manifold, oriented, no duplicate / zero-area faces, same Euler number, boundary loops
+    # and components as the input
+    assert_valid_like(res.vertices, res.faces, summary(v, f))
+    assert 0.9 * target <= len(res.vertices) <= 1.3 * target
+    assert len(res.vertices) >= target - 5  # N sites for N asked, minus rare empty cells
+    q = _quality(res.vertices, res.faces)
+    assert q.mean() >= Q_AVG_MIN[method, name], f"Q_avg {q.mean():.3f}"
+    # orientation follows the input's normals: the signed volume keeps its sign on closed ones
+    if summary(v, f)["boundary_loops"] == 0:
+        def volume(vv, ff):
+            t = vv[ff]
+            return np.einsum("ij,ij->i", t[:, 0], np.cross(t[:, 1], t[:, 2])).sum()
+        assert volume(res.vertices, res.faces) > 0 and volume(v, f) > 0
+    json.dumps(res.info)  # the runner stores it
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_info_reports_iterations_and_stages(method, results):
+    info = results[method, "sphere"].info
+    assert info["iterations"] == len(info["energy"]) == len(info["movement"]) > 0
+    assert info["sites"] == 500 and info["adaptive"] == (method in ADAPTIVE)
+    assert info["seconds"]["total"] > 0 and "dual_label" in info["seconds"]
+    assert "ours" in registry.get_info(method).description
+    # the relaxation lowers its energy: last below first
+    assert info["energy"][-1] < info["energy"][0]
+
+
+def test_open_patch_keeps_its_boundary(meshes, results):
+    v, f = meshes["open_patch"]
+    for method in METHODS:
+        res = results[method, "open_patch"]
+        info = res.info
+        assert info["boundary_sites"] > 10
+        # the boundary sites lie on the input's boundary square |x| = 1 or |y| = 1
+        b = res.vertices[:info["boundary_sites"] - info["dual"]["sites_dropped"]]
+        on_edge = np.isclose(np.abs(b[:, :2]).max(axis=1), 1.0, atol=1e-6)
+        assert on_edge.mean() > 0.95, method
+        # and no face is flat (an interior vertex slid onto the boundary would make one)
+        assert _quality(res.vertices, res.faces).min() > 0.05, method
+
+
+@pytest.mark.parametrize("method", ["cvt-lloyd", "particle-adaptive"])
+def test_deterministic_with_seed(method, meshes):
+    v, f = meshes["sphere"]
+    a = registry.load(method, seed=3).remesh(v, f, target_vertices=300)
+    b = registry.load(method, seed=3).remesh(v, f, target_vertices=300)
+    c = registry.load(method, seed=4).remesh(v, f, target_vertices=300)
+    np.testing.assert_array_equal(a.vertices, b.vertices)
+    np.testing.assert_array_equal(a.faces, b.faces)
+    assert a.vertices.shape != c.vertices.shape or not np.array_equal(a.vertices, c.vertices)
+
+
+@pytest.fixture(scope="module")
+def knot_rho():
+    """Spearman rho between face area and curvature (the metrics package's definition) on a
+    torus knot, every method."""
+    from remeshbench.metrics import evaluate
+    from remeshbench.metrics.evaluation import Reference
+
+    v, f = procedural.torus_knot(8000)
+    ref = Reference((v, f))
+    out = {}
+    for method in METHODS:
+        res = registry.load(method).remesh(v, f, target_vertices=2000)
+        out[method] = evaluate(ref, (res.vertices, res.faces))["spearman_area_curvature"]
+    return out
+
+
+def test_adaptive_variants_adapt_and_uniform_ones_do_not(knot_rho):
+    # measured 2026-12-16: cvt-lloyd -0.03, particle -0.00, cvt-lloyd-adaptive -0.49,
+    # particle-adaptive -0.46
+    for method in ADAPTIVE:
+        assert knot_rho[method] < -0.3, (method, knot_rho[method])
+    for method in UNIFORM:
+        assert abs(knot_rho[method]) < 0.1, (method, knot_rho[method])
+
+
+def test_subdivide_keeps_orientation_and_interpolates():
+    v, f = procedural.sphere(100)
+    values = v[:, 2].copy()
+    v2, f2, val2 = subdivide(v, f, values)
+    s = summary(v2, f2)
+    assert s["euler"] == 2 and s["edge_manifold"] and s["oriented"] and len(f2) == 4 * len(f)
+    np.testing.assert_allclose(val2, v2[:, 2])  # z is linear, so it is interpolated exactly
+    # orientation: every child face's normal agrees with its parent's
+    def normals(vv, ff):
+        t = vv[ff]
+        return np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
+    parent = np.tile(normals(v, f), (4, 1))
+    assert (np.einsum("ij,ij->i", normals(v2, f2), parent) > 0).all()
+
+
+def _delaunay_violations(v, f):
+    """Interior edges whose two opposite angles sum to more than pi (computed here)."""
+    he = {}
+    for i, (a, b, c) in enumerate(f.tolist()):
+        for x, y, z in ((a, b, c), (b, c, a), (c, a, b)):
+            he[x, y] = z
+
+    def angle(p, q, r):
+        u, w = v[q] - v[p], v[r] - v[p]
+        return np.arccos(np.clip(u @ w / np.linalg.norm(u) / np.linalg.norm(w), -1, 1))
+
+    return sum(1 for (a, b), c in he.items() if a < b and (b, a) in he
+               and angle(c, a, b) + angle(he[b, a], a, b) > np.pi + 1e-9)
+
+
+def test_delaunay_flips_make_a_flat_patch_delaunay():
+    v, f = procedural.open_patch(400)
+    v = v.copy()
+    v[:, 2] = 0.0  # flat: the Delaunay criterion is the planar one
+    before = _delaunay_violations(v, f)
+    g, flips = delaunay_flips(v, f)
+    assert before > 20 and flips > 20
+    assert _delaunay_violations(v, g) == 0
+    assert_valid_like(v, g, summary(v, f))
+    n = np.cross(v[g[:, 1]] - v[g[:, 0]], v[g[:, 2]] - v[g[:, 0]])
+    assert (n[:, 2] > 0).all()  # same side as the input's faces
+    g2, flips2 = delaunay_flips(v, g)  # already Delaunay: untouched
+    assert flips2 == 0 and np.array_equal(g2, g)
+
+
+@pytest.mark.parametrize("method", ["cvt-lloyd", "particle"])
+def test_bad_input_is_a_typed_error(method, meshes):
+    v, f = meshes["sphere"]
+    adapter = registry.load(method)
+    with pytest.raises(InvalidInputError, match="target_vertices"):
+        adapter.remesh(v, f, target_vertices=3)
+    with pytest.raises(InvalidInputError):
+        adapter.remesh(v[:, :2], f, target_vertices=100)
+    pv, pf = meshes["open_patch"]
+    with pytest.raises(InvalidInputError, match="boundary"):
+        adapter.remesh(pv, pf, target_vertices=10)  # fewer sites than the boundary needs
+    with pytest.raises(InvalidInputError, match="iterations"):
+        registry.load(method, iterations=-1).remesh(v, f, target_vertices=100)
