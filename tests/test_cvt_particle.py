@@ -30,17 +30,17 @@ CASES = [("sphere", 2000, 500), ("torus", 3000, 800), ("open_patch", 2000, 500)]
 # bound sits ~0.02 below the measurement, so a real loss of shape quality fails.
 Q_AVG_MIN = {
     ("cvt-lloyd", "sphere"): 0.86,           # measured 0.886
-    ("cvt-lloyd", "torus"): 0.86,            # measured 0.890
-    ("cvt-lloyd", "open_patch"): 0.85,       # measured 0.879
-    ("particle", "sphere"): 0.87,            # measured 0.896
-    ("particle", "torus"): 0.87,             # measured 0.897
-    ("particle", "open_patch"): 0.85,        # measured 0.881
+    ("cvt-lloyd", "torus"): 0.87,            # measured 0.890
+    ("cvt-lloyd", "open_patch"): 0.86,       # measured 0.886
+    ("particle", "sphere"): 0.87,            # measured 0.889
+    ("particle", "torus"): 0.87,             # measured 0.898
+    ("particle", "open_patch"): 0.86,        # measured 0.879
     ("cvt-lloyd-adaptive", "sphere"): 0.86,  # measured 0.886 (the sphere's field is ~uniform)
-    ("cvt-lloyd-adaptive", "torus"): 0.85,   # measured 0.880
-    ("cvt-lloyd-adaptive", "open_patch"): 0.84,  # measured 0.873
-    ("particle-adaptive", "sphere"): 0.77,   # measured 0.802
-    ("particle-adaptive", "torus"): 0.79,    # measured 0.824
-    ("particle-adaptive", "open_patch"): 0.82,  # measured 0.857
+    ("cvt-lloyd-adaptive", "torus"): 0.86,   # measured 0.880
+    ("cvt-lloyd-adaptive", "open_patch"): 0.85,  # measured 0.878
+    ("particle-adaptive", "sphere"): 0.83,   # measured 0.854
+    ("particle-adaptive", "torus"): 0.81,    # measured 0.833
+    ("particle-adaptive", "open_patch"): 0.85,  # measured 0.869
 }
 
 
@@ -113,8 +113,9 @@ def test_open_patch_keeps_its_boundary(meshes, results):
         b = res.vertices[:info["boundary_sites"] - info["dual"]["sites_dropped"]]
         on_edge = np.isclose(np.abs(b[:, :2]).max(axis=1), 1.0, atol=1e-6)
         assert on_edge.mean() > 0.95, method
-        # and no face is flat (an interior vertex slid onto the boundary would make one)
-        assert _quality(res.vertices, res.faces).min() > 0.05, method
+        # and no face is flat (an interior vertex slid onto the boundary would make one);
+        # measured Q_min 0.51-0.60
+        assert _quality(res.vertices, res.faces).min() > 0.3, method
 
 
 @pytest.mark.parametrize("method", ["cvt-lloyd", "particle-adaptive"])
@@ -145,8 +146,8 @@ def knot_rho():
 
 
 def test_adaptive_variants_adapt_and_uniform_ones_do_not(knot_rho):
-    # measured 2026-12-16: cvt-lloyd -0.03, particle -0.00, cvt-lloyd-adaptive -0.49,
-    # particle-adaptive -0.46
+    # measured 2026-12-16: cvt-lloyd -0.03, particle +0.00, cvt-lloyd-adaptive -0.49,
+    # particle-adaptive -0.55
     for method in ADAPTIVE:
         assert knot_rho[method] < -0.3, (method, knot_rho[method])
     for method in UNIFORM:

@@ -181,9 +181,9 @@ def lloyd_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = Fals
     t = time.perf_counter()
     movable = kept >= fixed
     mesh_movement, mesh_flips = [], 0
+    _, _, h = dom.project(out_v, with_lengths=True)  # sizing at the vertices, kept current
     for _ in range(int(mesh_iterations)):
         density = None
-        _, _, h = dom.project(out_v, with_lengths=True)
         if adaptive:
             density = (h / dom.rh.mean()) ** (-float(density_power))
         centroid, mass = dual_cell_centroids(out_v, out_f, density)
@@ -194,13 +194,12 @@ def lloyd_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = Fals
         limit = 0.5 * dom.scale * h[ok]
         norm = np.linalg.norm(delta, axis=1)
         delta *= np.minimum(1.0, limit / np.maximum(norm, 1e-300))[:, None]
-        goal = out_v[ok] + delta
-        proj, _ = dom.project(goal)
-        proj, _ = dom.keep_off_boundary(proj, dom.scale * h[ok])
+        goal, _ = dom.keep_off_boundary(out_v[ok] + delta, dom.scale * h[ok])
+        proj, _, h_new = dom.project(goal, with_lengths=True)
         mesh_movement.append(float(np.linalg.norm(proj - out_v[ok], axis=1).mean()
                                    / mean_spacing))
-        out_v = out_v.copy()
-        out_v[ok] = proj
+        out_v, h = out_v.copy(), h.copy()
+        out_v[ok], h[ok] = proj, h_new
         out_f, k = delaunay_flips(out_v, out_f, max_rounds=1)  # one round keeps up with Lloyd
         mesh_flips += k
         if mesh_movement[-1] < tol:

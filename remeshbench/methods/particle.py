@@ -48,9 +48,9 @@ def _forces(x, spacing, sigma, j):
 
 
 def particle_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = False,
-                    iterations: int = 60, sigma: float = 0.3, step: float = 1.0,
+                    iterations: int = 50, sigma: float = 0.25, step: float = 1.0,
                     rebuild: int = 5,
-                    max_move: float = 0.3, neighbours: int = 10, tol: float = 1e-3,
+                    max_move: float = 0.3, neighbours: int = 8, tol: float = 1e-3,
                     samples_per_site: float = 16.0, seed: int = 0, workers: int = 1,
                     field_params: dict | None = None):
     """Remesh by Gaussian-repulsion particles on the surface and their restricted-Voronoi dual.
@@ -76,7 +76,8 @@ def particle_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = F
     max_move : float
         Largest move of a particle per step, in units of its target spacing.
     neighbours : int
-        Nearest particles each particle interacts with (the kernel is ~1e-4 at the second ring).
+        Nearest particles each particle interacts with (the kernel is 0.06 at the first ring of
+        a hexagonal packing and 2e-4 at the second, so the first ring and a margin suffice).
     tol : float
         Stop when the mean move falls below ``tol`` x the mean target spacing.
     samples_per_site : float
@@ -124,13 +125,16 @@ def particle_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = F
     tau = float(step)
     prev_energy = None
     for it in range(int(iterations)):
-        # neighbour lists (4 spare) are rebuilt every step while particles move far, then
+        # neighbour lists (2 spare) are rebuilt every step while particles move far, then
         # every ``rebuild`` steps
         if it < 10 or it % rebuild == 0:
-            j = _neighbours(x, min(k + 4, n - 1), workers)
+            j = _neighbours(x, min(k + 2, n - 1), workers)
         e, force = _forces(x, spacing, sigma, j)
         if prev_energy is not None:
-            tau = tau * 1.1 if e <= prev_energy else tau * 0.5
+            # grow while the energy falls, shrink when it rises, never below a tenth of the
+            # initial step: with a sizing field (and reprojection) the energy moves with the
+            # spacings, so a rise is not always an overshoot and halving would freeze the system
+            tau = tau * 1.1 if e <= prev_energy else max(0.7 * tau, 0.1 * step)
         prev_energy = e
         energy.append(e)
         steps.append(tau)
