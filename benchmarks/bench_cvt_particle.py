@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 import time
 from pathlib import Path
@@ -70,7 +71,7 @@ def main() -> None:
     print(environment_line())
     print(f"best of {args.repeat} (wall seconds; 'cpu s' = CPU seconds of that run, all threads); "
           "timings on a shared machine are indicative")
-    print(f"load average at start: {' '.join(f'{x:.1f}' for x in __import__('os').getloadavg())}\n")
+    print(f"load average at start: {' '.join(f'{x:.1f}' for x in os.getloadavg())}\n")
     header = (f"{'mesh':16} {'method':19} {'seconds':>8} {'cpu s':>6} {'V':>6} {'Q_avg':>6} {'Q_min':>6} "
               f"{'rho':>6} {'Hd':>8} {'valid':>5}  target")
     print(header)
@@ -104,7 +105,7 @@ def main() -> None:
             stages = out.info["seconds"]
             print(f"{'':36} stages: " + ", ".join(
                 f"{k} {s:.2f}" for k, s in stages.items() if k != "total" and s >= 0.05))
-    print(f"load average at end: {' '.join(f'{x:.1f}' for x in __import__('os').getloadavg())}")
+    print(f"load average at end: {' '.join(f'{x:.1f}' for x in os.getloadavg())}")
     print("\nall targets met" if not failures else "\nmissed:\n  " + "\n  ".join(failures))
 
 

@@ -30,9 +30,11 @@ import time
 import numpy as np
 
 from ..errors import InvalidInputError
+from .base import Method, RemeshOutput
+from .csf import _vertex_areas as vertex_areas
 
-__all__ = ["Domain", "subdivide", "boundary_loops", "prepare_input", "check_target",
-           "delaunay_flips"]
+__all__ = ["Domain", "DualMethod", "subdivide", "boundary_loops", "prepare_input",
+           "check_target", "delaunay_flips", "vertex_areas"]
 
 
 def check_target(target_vertices, n_input: int) -> int:
@@ -113,13 +115,6 @@ def subdivide(vertices, faces, values=None):
     if values is not None:
         values = np.concatenate([values, 0.5 * (values[a] + values[b])])
     return v, f, values
-
-
-def vertex_areas(vertices, faces):
-    """(n,) one third of the incident faces' areas per vertex."""
-    tri = vertices[faces]
-    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
-    return np.bincount(faces.ravel(), weights=np.repeat(area / 3.0, 3), minlength=len(vertices))
 
 
 def boundary_loops(faces, n, boundary_keys=None):
@@ -599,24 +594,18 @@ def _fill_holes(sites, tri, n_boundary):
 
 def _ear_clip(sites, loop):
     """Triangulate a small closed polygon of surface points, best (Eq. 9 quality) ear first."""
+    from ..metrics.quality import triangle_quality
+
     loop = list(loop)
     faces = []
-    while len(loop) > 3:
-        best, best_q = 0, -1.0
-        for i in range(len(loop)):  # holes are a handful of vertices: the loop is short
-            q = _tri_quality(sites[loop[i - 1]], sites[loop[i]], sites[loop[(i + 1) % len(loop)]])
-            if q > best_q:
-                best, best_q = i, q
-        faces.append([loop[best - 1], loop[best], loop[(best + 1) % len(loop)]])
+    while len(loop) > 3:  # holes are a handful of vertices: the loop is short
+        ring = np.asarray(loop)
+        ears = np.stack([np.roll(ring, 1), ring, np.roll(ring, -1)], 1)
+        best = int(np.argmax(triangle_quality(sites, ears)))
+        faces.append(ears[best].tolist())
         del loop[best]
     faces.append(loop)
     return faces
-
-
-def _tri_quality(a, b, c):
-    e = [np.linalg.norm(b - a), np.linalg.norm(c - b), np.linalg.norm(a - c)]
-    area = 0.5 * np.linalg.norm(np.cross(b - a, c - a))
-    return 6.0 / math.sqrt(3.0) * area / (0.5 * sum(e) * max(e) + 1e-300)
 
 
 def delaunay_flips(vertices, faces, *, max_rounds: int = 30, min_cos_dihedral: float = 0.5):
@@ -625,9 +614,9 @@ def delaunay_flips(vertices, faces, *, max_rounds: int = 30, min_cos_dihedral: f
     The dual of a Voronoi diagram built from samples gets the diagonal of a near-four-cell
     junction from the samples' noise; the restricted Delaunay triangulation, which the dual
     approximates, takes the Delaunay one. Flips are done in rounds of independent edges; an edge
-    is flipped only when both endpoints keep enough faces (3 inside, 1 on a boundary), the new edge is not already there and
-    the two faces are nearly coplanar (normals' cosine >= ``min_cos_dihedral``), so creases and
-    topology are untouched.
+    is flipped only when both endpoints keep enough faces (3 inside, 1 on a boundary), the new
+    edge is not already there and the two faces are nearly coplanar (normals' cosine >=
+    ``min_cos_dihedral``), so creases and topology are untouched.
 
     Parameters
     ----------
@@ -710,3 +699,19 @@ def delaunay_flips(vertices, faces, *, max_rounds: int = 30, min_cos_dihedral: f
         f[t // 3] = np.stack([vd, vb, vc], 1)
         total += len(h)
     return f, total
+
+
+class DualMethod(Method):
+    """Adapter base of our point-relaxation remeshers: ``run(vertices, faces, *,
+    target_vertices, adaptive, **params) -> (vertices, faces, info)`` with the subclass's
+    ``adaptive`` flag and the adapter's parameters."""
+
+    adaptive = False
+    run = None  # staticmethod set by each subclass
+
+    def remesh(self, vertices, faces, *, target_vertices=None) -> RemeshOutput:
+        from .._json import jsonable
+
+        params = {"adaptive": self.adaptive, **self.params}
+        v, f, info = type(self).run(vertices, faces, target_vertices=target_vertices, **params)
+        return RemeshOutput(v, f, jsonable(info, nan_to_none=True))

@@ -23,10 +23,8 @@ import time
 
 import numpy as np
 
-from .._json import jsonable
 from ..errors import InvalidInputError
-from ._surface_dual import Domain, check_target, delaunay_flips, prepare_input
-from .base import Method, RemeshOutput
+from ._surface_dual import Domain, DualMethod, check_target, delaunay_flips, prepare_input
 from .registry import get_info
 
 __all__ = ["CVTLloyd", "CVTLloydAdaptive", "lloyd_remesh", "dual_cell_centroids"]
@@ -222,7 +220,7 @@ def lloyd_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = Fals
     return out_v, out_f, info
 
 
-class CVTLloyd(Method):
+class CVTLloyd(DualMethod):
     """Ours: uniform Lloyd CVT on the surface + restricted-Voronoi dual (paper's CVT [49] row).
 
     Parameters are those of :func:`lloyd_remesh` (``iterations``, ``tol``, ``relaxation``,
@@ -230,12 +228,7 @@ class CVTLloyd(Method):
     """
 
     info = get_info("cvt-lloyd")
-    adaptive = False
-
-    def remesh(self, vertices, faces, *, target_vertices=None) -> RemeshOutput:
-        params = {"adaptive": self.adaptive, **self.params}
-        v, f, info = lloyd_remesh(vertices, faces, target_vertices=target_vertices, **params)
-        return RemeshOutput(v, f, jsonable(info, nan_to_none=True))
+    run = staticmethod(lloyd_remesh)
 
 
 class CVTLloydAdaptive(CVTLloyd):

@@ -21,10 +21,8 @@ import time
 
 import numpy as np
 
-from .._json import jsonable
 from ..errors import InvalidInputError
-from ._surface_dual import Domain, check_target, prepare_input
-from .base import Method, RemeshOutput
+from ._surface_dual import Domain, DualMethod, check_target, prepare_input
 from .registry import get_info
 
 __all__ = ["Particle", "ParticleAdaptive", "particle_remesh"]
@@ -164,17 +162,12 @@ def particle_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = F
     return out_v, out_f, info
 
 
-class Particle(Method):
+class Particle(DualMethod):
     """Ours: Gaussian-repulsion particles on the surface + restricted-Voronoi dual (the paper's
     Particle [43] row). Parameters are those of :func:`particle_remesh`."""
 
     info = get_info("particle")
-    adaptive = False
-
-    def remesh(self, vertices, faces, *, target_vertices=None) -> RemeshOutput:
-        params = {"adaptive": self.adaptive, **self.params}
-        v, f, info = particle_remesh(vertices, faces, target_vertices=target_vertices, **params)
-        return RemeshOutput(v, f, jsonable(info, nan_to_none=True))
+    run = staticmethod(particle_remesh)
 
 
 class ParticleAdaptive(Particle):
