@@ -212,3 +212,30 @@ def test_bad_input_is_a_typed_error(method, meshes):
         adapter.remesh(pv, pf, target_vertices=10)  # fewer sites than the boundary needs
     with pytest.raises(InvalidInputError, match="iterations"):
         registry.load(method, iterations=-1).remesh(v, f, target_vertices=100)
+
+
+@pytest.mark.parametrize("far", [False, True], ids=["adjacent", "far"])
+def test_repair_removes_a_nonmanifold_edge_and_refills(far):
+    from remeshbench.methods._surface_dual import _repair
+
+    v, f = procedural.sphere(80)
+    a, b, c = f[0]
+    # a stray face on the existing edge (a, b), which then has 3 faces; its third corner is a
+    # neighbour of a (holes that touch) or the far side of the sphere (a stray fan at x)
+    if far:
+        x = int(np.argmax(np.linalg.norm(v - v[a], axis=1)))
+    else:
+        ring = f[(f == a).any(axis=1)].ravel()
+        x = int(next(w for w in ring if w not in (a, b, c)))
+    bad = np.concatenate([f, [[a, b, x]]])
+    assert not summary(v, bad)["edge_manifold"]
+    fixed, info = _repair(v, bad, n_boundary=0)
+    assert info["repair_removed"] > 0 and info["repair_added"] > 0
+    assert info["repair_unfilled"] == 0
+    # a vertex whose whole star was cut out (x's fan plus the stray face: not vertex-manifold)
+    # is left unreferenced; the dual drops such sites (info["dual"]["sites_dropped"])
+    used = np.unique(fixed)
+    assert len(v) - len(used) <= 1
+    remap = np.full(len(v), -1)
+    remap[used] = np.arange(len(used))
+    assert_valid_like(v[used], remap[fixed], summary(v, f))

@@ -566,26 +566,32 @@ def _fill_holes(sites, tri, n_boundary):
     out: dict[int, list[int]] = {}
     for a, b in open_he.tolist():
         out.setdefault(b, []).append(a)
-    added, unfilled, seen = [], 0, set()
+    # walk the open half-edges; revisiting a vertex closes a simple loop, so holes that touch
+    # at a vertex (faces removed around two edges of one vertex) come out as separate loops
+    loops, unfilled = [], 0
     for start in list(out):
-        if start in seen or len(out[start]) != 1:
-            continue
-        loop, cur, simple = [], start, True
-        while cur not in seen:
-            seen.add(cur)
-            loop.append(cur)
-            nxt = out.get(cur)
-            if nxt is None or len(nxt) != 1:
-                simple = False
-                break
-            cur = nxt[0]
-        if not simple or cur != start:
-            unfilled += 1
-            continue
+        while out.get(start):
+            stack = [start]
+            while True:
+                nexts = out.get(stack[-1])
+                if not nexts:
+                    unfilled += len(stack) > 1  # an open chain, not a loop
+                    break
+                nxt = nexts.pop()
+                if nxt in stack:  # holes are short: a linear search is fine
+                    i = stack.index(nxt)
+                    loops.append(stack[i:])
+                    del stack[i + 1:]
+                    if len(stack) == 1 and not out.get(stack[0]):
+                        break
+                else:
+                    stack.append(nxt)
+    added = []
+    for loop in loops:
         on_boundary = sum(v < n_boundary for v in loop)
         if on_boundary == len(loop):
             continue  # the input's own boundary
-        if on_boundary:
+        if on_boundary or len(loop) < 3:
             unfilled += 1  # a hole merged with the input's boundary: filling would close it
             continue
         added.extend(_ear_clip(sites, loop))
