@@ -3,6 +3,7 @@ closed meshes, each method through its registry adapter.
 
     nice python benchmarks/bench_cvt_particle.py              # everything, best of 3
     nice python benchmarks/bench_cvt_particle.py --repeat 1   # quicker
+    nice python benchmarks/bench_cvt_particle.py --meshes knot --methods cvt-lloyd,particle
 
 Targets (docs/cvt-particle.md): 50k torus knot -> 10k under 10 s for cvt-lloyd and particle;
 on sphere, torus, torus knot and ../shared/data/hand.obj (when present) valid output
@@ -31,16 +32,17 @@ UNIFORM = ("cvt-lloyd", "particle")
 HAND = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "hand.obj"
 
 
-def _meshes():
-    meshes = [("sphere 20k", *procedural.sphere(20000), 5000),
-              ("torus 20k", *procedural.torus(20000), 5000),
-              ("torus knot 50k", *procedural.torus_knot(50000), 10000)]
-    if HAND.exists():
+def _meshes(which):
+    makers = {"sphere": lambda: ("sphere 20k", *procedural.sphere(20000), 5000),
+              "torus": lambda: ("torus 20k", *procedural.torus(20000), 5000),
+              "knot": lambda: ("torus knot 50k", *procedural.torus_knot(50000), 10000)}
+    meshes = [makers[name]() for name in which if name in makers]
+    if "hand" in which and HAND.exists():
         from remeshbench.io import read_mesh
 
         mesh = read_mesh(HAND)
         meshes.append(("hand.obj", mesh.vertices, mesh.faces, 10000))
-    else:
+    elif "hand" in which:
         print(f"({HAND} absent: hand skipped)")
     return meshes
 
@@ -62,6 +64,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--repeat", type=int, default=3, help="best of this many runs")
     parser.add_argument("--methods", default=",".join(METHODS))
+    parser.add_argument("--meshes", default="sphere,torus,knot,hand",
+                        help="comma-separated subset of sphere, torus, knot, hand")
     args = parser.parse_args()
     methods = args.methods.split(",")
 
@@ -77,7 +81,7 @@ def main() -> None:
     print(header)
     print("-" * len(header))
     failures = []
-    for name, v, f, target in _meshes():
+    for name, v, f, target in _meshes(args.meshes.split(",")):
         ref = Reference((v, f))
         for method in methods:
             adapter = registry.load(method)
