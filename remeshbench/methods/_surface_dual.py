@@ -33,7 +33,7 @@ from ..errors import InvalidInputError
 from .base import Method, RemeshOutput
 from .csf import _vertex_areas as vertex_areas
 
-__all__ = ["Domain", "DualMethod", "subdivide", "boundary_loops", "prepare_input",
+__all__ = ["Domain", "DualMethod", "start", "subdivide", "boundary_loops", "prepare_input",
            "check_target", "delaunay_flips", "vertex_areas"]
 
 
@@ -80,6 +80,30 @@ def prepare_input(vertices, faces, *, adaptive: bool, field_params: dict | None 
     info["seconds"] = timings
     return (np.ascontiguousarray(v, dtype=np.float64), np.ascontiguousarray(f, dtype=np.int64),
             lengths, info)
+
+
+def start(vertices, faces, *, target_vertices, adaptive, field_params, samples_per_site, seed,
+          iterations):
+    """The common start of both methods: check ``iterations``, prepare the input (with the
+    sizing field when ``adaptive``), choose N and build the :class:`Domain`.
+
+    Returns
+    -------
+    domain : Domain
+    info : dict
+        ``cleaning``, ``field`` (adaptive), ``seconds`` (stages so far).
+    t_total : float
+        ``time.perf_counter()`` at the start.
+    """
+    if not isinstance(iterations, (int, np.integer)) or iterations < 0:
+        raise InvalidInputError(f"iterations must be a non-negative integer, got {iterations!r}")
+    t_total = time.perf_counter()
+    v, f, lengths, info = prepare_input(vertices, faces, adaptive=adaptive,
+                                        field_params=field_params)
+    n = check_target(target_vertices, len(v))
+    dom = Domain(v, f, n, lengths=lengths, samples_per_site=samples_per_site, seed=seed)
+    info["seconds"].update(dom.seconds)
+    return dom, info, t_total
 
 
 def _edge_keys(faces, n):

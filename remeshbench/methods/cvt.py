@@ -24,7 +24,7 @@ import time
 import numpy as np
 
 from ..errors import InvalidInputError
-from ._surface_dual import Domain, DualMethod, check_target, delaunay_flips, prepare_input
+from ._surface_dual import DualMethod, delaunay_flips, start
 from .registry import get_info
 
 __all__ = ["CVTLloyd", "CVTLloydAdaptive", "lloyd_remesh", "dual_cell_centroids"]
@@ -129,20 +129,16 @@ def lloyd_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = Fals
         ``iterations``, per-iteration ``energy`` (sum of w |x - site|^2) and ``movement`` (mean
         site movement / mean spacing), ``seconds`` per stage, ``dual`` (clean-up counts), ...
     """
-    if not isinstance(iterations, (int, np.integer)) or iterations < 0:
-        raise InvalidInputError(f"iterations must be a non-negative integer, got {iterations!r}")
     for name, val in (("relaxation", relaxation), ("mesh_relaxation", mesh_relaxation)):
         if not 0 < val < 2:
             raise InvalidInputError(f"{name} must lie in (0, 2), got {val}")
     from scipy.spatial import cKDTree
 
-    t_total = time.perf_counter()
-    v, f, lengths, info = prepare_input(vertices, faces, adaptive=adaptive,
-                                        field_params=field_params)
-    timings = info["seconds"]
-    n = check_target(target_vertices, len(v))
-    dom = Domain(v, f, n, lengths=lengths, samples_per_site=samples_per_site, seed=seed)
-    timings.update(dom.seconds)
+    dom, info, t_total = start(vertices, faces, target_vertices=target_vertices,
+                               adaptive=adaptive, field_params=field_params,
+                               samples_per_site=samples_per_site, seed=seed,
+                               iterations=iterations)
+    timings, n = info["seconds"], dom.n_sites
 
     t = time.perf_counter()
     sites = dom.initial_sites()

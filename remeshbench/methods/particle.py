@@ -22,7 +22,7 @@ import time
 import numpy as np
 
 from ..errors import InvalidInputError
-from ._surface_dual import Domain, DualMethod, check_target, prepare_input
+from ._surface_dual import DualMethod, start
 from .registry import get_info
 
 __all__ = ["Particle", "ParticleAdaptive", "particle_remesh"]
@@ -95,21 +95,17 @@ def particle_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = F
         ``iterations``, per-iteration ``energy`` and ``movement`` (mean move / mean spacing),
         ``step`` sizes, ``seconds`` per stage, ``dual`` (clean-up counts), ...
     """
-    if not isinstance(iterations, (int, np.integer)) or iterations < 0:
-        raise InvalidInputError(f"iterations must be a non-negative integer, got {iterations!r}")
     for name, val in (("sigma", sigma), ("step", step), ("max_move", max_move)):
         if not (isinstance(val, (int, float)) and val > 0):
             raise InvalidInputError(f"{name} must be a positive number, got {val!r}")
     if not isinstance(neighbours, (int, np.integer)) or neighbours < 3:
         raise InvalidInputError(f"neighbours must be an integer >= 3, got {neighbours!r}")
 
-    t_total = time.perf_counter()
-    v, f, lengths, info = prepare_input(vertices, faces, adaptive=adaptive,
-                                        field_params=field_params)
-    timings = info["seconds"]
-    n = check_target(target_vertices, len(v))
-    dom = Domain(v, f, n, lengths=lengths, samples_per_site=samples_per_site, seed=seed)
-    timings.update(dom.seconds)
+    dom, info, t_total = start(vertices, faces, target_vertices=target_vertices,
+                               adaptive=adaptive, field_params=field_params,
+                               samples_per_site=samples_per_site, seed=seed,
+                               iterations=iterations)
+    timings, n = info["seconds"], dom.n_sites
 
     t = time.perf_counter()
     x = dom.initial_sites()
