@@ -204,23 +204,10 @@ class Domain:
         if not samples_per_site > 0:
             raise InvalidInputError(f"samples_per_site must be positive, got {samples_per_site}")
         self.seconds: dict[str, float] = {}
-        t = time.perf_counter()
         self.vertices, self.faces = vertices, faces
+        self.lengths = lengths  # (n,) sizing on the input's vertices, or None
         self.n_sites = int(n_sites)
         self.rng = np.random.default_rng(seed)
-        rv, rf, rh = vertices, faces, lengths
-        self.subdivisions = 0
-        self.levels = [(rv, rf, rh)]  # every refinement level, coarsest first
-        while len(rv) < samples_per_site * n_sites and len(rv) + 3 * len(rf) // 2 <= max_samples:
-            rv, rf, rh = subdivide(rv, rf, rh)
-            self.levels.append((rv, rf, rh))
-            self.subdivisions += 1
-        self.rv, self.rf, self.rh = rv, rf, rh
-        self.area_weights = vertex_areas(rv, rf)
-        self.area = float(self.area_weights.sum())
-        if not self.area > 0:
-            raise InvalidInputError("the input has zero surface area")
-        self.seconds["refine"] = time.perf_counter() - t
 
         t = time.perf_counter()
         self.scene = o3d.t.geometry.RaycastingScene()
@@ -230,6 +217,30 @@ class Domain:
         nrm = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
         self.face_normals = nrm / np.maximum(np.linalg.norm(nrm, axis=1, keepdims=True), 1e-300)
         self.seconds["closest_point_structure"] = time.perf_counter() - t
+
+        t = time.perf_counter()
+        rv, rf, rh = vertices, faces, lengths
+        self.subdivisions = 0
+        self.levels = [(rv, rf, rh)]  # every refinement level, coarsest first
+        # the site spacing of a uniform distribution: no refined edge (but the longest 1 %, the
+        # slivers of CAD fans) may be longer than half of it, or whole cells can miss samples
+        spacing0 = math.sqrt(2.0 * vertex_areas(rv, rf).sum() / (math.sqrt(3.0) * n_sites))
+
+        def coarse(v_, f_):
+            e = np.linalg.norm(v_[f_[:, [1, 2, 0]]] - v_[f_], axis=2).ravel()
+            return np.quantile(e, 0.99) > 0.5 * spacing0
+
+        while ((len(rv) < samples_per_site * n_sites or coarse(rv, rf))
+               and len(rv) + 3 * len(rf) // 2 <= max_samples):
+            rv, rf, rh = subdivide(rv, rf, rh)
+            self.levels.append((rv, rf, rh))
+            self.subdivisions += 1
+        self.rv, self.rf, self.rh = rv, rf, rh
+        self.area_weights = vertex_areas(rv, rf)
+        self.area = float(self.area_weights.sum())
+        if not self.area > 0:
+            raise InvalidInputError("the input has zero surface area")
+        self.seconds["refine"] = time.perf_counter() - t
 
         # sizing: spacing(x) = scale * h(x), scale chosen so that N equilateral triangles' worth
         # of vertices (2 / (sqrt3 spacing^2) per unit area) fill the area
@@ -330,16 +341,19 @@ class Domain:
                 break
         return lv, vertex_areas(lv, lf), lh
 
-    def initial_sites(self):
-        """(N, 3) sites: the fixed boundary sites first, then N - n_boundary distinct refined
-        vertices drawn with probability proportional to area x number density (seeded)."""
+    def random_points(self, k: int):
+        """(k, 3) distinct interior refined vertices drawn with probability proportional to
+        area x number density (from the domain's seeded generator)."""
         p = self.area_weights * self.number_density
-        interior = np.ones(len(self.rv), bool)
-        interior[self.boundary_vertices] = False
-        p = np.where(interior, p, 0.0)
-        pick = self.rng.choice(len(self.rv), size=self.n_sites - self.n_boundary, replace=False,
-                               p=p / p.sum())
-        return np.concatenate([self.boundary_sites, self.rv[np.sort(pick)]])
+        p[self.boundary_vertices] = 0.0
+        pick = self.rng.choice(len(self.rv), size=k, replace=False, p=p / p.sum())
+        return self.rv[np.sort(pick)]
+
+    def initial_sites(self):
+        """(N, 3) sites: the fixed boundary sites first, then N - n_boundary
+        :meth:`random_points`."""
+        return np.concatenate([self.boundary_sites,
+                               self.random_points(self.n_sites - self.n_boundary)])
 
     # ---------------------------------------------------------------------------- projection
     def project(self, points, *, with_lengths: bool = False):
@@ -364,10 +378,10 @@ class Domain:
         prim = res["primitive_ids"].numpy().astype(np.int64)
         if not with_lengths:
             return closest, self.face_normals[prim]
-        if self.rh is None:
+        if self.lengths is None:
             return closest, self.face_normals[prim], np.ones(len(closest))
         uv = res["primitive_uvs"].numpy().astype(np.float64)
-        h = self.rh[self.faces[prim]]  # the input's vertices come first in the refined mesh
+        h = self.lengths[self.faces[prim]]
         lengths = (1 - uv[:, 0] - uv[:, 1]) * h[:, 0] + uv[:, 0] * h[:, 1] + uv[:, 1] * h[:, 2]
         return closest, self.face_normals[prim], lengths
 

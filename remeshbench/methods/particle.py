@@ -107,6 +107,8 @@ def particle_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = F
                                iterations=iterations)
     timings, n = info["seconds"], dom.n_sites
 
+    from scipy.spatial import cKDTree
+
     t = time.perf_counter()
     x = dom.initial_sites()
     fixed = dom.n_boundary
@@ -116,6 +118,7 @@ def particle_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = F
     mean_spacing = float(dom.spacing.mean())
     k = min(int(neighbours), n - 1)
     energy, movement, steps = [], [], []
+    reseeded = 0
     tau = float(step)
     prev_energy = None
     for it in range(int(iterations)):
@@ -141,7 +144,18 @@ def particle_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = F
         proj, nrm, hh = dom.project(goal, with_lengths=True)
         movement.append(float(np.linalg.norm(proj - x[fixed:], axis=1).mean() / mean_spacing))
         x[fixed:], normal[fixed:], spacing[fixed:] = proj, nrm, dom.scale * hh
-        if movement[-1] < tol:
+        # the closest point of a convex corner or crease catches a whole cone of goals, so
+        # particles pushed over one land on the same point, where their forces vanish: move
+        # one of each such pair to a fresh random place (the repulsion then spreads it)
+        d, jj = cKDTree(x).query(x, k=2, workers=workers)
+        stuck = (d[:, 1] < 0.05 * spacing) & (np.arange(n) > jj[:, 1])
+        stuck[:fixed] = False
+        if stuck.any():
+            reseeded += int(stuck.sum())
+            x[stuck], normal[stuck], h_new = dom.project(dom.random_points(int(stuck.sum())),
+                                                         with_lengths=True)
+            spacing[stuck] = dom.scale * h_new
+        if movement[-1] < tol and not stuck.any():
             break
     timings["particles"] = time.perf_counter() - t
 
@@ -153,6 +167,7 @@ def particle_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = F
         "target_vertices": n, "sites": n, "boundary_sites": fixed, "samples": len(dom.rv),
         "subdivisions": dom.subdivisions, "iterations": len(energy), "energy": energy,
         "movement": movement, "step": steps, "dual": dual, "seed": seed, "sigma": sigma,
+        "reseeded": reseeded,
         "target_spacing": mean_spacing,
     })
     return out_v, out_f, info
