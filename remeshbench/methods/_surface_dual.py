@@ -222,13 +222,16 @@ class Domain:
         rv, rf, rh = vertices, faces, lengths
         self.subdivisions = 0
         self.levels = [(rv, rf, rh)]  # every refinement level, coarsest first
-        # the site spacing of a uniform distribution: no refined edge (but the longest 1 %, the
-        # slivers of CAD fans) may be longer than half of it, or whole cells can miss samples
+        # the site spacing of a uniform distribution: faces whose longest edge exceeds it may
+        # cover at most 1 % of the area, or whole cells can miss samples (CAD caps made of a
+        # few large fans); slivers, long but of little area, do not count
         spacing0 = math.sqrt(2.0 * vertex_areas(rv, rf).sum() / (math.sqrt(3.0) * n_sites))
 
         def coarse(v_, f_):
-            e = np.linalg.norm(v_[f_[:, [1, 2, 0]]] - v_[f_], axis=2).ravel()
-            return np.quantile(e, 0.99) > 0.5 * spacing0
+            t = v_[f_]
+            longest = np.linalg.norm(t[:, [1, 2, 0]] - t, axis=2).max(axis=1)
+            area = np.linalg.norm(np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]), axis=1)
+            return area[longest > spacing0].sum() > 0.01 * area.sum()
 
         while ((len(rv) < samples_per_site * n_sites or coarse(rv, rf))
                and len(rv) + 3 * len(rf) // 2 <= max_samples):
