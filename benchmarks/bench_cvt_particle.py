@@ -32,18 +32,18 @@ UNIFORM = ("cvt-lloyd", "particle")
 HAND = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "hand.obj"
 
 
-def _meshes(which):
+def _meshes(which, hand):
     makers = {"sphere": lambda: ("sphere 20k", *procedural.sphere(20000), 5000),
               "torus": lambda: ("torus 20k", *procedural.torus(20000), 5000),
               "knot": lambda: ("torus knot 50k", *procedural.torus_knot(50000), 10000)}
     meshes = [makers[name]() for name in which if name in makers]
-    if "hand" in which and HAND.exists():
+    if "hand" in which and hand.exists():
         from remeshbench.io import read_mesh
 
-        mesh = read_mesh(HAND)
+        mesh = read_mesh(hand)
         meshes.append(("hand.obj", mesh.vertices, mesh.faces, 10000))
     elif "hand" in which:
-        print(f"({HAND} absent: hand skipped)")
+        print(f"({hand} absent: hand skipped)")
     return meshes
 
 
@@ -66,6 +66,8 @@ def main() -> None:
     parser.add_argument("--methods", default=",".join(METHODS))
     parser.add_argument("--meshes", default="sphere,torus,knot,hand",
                         help="comma-separated subset of sphere, torus, knot, hand")
+    parser.add_argument("--hand", type=Path, default=HAND,
+                        help="hand.obj (default: ../shared/data/hand.obj from the repo root)")
     args = parser.parse_args()
     methods = args.methods.split(",")
 
@@ -81,7 +83,7 @@ def main() -> None:
     print(header)
     print("-" * len(header))
     failures = []
-    for name, v, f, target in _meshes(args.meshes.split(",")):
+    for name, v, f, target in _meshes(args.meshes.split(","), args.hand):
         ref = Reference((v, f))
         for method in methods:
             adapter = registry.load(method)

@@ -239,3 +239,15 @@ def test_repair_removes_a_nonmanifold_edge_and_refills(far):
     remap = np.full(len(v), -1)
     remap[used] = np.arange(len(used))
     assert_valid_like(v[used], remap[fixed], summary(v, f))
+
+
+@pytest.mark.parametrize("method", UNIFORM)
+def test_cad_part_keeps_every_site(method):
+    # a CAD gear: large cap fans and slivers. The refined copy must sample every cell (before
+    # the area criterion of the refinement, particle lost 142 of 1009 sites here)
+    v, f = procedural.cad_gear(2000)
+    res = registry.load(method).remesh(v, f, target_vertices=1009)
+    assert res.info["dual"]["sites_dropped"] <= 2
+    assert 0.9 * 1009 <= len(res.vertices) <= 1.3 * 1009
+    s = summary(res.vertices, res.faces)
+    assert s["edge_manifold"] and s["vertex_manifold"] and s["oriented"]
