@@ -78,7 +78,8 @@ def main() -> None:
     print(f"best of {args.repeat} (wall seconds; 'cpu s' = CPU seconds of that run, all "
           "threads); timings on a shared machine are indicative")
     print(f"load average at start: {' '.join(f'{x:.1f}' for x in os.getloadavg())}\n")
-    header = (f"{'mesh':16} {'method':19} {'seconds':>8} {'cpu s':>6} {'V':>6} {'Q_avg':>6} {'Q_min':>6} "
+    header = (f"{'mesh':16} {'method':19} {'seconds':>8} {'cpu s':>6} {'V':>6} {'Q_avg':>6} "
+              f"{'Q_min':>6} "
               f"{'rho':>6} {'Hd':>8} {'valid':>5}  target")
     print(header)
     print("-" * len(header))
