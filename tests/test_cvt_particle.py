@@ -251,3 +251,35 @@ def test_cad_part_keeps_every_site(method):
     assert 0.9 * 1009 <= len(res.vertices) <= 1.3 * 1009
     s = summary(res.vertices, res.faces)
     assert s["edge_manifold"] and s["vertex_manifold"] and s["oriented"]
+
+
+def test_labelling_modes_agree_and_cells_are_connected():
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    from remeshbench.methods._surface_dual import Domain
+
+    # a thin plate: Euclidean cells reach across it to the other side
+    v, f = procedural.cad_box(1000, size=(2.0, 1.0, 0.02))
+    dom = Domain(v.astype(np.float64), f.astype(np.int64), 300, seed=1)
+    sites, _ = dom.project(dom.initial_sites())
+    labels = {mode: dom.label(sites, mode=mode) for mode in ("euclidean", "connected", "graph")}
+    a, b = dom.edges[:, 0], dom.edges[:, 1]
+
+    def extra_pieces(lab):
+        same = lab[a] == lab[b]
+        g = coo_matrix((np.ones(same.sum()), (a[same], b[same])), shape=(len(lab),) * 2)
+        _, comp = connected_components(g, directed=False)
+        return len(np.unique(np.stack([lab, comp], 1), axis=0)) - len(np.unique(lab))
+
+    assert extra_pieces(labels["euclidean"]) > 10  # the case the clean-up is for
+    assert extra_pieces(labels["connected"]) == 0
+    assert extra_pieces(labels["graph"]) == 0
+    # and each cell holds its own site (the piece kept is the site's, not the other side's)
+    from scipy.spatial import cKDTree
+
+    _, anchor = cKDTree(dom.rv).query(sites)
+    for mode in ("connected", "graph"):
+        assert (labels[mode][anchor] == np.arange(len(sites))).mean() > 0.97, mode
+    with pytest.raises(InvalidInputError, match="labelling"):
+        dom.label(sites, mode="nearest")

@@ -394,8 +394,8 @@ class Domain:
         nearest boundary site.
 
         ``mode``: ``"euclidean"`` (kd-tree); ``"connected"`` (default: kd-tree, then every piece of
-        a cell that is not its largest connected piece -- a cell that jumped across a thin part,
-        or was cut by the boundary labels -- is handed to the neighbouring cells); ``"graph"``
+        a cell but the one holding the site -- a cell that jumped across a thin part, or was cut
+        by the boundary labels -- is handed to the neighbouring cells); ``"graph"``
         (multi-source Dijkstra along the edges, slower, the same connectivity guarantee).
         """
         from scipy.spatial import cKDTree
@@ -428,7 +428,9 @@ class Domain:
         lab = np.asarray(lab, dtype=np.int64)
         lab[self.boundary_vertices] = self.boundary_labels
         if mode == "connected":
-            lab = _connect_cells(lab, self.edges, m, keep=self.boundary_vertices)
+            _, anchors = cKDTree(self.rv).query(sites)
+            lab = _connect_cells(lab, self.edges, m, keep=self.boundary_vertices,
+                                 anchors=np.asarray(anchors, dtype=np.int64))
         return lab
 
     def triangulate(self, sites, *, flips: bool = True, labelling: str = "connected"):
@@ -473,10 +475,11 @@ class Domain:
         return out_v, out_f, np.flatnonzero(used), info
 
 
-def _connect_cells(lab, edges, m, keep=(), max_rounds=100):
-    """Keep each label's largest connected piece; hand the other pieces' vertices, layer by
-    layer, to the label of a neighbouring vertex that is kept. Vertices in ``keep`` (the
-    boundary's, labelled along their loop) are never handed over."""
+def _connect_cells(lab, edges, m, keep=(), anchors=None, max_rounds=100):
+    """Keep each label's main connected piece -- the one holding its site's nearest vertex
+    (``anchors``, (N,) vertex per label), else its largest; hand the other pieces' vertices,
+    layer by layer, to the label of a neighbouring vertex that is kept. Vertices in ``keep``
+    (the boundary's, labelled along their loop) are never handed over."""
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
 
@@ -492,6 +495,10 @@ def _connect_cells(lab, edges, m, keep=(), max_rounds=100):
     first[1:] = pairs[order[1:], 0] != pairs[order[:-1], 0]
     main_comp = np.full(lab.max() + 1, -1)
     main_comp[pairs[order[first], 0]] = pairs[order[first], 1]
+    if anchors is not None:  # a thin part's two sides can be equally large: the site decides
+        own = np.flatnonzero(lab[anchors] == np.arange(len(anchors)))
+        own = own[own < len(main_comp)]
+        main_comp[own] = comp[anchors[own]]
     orphan = comp != main_comp[lab]
     orphan[keep] = False
     lab = lab.copy()
