@@ -283,3 +283,12 @@ def test_labelling_modes_agree_and_cells_are_connected():
         assert (labels[mode][anchor] == np.arange(len(sites))).mean() > 0.97, mode
     with pytest.raises(InvalidInputError, match="labelling"):
         dom.label(sites, mode="nearest")
+
+
+def test_cvt_polish_option_runs_and_rebuilds_the_dual(meshes):
+    v, f = meshes["torus"]
+    res = registry.load("cvt-lloyd", polish_iterations=2).remesh(v, f, target_vertices=800)
+    assert res.info["polish_iterations"] == 2 and len(res.info["polish_energy"]) == 2
+    assert "final_dual_label" in res.info["seconds"]
+    assert_valid_like(res.vertices, res.faces, summary(v, f))
+    assert _quality(res.vertices, res.faces).mean() > 0.85

@@ -79,8 +79,35 @@ def dual_cell_centroids(vertices, faces, density=None):
     return moment / safe[:, None], mass
 
 
+def _sample_lloyd(dom, sites, x, weights, fixed, iterations, relaxation, tol, mean_spacing,
+                  workers, energy, movement):
+    """Lloyd iterations on the samples x (k, 3) with weights (k,), in place on ``sites``
+    (the first ``fixed`` do not move); appends to ``energy`` and ``movement``."""
+    from scipy.spatial import cKDTree
+
+    n = len(sites)
+    for _ in range(int(iterations)):
+        d, lab = cKDTree(sites).query(x, workers=workers)
+        energy.append(float((weights * d * d).sum()))
+        mass = np.bincount(lab, weights=weights, minlength=n)
+        centroid = np.stack([np.bincount(lab, weights=weights * x[:, k], minlength=n)
+                             for k in range(3)], 1)
+        filled = mass > 0
+        goal = sites.copy()
+        goal[filled] = sites[filled] + relaxation * (centroid[filled] / mass[filled, None]
+                                                     - sites[filled])
+        proj, _ = dom.project(goal[fixed:])
+        proj, _ = dom.keep_off_boundary(proj, mean_spacing)
+        step = np.linalg.norm(proj - sites[fixed:], axis=1)
+        sites[fixed:] = proj
+        movement.append(float(step.mean() / mean_spacing))
+        if movement[-1] < tol:
+            break
+
+
 def lloyd_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = False,
-                 iterations: int = 8, mesh_iterations: int = 20, tol: float = 1e-3,
+                 iterations: int = 8, mesh_iterations: int = 20, polish_iterations: int = 0,
+                 tol: float = 1e-3,
                  relaxation: float = 1.0, mesh_relaxation: float = 1.5,
                  lloyd_samples_per_site: float = 4.0,
                  density_power: float = 2.0, samples_per_site: float = 16.0, seed: int = 0,
@@ -101,6 +128,11 @@ def lloyd_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = Fals
     mesh_iterations : int
         Cap on the Lloyd iterations on the dual mesh (circumcentric cell centroids, projection,
         Delaunay flips) that follow.
+    polish_iterations : int
+        Sample-based iterations on the finest samples after the dual-mesh ones, then the dual
+        is built again (default 0: keep the dual-mesh result). 3 lowers Hd on strongly curved
+        inputs (hand.obj: 0.0074 -> 0.0043, Q_avg 0.889 -> 0.887) for about twice the CPU
+        time, and costs the adaptive variant shape quality (docs/cvt-particle.md).
     tol : float
         Each stage stops when the mean site movement falls below ``tol`` x the mean spacing.
     relaxation, mesh_relaxation : float
@@ -132,7 +164,10 @@ def lloyd_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = Fals
     for name, val in (("relaxation", relaxation), ("mesh_relaxation", mesh_relaxation)):
         if not 0 < val < 2:
             raise InvalidInputError(f"{name} must lie in (0, 2), got {val}")
-    from scipy.spatial import cKDTree
+    for name, val in (("mesh_iterations", mesh_iterations),
+                      ("polish_iterations", polish_iterations)):
+        if not isinstance(val, (int, np.integer)) or val < 0:
+            raise InvalidInputError(f"{name} must be a non-negative integer, got {val!r}")
 
     dom, info, t_total = start(vertices, faces, target_vertices=target_vertices,
                                adaptive=adaptive, field_params=field_params,
@@ -148,23 +183,8 @@ def lloyd_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = Fals
     mean_spacing = float(dom.spacing.mean())
     fixed = dom.n_boundary
     energy, movement = [], []
-    for _ in range(int(iterations)):
-        d, lab = cKDTree(sites).query(x, workers=workers)
-        energy.append(float((weights * d * d).sum()))
-        mass = np.bincount(lab, weights=weights, minlength=n)
-        centroid = np.stack([np.bincount(lab, weights=weights * x[:, k], minlength=n)
-                             for k in range(3)], 1)
-        filled = mass > 0
-        goal = sites.copy()
-        goal[filled] = sites[filled] + relaxation * (centroid[filled] / mass[filled, None]
-                                                     - sites[filled])
-        proj, _ = dom.project(goal[fixed:])
-        proj, _ = dom.keep_off_boundary(proj, mean_spacing)
-        step = np.linalg.norm(proj - sites[fixed:], axis=1)
-        sites[fixed:] = proj
-        movement.append(float(step.mean() / mean_spacing))
-        if movement[-1] < tol:
-            break
+    _sample_lloyd(dom, sites, x, weights, fixed, iterations, relaxation, tol, mean_spacing,
+                  workers, energy, movement)
     timings["lloyd"] = time.perf_counter() - t
 
     out_v, out_f, kept, dual = dom.triangulate(sites)
@@ -202,6 +222,22 @@ def lloyd_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = Fals
         out_f, k = delaunay_flips(out_v, out_f)
         mesh_flips += k
     timings["mesh_lloyd"] = time.perf_counter() - t
+
+    # optional polish: a few sample-based iterations on the finest samples, then the dual
+    # again. The dual-mesh cells under-weigh strongly curved spots (their flat triangles cut
+    # the surface), which drifts sites off them; the samples weigh the true surface
+    polish_energy, polish_movement = [], []
+    if polish_iterations and mesh_movement:
+        t = time.perf_counter()
+        sites[kept] = out_v  # the full site array, so boundary sites keep their indices
+        fine_w = dom.area_weights
+        if adaptive:
+            fine_w = fine_w * (dom.rh / dom.rh.mean()) ** (-float(density_power))
+        _sample_lloyd(dom, sites, dom.rv, fine_w, fixed, polish_iterations, 1.0, tol,
+                      mean_spacing, workers, polish_energy, polish_movement)
+        timings["polish"] = time.perf_counter() - t
+        out_v, out_f, kept, dual = dom.triangulate(sites)
+        timings.update({f"final_dual_{k}": s for k, s in dual.pop("seconds").items()})
     timings["total"] = time.perf_counter() - t_total
     info.update({
         "method": "lloyd-cvt (ours)", "adaptive": adaptive, "target_vertices": n,
@@ -209,7 +245,8 @@ def lloyd_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = Fals
         "subdivisions": dom.subdivisions, "iterations": len(energy), "energy": energy,
         "movement": movement, "dual": dual, "seed": seed,
         "mesh_iterations": len(mesh_movement), "mesh_movement": mesh_movement,
-        "mesh_flips": mesh_flips,
+        "mesh_flips": mesh_flips, "polish_iterations": len(polish_movement),
+        "polish_energy": polish_energy, "polish_movement": polish_movement,
         "density_power": float(density_power) if adaptive else None,
         "target_spacing": mean_spacing,
     })
