@@ -71,3 +71,32 @@ def test_timeout_kills_the_method_and_its_children(mesh, tmp_path):
 def test_memory_hog_is_oom_under_a_cap(mesh):
     run = run_isolated("_isolation_methods:Hog", *mesh, timeout=120, memory_mb=1500)
     assert run.status == "oom", (run.status, run.error)
+
+
+def test_workers_die_with_a_killed_runner(mesh, tmp_path):
+    """A runner killed with SIGKILL cannot clean up: its worker (and what the worker started)
+    notices the parent is gone and ends its process group."""
+    import signal
+    import subprocess
+    import sys
+
+    from remeshbench.bench.isolation import child_environment
+
+    pidfile = tmp_path / "pid"
+    code = ("import sys\n"
+            "from remeshbench.bench.isolation import run_isolated\n"
+            "from remeshbench.datasets import procedural\n"
+            "run_isolated('_isolation_methods:HangsWithChild', *procedural.sphere(200),\n"
+            "             params={'pidfile': sys.argv[1]}, timeout=600)\n")
+    runner = subprocess.Popen([sys.executable, "-c", code, str(pidfile)], env=child_environment())
+    deadline = time.time() + 60
+    while time.time() < deadline and not (pidfile.exists() and pidfile.read_text()):
+        time.sleep(0.1)
+    grandchild = int(pidfile.read_text())
+    runner.send_signal(signal.SIGKILL)
+    runner.wait()
+    for _ in range(100):
+        if not _alive(grandchild):
+            break
+        time.sleep(0.1)
+    assert not _alive(grandchild), "the method's process outlived its killed runner"

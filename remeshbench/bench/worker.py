@@ -44,7 +44,30 @@ def _timing(result: dict, info, whole: float) -> None:
         result["knob_tries"] = search.get("tries", [])
 
 
+def _die_with_parent(interval: float = 0.5) -> None:
+    """End this worker's whole process group when the runner that started it is gone.
+
+    The runner kills the group itself after a timeout; but a runner killed with SIGKILL (or a
+    crashed shell) cannot, and its workers (and the binaries they run, e.g. ACVD) would go on
+    for minutes, orphaned. A daemon thread notices the parent change and kills the group.
+    """
+    import os
+    import signal
+    import threading
+
+    parent = os.getppid()
+
+    def watch():
+        while True:
+            time.sleep(interval)
+            if os.getppid() != parent:
+                os.killpg(os.getpgrp(), signal.SIGKILL)
+
+    threading.Thread(target=watch, name="die-with-parent", daemon=True).start()
+
+
 def main(job_dir: str) -> int:
+    _die_with_parent()
     job_path = Path(job_dir)
     job = json.loads((job_path / "job.json").read_text())
     data = np.load(job_path / "input.npz")
