@@ -16,13 +16,13 @@ Stages (the CLI calls them in this order so that every check comes before the fi
 from __future__ import annotations
 
 import dataclasses
-import datetime
 import json
 import os
 from pathlib import Path
 
 from ..errors import InvalidInputError
 from .environment import capture_environment
+from .executors import _now
 from .plan import (BenchMesh, EmptySuiteError, Task, UnknownMethodError, build_tasks,
                    load_meshes, resolve_methods, resolve_suites, targets_for)
 from .progress import Progress
@@ -156,10 +156,6 @@ def check_out(path, *, resume: bool = False) -> Path:
         raise InvalidInputError(f"--out {path} already holds a run (records.csv); pass --resume "
                                 "to continue it or choose another --out")
     return path
-
-
-def _now() -> str:
-    return datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
 
 
 def _meta(plan: Plan, executor_info: dict, started: str, previous: dict | None) -> dict:
