@@ -24,6 +24,8 @@ import datetime
 import math
 import threading
 
+from .outputs import INPUT_MESH, OUTPUT_MESH
+
 __all__ = ["run_task", "unavailable_record", "LocalExecutor", "DaskExecutor", "make_executor"]
 
 
@@ -90,7 +92,8 @@ def run_task(task, vertices, faces, reference=None, lock=None) -> dict:
               **_search_columns(run)}
     if run.method_version:
         record["method_version"] = run.method_version
-    if run.vertices is not None:
+    if run.vertices is not None:  # the writer keeps them (bench.outputs), never in the CSV
+        record[OUTPUT_MESH], record[INPUT_MESH] = (run.vertices, run.faces), (vertices, faces)
         try:
             with lock or _NoLock():
                 ref = reference() if callable(reference) else reference

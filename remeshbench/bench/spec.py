@@ -8,6 +8,7 @@ run with the same limits (the paper preset has ``quality``, Tables 1-4, and ``ti
 
     executor = "local"            # or "dask"
     jobs = 2                      # 0 / absent: every core
+    keep_outputs = true           # keep each task's output mesh (reports draw them)
     out = "results/mine"
 
     [groups.quality]
@@ -105,6 +106,9 @@ class RunSpec:
         Run directory.
     source : str
         Where the spec came from (a path, ``preset:NAME`` or ``command line``).
+    keep_outputs : bool
+        Keep each task's output mesh and each model's prepared original in the run directory
+        (:mod:`remeshbench.bench.outputs`), so reports can draw them.
     """
 
     groups: list
@@ -113,6 +117,7 @@ class RunSpec:
     scheduler: str | None = None
     out: str | None = None
     source: str = "command line"
+    keep_outputs: bool = True
 
     def effective_jobs(self) -> int:
         return int(self.jobs or os.cpu_count() or 1)
@@ -128,10 +133,11 @@ class RunSpec:
             d["window"] = list(g.window) if g.window else None
             groups[g.name] = d
         return {"source": self.source, "executor": self.executor, "jobs": self.jobs,
-                "scheduler": self.scheduler, "out": self.out, "groups": groups}
+                "scheduler": self.scheduler, "out": self.out, "keep_outputs": self.keep_outputs,
+                "groups": groups}
 
 
-_RUN_KEYS = {"executor", "jobs", "scheduler", "out", "groups"}
+_RUN_KEYS = {"executor", "jobs", "scheduler", "out", "keep_outputs", "groups"}
 _GROUP_KEYS = {f.name for f in dataclasses.fields(GroupSpec)} - {"name"}
 
 
@@ -300,6 +306,10 @@ def parse_spec(document: dict, source: str = "spec") -> RunSpec:
     spec.executor = executor
     jobs = document.get("jobs", 0)
     spec.jobs = _int(where, "jobs", jobs, minimum=0) or None
+    keep = document.get("keep_outputs", True)
+    if not isinstance(keep, bool):
+        raise where.error("keep_outputs", f"expected true or false, got {keep!r}")
+    spec.keep_outputs = keep
     for key in ("scheduler", "out"):
         value = document.get(key)
         if value is not None and (not isinstance(value, str) or not value):

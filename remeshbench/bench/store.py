@@ -33,6 +33,7 @@ from pathlib import Path
 
 from .._json import jsonable
 from ..errors import InvalidInputError, ResultStoreError
+from .outputs import OutputKeeper
 
 __all__ = ["RUN_SCHEMA", "LEGACY_SCHEMA", "ID_COLUMNS", "RUN_COLUMNS", "JSON_COLUMNS",
            "record_columns", "task_key", "RunWriter", "RunData", "load_run", "write_json_atomic",
@@ -133,6 +134,9 @@ class RunWriter:
 
     min_free_mb : float
         Refuse to start with less free space than this where the run is written.
+    keep_outputs : bool
+        Keep the output and original meshes a record carries (:mod:`.outputs`); False drops
+        them.
 
     Raises
     ------
@@ -143,8 +147,10 @@ class RunWriter:
         The directory holds records and ``resume`` is False.
     """
 
-    def __init__(self, path, *, resume: bool = False, min_free_mb: float = MIN_FREE_MB):
+    def __init__(self, path, *, resume: bool = False, min_free_mb: float = MIN_FREE_MB,
+                 keep_outputs: bool = True):
         self.path = Path(path)
+        self.outputs = OutputKeeper(self.path, keep_outputs)
         self.records_path = self.path / "records.csv"
         self.columns = record_columns()
         try:
@@ -181,7 +187,9 @@ class RunWriter:
         write_json_atomic(self.path / "run.json", {"schema": RUN_SCHEMA, **meta})
 
     def append(self, record: dict) -> None:
-        """Append one task's record (missing columns are empty; unknown keys are an error)."""
+        """Append one task's record (missing columns are empty; unknown keys are an error), then
+        keep the meshes it carries (:mod:`.outputs`)."""
+        output, original = self.outputs.pop(record)
         unknown = set(record) - set(self.columns)
         if unknown:
             raise InvalidInputError(f"record has columns the store does not know: {sorted(unknown)}")
@@ -200,6 +208,7 @@ class RunWriter:
                                    "(continue with --resume once there is room)") from None
         if record.get("task_key"):
             self.done.add(record["task_key"])
+        self.outputs.save(record, output, original)
 
     def write_parquet(self) -> Path | None:
         """``records.parquet`` beside the CSV when pyarrow is installed; None otherwise."""

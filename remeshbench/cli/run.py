@@ -43,6 +43,9 @@ def register(sub) -> None:
     p.add_argument("--out", metavar="DIR", help="run directory (default: the spec's, e.g. results/default)")
     p.add_argument("--resume", action="store_true",
                    help="continue the run in --out: finished tasks are skipped")
+    p.add_argument("--no-keep-outputs", action="store_true",
+                   help="do not keep each task's output mesh in the run directory (saves space; "
+                        "the report then has no pictures of meshes)")
     p.add_argument("--no-report", action="store_true", help="do not write the report at the end")
     p.set_defaults(func=run)
 
@@ -117,6 +120,8 @@ def build_spec(args):
     for attr in ("executor", "jobs", "scheduler", "out"):
         if getattr(args, attr) is not None:
             setattr(spec, attr, getattr(args, attr))
+    if args.no_keep_outputs:
+        spec.keep_outputs = False
     if flags:
         spec.source += " with " + ", ".join(flags)
     if spec.scheduler and spec.executor != "dask":
