@@ -5,7 +5,7 @@ import json
 
 import pytest
 
-from remeshbench.bench.history import load_history
+from remeshbench.bench.history import load_history, render_table
 from remeshbench.cli import main
 from test_compare import _record, _write
 
@@ -20,7 +20,7 @@ def three_runs(tmp_path):
     for name, version, commit, date, q in specs:
         records = [_record("m1", "A", Q_min=q, seconds=1.0), _record("m2", "A", Q_min=q + 0.1,
                                                                     seconds=4.0),
-                   _record("m1", "B", Q_min=0.9)]
+                   _record("m1", "B", Q_min=0.9), _record("m2", "B", Q_min=0.9)]
         if name == "r9":
             records.append(_record("m3", "A", status="crash", Q_min=0.0))  # not counted
         paths.append(_write(tmp_path / name, records, commit=commit, version=version,
@@ -31,9 +31,25 @@ def three_runs(tmp_path):
 def test_ordered_by_version_and_averaged_over_meshes(three_runs):
     h = load_history(three_runs, "Q_min")
     assert [r["version"] for r in h.runs] == ["0.1.0", "0.9.0", "0.10.0"]
-    assert h.series["A"] == pytest.approx([0.55, 0.45, 0.35])  # mean over m1, m2; crash ignored
+    # mean over m1, m2; m3 (a crash in r9, not run elsewhere) is no common mesh
+    assert h.series["A"] == pytest.approx([0.55, 0.45, 0.35])
     assert h.counts["A"] == [2, 2, 2]
+    assert h.failures["A"] == ["1 not run", "1 crash", "1 not run"]
     assert h.series["B"] == pytest.approx([0.9, 0.9, 0.9])
+    assert "2 of 3 meshes where every method shown is ok in every run" in h.note
+
+
+def test_a_mesh_failing_in_one_run_leaves_every_run(tmp_path):
+    """Like with like: A fails on the hard mesh in v2 only; its mean must not jump up for it."""
+    paths = []
+    for name, version, hard in (("v1", "0.1.0", "ok"), ("v2", "0.2.0", "timeout")):
+        records = [_record("easy", "A", Q_min=0.6), _record("hard", "A", Q_min=0.2, status=hard)]
+        paths.append(_write(tmp_path / name, records, version=version))
+    h = load_history(paths, "Q_min")
+    assert h.series["A"] == pytest.approx([0.6, 0.6])  # over "easy" in both runs, not 0.4 -> 0.6
+    assert h.counts["A"] == [1, 1] and h.failures["A"] == ["", "1 timeout"]
+    table = render_table(h)
+    assert "failed: 1 timeout" in table and "1 of 2 meshes" in table
 
 
 def test_filters_per_mesh_and_times_use_the_geometric_mean(three_runs):

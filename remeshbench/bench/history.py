@@ -2,7 +2,10 @@
 
 Each run becomes one point per series (a method, or a (method, mesh) pair with ``per_mesh``):
 the median over the repeats of each task that finished ``ok``, then over the meshes the
-arithmetic mean (the geometric mean for times, which are ratios at heart). Runs are ordered by
+arithmetic mean (the geometric mean for times, which are ratios at heart). The meshes are the
+common successful ones (:mod:`.summary`): those where every method shown is ``ok`` in every run,
+so that a version that fails on the hard meshes does not look better for it; each point's
+failures are counted beside it. Runs are ordered by
 remeshbench version (numerically: 0.10 after 0.9), then date, then commit, all read from the
 environment in ``run.json``; ``order="given"`` keeps the command line's order.
 """
@@ -13,7 +16,10 @@ import dataclasses
 import math
 import re
 
+from collections import Counter
+
 from ..errors import InvalidInputError
+from .summary import case_keys, common_meshes, failures_text
 
 __all__ = ["History", "load_history", "render_table", "plot_history"]
 
@@ -24,12 +30,16 @@ _GEOMETRIC = {"seconds", "search_seconds", "wall_seconds", "peak_rss_mb"}
 class History:
     """``runs``: one dict per run (label, path, version, commit, date), in order; ``series``:
     name -> list of values (NaN where the run has no ok task), aligned with ``runs``;
-    ``counts``: name -> list of the number of tasks behind each value."""
+    ``counts``: name -> list of the number of meshes behind each value; ``failures``: name ->
+    list of the series' failures in each run (``"1 crash"``, "" for none); ``note``: what the
+    values are over."""
 
     metric: str
     runs: list
     series: dict
     counts: dict
+    failures: dict = dataclasses.field(default_factory=dict)
+    note: str = ""
 
 
 def _version_key(text: str):
@@ -83,6 +93,8 @@ def load_history(paths, metric: str, *, method: str | None = None, mesh: str | N
     """
     import statistics
 
+    import pandas as pd
+
     from .compare import _describe_run
     from .store import load_run
 
@@ -109,33 +121,44 @@ def load_history(paths, metric: str, *, method: str | None = None, mesh: str | N
     else:
         pairs = list(zip(described, loaded))
 
-    per_run = []
-    names: list[str] = []
-    for _, run in pairs:
+    frames = []
+    for index, (_, run) in enumerate(pairs):
         frame = run.records
         if method is not None:
             frame = frame[frame["method"] == method]
         if mesh is not None:
             frame = frame[frame["mesh"] == mesh]
-        frame = frame[frame["status"] == "ok"]
-        points: dict[str, list[float]] = {}
-        for (m, mesh_id), rows in frame.groupby(["method", "mesh"], sort=False):
-            values = [float(v) for v in rows[metric] if isinstance(v, (int, float))
-                      and math.isfinite(float(v))]
-            if values:
-                name = f"{m} / {mesh_id}" if per_mesh else m
-                points.setdefault(name, []).append(statistics.median(values))
-                if name not in names:
-                    names.append(name)
-        per_run.append(points)
-    if not names:
+        frame = frame.assign(_run=index)
+        frame["_series"] = (frame["method"] + " / " + frame["mesh"]) if per_mesh else frame["method"]
+        frames.append(frame)
+    combined = pd.concat(frames, ignore_index=True)
+    names = list(dict.fromkeys(combined["_series"]))
+    # one compared unit per (run, series): a mesh counts only where every one of them is ok
+    combined["_unit"] = combined["_run"].astype(str) + "\t" + combined["_series"]
+    selection = common_meshes(combined, unit="_unit")
+    # a per-mesh series aggregates nothing across meshes: its points are its mesh where ok
+    ok = combined[(combined["status"] == "ok") if per_mesh else selection.mask(combined)]
+    per_run = [{} for _ in pairs]
+    for (index, name, _key), rows in ok.groupby(["_run", "_series", case_keys(ok)], sort=False):
+        values = [float(v) for v in rows[metric] if isinstance(v, (int, float))
+                  and math.isfinite(float(v))]
+        if values:
+            per_run[index].setdefault(name, []).append(statistics.median(values))
+    if not len(combined) or not any(per_run):
         raise InvalidInputError(
-            f"no ok task with a finite {metric!r} matches"
-            + (f" method {method!r}" if method else "") + (f" mesh {mesh!r}" if mesh else ""))
+            f"no mesh where every method is ok in every run has a finite {metric!r}"
+            + (f" (method {method!r})" if method else "") + (f" (mesh {mesh!r})" if mesh else ""))
+    names = [n for n in names if any(n in p for p in per_run)]  # no value anywhere: no series
     geometric = metric in _GEOMETRIC
     series = {n: [_aggregate(p.get(n, []), geometric) for p in per_run] for n in names}
     counts = {n: [len(p.get(n, [])) for p in per_run] for n in names}
-    return History(metric, [d for d, _ in pairs], series, counts)
+    failures = {n: [failures_text(selection.failures.get(f"{i}\t{n}", Counter()), empty="")
+                    for i in range(len(pairs))] for n in names}
+    note = (f"per mesh: each value is its mesh's median over the ok repeats" if per_mesh else
+            f"{'arithmetic' if not geometric else 'geometric'} means over the "
+            f"{len(selection.cases)} of {selection.total} meshes where every method shown is ok "
+            "in every run (common successful meshes)")
+    return History(metric, [d for d, _ in pairs], series, counts, failures, note)
 
 
 def render_table(history: History, fmt: str = "md") -> str:
@@ -152,8 +175,11 @@ def render_table(history: History, fmt: str = "md") -> str:
         cells = [run["label"], run["version"] or "?", run["commit"] or "?", run["date"][:19]]
         for name, values in history.series.items():
             v, n = values[i], history.counts[name][i]
-            cells.append("-" if not math.isfinite(v) else f"{v:.6g}" + (
-                f" (n={n})" if n > 1 and fmt == "md" else ""))
+            failed = (history.failures.get(name) or [""] * len(history.runs))[i]
+            extra = ", ".join(x for x in (f"n={n}" if n > 1 else "",
+                                          f"failed: {failed}" if failed else "") if x)
+            cells.append(("-" if not math.isfinite(v) else f"{v:.6g}")
+                         + (f" ({extra})" if extra and fmt == "md" else ""))
         rows.append(cells)
     if fmt == "csv":
         import csv
@@ -162,13 +188,16 @@ def render_table(history: History, fmt: str = "md") -> str:
         buf = io.StringIO()
         writer = csv.writer(buf)
         writer.writerow(header)
-        writer.writerows([[c.split(" (n=")[0] for c in row] for row in rows])
+        writer.writerows([[c.split(" (")[0] for c in row] for row in rows])
         return buf.getvalue()
     if fmt != "md":
         raise InvalidInputError(f"format must be md, csv or json, not {fmt!r}")
     lines = [f"{history.metric} over {len(history.runs)} runs", "",
              "| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
     lines += ["| " + " | ".join(row) + " |" for row in rows]
+    if history.note:
+        lines += ["", f"({history.note}; n: meshes behind a value; failed: the series' meshes "
+                      "that are not ok in that run)"]
     return "\n".join(lines) + "\n"
 
 

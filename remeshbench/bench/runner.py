@@ -28,6 +28,7 @@ from .plan import (BenchMesh, EmptySuiteError, Task, UnknownMethodError, build_t
 from .progress import Progress
 from .spec import RunSpec
 from .store import RunWriter, load_run
+from .summary import common_medians, failures_text
 
 __all__ = ["BenchMesh", "Task", "Plan", "UnknownMethodError", "EmptySuiteError", "plan_run",
            "plan_for_meshes", "load_plan",
@@ -227,7 +228,7 @@ def execute(plan: Plan, out, *, resume: bool = False, log=None, progress_stream=
             previous = json.loads((out / "run.json").read_text())
         except (OSError, ValueError):
             previous = None
-    writer = RunWriter(out, resume=resume)
+    writer = RunWriter(out, resume=resume, keep_outputs=plan.spec.keep_outputs)
     started = _now()
     meshes = {m.id: m for members in plan.meshes.values() for m in members}
     spec = plan.spec
@@ -285,45 +286,65 @@ def run_spec(spec: RunSpec, out=None, *, resume: bool = False, log=None, progres
 
 
 def summarize(run_dir):
-    """Per (group, method): tasks, valid (status ok), median Q_min, Hd and seconds of the valid.
+    """Per (group, method): tasks, ``ok`` tasks, failures by status, and the medians of Q_min,
+    Hd and seconds over the group's common successful meshes (:mod:`.summary`: the meshes where
+    every compared method is ``ok``), so that no method is judged on its own easy subset.
 
     Returns
     -------
     pandas.DataFrame
-        Columns ``group, method, tasks, valid, Q_min, Hd, seconds`` (medians; NaN if none valid).
+        Columns ``group, method, tasks, valid, failures, common, Q_min, Hd, seconds``
+        (``valid``: tasks with status ok; ``failures``: text such as ``1 timeout``;
+        ``common``: meshes behind the medians, 0 for a method not compared). ``attrs["notes"]``
+        holds one sentence per group saying what the medians are over.
     """
     import pandas as pd
 
     run = load_run(run_dir)
     frame = run.records
     # the spec's order of groups and methods, not the order in which tasks happened to finish
-    order = {(g, m.get("label")): i for i, (g, m) in enumerate(
-        (g, m) for g, ms in (run.meta.get("methods") or {}).items() for m in ms)}
-    rows = []
-    pairs = sorted(frame.groupby(["group", "method"], sort=False),
-                   key=lambda item: order.get(item[0], len(order)))
-    for (group, method), part in pairs:
-        ok = part[part["status"] == "ok"]
-        rows.append({"group": group, "method": method, "tasks": len(part), "valid": len(ok),
-                     "Q_min": ok["Q_min"].median() if len(ok) else float("nan"),
-                     "Hd": ok["Hd"].median() if len(ok) else float("nan"),
-                     "seconds": ok["seconds"].median() if len(ok) else float("nan")})
-    return pd.DataFrame(rows, columns=["group", "method", "tasks", "valid", "Q_min", "Hd",
-                                       "seconds"])
+    spec_order = [(g, m.get("label")) for g, ms in (run.meta.get("methods") or {}).items()
+                  for m in ms]
+    rows, notes = [], {}
+    groups = list(dict.fromkeys([g for g, _ in spec_order] + frame["group"].tolist()))
+    for group in groups:
+        part = frame[frame["group"] == group]
+        if not len(part):
+            continue
+        present = set(part["method"])
+        methods = [m for g, m in spec_order if g == group and m in present]
+        methods += [m for m in dict.fromkeys(part["method"]) if m not in methods]
+        medians, selection = common_medians(part, ["Q_min", "Hd", "seconds"], methods)
+        notes[group] = selection.note()
+        tasks = part.groupby("method").size()
+        valid = part[part["status"] == "ok"].groupby("method").size()
+        for r in medians.set_index("method").loc[methods].reset_index().itertuples(index=False):
+            rows.append({"group": group, "method": r.method, "tasks": int(tasks[r.method]),
+                         "valid": int(valid.get(r.method, 0)),
+                         "failures": failures_text(r.failures), "common": int(r.common),
+                         "Q_min": r.Q_min, "Hd": r.Hd, "seconds": r.seconds})
+    out = pd.DataFrame(rows, columns=["group", "method", "tasks", "valid", "failures", "common",
+                                      "Q_min", "Hd", "seconds"])
+    out.attrs["notes"] = notes
+    return out
 
 
 def format_summary(summary) -> str:
-    """A compact fixed-width table of :func:`summarize`."""
+    """A compact fixed-width table of :func:`summarize`, with what the medians are over."""
     def num(x, fmt):
         return "-" if x != x else format(x, fmt)
 
     gw = max([5] + [len(str(g)) for g in summary["group"]])
     mw = max([6] + [len(str(m)) for m in summary["method"]])
-    header = f"{'group':{gw}s} {'method':{mw}s} {'valid':>9s} {'Q_min':>7s} {'Hd':>9s} {'seconds':>8s}"
+    fw = max([8] + [len(str(f)) for f in summary["failures"]])
+    header = (f"{'group':{gw}s} {'method':{mw}s} {'ok':>9s} {'failures':{fw}s} {'Q_min':>7s} "
+              f"{'Hd':>9s} {'seconds':>8s}")
     lines = [header, "-" * len(header)]
     for r in summary.itertuples(index=False):
         lines.append(f"{str(r.group):{gw}s} {str(r.method):{mw}s} "
-                     f"{f'{r.valid}/{r.tasks}':>9s} {num(r.Q_min, '.3f'):>7s} "
-                     f"{num(r.Hd, '.2e'):>9s} {num(r.seconds, '.2f'):>8s}")
-    lines.append("(medians over valid results: status ok)")
+                     f"{f'{r.valid}/{r.tasks}':>9s} {str(r.failures):{fw}s} "
+                     f"{num(r.Q_min, '.3f'):>7s} {num(r.Hd, '.2e'):>9s} "
+                     f"{num(r.seconds, '.2f'):>8s}")
+    for group, note in (summary.attrs.get("notes") or {}).items():
+        lines.append(f"({group}: {note})")
     return "\n".join(lines)
