@@ -11,8 +11,8 @@ import re
 import sys
 
 # Subcommand modules, imported lazily only when present, so the CLI grows one file at a time.
-_COMMANDS = ["remesh", "evaluate", "datasets", "methods", "run", "report", "compare", "history",
-             "check_method"]
+_COMMANDS = ["remesh", "evaluate", "datasets", "methods", "run", "report", "show", "compare",
+             "history", "check_method"]
 
 #: The top-level --help text (plain text, not the module docstring: that one is for developers).
 DESCRIPTION = (

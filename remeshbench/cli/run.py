@@ -165,14 +165,11 @@ def run(args) -> int:
 
 def _report(out: Path) -> int:
     """Write the report (remeshbench.reports.write_report, contracts.md) and print its path."""
+    from ..reports import write_report
+    from .report import csf_field_of
+
     try:
-        from ..reports import write_report
-    except (ImportError, AttributeError):
-        print("report: not written (remeshbench.reports.write_report is not in this version); "
-              f"records are in {out}", file=sys.stderr)
-        return 0
-    try:
-        paths = write_report(out)
+        paths = write_report(out, field=csf_field_of)
     except Exception as err:  # noqa: BLE001 -- the run's records are safe; say what failed
         print(f"remeshbench run: report failed: {type(err).__name__}: {err} "
               f"(records are in {out}; retry with `remeshbench report {out}`)", file=sys.stderr)

@@ -13,7 +13,7 @@ from scipy.sparse.csgraph import connected_components
 
 from ._mesh import bbox_diagonal, face_areas, face_normals, unique_edges
 
-__all__ = ["validity", "validity_problems", "DEFAULT_AREA_TOL"]
+__all__ = ["validity", "validity_problems", "defects", "DEFAULT_AREA_TOL"]
 
 #: A face is degenerate if it repeats a vertex index or its area is <= DEFAULT_AREA_TOL * d**2,
 #: d the mesh's bounding-box diagonal.
@@ -53,20 +53,7 @@ def validity(vertices, faces, *, reference_normals=None, target_vertices=None,
     used = np.zeros(n, bool)
     used[faces.ravel()] = True
     n_used = int(used.sum())
-
-    # Vertex fans: corners f*3+k joined across every two-face edge, at both of its endpoints.
-    slot_edge = face_edge.ravel()
-    order = np.argsort(slot_edge, kind="stable")
-    first = np.searchsorted(slot_edge[order], np.flatnonzero(counts == 2))
-    s1, s2 = order[first], order[first + 1]  # the two edge slots (f*3+k) of each such edge
-    same_dir = faces.ravel()[s1] == faces.ravel()[s2]
-    a = np.concatenate([s1, _next_corner(s1)])
-    b = np.concatenate([np.where(same_dir, s2, _next_corner(s2)),
-                        np.where(same_dir, _next_corner(s2), s2)])
-    graph = coo_matrix((np.ones(len(a)), (a, b)), shape=(3 * m, 3 * m))
-    _, corner_label = connected_components(graph, directed=False)
-    fan_keys = np.unique(faces.ravel() * (3 * m) + corner_label)
-    fans = np.bincount(fan_keys // (3 * m), minlength=n)
+    fans, same_dir = _vertex_fans(faces, face_edge, counts, n)
     nonmanifold_vertices = int(np.sum(fans > 1))
 
     # Boundary loops and components over the vertex graph.
@@ -78,10 +65,7 @@ def validity(vertices, faces, *, reference_normals=None, target_vertices=None,
 
     sorted_faces = np.sort(faces, axis=1)
     duplicates = m - len(np.unique(sorted_faces, axis=0)) if m else 0
-    repeated = ((sorted_faces[:, 0] == sorted_faces[:, 1])
-                | (sorted_faces[:, 1] == sorted_faces[:, 2]))
-    diag = bbox_diagonal(vertices[used]) if n_used else 0.0
-    degenerate = repeated | (face_areas(vertices, faces) <= area_tol * diag ** 2)
+    degenerate = _degenerate(vertices, faces, sorted_faces, used, area_tol)
 
     euler = n_used - len(edges) + m
     watertight = bool(m > 0 and np.all(counts == 2))
@@ -114,6 +98,80 @@ def validity(vertices, faces, *, reference_normals=None, target_vertices=None,
         out["flipped_faces"] = int(np.sum(dot < 0))
         out["share_flipped"] = out["flipped_faces"] / m
     return out
+
+
+def defects(vertices, faces, *, reference_normals=None,
+            area_tol: float = DEFAULT_AREA_TOL) -> dict:
+    """Where a mesh is broken: the elements :func:`validity` counts, as index arrays (what a
+    picture highlights).
+
+    Parameters
+    ----------
+    vertices : (n, 3) float
+    faces : (m, 3) int
+        Indices in range.
+    reference_normals : (m, 3) float, optional
+        As :func:`validity`; without them ``flipped_faces`` is empty.
+    area_tol : float
+
+    Returns
+    -------
+    dict
+        ``nonmanifold_edges`` (k, 2) int (edges with more than two faces),
+        ``nonmanifold_vertices`` (j,) int (vertices whose faces form more than one fan),
+        ``boundary_edges`` (b, 2) int, ``flipped_faces``, ``degenerate_faces`` and
+        ``duplicate_faces`` (each (i,) int face indices; a duplicate is a face with the vertex
+        set of an earlier face).
+    """
+    faces = np.asarray(faces, dtype=np.int64)
+    n, m = len(vertices), len(faces)
+    edges, face_edge, counts = unique_edges(faces)
+    used = np.zeros(n, bool)
+    used[faces.ravel()] = True
+    fans, _ = _vertex_fans(faces, face_edge, counts, n)
+    sorted_faces = np.sort(faces, axis=1)
+    if m:
+        _, first = np.unique(sorted_faces, axis=0, return_index=True)
+        duplicate = np.ones(m, bool)
+        duplicate[first] = False
+    else:
+        duplicate = np.zeros(0, bool)
+    flipped = np.zeros(0, np.int64)
+    if reference_normals is not None and m:
+        dot = np.einsum("ij,ij->i", face_normals(vertices, faces), reference_normals)
+        flipped = np.flatnonzero(dot < 0)
+    return {"nonmanifold_edges": edges[counts > 2], "nonmanifold_vertices": np.flatnonzero(fans > 1),
+            "boundary_edges": edges[counts == 1], "flipped_faces": flipped,
+            "degenerate_faces": np.flatnonzero(_degenerate(vertices, faces, sorted_faces, used,
+                                                           area_tol)),
+            "duplicate_faces": np.flatnonzero(duplicate)}
+
+
+def _vertex_fans(faces, face_edge, counts, n):
+    """Fans per vertex ``(n,)`` (corners joined across two-face edges; more than one fan is a
+    non-manifold vertex) and, per two-face edge, whether both faces traverse it the same way."""
+    m = len(faces)
+    # Vertex fans: corners f*3+k joined across every two-face edge, at both of its endpoints.
+    slot_edge = face_edge.ravel()
+    order = np.argsort(slot_edge, kind="stable")
+    first = np.searchsorted(slot_edge[order], np.flatnonzero(counts == 2))
+    s1, s2 = order[first], order[first + 1]  # the two edge slots (f*3+k) of each such edge
+    same_dir = faces.ravel()[s1] == faces.ravel()[s2]
+    a = np.concatenate([s1, _next_corner(s1)])
+    b = np.concatenate([np.where(same_dir, s2, _next_corner(s2)),
+                        np.where(same_dir, _next_corner(s2), s2)])
+    graph = coo_matrix((np.ones(len(a)), (a, b)), shape=(3 * m, 3 * m))
+    _, corner_label = connected_components(graph, directed=False)
+    fan_keys = np.unique(faces.ravel() * (3 * m) + corner_label)
+    return np.bincount(fan_keys // (3 * m), minlength=n), same_dir
+
+
+def _degenerate(vertices, faces, sorted_faces, used, area_tol):
+    """Faces that repeat a vertex or have an area <= area_tol * d**2 (d: bbox diagonal)."""
+    repeated = ((sorted_faces[:, 0] == sorted_faces[:, 1])
+                | (sorted_faces[:, 1] == sorted_faces[:, 2]))
+    diag = bbox_diagonal(vertices[used]) if used.any() else 0.0
+    return repeated | (face_areas(vertices, faces) <= area_tol * diag ** 2)
 
 
 def validity_problems(row: dict) -> str:

@@ -20,6 +20,7 @@ from pathlib import Path
 
 from .selection import (QUALITY_GROUP, TIMING_GROUP, VALUE_STATUSES, finite, group_records,
                         method_order, suite_family)
+from .styles import method_styles
 
 __all__ = ["figure12", "figure13", "figure15", "figure16", "all_figures", "save_figure", "plural",
            "PAPER_TRACE_LINE", "method_colors"]
@@ -27,12 +28,6 @@ __all__ = ["figure12", "figure13", "figure15", "figure16", "all_figures", "save_
 #: Figure 15's reference: the paper's "most test models achieve mean |Δs| < 0.005 after 8
 #: iterations".
 PAPER_TRACE_LINE = 0.005
-
-_FIXED_COLORS = {"csf": "#d62728", "csf-1thread": "#e377c2", "adaptive-dunyach": "#1f77b4",
-                 "csf-authors-code": "#ff7f0e", "isotropic-ours": "#2ca02c",
-                 "cvt-lloyd": "#9467bd", "particle": "#8c564b", "delaunay-gpu": "#7f7f7f"}
-_PALETTE = ["#17becf", "#bcbd22", "#98df8a", "#393b79", "#637939", "#8c6d31", "#843c39",
-            "#7b4173", "#3182bd", "#31a354", "#756bb1", "#636363"]
 
 #: How the paper names our two CSF runs in Figure 16.
 FIG16_LABELS = {"csf": "Ours-P (csf, all cores)", "csf-1thread": "Ours (csf-1thread, 1 thread)"}
@@ -44,11 +39,8 @@ def plural(count: int, noun: str = "mesh") -> str:
 
 
 def method_colors(methods) -> dict:
-    """A stable colour per method label (the same in every figure)."""
-    colors, spare = {}, iter(_PALETTE * 4)
-    for method in methods:
-        colors[method] = _FIXED_COLORS.get(method) or next(spare)
-    return colors
+    """A stable colour per method label (:mod:`.styles`; the same in every figure)."""
+    return method_styles(methods).colors()
 
 
 def _figure(width, height):
@@ -100,9 +92,10 @@ def _per_mesh(records, key, methods, max_meshes):
 
 
 def figure12(run, *, group: str = QUALITY_GROUP, value_statuses=VALUE_STATUSES,
-             max_meshes: int = 11, methods=None):
+             max_meshes: int = 11, methods=None, styles=None):
     """Figure 12: normalised triangle area against the Eq. 1 curvature, one curve per method,
-    a pooled panel first, then one panel per mesh (at most ``max_meshes``)."""
+    a pooled panel first, then one panel per mesh (at most ``max_meshes``). Ours and the
+    paper's methods are drawn strong, the others thin (``styles``: :mod:`.styles`)."""
     import numpy as np
 
     records = _valid(group_records(run.records, group), value_statuses)
@@ -111,17 +104,20 @@ def figure12(run, *, group: str = QUALITY_GROUP, value_statuses=VALUE_STATUSES,
     if not data:
         return _placeholder(title, f"No curvature curves: no record of group '{group}' with "
                                    "details['curvature_curve'] and a value status.")
-    labels = method_order([m for per in data.values() for m in per])
-    colors = method_colors(labels)
+    styles = styles if styles is not None else method_styles(
+        method_order([m for per in data.values() for m in per]))
+    labels = styles.order(method_order([m for per in data.values() for m in per]))
     fig, axes = _grid(len(meshes) + 1)
     pooled = axes[0]
     for method in labels:
+        style = styles[method]
         curves = [np.asarray(per[method]["area_mean"], float) for per in data.values()
                   if method in per]
         length = min(len(c) for c in curves)
         mean = np.nanmean(np.vstack([c[:length] for c in curves]), axis=0)
         x = (np.arange(length) + 0.5) / length
-        pooled.plot(x, mean, "-o", ms=2.5, lw=1.4, color=colors[method],
+        pooled.plot(x, mean, "-o", ms=style.markersize / 2.5, lw=style.linewidth,
+                    color=style.color, alpha=style.alpha, zorder=style.zorder,
                     label=f"{method} ({len(curves)})")
     pooled.set_title(f"pooled over {plural(len(data))}", fontsize=9)
     pooled.set_xlabel("curvature quantile (equal-count bin)", fontsize=8)
@@ -131,22 +127,25 @@ def figure12(run, *, group: str = QUALITY_GROUP, value_statuses=VALUE_STATUSES,
             curve = data[mesh].get(method)
             if curve is None:
                 continue
-            ax.plot(curve["curvature"], curve["area_mean"], "-o", ms=2.5, lw=1.2,
-                    color=colors[method])
+            style = styles[method]
+            ax.plot(curve["curvature"], curve["area_mean"], "-o", ms=style.markersize / 2.5,
+                    lw=style.linewidth * 0.8, color=style.color, alpha=style.alpha,
+                    zorder=style.zorder)
         ax.set_title(str(mesh), fontsize=9)
         ax.set_xlabel("curvature (Eq. 1)", fontsize=8)
     for ax in axes:
         ax.tick_params(labelsize=7)
         ax.set_ylim(bottom=0)
     handles, names = pooled.get_legend_handles_labels()
-    fig.legend(handles, names, loc="outside lower center", ncols=min(len(names), 5), fontsize=8)
+    fig.legend(handles, names, loc="outside lower center", ncols=min(len(names), 5), fontsize=8,
+               title="thick: ours and the paper's methods; thin: the others", title_fontsize=8)
     more = f" (first {len(meshes)} of {total} meshes shown)" if total > len(meshes) else ""
     fig.suptitle(title + more, fontsize=11)
     return fig
 
 
 def figure13(run, *, methods=("csf", "adaptive-dunyach"), group: str = QUALITY_GROUP,
-             value_statuses=VALUE_STATUSES, max_meshes: int = 7):
+             value_statuses=VALUE_STATUSES, max_meshes: int = 7, styles=None):
     """Figure 13: interior-angle histograms of ``methods`` (share of angles per bin), pooled
     first, then per mesh."""
     import numpy as np
@@ -159,7 +158,8 @@ def figure13(run, *, methods=("csf", "adaptive-dunyach"), group: str = QUALITY_G
                                    f"'{group}' (not run, failed, or run without details).")
     present = [m for m in methods if any(m in per for per in data.values())]
     absent = [m for m in methods if m not in present]
-    colors = method_colors(list(methods))
+    styles = styles if styles is not None else method_styles(methods)
+    colors = {m: styles[m].color for m in methods}
     fig, axes = _grid(len(meshes) + 1)
 
     def draw(ax, method, edges, share, label=None):
@@ -299,15 +299,15 @@ def timing_points(run, *, group: str = TIMING_GROUP, output: int = 10000,
 
 
 def figure16(run, *, group: str = TIMING_GROUP, output: int = 10000,
-             value_statuses=VALUE_STATUSES):
+             value_statuses=VALUE_STATUSES, styles=None):
     """Figure 16: seconds against input size (thousands of vertices), one line per method, at
     the output size closest to ``output``; median of repeats with min-max bars."""
     target, data = timing_points(run, group=group, output=output, value_statuses=value_statuses)
     title = "Figure 16: run time vs input size"
     if not data:
         return _placeholder(title, f"No timing records with seconds in group '{group}'.")
-    labels = method_order(list(data))
-    colors = method_colors(labels)
+    styles = styles if styles is not None else method_styles(method_order(list(data)))
+    labels = styles.order(method_order(list(data)))
     fig = _figure(6.4, 4.2)
     ax = fig.add_subplot()
     low, high = math.inf, 0.0
@@ -316,7 +316,9 @@ def figure16(run, *, group: str = TIMING_GROUP, output: int = 10000,
         x = [p[0] / 1000.0 for p in points]
         y = [p[1] for p in points]
         err = [[p[1] - p[2] for p in points], [p[3] - p[1] for p in points]]
-        ax.errorbar(x, y, yerr=err, fmt="-o", ms=4, lw=1.4, capsize=2, color=colors[method],
+        style = styles[method]
+        ax.errorbar(x, y, yerr=err, fmt="-o", ms=style.markersize * 0.6, lw=style.linewidth,
+                    capsize=2, color=style.color, alpha=style.alpha, zorder=style.zorder,
                     label=FIG16_LABELS.get(method, method))
         low, high = min(low, min(p[2] for p in points)), max(high, max(p[3] for p in points))
     if low > 0 and high / low > 50:
@@ -348,7 +350,9 @@ def save_figure(fig, out_dir, name: str, formats=("png", "svg")) -> list:
     return paths
 
 
-def all_figures(run, **options) -> dict:
-    """``{"fig12": Figure, "fig13": ..., "fig15": ..., "fig16": ...}``."""
-    return {"fig12": figure12(run), "fig13": figure13(run), "fig15": figure15(run),
-            "fig16": figure16(run, **options)}
+def all_figures(run, styles=None, **options) -> dict:
+    """``{"fig12": Figure, "fig13_histograms": ..., "fig15": ..., "fig16": ...}`` (the charts;
+    the pictures of meshes, Fig. 13's renders among them, are :mod:`.mesh_figures`)."""
+    return {"fig12": figure12(run, styles=styles),
+            "fig13_histograms": figure13(run, styles=styles), "fig15": figure15(run),
+            "fig16": figure16(run, styles=styles, **options)}

@@ -1,5 +1,7 @@
-"""``index.html``: one self-contained page (no external file, script or font) with every table
-and figure of the report, the claims, the failures and the environment of the run."""
+"""``index.html``: one page with the leaderboard, every table and figure of the report, the
+gallery, the claims, the failures and the environment of the run. Charts are embedded; pictures
+of meshes are files next to the page (``fig9.png``, ``pictures/...``), so it reads from disk
+without a server and loads nothing from elsewhere."""
 
 from __future__ import annotations
 
@@ -8,6 +10,8 @@ import html
 import json
 from collections import Counter
 
+from .gallery import GALLERY_STYLE, gallery_html
+from .leaderboard import leaderboard_html
 from .selection import VALUE_STATUSES, short_error, standin_suites
 from .tables import decorate
 
@@ -34,15 +38,19 @@ figcaption{font-size:.85em;color:#333}
 .holds{background:#d4edda}.fails{background:#f8d7da}.nodata{background:#e2e3e5}
 .info{background:#d1ecf1}
 pre{background:#f6f6f6;padding:.6em;overflow-x:auto;font-size:.8em}
-"""
+""" + GALLERY_STYLE
 
 _FIGURE_CAPTIONS = {
     "fig12": ("Figure 12. Curve-based charts of remeshing results. X axis: curvature values "
               "computed by Equation 1; Y axis: triangle area (normalised to [0, 1] per output "
               "mesh), mean per equal-count curvature bin. The pooled panel averages the bins by "
               "curvature quantile over all meshes."),
-    "fig13": ("Figure 13. Interior-angle distributions of adaptive remeshing [13] "
-              "(adaptive-dunyach) and our method (csf): share of angles per 5-degree bin."),
+    "fig13_histograms": ("Figure 13 (histograms). Interior-angle distributions of adaptive "
+                         "remeshing [13] (adaptive-dunyach) and our method (csf): share of "
+                         "angles per 5-degree bin, pooled and per mesh."),
+    "leaderboard": ("Who is ahead: each method's median Q_min against its median Hd (fraction "
+                    "of the bbox diagonal) over the common successful meshes, the Pareto front "
+                    "dashed; thick markers: ours and the paper's methods."),
     "fig15": ("Figure 15. Convergence curves of the smooth processing for generating the CSF: "
               "mean |Δs| per iteration (info['field']['trace'] of csf), with the paper's 0.005 "
               "line."),
@@ -141,8 +149,8 @@ def _failures(run, value_statuses) -> str:
     return "\n".join(parts)
 
 
-def render_index(run, tables, figures_png: dict, claims, *,
-                 value_statuses=VALUE_STATUSES) -> str:
+def render_index(run, tables, figures_png: dict, claims, *, value_statuses=VALUE_STATUSES,
+                 leaderboard=None, styles=None, pictures=None, mesh_figures=()) -> str:
     """The whole page as one string.
 
     Parameters
@@ -150,8 +158,15 @@ def render_index(run, tables, figures_png: dict, claims, *,
     run : store.RunData
     tables : list of Table
     figures_png : dict
-        ``{"fig12": png bytes, ...}``, embedded as base64 data URIs.
+        ``{"fig12": png bytes, ...}``: the charts, embedded as base64 data URIs.
     claims : list of claims.Claim
+    leaderboard : leaderboard.Leaderboard, optional
+        Shown at the top with the ``leaderboard`` chart of ``figures_png``.
+    styles : styles.MethodStyles, optional
+    pictures : pictures.PictureSet, optional
+        The gallery (a section per model).
+    mesh_figures : list of mesh_figures.MeshFigure
+        Linked (files next to the page), with their captions.
     """
     meta = run.meta or {}
     env = meta.get("environment") or {}
@@ -172,9 +187,17 @@ def render_index(run, tables, figures_png: dict, claims, *,
     if standins:
         out.append(f'<div class="banner">Computed on stand-ins: suite(s) {_e(", ".join(standins))} '
                    "stand in for the paper's data sets; tables say so in their notes.</div>")
-    sections = [("claims", "Claims"), ("tables", "Tables"), ("figures", "Figures"),
-                ("failures", "Failures"), ("environment", "Environment")]
+    sections = [("leaderboard", "Leaderboard"), ("claims", "Claims"), ("tables", "Tables"),
+                ("gallery", "Gallery"), ("figures", "Figures"), ("failures", "Failures"),
+                ("environment", "Environment")]
     out.append("<p>" + " · ".join(f'<a href="#{a}">{t}</a>' for a, t in sections) + "</p>")
+    if leaderboard is not None and styles is not None:
+        out.append('<h2 id="leaderboard">Leaderboard</h2>')
+        out.append(leaderboard_html(leaderboard, styles))
+        if "leaderboard" in figures_png:
+            out.append(f'<figure id="leaderboard-chart">{_img(figures_png["leaderboard"], "")}'
+                       f"<figcaption>{_e(_FIGURE_CAPTIONS['leaderboard'])} Files: "
+                       "leaderboard.png, leaderboard.svg.</figcaption></figure>")
 
     out.append('<h2 id="claims">Which of the paper\'s claims hold here</h2><ul>')
     for claim in claims:
@@ -192,8 +215,23 @@ def render_index(run, tables, figures_png: dict, claims, *,
         out.append(f"<details><summary>{_e(table.name)}: {_e(table.title)} (other distance "
                    f"convention)</summary>{table_html(table)}</details>")
 
+    out.append('<h2 id="gallery">Gallery</h2>')
+    if pictures is not None and styles is not None:
+        out.append(gallery_html(pictures, tables, styles))
+    else:
+        out.append("<p>No gallery in this report.</p>")
+
     out.append('<h2 id="figures">Figures</h2>')
+    for figure in mesh_figures:
+        files = ", ".join(p.name for p in figure.files)
+        note = f" ({_e(figure.note)})" if figure.note else ""
+        out.append(f'<figure id="{_e(figure.name)}"><a href="{_e(files.split(", ")[0])}">'
+                   f'<img alt="{_e(figure.name)}" src="{_e(files.split(", ")[0])}"></a>'
+                   f"<figcaption>{_e(figure.caption)}{note} Files: {_e(files)}."
+                   "</figcaption></figure>")
     for key, png in figures_png.items():
+        if key == "leaderboard":
+            continue
         caption = _FIGURE_CAPTIONS.get(key, key)
         out.append(f'<figure id="{_e(key)}">{_img(png, caption)}<figcaption>{_e(caption)} '
                    f"Files: {_e(key)}.png, {_e(key)}.svg.</figcaption></figure>")

@@ -10,7 +10,8 @@ from __future__ import annotations
 import math
 
 __all__ = ["VALUE_STATUSES", "QUALITY_GROUP", "TIMING_GROUP", "group_records", "suite_family",
-           "groups_text", "is_standin", "standin_suites", "method_order", "summarise", "finite", "short_error"]
+           "groups_text", "is_standin", "standin_suites", "method_order", "summarise", "finite",
+           "short_error", "run_methods", "only_methods"]
 
 #: Statuses whose metrics are shown as numbers. ``target_not_reached`` is a usable mesh that
 #: missed the asked size (shown, with a footnote); ``invalid_output`` is the paper's "significant
@@ -144,6 +145,40 @@ def method_order(labels, *, paper_first: bool = True) -> list[str]:
         return (1, 0, index)
 
     return [label for _, label in sorted(enumerate(labels), key=key)]
+
+
+def run_methods(run) -> list:
+    """Every method label of a run: run.json's method lists (spec order), then any other label
+    of the records."""
+    labels = [m.get("label") for entries in ((run.meta or {}).get("methods") or {}).values()
+              for m in entries if isinstance(m, dict) and m.get("label")]
+    records = run.records
+    return list(dict.fromkeys(labels + (records["method"].tolist() if len(records) else [])))
+
+
+def only_methods(run, methods):
+    """The run with only the records of ``methods`` (None: the run as it is).
+
+    Raises
+    ------
+    InvalidInputError
+        A label the run does not have (the message lists those it has).
+    """
+    import dataclasses
+
+    from ..errors import InvalidInputError
+
+    if methods is None:
+        return run
+    wanted = [m.strip() for m in ([methods] if isinstance(methods, str) else methods)
+              if m.strip()]
+    known = run_methods(run)
+    unknown = [m for m in wanted if m not in known]
+    if unknown or not wanted:
+        raise InvalidInputError(f"--methods: {', '.join(unknown) or '(none given)'} not in this "
+                                f"run; its methods: {', '.join(known)}")
+    records = run.records[run.records["method"].isin(wanted)]
+    return dataclasses.replace(run, records=records.reset_index(drop=True))
 
 
 def short_error(text: str, limit: int = 160) -> str:
