@@ -135,3 +135,44 @@ def real_run() -> Path:
                                   target_vertices=500, params=params))
     _REAL["path"] = path
     return path
+
+
+_PICTURES: dict = {}
+
+
+def pictures_run() -> Path:
+    """A real run made by the runner with kept meshes: a sphere and a box, csf, adaptive-dunyach
+    and ``fin`` (its input with a fin: an ``invalid_output`` with a non-manifold edge); built on
+    first use, shared by the session."""
+    if "path" in _PICTURES:
+        return _PICTURES["path"]
+    import os
+
+    from remeshbench.bench.runner import execute, plan_for_meshes
+    from remeshbench.datasets import procedural
+
+    base = Path(tempfile.mkdtemp(prefix="remeshbench-pictures-test-"))
+    atexit.register(shutil.rmtree, base, True)
+    meshes = [("sphere", *procedural.sphere(900)), ("box", *procedural.cad_box(900))]
+    plan = plan_for_meshes(meshes, ["csf", "adaptive-dunyach",
+                                    {"name": "_picture_methods:Fin", "label": "fin"}],
+                           suite="builtin", targets=[400], samples=3000, max_target_ratio=1.0)
+    before = os.environ.get("PYTHONPATH")
+    # the child processes import _picture_methods from tests/ (as conftest's
+    # child_sees_test_methods, for a run shared by the session)
+    os.environ["PYTHONPATH"] = os.pathsep.join(
+        [str(Path(__file__).resolve().parent)] + ([before] if before else []))
+    try:
+        with open(os.devnull, "w") as quiet:
+            _PICTURES["path"] = execute(plan, base / "run", tty=False, progress_stream=quiet)
+    finally:
+        if before is None:
+            os.environ.pop("PYTHONPATH", None)
+        else:
+            os.environ["PYTHONPATH"] = before
+    from remeshbench.bench.store import load_run
+
+    statuses = load_run(_PICTURES["path"]).records.set_index(["mesh", "method"])["status"]
+    if set(statuses.xs("fin", level="method")) != {"invalid_output"}:
+        raise RuntimeError(f"the picture run's fin tasks are not invalid_output: {statuses}")
+    return _PICTURES["path"]

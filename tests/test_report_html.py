@@ -77,10 +77,17 @@ def test_dom_shows_tables_figures_and_sections(pages, tmp_path):
     for name in ("table1", "table2", "table3", "table4", "table5", "fig12", "fig13", "fig15",
                  "fig16", "claims", "failures", "environment"):
         assert name in dom.ids, name
-    assert dom.tables >= 7
-    assert len(dom.images) == 4 and all(src.startswith("data:image/png;base64,")
-                                        for src in dom.images)
-    assert not dom.external  # self-contained
+    assert dom.tables >= 8  # the leaderboard too
+    # the charts (leaderboard, Figs. 12, 13's histograms, 15, 16) embedded; the pictures of
+    # meshes (Figs. 4, 9, 11, 13, 14, 17) are files next to the page
+    embedded = [src for src in dom.images if src.startswith("data:image/png;base64,")]
+    files = [src for src in dom.images if not src.startswith("data:")]
+    assert len(embedded) == 5
+    assert sorted(files) == ["fig11.png", "fig13.png", "fig14.png", "fig17.png", "fig4.png",
+                             "fig9.png"]
+    assert all((pages["real"].parent / name).is_file() for name in files)
+    assert not dom.external  # nothing from elsewhere
+    assert "leaderboard" in dom.ids
     assert "sphere" in dom.cells and "torus" in dom.cells
     assert "Which of the paper's claims hold here" in source
 
@@ -100,7 +107,7 @@ def test_screenshot_is_not_blank(pages, tmp_path):
     import matplotlib.image as mpimg
 
     shot = tmp_path / "shot.png"
-    result = _chromium(tmp_path, f"--screenshot={shot}", "--window-size=1400,3000",
+    result = _chromium(tmp_path, f"--screenshot={shot}", "--window-size=1400,5000",
                        pages["real"].as_uri())
     assert shot.exists(), result.stderr[-2000:]
     pixels = mpimg.imread(shot)[..., :3]

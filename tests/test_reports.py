@@ -237,8 +237,10 @@ def test_cli_report(run, tmp_path, capsys):
 
 EXPECTED = ([f"table{n}.{ext}" for n in range(1, 6) for ext in ("md", "tex", "csv")]
             + [f"table{n}_vertex.{ext}" for n in (1, 3) for ext in ("md", "tex", "csv")]
-            + [f"fig{n}.{ext}" for n in (12, 13, 15, 16) for ext in ("png", "svg")]
-            + ["index.html", "claims.md"])
+            + [f"{name}.{ext}" for name in ("fig12", "fig13_histograms", "fig15", "fig16",
+                                             "leaderboard") for ext in ("png", "svg")]
+            + [f"fig{n}.png" for n in (4, 9, 11, 13, 14, 17)]  # pictures of meshes: PNG only
+            + ["index.html", "claims.md", "leaderboard.md"])
 
 
 @pytest.mark.slow

@@ -39,6 +39,7 @@ td.bad{color:#b00}
 # one radio group per model: swap every thumbnail's src and link to the chosen map
 GALLERY_SCRIPT = """
 <script>
+// one radio group per model: swap every thumbnail's src and link to the chosen map
 document.addEventListener('change', function (ev) {
   var input = ev.target;
   if (!input.matches('input.map')) return;
@@ -47,6 +48,17 @@ document.addEventListener('change', function (ev) {
     var src = img.getAttribute('data-' + input.value) || img.getAttribute('data-plain');
     img.src = src; img.parentNode.href = src;
   });
+});
+// once loaded, the page says how many of its images are broken (a missing picture file)
+window.addEventListener('load', function () {
+  var images = Array.prototype.slice.call(document.images);
+  var broken = images.filter(function (img) { return !(img.complete && img.naturalWidth > 0); });
+  document.body.setAttribute('data-images', images.length);
+  document.body.setAttribute('data-images-broken', broken.length);
+  broken.forEach(function (img) { img.classList.add('broken'); });
+  var gallery = document.getElementById('gallery');  // where it is, for a screenshot of it
+  if (gallery) document.body.setAttribute('data-gallery-top',
+    Math.round(gallery.getBoundingClientRect().top + window.scrollY));
 });
 </script>
 """
@@ -98,6 +110,7 @@ def _row_table(model, tables, styles, methods) -> str:
     out = [f'<p class="tcap">{_e(model.mesh)} in {_e(", ".join(sources))} (Hd, Md as the tables: '
            "sampled, absolute units)</p>", '<table class="rb"><thead><tr><th class="label">'
            "method</th>" + "".join(f"<th>{_e(m)}</th>" for m in metrics) + "</tr></thead><tbody>"]
+    notes = {}
     for method in methods:
         if not any(method in found[m] for m in metrics):
             continue
@@ -105,12 +118,17 @@ def _row_table(model, tables, styles, methods) -> str:
         cells = []
         for metric in metrics:
             entry = found[metric].get(method)
+            if entry is not None and entry[1].mark:
+                notes.update({m: t for m, t in entry[0].footnotes if m == entry[1].mark})
             cells.append("<td></td>" if entry is None else
                          f"<td>{decorate(entry[1], _e, '<strong>{}</strong>', '<sup>{}</sup>')}"
                          "</td>")
         out.append(f'<tr{klass}><td class="label"><span class="swatch" style="background:'
                    f'{styles[method].color}"></span>{_e(method)}</td>' + "".join(cells) + "</tr>")
     out.append("</tbody></table>")
+    if notes:
+        out.append('<ul class="notes">' + "".join(f"<li><sup>{_e(m)}</sup> {_e(t)}</li>"
+                                                  for m, t in notes.items()) + "</ul>")
     return "\n".join(out)
 
 
@@ -122,8 +140,8 @@ def gallery_html(pictures, tables, styles) -> str:
     out.append("<p>One camera per model, chosen from its original's principal axes and the same "
                "for every method; flat shading, edges drawn. Click a picture for the full "
                "image; the colour maps use one scale per model: quality Q on [0, 1] (red = "
-               "sliver), face area / mean face area on a log scale, the mesh's own curvature "
-               "(Eq. 1) on the original's range.</p>")
+               "sliver), face area / mean face area on a log scale, the original's curvature "
+               "(Eq. 1) read at each face, on the original's range.</p>")
     for index, model in enumerate(pictures.models):
         anchor = f"model-{index}"
         toggles = "".join(

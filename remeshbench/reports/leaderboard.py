@@ -80,8 +80,8 @@ def leaderboard_chart(board: Leaderboard, styles):
 
     fig = Figure(figsize=(8.0, 5.6), dpi=100, layout="constrained")
     ax = fig.add_subplot()
-    rows = board.table[board.table["compared"]]
-    front = rows[rows["front"]].sort_values("Hd")
+    rows = board.table[board.table["compared"].astype(bool)]
+    front = rows[rows["front"].astype(bool)].sort_values("Hd")
     if len(front):
         ax.step(front["Hd"], front["Q_min"], where="post", color="0.35", lw=1.2, ls="--",
                 label="Pareto front", zorder=1)
@@ -92,9 +92,10 @@ def leaderboard_chart(board: Leaderboard, styles):
         ax.scatter([r.Hd], [r.Q_min], s=95 if style.strong else 40, color=style.color,
                    edgecolor="black" if style.strong else "none", zorder=style.zorder + 1,
                    label=r.method + (" ★" if r.front else ""))
-        ax.annotate(r.method, (r.Hd, r.Q_min), xytext=(5, 4), textcoords="offset points",
-                    fontsize=8.5 if style.strong else 7,
-                    fontweight="bold" if style.strong else "normal", color="0.1")
+        if style.strong or r.front:  # the others by colour in the legend: twenty names collide
+            ax.annotate(r.method, (r.Hd, r.Q_min), xytext=(5, 4), textcoords="offset points",
+                        fontsize=8.5 if style.strong else 7.5,
+                        fontweight="bold" if style.strong else "normal", color="0.1")
     if len(rows) and (rows["Hd"] > 0).all():
         ax.set_xscale("log")
     ax.set_xlabel("median Hd (sampled, fraction of the bbox diagonal; lower is better)")
@@ -108,8 +109,8 @@ def leaderboard_chart(board: Leaderboard, styles):
     fig.legend([handles[i] for i in order], [labels[i] for i in order], fontsize=7,
                loc="outside right upper")
     sel = board.selection
-    fig.suptitle(f"Who is ahead: median Q_min vs median Hd over the {len(sel.cases)} of "
-                 f"{sel.total} meshes where all {len(sel.methods)} compared methods are ok",
+    ax.set_title(f"Who is ahead: median Q_min vs median Hd over the {len(sel.cases)} of "
+                 f"{sel.total} meshes\nwhere all {len(sel.methods)} compared methods are ok",
                  fontsize=10)
     return fig
 
@@ -140,7 +141,7 @@ def leaderboard_html(board: Leaderboard, styles) -> str:
     methods in bold, the best value of each column in bold."""
     e = lambda text: html.escape(str(text), quote=True)  # noqa: E731
     best = {}
-    compared = board.table[board.table["compared"]]
+    compared = board.table[board.table["compared"].astype(bool)]
     for column, _, _, higher in METRICS:
         values = [v for v in compared[column] if isinstance(v, float) and math.isfinite(v)]
         if values:
