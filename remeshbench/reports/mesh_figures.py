@@ -46,7 +46,7 @@ CLOSE_UP_EDGES = 3.0
 _WORST_FIRST = ("nonmanifold_vertices", "nonmanifold_edges", "degenerate_faces",
                 "duplicate_faces", "flipped_faces", "boundary_edges")
 
-_CAMERA_TEXT = ("one camera per model, chosen from its original's principal axes and the same "
+_CAMERA_TEXT = ("One camera per model, chosen from its original's principal axes and the same "
                 "for every method; flat shading, edges drawn")
 FIGURE_CAPTIONS = {
     "fig4": ("Figure 4. The curvature field of Eq. 1 (left) and the curvature smoothed field, "
@@ -113,8 +113,11 @@ def _tile(out_dir, cell, kind: str = "plain") -> Tile:
     if cell is None:
         return Tile(None, [("not run", False)], center="not run")
     pixels = _picture(out_dir, cell, kind)
-    center = cell.status if cell.failed and pixels is None else ""
-    return Tile(pixels, cell_label(cell), center=center)
+    if pixels is not None:
+        return Tile(pixels, cell_label(cell))
+    if cell.failed:
+        return Tile(None, cell_label(cell), center=cell.status)
+    return Tile(None, cell_label(cell), center="no picture", center_failed=False)
 
 
 def _family_models(pictures, run):

@@ -28,6 +28,7 @@ class Tile:
     pixels: np.ndarray | None
     lines: list = dataclasses.field(default_factory=list)
     center: str = ""
+    center_failed: bool = True
 
 
 def _font(size: int):
@@ -39,6 +40,15 @@ def _font(size: int):
 def _hex(color: str):
     color = color.lstrip("#")
     return tuple(int(color[i:i + 2], 16) for i in (0, 2, 4))
+
+
+def _fit(draw, text: str, font, width: int) -> str:
+    """``text`` cut (with an ellipsis) to ``width`` pixels."""
+    if draw.textlength(text, font=font) <= width:
+        return text
+    while text and draw.textlength(text + "…", font=font) > width:
+        text = text[:-1]
+    return text + "…"
 
 
 def sheet(title: str, rows, *, columns=(), row_colors=None, caption: str = "",
@@ -105,9 +115,10 @@ def sheet(title: str, rows, *, columns=(), row_colors=None, caption: str = "",
                 if cell.center:
                     box = draw.textbbox((0, 0), cell.center, font=head_font)
                     draw.text((x + (tile - box[2]) // 2, y + tile_h // 2 - 8), cell.center,
-                              fill=FAIL_RED, font=head_font)
+                              fill=FAIL_RED if cell.center_failed else _GREY, font=head_font)
             for k, (text, failed) in enumerate(cell.lines[:lines_per_tile]):
-                draw.text((x + 2, y + tile_h + 3 + k * line_h), str(text)[:int(tile / 6.3)],
+                draw.text((x + 2, y + tile_h + 3 + k * line_h),
+                          _fit(draw, str(text), text_font, tile - 4),
                           fill=FAIL_RED if failed else _TEXT, font=text_font)
         y += tile_h + text_h + 6
     for k, part in enumerate(wrapped):
