@@ -88,3 +88,26 @@ def test_a_full_disk_stops_the_keeping_not_the_records(tmp_path):
                    OUTPUT_MESH: (v, f)})
     assert list(load_run(tmp_path / "run").records["task_key"]) == ["k1", "k2"]
     assert isinstance(writer.outputs, OutputKeeper) and not writer.outputs.keep
+
+
+def test_an_unreadable_kept_mesh_is_a_typed_error_and_costs_one_picture(tmp_path):
+    import shutil
+
+    from _report_runs import pictures_run
+    from remeshbench.errors import ResultStoreError
+    from remeshbench.reports import write_report
+    from remeshbench.reports.render import vtk_missing
+
+    run_dir = tmp_path / "run"
+    shutil.copytree(pictures_run(), run_dir)
+    record = load_run(run_dir).records.query("method == 'csf' and mesh == 'box'").iloc[0]
+    (run_dir / "outputs" / f"{record.task_key}.npz").write_bytes(b"not a zip")
+    with pytest.raises(ResultStoreError, match="not a readable kept mesh"):
+        load_output(run_dir, record.task_key)
+    if vtk_missing():
+        return
+    write_report(run_dir, tmp_path / "report", formats=("html",))
+    html = (tmp_path / "report" / "index.html").read_text()
+    assert "1 kept meshes could not be read" in html
+    assert (tmp_path / "report" / "pictures" / "box" / "adaptive-dunyach-plain.png").is_file()
+    assert not (tmp_path / "report" / "pictures" / "box" / "csf-plain.png").exists()

@@ -30,6 +30,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import ResultStoreError
+
 __all__ = ["OUTPUT_MESH", "INPUT_MESH", "OUTPUTS_DIR", "ORIGINALS_DIR", "OutputKeeper",
            "output_path", "original_path", "load_output", "load_original", "missing_reason"]
 
@@ -72,9 +74,18 @@ def _save(path: Path, vertices, faces, **extra) -> None:
 def _load(path: Path):
     if not path.is_file():
         return None
-    with np.load(path, allow_pickle=False) as data:
-        return (np.asarray(data["vertices"], dtype=np.float64),
-                np.asarray(data["faces"], dtype=np.int64))
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            vertices = np.asarray(data["vertices"], dtype=np.float64)
+            faces = np.asarray(data["faces"], dtype=np.int64)
+    except Exception as exc:  # noqa: BLE001 -- zip, npy and key errors all mean "unreadable"
+        raise ResultStoreError(f"{path}: not a readable kept mesh ({type(exc).__name__}: "
+                               f"{exc})") from None
+    if vertices.ndim != 2 or vertices.shape[1:] != (3,) or faces.ndim != 2 or \
+            faces.shape[1:] != (3,):
+        raise ResultStoreError(f"{path}: not a kept mesh (vertices {vertices.shape}, faces "
+                               f"{faces.shape})")
+    return vertices, faces
 
 
 def load_output(run, task_key: str):
@@ -91,6 +102,11 @@ def load_output(run, task_key: str):
     -------
     (vertices (n, 3) float64, faces (m, 3) int64) or None
         None when the run kept no output for that task (not kept, or the task produced no mesh).
+
+    Raises
+    ------
+    ResultStoreError
+        The file is there but is not a readable kept mesh (truncated, edited).
     """
     return _load(output_path(run, task_key))
 

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from ..bench.outputs import load_original, load_output, missing_reason
+from ..errors import ResultStoreError
 from ..metrics import Reference
 from .mesh_maps import MAPS, colormap, face_values, model_scale
 from .render import Camera, RenderUnavailable, Renderer, save_png
@@ -109,6 +110,7 @@ class PictureSet:
     note: str = ""
     drawn: int = 0
     seconds: float = 0.0
+    unreadable: list = dataclasses.field(default_factory=list)
 
     def model(self, mesh: str):
         return next((m for m in self.models if m.mesh == mesh), None)
@@ -210,6 +212,9 @@ def draw_pictures(run, out_dir, methods, *, maps=MAPS, max_models: int = 24, ren
     finally:
         if own and renderer is not None:
             renderer.close()
+    if pictures.unreadable:
+        notes.append(f"{len(pictures.unreadable)} kept meshes could not be read and are not "
+                     f"drawn (first: {pictures.unreadable[0]})")
     pictures.note = "; ".join(notes)
     pictures.seconds = time.perf_counter() - started
     if log and pictures.drawn:
@@ -218,10 +223,20 @@ def draw_pictures(run, out_dir, methods, *, maps=MAPS, max_models: int = 24, ren
     return pictures
 
 
+def _read(loader, run, key, pictures):
+    """A kept mesh, or None (noted) when its file is unreadable: one bad file costs a picture,
+    not the report."""
+    try:
+        return loader(run, key)
+    except ResultStoreError as exc:
+        pictures.unreadable.append(str(exc))
+        return None
+
+
 def _model(run, out, mesh, parts, methods, maps, renderer, pictures) -> Model:
     first = next(iter(parts.values())).iloc[0]
     sha = str(first.get("mesh_sha256", ""))
-    original = load_original(run, sha) if renderer is not None else None
+    original = _read(load_original, run, sha, pictures) if renderer is not None else None
     camera, top, reference = None, float(np.pi), None
     if original is not None:
         camera = Camera.from_mesh(original[0], aspect=renderer.aspect)
@@ -238,7 +253,8 @@ def _model(run, out, mesh, parts, methods, maps, renderer, pictures) -> Model:
                           short_error(row.get("error") or row.get("reason") or ""),
                           {k: row.get(k, float("nan")) for k in _NUMBERS},
                           str(row.get("task_key", "")), target=row.get("target_vertices")))
-        meshes.append(load_output(run, cells[-1].task_key) if camera is not None else None)
+        meshes.append(_read(load_output, run, cells[-1].task_key, pictures)
+                      if camera is not None else None)
     model = Model(mesh, sha, camera, top, cells)
     if camera is None:
         return model
