@@ -8,6 +8,7 @@ import pytest
 
 from _runner_support import make_plan
 from remeshbench.bench.executors import DaskExecutor, LocalExecutor, run_task
+from remeshbench.bench.outputs import INPUT_MESH, OUTPUT_MESH
 from remeshbench.bench.store import record_columns
 from remeshbench.datasets import procedural
 
@@ -61,7 +62,12 @@ def test_every_task_gets_a_record_with_its_status(local_records):
         assert by[(mesh, "_isolation_methods:Segfault")]["status"] == "crash"
         dup = by[(mesh, "_isolation_methods:Duplicates")]
         assert dup["status"] == "invalid_output" and "duplicate faces" in dup["error"]
-    assert all(set(r) <= set(record_columns()) for r in records.values())
+    # columns, and the meshes the writer keeps (bench.outputs) and takes out before writing
+    assert all(set(r) - {OUTPUT_MESH, INPUT_MESH} <= set(record_columns())
+               for r in records.values())
+    csf = by[("sphere", "csf")]
+    assert len(csf[OUTPUT_MESH][0]) == csf["vertices"] and len(csf[INPUT_MESH][0]) == 600
+    assert OUTPUT_MESH not in by[("sphere", "_isolation_methods:Raises")]
 
 
 def test_dask_local_cluster_gives_the_same_records(local_records):

@@ -5,6 +5,7 @@ without rerunning anything."""
 
 from __future__ import annotations
 
+import inspect
 import sys
 
 
@@ -41,9 +42,7 @@ def csf_field_of(vertices, faces, params):
     """Fig. 4's field: csf's Eq. 1 curvature and its CSF on a mesh, with a run's csf
     parameters (those :func:`remeshbench.methods.csf.csf_field` takes); the cleaned mesh the
     arrays refer to. Handed to the reports, which do not import methods."""
-    import inspect
-
-    from ..methods.csf import csf_field
+    from ..methods.csf import csf_field  # at first use: the command line starts without it
 
     known = inspect.signature(csf_field).parameters
     field = csf_field(vertices, faces, **{k: v for k, v in (params or {}).items()

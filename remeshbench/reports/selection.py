@@ -7,7 +7,10 @@ Everything here is read from the run's records (``store.load_run(run_dir).record
 
 from __future__ import annotations
 
+import dataclasses
 import math
+
+from ..errors import InvalidInputError
 
 __all__ = ["VALUE_STATUSES", "QUALITY_GROUP", "TIMING_GROUP", "group_records", "suite_family",
            "groups_text", "is_standin", "standin_suites", "method_order", "summarise", "finite",
@@ -164,10 +167,6 @@ def only_methods(run, methods):
     InvalidInputError
         A label the run does not have (the message lists those it has).
     """
-    import dataclasses
-
-    from ..errors import InvalidInputError
-
     if methods is None:
         return run
     wanted = [m.strip() for m in ([methods] if isinstance(methods, str) else methods)
