@@ -53,7 +53,7 @@ def main(argv=None) -> int:
     from remeshbench.metrics import Reference, evaluate
     from remeshbench.metrics.curvature import face_curvature, sensitivity
     from remeshbench.metrics.distance import DEFAULT_SAMPLES, Surface, distances
-    from remeshbench.metrics._mesh import face_areas
+    from remeshbench.mesh.geometry import face_areas
     from remeshbench.metrics.quality import quality
     from remeshbench.metrics.validity import validity
 

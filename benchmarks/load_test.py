@@ -66,7 +66,7 @@ def run_load(n_tasks: int, executor_kind: str, jobs: int, out: Path) -> dict:
                                                os.environ.get("PYTHONPATH", "")])
     from remeshbench.bench import runner
     from remeshbench.bench.executors import make_executor
-    from remeshbench.bench.store import load_run
+    from remeshbench.results import load_run
     from remeshbench.datasets import procedural
 
     methods = ["_isolation_methods:Identity", "csf"]

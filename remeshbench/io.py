@@ -31,6 +31,7 @@ from __future__ import annotations
 import os
 import re
 import struct
+import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -749,8 +750,6 @@ def check_output_path(path, *, mkdir: bool = False, hint: str = "") -> Path:
     if not folder.is_dir():
         raise MeshFileError(path, f"{str(folder)!r} is not a folder")
     # Try it: permission bits say nothing for root or on a read-only file system.
-    import tempfile
-
     try:
         with tempfile.NamedTemporaryFile(dir=folder, prefix=".remeshbench-write-check-"):
             pass

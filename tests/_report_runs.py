@@ -14,7 +14,7 @@ import shutil
 import tempfile
 from pathlib import Path
 
-from remeshbench.bench.store import RunWriter, task_key
+from remeshbench.results import RunWriter, task_key
 
 _META = {"spec": {"name": "report-test"}, "started": "2026-12-16T12:00:00Z",
          "finished": "2026-12-16T12:05:00Z", "tasks_total": 0, "notes": [],

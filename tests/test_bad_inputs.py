@@ -129,7 +129,7 @@ def test_run_over_the_corpus_records_every_file(corpus, tmp_path):
                                  "csf", "--samples", "2000", "--out", str(out)])
     assert "Traceback" not in stdout + stderr, stderr[-2000:]
     assert code == 0, stderr[-2000:]
-    from remeshbench.bench.store import load_run
+    from remeshbench.results import load_run
 
     run = load_run(out)
     seen = set(run.records["mesh"]) | {f.get("id") for f in run.meta.get("mesh_failures", [])}

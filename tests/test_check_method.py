@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from remeshbench.cli import main
-from remeshbench.methods.conformance import check_method, passed, render_checklist
+from remeshbench.bench.conformance import check_method, passed, render_checklist
 
 HERE = str(Path(__file__).resolve().parent)
 

@@ -5,8 +5,9 @@ import json
 
 import pytest
 
+from _legacy_results import write_legacy_results
 from remeshbench.bench.compare import Threshold, compare_runs, parse_threshold, render_markdown
-from remeshbench.bench.store import RunWriter, save_results
+from remeshbench.results import RunWriter
 from remeshbench.cli import main
 from remeshbench.errors import InvalidInputError
 
@@ -169,7 +170,7 @@ def test_json_and_html_formats(runs, capsys):
 
 
 def test_legacy_result_file_against_a_run_directory(tmp_path):
-    legacy = save_results(tmp_path / "results.json", {
+    legacy = write_legacy_results(tmp_path / "results.json", {
         "environment": {}, "config": {"suite": "hand", "seed": 0, "params": {}},
         "meshes": {"m": {"sha256_arrays": "sha-m"}}, "mesh_failures": [],
         "rows": [{"mesh": "m", "method": "A", "method_version": "1.0", "status": "ok",

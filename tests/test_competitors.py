@@ -14,6 +14,7 @@ from remeshbench.datasets import procedural
 from remeshbench.errors import InvalidInputError, MethodUnavailableError
 from remeshbench.methods import get_info, is_available, list_methods, load
 from remeshbench.methods.registry import COMPETITORS
+from remeshbench.reports.paper_values import paper_method
 from remeshbench.methods.size_search import in_window
 
 RUNNABLE = [m.name for m in COMPETITORS if not m.unavailable]
@@ -81,7 +82,7 @@ def test_binaries_do_not_print(capfd, meshes):
 def test_delaunay_gpu_is_listed_unavailable_with_its_reason():
     ok, why = is_available("delaunay-gpu")
     assert not ok and "no implementation" in why
-    assert get_info("delaunay-gpu").paper_name == "delaunay_gpu"
+    assert paper_method("delaunay-gpu") == "delaunay_gpu"
     with pytest.raises(MethodUnavailableError, match="no implementation"):
         load("delaunay-gpu")
 

@@ -8,9 +8,9 @@ from remeshbench import datasets
 from remeshbench.datasets import prepare as prep_mod
 from remeshbench.datasets import prepared_cache
 from remeshbench.datasets.procedural import sphere, torus
-from remeshbench.datasets.topology import summary
+from remeshbench.mesh.topology import summary
 from remeshbench.errors import TopologyError
-from remeshbench.methods._input import clean_mesh, validate_mesh
+from remeshbench.mesh.checks import clean_mesh, validate_mesh
 
 KEEP_ALL = {"min_component_faces": 1, "min_component_fraction": 0.0}  # no component dropping
 

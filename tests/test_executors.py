@@ -8,7 +8,7 @@ import pytest
 
 from _runner_support import make_plan
 from remeshbench.bench.executors import DaskExecutor, LocalExecutor, run_task
-from remeshbench.bench.store import record_columns
+from remeshbench.results import record_columns
 from remeshbench.datasets import procedural
 
 HERE = str(Path(__file__).resolve().parent)

@@ -1,10 +1,10 @@
-"""The boundary validators and the explicit cleaning of remeshbench.methods._input."""
+"""The boundary validators and the explicit cleaning of remeshbench.mesh.checks."""
 
 import numpy as np
 import pytest
 
 from remeshbench.errors import InvalidInputError, RemeshError
-from remeshbench.methods._input import clean_mesh, validate_mesh
+from remeshbench.mesh.checks import clean_mesh, validate_mesh
 
 TET_V = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], float)
 TET_F = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])

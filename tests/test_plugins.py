@@ -14,7 +14,7 @@ import pytest
 
 from remeshbench.bench.isolation import run_isolated
 from remeshbench.bench import runner
-from remeshbench.bench.store import load_run
+from remeshbench.results import load_run
 from remeshbench.datasets import procedural
 from remeshbench.methods import get_info, is_available, list_methods
 

@@ -49,7 +49,7 @@ def run_quick(out: Path) -> Path:
     if proc.returncode != 0:
         # a run whose records are written is still judged (e.g. only its report failed);
         # compare says what failed in it
-        from remeshbench.bench.store import load_run
+        from remeshbench.results import load_run
         from remeshbench.errors import RemeshError
 
         try:
@@ -91,7 +91,7 @@ def test_quick_suite_quality_not_worse_than_baseline(tmp_path):
 
 def _doctored(tmp_path, **changes):
     """The baseline itself with ``changes`` (metric -> delta) applied to its first csf task."""
-    from remeshbench.bench.store import RunWriter, load_run
+    from remeshbench.results import RunWriter, load_run
 
     base = load_run(BASELINE)
     writer = RunWriter(tmp_path / "doctored")

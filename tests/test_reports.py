@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from _report_runs import handmade_run, real_run
-from remeshbench.bench.store import load_run
+from remeshbench.results import load_run
 from remeshbench.errors import InvalidInputError
 from remeshbench.reports import write_report
 from remeshbench.reports.claims import paper_claims
@@ -146,7 +146,7 @@ def test_standins_are_flagged(run):
 
 
 def test_standin_cards_name_their_paper_model(tmp_path):
-    from remeshbench.bench.store import RunWriter
+    from remeshbench.results import RunWriter
 
     writer = RunWriter(tmp_path / "run")
     card = "quadruped, closed: stands in for 'crocodile' / 'ant' (long thin legs)"
@@ -295,7 +295,7 @@ def test_figures_without_data_say_so(run):
 
 
 def test_empty_run_writes_every_file_saying_what_is_missing(tmp_path):
-    from remeshbench.bench.store import RunWriter
+    from remeshbench.results import RunWriter
 
     RunWriter(tmp_path / "empty").write_meta({"meshes": {}, "environment": {}})
     paths = write_report(tmp_path / "empty")
@@ -308,9 +308,9 @@ def test_empty_run_writes_every_file_saying_what_is_missing(tmp_path):
 
 
 def test_legacy_results_json_still_reports(tmp_path):
-    from remeshbench.bench.store import save_results
+    from _legacy_results import write_legacy_results
 
-    save_results(tmp_path / "results.json", {
+    write_legacy_results(tmp_path / "results.json", {
         "environment": {"cores": 2}, "config": {"suite": "builtin"},
         "meshes": {"hand": {"vertices": 20470}}, "mesh_failures": [],
         "rows": [{"mesh": "hand", "method": "csf", "status": "ok", "seconds": 0.3,
@@ -357,7 +357,7 @@ def test_write_report_logs_to_a_callable_or_a_logger(run, tmp_path):
 
 
 def test_groups_named_otherwise_are_found(tmp_path):
-    from remeshbench.bench.store import RunWriter
+    from remeshbench.results import RunWriter
 
     writer = RunWriter(tmp_path / "run")
     writer.write_meta({"meshes": {}, "environment": {}})

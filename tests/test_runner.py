@@ -8,12 +8,13 @@ from pathlib import Path
 
 import pytest
 
+from _legacy_results import write_legacy_results
 from _runner_support import make_plan
 from remeshbench.bench import runner
 from remeshbench.bench.executors import LocalExecutor
 from remeshbench.bench.plan import BenchMesh, build_tasks, resolve_methods
 from remeshbench.bench.spec import parse_spec
-from remeshbench.bench.store import load_results, load_run, save_results
+from remeshbench.results import load_run
 from remeshbench.datasets import procedural
 from remeshbench.errors import InvalidInputError
 from remeshbench.methods import registry
@@ -140,7 +141,7 @@ def test_summary_counts_valid_results_and_takes_medians(tmp_path, meshes):
 
 def test_legacy_results_json_still_loads(tmp_path):
     path = tmp_path / "results.json"
-    save_results(path, {"environment": {}, "config": {"suite": "quick", "seed": 0},
+    write_legacy_results(path, {"environment": {}, "config": {"suite": "quick", "seed": 0},
                         "meshes": {"m": {"vertices": 10, "faces": 16, "sha256_arrays": "ab"}},
                         "rows": [{"mesh": "m", "method": "csf", "status": "ok",
                                   "target_vertices": 5, "seconds": 0.5,
@@ -153,7 +154,7 @@ def test_load_results_rejects_other_files(tmp_path):
     path = tmp_path / "x.json"
     path.write_text(json.dumps({"rows": []}))
     with pytest.raises(InvalidInputError, match="not a remeshbench.results"):
-        load_results(path)
+        load_run(path)
 
 
 def test_environment_names_the_commit_of_the_checkout():
@@ -198,7 +199,7 @@ def test_the_results_format_doc_names_every_column_and_run_key():
     if not doc.exists():
         pytest.skip("docs not in this checkout")
     text = doc.read_text()
-    from remeshbench.bench.store import RUN_SCHEMA, record_columns
+    from remeshbench.results import RUN_SCHEMA, record_columns
 
     assert RUN_SCHEMA in text
     missing = [c for c in record_columns() if f"`{c}`" not in text]

@@ -9,7 +9,7 @@ import pytest
 
 from remeshbench.bench.isolation import run_isolated
 from remeshbench.bench import runner
-from remeshbench.bench.store import load_run
+from remeshbench.results import load_run
 from remeshbench.datasets import procedural
 from remeshbench.errors import InvalidInputError, SolverError
 from remeshbench.methods.size_search import in_window, search_size

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from remeshbench.bench.store import RunWriter, load_run, task_key
+from remeshbench.results import RunWriter, load_run, task_key
 from remeshbench.errors import InvalidInputError, ResultStoreError
 
 
@@ -69,7 +69,7 @@ def test_write_cut_by_sigkill_leaves_a_loadable_file(tmp_path):
     whole, and a resumed writer appends after the last whole row."""
     run_dir = tmp_path / "run"
     code = ("import sys\n"
-            "from remeshbench.bench.store import RunWriter\n"
+            "from remeshbench.results import RunWriter\n"
             "w = RunWriter(sys.argv[1])\n"
             "i = 0\n"
             "while True:\n"

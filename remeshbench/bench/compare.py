@@ -1,7 +1,7 @@
 """Compare two benchmark runs task by task, as asv's ``compare`` does.
 
 Tasks are matched on (group, mesh, method, target_vertices) -- ``group`` only when both runs
-record it (a legacy ``results.json`` has none). Each matched pair gets one mark:
+record it (records written by hand may leave it empty). Each matched pair gets one mark:
 
 ``newly failing``  ok in BASE, any other status in NEW (``target_not_reached`` included);
 ``fixed``          the reverse;
@@ -26,9 +26,12 @@ import html
 import json
 import math
 import re
+import shutil
+from pathlib import Path
 
+from .._json import jsonable
 from ..errors import InvalidInputError
-from ..metrics.registry import HIGHER, LOWER, METRICS
+from ..results import HIGHER, ID_COLUMNS, LOWER, METRICS, RunData, RunWriter, Status, load_run
 
 __all__ = ["Threshold", "parse_threshold", "compare_runs", "Comparison", "Entry", "MetricChange",
            "TIME_METRICS", "HEADLINE", "MARKS", "render_markdown", "render_json", "render_html",
@@ -248,7 +251,7 @@ def _not_comparable(base_rows, new_rows, ignore) -> str:
             show = (lambda v: str(v[0])[:12] if len(v) == 1 else f"{len(v)} values")
             return f"{what} differs ({show(b)} vs {show(n)})"
     for side, rows in (("BASE", base_rows), ("NEW", new_rows)):
-        if (rows["status"] == "unavailable").any():
+        if (rows["status"] == Status.UNAVAILABLE).any():
             return f"unavailable in {side}"
     return ""
 
@@ -263,9 +266,9 @@ def _judge_pair(entry: Entry, rb, rn, judged, thresholds, ignore, min_samples) -
     if why:
         entry.mark, entry.reason = "not comparable", why
         return
-    base_ok, new_ok = (rb["status"] == "ok").all(), (rn["status"] == "ok").all()
+    base_ok, new_ok = (rb["status"] == Status.OK).all(), (rn["status"] == Status.OK).all()
     if base_ok and not new_ok:
-        failing = rn[rn["status"] != "ok"].iloc[0]
+        failing = rn[rn["status"] != Status.OK].iloc[0]
         entry.mark = "newly failing"
         entry.reason = f"{failing['status']}: {_first_line(failing.get('error', ''))}".rstrip(": ")
         return
@@ -287,15 +290,6 @@ def _judge_pair(entry: Entry, rb, rn, judged, thresholds, ignore, min_samples) -
     entry.mark = "worse" if "worse" in marks else ("better" if "better" in marks else "unchanged")
 
 
-def _describe_run(run) -> dict:
-    env = run.meta.get("environment", {}) or {}
-    git = env.get("git") or {}
-    return {"path": str(run.path), "version": (env.get("packages") or {}).get("remeshbench", ""),
-            "commit": (git.get("commit") or "")[:10], "dirty": git.get("dirty"),
-            "date": env.get("timestamp") or run.meta.get("started") or "",
-            "machine": {k: env.get(k) for k in ("cpu", "cores", "machine")}}
-
-
 def compare_runs(base, new, *, thresholds: dict | None = None, metrics=None, ignore=(),
                  min_samples: int = 2) -> Comparison:
     """Compare run NEW against run BASE.
@@ -303,7 +297,7 @@ def compare_runs(base, new, *, thresholds: dict | None = None, metrics=None, ign
     Parameters
     ----------
     base, new : path-like or RunData
-        Run directories or result files (anything :func:`remeshbench.bench.store.load_run`
+        Run directories or result files (anything :func:`remeshbench.results.load_run`
         reads), or already loaded runs.
     thresholds : dict, optional
         metric -> :class:`Threshold`, overriding :data:`DEFAULT_QUALITY` / :data:`DEFAULT_TIME`;
@@ -316,8 +310,6 @@ def compare_runs(base, new, *, thresholds: dict | None = None, metrics=None, ign
     min_samples : int
         Samples per side below which times are never judged (only reported as ``noisy``).
     """
-    from .store import RunData, load_run
-
     base_run = base if isinstance(base, RunData) else load_run(base)
     new_run = new if isinstance(new, RunData) else load_run(new)
     thresholds = dict(thresholds or {})
@@ -332,7 +324,7 @@ def compare_runs(base, new, *, thresholds: dict | None = None, metrics=None, ign
         raise InvalidInputError(f"unknown metric(s): {', '.join(unknown)}")
 
     a, b = base_run.records, new_run.records
-    # a legacy results.json has no group: then tasks match on the rest of the key
+    # records without a group (written by hand): tasks match on the rest of the key
     use_group = bool(len(a) and len(b)) and all(
         "group" in r.columns and (r["group"] != "").any() for r in (a, b))
     key_columns = (["group"] if use_group else []) + ["mesh", "method", "target_vertices"]
@@ -367,7 +359,7 @@ def compare_runs(base, new, *, thresholds: dict | None = None, metrics=None, ign
         pairs.append((entry, rb, rn))
 
     warnings = []
-    db, dn = _describe_run(base_run), _describe_run(new_run)
+    db, dn = base_run.describe(), new_run.describe()
     if db["machine"] != dn["machine"]:
         warnings.append("the runs come from different machines: times are not comparable")
     comparison = Comparison(db, dn, entries, [], {m: str(t) for m, t in thresholds.items()},
@@ -490,8 +482,6 @@ def render_markdown(comparison: Comparison) -> str:
 
 
 def render_json(comparison: Comparison) -> str:
-    from .._json import jsonable
-
     document = {"schema": "remeshbench.compare/1", "failed": comparison.failed,
                 "counts": comparison.counts(), "base": comparison.base, "new": comparison.new,
                 "thresholds": comparison.thresholds, "warnings": comparison.warnings,
@@ -531,11 +521,6 @@ def write_baseline(run, out, columns) -> int:
 
     Returns the number of records written.
     """
-    import shutil
-    from pathlib import Path
-
-    from .store import ID_COLUMNS, RunData, RunWriter, load_run
-
     run = run if isinstance(run, RunData) else load_run(run)
     out = Path(out)
     if (out / "records.csv").exists():

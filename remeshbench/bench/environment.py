@@ -10,6 +10,8 @@ import subprocess
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
+from .. import __version__
+
 __all__ = ["capture_environment", "PACKAGES"]
 
 # Distributions whose versions change numbers in a report (methods, metrics, numerics).
@@ -58,8 +60,6 @@ def _memory_gb() -> float | None:
 
 def capture_environment() -> dict:
     """A JSON-serialisable description of this machine and software."""
-    from .. import __version__
-
     packages = {"remeshbench": __version__}  # also when running from a work tree, uninstalled
     for name in PACKAGES[1:]:
         try:

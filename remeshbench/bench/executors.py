@@ -20,15 +20,16 @@ task finishes, so records are appended by one writer in finishing order.
 from __future__ import annotations
 
 import concurrent.futures
-import datetime
+import logging
 import math
 import threading
 
+from ..metrics import METRICS, Reference, evaluate
+from ..metrics.validity import validity_problems
+from ..results import VALUE_STATUSES, Status, utc_timestamp
+from .isolation import run_isolated
+
 __all__ = ["run_task", "unavailable_record", "LocalExecutor", "DaskExecutor", "make_executor"]
-
-
-def _now() -> str:
-    return datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
 
 
 def _finite(x) -> bool:
@@ -36,7 +37,7 @@ def _finite(x) -> bool:
 
 
 def _search_columns(run) -> dict:
-    """The size-knob search fields (contracts.md), read with defaults so that a worker without
+    """The size-knob search fields (docs/competitors.md, "size search"), read with defaults so that a worker without
     them still gives a record: from the RunResult, else from info["size_search"]."""
     info = run.info if isinstance(run.info, dict) else {}
     search = info.get("size_search") if isinstance(info.get("size_search"), dict) else {}
@@ -44,7 +45,7 @@ def _search_columns(run) -> dict:
     search_seconds = getattr(run, "search_seconds", None)
     if not _finite(search_seconds):
         search_seconds = search.get("search_seconds", run.seconds)
-    ran = run.status not in ("unavailable",) and _finite(run.seconds)
+    ran = run.status != Status.UNAVAILABLE and _finite(run.seconds)
     return {"search_seconds": search_seconds,
             "knob": getattr(run, "knob", None) or search.get("knob") or "",
             "tries": len(tries) if tries else (1 if ran else 0),
@@ -53,8 +54,8 @@ def _search_columns(run) -> dict:
 
 def unavailable_record(task) -> dict:
     """The record of a task whose method cannot run here (not run at all)."""
-    return {**task.id_columns(), "status": "unavailable", "error": task.unavailable_reason,
-            "tries": 0, "finished_at": _now(), "info": {}, "details": {}, "knob_tries": []}
+    return {**task.id_columns(), "status": Status.UNAVAILABLE, "error": task.unavailable_reason,
+            "tries": 0, "finished_at": utc_timestamp(), "info": {}, "details": {}, "knob_tries": []}
 
 
 def run_task(task, vertices, faces, reference=None, lock=None) -> dict:
@@ -73,12 +74,8 @@ def run_task(task, vertices, faces, reference=None, lock=None) -> dict:
     Returns
     -------
     dict
-        One row of ``records.csv`` (:func:`remeshbench.bench.store.record_columns`).
+        One row of ``records.csv`` (:func:`remeshbench.results.record_columns`).
     """
-    from ..metrics import METRICS, Reference, evaluate
-    from ..metrics.validity import validity_problems
-    from .isolation import run_isolated
-
     if not task.available:
         return unavailable_record(task)
     run = run_isolated(task.name, vertices, faces, params=task.params,
@@ -101,23 +98,23 @@ def run_task(task, vertices, faces, reference=None, lock=None) -> dict:
                     kwargs["samples"] = task.samples
                 row = evaluate(ref, (run.vertices, run.faces), **kwargs)
         except Exception as exc:  # noqa: BLE001 -- the run goes on; the row says why
-            record.update(status="exception",
+            record.update(status=Status.EXCEPTION,
                           error=f"evaluation failed: {type(exc).__name__}: {exc}")
             row = {}
         record["details"] = {k: v for k, v in row.items() if k not in METRICS}
         record.update({k: v for k, v in row.items() if k in METRICS and k != "target_vertices"})
-        if row and record["status"] in ("ok", "target_not_reached"):
+        if row and record["status"] in VALUE_STATUSES:
             why = validity_problems(row)
             if why:
-                record.update(status="invalid_output", error=why)
-            elif record["status"] == "ok" and task.window:
+                record.update(status=Status.INVALID_OUTPUT, error=why)
+            elif record["status"] == Status.OK and task.window:
                 lo, hi = task.window
                 n = row.get("vertices")
                 if _finite(n) and not lo * task.target <= n <= hi * task.target:
-                    record.update(status="target_not_reached",
+                    record.update(status=Status.TARGET_NOT_REACHED,
                                   error=f"{int(n)} vertices, outside the window "
                                         f"[{lo:g}, {hi:g}] x {task.target}")
-    record["finished_at"] = _now()
+    record["finished_at"] = utc_timestamp()
     return record
 
 
@@ -153,8 +150,6 @@ class LocalExecutor:
 
     def _reference(self, mesh_id):
         def build():
-            from ..metrics import Reference
-
             if mesh_id not in self._refs:  # called under the mesh's lock
                 mesh = self.meshes[mesh_id]
                 self._refs[mesh_id] = Reference((mesh.vertices, mesh.faces))
@@ -202,8 +197,6 @@ _WORKER_REFS: dict = {}  # mesh checksum -> Reference, per Dask worker process
 
 def _dask_run_task(task, mesh):
     """run_task on a Dask worker, with a small per-worker cache of references."""
-    from ..metrics import Reference
-
     vertices, faces = mesh
 
     def reference():
@@ -232,9 +225,7 @@ class DaskExecutor:
     name = "dask"
 
     def __init__(self, meshes: dict, jobs: int, scheduler: str | None = None):
-        import logging
-
-        from dask.distributed import Client, LocalCluster
+        from dask.distributed import Client, LocalCluster  # optional third-party (the dask extra)
 
         self.meshes, self.jobs, self.scheduler = meshes, max(1, int(jobs)), scheduler
         self._cluster = None
@@ -262,7 +253,7 @@ class DaskExecutor:
         return self._scattered[mesh_id]
 
     def run(self, tasks, on_record, concurrency: int | None = None) -> None:
-        from dask.distributed import as_completed
+        from dask.distributed import as_completed  # optional third-party (the dask extra)
 
         tasks = list(tasks)
         if concurrency == 1:  # timing tasks: one at a time on the whole cluster

@@ -9,11 +9,23 @@ environment in ``run.json``; ``order="given"`` keeps the command line's order.
 
 from __future__ import annotations
 
+import csv
 import dataclasses
+import io
+import json
 import math
 import re
+import statistics
+from pathlib import Path
 
+from .._json import jsonable
 from ..errors import InvalidInputError
+from ..results import METRICS, Status, load_run
+
+try:  # optional third-party: orders pre-releases and post-releases right; else numbers only
+    from packaging.version import InvalidVersion, Version
+except ImportError:
+    Version = None
 
 __all__ = ["History", "load_history", "render_table", "plot_history"]
 
@@ -33,15 +45,11 @@ class History:
 
 
 def _version_key(text: str):
-    try:
-        from packaging.version import InvalidVersion, Version
-
+    if Version is not None:
         try:
             return (0, Version(text))
         except InvalidVersion:
             pass
-    except ImportError:
-        pass
     numbers = tuple(int(n) for n in re.findall(r"\d+", text or ""))
     return (1, numbers) if numbers else (2, ())
 
@@ -66,7 +74,7 @@ def load_history(paths, metric: str, *, method: str | None = None, mesh: str | N
     Parameters
     ----------
     paths : iterable of path-like
-        Run directories or result files (:func:`remeshbench.bench.store.load_run`).
+        Run directories or result files (:func:`remeshbench.results.load_run`).
     metric : str
         A column of the records (a metric of :data:`remeshbench.metrics.METRICS` or ``seconds``,
         ``search_seconds``, ``wall_seconds``, ``peak_rss_mb``).
@@ -81,11 +89,6 @@ def load_history(paths, metric: str, *, method: str | None = None, mesh: str | N
     InvalidInputError
         A run does not load, the metric is not a column, or nothing matches the filters.
     """
-    import statistics
-
-    from .compare import _describe_run
-    from .store import load_run
-
     if order not in ("version", "date", "given"):
         raise InvalidInputError(f"order must be version, date or given, not {order!r}")
     loaded = []
@@ -98,7 +101,7 @@ def load_history(paths, metric: str, *, method: str | None = None, mesh: str | N
         raise InvalidInputError("no runs given")
     described = []
     for index, run in enumerate(loaded):
-        d = _describe_run(run)
+        d = run.describe()
         d["label"] = run.path.parent.name if run.path.is_file() else run.path.name
         d["index"] = index
         described.append(d)
@@ -117,7 +120,7 @@ def load_history(paths, metric: str, *, method: str | None = None, mesh: str | N
             frame = frame[frame["method"] == method]
         if mesh is not None:
             frame = frame[frame["mesh"] == mesh]
-        frame = frame[frame["status"] == "ok"]
+        frame = frame[frame["status"] == Status.OK]
         points: dict[str, list[float]] = {}
         for (m, mesh_id), rows in frame.groupby(["method", "mesh"], sort=False):
             values = [float(v) for v in rows[metric] if isinstance(v, (int, float))
@@ -140,10 +143,6 @@ def load_history(paths, metric: str, *, method: str | None = None, mesh: str | N
 
 def render_table(history: History, fmt: str = "md") -> str:
     """The history as Markdown (``md``), CSV (``csv``) or JSON (``json``)."""
-    import json
-
-    from .._json import jsonable
-
     if fmt == "json":
         return json.dumps(jsonable(dataclasses.asdict(history), nan_to_none=True), indent=1) + "\n"
     header = ["run", "version", "commit", "date"] + list(history.series)
@@ -156,9 +155,6 @@ def render_table(history: History, fmt: str = "md") -> str:
                 f" (n={n})" if n > 1 and fmt == "md" else ""))
         rows.append(cells)
     if fmt == "csv":
-        import csv
-        import io
-
         buf = io.StringIO()
         writer = csv.writer(buf)
         writer.writerow(header)
@@ -172,19 +168,15 @@ def render_table(history: History, fmt: str = "md") -> str:
     return "\n".join(lines) + "\n"
 
 
-def plot_history(history: History, out) -> "Path":
+def plot_history(history: History, out) -> Path:
     """Line plot of every series over the runs, saved to ``out`` (.png or .svg)."""
-    from pathlib import Path
-
     out = Path(out)
     if out.suffix.lower() not in (".png", ".svg"):
         raise InvalidInputError(f"plot file {out} must end in .png or .svg")
-    import matplotlib
+    import matplotlib  # start-up cost (~1 s): only a plot needs it, not `history` tables
 
     matplotlib.use("Agg")  # files only, never a display
     import matplotlib.pyplot as plt
-
-    from ..metrics import METRICS
 
     info = METRICS.get(history.metric)
     x = list(range(len(history.runs)))

@@ -23,6 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..results import Status
+
 __all__ = ["RunResult", "run_isolated", "child_environment"]
 
 
@@ -96,9 +98,7 @@ def child_environment() -> dict:
     ``sys.path``, where a source checkout would shadow the installed, compiled package), and the
     directory this process imported remeshbench from goes first on ``PYTHONPATH``.
     """
-    import remeshbench
-
-    package_parent = str(Path(remeshbench.__file__).resolve().parents[1])
+    package_parent = str(Path(__file__).resolve().parents[2])  # remeshbench/bench/isolation.py
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join(
         [package_parent] + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p])
@@ -151,7 +151,7 @@ def run_isolated(method: str, vertices, faces, *, params: dict | None = None,
             except subprocess.TimeoutExpired:
                 _kill_group(proc.pid)
                 proc.wait()
-                return RunResult("timeout", wall_seconds=time.perf_counter() - start,
+                return RunResult(Status.TIMEOUT, wall_seconds=time.perf_counter() - start,
                                  error=f"no result after {timeout:g} s; killed")
             finally:
                 _kill_group(proc.pid)  # whatever the method started is ended with it
@@ -163,11 +163,11 @@ def run_isolated(method: str, vertices, faces, *, params: dict | None = None,
             tail = stderr.strip().splitlines()[-3:]
             if sig is not None:
                 name = signal.Signals(sig).name
-                status, why = "crash", f"killed by signal {sig} ({name})"
+                status, why = Status.CRASH, f"killed by signal {sig} ({name})"
             else:
-                status, why = "crash", f"exited with code {proc.returncode} without a result"
+                status, why = Status.CRASH, f"exited with code {proc.returncode} without a result"
             if memory_mb and any("MemoryError" in line or "bad_alloc" in line for line in tail):
-                status = "oom"
+                status = Status.OOM
             return RunResult(status, wall_seconds=wall, error=why + ("; " + " | ".join(tail)
                                                                       if tail else ""))
         record = json.loads(result_file.read_text())

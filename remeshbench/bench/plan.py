@@ -14,9 +14,12 @@ import inspect
 
 import numpy as np
 
+from .. import datasets
+from ..datasets import array_sha256, folders
 from ..errors import InvalidInputError
+from ..methods import get_info, is_available, list_methods
+from ..results import task_key
 from .spec import ALL_AVAILABLE, GroupSpec, MethodSpec, RunSpec
-from .store import task_key
 
 __all__ = ["ResolvedMethod", "BenchMesh", "Task", "UnknownMethodError", "EmptySuiteError",
            "resolve_methods", "resolve_suites", "load_meshes", "targets_for", "build_tasks"]
@@ -82,8 +85,6 @@ class BenchMesh:
 
     def __post_init__(self):
         if not self.sha256:
-            from ..datasets import array_sha256
-
             self.sha256 = self.meta.get("sha256_arrays") or array_sha256(self.vertices, self.faces)
 
 
@@ -123,8 +124,6 @@ class Task:
 
 def _method_version(name: str) -> str:
     """The adapter's version without running it (the worker reports the same one)."""
-    from ..methods import get_info
-
     module_name, _, class_name = get_info(name).entry.partition(":")
     try:
         cls = getattr(importlib.import_module(module_name), class_name)
@@ -148,8 +147,6 @@ def resolve_methods(spec: RunSpec) -> dict:
     UnknownMethodError
         Names the unknown methods, where they appear, and every known name.
     """
-    from ..methods import get_info, is_available, list_methods
-
     resolved, unknown = {}, []
     for group in spec.groups:
         if group.methods == ALL_AVAILABLE:
@@ -179,8 +176,6 @@ def resolve_methods(spec: RunSpec) -> dict:
 def _suite_kwargs(group: GroupSpec) -> dict:
     """Keyword arguments of :func:`remeshbench.datasets.suite` for a group; ``repair`` only when
     the installed datasets package takes it by name (a ``**options`` catch-all would drop it)."""
-    from .. import datasets
-
     kwargs = dict(group.suite_options)
     if group.root is not None:
         kwargs["root"] = group.root
@@ -191,8 +186,6 @@ def _suite_kwargs(group: GroupSpec) -> dict:
 
 def _where_looked(name: str, root) -> tuple[str, str]:
     """(where the suite's meshes are looked for, how to point at them), in the CLI's words."""
-    from ..datasets import folders
-
     kind = {"paper-shrec": "shrec", "shrec": "shrec", "paper-modelnet": "modelnet",
             "modelnet": "modelnet", "thingi10k": "thingi10k"}.get(name)
     if kind:
@@ -229,8 +222,6 @@ def resolve_suites(spec: RunSpec) -> dict:
     InvalidInputError
         Unknown suite or bad suite option (from :func:`remeshbench.datasets.suite`).
     """
-    from .. import datasets
-
     out = {}
     for group in spec.groups:
         for name in group.suites:
@@ -298,7 +289,7 @@ def targets_for(n_input: int, group: GroupSpec) -> list[int]:
 
 def build_tasks(spec: RunSpec, methods: dict, meshes: dict) -> list[Task]:
     """Every task of the run, in spec order (groups, suites, meshes, methods, targets, seeds,
-    repeats). The resume key is :func:`~remeshbench.bench.store.task_key` of (group/method name,
+    repeats). The resume key is :func:`~remeshbench.results.task_key` of (group/method name,
     method version, params, mesh id and checksum, target, repeat, seed): the same mesh listed by
     two suites of a group runs once, while two files of identical content keep a row each."""
     tasks, seen = [], set()

@@ -42,6 +42,7 @@ class Progress:
 
     def __enter__(self):
         if self.tty:
+            # start-up cost (rich, ~0.3 s): the bar is drawn only on a terminal
             from rich.console import Console
             from rich.progress import (BarColumn, MofNCompleteColumn, Progress as Bar, TextColumn,
                                        TimeElapsedColumn, TimeRemainingColumn)

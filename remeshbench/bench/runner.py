@@ -20,14 +20,16 @@ import json
 import os
 from pathlib import Path
 
+import pandas as pd
+
 from ..errors import InvalidInputError
+from ..results import RunWriter, load_run, utc_timestamp
 from .environment import capture_environment
-from .executors import _now
+from .executors import make_executor, unavailable_record
 from .plan import (BenchMesh, EmptySuiteError, Task, UnknownMethodError, build_tasks,
                    load_meshes, resolve_methods, resolve_suites, targets_for)
 from .progress import Progress
-from .spec import RunSpec
-from .store import RunWriter, load_run
+from .spec import RunSpec, parse_spec
 
 __all__ = ["BenchMesh", "Task", "Plan", "UnknownMethodError", "EmptySuiteError", "plan_run",
            "plan_for_meshes", "load_plan",
@@ -82,8 +84,6 @@ def plan_for_meshes(meshes, methods, *, group: str = "quality", suite: str = "ar
     ------
     SpecError, UnknownMethodError
     """
-    from .spec import parse_spec
-
     spec = parse_spec({"groups": {group: {"suites": [suite], "methods": methods, **keys}}},
                       "plan_for_meshes")
     resolved = resolve_methods(spec)
@@ -217,8 +217,6 @@ def execute(plan: Plan, out, *, resume: bool = False, log=None, progress_stream=
     executor : object, optional
         An executor (:mod:`~remeshbench.bench.executors`); default: the spec's.
     """
-    from .executors import make_executor, unavailable_record
-
     say = log or (lambda message: None)
     out = Path(out)
     previous = None
@@ -228,7 +226,7 @@ def execute(plan: Plan, out, *, resume: bool = False, log=None, progress_stream=
         except (OSError, ValueError):
             previous = None
     writer = RunWriter(out, resume=resume)
-    started = _now()
+    started = utc_timestamp()
     meshes = {m.id: m for members in plan.meshes.values() for m in members}
     spec = plan.spec
     own_executor = executor is None
@@ -257,7 +255,7 @@ def execute(plan: Plan, out, *, resume: bool = False, log=None, progress_stream=
 
             executor.run([t for t in runnable if not t.timing], record)
             executor.run([t for t in runnable if t.timing], record, concurrency=1)
-        meta["finished"] = _now()
+        meta["finished"] = utc_timestamp()
         writer.write_meta(meta)
         writer.write_parquet()
     finally:
@@ -292,8 +290,6 @@ def summarize(run_dir):
     pandas.DataFrame
         Columns ``group, method, tasks, valid, Q_min, Hd, seconds`` (medians; NaN if none valid).
     """
-    import pandas as pd
-
     run = load_run(run_dir)
     frame = run.records
     # the spec's order of groups and methods, not the order in which tasks happened to finish

@@ -16,8 +16,11 @@ from __future__ import annotations
 
 import importlib
 import json
+import os
 import resource
+import signal
 import sys
+import threading
 import time
 import traceback
 from pathlib import Path
@@ -26,6 +29,9 @@ import numpy as np
 
 from .._json import jsonable
 from ..errors import InvalidOutputError, MethodUnavailableError
+from ..methods import get_info, load
+from ..methods.plugins import method_version, remesh_output
+from ..results import Status
 
 
 def _save(job_path: Path, vertices, faces) -> None:
@@ -51,10 +57,6 @@ def _die_with_parent(interval: float = 0.5) -> None:
     crashed shell) cannot, and its workers (and the binaries they run, e.g. ACVD) would go on
     for minutes, orphaned. A daemon thread notices the parent change and kills the group.
     """
-    import os
-    import signal
-    import threading
-
     parent = os.getppid()
 
     def watch():
@@ -71,11 +73,8 @@ def main(job_dir: str) -> int:
     job_path = Path(job_dir)
     job = json.loads((job_path / "job.json").read_text())
     data = np.load(job_path / "input.npz")
-    result: dict = {"status": "exception"}
+    result: dict = {"status": Status.EXCEPTION}
     try:
-        from ..methods import get_info, load
-        from ..methods.plugins import method_version, remesh_output
-
         info_meta = get_info(job["method"])
         method = load(job["method"], **job.get("params", {}))
         result["method_version"] = method_version(method, info_meta)
@@ -90,31 +89,29 @@ def main(job_dir: str) -> int:
         v, f, info = remesh_output(out)
         _timing(result, info, result["search_seconds"])
         _save(job_path, v, f)
-        result.update(status="ok", info=info)
+        result.update(status=Status.OK, info=info)
     except MemoryError:
-        result.update(status="oom", error="MemoryError in the method")
+        result.update(status=Status.OOM, error="MemoryError in the method")
     except Exception as exc:  # every failure of the method becomes a recorded status
         partial = getattr(exc, "result", None)
         if partial is not None:  # e.g. SolverError carrying its closest result
             try:
-                from ..methods.plugins import remesh_output
-
                 v, f, info = remesh_output(partial)
             except InvalidOutputError as bad:
-                result.update(status="invalid_output", error=f"{exc}; {bad}")
+                result.update(status=Status.INVALID_OUTPUT, error=f"{exc}; {bad}")
             else:
                 _save(job_path, v, f)
                 result["info"] = info
                 _timing(result, info, result.get("search_seconds", float("nan")))
                 # a usable mesh that missed the asked size: evaluated, but marked as such
-                result["status"] = "target_not_reached"
-        if result["status"] != "invalid_output":
+                result["status"] = Status.TARGET_NOT_REACHED
+        if result["status"] != Status.INVALID_OUTPUT:
             result.update(error=str(exc))
         result.update(error_type=type(exc).__name__, traceback=traceback.format_exc(limit=8))
         if isinstance(exc, InvalidOutputError):
-            result["status"] = "invalid_output"
+            result["status"] = Status.INVALID_OUTPUT
         elif isinstance(exc, MethodUnavailableError):
-            result["status"] = "unavailable"
+            result["status"] = Status.UNAVAILABLE
     result["peak_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     (job_path / "result.json").write_text(json.dumps(jsonable(result), default=str))
     return 0

@@ -6,13 +6,16 @@ used as help texts into plain text, and makes a typed error a one-line message, 
 from __future__ import annotations
 
 import argparse
-import importlib
 import re
 import sys
 
-# Subcommand modules, imported lazily only when present, so the CLI grows one file at a time.
-_COMMANDS = ["remesh", "evaluate", "datasets", "methods", "run", "report", "compare", "history",
-             "check_method"]
+from .. import __version__
+from ..errors import RemeshError
+from . import check_method, compare, datasets, evaluate, history, methods, remesh, report, run
+
+#: The subcommand modules, in the order of ``--help``; each has ``register(subparsers)`` and
+#: imports what its command needs only when it runs (start-up cost of ``--help``).
+_COMMANDS = (remesh, evaluate, datasets, methods, run, report, compare, history, check_method)
 
 #: The top-level --help text (plain text, not the module docstring: that one is for developers).
 DESCRIPTION = (
@@ -46,25 +49,15 @@ def _plain_subparsers(sub) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="remeshbench", description=DESCRIPTION)
-    from .. import __version__
-
     parser.add_argument("--version", action="version", version=f"remeshbench {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     _plain_subparsers(sub)
-    for name in _COMMANDS:
-        try:
-            module = importlib.import_module(f"{__name__}.{name}")
-        except ModuleNotFoundError as exc:
-            if exc.name == f"{__name__}.{name}":
-                continue
-            raise
+    for module in _COMMANDS:
         module.register(sub)
     return parser
 
 
 def main(argv=None) -> int:
-    from ..errors import RemeshError
-
     parser = build_parser()
     args = parser.parse_args(argv)
     try:

@@ -5,6 +5,7 @@ every required item passes; 1 otherwise; 2 for bad arguments."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import sys
 
@@ -23,9 +24,8 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    import dataclasses
-
-    from ..methods.conformance import MESHES, check_method, passed, render_checklist
+    # start-up cost: `remeshbench --help` imports every subcommand's module
+    from ..bench.conformance import MESHES, check_method, passed, render_checklist
 
     def fail(message):
         print(f"remeshbench check-method: InvalidInputError: {message}", file=sys.stderr)

@@ -7,6 +7,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from ..errors import RemeshError
+
 
 def register(sub) -> None:
     p = sub.add_parser("compare", help="compare two runs (regressions, fixes, new failures)",
@@ -28,9 +30,9 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    # start-up cost: `remeshbench --help` imports every subcommand's module
     from ..bench.compare import (compare_runs, parse_threshold, render_html, render_json,
                                  render_markdown)
-    from ..errors import RemeshError
 
     try:
         thresholds = dict(parse_threshold(t) for t in args.threshold)

@@ -13,6 +13,9 @@ from __future__ import annotations
 
 import json
 import sys
+import time
+
+from ..errors import RemeshError
 
 
 def register(sub) -> None:
@@ -50,8 +53,8 @@ def _fail(err) -> int:
 
 
 def cmd_list(args) -> int:
+    # start-up cost: `remeshbench --help` imports every subcommand's module
     from .. import datasets
-    from ..errors import RemeshError
 
     try:
         if args.suite is None:
@@ -97,8 +100,8 @@ def cmd_list(args) -> int:
 
 
 def cmd_show(args) -> int:
+    # start-up cost: `remeshbench --help` imports every subcommand's module
     from .. import datasets
-    from ..errors import RemeshError
 
     try:
         entry = datasets.get(args.id, root=args.root, repair=not args.no_repair)
@@ -149,8 +152,8 @@ def _matches(topology: dict, expected: dict) -> bool:
 
 
 def cmd_install(args) -> int:
+    # start-up cost: `remeshbench --help` imports every subcommand's module
     from .. import datasets
-    from ..errors import RemeshError
 
     if args.name == "all":
         return _install_all(args)
@@ -168,11 +171,10 @@ def _install_all(args) -> int:
     Exit 0 when every source is installed at the end, 1 when some could not be (each failure is
     printed; nothing else stops): scripts/post-setup.sh turns that into a warning.
     """
-    import time
 
+    # start-up cost: `remeshbench --help` imports every subcommand's module
     from .. import datasets
     from ..datasets import debian
-    from ..errors import RemeshError
 
     say = lambda s: print(s, file=sys.stderr)  # noqa: E731
     failed = []

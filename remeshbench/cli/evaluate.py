@@ -9,9 +9,11 @@ the row and a failure); 2 nothing was measured (unreadable original, bad argumen
 from __future__ import annotations
 
 import argparse
-import textwrap
 import json
 import sys
+import textwrap
+
+from ..errors import MeshFileError, RemeshError
 
 EPILOG = """\
 exit codes:
@@ -41,10 +43,10 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
+    # start-up cost: `remeshbench --help` imports every subcommand's module
     import numpy as np
 
     from .._json import jsonable
-    from ..errors import MeshFileError, RemeshError
     from ..io import read_mesh
     from ..metrics import METRICS, evaluate
     from ..metrics.distance import DEFAULT_SAMPLES

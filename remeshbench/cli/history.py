@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import sys
 
+from ..errors import RemeshError
+
 
 def register(sub) -> None:
     p = sub.add_parser("history", help="one metric over many runs (a table and a plot)",
@@ -22,8 +24,8 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    # start-up cost: `remeshbench --help` imports every subcommand's module
     from ..bench.history import load_history, plot_history, render_table
-    from ..errors import RemeshError
 
     try:
         history = load_history(args.runs, args.metric, method=args.method, mesh=args.mesh,

@@ -13,32 +13,21 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _version(info) -> str:
-    """Version that a run would record, read from the installed metadata (nothing imported)."""
-    if info.distribution:
-        from ..methods._tools import distribution_version
-
-        return distribution_version(info.distribution)
-    if info.family == "third-party":
-        return ""
-    from .. import __version__
-
-    return __version__
-
-
 def method_rows() -> list[dict]:
     """One dict per known method: name, family, available, why, version, knob, extra, install,
-    paper_name, reference, adaptive, description."""
-    from ..methods import is_available, list_methods
+    paper_name (the paper column the reports put it beside), reference, adaptive, description."""
+    # start-up cost (numpy, pandas): `remeshbench --help` imports every subcommand's module
+    from ..methods.registry import installed_version, is_available, list_methods
+    from ..reports.paper_values import paper_method
 
     rows = []
     for name, info in list_methods().items():
         ok, why = is_available(name)
         rows.append({"name": name, "family": info.family, "available": ok, "why": why,
-                     "version": _version(info) if not info.unavailable else "",
+                     "version": installed_version(info) if not info.unavailable else "",
                      "knob": info.knob or ("" if info.unavailable else "vertices (direct)"),
                      "extra": info.extra, "install": info.install_command(),
-                     "paper_name": info.paper_name, "reference": info.reference,
+                     "paper_name": paper_method(name), "reference": info.reference,
                      "adaptive": info.adaptive, "description": info.description})
     return rows
 

@@ -10,15 +10,18 @@ and can be written) and the input file. docs/cli.md describes the choices.
 from __future__ import annotations
 
 import argparse
-import textwrap
 import json
 import math
 import os
 import signal
 import sys
+import textwrap
 from pathlib import Path
 
+from .._json import jsonable
 from ..errors import InvalidInputError, RemeshError
+from ..results import Status
+from ._progress import Elapsed
 
 #: Keys of our engine's parameters that have their own flag (methods of family "ours" only).
 SHORTCUTS = ("variant", "scale", "iterations", "threads")
@@ -32,7 +35,7 @@ exit codes:
   3  target_not_reached: a valid mesh outside the asked vertex count (written)
   4  unavailable: the method's package is not installed (the message names the install command)
 """
-_EXIT = {"ok": 0, "target_not_reached": 3, "unavailable": 4}  # every other status: 1
+_EXIT = {Status.OK: 0, Status.TARGET_NOT_REACHED: 3, Status.UNAVAILABLE: 4}  # every other: 1
 
 
 def register(sub) -> None:
@@ -115,18 +118,16 @@ def _method_params(args, info) -> dict:
 def _emit(args, record: dict, text: str) -> None:
     """The human line (stdout for ok, stderr otherwise) or the JSON record (stdout, one line)."""
     if args.json:
-        from .._json import jsonable
-
-        if text and record["status"] != "ok":
+        if text and record["status"] != Status.OK:
             print(text, file=sys.stderr)
         print(json.dumps(jsonable(record, nan_to_none=True), default=str))
     else:
-        print(text, file=sys.stdout if record["status"] == "ok" else sys.stderr)
+        print(text, file=sys.stdout if record["status"] == Status.OK else sys.stderr)
 
 
 def _refuse(args, record: dict, err: RemeshError) -> int:
     """Nothing was run: a typed error found by the checks before the method starts."""
-    record.update(status="exception", error_type=type(err).__name__, error=str(err))
+    record.update(status=Status.EXCEPTION, error_type=type(err).__name__, error=str(err))
     _emit(args, record, f"remeshbench remesh: {type(err).__name__}: {err}")
     return 2
 
@@ -159,27 +160,29 @@ def _judge(vertices, faces) -> tuple[str, bool, str]:
     not repaired). Content no file can hold -- wrong shapes, non-finite coordinates, indices out
     of range, an empty mesh -- is ``invalid_output`` and not written.
     """
+    # start-up cost: `remeshbench --help` imports every subcommand's module, so the work is
+    # imported when the command runs
     import numpy as np
 
-    from ..metrics._mesh import problems
-    from ..metrics.validity import validity, validity_problems
+    from ..metrics import mesh_problems, validity, validity_problems
 
     vertices, faces = np.asarray(vertices), np.asarray(faces)
     if vertices.ndim != 2 or vertices.shape[1] != 3 or faces.ndim != 2 or faces.shape[1] != 3:
-        return "invalid_output", False, (f"output arrays have shapes {vertices.shape} and "
+        return Status.INVALID_OUTPUT, False, (f"output arrays have shapes {vertices.shape} and "
                                          f"{faces.shape}, not (n, 3) and (m, 3)")
-    found = problems(vertices, faces)
+    found = mesh_problems(vertices, faces)
     if found:
-        return "invalid_output", False, "; ".join(found)
+        return Status.INVALID_OUTPUT, False, "; ".join(found)
     why = validity_problems(validity(vertices, faces))
-    return ("invalid_output", True, why) if why else ("", True, "")
+    return (Status.INVALID_OUTPUT, True, why) if why else ("", True, "")
 
 
 def run(args) -> int:
+    # start-up cost: `remeshbench --help` imports every subcommand's module, so the work is
+    # imported when the command runs
     from ..bench.isolation import run_isolated
     from ..io import check_output_path, read_mesh, write_mesh
     from ..methods import get_info, is_available
-    from ._progress import Elapsed
 
     record: dict = {"input": args.input, "output": args.output, "method": args.method,
                     "method_version": "", "params": {}, "target_vertices": args.target_vertices,
@@ -191,9 +194,9 @@ def run(args) -> int:
         record["params"] = params = _method_params(args, info)
         available, why = is_available(args.method)
         if not available:
-            record.update(status="unavailable", error=why)
+            record.update(status=Status.UNAVAILABLE, error=why)
             _emit(args, record, f"remeshbench remesh: {args.method} is unavailable: {why}")
-            return _EXIT["unavailable"]
+            return _EXIT[Status.UNAVAILABLE]
         if args.timeout is not None and not args.timeout > 0:
             raise InvalidInputError(f"--timeout must be > 0 seconds, got {args.timeout:g}")
         check_output_path(args.output, mkdir=args.mkdir,
@@ -232,7 +235,7 @@ def run(args) -> int:
     # -- judge and write what came back
     if result.vertices is not None:
         change, writable, why = _judge(result.vertices, result.faces)
-        if change and record["status"] == "ok":
+        if change and record["status"] == Status.OK:
             record.update(status=change, error=why)
         elif why:
             record["error"] = "; ".join(x for x in (record["error"], why) if x)
@@ -242,7 +245,7 @@ def run(args) -> int:
                 write_mesh(args.output, result.vertices, result.faces)
                 record["written"] = True
             except RemeshError as err:  # e.g. the disk filled up while the method ran
-                record.update(status="exception", error_type=type(err).__name__, error=str(err))
+                record.update(status=Status.EXCEPTION, error_type=type(err).__name__, error=str(err))
     if args.json:
         record["info"] = result.info
     _emit(args, record, _summary(args, record))
@@ -257,7 +260,7 @@ def _summary(args, record: dict) -> str:
     took = f" in {seconds:.3f} s" if isinstance(seconds, float) and math.isfinite(seconds) else ""
     size = (f"{record['vertices']} vertices, {record['faces']} faces"
             if record["vertices"] is not None else "no mesh")
-    if record["status"] == "ok":
+    if record["status"] == Status.OK:
         return f"{args.output}: {size}{took} ({ran})"
     where = (f"written to {args.output}" if record["written"] else f"{args.output} not written")
     return (f"remeshbench remesh: {record['status']}: {record['error'] or 'no message'} "

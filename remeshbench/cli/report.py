@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import sys
 
+from ..errors import RemeshError
+
 
 def register(subparsers) -> None:
     p = subparsers.add_parser("report", help="tables, figures and index.html of a run directory",
@@ -29,7 +31,7 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    from ..errors import RemeshError
+    # start-up cost: `remeshbench --help` imports every subcommand's module
     from ..reports import write_report
 
     formats = [f for f in args.format.split(",") if f.strip()]

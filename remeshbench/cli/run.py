@@ -14,6 +14,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from ..errors import RemeshError
+
 
 def register(sub) -> None:
     p = sub.add_parser("run", help="run methods on suites into a run directory, then the report",
@@ -59,6 +61,7 @@ def _fail(err) -> int:
 
 
 def _ints(text: str, flag: str) -> list[int]:
+    # start-up cost: `remeshbench --help` imports every subcommand's module
     from ..bench.spec import SpecError
 
     try:
@@ -72,6 +75,7 @@ def _ints(text: str, flag: str) -> list[int]:
 
 def build_spec(args):
     """The spec of the command line: file or preset, then the flags over every group."""
+    # start-up cost: `remeshbench --help` imports every subcommand's module
     from ..bench.spec import ALL_AVAILABLE, MethodSpec, SpecError, load_preset, load_spec
 
     if args.spec and args.preset:
@@ -127,8 +131,8 @@ def build_spec(args):
 
 
 def run(args) -> int:
+    # start-up cost: `remeshbench --help` imports every subcommand's module
     from ..bench import runner
-    from ..errors import RemeshError
 
     say = lambda message: print(message, file=sys.stderr, flush=True)  # noqa: E731
     try:
@@ -159,13 +163,11 @@ def run(args) -> int:
 
 
 def _report(out: Path) -> int:
-    """Write the report (remeshbench.reports.write_report, contracts.md) and print its path."""
-    try:
-        from ..reports import write_report
-    except (ImportError, AttributeError):
-        print("report: not written (remeshbench.reports.write_report is not in this version); "
-              f"records are in {out}", file=sys.stderr)
-        return 0
+    """Write the report (:func:`remeshbench.reports.write_report`, docs/reports.md) and print its
+    path."""
+    # start-up cost: `remeshbench --help` imports every subcommand's module
+    from ..reports import write_report
+
     try:
         paths = write_report(out)
     except Exception as err:  # noqa: BLE001 -- the run's records are safe; say what failed

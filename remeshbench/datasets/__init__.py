@@ -16,18 +16,12 @@ repair unless ``repair=False``), cached by checksum (:mod:`.prepared_cache`).
 
 from __future__ import annotations
 
-from .cleaning import CleanReport, clean
-from .debian import cache_dir, install, install_from_deb
-from .entries import (
-    DatasetUnavailableError,
-    LoadedMesh,
-    MeshEntry,
-    RawMesh,
-    Suite,
-    SuiteFailure,
-    array_sha256,
-    file_sha256,
-)
+from ..mesh.cleaning import CleanReport, clean
+from ..mesh.topology import summary as topology_summary
+from .cache import cache_dir
+from .checksums import array_sha256, file_sha256
+from .debian import install, install_from_deb
+from .entries import DatasetUnavailableError, LoadedMesh, MeshEntry, RawMesh, Suite, SuiteFailure
 from .prepare import DEFAULT_REPAIR_OPTIONS, RepairReport, prepare, repair
 from .folders import folder_entries, modelnet_entries, shrec_entries, thingi10k_entries
 from .procedural_source import PROCEDURAL_SHAPES, procedural_entry
@@ -41,7 +35,6 @@ from .suites import (
     list_suites,
     suite,
 )
-from .topology import summary as topology_summary
 
 __all__ = [
     "CleanReport", "clean", "cache_dir", "install", "install_from_deb", "DatasetUnavailableError",

@@ -21,13 +21,14 @@ import tarfile
 import tempfile
 from pathlib import Path, PurePosixPath
 
-from ..errors import ChecksumError, InvalidInputError
-from ..io import SUPPORTED_FORMATS
-from .entries import DatasetUnavailableError, MeshEntry, RawMesh, file_sha256
+from ..errors import ChecksumError, InvalidInputError, MeshFileError
+from ..io import SUPPORTED_FORMATS, read_mesh
+from .cache import cache_dir
+from .checksums import file_sha256
+from .entries import DatasetUnavailableError, MeshEntry, RawMesh
 
 __all__ = [
     "DEBIAN_SOURCES",
-    "cache_dir",
     "install",
     "install_from_deb",
     "installed_manifest",
@@ -51,12 +52,6 @@ DEBIAN_SOURCES = {
         "description": "glmark2's closed Stanford bunny",
     },
 }
-
-
-def cache_dir() -> Path:
-    """``$REMESHBENCH_CACHE`` or ``~/.cache/remeshbench``."""
-    env = os.environ.get("REMESHBENCH_CACHE")
-    return Path(env).expanduser() if env else Path.home() / ".cache" / "remeshbench"
 
 
 def source_dir(name: str, cache=None) -> Path:
@@ -209,9 +204,6 @@ def installed_manifest(name: str, cache=None):
 
 def _verified_reader(path: Path, sha256: str, mesh_id: str):
     def read() -> RawMesh:
-        from ..errors import MeshFileError
-        from ..io import read_mesh
-
         if not path.is_file():
             raise MeshFileError(path, "installed file is missing (reinstall the source)")
         actual = file_sha256(path)

@@ -8,7 +8,6 @@ can and reports every member it could not load, with the reason, instead of stop
 
 from __future__ import annotations
 
-import hashlib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Optional
@@ -16,8 +15,12 @@ from typing import Callable, Optional
 import numpy as np
 
 from ..errors import ChecksumError, MeshFileError, RemeshError
-from .cleaning import CleanReport, clean
-from .topology import summary
+from ..io import read_mesh
+from ..mesh.cleaning import CleanReport
+from ..mesh.topology import summary
+from . import prepared_cache
+from .checksums import array_sha256, file_sha256
+from .prepare import DEFAULT_REPAIR_OPTIONS, prepare
 
 __all__ = [
     "MeshEntry",
@@ -25,8 +28,6 @@ __all__ = [
     "Suite",
     "SuiteFailure",
     "RawMesh",
-    "file_sha256",
-    "array_sha256",
     "DatasetUnavailableError",
     "cache_options",
 ]
@@ -36,34 +37,8 @@ class DatasetUnavailableError(RemeshError):
     """A dataset source is not present here (package not installed, folder not given, not installed)."""
 
 
-def file_sha256(path) -> str:
-    """SHA-256 (hex) of a file's bytes, read in 1 MiB blocks."""
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for block in iter(lambda: fh.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
-
-
-def array_sha256(vertices, faces) -> str:
-    """SHA-256 (hex) of a mesh's arrays: shapes, then little-endian float64 vertices, int64 faces.
-
-    Identical for identical arrays on every platform, so a procedural mesh or a cleaned mesh can be
-    compared across runs and machines.
-    """
-    V = np.ascontiguousarray(vertices, dtype="<f8")
-    F = np.ascontiguousarray(faces, dtype="<i8")
-    h = hashlib.sha256()
-    h.update(f"V{V.shape}F{F.shape}".encode())
-    h.update(V.tobytes())
-    h.update(F.tobytes())
-    return h.hexdigest()
-
-
 def cache_options(clean_options=None, repair_options=None) -> dict:
     """The preparation options that key the prepared-mesh cache (defaults filled in)."""
-    from .prepare import DEFAULT_REPAIR_OPTIONS
-
     return {"clean": dict(clean_options or {}), "repair": {**DEFAULT_REPAIR_OPTIONS, **(repair_options or {})}}
 
 
@@ -86,7 +61,7 @@ class LoadedMesh:
     ----------
     id, source, license : str
     vertices : (n, 3) float64
-        After :func:`~remeshbench.datasets.clean` (the original file is never modified).
+        After :func:`~remeshbench.mesh.cleaning.clean` (the original file is never modified).
     faces : (m, 3) int64
     sha256_bytes : str
         SHA-256 of the file's bytes (procedural meshes: of the generated arrays, see
@@ -95,7 +70,7 @@ class LoadedMesh:
         SHA-256 of the cleaned arrays (:func:`array_sha256`).
     cleaning : CleanReport
     topology : dict
-        :func:`~remeshbench.datasets.topology.summary` of the cleaned mesh.
+        :func:`~remeshbench.mesh.topology.summary` of the cleaned mesh.
     raw_topology : dict
         The same of the arrays as read, before cleaning.
     path : str or None
@@ -211,15 +186,13 @@ class MeshEntry:
         repair_options : dict, optional
             Keyword arguments of :func:`~remeshbench.datasets.prepare.repair`.
         **clean_options
-            Passed to :func:`~remeshbench.datasets.clean` (``merge_tolerance``, ``drop_zero_area``).
+            Passed to :func:`~remeshbench.mesh.cleaning.clean` (``merge_tolerance``,
+            ``drop_zero_area``).
 
         Raises
         ------
         DatasetUnavailableError, MeshFileError, ChecksumError
         """
-        from . import prepared_cache
-        from .prepare import prepare
-
         if self.unavailable is not None:
             raise DatasetUnavailableError(f"{self.id}: unavailable: {self.unavailable}")
         repair = (self.repair if repair is None else bool(repair)) and do_clean
@@ -407,8 +380,6 @@ def file_reader(path, *, triangulate: bool = True) -> Callable[[], RawMesh]:
     """A reader for a mesh file: hashes its bytes and reads it with :func:`remeshbench.io.read_mesh`."""
 
     def read() -> RawMesh:
-        from ..io import read_mesh
-
         p = Path(path)
         mesh = read_mesh(p, triangulate=triangulate)  # raises MeshFileError for missing/bad files
         return RawMesh(mesh.vertices, mesh.faces, file_sha256(p), str(p), list(mesh.notes))

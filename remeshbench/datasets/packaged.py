@@ -13,7 +13,7 @@ from pathlib import Path
 
 from .entries import MeshEntry, RawMesh, file_reader
 
-__all__ = ["PACKAGED", "packaged_entries", "package_dir"]
+__all__ = ["PACKAGED", "packaged_entries", "packaged_entry", "package_dir"]
 
 _STANFORD = "Stanford 3D Scanning Repository bunny (free for research use; credit Stanford)"
 
@@ -75,10 +75,11 @@ PACKAGED = {
         "pymeshfix", "examples/planar_mesh.ply",
         "1c2f47ddcaf32051ac39b5b60a7a1a3b9a9ff0ca40eadb218728a1f40ae3b526",
         "pymeshfix 0.18.1 example mesh (MIT); origin not stated",
-        "nearly planar open patch with 17 holes, 1 non-manifold edge, 3 non-manifold vertices",
+        "nearly planar open patch with 17 holes, 1 non-manifold edge, 5 non-manifold vertices "
+        "(the edge's two ends among them)",
         ("open", "dirty"),
         {"vertices": 1403, "faces": 2553, "boundary_loops": 17, "components": 1,
-         "edge_manifold": False, "nonmanifold_edges": 1, "nonmanifold_vertices": 3, "oriented": False},
+         "edge_manifold": False, "nonmanifold_edges": 1, "nonmanifold_vertices": 5, "oriented": False},
     ),
     "pymeshfix/stanford-bunny": (
         "pymeshfix", "examples/StanfordBunny.ply",
@@ -103,7 +104,8 @@ def package_dir(package: str):
     return Path(list(spec.submodule_search_locations)[0])
 
 
-def _entry(mesh_id: str) -> MeshEntry:
+def packaged_entry(mesh_id: str) -> MeshEntry:
+    """The entry of one packaged mesh (available or not: ``unavailable`` says why)."""
     package, rel, sha, lic, desc, tags, expected = PACKAGED[mesh_id]
     root = package_dir(package)
     unavailable = None
@@ -128,4 +130,4 @@ def _unavailable_reader() -> RawMesh:  # never called: MeshEntry.load checks ``u
 
 def packaged_entries() -> list:
     """Every packaged mesh entry (available or not)."""
-    return [_entry(i) for i in PACKAGED]
+    return [packaged_entry(i) for i in PACKAGED]

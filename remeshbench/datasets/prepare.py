@@ -41,15 +41,17 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import breadth_first_order, connected_components
 
-from .topology import edge_ids as _edge_ids
-from .topology import fan_labels, glued_pairs as _glued_pairs
-from .topology import halfedges as _halfedges
+from ..errors import TopologyError
+from ..mesh.cleaning import clean, count_phrases
+from ..mesh.edges import edge_ids, fan_labels, glued_pairs, halfedges
+from ..mesh.topology import summary
+from .checksums import array_sha256
 
 __all__ = ["RepairReport", "repair", "PREPARE_VERSION", "DEFAULT_REPAIR_OPTIONS"]
 
 # Bump when the output of ``repair`` changes for some input: it is part of the prepared-mesh cache
 # key (remeshbench.datasets.prepared_cache), so stale cached meshes are never reused.
-PREPARE_VERSION = 2
+PREPARE_VERSION = 3  # 3: non-manifold vertices counted by two-face fans (mesh.topology)
 
 DEFAULT_REPAIR_OPTIONS = {"min_component_faces": 20, "min_component_fraction": 0.001, "split_offset": 0.01}
 
@@ -86,8 +88,6 @@ class RepairReport:
     def summary(self) -> str:
         if not self.changed:
             return "nothing to repair"
-        from .cleaning import count_phrases
-
         return count_phrases(
             (self.nonmanifold_edges_in, "{} non-manifold edges cut"),
             (self.nonmanifold_vertices_in, "{} non-manifold vertices"),
@@ -151,7 +151,7 @@ def _split_fans(V, F, labels, offset):
 
 def _orientation(F, h1, h2, m):
     """Faces to flip (m,) bool so every glued pair agrees, and the glued pairs that still disagree."""
-    src, dst = _halfedges(F)
+    src, _ = halfedges(F)
     f1, f2 = h1 // 3, h2 // 3
     rel = (src[h1] == src[h2]).astype(np.int8)  # 1: same direction = inconsistent pair
     # one BFS over all components: a virtual root (node m) joined to the first face of each
@@ -198,7 +198,8 @@ def repair(vertices, faces, *, min_component_faces: int = 20, min_component_frac
     ----------
     vertices : (n, 3) float64
     faces : (m, 3) int64
-        A cleaned mesh (:func:`~remeshbench.datasets.clean`: no degenerate or duplicate faces).
+        A cleaned mesh (:func:`~remeshbench.mesh.cleaning.clean`: no degenerate or duplicate
+        faces).
     min_component_faces : int
         Components with fewer faces are dropped...
     min_component_fraction : float
@@ -210,7 +211,7 @@ def repair(vertices, faces, *, min_component_faces: int = 20, min_component_frac
     max_rounds : int
         Bound on the cut / split / orient rounds (two suffice on every mesh measured).
     topology : dict, optional
-        :func:`~remeshbench.datasets.topology.summary` of the input, when already known.
+        :func:`~remeshbench.mesh.topology.summary` of the input, when already known.
 
     Returns
     -------
@@ -225,8 +226,6 @@ def repair(vertices, faces, *, min_component_faces: int = 20, min_component_frac
     TopologyError
         The cut / split / orient rounds did not converge within ``max_rounds``.
     """
-    from .topology import summary
-
     V = np.asarray(vertices, dtype=np.float64)
     F = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
     rep = RepairReport(vertices_in=len(V), faces_in=len(F), min_component_faces=int(min_component_faces),
@@ -244,15 +243,13 @@ def repair(vertices, faces, *, min_component_faces: int = 20, min_component_frac
         V, F = V.copy(), F.copy()
         noglue = np.zeros(3 * len(F), bool)  # half-edges that may not be glued (cut)
         for _ in range(max_rounds):
-            src, dst = _halfedges(F)
-            eid, counts = _edge_ids(src, dst)
+            eid, counts = edge_ids(F)
             noglue |= counts[eid] > 2
-            h1, h2 = _glued_pairs(eid, ~noglue)
+            h1, h2 = glued_pairs(eid, ~noglue)
             V, F, added, moved = _split_fans(V, F, fan_labels(F, h1, h2), split_offset)
             rep.vertices_split += added
             rep.max_split_offset = max(rep.max_split_offset, moved)
-            src, dst = _halfedges(F)
-            eid, counts = _edge_ids(src, dst)
+            eid, counts = edge_ids(F)
             if (counts > 2).any():  # all faces of the edge in one fan at both ends: drop extras
                 order = np.argsort(eid, kind="stable")
                 e = eid[order]
@@ -263,7 +260,7 @@ def repair(vertices, faces, *, min_component_faces: int = 20, min_component_frac
                 rep.faces_removed_nonmanifold += int(len(drop_faces))
                 F, noglue = F[keep], noglue.reshape(-1, 3)[keep].reshape(-1)
                 continue
-            h1, h2 = _glued_pairs(eid, np.ones(3 * len(F), bool))
+            h1, h2 = glued_pairs(eid, np.ones(3 * len(F), bool))
             flip, bad = _orientation(F, h1, h2, len(F))
             if bad.any():
                 # pairs already cut but still shared (one fan at both ends): remove a face of each
@@ -285,8 +282,6 @@ def repair(vertices, faces, *, min_component_faces: int = 20, min_component_frac
                 # corners permuted: half-edge flags no longer line up, but nothing is left to cut
             break
         else:  # never seen on a real mesh; say so rather than hand on a half-repaired mesh
-            from ..errors import TopologyError
-
             raise TopologyError(f"repair did not converge in {max_rounds} rounds "
                                 f"({rep.vertices_split} vertices split so far)")  # fmt: skip
     # small components (faces sharing a vertex are connected: after the split, an edge or a fan);
@@ -316,7 +311,7 @@ def repair(vertices, faces, *, min_component_faces: int = 20, min_component_frac
 
 
 # The remesher drops faces whose doubled area is at most this times their longest edge squared
-# (remeshbench.methods._input.clean_mesh); the preparation drops the same ones first, so every
+# (remeshbench.mesh.checks.clean_mesh); the preparation drops the same ones first, so every
 # method gets the same faces and the remesher's own cleaning has nothing left to do.
 ZERO_AREA_EPS = 1e-14
 
@@ -337,7 +332,7 @@ def prepare(vertices, faces, *, repair_mesh: bool = True, repair_options=None, c
     repair_options : dict, optional
         Keyword arguments of :func:`repair` (default :data:`DEFAULT_REPAIR_OPTIONS`).
     clean_options : dict, optional
-        Keyword arguments of :func:`~remeshbench.datasets.clean`.
+        Keyword arguments of :func:`~remeshbench.mesh.cleaning.clean`.
     raw_topology : dict, optional
         Topology summary of the input arrays, if known (reused when cleaning changes nothing).
 
@@ -349,12 +344,8 @@ def prepare(vertices, faces, *, repair_mesh: bool = True, repair_options=None, c
     preparation : dict
         ``repair`` (bool), ``version``, ``options``, ``steps`` (:meth:`RepairReport.to_dict`, or
         None without repair), ``summary``, ``sha256_before`` (arrays as read), ``sha256_after``
-        (what the methods get), ``topology_after`` (:func:`~remeshbench.datasets.topology.summary`).
+        (what the methods get), ``topology_after`` (:func:`~remeshbench.mesh.topology.summary`).
     """
-    from .cleaning import clean
-    from .entries import array_sha256
-    from .topology import summary
-
     V0 = np.asarray(vertices, dtype=np.float64)
     F0 = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
     copts = dict(clean_options or {})

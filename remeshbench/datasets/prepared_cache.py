@@ -18,6 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .cache import cache_dir
+from .checksums import array_sha256
 from .prepare import PREPARE_VERSION
 
 __all__ = ["prepared_dir", "cache_key", "read", "read_meta", "write", "write_failure", "enabled"]
@@ -28,8 +30,6 @@ def enabled() -> bool:
 
 
 def prepared_dir() -> Path:
-    from .debian import cache_dir
-
     return cache_dir() / "prepared"
 
 
@@ -64,8 +64,6 @@ def write_failure(key: str, problem: str) -> bool:
 
 def read(key: str):
     """(vertices, faces, vertex_map, meta) of a cached prepared mesh, or None (absent or corrupt)."""
-    from .entries import array_sha256
-
     meta = read_meta(key)
     if meta is None or "failure" in meta:
         return None

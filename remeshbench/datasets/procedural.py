@@ -21,6 +21,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy.spatial import ConvexHull
+
+from ..errors import InvalidInputError
 
 __all__ = [
     "GENERATORS",
@@ -37,8 +40,6 @@ __all__ = [
 
 
 def _check_size(n_vertices: int, minimum: int) -> int:
-    from ..errors import InvalidInputError
-
     if not isinstance(n_vertices, (int, np.integer)) or isinstance(n_vertices, bool):
         raise InvalidInputError(f"n_vertices must be an integer, got {n_vertices!r}")
     if n_vertices < minimum:
@@ -93,8 +94,6 @@ def sphere(n_vertices: int = 5000, *, radius: float = 1.0, seed: int = 0):
     vertices : (n, 3) float64
     faces : (2n - 4, 3) int64
     """
-    from scipy.spatial import ConvexHull
-
     n = _check_size(n_vertices, 12)
     rng = np.random.default_rng(seed)
     k = np.arange(n) + 0.5
@@ -218,7 +217,7 @@ def genus3(n_vertices: int = 20000, *, seed: int = 0):
     vertices : (n, 3) float64
     faces : (m, 3) int64
     """
-    from skimage.measure import marching_cubes
+    from skimage.measure import marching_cubes  # start-up cost (~0.4 s), for this shape only
 
     n = _check_size(n_vertices, 500)
     rng = np.random.default_rng(seed)
@@ -439,8 +438,6 @@ GENERATORS = {
 
 def make(name: str, n_vertices: int, seed: int = 0):
     """Generate the named procedural mesh; see :data:`GENERATORS` for the names."""
-    from ..errors import InvalidInputError
-
     try:
         generator = GENERATORS[name]
     except KeyError:

@@ -11,7 +11,8 @@ import importlib
 import re
 
 from ..errors import InvalidInputError
-from .entries import DatasetUnavailableError, MeshEntry, RawMesh, array_sha256
+from .checksums import array_sha256
+from .entries import DatasetUnavailableError, MeshEntry, RawMesh
 
 __all__ = ["PROCEDURAL_SHAPES", "procedural_entry", "parse_procedural_id", "SIZE_TOLERANCE"]
 

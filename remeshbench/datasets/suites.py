@@ -21,7 +21,7 @@ from pathlib import Path
 from ..errors import InvalidInputError, MeshFileError, RemeshError
 from . import debian, folders, prepared_cache
 from .entries import MeshEntry, Suite, SuiteFailure, cache_options
-from .packaged import PACKAGED, packaged_entries
+from .packaged import PACKAGED, packaged_entries, packaged_entry
 from .procedural_source import parse_procedural_id, procedural_entry
 from .standins import MODELNET_STANDINS, SHREC_STANDINS
 
@@ -119,11 +119,11 @@ def suite(name: str, *, root=None, seed: int = 0, repair: bool = True, **options
 def _build(name, root, seed, repair, options) -> Suite:
     desc = SUITES[name]
     if name == "builtin":
-        entries = [_packaged(i) for i in _BUILTIN_PACKAGED]
+        entries = [packaged_entry(i) for i in _BUILTIN_PACKAGED]
         entries += [procedural_entry(g, n, seed) for g, n in _BUILTIN_PROCEDURAL]
         return Suite(name, desc, entries)
     if name == "quick":
-        entries = [_packaged(i) for i in _QUICK_PACKAGED]
+        entries = [packaged_entry(i) for i in _QUICK_PACKAGED]
         entries += [procedural_entry(g, n, seed) for g, n in _QUICK_PROCEDURAL]
         return Suite(name, desc, entries)
     if name == "scaling":
@@ -249,12 +249,6 @@ def _prepared_vertices(entry: MeshEntry, repair: bool) -> int:
         raise
 
 
-def _packaged(mesh_id):
-    from .packaged import _entry
-
-    return _entry(mesh_id)
-
-
 def _paper_shrec(root, instances: dict) -> Suite:
     """Match each paper model to a file whose stem equals its name (case-insensitive) anywhere under
     the SHREC folder; failing that, a stem starting with the name then ``_``, ``-`` or a digit
@@ -333,7 +327,7 @@ def get(mesh_id: str, *, root=None, cache=None, repair: bool = True) -> MeshEntr
 
 def _get(mesh_id: str, root, cache) -> MeshEntry:
     if mesh_id in PACKAGED:
-        return _packaged(mesh_id)
+        return packaged_entry(mesh_id)
     if mesh_id.startswith("procedural/"):
         return procedural_entry(*parse_procedural_id(mesh_id))
     source, _, rest = mesh_id.partition("/")

@@ -28,13 +28,20 @@ import math
 import time
 
 import numpy as np
+import open3d as o3d
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components, dijkstra
+from scipy.spatial import cKDTree
 
+from .._json import jsonable
 from ..errors import InvalidInputError
+from ..mesh.edges import halfedge_twins, halfedges, pair_keys, unique_edges
+from ..mesh.geometry import triangle_quality, vertex_areas
 from .base import Method, RemeshOutput
-from .csf import _vertex_areas as vertex_areas
+from .csf import check_input, csf_field
 
 __all__ = ["Domain", "DualMethod", "start", "subdivide", "boundary_loops", "prepare_input",
-           "check_target", "delaunay_flips", "vertex_areas"]
+           "check_target", "delaunay_flips"]
 
 
 def check_target(target_vertices, n_input: int) -> int:
@@ -60,8 +67,6 @@ def prepare_input(vertices, faces, *, adaptive: bool, field_params: dict | None 
     info : dict
         ``cleaning`` counts, ``field`` summary when adaptive, ``seconds``.
     """
-    from .csf import _prepare, csf_field
-
     timings: dict[str, float] = {}
     info: dict = {}
     if adaptive:
@@ -74,7 +79,7 @@ def prepare_input(vertices, faces, *, adaptive: bool, field_params: dict | None 
         info["field"] = {key: field[key] for key in ("iterations", "converged", "class_counts",
                                                      "mean_edge")}
     else:
-        v, f, report = _prepare(vertices, faces, timings)
+        v, f, report = check_input(vertices, faces, timings)
         lengths = None
     info["cleaning"] = {key: val for key, val in report.items() if key != "vertex_map"}
     info["seconds"] = timings
@@ -106,11 +111,6 @@ def start(vertices, faces, *, target_vertices, adaptive, field_params, samples_p
     return dom, info, t_total
 
 
-def _edge_keys(faces, n):
-    e = np.sort(faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1).astype(np.int64)
-    return e[:, 0] * n + e[:, 1]
-
-
 def subdivide(vertices, faces, values=None):
     """One 1-to-4 midpoint subdivision (orientation kept).
 
@@ -128,9 +128,9 @@ def subdivide(vertices, faces, values=None):
     values : (n + e,) float64 or None
     """
     n = len(vertices)
-    keys, inv = np.unique(_edge_keys(faces, n), return_inverse=True)
-    a, b = keys // n, keys % n
-    mid = (n + inv).reshape(-1, 3)  # midpoints of edges (0,1), (1,2), (2,0)
+    edges, face_edge, _ = unique_edges(faces)
+    a, b = edges[:, 0], edges[:, 1]
+    mid = n + face_edge  # midpoints of edges (0,1), (1,2), (2,0)
     v = np.concatenate([vertices, 0.5 * (vertices[a] + vertices[b])])
     f0, f1, f2 = faces[:, 0], faces[:, 1], faces[:, 2]
     m01, m12, m20 = mid[:, 0], mid[:, 1], mid[:, 2]
@@ -141,23 +141,21 @@ def subdivide(vertices, faces, values=None):
     return v, f, values
 
 
-def boundary_loops(faces, n, boundary_keys=None):
+def boundary_loops(faces, edges=None):
     """Ordered boundary loops (each a (k,) int64 array of vertex indices, in the direction of the
     faces' half-edges).
 
-    ``boundary_keys`` (min * n + max of every edge with one face), when known, saves a sort.
+    ``edges``: :func:`remeshbench.mesh.edges.unique_edges` of ``faces``, when already known.
 
     Raises
     ------
     InvalidInputError
         A boundary vertex with more than one outgoing boundary edge (not vertex-manifold).
     """
-    he = faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2).astype(np.int64)
-    if boundary_keys is None:
-        keys, counts = np.unique(_edge_keys(faces, n), return_counts=True)
-        boundary_keys = keys[counts == 1]
-    und = np.minimum(he[:, 0], he[:, 1]) * n + np.maximum(he[:, 0], he[:, 1])
-    bnd = he[np.isin(und, boundary_keys)]
+    _, face_edge, counts = unique_edges(faces) if edges is None else edges
+    src, dst = halfedges(faces)
+    one_face = counts[face_edge.reshape(-1)] == 1
+    bnd = np.stack([src[one_face], dst[one_face]], axis=1)
     if len(bnd) == 0:
         return []
     if len(np.unique(bnd[:, 0])) != len(bnd):
@@ -199,8 +197,6 @@ class Domain:
 
     def __init__(self, vertices, faces, n_sites, *, lengths=None, samples_per_site=16.0,
                  max_samples=3_000_000, seed=0):
-        import open3d as o3d
-
         if not samples_per_site > 0:
             raise InvalidInputError(f"samples_per_site must be positive, got {samples_per_site}")
         self.seconds: dict[str, float] = {}
@@ -254,10 +250,9 @@ class Domain:
         self.number_density = inv_h2  # sites per unit area, up to a constant
 
         t = time.perf_counter()
-        m = len(rv)
-        keys, counts = np.unique(_edge_keys(rf, m), return_counts=True)
-        self.edges = np.stack([keys // m, keys % m], 1)  # (E, 2) unique edges of the refined mesh
-        self.loops = boundary_loops(rf, m, boundary_keys=keys[counts == 1])
+        edges = unique_edges(rf)
+        self.edges = edges[0]  # (E, 2) unique edges of the refined mesh
+        self.loops = boundary_loops(rf, edges)
         self._place_boundary_sites()
         self.seconds["boundary"] = time.perf_counter() - t
 
@@ -313,8 +308,6 @@ class Domain:
         """
         if not self.loops:
             return points, 0
-        from scipy.spatial import cKDTree
-
         if self._inward is None:
             b = self.boundary_vertices
             nxt = np.concatenate([np.roll(loop, -1) for loop in self.loops])
@@ -374,8 +367,6 @@ class Domain:
         normals : (k, 3) float64
         lengths : (k,) float64, only with ``with_lengths`` (ones when uniform)
         """
-        import open3d as o3d
-
         res = self.scene.compute_closest_points(o3d.core.Tensor(np.asarray(points, np.float32)))
         closest = res["points"].numpy().astype(np.float64)
         prim = res["primitive_ids"].numpy().astype(np.int64)
@@ -398,13 +389,8 @@ class Domain:
         by the boundary labels -- is handed to the neighbouring cells); ``"graph"``
         (multi-source Dijkstra along the edges, slower, the same connectivity guarantee).
         """
-        from scipy.spatial import cKDTree
-
         m, s = len(self.rv), len(sites)
         if mode == "graph":
-            from scipy.sparse import coo_matrix
-            from scipy.sparse.csgraph import dijkstra
-
             a, b = self.edges[:, 0], self.edges[:, 1]
             w = np.linalg.norm(self.rv[a] - self.rv[b], axis=1)
             # each site is a virtual node joined to its 4 nearest refined vertices by their
@@ -480,9 +466,6 @@ def _connect_cells(lab, edges, m, keep=(), anchors=None, max_rounds=100):
     (``anchors``, (N,) vertex per label), else its largest; hand the other pieces' vertices,
     layer by layer, to the label of a neighbouring vertex that is kept. Vertices in ``keep``
     (the boundary's, labelled along their loop) are never handed over."""
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
-
     a, b = edges[:, 0], edges[:, 1]
     same = lab[a] == lab[b]
     g = coo_matrix((np.ones(int(same.sum())), (a[same], b[same])), shape=(m, m))
@@ -539,33 +522,25 @@ def _dual_faces(rf, lab, s):
     return tri.astype(np.int64), info
 
 
-def _half_edges(tri):
-    return tri[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
-
-
 def _bad_faces(tri, n):
     """Faces on a non-manifold edge (> 2 faces, or two faces with the same direction)."""
-    he = _half_edges(tri)
-    key = he[:, 0] * n + he[:, 1]
-    und = np.minimum(he[:, 0], he[:, 1]) * n + np.maximum(he[:, 0], he[:, 1])
-    _, inv_d, cnt_d = np.unique(key, return_inverse=True, return_counts=True)
-    _, inv_u, cnt_u = np.unique(und, return_inverse=True, return_counts=True)
-    bad_he = (cnt_d[inv_d] > 1) | (cnt_u[inv_u] > 2)
+    src, dst = halfedges(tri)
+    _, inv_d, cnt_d = np.unique(pair_keys(src, dst, n), return_inverse=True, return_counts=True)
+    _, face_edge, cnt_u = unique_edges(tri)
+    bad_he = (cnt_d[inv_d] > 1) | (cnt_u[face_edge.reshape(-1)] > 2)
     return bad_he.reshape(-1, 3).any(axis=1)
 
 
 def _nonmanifold_vertices(tri, n):
-    """(n,) bool: vertices whose faces form more than one fan."""
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
-
+    """(n,) bool: vertices whose faces form more than one fan (corners joined through an edge
+    the two faces traverse in opposite directions)."""
     centre = tri.ravel()
     corner = np.arange(len(centre))
     nxt = tri[:, [1, 2, 0]].ravel()
     prv = tri[:, [2, 0, 1]].ravel()
     # corner c (centre v, next w) and corner c' (centre v, prev w) are neighbours in v's fan
-    k_out = centre * n + nxt
-    k_in = centre * n + prv
+    k_out = pair_keys(centre, nxt, n)
+    k_in = pair_keys(centre, prv, n)
     order = np.argsort(k_in)
     pos = np.searchsorted(k_in[order], k_out)
     pos = np.minimum(pos, len(order) - 1)
@@ -604,11 +579,9 @@ def _repair(sites, tri, n_boundary, rounds=4):
 
 def _fill_holes(sites, tri, n_boundary):
     """Ear-clip every loop of twinless half-edges that is not the input's boundary."""
-    n = len(sites)
-    he = _half_edges(tri)
-    key = he[:, 0] * n + he[:, 1]
-    rev = he[:, 1] * n + he[:, 0]
-    open_he = he[~np.isin(rev, key)]
+    src, dst = halfedges(tri)
+    twinless = halfedge_twins(tri, len(sites)) < 0
+    open_he = np.stack([src[twinless], dst[twinless]], axis=1)
     # the hole is traversed against the open half-edges' direction, so new faces use the
     # reversed loop and get the orientation of the faces around them
     out: dict[int, list[int]] = {}
@@ -648,8 +621,6 @@ def _fill_holes(sites, tri, n_boundary):
 
 def _ear_clip(sites, loop):
     """Triangulate a small closed polygon of surface points, best (Eq. 9 quality) ear first."""
-    from ..metrics.quality import triangle_quality
-
     loop = list(loop)
     faces = []
     while len(loop) > 3:  # holes are a handful of vertices: the loop is short
@@ -687,15 +658,10 @@ def delaunay_flips(vertices, faces, *, max_rounds: int = 30, min_cos_dihedral: f
     n = len(vertices)
     total = 0
     for _ in range(max_rounds):
-        a = f.ravel()
-        b = f[:, [1, 2, 0]].ravel()
+        a, b = halfedges(f)
         c = f[:, [2, 0, 1]].ravel()  # opposite corner of half-edge a -> b
-        key = a * n + b
-        order = np.argsort(key)
-        rk = b * n + a
-        pos = np.minimum(np.searchsorted(key[order], rk), len(key) - 1)
-        has_twin = key[order][pos] == rk
-        twin = np.where(has_twin, order[pos], -1)
+        twin = halfedge_twins(f, n)
+        has_twin = twin >= 0
         h = np.flatnonzero(has_twin & (a < b))
         if len(h) == 0:
             break
@@ -728,8 +694,8 @@ def delaunay_flips(vertices, faces, *, max_rounds: int = 30, min_cos_dihedral: f
         least = np.full(n, 3)
         least[a[~has_twin]] = 1
         va, vb, vc, vd = a[h], b[h], c[h], c[t]
-        new_key = np.minimum(vc, vd) * n + np.maximum(vc, vd)
-        undirected = np.minimum(a, b) * n + np.maximum(a, b)
+        new_key = pair_keys(np.minimum(vc, vd), np.maximum(vc, vd), n)
+        undirected = pair_keys(np.minimum(a, b), np.maximum(a, b), n)
         ok = ((cosine(old1, old2) >= min_cos_dihedral) & (cosine(n1, n2) >= min_cos_dihedral)
               & (cosine(n1, old1 + old2) > 0) & (cosine(n2, old1 + old2) > 0)
               & (valence[va] > least[va]) & (valence[vb] > least[vb]) & (vc != vd)
@@ -764,8 +730,6 @@ class DualMethod(Method):
     run = None  # staticmethod set by each subclass
 
     def remesh(self, vertices, faces, *, target_vertices=None) -> RemeshOutput:
-        from .._json import jsonable
-
         params = {"adaptive": self.adaptive, **self.params}
         v, f, info = type(self).run(vertices, faces, target_vertices=target_vertices, **params)
         return RemeshOutput(v, f, jsonable(info, nan_to_none=True))

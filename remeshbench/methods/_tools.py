@@ -7,7 +7,9 @@ import contextlib
 import math
 import os
 import subprocess
+import sys
 import tempfile
+from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
 import numpy as np
@@ -24,8 +26,6 @@ def distribution_version(distribution: str) -> str:
     ``open3d`` is also looked up as ``open3d-cpu`` (the same API in a smaller wheel) and the
     other way round, so the reported version is that of whichever is installed.
     """
-    from importlib.metadata import PackageNotFoundError, version
-
     aliases = {"open3d": ("open3d", "open3d-cpu"), "open3d-cpu": ("open3d-cpu", "open3d")}
     for name in aliases.get(distribution, (distribution,)):
         try:
@@ -83,8 +83,6 @@ def quiet():
     ``sys.stdout`` redirection does not catch; their noise must not flood the runner. Yields a
     callable returning the log's last lines (for error messages).
     """
-    import sys
-
     with tempfile.TemporaryFile(mode="w+b") as log:
         for stream in (sys.stdout, sys.stderr):
             with contextlib.suppress(Exception):

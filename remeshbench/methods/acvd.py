@@ -11,8 +11,10 @@ binary reports only whole-process timing, so ``seconds`` includes its file I/O (
 from __future__ import annotations
 
 import math
+import warnings
 
 from ..errors import InvalidInputError, SolverError
+from ..io import read_mesh, write_mesh
 from ._tools import mesh_arrays, quiet, work_dir
 from .base import Competitor, RemeshOutput
 from .registry import get_info
@@ -49,9 +51,7 @@ class ACVD(Competitor):
         return (True, "") if exe.exists() else (False, f"ACVD binary missing: {exe}")
 
     def remesh(self, vertices, faces, *, target_vertices=None) -> RemeshOutput:
-        from remesh_tools_bin import run_native
-
-        from ..io import read_mesh, write_mesh
+        from remesh_tools_bin import run_native  # optional third-party (competitors extra)
 
         vertices, faces = mesh_arrays(vertices, faces)
         target = _target(vertices, target_vertices)
@@ -97,9 +97,7 @@ class PyACVD(Competitor):
     defaults = {"subdivide": None, "maxiter": 100}
 
     def remesh(self, vertices, faces, *, target_vertices=None) -> RemeshOutput:
-        import warnings
-
-        import pyacvd
+        import pyacvd  # optional third-party (competitors extra)
         import pyvista as pv
 
         vertices, faces = mesh_arrays(vertices, faces)

@@ -1,7 +1,6 @@
 """The one interface every remesher is run through, and its metadata.
 
-A method's *metadata* (:class:`MethodInfo`: name, family, version, install extra, paper name,
-status) lives apart from the *adapter* that runs it (a :class:`Method` subclass), so the registry
+A method's *metadata* (:class:`MethodInfo`: name, family, version, install extra, status) lives apart from the *adapter* that runs it (a :class:`Method` subclass), so the registry
 can list every method, with whether it is installed, without importing any of them.
 """
 
@@ -11,6 +10,10 @@ import dataclasses
 from typing import Any
 
 import numpy as np
+
+from .. import __version__
+from ..errors import InvalidInputError
+from ._tools import distribution_version
 
 __all__ = ["MethodInfo", "Method", "RemeshOutput", "Competitor"]
 
@@ -28,8 +31,6 @@ class MethodInfo:
     family : str
         Method family (``"ours"``, ``"meshlab"``, ...), one module per family.
     description : str
-    paper_name : str or None
-        The method's column in the paper's tables (``"csf"``, ``"adaptive"``, ...), if any.
     requires : tuple of str
         Importable modules the adapter needs (checked for availability without importing).
     extra : str or None
@@ -56,7 +57,6 @@ class MethodInfo:
     entry: str
     family: str
     description: str
-    paper_name: str | None = None
     requires: tuple[str, ...] = ()
     extra: str | None = None
     adaptive: bool = False
@@ -105,11 +105,7 @@ class Method:
         info = getattr(cls, "info", None)
         distribution = getattr(info, "distribution", None)
         if distribution:
-            from ._tools import distribution_version
-
             return distribution_version(distribution)
-        from .. import __version__
-
         return __version__
 
     @classmethod
@@ -137,8 +133,6 @@ class Competitor(Method):
     def __init__(self, **params):
         unknown = sorted(set(params) - set(self.defaults) - {"max_tries"})
         if unknown:
-            from ..errors import InvalidInputError
-
             raise InvalidInputError(
                 f"{type(self).__name__}: unknown parameter(s) {', '.join(unknown)}; accepted: "
                 f"{', '.join(sorted(self.defaults)) or 'none'}")

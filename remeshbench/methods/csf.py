@@ -36,10 +36,11 @@ import time
 
 import numpy as np
 
-from ..errors import InvalidInputError, SolverError
-from ._input import clean_mesh, validate_mesh
+from ..errors import InvalidInputError, MethodUnavailableError, SolverError
+from ..mesh.checks import clean_mesh, validate_mesh
+from ..mesh.geometry import vertex_areas
 
-__all__ = ["remesh", "csf_field", "VARIANTS", "SIZINGS"]
+__all__ = ["remesh", "csf_field", "check_input", "VARIANTS", "SIZINGS"]
 
 VARIANTS = ("paper", "authors-code")
 SIZINGS = ("csf", "uniform", "dunyach")
@@ -54,12 +55,11 @@ _EQUILIBRIUM_DENSITY = {"paper": 0.53, "authors-code": 0.52}
 
 
 def _core():
-    """The compiled extension, imported lazily so a missing build gives a clear error."""
+    """The compiled extension, imported lazily (optional: a work tree without a build still
+    imports remeshbench, and csf reports itself unavailable with this message)."""
     try:
         from .. import _core as core
     except ImportError as exc:
-        from ..errors import MethodUnavailableError
-
         raise MethodUnavailableError(
             "the compiled core remeshbench._core cannot be imported "
             f"({exc}); install the package with `pip install .` (or run ./scripts/dev-build.sh "
@@ -91,8 +91,30 @@ def _check_field_params(k, factors, mu, tol, max_iter):
     return factors
 
 
-def _prepare(vertices, faces, timings):
-    """Validate, clean and check manifoldness; returns core arrays and the cleaning report."""
+def check_input(vertices, faces, timings):
+    """Validate, clean and check manifoldness, as every method built on our engine does.
+
+    Parameters
+    ----------
+    vertices : (n, 3) float
+    faces : (m, 3) int
+    timings : dict
+        Receives ``validate_clean`` and ``check_manifold`` (seconds).
+
+    Returns
+    -------
+    vertices : (n', 3) float64
+    faces : (m', 3) int32
+    report : dict
+        What cleaning changed (:func:`remeshbench.mesh.checks.clean_mesh`).
+
+    Raises
+    ------
+    InvalidInputError
+        Bad arrays (:func:`remeshbench.mesh.checks.validate_mesh`), or no face left.
+    TopologyError
+        Non-manifold or inconsistently oriented after cleaning.
+    """
     t = time.perf_counter()
     v, f = validate_mesh(vertices, faces)
     v, f, report = clean_mesh(v, f)
@@ -170,7 +192,7 @@ def csf_field(vertices, faces, *, variant: str = "paper", k: int = 5,
     _check_variant(variant)
     factors = _check_field_params(k, factors, mu, tol, max_iter)
     timings: dict[str, float] = {}
-    v, f, report = _prepare(vertices, faces, timings)
+    v, f, report = check_input(vertices, faces, timings)
     t = time.perf_counter()
     field = dict(_field(_core(), v, f, variant, k, factors, mu, tol, max_iter, threads or 0,
                         smoothing=bool(smoothing)))
@@ -206,24 +228,9 @@ def _sizing(core, v, f, sizing, variant, field_args, threads, info, smoothing=Tr
     return np.ascontiguousarray(lengths)
 
 
-def _vertex_areas(v, f):
-    """One third of the incident faces' areas per vertex.
-
-    Components instead of np.cross / np.linalg.norm / np.add.at: the same arithmetic in the same
-    order (identical bits), 40 % less time on a 100k-face mesh.
-    """
-    p0, p1, p2 = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
-    u, w = p1 - p0, p2 - p0
-    c0 = u[:, 1] * w[:, 2] - u[:, 2] * w[:, 1]
-    c1 = u[:, 2] * w[:, 0] - u[:, 0] * w[:, 2]
-    c2 = u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0]
-    area = 0.5 * np.sqrt((c0 * c0 + c1 * c1) + c2 * c2)
-    return np.bincount(f.ravel(), weights=np.repeat(area / 3.0, 3), minlength=len(v))
-
-
 def _initial_scale(v, f, lengths, target, variant):
     """Scale whose predicted vertex count is ``target`` (area estimate, spec "Target control")."""
-    density = (_vertex_areas(v, f) / lengths**2).sum()
+    density = (vertex_areas(v, f) / lengths**2).sum()
     return math.sqrt(_EQUILIBRIUM_DENSITY[variant] * 2.0 / math.sqrt(3.0) * density / target)
 
 
@@ -334,7 +341,7 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
     info: dict = {"variant": variant, "sizing": sizing if isinstance(sizing, str) or sizing is None
                   else "array", "threads": threads, "smoothing": bool(smoothing),
                   "seconds": timings}
-    v, f, report = _prepare(vertices, faces, timings)
+    v, f, report = check_input(vertices, faces, timings)
     info["cleaning"] = {key: val for key, val in report.items() if key != "vertex_map"}
 
     t = time.perf_counter()

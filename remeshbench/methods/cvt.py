@@ -22,6 +22,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from ..errors import InvalidInputError
 from ._surface_dual import DualMethod, delaunay_flips, start
@@ -83,8 +84,6 @@ def _sample_lloyd(dom, sites, x, weights, fixed, iterations, relaxation, tol, me
                   workers, energy, movement):
     """Lloyd iterations on the samples x (k, 3) with weights (k,), in place on ``sites``
     (the first ``fixed`` do not move); appends to ``energy`` and ``movement``."""
-    from scipy.spatial import cKDTree
-
     n = len(sites)
     for _ in range(int(iterations)):
         d, lab = cKDTree(sites).query(x, workers=workers)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from .._json import jsonable
 from .base import Method, RemeshOutput
+from .csf import remesh
 from .registry import get_info
 
 
@@ -15,8 +16,6 @@ class _OurEngine(Method):
     smoothing = True
 
     def remesh(self, vertices, faces, *, target_vertices=None) -> RemeshOutput:
-        from .csf import remesh
-
         params = {"variant": self.variant, "sizing": self.sizing, **self.params}
         if not self.smoothing:  # only passed when off, so other sizings never see the flag
             params.setdefault("smoothing", False)

@@ -20,6 +20,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from ..errors import InvalidInputError
 from ._surface_dual import DualMethod, start
@@ -29,8 +30,6 @@ __all__ = ["Particle", "ParticleAdaptive", "particle_remesh"]
 
 
 def _neighbours(x, k, workers):
-    from scipy.spatial import cKDTree
-
     return cKDTree(x).query(x, k=k + 1, workers=workers)[1][:, 1:]
 
 
@@ -106,8 +105,6 @@ def particle_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = F
                                samples_per_site=samples_per_site, seed=seed,
                                iterations=iterations)
     timings, n = info["seconds"], dom.n_sites
-
-    from scipy.spatial import cKDTree
 
     t = time.perf_counter()
     x = dom.initial_sites()

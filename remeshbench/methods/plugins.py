@@ -14,6 +14,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InvalidInputError, InvalidOutputError
+from ..mesh.checks import validate_mesh
+from ._tools import distribution_version
 from .base import MethodInfo
 
 __all__ = ["method_version", "remesh_output", "checked_mesh"]
@@ -30,8 +32,6 @@ def method_version(method, info: MethodInfo | None = None) -> str:
     if value:
         return str(value)
     if info is not None and info.distribution:
-        from ._tools import distribution_version
-
         return distribution_version(info.distribution)
     return ""
 
@@ -40,8 +40,6 @@ def checked_mesh(vertices, faces) -> tuple[np.ndarray, np.ndarray]:
     """``(vertices (n, 3) float64, faces (m, 3) int64)`` of a method's output, or
     :class:`~remeshbench.errors.InvalidOutputError` naming what is wrong (shape, dtype, NaN,
     index range, empty)."""
-    from ._input import validate_mesh
-
     try:
         v, f = validate_mesh(vertices, faces)
     except InvalidInputError as exc:

@@ -13,10 +13,13 @@ import importlib
 import importlib.util
 from importlib.metadata import entry_points
 
+from .. import __version__
 from ..errors import InvalidInputError, MethodUnavailableError
+from ._tools import distribution_version
 from .base import Method, MethodInfo
 
-__all__ = ["BUILTIN", "get_info", "list_methods", "load", "is_available"]
+__all__ = ["BUILTIN", "get_info", "list_methods", "load", "is_available", "adapter_class",
+           "installed_version"]
 
 ENTRY_POINT_GROUP = "remeshbench.methods"
 
@@ -86,7 +89,6 @@ COMPETITORS = [
                reference="Jakob, Tarini, Panozzo & Sorkine-Hornung 2015"),
     MethodInfo("delaunay-gpu", "remeshbench.methods.unavailable:DelaunayGPU", "unavailable",
                "the paper's Delaunay-GPU [28]; listed for its paper values",
-               paper_name="delaunay_gpu",
                unavailable="no implementation that runs here (no released code, needs a GPU); "
                            "its paper values still show in the tables",
                reference="[28] of the CSF paper"),
@@ -96,8 +98,7 @@ BUILTIN: dict[str, MethodInfo] = {
     info.name: info
     for info in [
         MethodInfo("csf", "remeshbench.methods.ours:CSF", "ours",
-                   "CSF remesher, variant 'paper' (what the paper states)", paper_name="csf",
-                   adaptive=True),
+                   "CSF remesher, variant 'paper' (what the paper states)", adaptive=True),
         MethodInfo("csf-authors-code", "remeshbench.methods.ours:CSFAuthorsCode", "ours",
                    "CSF remesher, variant 'authors-code' (what the released code does)",
                    adaptive=True),
@@ -105,7 +106,7 @@ BUILTIN: dict[str, MethodInfo] = {
                    "our engine with uniform sizing (all factors 1)"),
         MethodInfo("adaptive-dunyach", "remeshbench.methods.ours:AdaptiveDunyach", "ours",
                    "our engine with Dunyach et al. 2013 sizing (paper's 'Adaptive remeshing [13]')",
-                   paper_name="adaptive", adaptive=True),
+                   adaptive=True),
         MethodInfo("csf-nosmooth", "remeshbench.methods.ours:CSFNoSmooth", "ours",
                    "our engine on the raw Eq. 1 field, no smoothing (isolates what the CSF "
                    "smoothing contributes)", adaptive=True),
@@ -113,15 +114,13 @@ BUILTIN: dict[str, MethodInfo] = {
         # these are ours (remeshbench.methods.cvt / .particle), named as ours.
         MethodInfo("cvt-lloyd", "remeshbench.methods.cvt:CVTLloyd", "cvt",
                    "ours: Lloyd CVT on the surface (uniform density), restricted-Voronoi dual "
-                   "triangulation; stands for the paper's CVT [49]", paper_name="cvt",
-                   requires=("open3d", "scipy")),
+                   "triangulation; stands for the paper's CVT [49]", requires=("open3d", "scipy")),
         MethodInfo("cvt-lloyd-adaptive", "remeshbench.methods.cvt:CVTLloydAdaptive", "cvt",
                    "ours: Lloyd CVT with a density from a curvature sizing field",
                    requires=("open3d", "scipy"), adaptive=True),
         MethodInfo("particle", "remeshbench.methods.particle:Particle", "particle",
                    "ours: particle resampling (Gaussian repulsion on the surface); stands for "
-                   "the paper's Particle [43]", paper_name="particle",
-                   requires=("open3d", "scipy")),
+                   "the paper's Particle [43]", requires=("open3d", "scipy")),
         MethodInfo("particle-adaptive", "remeshbench.methods.particle:ParticleAdaptive",
                    "particle", "ours: particle resampling with a curvature sizing field",
                    requires=("open3d", "scipy"), adaptive=True),
@@ -183,7 +182,7 @@ def is_available(name: str) -> tuple[bool, str]:
         if not found:
             return False, f"module {module!r} is not installed{hint}"
     try:
-        cls = _adapter_class(info)
+        cls = adapter_class(info)
     except Exception as exc:  # a broken plug-in must not break the listing
         return False, f"adapter {info.entry} does not import: {type(exc).__name__}: {exc}{hint}"
     check = getattr(cls, "available", None)
@@ -206,14 +205,31 @@ def _availability(answer) -> tuple[bool, str]:
     return bool(answer), ""
 
 
-def _adapter_class(info: MethodInfo):
+def adapter_class(info: MethodInfo):
+    """The adapter class ``info.entry`` names (``module:Class``), imported.
+
+    Raises
+    ------
+    ImportError, AttributeError
+        The module or the class does not import.
+    """
     module_name, _, class_name = info.entry.partition(":")
     obj = importlib.import_module(module_name)
     for part in class_name.split("."):
         obj = getattr(obj, part)
     if isinstance(obj, MethodInfo):  # a plug-in may register its metadata; follow its entry
-        return _adapter_class(obj)
+        return adapter_class(obj)
     return obj
+
+
+def installed_version(info: MethodInfo) -> str:
+    """The version a run would record, from the installed metadata (nothing imported): the
+    wrapped distribution's, "" for a plug-in that names none, remeshbench's for our methods."""
+    if info.distribution:
+        return distribution_version(info.distribution)
+    if info.family == "third-party":
+        return ""
+    return __version__
 
 
 def load(name: str, **params) -> Method:
@@ -229,4 +245,4 @@ def load(name: str, **params) -> Method:
     ok, why = is_available(name)
     if not ok:
         raise MethodUnavailableError(f"method {name!r} is unavailable: {why}")
-    return _adapter_class(get_info(name))(**params)
+    return adapter_class(get_info(name))(**params)

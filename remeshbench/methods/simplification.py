@@ -49,7 +49,7 @@ class QEMFast(_QEM):
     defaults = {"agg": 7.0}
 
     def _decimate(self, vertices, faces, n_faces):
-        import fast_simplification
+        import fast_simplification  # optional third-party (competitors extra)
 
         return fast_simplification.simplify(vertices, faces.astype(np.int32),
                                             target_count=int(n_faces),
@@ -63,7 +63,7 @@ class QEMOpen3D(_QEM):
     defaults = {}
 
     def _decimate(self, vertices, faces, n_faces):
-        import open3d as o3d
+        import open3d as o3d  # start-up cost (~1.5 s): only this adapter needs it
 
         mesh = o3d.geometry.TriangleMesh(o3d.utility.Vector3dVector(vertices),
                                          o3d.utility.Vector3iVector(faces.astype(np.int32)))
@@ -88,7 +88,7 @@ class QEMMeshlab(_QEM):
     defaults = {"qualitythr": 0.3, "preservetopology": True, "optimalplacement": True}
 
     def _decimate(self, vertices, faces, n_faces):
-        import pymeshlab
+        import pymeshlab  # optional third-party (competitors extra)
 
         ms = pymeshlab.MeshSet()
         ms.add_mesh(pymeshlab.Mesh(vertices, faces))

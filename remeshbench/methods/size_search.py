@@ -29,6 +29,7 @@ from typing import Callable
 import numpy as np
 
 from ..errors import InvalidInputError, SolverError
+from ._tools import mesh_arrays
 from .base import Competitor, RemeshOutput
 
 __all__ = ["WINDOW", "search_size", "in_window", "KnobMethod"]
@@ -200,8 +201,6 @@ class KnobMethod(Competitor):
         raise NotImplementedError
 
     def remesh(self, vertices, faces, *, target_vertices=None) -> RemeshOutput:
-        from ._tools import mesh_arrays
-
         vertices, faces = mesh_arrays(vertices, faces)
         if self.params.get(self.knob) is not None:
             v, f, info = self.run_once(vertices, faces, float(self.params[self.knob]))

@@ -8,14 +8,19 @@ One module per family:
 - :mod:`.validity` -- manifoldness, duplicates, boundaries, components, flips, counts;
 - :mod:`.cost` -- wall time and peak memory of a call.
 
-:func:`evaluate` computes everything as one flat row; :data:`METRICS` says, for each key, which
-direction is better and its unit. Definitions and choices: docs/metrics.md.
+:func:`evaluate` computes everything as one flat row; :data:`METRICS` (the results layer's
+catalogue of metric columns) says, for each key, which direction is better and its unit.
+:func:`mesh_problems` and :func:`validity_problems` are the judgement behind ``invalid_output``.
+Definitions and choices: docs/metrics.md.
 """
 
 from __future__ import annotations
 
+from ..results.metric_catalogue import METRICS, MetricInfo
+from ._mesh import problems as mesh_problems
 from .cost import Cost, measure
 from .evaluation import Reference, evaluate
-from .registry import METRICS, MetricInfo
+from .validity import validity, validity_problems
 
-__all__ = ["evaluate", "Reference", "METRICS", "MetricInfo", "measure", "Cost"]
+__all__ = ["evaluate", "Reference", "METRICS", "MetricInfo", "measure", "Cost", "mesh_problems",
+           "validity", "validity_problems"]

@@ -1,8 +1,8 @@
-"""Coercion and checking of the meshes the metrics receive, and small shared geometry helpers.
+"""Coercion and checking of the meshes the metrics receive.
 
 Every metric module takes ``(vertices, faces)`` arrays that went through :func:`as_arrays`; this is
 the one place that knows about trimesh objects and the one place that decides what a broken mesh
-is (:func:`problems`).
+is (:func:`problems`). Geometry and edges come from :mod:`remeshbench.mesh`.
 """
 
 from __future__ import annotations
@@ -10,9 +10,9 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InvalidInputError
+from ..mesh.geometry import face_areas
 
-__all__ = ["as_arrays", "problems", "bad_vertices", "MAX_COORDINATE", "check_original",
-           "face_areas", "face_normals", "face_cross", "unique_edges", "bbox_diagonal"]
+__all__ = ["as_arrays", "problems", "bad_vertices", "MAX_COORDINATE", "check_original"]
 
 
 def as_arrays(mesh, *, what: str = "mesh"):
@@ -105,48 +105,3 @@ def check_original(mesh):
     if not face_areas(vertices, faces).sum() > 0:
         raise InvalidInputError("original mesh: total surface area is zero")
     return vertices, faces
-
-
-def face_areas(vertices, faces, *, cross=None):
-    """(m,) float: triangle areas (``cross``: :func:`face_cross`, when already computed)."""
-    cross = face_cross(vertices, faces) if cross is None else cross
-    return 0.5 * np.sqrt(np.einsum("ij,ij->i", cross, cross))
-
-
-def face_normals(vertices, faces, *, cross=None):
-    """(m, 3) float: unit face normals (right-hand rule); zero rows for zero-area faces."""
-    c = face_cross(vertices, faces) if cross is None else cross
-    n = np.sqrt(np.einsum("ij,ij->i", c, c))[:, None]
-    return np.divide(c, n, out=np.zeros_like(c), where=n > 0)
-
-
-def face_cross(vertices, faces):
-    """(m, 3) float: ``(b - a) x (c - a)`` per face: twice the area times the unit normal."""
-    a, b, c = (vertices[faces[:, k]] for k in range(3))
-    return np.cross(b - a, c - a)
-
-
-def unique_edges(faces):
-    """Undirected edges of a triangle list, through ``np.unique`` on scalar sorted-pair keys.
-
-    Returns
-    -------
-    edges : (e, 2) int64
-        Sorted vertex pairs ``(lo, hi)``, one row per distinct edge, in lexicographic order.
-    face_edge : (m, 3) int64
-        Row of ``edges`` of the face's edge ``(f[k], f[(k + 1) % 3])``, for k = 0, 1, 2.
-    counts : (e,) int64
-        Number of faces using each edge.
-    """
-    a = faces.reshape(-1)
-    b = np.roll(faces, -1, axis=1).reshape(-1)
-    lo, hi = np.minimum(a, b), np.maximum(a, b)
-    n = int(faces.max()) + 1 if faces.size else 1
-    keys, inverse, counts = np.unique(lo * n + hi, return_inverse=True, return_counts=True)
-    edges = np.stack([keys // n, keys % n], axis=1)
-    return edges, inverse.reshape(-1, 3), counts
-
-
-def bbox_diagonal(vertices) -> float:
-    """Length of the axis-aligned bounding-box diagonal."""
-    return float(np.linalg.norm(vertices.max(axis=0) - vertices.min(axis=0)))

@@ -22,7 +22,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._mesh import face_cross, unique_edges
+from ..mesh.edges import unique_edges
+from ..mesh.geometry import face_cross
 
 __all__ = ["vertex_curvature", "face_curvature", "sensitivity", "DEFAULT_BINS"]
 
@@ -38,7 +39,8 @@ def vertex_curvature(vertices, faces, *, edges=None):
     vertices : (n, 3) float
     faces : (m, 3) int
     edges : (e, 2) int, optional
-        The mesh's unique edges (``_mesh.unique_edges(faces)[0]``), when already computed.
+        The mesh's unique edges (``remeshbench.mesh.unique_edges(faces)[0]``), when already
+        computed.
 
     Returns
     -------
@@ -107,7 +109,7 @@ def sensitivity(curvature, areas, *, bins: int = DEFAULT_BINS, details: bool = F
         ``spearman_area_curvature``, ``monotone_share``; with ``details`` also ``curvature_curve``:
         {"curvature", "area_mean", "area_std", "count"} lists, one entry per bin.
     """
-    from scipy.stats import spearmanr
+    from scipy.stats import spearmanr  # start-up cost (~1.5 s): only the rank correlation
 
     m = len(areas)
     out = {"spearman_area_curvature": float("nan"), "monotone_share": float("nan")}

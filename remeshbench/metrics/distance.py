@@ -13,7 +13,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._mesh import bbox_diagonal, face_areas
+from ..errors import SolverError
+
+from ..mesh.geometry import bbox_diagonal, face_areas
 
 __all__ = ["Surface", "closest_on_triangles", "sample_surface", "distances", "DEFAULT_SAMPLES"]
 
@@ -37,7 +39,7 @@ class Surface:
     """
 
     def __init__(self, vertices, faces):
-        import open3d as o3d  # lazy: heavy import, only needed here
+        import open3d as o3d  # start-up cost (~1.5 s): only the closest-point structure needs it
 
         self.vertices = np.asarray(vertices, dtype=np.float64)
         self.faces = np.asarray(faces, dtype=np.int64)
@@ -71,8 +73,6 @@ class Surface:
         face = result["primitive_ids"].numpy().astype(np.int64)
         missed = face >= len(self.faces)  # Embree's invalid id: no triangle found
         if missed.any():
-            from ..errors import SolverError
-
             raise SolverError(f"closest-point search found no triangle for {int(missed.sum())} "
                               f"points (first: point {int(np.argmax(missed))})")
         tri = self.vertices[self.faces[face]]

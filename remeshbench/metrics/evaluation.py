@@ -5,12 +5,13 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InvalidInputError
-from ._mesh import (as_arrays, bad_vertices, bbox_diagonal, check_original, face_areas,
-                    face_normals, unique_edges)
+from ..mesh.edges import unique_edges
+from ..mesh.geometry import bbox_diagonal, face_areas, face_normals
+from ._mesh import as_arrays, bad_vertices, check_original
 from .curvature import DEFAULT_BINS, face_curvature, sensitivity, vertex_curvature
 from .distance import DEFAULT_SAMPLES, Surface, distances
 from .quality import quality
-from .registry import METRICS
+from ..results.metric_catalogue import METRICS
 from .validity import DEFAULT_AREA_TOL, validity
 
 __all__ = ["Reference", "evaluate"]

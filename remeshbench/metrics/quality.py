@@ -4,35 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._mesh import face_areas, unique_edges
+from ..mesh.edges import unique_edges
+from ..mesh.geometry import triangle_quality
 
 __all__ = ["triangle_quality", "face_angles", "angle_histogram", "valence", "quality"]
 
 _DEG = 180.0 / np.pi
-
-
-def triangle_quality(vertices, faces):
-    """Q per face, Eq. 9: ``Q = 6/sqrt(3) * S / (p * h)``.
-
-    S is the area, p the HALF perimeter, h the longest edge. 1 for an equilateral triangle, 0 for a
-    degenerate one (a face whose longest edge is 0 gets Q = 0).
-
-    Parameters
-    ----------
-    vertices : (n, 3) float
-    faces : (m, 3) int
-
-    Returns
-    -------
-    (m,) float in [0, 1]
-    """
-    lengths = _edge_lengths(vertices, faces)
-    p = 0.5 * lengths.sum(axis=1)
-    h = lengths.max(axis=1)
-    s = face_areas(vertices, faces)
-    denom = p * h
-    q = np.divide(6.0 / np.sqrt(3.0) * s, denom, out=np.zeros_like(s), where=denom > 0)
-    return np.clip(q, 0.0, 1.0)
 
 
 def face_angles(vertices, faces):
@@ -112,9 +89,3 @@ def quality(vertices, faces, *, angle_bin_width: float = 5.0, details: bool = Fa
         out["angle_histogram"] = {"edges": edges.tolist(), "share": share.tolist()}
         out["valence_histogram"] = np.bincount(val[val > 0]).tolist()
     return out
-
-
-def _edge_lengths(vertices, faces):
-    """(m, 3) float: length of edge (f[k], f[k+1])."""
-    v = vertices[faces]
-    return np.linalg.norm(v - np.roll(v, -1, axis=1), axis=2)

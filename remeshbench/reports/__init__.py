@@ -14,6 +14,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..errors import InvalidInputError
+from ..results import load_run
+from .claims import claims_markdown, paper_claims
+from .figures import all_figures, save_figure
+from .html import render_index
+from .tables import all_tables, to_csv, to_latex, to_markdown
+
 __all__ = ["write_report", "FORMATS"]
 
 #: Table formats (and the page) write_report knows; figures are always PNG and SVG.
@@ -53,13 +60,6 @@ def write_report(run_dir, out_dir=None, formats=FORMATS, log=None, *, distance: 
         Nothing loadable at ``run_dir``, an unknown format or option, or an unwritable
         ``out_dir``.
     """
-    from ..bench.store import load_run
-    from ..errors import InvalidInputError
-    from .claims import claims_markdown, paper_claims
-    from .figures import all_figures, save_figure
-    from .html import render_index
-    from .tables import all_tables, to_csv, to_latex, to_markdown
-
     formats = [f.strip().lower() for f in ([formats] if isinstance(formats, str) else formats)
                if f.strip()]
     unknown = sorted(set(formats) - set(FORMATS))

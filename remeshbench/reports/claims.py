@@ -12,10 +12,13 @@ import dataclasses
 import math
 import statistics
 
+import numpy as np
+import pandas as pd
+
 from .figures import PAPER_TRACE_LINE, plural, timing_points, traces
 from .paper_values import paper_values
 from .selection import QUALITY_GROUP, VALUE_STATUSES, finite, group_records, summarise
-from .tables import DISTANCE_COLUMNS
+from .tables import DISTANCE_COLUMNS, table5
 
 __all__ = ["Claim", "paper_claims", "claims_markdown"]
 
@@ -38,9 +41,6 @@ def _pct(a: int, b: int) -> str:
 
 def _wide(summary, metric):
     """mesh x method table of one metric (NaN where missing or not finite)."""
-    import numpy as np
-    import pandas as pd
-
     values = pd.to_numeric(summary[metric], errors="coerce").replace([np.inf, -np.inf], np.nan)
     frame = pd.DataFrame({"mesh": summary["mesh"].tolist(), "method": summary["method"].tolist(),
                           "v": values.tolist()})
@@ -66,8 +66,6 @@ def _wins(summary, metric: str, ours: str, direction: str):
 
 def _paper_share(tables, metrics, method="csf", direction="lower"):
     """The share of (model, measure) cells of the paper's own tables where ``method`` is best."""
-    import pandas as pd
-
     frame = pd.concat([paper_values(t) for t in tables])
     wide = frame[frame["metric"].isin(metrics)].pivot_table(
         index=["table", "model", "metric"], columns="method", values="value")
@@ -239,8 +237,6 @@ def paper_claims(run, *, ours: str = "csf", adaptive: str = "adaptive-dunyach",
     # 7. Table 5: run time grows with the input size.
     stated = ("more time is required for larger inputs and outputs; the method is not real-time "
               "(Sec. 5.4, Table 5: 26 s to > 5 min)")
-    from .tables import table5
-
     grid = table5(run).long
     ours_grid = grid[(grid["source"] == "ours") & (grid["method"] == ours)]
     ours_grid = ours_grid[[finite(v) for v in ours_grid["value"]]]

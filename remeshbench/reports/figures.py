@@ -18,6 +18,8 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+import numpy as np
+
 from .selection import (QUALITY_GROUP, TIMING_GROUP, VALUE_STATUSES, finite, group_records,
                         method_order, suite_family)
 
@@ -52,6 +54,8 @@ def method_colors(methods) -> dict:
 
 
 def _figure(width, height):
+    # start-up cost (matplotlib, ~0.5 s): imported when a figure is drawn, not by every user of
+    # the reports package (the tables, `remeshbench methods`)
     from matplotlib.figure import Figure
 
     return Figure(figsize=(width, height), dpi=100, layout="constrained")
@@ -103,8 +107,6 @@ def figure12(run, *, group: str = QUALITY_GROUP, value_statuses=VALUE_STATUSES,
              max_meshes: int = 11, methods=None):
     """Figure 12: normalised triangle area against the Eq. 1 curvature, one curve per method,
     a pooled panel first, then one panel per mesh (at most ``max_meshes``)."""
-    import numpy as np
-
     records = _valid(group_records(run.records, group), value_statuses)
     data, meshes, total = _per_mesh(records, "curvature_curve", methods, max_meshes)
     title = "Figure 12: normalised triangle area vs curvature (Eq. 1)"
@@ -149,8 +151,6 @@ def figure13(run, *, methods=("csf", "adaptive-dunyach"), group: str = QUALITY_G
              value_statuses=VALUE_STATUSES, max_meshes: int = 7):
     """Figure 13: interior-angle histograms of ``methods`` (share of angles per bin), pooled
     first, then per mesh."""
-    import numpy as np
-
     records = _valid(group_records(run.records, group), value_statuses)
     data, meshes, total = _per_mesh(records, "angle_histogram", set(methods), max_meshes)
     title = "Figure 13: interior-angle histograms, " + " vs ".join(methods)
@@ -223,7 +223,7 @@ def figure15(run, *, method: str = "csf", group: str = QUALITY_GROUP,
     median and 10-90 % band when a panel has more than ``max_lines`` meshes), a panel for
     SHREC-like suites and one for ModelNet ones (as the paper's left/right pictures), with the
     paper's 0.005 line."""
-    from matplotlib.ticker import MaxNLocator
+    from matplotlib.ticker import MaxNLocator  # start-up cost, as in _figure
 
     data = traces(run, method=method, group=group, value_statuses=value_statuses)
     title = f"Figure 15: convergence of the CSF smoothing ({method})"
@@ -235,8 +235,6 @@ def figure15(run, *, method: str = "csf", group: str = QUALITY_GROUP,
         name = "ModelNet" if suite_family(suite) == "modelnet" else (
             "SHREC" if suite_family(suite) == "shrec" else "other suites")
         panels.setdefault(name, []).append((mesh, trace))
-    import numpy as np
-
     order = [p for p in ("SHREC", "other suites", "ModelNet") if p in panels]
     fig = _figure(5.0 * len(order), 3.8)
     axes = [fig.add_subplot(1, len(order), i + 1) for i in range(len(order))]
@@ -278,8 +276,6 @@ def timing_points(run, *, group: str = TIMING_GROUP, output: int = 10000,
                   value_statuses=VALUE_STATUSES):
     """Figure 16's data: ``(target, {method: [(input vertices, median s, min s, max s, n)]})``
     at the output size of the timing records closest to ``output``."""
-    import numpy as np
-
     records = _valid(group_records(run.records, group), value_statuses)
     if not len(records):
         return None, {}
@@ -333,7 +329,7 @@ def figure16(run, *, group: str = TIMING_GROUP, output: int = 10000,
 def save_figure(fig, out_dir, name: str, formats=("png", "svg")) -> list:
     """Write ``fig`` as ``out_dir/name.<format>``; returns the paths. SVGs carry no date and a
     fixed id salt, so the same run gives the same file."""
-    import matplotlib
+    import matplotlib  # start-up cost, as in _figure
 
     paths = []
     with matplotlib.rc_context({"svg.hashsalt": "remeshbench", "svg.fonttype": "path"}):

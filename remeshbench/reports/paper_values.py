@@ -2,7 +2,9 @@
 
 ``data/paper_tables.csv`` is the transcription of the paper's tables (see ``data/README.md``).
 This module reads it and answers two questions the tables ask: which paper column a method label
-stands for (:func:`paper_method`) and which paper model a mesh is (:func:`paper_model`).
+stands for (:func:`paper_method`, from the reports' own table :data:`PAPER_METHODS`: which column
+a method sits beside is a report's decision, not the method's) and which paper model a mesh is
+(:func:`paper_model`).
 """
 
 from __future__ import annotations
@@ -11,14 +13,18 @@ import functools
 import re
 from pathlib import Path
 
+import pandas as pd
+
 __all__ = ["PAPER_METHODS", "PAPER_METHOD_TITLES", "PAPER_DISTANCE_NOTE", "paper_values",
            "paper_method", "paper_model", "paper_models", "paper_seconds"]
 
 _DATA = Path(__file__).with_name("data") / "paper_tables.csv"
 
-#: Our method label -> the paper's column (``method`` of paper_tables.csv). Labels not listed
-#: are looked up in the method registry's ``paper_name``; ``csf-1thread`` is the paper's "Ours"
-#: without parallel acceleration (Figure 16), the same algorithm as ``csf``.
+#: Our method label -> the paper's column (``method`` of paper_tables.csv): the methods that stand
+#: for the paper's (``cvt-lloyd`` and ``particle`` are our implementations of [49] and [43],
+#: ``delaunay-gpu`` is listed unavailable for its paper values). Any other label is a method the
+#: paper did not run; ``csf-1thread`` is the paper's "Ours" without parallel acceleration (Figure
+#: 16), the same algorithm as ``csf``, and has no column of its own in Tables 1-4.
 PAPER_METHODS = {
     "adaptive-dunyach": "adaptive",
     "cvt-lloyd": "cvt",
@@ -43,8 +49,6 @@ PAPER_DISTANCE_NOTE = ("the paper does not say whether its distances are absolut
 
 @functools.lru_cache(maxsize=1)
 def _frame():
-    import pandas as pd
-
     frame = pd.read_csv(_DATA, dtype={"table": int, "dataset": str, "model": str, "method": str,
                                       "metric": str, "note": str}, keep_default_na=False,
                         na_values={"value": [""]})
@@ -66,22 +70,10 @@ def paper_models(table: int) -> list[str]:
     return list(dict.fromkeys(paper_values(table)["model"]))
 
 
-@functools.lru_cache(maxsize=256)  # the registry scans entry points; tables ask per cell
 def paper_method(label: str) -> str | None:
-    """The paper column a method label stands for, or None (a method the paper did not run).
-
-    Read from :data:`PAPER_METHODS`, then from the registry's ``paper_name`` of the label (a
-    label that is not a registry name, e.g. ``csf-1thread``, maps only through the table)."""
-    if label in PAPER_METHODS:
-        return PAPER_METHODS[label]
-    try:
-        from ..methods.registry import list_methods
-
-        info = list_methods().get(label)
-    except Exception:  # noqa: BLE001 -- a broken plug-in must not break a report
-        info = None
-    name = getattr(info, "paper_name", None) if info is not None else None
-    return name if name in PAPER_METHOD_TITLES else None
+    """The paper column (:data:`PAPER_METHOD_TITLES` key) a method label stands for, or None (a
+    method the paper did not run)."""
+    return PAPER_METHODS.get(label)
 
 
 _STANDS_IN = re.compile(r"stands? in for (.*)", re.IGNORECASE | re.DOTALL)

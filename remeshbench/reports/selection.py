@@ -1,7 +1,7 @@
 """Which records feed which table or figure: groups, suite families, stand-ins, method order, and
 one value per (mesh, method) when a task ran more than once.
 
-Everything here is read from the run's records (``store.load_run(run_dir).records``) and its
+Everything here is read from the run's records (``results.load_run(run_dir).records``) and its
 ``run.json``; nothing is computed that the records do not hold.
 """
 
@@ -9,13 +9,18 @@ from __future__ import annotations
 
 import math
 
+import pandas as pd
+
+from ..results import VALUE_STATUSES, Status
+from .paper_values import PAPER_METHOD_TITLES, paper_method
+
 __all__ = ["VALUE_STATUSES", "QUALITY_GROUP", "TIMING_GROUP", "group_records", "suite_family",
            "groups_text", "is_standin", "standin_suites", "method_order", "summarise", "finite", "short_error"]
 
-#: Statuses whose metrics are shown as numbers. ``target_not_reached`` is a usable mesh that
-#: missed the asked size (shown, with a footnote); ``invalid_output`` is the paper's "significant
-#: error" (shown as Nan, with the reason in a footnote). A parameter of every table.
-VALUE_STATUSES = ("ok", "target_not_reached")
+# VALUE_STATUSES (results layer): statuses whose metrics are shown as numbers.
+# ``target_not_reached`` is a usable mesh that missed the asked size (shown, with a footnote);
+# ``invalid_output`` is the paper's "significant error" (shown as Nan, with the reason in a
+# footnote). A parameter of every table.
 QUALITY_GROUP = "quality"
 TIMING_GROUP = "timing"
 
@@ -31,8 +36,8 @@ def finite(value) -> bool:
 def group_records(records, group: str):
     """The records of one spec group, leniently.
 
-    - A run without a ``group`` column (or with it empty everywhere: a legacy ``results.json``)
-      counts as all ``quality``: that is what the old runner measured.
+    - Records without a ``group`` column (or with it empty everywhere: written by hand) count
+      as all ``quality``.
     - No record of group ``quality`` (a user's spec named its sections otherwise): every record
       that is not of a timing group.
     - No record of group ``timing``: the groups whose name contains ``timing`` or ``scaling``.
@@ -127,8 +132,6 @@ def method_order(labels, *, paper_first: bool = True) -> list[str]:
     """Method labels in the paper's column order (Adaptive, CVT, Particle, Delaunay-GPU, Ours),
     other methods after them in their order of appearance, and our CSF variants last as the
     paper puts "Ours" last."""
-    from .paper_values import PAPER_METHOD_TITLES, paper_method
-
     labels = list(dict.fromkeys(labels))
     if not paper_first:
         return labels
@@ -171,8 +174,6 @@ def summarise(frame, metrics, *, value_statuses=VALUE_STATUSES, by=("mesh", "met
         Columns ``by`` + ``suite, status, error, reason, n`` + metrics, keys in order of first
         appearance.
     """
-    import pandas as pd
-
     by = list(by)
     columns = by + ["suite", "status", "error", "reason", "n"] + list(metrics)
     if not len(frame):
@@ -184,7 +185,7 @@ def summarise(frame, metrics, *, value_statuses=VALUE_STATUSES, by=("mesh", "met
     good = work["status"].isin(value_statuses)
     # vectorised (a ModelNet run has ~10^5 records): the speaking record is the first after a
     # stable sort by priority, the metrics the group medians of the records with a value status
-    work["_priority"] = (~good).astype(int) + (work["status"] != "ok").astype(int)
+    work["_priority"] = (~good).astype(int) + (work["status"] != Status.OK).astype(int)
     work["_order"] = range(len(work))
     first = (work.sort_values(["_priority", "_order"], kind="stable")
              .groupby(by, sort=False).first()[["suite", "status", "error", "reason"]])

@@ -10,6 +10,11 @@ from __future__ import annotations
 import dataclasses
 import math
 
+import numpy as np
+import pandas as pd
+
+from ..errors import InvalidInputError
+from ..results import METRICS
 from .paper_values import (PAPER_DISTANCE_NOTE, PAPER_METHOD_TITLES, PAPER_METHODS, paper_method,
                            paper_model, paper_models, paper_seconds, paper_values)
 from .selection import (QUALITY_GROUP, TIMING_GROUP, VALUE_STATUSES, finite, group_records,
@@ -200,11 +205,6 @@ def quality_table(run, number: int, *, distance: str = "sampled", units: str = "
     group : str
         The records' group (spec section) to read.
     """
-    import pandas as pd
-
-    from ..errors import InvalidInputError
-    from ..metrics import METRICS
-
     if number not in QUALITY_TABLES:
         raise InvalidInputError(f"quality tables are 1-4, not {number!r}")
     if (distance, units) not in DISTANCE_COLUMNS:
@@ -422,11 +422,6 @@ def table5(run, *, methods=("csf", "csf-1thread"), statistic: str = "median",
         An input (output) size within this relative distance of one of the paper's sizes counts
         as that size (a 5,012-vertex mesh is "5k"); other sizes get their own column (row).
     """
-    import numpy as np
-    import pandas as pd
-
-    from ..errors import InvalidInputError
-
     if statistic not in ("median", "best"):
         raise InvalidInputError(f"statistic must be 'median' or 'best', not {statistic!r}")
     records = group_records(run.records, group)

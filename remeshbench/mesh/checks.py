@@ -1,4 +1,5 @@
-"""Validation and cleaning of triangle-mesh input at the boundary of the C++ core.
+"""Validation and cleaning of triangle-mesh input at the boundary of a method (our C++ core, and
+our point-relaxation remeshers, which clean as the core does).
 
 Validation raises :class:`~remeshbench.errors.InvalidInputError` naming the problem and where
 (which face, which vertex); cleaning is explicit and returns a report of what it changed, so that
@@ -11,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InvalidInputError
+from .cleaning import clean
 
 __all__ = ["validate_mesh", "clean_mesh"]
 
@@ -109,8 +111,8 @@ def validate_mesh(vertices, faces) -> tuple[np.ndarray, np.ndarray]:
 def clean_mesh(vertices: np.ndarray, faces: np.ndarray, *, area_eps: float = 1e-14):
     """Merge duplicate vertices, drop degenerate and duplicate faces and unreferenced vertices.
 
-    The datasets' :func:`remeshbench.datasets.cleaning.clean` with zero-area faces dropped (the
-    core cannot orient them), reported in the remesher's ``info["cleaning"]`` vocabulary.
+    :func:`remeshbench.mesh.cleaning.clean` with zero-area faces dropped (the core cannot
+    orient them), reported in the remesher's ``info["cleaning"]`` vocabulary.
 
     Parameters
     ----------
@@ -135,8 +137,6 @@ def clean_mesh(vertices: np.ndarray, faces: np.ndarray, *, area_eps: float = 1e-
     InvalidInputError
         When no face survives cleaning (all degenerate).
     """
-    from ..datasets.cleaning import clean
-
     v, f, rep = clean(vertices, faces, drop_zero_area=True, zero_area_eps=area_eps)
     if len(f) == 0:
         raise InvalidInputError(f"all {len(faces)} faces are degenerate (repeated vertices or "

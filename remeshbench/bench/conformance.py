@@ -1,5 +1,8 @@
 """Conformance check of a method (``remeshbench check-method``): is it wired correctly?
 
+A harness tool: it runs the method as the runner does (isolated, evaluated by the metrics), so
+it lives with the harness, above the methods it checks.
+
 A checklist, each item ``pass``, ``fail`` or ``skip`` (an earlier item it depends on failed):
 
 - ``found``: the name resolves (built-in, entry point of group ``remeshbench.methods``, or a direct
@@ -22,13 +25,16 @@ Every item is required unless marked optional; the check passes when every requi
 from __future__ import annotations
 
 import dataclasses
-import importlib
 import time
 
 import numpy as np
 
-from .registry import is_available
-from .size_search import WINDOW
+from ..datasets import procedural
+from ..methods.registry import adapter_class, get_info, is_available
+from ..methods.size_search import WINDOW
+from ..metrics import Reference, evaluate
+from ..results import VALUE_STATUSES, Status
+from .isolation import run_isolated
 
 __all__ = ["CheckItem", "MESHES", "VALIDITY", "check_method", "resolve", "render_checklist",
            "passed", "WINDOW"]
@@ -73,20 +79,8 @@ def resolve(ref: str):
     ImportError, AttributeError
         The module or class does not import.
     """
-    from .base import MethodInfo
-    from .registry import get_info
-
     info = get_info(ref)
-    entry = info.entry
-    for _ in range(3):  # a plug-in may register a MethodInfo whose entry names the class
-        module_name, _, class_name = entry.partition(":")
-        cls = importlib.import_module(module_name)
-        for part in class_name.split("."):
-            cls = getattr(cls, part)
-        if not isinstance(cls, MethodInfo):
-            break
-        entry = cls.entry
-    return info, cls
+    return info, adapter_class(info)
 
 
 def _shape_problem(vertices, faces) -> str:
@@ -102,8 +96,6 @@ def _shape_problem(vertices, faces) -> str:
 
 
 def _validity_problems(reference, vertices, faces, target) -> tuple[list[str], dict]:
-    from ..metrics import evaluate
-
     problem = _shape_problem(vertices, faces)
     if problem:
         return [problem], {}
@@ -164,10 +156,6 @@ def check_method(ref: str, *, params: dict | None = None, meshes=None, timeout: 
     -------
     list of CheckItem
     """
-    from ..bench.isolation import run_isolated
-    from ..datasets import procedural
-    from ..metrics import Reference
-
     items: list[CheckItem] = []
 
     def add(name, status, detail="", required=True):
@@ -219,12 +207,12 @@ def check_method(ref: str, *, params: dict | None = None, meshes=None, timeout: 
         if first is None:
             first = (vertices, faces, target, run)
         has_mesh = run.vertices is not None
-        if run.status == "invalid_output":  # the worker checked the output and refused it
+        if run.status == Status.INVALID_OUTPUT:  # the worker checked the output and refused it
             add(f"runs on {label}", "pass", "ran; returned an invalid mesh")
             add(f"target window on {label}", "skip", "no usable output")
             add(f"valid output on {label}", "fail", _run_detail(run))
             continue
-        add(f"runs on {label}", "pass" if run.status in ("ok", "target_not_reached") else "fail",
+        add(f"runs on {label}", "pass" if run.status in VALUE_STATUSES else "fail",
             f"{_run_detail(run)} in {run.seconds:.2f} s" if has_mesh else _run_detail(run))
         if not has_mesh:
             add(f"target window on {label}", "skip", "no output")
@@ -262,9 +250,9 @@ def check_method(ref: str, *, params: dict | None = None, meshes=None, timeout: 
         t = time.perf_counter()
         run = run_isolated(ref, bad_v, bad_f, params=params, target_vertices=target,
                            timeout=timeout, memory_mb=memory_mb)
-        if run.status == "exception" and run.error.strip():
+        if run.status == Status.EXCEPTION and run.error.strip():
             add(name, "pass", "clean error: " + run.error.strip().splitlines()[0][:160])
-        elif run.status in ("ok", "target_not_reached"):
+        elif run.status in VALUE_STATUSES:
             problem = _shape_problem(run.vertices, run.faces)
             if not problem:
                 v, f = run.vertices, run.faces
@@ -275,7 +263,7 @@ def check_method(ref: str, *, params: dict | None = None, meshes=None, timeout: 
             add(name, "fail" if problem else "pass",
                 f"accepted the bad input and returned garbage: {problem}" if problem
                 else "accepted the bad input and returned a finite, indexable mesh")
-        elif run.status == "invalid_output":
+        elif run.status == Status.INVALID_OUTPUT:
             add(name, "fail", f"accepted the bad input and returned garbage: {run.error}")
         else:
             add(name, "fail", f"{_run_detail(run)} after {time.perf_counter() - t:.1f} s "

@@ -1,5 +1,11 @@
-"""The metrics' registry: for every key of :func:`remeshbench.metrics.evaluate`'s row, which
-direction is better, its unit and a one-line definition (tables and comparisons read it)."""
+"""The metric columns of a record: for every key of :func:`remeshbench.metrics.evaluate`'s row,
+which direction is better, its unit and a one-line definition.
+
+Part of the results layer because it is the schema of a record's metric columns: the store writes
+exactly these columns, comparisons judge them by their direction, tables print their units; the
+metrics package computes them (``remeshbench.metrics.METRICS`` is this same dict, and a test checks
+that ``evaluate`` fills exactly these keys). A new metric is one row here plus its computation.
+"""
 
 from __future__ import annotations
 

@@ -1,7 +1,9 @@
-"""Explicit, recorded cleaning of a triangle mesh before it enters a benchmark.
+"""Explicit, recorded cleaning of a triangle mesh: duplicate vertices merged, degenerate and
+duplicate faces and unreferenced vertices dropped.
 
 ``clean`` never changes its inputs and never touches a file; what it changed is in the returned
-:class:`CleanReport`, stored with every loaded dataset mesh.
+:class:`CleanReport`, stored with every loaded dataset mesh. The datasets' preparation stage and
+the remesher's input check (:func:`remeshbench.mesh.checks.clean_mesh`) both clean through it.
 """
 
 from __future__ import annotations
@@ -73,7 +75,7 @@ def clean(vertices, faces, *, merge_tolerance: float = 0.0, drop_zero_area: bool
     zero_area_eps : float
         With ``drop_zero_area``: a face counts as zero-area when twice its area is at most
         ``zero_area_eps`` times its longest edge squared (scale-free; 0 = exactly zero). The
-        remesher's input check uses 1e-14 (:func:`remeshbench.methods._input.clean_mesh`).
+        remesher's input check uses 1e-14 (:func:`remeshbench.mesh.checks.clean_mesh`).
 
     Returns
     -------

@@ -1,4 +1,4 @@
-"""Result store: one self-describing run directory per benchmark run (asv/pyperf style).
+"""The result store: one self-describing run directory per benchmark run (asv/pyperf style).
 
 A run directory holds (schema ``remeshbench.run/2``, documented in docs/results-format.md):
 
@@ -9,21 +9,21 @@ A run directory holds (schema ``remeshbench.run/2``, documented in docs/results-
     metadata (source, checksums, topology, preparation) keyed by mesh id. Rewritten atomically.
 ``records.csv``
     One row per finished task, appended (flushed and fsync'ed) as tasks finish, so a killed run
-    loses only the tasks in flight. Columns: :data:`ID_COLUMNS`, :data:`RUN_COLUMNS`, then every
-    metric of :data:`remeshbench.metrics.METRICS`, then :data:`JSON_COLUMNS` (nested values as
-    JSON text). A partly written last line (the process was killed mid-write) is ignored on load.
+    loses only the tasks in flight. Columns: :func:`~remeshbench.results.columns.record_columns`
+    (nested values as JSON text). A partly written last line (the process was killed mid-write)
+    is ignored on load.
 ``records.parquet``
     The same table, written at the end of a run when pyarrow is installed.
 
-The single-file ``results.json`` of schema ``remeshbench.results/1`` (before run directories)
-still loads through :func:`load_run`.
+:class:`RunWriter` writes a run directory, :func:`load_run` reads one; the single-file
+``results.json`` of schema ``remeshbench.results/1`` (before run directories) is read by
+:mod:`remeshbench.results.legacy`, through :func:`load_run`.
 """
 
 from __future__ import annotations
 
 import csv
 import dataclasses
-import hashlib
 import io
 import json
 import math
@@ -31,53 +31,19 @@ import os
 import shutil
 from pathlib import Path
 
+import numpy as np
+
 from .._json import jsonable
 from ..errors import InvalidInputError, ResultStoreError
+from .columns import JSON_COLUMNS, record_columns
+from .legacy import legacy_records
 
-__all__ = ["RUN_SCHEMA", "LEGACY_SCHEMA", "ID_COLUMNS", "RUN_COLUMNS", "JSON_COLUMNS",
-           "record_columns", "task_key", "RunWriter", "RunData", "load_run", "write_json_atomic",
-           "save_results", "load_results", "SCHEMA"]
+__all__ = ["RUN_SCHEMA", "RunWriter", "RunData", "load_run", "write_json_atomic", "MIN_FREE_MB"]
 
 RUN_SCHEMA = "remeshbench.run/2"
-LEGACY_SCHEMA = "remeshbench.results/1"
-SCHEMA = LEGACY_SCHEMA  # the single-file schema (save_results / load_results)
-
-#: What identifies a task; (method, method_version, params, mesh_sha256, target, repeat, seed)
-#: is the resume key (:func:`task_key`). ``group`` is the spec section the task belongs to
-#: (e.g. ``quality`` for Tables 1-4, ``timing`` for Table 5 / Figure 16); ``method`` is the
-#: method's label in the spec (its registry name unless the spec gives a label, e.g.
-#: ``csf-1thread`` for csf with ``params = {threads = 1}``).
-ID_COLUMNS = ["task_key", "group", "suite", "mesh", "mesh_sha256", "mesh_vertices", "mesh_faces",
-              "method", "method_version", "params", "target_vertices", "repeat", "seed"]
-#: What happened: status is one of the run statuses (docs/results-format.md).
-RUN_COLUMNS = ["status", "error", "seconds", "search_seconds", "wall_seconds", "peak_rss_mb",
-               "knob", "tries", "finished_at"]
-#: Nested values, stored as JSON text in the CSV.
-JSON_COLUMNS = ["knob_tries", "info", "details"]
 
 #: Free space (MB) a run directory's device must have before a run starts.
 MIN_FREE_MB = 50.0
-
-STATUSES = ("ok", "target_not_reached", "invalid_output", "exception", "crash", "timeout", "oom",
-            "unavailable")
-
-
-def record_columns() -> list[str]:
-    """Every column of ``records.csv``, in order."""
-    from ..metrics import METRICS
-
-    metric_columns = [name for name in METRICS if name not in ID_COLUMNS + RUN_COLUMNS]
-    return ID_COLUMNS + RUN_COLUMNS + metric_columns + JSON_COLUMNS
-
-
-def task_key(method: str, method_version: str, params, mesh_sha256: str, target, repeat: int,
-             seed: int) -> str:
-    """The resume key of a task: a short hash of what makes two tasks the same computation."""
-    blob = json.dumps([method, method_version, jsonable(params or {}), mesh_sha256,
-                       None if target is None else int(target), int(repeat), int(seed)],
-                      sort_keys=True)
-    return hashlib.sha256(blob.encode()).hexdigest()[:16]
-
 
 def write_json_atomic(path, document) -> Path:
     """Write JSON to ``path`` through a temporary file and a rename: never a half-written file.
@@ -204,7 +170,7 @@ class RunWriter:
     def write_parquet(self) -> Path | None:
         """``records.parquet`` beside the CSV when pyarrow is installed; None otherwise."""
         try:
-            import pyarrow  # noqa: F401
+            import pyarrow  # noqa: F401  (optional: pandas writes parquet through it)
         except ImportError:
             return None
         frame = load_run(self.path).records
@@ -246,14 +212,23 @@ class RunData:
     meta: dict
     records: object
 
+    def describe(self) -> dict:
+        """Where the run comes from, for a comparison or a history: ``path``, remeshbench
+        ``version``, git ``commit`` (10 digits) and ``dirty``, ``date``, ``machine`` (cpu, cores,
+        machine)."""
+        env = self.meta.get("environment", {}) or {}
+        git = env.get("git") or {}
+        return {"path": str(self.path), "version": (env.get("packages") or {}).get("remeshbench", ""),
+                "commit": (git.get("commit") or "")[:10], "dirty": git.get("dirty"),
+                "date": env.get("timestamp") or self.meta.get("started") or "",
+                "machine": {k: env.get(k) for k in ("cpu", "cores", "machine")}}
+
 
 _TEXT_COLUMNS = {"task_key", "group", "suite", "mesh", "mesh_sha256", "method", "method_version", "status",
                  "error", "knob", "finished_at", "reason"}
 
 
 def _decode(frame):
-    import numpy as np
-
     for column in frame.columns:
         if column in JSON_COLUMNS or column == "params":
             frame[column] = [json.loads(x) if isinstance(x, str) and x else {} for x in frame[column]]
@@ -276,7 +251,7 @@ def load_run(path) -> RunData:
     InvalidInputError
         Nothing loadable at ``path`` (the message says what was looked for).
     """
-    import pandas as pd
+    import pandas as pd  # start-up cost (~1 s): every task's worker imports this layer for Status
 
     path = Path(path)
     if path.is_dir():
@@ -306,57 +281,9 @@ def load_run(path) -> RunData:
 
 
 def _load_legacy(path: Path) -> RunData:
-    import pandas as pd
+    import pandas as pd  # start-up cost, as in load_run
 
-    document = load_results(path)
-    records = []
-    meshes = document.get("meshes", {})
-    config = document.get("config", {})
-    for row in document.get("rows", []):
-        mesh = meshes.get(row["mesh"], {})
-        record = {"suite": config.get("suite", ""), "mesh": row["mesh"],
-                  "mesh_sha256": mesh.get("sha256_arrays") or mesh.get("sha256_bytes") or "",
-                  "mesh_vertices": mesh.get("vertices"), "mesh_faces": mesh.get("faces"),
-                  "method": row["method"], "method_version": row.get("method_version", ""),
-                  "params": (config.get("params") or {}).get(row["method"]) or {},
-                  "target_vertices": row.get("target_vertices"), "repeat": 0,
-                  "seed": config.get("seed", 0), "status": row["status"],
-                  "error": row.get("error", ""), "seconds": row.get("seconds"),
-                  "wall_seconds": row.get("wall_seconds"), "peak_rss_mb": row.get("peak_rss_mb"),
-                  "info": row.get("info", {}), "knob_tries": [], "details": {}}
-        record["task_key"] = task_key(record["method"], record["method_version"],
-                                      record["params"], record["mesh_sha256"],
-                                      record["target_vertices"], 0, record["seed"])
-        for key, value in (row.get("metrics") or {}).items():
-            record.setdefault(key, value)
-        records.append(record)
+    meta, records = legacy_records(path)
     columns = record_columns()
     frame = pd.DataFrame([[_cell(c, r.get(c)) for c in columns] for r in records], columns=columns)
-    meta = {"schema": LEGACY_SCHEMA, "environment": document.get("environment", {}),
-            "spec": config, "meshes": meshes, "mesh_failures": document.get("mesh_failures", [])}
     return RunData(path, meta, _decode(frame.astype(object)))
-
-
-# --- the single-file format of schema remeshbench.results/1 --------------------------------------
-
-def save_results(path, document: dict) -> Path:
-    """Write a ``remeshbench.results/1`` document atomically."""
-    return write_json_atomic(path, {"schema": LEGACY_SCHEMA, **document})
-
-
-def load_results(path) -> dict:
-    """Read a ``remeshbench.results/1`` file, checking its schema.
-
-    Raises
-    ------
-    InvalidInputError
-        Not JSON, or not a remeshbench result file.
-    """
-    path = Path(path)
-    try:
-        document = json.loads(path.read_text())
-    except (OSError, ValueError) as exc:
-        raise InvalidInputError(f"{path}: not a readable result file ({exc})") from None
-    if not isinstance(document, dict) or document.get("schema") != LEGACY_SCHEMA:
-        raise InvalidInputError(f"{path}: not a {LEGACY_SCHEMA} file")
-    return document
