@@ -61,3 +61,26 @@ def test_an_upward_import_and_a_cycle_break_the_contracts(tmp_path):
     assert "remeshbench.results is not allowed to import remeshbench.bench" in out, out
     assert "remeshbench.results.store -> remeshbench.bench.spec" in out, out
     assert "No cycles are allowed in remeshbench.datasets" in out, out
+
+
+#: Lines of code a function may have, its docstring not counted (a public entry point documents
+#: every parameter in numpydoc; what a reader must hold is the code).
+MAX_FUNCTION_LINES = 80
+
+
+def test_no_function_a_reader_cannot_hold():
+    import ast
+
+    long = []
+    for path in sorted((ROOT / "remeshbench").rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if not isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                continue
+            lines = node.end_lineno - node.lineno + 1
+            first = node.body[0]
+            if isinstance(first, ast.Expr) and isinstance(first.value, ast.Constant) \
+                    and isinstance(first.value.value, str):
+                lines -= first.end_lineno - first.lineno + 1
+            if lines > MAX_FUNCTION_LINES:
+                long.append(f"{path.relative_to(ROOT)}:{node.lineno} {node.name} ({lines} lines)")
+    assert not long, "split these functions (docs/architecture.md):\n" + "\n".join(long)

@@ -156,119 +156,147 @@ def check_method(ref: str, *, params: dict | None = None, meshes=None, timeout: 
     -------
     list of CheckItem
     """
-    items: list[CheckItem] = []
-
-    def add(name, status, detail="", required=True):
-        item = CheckItem(name, status, detail, required)
-        items.append(item)
-        if progress:
-            progress(item)
-        return item
-
+    check = _Checklist(ref, params, timeout, memory_mb, progress)
     names = list(meshes) if meshes is not None else list(MESHES)
     later = ([f"{what} on {m}" for m in names for what in ("runs", "target window", "valid output")]
              + ["deterministic", "rejects NaN vertices", "rejects out-of-range faces"])
-    try:
-        info, cls = resolve(ref)
-    except Exception as exc:  # anything an import can raise: reported, not a traceback
-        add("found", "fail", f"{type(exc).__name__}: {exc}")
-        add("available", "skip", "not found")
+    why_not = check.identity()
+    if why_not:
         for name in later:
-            add(name, "skip", "not found")
-        return items
-    add("found", "pass", f"{info.entry} ({info.family})")
-    try:
-        ok, why = is_available(ref)  # also reads the class's own available(), as a run does
-    except Exception as exc:
-        ok, why = False, f"available() raised {type(exc).__name__}: {exc}"
-    add("available", "pass" if ok else "fail", why or "yes")
-    try:
-        version = _call_or_value(cls, "version")
-    except Exception as exc:
-        version = None
-        why_version = f"version() raised {type(exc).__name__}: {exc}"
-    else:
-        why_version = ("no version attribute (a run records the version of the installed "
-                       "distribution instead, if any)")
-    add("version", "pass" if isinstance(version, str) and version else "fail",
-        str(version) if isinstance(version, str) and version else why_version, required=False)
-    if not ok:
-        for name in later:
-            add(name, "skip", "unavailable")
-        return items
-
+            check.add(name, "skip", why_not)
+        return check.items
     first = None
     for label in names:
+        mesh_run = check.on_mesh(label)
+        first = first or mesh_run
+    if first is None:  # no mesh asked for: the bad inputs are made from the sphere
+        vertices, faces = procedural.make(*MESHES["sphere"])
+        first = (vertices, faces, len(vertices) // 2, None)
+    check.determinism(*first, names[0] if names else "")
+    for name, bad_v, bad_f in _bad_inputs(first[0], first[1]):
+        check.bad_input(name, bad_v, bad_f, first[2])
+    return check.items
+
+
+class _Checklist:
+    """The items of one :func:`check_method` call, and the isolated runs behind them."""
+
+    def __init__(self, ref, params, timeout, memory_mb, progress):
+        self.ref, self.params, self.timeout, self.memory_mb = ref, params, timeout, memory_mb
+        self.progress = progress
+        self.items: list[CheckItem] = []
+
+    def add(self, name, status, detail="", required=True) -> CheckItem:
+        item = CheckItem(name, status, detail, required)
+        self.items.append(item)
+        if self.progress:
+            self.progress(item)
+        return item
+
+    def run(self, vertices, faces, target):
+        return run_isolated(self.ref, vertices, faces, params=self.params,
+                            target_vertices=target, timeout=self.timeout,
+                            memory_mb=self.memory_mb)
+
+    def identity(self) -> str:
+        """``found``, ``available`` and ``version``; "" when the runs can follow, else why not."""
+        try:
+            info, cls = resolve(self.ref)
+        except Exception as exc:  # anything an import can raise: reported, not a traceback
+            self.add("found", "fail", f"{type(exc).__name__}: {exc}")
+            self.add("available", "skip", "not found")
+            return "not found"
+        self.add("found", "pass", f"{info.entry} ({info.family})")
+        try:
+            ok, why = is_available(self.ref)  # reads the class's own available(), as a run does
+        except Exception as exc:
+            ok, why = False, f"available() raised {type(exc).__name__}: {exc}"
+        self.add("available", "pass" if ok else "fail", why or "yes")
+        try:
+            version = _call_or_value(cls, "version")
+        except Exception as exc:
+            version = None
+            why_version = f"version() raised {type(exc).__name__}: {exc}"
+        else:
+            why_version = ("no version attribute (a run records the version of the installed "
+                           "distribution instead, if any)")
+        self.add("version", "pass" if isinstance(version, str) and version else "fail",
+                 str(version) if isinstance(version, str) and version else why_version,
+                 required=False)
+        return "" if ok else "unavailable"
+
+    def on_mesh(self, label):
+        """``runs``, ``target window``, ``valid output`` and ``topology kept`` on one mesh of
+        :data:`MESHES`; returns ``(vertices, faces, target, run)``."""
         generator, size = MESHES[label]
         vertices, faces = procedural.make(generator, size)
         target = len(vertices) // 2
-        run = run_isolated(ref, vertices, faces, params=params, target_vertices=target,
-                           timeout=timeout, memory_mb=memory_mb)
-        if first is None:
-            first = (vertices, faces, target, run)
+        run = self.run(vertices, faces, target)
         has_mesh = run.vertices is not None
         if run.status == Status.INVALID_OUTPUT:  # the worker checked the output and refused it
-            add(f"runs on {label}", "pass", "ran; returned an invalid mesh")
-            add(f"target window on {label}", "skip", "no usable output")
-            add(f"valid output on {label}", "fail", _run_detail(run))
-            continue
-        add(f"runs on {label}", "pass" if run.status in VALUE_STATUSES else "fail",
-            f"{_run_detail(run)} in {run.seconds:.2f} s" if has_mesh else _run_detail(run))
+            self.add(f"runs on {label}", "pass", "ran; returned an invalid mesh")
+            self.add(f"target window on {label}", "skip", "no usable output")
+            self.add(f"valid output on {label}", "fail", _run_detail(run))
+            return vertices, faces, target, run
+        self.add(f"runs on {label}", "pass" if run.status in VALUE_STATUSES else "fail",
+                 f"{_run_detail(run)} in {run.seconds:.2f} s" if has_mesh else _run_detail(run))
         if not has_mesh:
-            add(f"target window on {label}", "skip", "no output")
-            add(f"valid output on {label}", "skip", "no output")
-            continue
-        problems, row = _validity_problems(Reference((vertices, faces)), run.vertices, run.faces,
-                                           target)
+            self.add(f"target window on {label}", "skip", "no output")
+            self.add(f"valid output on {label}", "skip", "no output")
+            return vertices, faces, target, run
+        problems, row = _validity_problems(Reference((vertices, faces)), run.vertices,
+                                           run.faces, target)
         n = len(run.vertices)
         lo, hi = WINDOW
-        add(f"target window on {label}", "pass" if lo * target <= n <= hi * target else "fail",
-            f"{n} vertices for {target} asked (window {int(lo * target)}-{int(hi * target)})")
-        add(f"valid output on {label}", "fail" if problems else "pass",
-            ", ".join(problems) or f"{len(run.faces)} faces, manifold, finite")
+        self.add(f"target window on {label}", "pass" if lo * target <= n <= hi * target else "fail",
+                 f"{n} vertices for {target} asked (window {int(lo * target)}-{int(hi * target)})")
+        self.add(f"valid output on {label}", "fail" if problems else "pass",
+                 ", ".join(problems) or f"{len(run.faces)} faces, manifold, finite")
         if row:
             kept = row.get("euler_kept")
-            add(f"topology kept on {label}", "pass" if kept else "fail",
-                f"Euler characteristic {row.get('euler'):.0f} (input {row.get('euler_original'):.0f})",
-                required=False)
+            self.add(f"topology kept on {label}", "pass" if kept else "fail",
+                     f"Euler characteristic {row.get('euler'):.0f} "
+                     f"(input {row.get('euler_original'):.0f})", required=False)
+        return vertices, faces, target, run
 
-    if first is None:  # no mesh asked for: the bad inputs are made from the sphere
-        vertices, faces = procedural.make(*MESHES["sphere"])
-        target = len(vertices) // 2
-    else:
-        vertices, faces, target, run = first
-    if first is None or run.vertices is None:
-        add("deterministic", "skip", "no output to repeat")
-    else:
-        second = run_isolated(ref, vertices, faces, params=params, target_vertices=target,
-                              timeout=timeout, memory_mb=memory_mb)
+    def determinism(self, vertices, faces, target, run, label) -> None:
+        """``deterministic``: a second run on the first mesh gives the same mesh."""
+        if run is None or run.vertices is None:
+            self.add("deterministic", "skip", "no output to repeat")
+            return
+        second = self.run(vertices, faces, target)
         same, why = _same_output(run, second) if second.vertices is not None else (
             False, f"second run: {_run_detail(second)}")
-        add("deterministic", "pass" if same else "fail", f"{why} (second run on {names[0]})")
+        self.add("deterministic", "pass" if same else "fail", f"{why} (second run on {label})")
 
-    for name, bad_v, bad_f in _bad_inputs(vertices, faces):
+    def bad_input(self, name, bad_v, bad_f, target) -> None:
+        """``rejects ...``: a clean error, or a finite, indexable mesh; never garbage or a crash."""
         t = time.perf_counter()
-        run = run_isolated(ref, bad_v, bad_f, params=params, target_vertices=target,
-                           timeout=timeout, memory_mb=memory_mb)
+        run = self.run(bad_v, bad_f, target)
         if run.status == Status.EXCEPTION and run.error.strip():
-            add(name, "pass", "clean error: " + run.error.strip().splitlines()[0][:160])
+            self.add(name, "pass", "clean error: " + run.error.strip().splitlines()[0][:160])
         elif run.status in VALUE_STATUSES:
-            problem = _shape_problem(run.vertices, run.faces)
-            if not problem:
-                v, f = run.vertices, run.faces
-                if not np.isfinite(v).all():
-                    problem = "non-finite vertices in the output"
-                elif f.min() < 0 or f.max() >= len(v):
-                    problem = "face indices out of range in the output"
-            add(name, "fail" if problem else "pass",
-                f"accepted the bad input and returned garbage: {problem}" if problem
-                else "accepted the bad input and returned a finite, indexable mesh")
+            problem = _garbage(run.vertices, run.faces)
+            self.add(name, "fail" if problem else "pass",
+                     f"accepted the bad input and returned garbage: {problem}" if problem
+                     else "accepted the bad input and returned a finite, indexable mesh")
         elif run.status == Status.INVALID_OUTPUT:
-            add(name, "fail", f"accepted the bad input and returned garbage: {run.error}")
+            self.add(name, "fail", f"accepted the bad input and returned garbage: {run.error}")
         else:
-            add(name, "fail", f"{_run_detail(run)} after {time.perf_counter() - t:.1f} s "
-                              "(expected a clean error)")
-    return items
+            self.add(name, "fail", f"{_run_detail(run)} after {time.perf_counter() - t:.1f} s "
+                                   "(expected a clean error)")
+
+
+def _garbage(vertices, faces) -> str:
+    """Why an output is not a finite, indexable mesh ("" when it is)."""
+    problem = _shape_problem(vertices, faces)
+    if problem:
+        return problem
+    if not np.isfinite(vertices).all():
+        return "non-finite vertices in the output"
+    if faces.min() < 0 or faces.max() >= len(vertices):
+        return "face indices out of range in the output"
+    return ""
 
 
 def passed(items) -> bool:

@@ -198,14 +198,9 @@ class MeshEntry:
         repair = (self.repair if repair is None else bool(repair)) and do_clean
         options = cache_options(clean_options, repair_options)
         use_cache = repair and cache and prepared_cache.enabled()
-        if use_cache and self.expected_sha256 and self.path and Path(self.path).is_file():
-            # the bytes' checksum is known: when the file still has it, the cache needs no parsing
-            # (a changed file goes on to the reader, which raises its own precise error)
-            if file_sha256(self.path) == self.expected_sha256:
-                hit = prepared_cache.read(prepared_cache.cache_key(self.expected_sha256, options))
-                if hit is not None:
-                    notes = [n for n in hit[3]["notes"] if not n.startswith("SHA-256 verified")]
-                    return self._from_cache(hit, self.path, notes + [f"SHA-256 verified against {self.checksum_origin}"])
+        known = self._cached_by_checksum(options) if use_cache else None
+        if known is not None:
+            return known
         raw = self.reader()
         notes = list(raw.notes)
         if self.expected_sha256 is not None:
@@ -219,21 +214,9 @@ class MeshEntry:
             if hit is not None:
                 return self._from_cache(hit, raw.path, notes)
         raw_topo = summary(raw.vertices, raw.faces)
-        if do_clean:
-            V, F, report, prep = prepare(raw.vertices, raw.faces, repair_mesh=repair,
-                                         repair_options=repair_options, clean_options=clean_options,
-                                         raw_topology=raw_topo)  # fmt: skip
-            topo = prep["topology_after"]
-        else:
-            V, F = raw.vertices, raw.faces
-            report = CleanReport(
-                vertices_in=len(V), faces_in=len(F), vertices_out=len(V), faces_out=len(F),
-                vertex_map=np.arange(len(V)),
-            )  # fmt: skip
-            topo = raw_topo
-            sha = array_sha256(V, F)
-            prep = {"repair": False, "summary": "arrays as read (do_clean=False)", "steps": None,
-                    "sha256_before": sha, "sha256_after": sha, "topology_after": topo}  # fmt: skip
+        V, F, report, prep = _prepared(raw, raw_topo, do_clean, repair, repair_options,
+                                       clean_options)
+        topo = prep["topology_after"]
         if topo["faces"] == 0:
             raise MeshFileError(raw.path or self.id, "no faces left after cleaning")
         prep["cache"] = "off"
@@ -259,6 +242,21 @@ class MeshEntry:
             if not prepared_cache.write(key, V, F, report.vertex_map, meta):
                 prep["cache"] = "off (cache not writable)"
         return mesh
+
+    def _cached_by_checksum(self, options):
+        """The cached preparation of :attr:`path` when the file still has the recorded bytes
+        checksum (no parsing), else None (a changed file goes on to the reader, which raises its
+        own precise error)."""
+        if not (self.expected_sha256 and self.path and Path(self.path).is_file()):
+            return None
+        if file_sha256(self.path) != self.expected_sha256:
+            return None
+        hit = prepared_cache.read(prepared_cache.cache_key(self.expected_sha256, options))
+        if hit is None:
+            return None
+        notes = [n for n in hit[3]["notes"] if not n.startswith("SHA-256 verified")]
+        return self._from_cache(hit, self.path,
+                                notes + [f"SHA-256 verified against {self.checksum_origin}"])
 
     def _check_sha(self, actual: str, path) -> None:
         if actual != self.expected_sha256:
@@ -374,6 +372,23 @@ class Suite:
             "missing": [m.info() for m in self.missing],
             "excluded": [{"id": i, "reason": r} for i, r in self.excluded],
         }
+
+
+def _prepared(raw: RawMesh, raw_topo: dict, do_clean: bool, repair: bool, repair_options,
+              clean_options):
+    """``(vertices, faces, cleaning, preparation)`` of the arrays as read: the preparation stage
+    (:func:`~remeshbench.datasets.prepare.prepare`), or with ``do_clean=False`` the arrays
+    untouched and a preparation record that says so."""
+    if do_clean:
+        return prepare(raw.vertices, raw.faces, repair_mesh=repair, repair_options=repair_options,
+                       clean_options=clean_options, raw_topology=raw_topo)
+    V, F = raw.vertices, raw.faces
+    report = CleanReport(vertices_in=len(V), faces_in=len(F), vertices_out=len(V),
+                         faces_out=len(F), vertex_map=np.arange(len(V)))
+    sha = array_sha256(V, F)
+    prep = {"repair": False, "summary": "arrays as read (do_clean=False)", "steps": None,
+            "sha256_before": sha, "sha256_after": sha, "topology_after": raw_topo}
+    return V, F, report, prep
 
 
 def file_reader(path, *, triangulate: bool = True) -> Callable[[], RawMesh]:

@@ -240,64 +240,9 @@ def repair(vertices, faces, *, min_component_faces: int = 20, min_component_frac
     needs_topology = not (topo["edge_manifold"] and topo["vertex_manifold"] and topo["oriented"])
     V0, F0 = V, F
     if needs_topology:
-        V, F = V.copy(), F.copy()
-        noglue = np.zeros(3 * len(F), bool)  # half-edges that may not be glued (cut)
-        for _ in range(max_rounds):
-            eid, counts = edge_ids(F)
-            noglue |= counts[eid] > 2
-            h1, h2 = glued_pairs(eid, ~noglue)
-            V, F, added, moved = _split_fans(V, F, fan_labels(F, h1, h2), split_offset)
-            rep.vertices_split += added
-            rep.max_split_offset = max(rep.max_split_offset, moved)
-            eid, counts = edge_ids(F)
-            if (counts > 2).any():  # all faces of the edge in one fan at both ends: drop extras
-                order = np.argsort(eid, kind="stable")
-                e = eid[order]
-                rank = np.arange(len(e)) - np.searchsorted(e, e)
-                drop_faces = np.unique(order[(counts[e] > 2) & (rank >= 2)] // 3)
-                keep = np.ones(len(F), bool)
-                keep[drop_faces] = False
-                rep.faces_removed_nonmanifold += int(len(drop_faces))
-                F, noglue = F[keep], noglue.reshape(-1, 3)[keep].reshape(-1)
-                continue
-            h1, h2 = glued_pairs(eid, np.ones(3 * len(F), bool))
-            flip, bad = _orientation(F, h1, h2, len(F))
-            if bad.any():
-                # pairs already cut but still shared (one fan at both ends): remove a face of each
-                recut = noglue[h1[bad]] | noglue[h2[bad]]
-                if recut.any():
-                    drop_faces = np.unique(np.maximum(h1[bad][recut], h2[bad][recut]) // 3)
-                    keep = np.ones(len(F), bool)
-                    keep[drop_faces] = False
-                    rep.faces_removed_nonmanifold += int(len(drop_faces))
-                    F, noglue = F[keep], noglue.reshape(-1, 3)[keep].reshape(-1)
-                    continue
-                rep.orientation_cuts += int(bad.sum())
-                noglue[h1[bad]] = True
-                noglue[h2[bad]] = True
-                continue
-            if flip.any():
-                F[flip] = F[flip][:, [0, 2, 1]]
-                rep.faces_flipped = int(flip.sum())
-                # corners permuted: half-edge flags no longer line up, but nothing is left to cut
-            break
-        else:  # never seen on a real mesh; say so rather than hand on a half-repaired mesh
-            raise TopologyError(f"repair did not converge in {max_rounds} rounds "
-                                f"({rep.vertices_split} vertices split so far)")  # fmt: skip
-    # small components (faces sharing a vertex are connected: after the split, an edge or a fan);
-    # a mesh of one component has none to drop (a whole mesh is never dropped)
-    m, n = len(F), len(V)
-    small = np.zeros(m, bool)
-    if needs_topology or topo["components"] > 1:
-        a = np.repeat(np.arange(m), 3)
-        g = coo_matrix((np.ones(3 * m, np.int8), (a, m + F.reshape(-1))), shape=(m + n, m + n))
-        _, lab = connected_components(g, directed=False)
-        size = np.bincount(lab[:m], minlength=m + n)
-        small = size[lab[:m]] < threshold
-    if small.any() and not small.all():  # never drop everything: a tiny mesh stays as it is
-        rep.components_dropped = int(len(np.unique(lab[:m][small])))
-        rep.faces_dropped_small_components = int(small.sum())
-        F = F[~small]
+        V, F = _cut_split_orient(V.copy(), F.copy(), rep, split_offset, max_rounds)
+    F = _drop_small_components(V, F, rep, threshold,
+                               needs_topology or topo["components"] > 1)
     used = np.zeros(len(V), bool)
     used[F.reshape(-1)] = True
     if not used.all():
@@ -308,6 +253,84 @@ def repair(vertices, faces, *, min_component_faces: int = 20, min_component_frac
         V, F = V0, F0  # nothing needed: the very same arrays
     rep.vertices_out, rep.faces_out = len(V), len(F)
     return V, F, rep
+
+
+def _cut_split_orient(V, F, rep, split_offset, max_rounds):
+    """Steps 1-2 of :func:`repair` (module docstring), in rounds until nothing is left to cut:
+    edges of more than two faces are cut, vertices split into one per fan, faces beyond two on
+    a still-shared edge removed, the orientation made coherent (a disagreeing pair cut). Counts
+    go to ``rep``; returns the new arrays.
+
+    Raises
+    ------
+    TopologyError
+        The rounds did not converge within ``max_rounds``.
+    """
+    noglue = np.zeros(3 * len(F), bool)  # half-edges that may not be glued (cut)
+    for _ in range(max_rounds):
+        eid, counts = edge_ids(F)
+        noglue |= counts[eid] > 2
+        h1, h2 = glued_pairs(eid, ~noglue)
+        V, F, added, moved = _split_fans(V, F, fan_labels(F, h1, h2), split_offset)
+        rep.vertices_split += added
+        rep.max_split_offset = max(rep.max_split_offset, moved)
+        eid, counts = edge_ids(F)
+        if (counts > 2).any():  # all faces of the edge in one fan at both ends: drop extras
+            order = np.argsort(eid, kind="stable")
+            e = eid[order]
+            rank = np.arange(len(e)) - np.searchsorted(e, e)
+            F, noglue = _drop_faces(F, noglue, order[(counts[e] > 2) & (rank >= 2)] // 3, rep)
+            continue
+        h1, h2 = glued_pairs(eid, np.ones(3 * len(F), bool))
+        flip, bad = _orientation(F, h1, h2, len(F))
+        if bad.any():
+            # pairs already cut but still shared (one fan at both ends): remove a face of each
+            recut = noglue[h1[bad]] | noglue[h2[bad]]
+            if recut.any():
+                F, noglue = _drop_faces(F, noglue, np.maximum(h1[bad][recut], h2[bad][recut]) // 3,
+                                        rep)
+                continue
+            rep.orientation_cuts += int(bad.sum())
+            noglue[h1[bad]] = True
+            noglue[h2[bad]] = True
+            continue
+        if flip.any():
+            F[flip] = F[flip][:, [0, 2, 1]]
+            rep.faces_flipped = int(flip.sum())
+            # corners permuted: half-edge flags no longer line up, but nothing is left to cut
+        return V, F
+    # never seen on a real mesh; say so rather than hand on a half-repaired mesh
+    raise TopologyError(f"repair did not converge in {max_rounds} rounds "
+                        f"({rep.vertices_split} vertices split so far)")  # fmt: skip
+
+
+def _drop_faces(F, noglue, faces, rep):
+    """``F`` and its half-edge flags without ``faces`` (counted as removed on non-manifold
+    edges)."""
+    drop = np.unique(faces)
+    keep = np.ones(len(F), bool)
+    keep[drop] = False
+    rep.faces_removed_nonmanifold += int(len(drop))
+    return F[keep], noglue.reshape(-1, 3)[keep].reshape(-1)
+
+
+def _drop_small_components(V, F, rep, threshold, check: bool):
+    """Step 3 of :func:`repair`: faces of components with fewer than ``threshold`` faces (faces
+    sharing a vertex are connected: after the split, an edge or a fan), unless that is every
+    face; ``check`` False (a mesh of one component, nothing cut) skips the search."""
+    m, n = len(F), len(V)
+    small = np.zeros(m, bool)
+    if check:
+        a = np.repeat(np.arange(m), 3)
+        g = coo_matrix((np.ones(3 * m, np.int8), (a, m + F.reshape(-1))), shape=(m + n, m + n))
+        _, lab = connected_components(g, directed=False)
+        size = np.bincount(lab[:m], minlength=m + n)
+        small = size[lab[:m]] < threshold
+    if small.any() and not small.all():  # never drop everything: a tiny mesh stays as it is
+        rep.components_dropped = int(len(np.unique(lab[:m][small])))
+        rep.faces_dropped_small_components = int(small.sum())
+        F = F[~small]
+    return F
 
 
 # The remesher drops faces whose doubled area is at most this times their longest edge squared

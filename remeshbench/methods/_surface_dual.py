@@ -661,64 +661,79 @@ def delaunay_flips(vertices, faces, *, max_rounds: int = 30, min_cos_dihedral: f
         a, b = halfedges(f)
         c = f[:, [2, 0, 1]].ravel()  # opposite corner of half-edge a -> b
         twin = halfedge_twins(f, n)
-        has_twin = twin >= 0
-        h = np.flatnonzero(has_twin & (a < b))
+        h = np.flatnonzero((twin >= 0) & (a < b))
         if len(h) == 0:
             break
-        t = twin[h]
-        pa, pb, pc, pd = vertices[a[h]], vertices[b[h]], vertices[c[h]], vertices[c[t]]
-
-        def angle(p, q, r):  # angle at p of triangle p, q, r
-            u, w = q - p, r - p
-            cos = np.einsum("ij,ij->i", u, w) / np.maximum(
-                np.linalg.norm(u, axis=1) * np.linalg.norm(w, axis=1), 1e-300)
-            return np.arccos(np.clip(cos, -1.0, 1.0))
-
-        excess = angle(pc, pa, pb) + angle(pd, pa, pb) - math.pi
-        cand = excess > 1e-9
-        if not cand.any():
-            break
-        h, t, excess = h[cand], t[cand], excess[cand]
-        pa, pb, pc, pd = pa[cand], pb[cand], pc[cand], pd[cand]
-        n1 = np.cross(pa - pc, pd - pc)  # new face (c, a, d)
-        n2 = np.cross(pb - pd, pc - pd)  # new face (d, b, c)
-        old1 = np.cross(pb - pa, pc - pa)
-        old2 = np.cross(pa - pb, pd - pb)
-
-        def cosine(x, y):
-            return np.einsum("ij,ij->i", x, y) / np.maximum(
-                np.linalg.norm(x, axis=1) * np.linalg.norm(y, axis=1), 1e-300)
-
-        valence = np.bincount(f.ravel(), minlength=n)  # faces per vertex
-        # a flip takes one face from a and b: interior ones keep >= 3, boundary ones >= 1
-        least = np.full(n, 3)
-        least[a[~has_twin]] = 1
-        va, vb, vc, vd = a[h], b[h], c[h], c[t]
-        new_key = pair_keys(np.minimum(vc, vd), np.maximum(vc, vd), n)
-        undirected = pair_keys(np.minimum(a, b), np.maximum(a, b), n)
-        ok = ((cosine(old1, old2) >= min_cos_dihedral) & (cosine(n1, n2) >= min_cos_dihedral)
-              & (cosine(n1, old1 + old2) > 0) & (cosine(n2, old1 + old2) > 0)
-              & (valence[va] > least[va]) & (valence[vb] > least[vb]) & (vc != vd)
-              & ~np.isin(new_key, undirected))
-        h, t, excess, new_key = h[ok], t[ok], excess[ok], new_key[ok]
+        h, t, excess, new_key = _flip_candidates(vertices, f, a, b, c, twin, h, min_cos_dihedral)
         if len(h) == 0:
             break
-        # independent set: an edge flips this round when it is the worst one on both its faces
-        rank = np.empty(len(h), np.int64)
-        rank[np.argsort(-excess, kind="stable")] = np.arange(len(h))
-        f1, f2 = h // 3, t // 3
-        best = np.full(len(f), len(h), np.int64)
-        np.minimum.at(best, f1, rank)
-        np.minimum.at(best, f2, rank)
-        take = (best[f1] == rank) & (best[f2] == rank)
-        _, first = np.unique(new_key[take], return_index=True)
-        sel = np.flatnonzero(take)[first]
-        h, t = h[sel], t[sel]
+        h, t = _independent(h, t, excess, new_key, len(f))
         va, vb, vc, vd = a[h], b[h], c[h], c[t]
         f[h // 3] = np.stack([vc, va, vd], 1)
         f[t // 3] = np.stack([vd, vb, vc], 1)
         total += len(h)
     return f, total
+
+
+def _angle(p, q, r):
+    """(k,) angle at p of the triangles p, q, r."""
+    u, w = q - p, r - p
+    cos = np.einsum("ij,ij->i", u, w) / np.maximum(
+        np.linalg.norm(u, axis=1) * np.linalg.norm(w, axis=1), 1e-300)
+    return np.arccos(np.clip(cos, -1.0, 1.0))
+
+
+def _cosine(x, y):
+    """(k,) cosine of the angle between rows of x and y."""
+    return np.einsum("ij,ij->i", x, y) / np.maximum(
+        np.linalg.norm(x, axis=1) * np.linalg.norm(y, axis=1), 1e-300)
+
+
+def _flip_candidates(vertices, f, a, b, c, twin, h, min_cos_dihedral):
+    """The interior half-edges ``h`` (one per edge) whose flip :func:`delaunay_flips` allows:
+    opposite angles summing to more than pi, both faces and both new faces nearly coplanar and
+    facing the same way, both endpoints keeping enough faces, the new edge not already there.
+    Returns ``(h, twin, excess angle, new edge key)`` of those."""
+    n = len(vertices)
+    t = twin[h]
+    pa, pb, pc, pd = vertices[a[h]], vertices[b[h]], vertices[c[h]], vertices[c[t]]
+    excess = _angle(pc, pa, pb) + _angle(pd, pa, pb) - math.pi
+    cand = excess > 1e-9
+    if not cand.any():
+        return h[:0], t[:0], excess[:0], h[:0]
+    h, t, excess = h[cand], t[cand], excess[cand]
+    pa, pb, pc, pd = pa[cand], pb[cand], pc[cand], pd[cand]
+    n1 = np.cross(pa - pc, pd - pc)  # new face (c, a, d)
+    n2 = np.cross(pb - pd, pc - pd)  # new face (d, b, c)
+    old1 = np.cross(pb - pa, pc - pa)
+    old2 = np.cross(pa - pb, pd - pb)
+    valence = np.bincount(f.ravel(), minlength=n)  # faces per vertex
+    # a flip takes one face from a and b: interior ones keep >= 3, boundary ones >= 1
+    least = np.full(n, 3)
+    least[a[twin < 0]] = 1
+    va, vb, vc, vd = a[h], b[h], c[h], c[t]
+    new_key = pair_keys(np.minimum(vc, vd), np.maximum(vc, vd), n)
+    undirected = pair_keys(np.minimum(a, b), np.maximum(a, b), n)
+    ok = ((_cosine(old1, old2) >= min_cos_dihedral) & (_cosine(n1, n2) >= min_cos_dihedral)
+          & (_cosine(n1, old1 + old2) > 0) & (_cosine(n2, old1 + old2) > 0)
+          & (valence[va] > least[va]) & (valence[vb] > least[vb]) & (vc != vd)
+          & ~np.isin(new_key, undirected))
+    return h[ok], t[ok], excess[ok], new_key[ok]
+
+
+def _independent(h, t, excess, new_key, n_faces):
+    """The candidates that flip this round: each the worst (largest excess) on both its faces,
+    one per new edge."""
+    rank = np.empty(len(h), np.int64)
+    rank[np.argsort(-excess, kind="stable")] = np.arange(len(h))
+    f1, f2 = h // 3, t // 3
+    best = np.full(n_faces, len(h), np.int64)
+    np.minimum.at(best, f1, rank)
+    np.minimum.at(best, f2, rank)
+    take = (best[f1] == rank) & (best[f2] == rank)
+    _, first = np.unique(new_key[take], return_index=True)
+    sel = np.flatnonzero(take)[first]
+    return h[sel], t[sel]
 
 
 class DualMethod(Method):

@@ -58,7 +58,7 @@ def _core():
     """The compiled extension, imported lazily (optional: a work tree without a build still
     imports remeshbench, and csf reports itself unavailable with this message)."""
     try:
-        from .. import _core as core
+        from .. import _core as core  # optional: the compiled core may not be built
     except ImportError as exc:
         raise MethodUnavailableError(
             "the compiled core remeshbench._core cannot be imported "
@@ -319,6 +319,49 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
         attached as ``error.result`` = (vertices, faces, info), nothing computed is lost.
     """
     t_total = time.perf_counter()
+    factors = _check_remesh_args(variant, k, factors, mu, tol, max_iter, iterations,
+                                 target_vertices, scale, target_strategy, subremesh)
+    threads, core, timings = int(threads or 0), _core(), {}
+    info: dict = {"variant": variant, "sizing": sizing if isinstance(sizing, str) or sizing is None
+                  else "array", "threads": threads, "smoothing": bool(smoothing),
+                  "seconds": timings}
+    v, f, report = check_input(vertices, faces, timings)
+    info["cleaning"] = {key: val for key, val in report.items() if key != "vertex_map"}
+    v, f = _subremeshed(core, v, f, sizing, subremesh, variant, threads, info, timings)
+
+    t = time.perf_counter()
+    lengths = _sizing(core, v, f, sizing, variant, (k, factors, mu, tol, max_iter), threads, info,
+                      smoothing=bool(smoothing))
+    timings["sizing"] = time.perf_counter() - t
+
+    t = time.perf_counter()
+    remesher = core.Remesher(v, f, lengths, variant=variant, iterations=int(iterations),
+                             threads=threads)
+    timings["build"] = time.perf_counter() - t
+
+    t = time.perf_counter()
+    if target_vertices is None:
+        (used_scale, result), reached = _run_at_scale(remesher.run, scale, info), True
+    else:
+        (used_scale, result), reached = _TargetSearch(
+            remesher.run, int(target_vertices), target_tolerance, max_scale_runs, info).reach(
+            _initial_scale(v, f, lengths, int(target_vertices), variant), target_strategy,
+            int(iterations))
+    timings["remesh"] = time.perf_counter() - t
+    return _finished(result, used_scale, reached, target_vertices, target_tolerance, info,
+                     timings, t_total)
+
+
+def _check_remesh_args(variant, k, factors, mu, tol, max_iter, iterations, target_vertices,
+                       scale, target_strategy, subremesh) -> list[float]:
+    """Input checks of :func:`remesh`'s parameters (the arrays are checked by
+    :func:`check_input`); returns the factors as floats.
+
+    Raises
+    ------
+    InvalidInputError
+        Names the bad parameter and its value.
+    """
     _check_variant(variant)
     factors = _check_field_params(k, factors, mu, tol, max_iter)
     if not isinstance(iterations, (int, np.integer)) or iterations < 0:
@@ -335,15 +378,13 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
         raise InvalidInputError(f"target_strategy must be 'inloop' or 'search', got {target_strategy!r}")
     if subremesh not in ("auto", True, False):
         raise InvalidInputError(f"subremesh must be 'auto', True or False, got {subremesh!r}")
-    threads = int(threads or 0)
-    core = _core()
-    timings: dict[str, float] = {}
-    info: dict = {"variant": variant, "sizing": sizing if isinstance(sizing, str) or sizing is None
-                  else "array", "threads": threads, "smoothing": bool(smoothing),
-                  "seconds": timings}
-    v, f, report = check_input(vertices, faces, timings)
-    info["cleaning"] = {key: val for key, val in report.items() if key != "vertex_map"}
+    return factors
 
+
+def _subremeshed(core, v, f, sizing, subremesh, variant, threads, info, timings):
+    """Sub-remeshing (Alg. 1) when asked or, with "auto", when some edge exceeds 2 x the mean
+    edge; a per-vertex sizing array is checked first (sub-remeshing would renumber the vertices
+    it refers to). Returns the mesh the sizing is computed on."""
     t = time.perf_counter()
     user_lengths = not (sizing is None or isinstance(sizing, str))
     if user_lengths:  # checked before sub-remeshing, which would renumber the vertices
@@ -360,51 +401,61 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
         info["subremesh"].update({key: sub[key] for key in
                                   ("e_ave", "long_edges", "inserted_vertices", "passes")})
     timings["subremesh"] = time.perf_counter() - t
+    return v, f
 
-    t = time.perf_counter()
-    lengths = _sizing(core, v, f, sizing, variant, (k, factors, mu, tol, max_iter), threads, info,
-                      smoothing=bool(smoothing))
-    timings["sizing"] = time.perf_counter() - t
 
-    t = time.perf_counter()
-    remesher = core.Remesher(v, f, lengths, variant=variant, iterations=int(iterations),
-                             threads=threads)
-    timings["build"] = time.perf_counter() - t
+def _run_at_scale(run, scale, info):
+    """One run at the given scale (1 when none is given): ``(scale, result)``."""
+    used_scale = float(scale) if scale is not None else 1.0
+    result = run(used_scale)
+    info["scale_search"] = [{"scale": used_scale, "vertices": len(result["vertices"])}]
+    info["scale_method"] = "given" if scale is not None else "default (1.0)"
+    return used_scale, result
 
-    attempts: list[dict] = []
-    info["scale_search"] = attempts
-    t = time.perf_counter()
-    reached = True
-    if target_vertices is not None:
-        target = int(target_vertices)
-        scale0 = _initial_scale(v, f, lengths, target, variant)
+
+class _TargetSearch:
+    """The scale that gives ``target`` vertices within ``tolerance``: an in-loop run from the
+    area estimate, then (or only, ``strategy="search"``) fixed-scale secant runs, at most
+    ``max_runs`` runs in all; every run is recorded in ``info["scale_search"]``."""
+
+    def __init__(self, run, target: int, tolerance: float, max_runs: int, info: dict):
+        self.run, self.target, self.tolerance, self.max_runs = run, target, tolerance, max_runs
+        self.info = info
+        self.attempts: list[dict] = []
+        info["scale_search"] = self.attempts
+
+    def reach(self, scale0: float, strategy: str, iterations: int):
+        """``((scale, result), reached)``: the run closest to the target."""
         best = None
-        if target_strategy == "inloop":
-            # rescale after every iteration but the last, which settles the mesh
-            result = remesher.run(scale0, target_vertices=target,
-                                  adjust_iterations=max(0, int(iterations) - 1))
-            count = len(result["vertices"])
-            attempts.append({"scale": float(result["scale"]), "vertices": count, "inloop": True,
-                             "scale_trace": list(result["scale_trace"])})
-            best = (float(result["scale"]), result)
-            scale0 = float(result["scale"])
-        if best is not None and abs(count - target) <= target_tolerance * target:
-            (used_scale, result), reached = best, True
-            info["scale_method"] = ("in-loop: area estimate, rescaled towards the target after "
-                                    "every iteration but the last")
-        else:
-            (used_scale, result), reached = _search_scale(
-                remesher.run, scale0, target, target_tolerance, max_scale_runs - len(attempts),
-                attempts, best)
-            info["scale_method"] = ("secant search on log(vertices) vs log(scale) with "
-                                    "fixed-scale runs" + (", after an in-loop run missed"
-                                                          if target_strategy == "inloop" else ""))
-    else:
-        used_scale = float(scale) if scale is not None else 1.0
-        result = remesher.run(used_scale)
-        attempts.append({"scale": used_scale, "vertices": len(result["vertices"])})
-        info["scale_method"] = "given" if scale is not None else "default (1.0)"
-    timings["remesh"] = time.perf_counter() - t
+        if strategy == "inloop":
+            best = self._inloop(scale0, iterations)
+            if abs(len(best[1]["vertices"]) - self.target) <= self.tolerance * self.target:
+                self.info["scale_method"] = ("in-loop: area estimate, rescaled towards the target "
+                                             "after every iteration but the last")
+                return best, True
+            scale0 = best[0]
+        found = _search_scale(self.run, scale0, self.target, self.tolerance,
+                              self.max_runs - len(self.attempts), self.attempts, best)
+        self.info["scale_method"] = ("secant search on log(vertices) vs log(scale) with "
+                                     "fixed-scale runs" + (", after an in-loop run missed"
+                                                           if strategy == "inloop" else ""))
+        return found
+
+    def _inloop(self, scale0: float, iterations: int):
+        """One run whose scale is corrected towards the target after every iteration but the
+        last, which settles the mesh: ``(scale, result)``."""
+        result = self.run(scale0, target_vertices=self.target,
+                          adjust_iterations=max(0, iterations - 1))
+        self.attempts.append({"scale": float(result["scale"]),
+                              "vertices": len(result["vertices"]), "inloop": True,
+                              "scale_trace": list(result["scale_trace"])})
+        return float(result["scale"]), result
+
+
+def _finished(result, used_scale, reached, target_vertices, target_tolerance, info, timings,
+              t_total):
+    """The output arrays and ``info`` of the run that answers; a missed target is a
+    :class:`SolverError` carrying that result (nothing computed is lost)."""
     info["scale"] = used_scale
     info["iterations"] = list(result["iterations"])
     info["stage_seconds"] = dict(result["seconds"])
@@ -416,8 +467,8 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
     if not reached:
         err = SolverError(
             f"target of {target_vertices} vertices not reached within {target_tolerance:.0%} "
-            f"after {len(attempts)} runs (closest: {len(out_v)} at scale {used_scale:.4g})")
+            f"after {len(info['scale_search'])} runs (closest: {len(out_v)} at scale "
+            f"{used_scale:.4g})")
         err.result = (out_v, out_f, info)
         raise err
     return out_v, out_f, info
-

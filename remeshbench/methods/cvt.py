@@ -160,14 +160,7 @@ def lloyd_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = Fals
         ``iterations``, per-iteration ``energy`` (sum of w |x - site|^2) and ``movement`` (mean
         site movement / mean spacing), ``seconds`` per stage, ``dual`` (clean-up counts), ...
     """
-    for name, val in (("relaxation", relaxation), ("mesh_relaxation", mesh_relaxation)):
-        if not 0 < val < 2:
-            raise InvalidInputError(f"{name} must lie in (0, 2), got {val}")
-    for name, val in (("mesh_iterations", mesh_iterations),
-                      ("polish_iterations", polish_iterations)):
-        if not isinstance(val, (int, np.integer)) or val < 0:
-            raise InvalidInputError(f"{name} must be a non-negative integer, got {val!r}")
-
+    _check_lloyd_args(relaxation, mesh_relaxation, mesh_iterations, polish_iterations)
     dom, info, t_total = start(vertices, faces, target_vertices=target_vertices,
                                adaptive=adaptive, field_params=field_params,
                                samples_per_site=samples_per_site, seed=seed,
@@ -179,9 +172,7 @@ def lloyd_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = Fals
     x, weights, xh = dom.samples(lloyd_samples_per_site)
     if adaptive:
         weights = weights * (xh / dom.rh.mean()) ** (-float(density_power))
-    mean_spacing = float(dom.spacing.mean())
-    fixed = dom.n_boundary
-    energy, movement = [], []
+    mean_spacing, fixed, energy, movement = float(dom.spacing.mean()), dom.n_boundary, [], []
     _sample_lloyd(dom, sites, x, weights, fixed, iterations, relaxation, tol, mean_spacing,
                   workers, energy, movement)
     timings["lloyd"] = time.perf_counter() - t
@@ -192,16 +183,70 @@ def lloyd_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = Fals
     # Lloyd on the dual mesh: exact (circumcentric) cell centroids instead of the samples'
     # quantised ones, which stall the sample-based iterations at a discrete fixed point
     t = time.perf_counter()
-    movable = kept >= fixed
-    mesh_movement, mesh_flips = [], 0
+    density_power = float(density_power) if adaptive else None
+    out_v, out_f, mesh_movement, mesh_flips = _mesh_lloyd(
+        dom, out_v, out_f, kept >= fixed, mesh_iterations, mesh_relaxation, density_power, tol,
+        mean_spacing)
+    timings["mesh_lloyd"] = time.perf_counter() - t
+
+    polish_energy, polish_movement = [], []
+    if polish_iterations and mesh_movement:
+        sites[kept] = out_v  # the full site array, so boundary sites keep their indices
+        out_v, out_f, dual = _polish(dom, sites, fixed, polish_iterations, density_power, tol,
+                                     mean_spacing, workers, polish_energy, polish_movement,
+                                     timings)
+    timings["total"] = time.perf_counter() - t_total
+    info.update({
+        "method": "lloyd-cvt (ours)", "adaptive": adaptive, "target_vertices": n, "sites": n,
+        "boundary_sites": fixed, "samples": len(x), "subdivisions": dom.subdivisions,
+        "iterations": len(energy), "energy": energy, "movement": movement, "dual": dual,
+        "seed": seed, "mesh_iterations": len(mesh_movement), "mesh_movement": mesh_movement,
+        "mesh_flips": mesh_flips, "polish_iterations": len(polish_movement),
+        "polish_energy": polish_energy, "polish_movement": polish_movement,
+        "density_power": density_power, "target_spacing": mean_spacing})
+    return out_v, out_f, info
+
+
+def _check_lloyd_args(relaxation, mesh_relaxation, mesh_iterations, polish_iterations) -> None:
+    """The parameter checks of :func:`lloyd_remesh` (``iterations`` is checked by ``start``)."""
+    for name, val in (("relaxation", relaxation), ("mesh_relaxation", mesh_relaxation)):
+        if not 0 < val < 2:
+            raise InvalidInputError(f"{name} must lie in (0, 2), got {val}")
+    for name, val in (("mesh_iterations", mesh_iterations),
+                      ("polish_iterations", polish_iterations)):
+        if not isinstance(val, (int, np.integer)) or val < 0:
+            raise InvalidInputError(f"{name} must be a non-negative integer, got {val!r}")
+
+
+def _mesh_lloyd(dom, out_v, out_f, movable, iterations, relaxation, density_power, tol,
+                mean_spacing):
+    """Lloyd iterations on the dual mesh (circumcentric cell centroids, projection, one round
+    of Delaunay flips each), then flips to convergence.
+
+    Parameters
+    ----------
+    movable : (N',) bool
+        Vertices that may move (not boundary sites).
+    density_power : float or None
+        Adaptive: centroid weight (h / mean h)^(-density_power); None is uniform.
+
+    Returns
+    -------
+    vertices : (N', 3) float64
+    faces : (F, 3) int64
+    movement : list of float
+        Mean vertex movement / mean spacing per iteration.
+    flips : int
+    """
+    movement, flips = [], 0
     _, _, h = dom.project(out_v, with_lengths=True)  # sizing at the vertices, kept current
-    for _ in range(int(mesh_iterations)):
+    for _ in range(int(iterations)):
         density = None
-        if adaptive:
-            density = (h / dom.rh.mean()) ** (-float(density_power))
+        if density_power is not None:
+            density = (h / dom.rh.mean()) ** (-density_power)
         centroid, mass = dual_cell_centroids(out_v, out_f, density)
         ok = movable & (mass > 0)
-        delta = mesh_relaxation * (centroid[ok] - out_v[ok])
+        delta = relaxation * (centroid[ok] - out_v[ok])
         # a step longer than half the local spacing is a cell the corner-density estimate got
         # wrong (strong gradation): clamp it rather than let the vertex jump over its ring
         limit = 0.5 * dom.scale * h[ok]
@@ -209,47 +254,35 @@ def lloyd_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = Fals
         delta *= np.minimum(1.0, limit / np.maximum(norm, 1e-300))[:, None]
         goal, _ = dom.keep_off_boundary(out_v[ok] + delta, dom.scale * h[ok])
         proj, _, h_new = dom.project(goal, with_lengths=True)
-        mesh_movement.append(float(np.linalg.norm(proj - out_v[ok], axis=1).mean()
-                                   / mean_spacing))
+        movement.append(float(np.linalg.norm(proj - out_v[ok], axis=1).mean() / mean_spacing))
         out_v, h = out_v.copy(), h.copy()
         out_v[ok], h[ok] = proj, h_new
         out_f, k = delaunay_flips(out_v, out_f, max_rounds=1)  # one round keeps up with Lloyd
-        mesh_flips += k
-        if mesh_movement[-1] < tol:
+        flips += k
+        if movement[-1] < tol:
             break
-    if mesh_movement:
+    if movement:
         out_f, k = delaunay_flips(out_v, out_f)
-        mesh_flips += k
-    timings["mesh_lloyd"] = time.perf_counter() - t
+        flips += k
+    return out_v, out_f, movement, flips
 
-    # optional polish: a few sample-based iterations on the finest samples, then the dual
-    # again. The dual-mesh cells under-weigh strongly curved spots (their flat triangles cut
-    # the surface), which drifts sites off them; the samples weigh the true surface
-    polish_energy, polish_movement = [], []
-    if polish_iterations and mesh_movement:
-        t = time.perf_counter()
-        sites[kept] = out_v  # the full site array, so boundary sites keep their indices
-        fine_w = dom.area_weights
-        if adaptive:
-            fine_w = fine_w * (dom.rh / dom.rh.mean()) ** (-float(density_power))
-        _sample_lloyd(dom, sites, dom.rv, fine_w, fixed, polish_iterations, 1.0, tol,
-                      mean_spacing, workers, polish_energy, polish_movement)
-        timings["polish"] = time.perf_counter() - t
-        out_v, out_f, kept, dual = dom.triangulate(sites)
-        timings.update({f"final_dual_{k}": s for k, s in dual.pop("seconds").items()})
-    timings["total"] = time.perf_counter() - t_total
-    info.update({
-        "method": "lloyd-cvt (ours)", "adaptive": adaptive, "target_vertices": n,
-        "sites": n, "boundary_sites": fixed, "samples": len(x),
-        "subdivisions": dom.subdivisions, "iterations": len(energy), "energy": energy,
-        "movement": movement, "dual": dual, "seed": seed,
-        "mesh_iterations": len(mesh_movement), "mesh_movement": mesh_movement,
-        "mesh_flips": mesh_flips, "polish_iterations": len(polish_movement),
-        "polish_energy": polish_energy, "polish_movement": polish_movement,
-        "density_power": float(density_power) if adaptive else None,
-        "target_spacing": mean_spacing,
-    })
-    return out_v, out_f, info
+
+def _polish(dom, sites, fixed, iterations, density_power, tol, mean_spacing, workers, energy,
+            movement, timings):
+    """Optional polish: sample-based iterations on the finest samples, in place on ``sites``,
+    then the dual again: ``(vertices, faces, dual info)``. The dual-mesh cells under-weigh
+    strongly curved spots (their flat triangles cut the surface), which drifts sites off them;
+    the samples weigh the true surface."""
+    t = time.perf_counter()
+    weights = dom.area_weights
+    if density_power is not None:
+        weights = weights * (dom.rh / dom.rh.mean()) ** (-density_power)
+    _sample_lloyd(dom, sites, dom.rv, weights, fixed, iterations, 1.0, tol, mean_spacing,
+                  workers, energy, movement)
+    timings["polish"] = time.perf_counter() - t
+    out_v, out_f, _, dual = dom.triangulate(sites)
+    timings.update({f"final_dual_{k}": s for k, s in dual.pop("seconds").items()})
+    return out_v, out_f, dual
 
 
 class CVTLloyd(DualMethod):

@@ -94,12 +94,7 @@ def particle_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = F
         ``iterations``, per-iteration ``energy`` and ``movement`` (mean move / mean spacing),
         ``step`` sizes, ``seconds`` per stage, ``dual`` (clean-up counts), ...
     """
-    for name, val in (("sigma", sigma), ("step", step), ("max_move", max_move)):
-        if not (isinstance(val, (int, float)) and val > 0):
-            raise InvalidInputError(f"{name} must be a positive number, got {val!r}")
-    if not isinstance(neighbours, (int, np.integer)) or neighbours < 3:
-        raise InvalidInputError(f"neighbours must be an integer >= 3, got {neighbours!r}")
-
+    _check_particle_args(sigma, step, max_move, neighbours)
     dom, info, t_total = start(vertices, faces, target_vertices=target_vertices,
                                adaptive=adaptive, field_params=field_params,
                                samples_per_site=samples_per_site, seed=seed,
@@ -107,67 +102,102 @@ def particle_remesh(vertices, faces, *, target_vertices=None, adaptive: bool = F
     timings, n = info["seconds"], dom.n_sites
 
     t = time.perf_counter()
-    x = dom.initial_sites()
-    fixed = dom.n_boundary
-    x, normal, h = dom.project(x, with_lengths=True)
-    x[:fixed] = dom.boundary_sites  # exactly on the boundary polyline
-    spacing = dom.scale * h
-    mean_spacing = float(dom.spacing.mean())
-    k = min(int(neighbours), n - 1)
-    energy, movement, steps = [], [], []
-    reseeded = 0
-    tau = float(step)
-    prev_energy = None
+    system = _Particles(dom, sigma=sigma, step=step, max_move=max_move,
+                        neighbours=min(int(neighbours), n - 1), workers=workers)
     for it in range(int(iterations)):
         # neighbour lists (2 spare) are rebuilt every step while particles move far, then
         # every ``rebuild`` steps
-        if it < 10 or it % rebuild == 0:
-            j = _neighbours(x, min(k + 2, n - 1), workers)
-        e, force = _forces(x, spacing, sigma, j)
-        if prev_energy is not None:
-            # grow while the energy falls, shrink when it rises, never below a tenth of the
-            # initial step: with a sizing field (and reprojection) the energy moves with the
-            # spacings, so a rise is not always an overshoot and halving would freeze the system
-            tau = tau * 1.1 if e <= prev_energy else max(0.7 * tau, 0.1 * step)
-        prev_energy = e
-        energy.append(e)
-        steps.append(tau)
-        force -= np.einsum("ij,ij->i", force, normal)[:, None] * normal  # tangential part
-        move = tau * (sigma * spacing)[:, None] ** 2 * force
-        length = np.linalg.norm(move, axis=1)
-        limit = max_move * spacing
-        move *= np.minimum(1.0, limit / np.maximum(length, 1e-300))[:, None]
-        goal, _ = dom.keep_off_boundary(x[fixed:] + move[fixed:], spacing[fixed:])
-        proj, nrm, hh = dom.project(goal, with_lengths=True)
-        movement.append(float(np.linalg.norm(proj - x[fixed:], axis=1).mean() / mean_spacing))
-        x[fixed:], normal[fixed:], spacing[fixed:] = proj, nrm, dom.scale * hh
-        # the closest point of a convex corner or crease catches a whole cone of goals, so
-        # particles pushed over one land on the same point, where their forces vanish: move
-        # one of each such pair to a fresh random place (the repulsion then spreads it)
-        d, jj = cKDTree(x).query(x, k=2, workers=workers)
-        stuck = (d[:, 1] < 0.05 * spacing) & (np.arange(n) > jj[:, 1])
-        stuck[:fixed] = False
-        if stuck.any():
-            reseeded += int(stuck.sum())
-            x[stuck], normal[stuck], h_new = dom.project(dom.random_points(int(stuck.sum())),
-                                                         with_lengths=True)
-            spacing[stuck] = dom.scale * h_new
-        if movement[-1] < tol and not stuck.any():
+        system.step(rebuild_neighbours=it < 10 or it % rebuild == 0)
+        stuck = system.reseed_stuck()
+        if system.movement[-1] < tol and not stuck:
             break
     timings["particles"] = time.perf_counter() - t
 
-    out_v, out_f, _, dual = dom.triangulate(x)
+    out_v, out_f, _, dual = dom.triangulate(system.x)
     timings.update({f"dual_{key}": s for key, s in dual.pop("seconds").items()})
     timings["total"] = time.perf_counter() - t_total
     info.update({
         "method": "gaussian-repulsion particles (ours)", "adaptive": adaptive,
-        "target_vertices": n, "sites": n, "boundary_sites": fixed, "samples": len(dom.rv),
-        "subdivisions": dom.subdivisions, "iterations": len(energy), "energy": energy,
-        "movement": movement, "step": steps, "dual": dual, "seed": seed, "sigma": sigma,
-        "reseeded": reseeded,
-        "target_spacing": mean_spacing,
+        "target_vertices": n, "sites": n, "boundary_sites": system.fixed,
+        "samples": len(dom.rv), "subdivisions": dom.subdivisions,
+        "iterations": len(system.energy), "energy": system.energy,
+        "movement": system.movement, "step": system.steps, "dual": dual, "seed": seed,
+        "sigma": sigma, "reseeded": system.reseeded, "target_spacing": system.mean_spacing,
     })
     return out_v, out_f, info
+
+
+def _check_particle_args(sigma, step, max_move, neighbours) -> None:
+    """The parameter checks of :func:`particle_remesh` (``iterations`` is checked by ``start``)."""
+    for name, val in (("sigma", sigma), ("step", step), ("max_move", max_move)):
+        if not (isinstance(val, (int, float)) and val > 0):
+            raise InvalidInputError(f"{name} must be a positive number, got {val!r}")
+    if not isinstance(neighbours, (int, np.integer)) or neighbours < 3:
+        raise InvalidInputError(f"neighbours must be an integer >= 3, got {neighbours!r}")
+
+
+class _Particles:
+    """The particle system: positions ``x`` on the surface (the first ``fixed`` on the
+    boundary, never moved), their normals and target spacings, and what each step recorded
+    (``energy``, ``movement`` in mean spacings, ``steps`` sizes, ``reseeded``)."""
+
+    def __init__(self, dom, *, sigma, step, max_move, neighbours, workers):
+        self.dom, self.sigma, self.step0, self.max_move = dom, sigma, step, max_move
+        self.k, self.workers, self.n, self.fixed = neighbours, workers, dom.n_sites, dom.n_boundary
+        self.x, self.normal, h = dom.project(dom.initial_sites(), with_lengths=True)
+        self.x[:self.fixed] = dom.boundary_sites  # exactly on the boundary polyline
+        self.spacing = dom.scale * h
+        self.mean_spacing = float(dom.spacing.mean())
+        self.energy, self.movement, self.steps = [], [], []
+        self.reseeded = 0
+        self.tau = float(step)
+        self.prev_energy = None
+        self.j = None
+
+    def step(self, *, rebuild_neighbours: bool) -> None:
+        """One gradient step of the Gaussian repulsion, tangential, length-limited, projected."""
+        dom, x, fixed, sigma, spacing = self.dom, self.x, self.fixed, self.sigma, self.spacing
+        if rebuild_neighbours:
+            self.j = _neighbours(x, min(self.k + 2, self.n - 1), self.workers)
+        e, force = _forces(x, spacing, sigma, self.j)
+        if self.prev_energy is not None:
+            # grow while the energy falls, shrink when it rises, never below a tenth of the
+            # initial step: with a sizing field (and reprojection) the energy moves with the
+            # spacings, so a rise is not always an overshoot and halving would freeze the system
+            self.tau = (self.tau * 1.1 if e <= self.prev_energy
+                        else max(0.7 * self.tau, 0.1 * self.step0))
+        self.prev_energy = e
+        self.energy.append(e)
+        self.steps.append(self.tau)
+        normal = self.normal
+        force -= np.einsum("ij,ij->i", force, normal)[:, None] * normal  # tangential part
+        move = self.tau * (sigma * spacing)[:, None] ** 2 * force
+        length = np.linalg.norm(move, axis=1)
+        limit = self.max_move * spacing
+        move *= np.minimum(1.0, limit / np.maximum(length, 1e-300))[:, None]
+        goal, _ = dom.keep_off_boundary(x[fixed:] + move[fixed:], spacing[fixed:])
+        proj, nrm, hh = dom.project(goal, with_lengths=True)
+        self.movement.append(float(np.linalg.norm(proj - x[fixed:], axis=1).mean()
+                                   / self.mean_spacing))
+        x[fixed:], normal[fixed:], spacing[fixed:] = proj, nrm, dom.scale * hh
+
+    def reseed_stuck(self) -> bool:
+        """Move one of each pair of coincident particles to a fresh random place; whether any.
+
+        The closest point of a convex corner or crease catches a whole cone of goals, so
+        particles pushed over one land on the same point, where their forces vanish (the
+        repulsion then spreads the reseeded one)."""
+        x, spacing = self.x, self.spacing
+        d, jj = cKDTree(x).query(x, k=2, workers=self.workers)
+        stuck = (d[:, 1] < 0.05 * spacing) & (np.arange(self.n) > jj[:, 1])
+        stuck[:self.fixed] = False
+        if not stuck.any():
+            return False
+        self.reseeded += int(stuck.sum())
+        x[stuck], self.normal[stuck], h_new = self.dom.project(
+            self.dom.random_points(int(stuck.sum())), with_lengths=True)
+        spacing[stuck] = self.dom.scale * h_new
+        return True
 
 
 class Particle(DualMethod):

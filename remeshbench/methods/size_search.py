@@ -134,12 +134,18 @@ def search_size(run: Callable[[float], tuple], *, knob: str, start: float, targe
         if any(abs(p[0] - math.log(nxt)) < 1e-12 for p in points):
             break  # nothing new to try (integer knob, or clamped at a bound)
         x = nxt
+    return _kept(best, tries, knob, target, window, time.perf_counter() - t_total)
+
+
+def _kept(best, tries, knob, target, window, search_seconds):
+    """The best try's ``(vertices, faces, info)`` with ``info["size_search"]`` filled; a
+    :class:`SolverError` carrying it when it is outside the window."""
     _, index, (v, f, info) = best
     info = dict(info or {})
     info["size_search"] = {
         "knob": knob, "tries": tries, "final": tries[index]["value"],
         "final_seconds": tries[index]["seconds"],
-        "search_seconds": time.perf_counter() - t_total, "target": target,
+        "search_seconds": search_seconds, "target": target,
         "window": [window[0] * target, window[1] * target]}
     n = _count(v)
     if not in_window(n, target, window):

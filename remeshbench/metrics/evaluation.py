@@ -95,25 +95,7 @@ def evaluate(original, remeshed, *, samples: int = DEFAULT_SAMPLES, seed: int = 
     except InvalidInputError as exc:
         row["reason"] = str(exc)
         return row
-    row["vertices"], row["faces"] = len(vertices), len(faces)
-    nan_v = bad_vertices(vertices)
-    bad_f = np.any((faces < 0) | (faces >= len(vertices)), axis=1)
-    row["nan_vertices"], row["bad_index_faces"] = int(nan_v.sum()), int(bad_f.sum())
-    if len(vertices) == 0 or len(faces) == 0:
-        reasons.append(f"empty mesh ({len(vertices)} vertices, {len(faces)} faces)")
-    if bad_f.any():
-        reasons.append(f"{int(bad_f.sum())} faces with indices outside [0, {len(vertices)}) "
-                       f"(first: face {int(np.argmax(bad_f))}); topology not computed")
-    if nan_v.any():
-        reasons.append(f"{int(nan_v.sum())} vertices with non-finite or huge (> 1e18) coordinates "
-                       f"(first: vertex {int(np.argmax(nan_v))}); geometry not computed")
-
-    topology_ok = len(faces) > 0 and not bad_f.any()
-    geometry_ok = topology_ok and not nan_v.any()
-    if geometry_ok and not face_areas(vertices, faces).sum() > 0:
-        reasons.append("total surface area is zero; geometry not computed")
-        geometry_ok = False
-
+    topology_ok, geometry_ok = _measurable(vertices, faces, row, reasons)
     hit = None
     if geometry_ok:
         _guarded(reasons, "distance", lambda: row.update(distances(
@@ -140,6 +122,30 @@ def evaluate(original, remeshed, *, samples: int = DEFAULT_SAMPLES, seed: int = 
             row["euler_kept"] = bool(row["euler"] == ref.euler)
     row["reason"] = "; ".join(reasons)
     return row
+
+
+def _measurable(vertices, faces, row, reasons) -> tuple[bool, bool]:
+    """Whether the topology and the geometry of a remeshed mesh can be measured; fills the
+    counts of what is broken (``vertices``, ``faces``, ``nan_vertices``, ``bad_index_faces``)
+    into ``row`` and says why in ``reasons``."""
+    row["vertices"], row["faces"] = len(vertices), len(faces)
+    nan_v = bad_vertices(vertices)
+    bad_f = np.any((faces < 0) | (faces >= len(vertices)), axis=1)
+    row["nan_vertices"], row["bad_index_faces"] = int(nan_v.sum()), int(bad_f.sum())
+    if len(vertices) == 0 or len(faces) == 0:
+        reasons.append(f"empty mesh ({len(vertices)} vertices, {len(faces)} faces)")
+    if bad_f.any():
+        reasons.append(f"{int(bad_f.sum())} faces with indices outside [0, {len(vertices)}) "
+                       f"(first: face {int(np.argmax(bad_f))}); topology not computed")
+    if nan_v.any():
+        reasons.append(f"{int(nan_v.sum())} vertices with non-finite or huge (> 1e18) coordinates "
+                       f"(first: vertex {int(np.argmax(nan_v))}); geometry not computed")
+    topology_ok = len(faces) > 0 and not bad_f.any()
+    geometry_ok = topology_ok and not nan_v.any()
+    if geometry_ok and not face_areas(vertices, faces).sum() > 0:
+        reasons.append("total surface area is zero; geometry not computed")
+        geometry_ok = False
+    return topology_ok, geometry_ok
 
 
 def _guarded(reasons, family, fn):

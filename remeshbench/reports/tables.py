@@ -14,7 +14,7 @@ import numpy as np
 import pandas as pd
 
 from ..errors import InvalidInputError
-from ..results import METRICS
+from ..results import METRICS, Status
 from .paper_values import (PAPER_DISTANCE_NOTE, PAPER_METHOD_TITLES, PAPER_METHODS, paper_method,
                            paper_model, paper_models, paper_seconds, paper_values)
 from .selection import (QUALITY_GROUP, TIMING_GROUP, VALUE_STATUSES, finite, group_records,
@@ -153,7 +153,7 @@ def _fmt(value, kind: str) -> str:
 def _failed_text(status: str) -> str:
     """What a cell without a value says: ``unavailable`` for a method that cannot run here
     (not installed), the paper's ``Nan`` for every other failure."""
-    return "unavailable" if status == "unavailable" else "Nan"
+    return Status.UNAVAILABLE.value if status == Status.UNAVAILABLE else "Nan"
 
 
 def _paper_fmt(value) -> str:
@@ -222,101 +222,128 @@ def quality_table(run, number: int, *, distance: str = "sampled", units: str = "
         titles = ["Hd", "Md"]
     else:
         columns, titles = ["Q_avg", "Q_min"], ["Q_avg", "Q_min"]
-    paper_metric = dict(zip(columns, titles))
-    meta = _meshes_meta(run)
-    models = paper_models(number)
-    paper = paper_values(number).set_index(["model", "method", "metric"])["value"]
-
-    run_methods = list(dict.fromkeys(part["method"])) if len(part) else []
-    # paper columns no method of the run stands for: kept, with "not run" for ours
-    covered = {paper_method(m) for m in run_methods}
-    reverse = {v: k for k, v in PAPER_METHODS.items()}
-    missing = [reverse.get(p, p) for p in PAPER_METHOD_TITLES if p not in covered]
-    meshes = list(dict.fromkeys(part["mesh"])) if len(part) else []
-    matched = {m: paper_model(m, meta.get(m), models) for m in meshes}
-    if meshes and not any(matched.values()):
-        missing = []  # no paper row to sit beside: columns of "not run" would only be noise
-    methods = method_order(run_methods + missing)
+    layout = _QualityLayout(run, part, number)
     summary = summarise(part, columns + ["vertices"], value_statuses=value_statuses)
     cell_of = {(r.mesh, r.method): r for r in summary.itertuples(index=False)}
-    suites_meta = (run.meta or {}).get("suites")
-    standin_meshes = {m for s, m in set(zip(part["suite"].tolist(), part["mesh"].tolist()))
-                      if is_standin(s, meta.get(m), suites_meta)} if len(part) else set()
-    order = {model: i for i, model in enumerate(models)}
-    meshes.sort(key=lambda m: (0, order[matched[m]]) if matched[m] else (1, 0))
-
+    paper = paper_values(number).set_index(["model", "method", "metric"])["value"]
     notes_fn = _Footnotes()
     rows, long_rows = [], []
-    for mesh in meshes:
-        cells = []
-        for method in methods:
-            for column in columns:
-                record = cell_of.get((mesh, method))
-                if record is None:
-                    cell = Cell("not run")
-                elif record.status in value_statuses:
-                    value = getattr(record, column)
-                    cell = Cell(_fmt(value, kind), value if finite(value) else float("nan"))
-                    if not finite(value):
-                        why = record.reason or "metric not computed"
-                        cell.mark = notes_fn.mark(f"{record.status}, no value: "
-                                                  f"{short_error(why)}", f"{method} on {mesh}")
-                    elif record.status != "ok":
-                        vertices = getattr(record, "vertices", float("nan"))
-                        cell.mark = notes_fn.mark(
-                            f"{record.status}: the result missed the asked vertex count (kept "
-                            "and measured)", f"{method} on {mesh}"
-                            + (f", {vertices:.0f} v" if finite(vertices) else ""))
-                else:
-                    message = f"{record.status}" + (f": {record.error}" if record.error else "")
-                    cell = Cell(_failed_text(record.status),
-                                mark=notes_fn.mark(message, f"{method} on {mesh}"))
-                cells.append(cell)
-                long_rows.append({"table": number, "suite": getattr(record, "suite", ""),
-                                  "model": mesh, "paper_model": matched[mesh] or "",
-                                  "source": "ours", "method": method, "metric": column,
-                                  "value": cell.value,
-                                  "status": record.status if record is not None else "not run",
-                                  "note": record.error if record is not None else ""})
-        _bold_row(cells, columns, len(methods), METRICS)
-        _set_bold(long_rows[-len(cells):], cells)
-        rows.append(Row(mesh, "ours", cells))
-        model = matched[mesh]
-        if model is None:
-            continue
-        pcells = []
-        for method in methods:
-            pm = paper_method(method)
-            for column in columns:
-                key = (model, pm, paper_metric[column])
-                if pm is None or key not in paper.index:
-                    pcells.append(Cell(""))
-                    continue
-                value = paper.loc[key]
-                cell = Cell(_paper_fmt(value), float(value) if finite(value) else float("nan"))
-                if not finite(value):
-                    cell.mark = notes_fn.mark("Nan in the paper (crash or significant error)", "")
-                pcells.append(cell)
-                long_rows.append({"table": number, "suite": "paper", "model": mesh,
-                                  "paper_model": model, "source": "paper", "method": method,
-                                  "metric": paper_metric[column], "value": cell.value,
-                                  "status": "", "note": f"paper {PAPER_METHOD_TITLES[pm]}"})
-        _bold_row(pcells, columns, len(methods), METRICS)
-        if mesh in standin_meshes:
-            label = f"{mesh} (paper: {model}; ours is a stand-in)"
-        else:
-            label = f"{mesh} (paper: {model})" if model != mesh else f"{mesh} (paper)"
-        rows.append(Row(label, "paper", pcells))
+    for mesh in layout.meshes:
+        model = layout.matched[mesh]
+        rows.append(_our_row(number, mesh, model, layout.methods, columns, kind, cell_of,
+                             value_statuses, notes_fn, long_rows))
+        if model is not None:
+            rows.append(_paper_row(number, mesh, model, layout, columns,
+                                   dict(zip(columns, titles)), paper, notes_fn, long_rows))
     long = pd.DataFrame(long_rows, columns=["table", "suite", "model", "paper_model", "source",
                                             "method", "metric", "value", "status", "note",
                                             "bold"])
-    notes = _quality_notes(run, part, number, kind, distance, units, methods, meshes, matched,
-                           value_statuses, group, standin_meshes)
+    notes = _quality_notes(run, part, number, kind, distance, units, layout.methods,
+                           layout.meshes, layout.matched, value_statuses, group,
+                           layout.standin_meshes)
     if kind == "distance":  # the convention belongs in the caption, not only in the notes
         title += (f" [ours: {distance} distances, "
                   f"{'absolute units' if units == 'abs' else 'fraction of bbox diagonal'}]")
     return Table(number, name or f"table{number}", f"Table {number}. {title}",
-                 [(m, titles) for m in methods], "Model", rows, notes, notes_fn.items(), long)
+                 [(m, titles) for m in layout.methods], "Model", rows, notes, notes_fn.items(),
+                 long)
+
+
+class _QualityLayout:
+    """Rows and columns of a quality table: the run's methods in the paper's order (plus the
+    paper's methods no run method stands for, as "not run" columns, when some mesh has a paper
+    row), its meshes with their paper model (paper rows first, in the paper's order), and the
+    meshes that are stand-ins."""
+
+    def __init__(self, run, part, number: int):
+        meta = _meshes_meta(run)
+        models = paper_models(number)
+        run_methods = list(dict.fromkeys(part["method"])) if len(part) else []
+        # paper columns no method of the run stands for: kept, with "not run" for ours
+        covered = {paper_method(m) for m in run_methods}
+        reverse = {v: k for k, v in PAPER_METHODS.items()}
+        missing = [reverse.get(p, p) for p in PAPER_METHOD_TITLES if p not in covered]
+        meshes = list(dict.fromkeys(part["mesh"])) if len(part) else []
+        self.matched = {m: paper_model(m, meta.get(m), models) for m in meshes}
+        if meshes and not any(self.matched.values()):
+            missing = []  # no paper row to sit beside: columns of "not run" would only be noise
+        self.methods = method_order(run_methods + missing)
+        suites_meta = (run.meta or {}).get("suites")
+        self.standin_meshes = (
+            {m for s, m in set(zip(part["suite"].tolist(), part["mesh"].tolist()))
+             if is_standin(s, meta.get(m), suites_meta)} if len(part) else set())
+        order = {model: i for i, model in enumerate(models)}
+        meshes.sort(key=lambda m: (0, order[self.matched[m]]) if self.matched[m] else (1, 0))
+        self.meshes = meshes
+
+
+def _our_cell(record, column, kind, value_statuses, notes_fn, where) -> Cell:
+    """One cell of our row: the value, "not run", or the failed status with a footnote."""
+    if record is None:
+        return Cell("not run")
+    if record.status not in value_statuses:
+        message = f"{record.status}" + (f": {record.error}" if record.error else "")
+        return Cell(_failed_text(record.status), mark=notes_fn.mark(message, where))
+    value = getattr(record, column)
+    cell = Cell(_fmt(value, kind), value if finite(value) else float("nan"))
+    if not finite(value):
+        why = record.reason or "metric not computed"
+        cell.mark = notes_fn.mark(f"{record.status}, no value: {short_error(why)}", where)
+    elif record.status != Status.OK:
+        vertices = getattr(record, "vertices", float("nan"))
+        cell.mark = notes_fn.mark(
+            f"{record.status}: the result missed the asked vertex count (kept and measured)",
+            where + (f", {vertices:.0f} v" if finite(vertices) else ""))
+    return cell
+
+
+def _our_row(number, mesh, model, methods, columns, kind, cell_of, value_statuses, notes_fn,
+             long_rows) -> Row:
+    """The row of our values for one mesh (best values bold); its cells go to ``long_rows``."""
+    cells = []
+    for method in methods:
+        for column in columns:
+            record = cell_of.get((mesh, method))
+            cell = _our_cell(record, column, kind, value_statuses, notes_fn, f"{method} on {mesh}")
+            cells.append(cell)
+            long_rows.append({"table": number, "suite": getattr(record, "suite", ""),
+                              "model": mesh, "paper_model": model or "",
+                              "source": "ours", "method": method, "metric": column,
+                              "value": cell.value,
+                              "status": record.status if record is not None else "not run",
+                              "note": record.error if record is not None else ""})
+    _bold_row(cells, columns, len(methods), METRICS)
+    _set_bold(long_rows[-len(cells):], cells)
+    return Row(mesh, "ours", cells)
+
+
+def _paper_row(number, mesh, model, layout, columns, paper_metric, paper, notes_fn,
+               long_rows) -> Row:
+    """The paper's row of ``model`` beside our row of ``mesh`` (labelled as a stand-in when
+    it is one); its cells go to ``long_rows``."""
+    pcells = []
+    for method in layout.methods:
+        pm = paper_method(method)
+        for column in columns:
+            key = (model, pm, paper_metric[column])
+            if pm is None or key not in paper.index:
+                pcells.append(Cell(""))
+                continue
+            value = paper.loc[key]
+            cell = Cell(_paper_fmt(value), float(value) if finite(value) else float("nan"))
+            if not finite(value):
+                cell.mark = notes_fn.mark("Nan in the paper (crash or significant error)", "")
+            pcells.append(cell)
+            long_rows.append({"table": number, "suite": "paper", "model": mesh,
+                              "paper_model": model, "source": "paper", "method": method,
+                              "metric": paper_metric[column], "value": cell.value,
+                              "status": "", "note": f"paper {PAPER_METHOD_TITLES[pm]}"})
+    _bold_row(pcells, columns, len(layout.methods), METRICS)
+    if mesh in layout.standin_meshes:
+        label = f"{mesh} (paper: {model}; ours is a stand-in)"
+    else:
+        label = f"{mesh} (paper: {model})" if model != mesh else f"{mesh} (paper)"
+    return Row(label, "paper", pcells)
 
 
 def _bold_row(cells, columns, n_methods, metrics):
@@ -438,52 +465,75 @@ def table5(run, *, methods=("csf", "csf-1thread"), statistic: str = "median",
     outputs = sorted(set(_PAPER_OUTPUTS) | (set(part["out_size"]) if len(part) else set()))
     paper = paper_seconds()
     notes_fn = _Footnotes()
-    rows, long_rows = [], []
-    repeats = []
+    rows, long_rows, repeats = [], [], []
     for out in outputs:
         cells = []
         for size in inputs:
             for method in shown:
-                sel = part[(part["in_size"] == size) & (part["out_size"] == out)
-                           & (part["method"] == method)] if len(part) else part
-                good = sel[sel["status"].isin(value_statuses)] if len(sel) else sel
-                seconds = pd.to_numeric(good["seconds"], errors="coerce").to_numpy(float) \
-                    if len(good) else np.array([])
-                seconds = seconds[np.isfinite(seconds)]
-                if not len(sel):
-                    cell = Cell("not run")
-                elif not len(seconds):
-                    first = sel.iloc[0]
-                    message = first["status"] + (f": {short_error(first['error'])}"
-                                                 if first["error"] else "")
-                    where = f"{method}, {_size_label(size)} -> {_size_label(out)}"
-                    cell = Cell(_failed_text(first["status"]), mark=notes_fn.mark(message, where))
-                else:
-                    value = float(np.median(seconds) if statistic == "median" else seconds.min())
-                    cell = Cell(_fmt(value, "seconds"), value)
-                    repeats.append(len(seconds))
-                cells.append(cell)
-                long_rows.append({"table": 5, "input": size, "output": out, "source": "ours",
-                                  "method": method, "metric": "seconds", "value": cell.value,
-                                  "n": int(len(seconds)), "statistic": statistic,
-                                  "min": float(seconds.min()) if len(seconds) else float("nan"),
-                                  "max": float(seconds.max()) if len(seconds) else float("nan"),
-                                  "note": cell.text if cell.text in ("not run",) else ""})
-            value, note = paper.get((size, out), (None, "not in the paper"))
-            if value is not None:
-                cell = Cell(f"{value:g}", float(value))
-            elif (size, out) in paper:
-                cell = Cell("-" if "not run" in note else ">300", mark=notes_fn.mark(
-                    f"paper: {note}", ""))
-            else:
-                cell = Cell("")
-            cells.append(cell)
-            long_rows.append({"table": 5, "input": size, "output": out, "source": "paper",
-                              "method": "csf", "metric": "seconds", "value": cell.value, "n": 0,
-                              "statistic": "", "min": float("nan"), "max": float("nan"),
-                              "note": note})
+                cells.append(_seconds_cell(part, size, out, method, statistic, value_statuses,
+                                           notes_fn, long_rows, repeats))
+            cells.append(_paper_seconds_cell(paper, size, out, notes_fn, long_rows))
         rows.append(Row(_size_label(out), "ours", cells))
-    long = pd.DataFrame(long_rows)
+    notes = _table5_notes(run, part, methods, present, shown, statistic, repeats, tolerance,
+                          group)
+    return Table(5, "table5", "Table 5. Runtime statistics (seconds) of our method with "
+                 "different numbers of input and output points.",
+                 [(_size_label(s), list(shown) + ["paper"]) for s in inputs],
+                 "output \\ input", rows, notes, notes_fn.items(), pd.DataFrame(long_rows))
+
+
+def _seconds_cell(part, size, out, method, statistic, value_statuses, notes_fn, long_rows,
+                  repeats) -> Cell:
+    """Our seconds of one (input size, output size, method) cell: the median (or the best) of
+    its repeats with a value status, "not run", or the failed status with a footnote."""
+    sel = part[(part["in_size"] == size) & (part["out_size"] == out)
+               & (part["method"] == method)] if len(part) else part
+    good = sel[sel["status"].isin(value_statuses)] if len(sel) else sel
+    seconds = pd.to_numeric(good["seconds"], errors="coerce").to_numpy(float) \
+        if len(good) else np.array([])
+    seconds = seconds[np.isfinite(seconds)]
+    if not len(sel):
+        cell = Cell("not run")
+    elif not len(seconds):
+        first = sel.iloc[0]
+        message = first["status"] + (f": {short_error(first['error'])}"
+                                     if first["error"] else "")
+        where = f"{method}, {_size_label(size)} -> {_size_label(out)}"
+        cell = Cell(_failed_text(first["status"]), mark=notes_fn.mark(message, where))
+    else:
+        value = float(np.median(seconds) if statistic == "median" else seconds.min())
+        cell = Cell(_fmt(value, "seconds"), value)
+        repeats.append(len(seconds))
+    long_rows.append({"table": 5, "input": size, "output": out, "source": "ours",
+                      "method": method, "metric": "seconds", "value": cell.value,
+                      "n": int(len(seconds)), "statistic": statistic,
+                      "min": float(seconds.min()) if len(seconds) else float("nan"),
+                      "max": float(seconds.max()) if len(seconds) else float("nan"),
+                      "note": cell.text if cell.text in ("not run",) else ""})
+    return cell
+
+
+def _paper_seconds_cell(paper, size, out, notes_fn, long_rows) -> Cell:
+    """The paper's seconds of one (input size, output size) cell ("-" not run, ">300")."""
+    value, note = paper.get((size, out), (None, "not in the paper"))
+    if value is not None:
+        cell = Cell(f"{value:g}", float(value))
+    elif (size, out) in paper:
+        cell = Cell("-" if "not run" in note else ">300", mark=notes_fn.mark(
+            f"paper: {note}", ""))
+    else:
+        cell = Cell("")
+    long_rows.append({"table": 5, "input": size, "output": out, "source": "paper",
+                      "method": "csf", "metric": "seconds", "value": cell.value, "n": 0,
+                      "statistic": "", "min": float("nan"), "max": float("nan"),
+                      "note": note})
+    return cell
+
+
+def _table5_notes(run, part, methods, present, shown, statistic, repeats, tolerance,
+                  group) -> list:
+    """Table 5's notes: what "ours" is (statistic, repeats, machine), the run's timing notes,
+    what was not run, the inputs, how to read the grid, the methods' labels."""
     env = (run.meta or {}).get("environment") or {}
     notes = []
     if not len(part):
@@ -515,10 +565,7 @@ def table5(run, *, methods=("csf", "csf-1thread"), statistic: str = "median",
     labels = {"csf": "csf (all cores, the paper's Ours-P)",
               "csf-1thread": "csf-1thread (one thread, the paper's Ours)"}
     notes.append("Methods: " + "; ".join(labels.get(m, m) for m in shown) + ".")
-    return Table(5, "table5", "Table 5. Runtime statistics (seconds) of our method with "
-                 "different numbers of input and output points.",
-                 [(_size_label(s), list(shown) + ["paper"]) for s in inputs],
-                 "output \\ input", rows, notes, notes_fn.items(), long)
+    return notes
 
 
 def all_tables(run, *, distance: str = "sampled", units: str = "abs", **options) -> list:
