@@ -37,8 +37,9 @@ def _finite(x) -> bool:
 
 
 def _search_columns(run) -> dict:
-    """The size-knob search fields (docs/competitors.md, "size search"), read with defaults so that a worker without
-    them still gives a record: from the RunResult, else from info["size_search"]."""
+    """The size-knob search fields (docs/competitors.md, "Matched sizes"), read with defaults so
+    that a worker without them still gives a record: from the RunResult, else from
+    info["size_search"]."""
     info = run.info if isinstance(run.info, dict) else {}
     search = info.get("size_search") if isinstance(info.get("size_search"), dict) else {}
     tries = getattr(run, "knob_tries", None) or search.get("tries") or []

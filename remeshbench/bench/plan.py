@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import dataclasses
 import importlib
-import inspect
 
 import numpy as np
 
@@ -174,13 +173,11 @@ def resolve_methods(spec: RunSpec) -> dict:
 
 
 def _suite_kwargs(group: GroupSpec) -> dict:
-    """Keyword arguments of :func:`remeshbench.datasets.suite` for a group; ``repair`` only when
-    the installed datasets package takes it by name (a ``**options`` catch-all would drop it)."""
+    """Keyword arguments of :func:`remeshbench.datasets.suite` for a group."""
     kwargs = dict(group.suite_options)
     if group.root is not None:
         kwargs["root"] = group.root
-    if "repair" in inspect.signature(datasets.suite).parameters:
-        kwargs["repair"] = group.repair
+    kwargs["repair"] = group.repair
     return kwargs
 
 

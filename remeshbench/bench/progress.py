@@ -11,6 +11,8 @@ import collections
 import sys
 import time
 
+from ..results import Status
+
 __all__ = ["Progress"]
 
 
@@ -77,7 +79,7 @@ class Progress:
         """One task finished with ``record``."""
         self.count += 1
         status = record.get("status", "")
-        if status != "ok":
+        if status != Status.OK:
             self.failures[status] += 1
         seconds = record.get("seconds")
         took = f"{seconds:.2f} s" if isinstance(seconds, float) and seconds == seconds else "-"
@@ -86,13 +88,13 @@ class Progress:
                 + (f" r{record['repeat']}" if record.get("repeat") else ""))
         if self._bar is not None:
             self._bar.update(self._task, advance=1, failures=self._failures_text())
-            if status != "ok":  # the current failures, as they happen, above the bar
+            if status != Status.OK:  # the current failures, as they happen, above the bar
                 self._bar.console.print(f"{what}: {status}: {str(record.get('error', ''))[:160]}",
                                         markup=False, highlight=False)
             return
         elapsed = time.monotonic() - self._start
         eta = elapsed / self.count * (self.total - self.count) if self.count else 0.0
         width = len(str(self.total))
-        error = f" ({str(record.get('error', ''))[:120]})" if status != "ok" and record.get("error") else ""
+        error = f" ({str(record.get('error', ''))[:120]})" if status != Status.OK and record.get("error") else ""
         print(f"[{self.count:{width}d}/{self.total}] {what} {status} {took}{error} | "
               f"{self._failures_text()} | eta {_clock(eta)}", file=self.stream, flush=True)

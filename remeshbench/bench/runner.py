@@ -23,7 +23,7 @@ from pathlib import Path
 import pandas as pd
 
 from ..errors import InvalidInputError
-from ..results import RunWriter, load_run, utc_timestamp
+from ..results import RunWriter, Status, load_run, utc_timestamp
 from .environment import capture_environment
 from .executors import make_executor, unavailable_record
 from .plan import (BenchMesh, EmptySuiteError, Task, UnknownMethodError, build_tasks,
@@ -299,7 +299,7 @@ def summarize(run_dir):
     pairs = sorted(frame.groupby(["group", "method"], sort=False),
                    key=lambda item: order.get(item[0], len(order)))
     for (group, method), part in pairs:
-        ok = part[part["status"] == "ok"]
+        ok = part[part["status"] == Status.OK]
         rows.append({"group": group, "method": method, "tasks": len(part), "valid": len(ok),
                      "Q_min": ok["Q_min"].median() if len(ok) else float("nan"),
                      "Hd": ok["Hd"].median() if len(ok) else float("nan"),

@@ -44,7 +44,7 @@ class ACVD(Competitor):
     @classmethod
     def available(cls):
         try:
-            from remesh_tools_bin import native_bin_dir
+            from remesh_tools_bin import native_bin_dir  # optional third-party (competitors extra)
         except ImportError as exc:
             return False, f"remesh_tools_bin does not import: {exc}"
         exe = native_bin_dir() / "ACVD"
@@ -98,7 +98,7 @@ class PyACVD(Competitor):
 
     def remesh(self, vertices, faces, *, target_vertices=None) -> RemeshOutput:
         import pyacvd  # optional third-party (competitors extra)
-        import pyvista as pv
+        import pyvista as pv  # optional third-party (competitors extra)
 
         vertices, faces = mesh_arrays(vertices, faces)
         target = _target(vertices, target_vertices)

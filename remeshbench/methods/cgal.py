@@ -17,6 +17,7 @@ from .size_search import KnobMethod
 
 
 def _polyhedron(vertices, faces):
+    # optional third-party (competitors extra)
     from CGAL.CGAL_Kernel import Point_3
     from CGAL.CGAL_Polyhedron_3 import Polyhedron_3, Polyhedron_modifier
 
@@ -75,7 +76,7 @@ class CGALIsotropic(KnobMethod):
         return edge_length_for(vertices, faces, target)
 
     def run_once(self, vertices, faces, value):
-        from CGAL import CGAL_Polygon_mesh_processing as pmp
+        from CGAL import CGAL_Polygon_mesh_processing as pmp  # optional (competitors extra)
 
         poly = _polyhedron(vertices, faces)
         pmp.isotropic_remeshing(list(poly.facets()), float(value), poly,

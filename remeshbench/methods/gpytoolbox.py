@@ -36,7 +36,7 @@ class Botsch(KnobMethod):
         return edge_length_for(vertices, faces, target)
 
     def run_once(self, vertices, faces, value):
-        from gpytoolbox import remesh_botsch
+        from gpytoolbox import remesh_botsch  # optional third-party (competitors extra)
 
         v, f = remesh_botsch(vertices, faces.astype(np.int32), int(self.param("iterations")),
                              float(value), bool(self.param("project")))

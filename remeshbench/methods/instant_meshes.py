@@ -42,7 +42,7 @@ class InstantMeshes(KnobMethod):
         return float(target)
 
     def run_once(self, vertices, faces, value):
-        import pynanoinstantmeshes
+        import pynanoinstantmeshes  # optional third-party (competitors extra)
 
         with quiet():
             v, f = pynanoinstantmeshes.remesh(

@@ -36,7 +36,7 @@ class MeshlabIsotropic(KnobMethod):
         return edge_length_for(vertices, faces, target)
 
     def run_once(self, vertices, faces, value):
-        import pymeshlab
+        import pymeshlab  # optional third-party (competitors extra)
 
         ms = pymeshlab.MeshSet()
         ms.add_mesh(pymeshlab.Mesh(vertices, faces))

@@ -23,7 +23,7 @@ from .size_search import KnobMethod
 
 
 def _binary():
-    import mmgs
+    import mmgs  # optional third-party (competitors extra)
 
     return Path(mmgs.__file__).resolve().parent / "mmgs_O3"
 
@@ -66,7 +66,7 @@ class MMG(KnobMethod):
         return 1.35 * edge_length_for(vertices, faces, target)
 
     def run_once(self, vertices, faces, value):
-        import meshio
+        import meshio  # optional third-party (competitors extra)
 
         hausd = self.param("hausd")
         if hausd is None:

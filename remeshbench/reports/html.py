@@ -8,6 +8,7 @@ import html
 import json
 from collections import Counter
 
+from ..results import Status
 from .selection import VALUE_STATUSES, short_error, standin_suites
 from .tables import decorate
 
@@ -73,7 +74,7 @@ def table_html(table, *, max_rows: int = 200) -> str:
         out.append(f'<tr{cls}><td class="label">{_e(row.label)}</td>')
         for cell in row.cells:
             text = decorate(cell, _e, "<strong>{}</strong>", "<sup>{}</sup>")
-            klass = {"not run": ' class="notrun"', "unavailable": ' class="notrun"',
+            klass = {"not run": ' class="notrun"', Status.UNAVAILABLE.value: ' class="notrun"',
                      "Nan": ' class="nan"'}.get(cell.text, "")
             out.append(f"<td{klass}>{text}</td>")
         out.append("</tr>")
@@ -112,7 +113,7 @@ def _kv_table(mapping: dict, caption: str) -> str:
 
 def _failures(run, value_statuses) -> str:
     records = run.records
-    bad = records[~records["status"].isin(("ok",))] if len(records) else records
+    bad = records[records["status"] != Status.OK] if len(records) else records
     parts = []
     if len(bad):
         counts = Counter(bad["status"])
