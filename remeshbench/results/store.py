@@ -31,8 +31,6 @@ import os
 import shutil
 from pathlib import Path
 
-import numpy as np
-
 from .._json import jsonable
 from ..errors import InvalidInputError, ResultStoreError
 from .columns import JSON_COLUMNS, record_columns
@@ -235,7 +233,7 @@ def _decode(frame):
         elif column in _TEXT_COLUMNS:
             frame[column] = frame[column].fillna("").astype(str)
         else:
-            converted = frame[column].replace({"true": 1.0, "false": 0.0, "": np.nan})
+            converted = frame[column].replace({"true": 1.0, "false": 0.0, "": math.nan})
             try:
                 frame[column] = converted.astype(float)
             except (TypeError, ValueError):
