@@ -1,4 +1,4 @@
-"""A run keeps each task's output mesh and each model's prepared original (bench.outputs), so a
+"""A run keeps each task's output mesh and each model's prepared original (results.outputs), so a
 report can be redone from them; --no-keep-outputs keeps none and the report says why."""
 
 import os
@@ -8,10 +8,10 @@ import pytest
 
 from _runner_support import make_plan
 from remeshbench.bench import runner
-from remeshbench.bench.outputs import (OUTPUT_MESH, OutputKeeper, load_original, load_output,
+from remeshbench.results.outputs import (OUTPUT_MESH, OutputKeeper, load_original, load_output,
                                        missing_reason)
 from remeshbench.bench.spec import SpecError, parse_spec
-from remeshbench.bench.store import RunWriter, load_run
+from remeshbench.results import RunWriter, load_run
 from remeshbench.cli.run import build_spec, register
 from remeshbench.datasets import procedural
 

@@ -66,7 +66,7 @@ def test_pareto_front():
 
 def test_leaderboard_and_terminal_summary_use_the_common_meshes(tmp_path):
     from remeshbench.bench import runner
-    from remeshbench.bench.store import RunWriter, load_run
+    from remeshbench.results import RunWriter, load_run
 
     writer = RunWriter(tmp_path / "run")
     writer.write_meta({"spec": {}, "methods": {"quality": [{"label": "A"}, {"label": "B"}]}})

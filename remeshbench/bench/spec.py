@@ -108,7 +108,7 @@ class RunSpec:
         Where the spec came from (a path, ``preset:NAME`` or ``command line``).
     keep_outputs : bool
         Keep each task's output mesh and each model's prepared original in the run directory
-        (:mod:`remeshbench.bench.outputs`), so reports can draw them.
+        (:mod:`remeshbench.results.outputs`), so reports can draw them.
     """
 
     groups: list

@@ -20,9 +20,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..bench.outputs import missing_reason
-from ..bench.store import load_run
 from ..errors import InvalidInputError
+from ..results import load_run
+from ..results.outputs import missing_reason
 from .claims import claims_markdown, paper_claims
 from .figures import all_figures, save_figure
 from .html import render_index

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..metrics._mesh import face_areas
+from ..mesh.geometry import face_areas
 from ..metrics.curvature import face_curvature, vertex_curvature
 from ..metrics.quality import triangle_quality
 from .render import ColorMap

@@ -10,11 +10,11 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
-from ..bench.outputs import load_original, load_output, missing_reason
-from ..bench.store import load_run
 from ..errors import InvalidInputError
 from ..io import read_mesh
 from ..metrics import Reference
+from ..results import Status, load_run
+from ..results.outputs import load_original, load_output, missing_reason
 from .mesh_maps import MAPS, colormap, face_values, model_scale
 from .pictures import ORIGINAL
 from .render import Camera, Renderer, save_png
@@ -70,7 +70,7 @@ def _task(run, mesh: str, method: str, target):
     if not len(rows):
         raise InvalidInputError(f"{method} has no task on {mesh}"
                                 + (f" at target {target}" if target is not None else ""))
-    rows = rows.assign(_bad=(rows["status"] != "ok").astype(int)).sort_values("_bad",
+    rows = rows.assign(_bad=(rows["status"] != Status.OK).astype(int)).sort_values("_bad",
                                                                                kind="stable")
     for row in rows.itertuples(index=False):
         output = load_output(run, row.task_key)
@@ -84,7 +84,7 @@ def _task(run, mesh: str, method: str, target):
 def _title(mesh: str, method: str, record, vertices: int) -> str:
     parts = [p for p in (method, mesh) if p] + [f"{vertices:,} v"]
     if record is not None:
-        if record.status != "ok":
+        if record.status != Status.OK:
             parts.append(record.status)
         if finite(getattr(record, "Q_min", None)):
             parts.append(f"Q_min {record.Q_min:.3f}")
