@@ -61,7 +61,9 @@ def test_explicit_knob_runs_once(meshes):
     if not is_available("botsch")[0]:
         pytest.skip("botsch unavailable")
     out = load("botsch", h=0.2).remesh(*meshes["sphere"], target_vertices=TARGET)
-    assert "size_search" not in out.info and out.info["h"] == 0.2
+    search = out.info["size_search"]  # one try, recorded as every run is
+    assert out.info["h"] == 0.2 and search["stopped"] == "knob given"
+    assert [t["value"] for t in search["tries"]] == [0.2] and search["final"] == 0.2
 
 
 def test_unknown_parameter_is_a_typed_error():

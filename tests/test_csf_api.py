@@ -44,7 +44,9 @@ def test_target_vertices_within_five_percent(target):
     v, f = procedural.torus_knot(8000, seed=2)
     out_v, _, info = remesh(v, f, target_vertices=target)
     assert abs(len(out_v) - target) <= 0.05 * target
-    assert info["target_reached"] and info["scale_search"][-1]["vertices"] == len(out_v)
+    tries = info["size_search"]["tries"]
+    assert info["target_reached"] and len(out_v) in [t["vertices"] for t in tries]
+    assert info["size_search"]["knob"] == "scale" and tries[0]["aimed"]
 
 
 def test_smaller_scale_gives_more_vertices():
@@ -142,10 +144,12 @@ def test_bad_parameters_raise():
 
 def test_unreachable_target_keeps_the_closest_result():
     v, f = procedural.sphere(500)
-    with pytest.raises(SolverError) as info:
-        remesh(v, f, target_vertices=400, max_scale_runs=1, target_tolerance=1e-6)
+    with pytest.raises(SolverError, match="outside the window") as info:
+        remesh(v, f, target_vertices=401, max_scale_runs=1, target_strategy="search",
+               window=(1.0, 1.0))
     out_v, out_f, out_info = info.value.result
-    assert len(out_v) > 0 and not out_info["target_reached"]
+    assert len(out_v) > 0 and len(out_v) != 401 and not out_info["target_reached"]
+    assert len(out_info["size_search"]["tries"]) == 1
 
 
 def test_csf_field_api_shapes():
@@ -178,7 +182,8 @@ def test_authors_code_field_matches_reference_through_the_api():
 def test_search_strategy_result_is_a_fixed_scale_run():
     v, f = procedural.torus(4000, seed=3)
     a_v, a_f, info = remesh(v, f, target_vertices=1200, target_strategy="search")
-    assert abs(len(a_v) - 1200) <= 60 and not any(x.get("inloop") for x in info["scale_search"])
+    tries = info["size_search"]["tries"]
+    assert abs(len(a_v) - 1200) <= 60 and not any(x.get("aimed") for x in tries)
     b_v, b_f, _ = remesh(v, f, scale=info["scale"])
     assert np.array_equal(a_v, b_v) and np.array_equal(a_f, b_f)
 
@@ -186,9 +191,10 @@ def test_search_strategy_result_is_a_fixed_scale_run():
 def test_inloop_strategy_records_its_scale_trace():
     v, f = procedural.torus_knot(8000, seed=1)
     out_v, _, info = remesh(v, f, target_vertices=2000, iterations=5)
-    first = info["scale_search"][0]
-    assert first["inloop"] and len(first["scale_trace"]) == 5
+    first = info["size_search"]["tries"][0]
+    assert first["aimed"] and info["size_search"]["final"] == first["value"]  # kept: in window
+    assert len(info["scale_trace"]) == 5 and info["scale_trace"][0] == first["value"]
     # the scale moves only between iterations and stays put for the last one
-    assert first["scale_trace"][-1] == pytest.approx(first["scale"])
+    assert info["scale_trace"][-1] == pytest.approx(first["settled"]) == info["scale"]
     with pytest.raises(InvalidInputError, match="target_strategy"):
         remesh(v, f, target_vertices=2000, target_strategy="guess")

@@ -7,12 +7,15 @@ import math
 import numpy as np
 import pytest
 
+from _size_methods import bias_estimate
+
 from remeshbench.bench.isolation import run_isolated
 from remeshbench.bench import runner
 from remeshbench.results import load_run
 from remeshbench.datasets import procedural
 from remeshbench.errors import InvalidInputError, SolverError
-from remeshbench.methods.size_search import in_window, search_size
+from remeshbench.methods.size_search import (MAX_TRIES, WINDOW, current_window, in_window,
+                                             search_size, search_window)
 
 
 
@@ -115,3 +118,92 @@ def test_a_failing_later_try_keeps_the_best_so_far():
     assert len(v) == 900 and len(tries) == 2 and "rejects" in tries[1]["error"]
     with pytest.raises(RuntimeError, match="rejects"):
         search_size(run, knob="h", start=2.0, target=1000, slope=-2.0)
+
+
+def _aimed(count):
+    """A ``first_run`` that aims by itself and lands at ``count`` (settling at knob 1.0)."""
+    calls = []
+
+    def first(x):
+        calls.append(x)
+        return np.zeros((count, 3)), np.zeros((1, 3), dtype=np.int64), {"aimed": True}, 1.0
+
+    return first, calls
+
+
+def test_an_aimed_first_run_inside_the_window_is_kept_after_one_run():
+    # +8 %: outside the search's aim (5 %), inside the paper's window: accepted, as the single
+    # run of a method that takes the count itself would be
+    first, first_calls = _aimed(1080)
+    run, calls = _fake(lambda x: 1000)
+    v, _, info = search_size(run, knob="scale", start=2.0, target=1000, slope=-2.0,
+                             first_run=first)
+    s = info["size_search"]
+    assert len(v) == 1080 and first_calls == [2.0] and calls == []
+    assert s["stopped"] == "aimed first run inside the window" and s["tries"][0]["aimed"]
+    assert s["final"] == 2.0 and s["tries"][0]["settled"] == 1.0
+
+
+def test_an_aimed_first_run_outside_the_window_goes_on_from_where_it_settled():
+    first, _ = _aimed(1500)  # settled at knob 1.0 with 1500 vertices; count ~ 1500 / x^2
+    run, calls = _fake(lambda x: int(round(1500 / x**2)))
+    v, _, info = search_size(run, knob="scale", start=2.0, target=1000, slope=-2.0,
+                             first_run=first)
+    assert abs(len(v) / 1000 - 1) <= 0.05 and calls[0] == pytest.approx(math.sqrt(1.5))
+    assert len(info["size_search"]["tries"]) == 1 + len(calls)
+
+
+def test_a_narrower_window_applies_to_every_search_and_is_recorded():
+    first, _ = _aimed(1080)
+    run, calls = _fake(lambda x: 1000 if x != 2.0 else 1080)
+    with search_window((0.95, 1.05)):
+        assert current_window() == (0.95, 1.05)
+        v, _, info = search_size(run, knob="scale", start=2.0, target=1000, slope=-2.0,
+                                 first_run=first)
+        assert in_window(1040, 1000) and not in_window(1080, 1000)
+    assert current_window() == WINDOW
+    assert len(v) == 1000 and len(calls) == 1  # +8 % is outside it: the search went on
+    assert info["size_search"]["window"] == [950.0, 1050.0]
+
+
+def test_the_try_cap_is_shared_and_a_window_is_checked():
+    run, calls = _fake(lambda x: 5000)
+    with pytest.raises(SolverError):
+        search_size(run, knob="h", start=1.0, target=1000, slope=-2.0)
+    assert len(calls) == MAX_TRIES
+    with pytest.raises(InvalidInputError, match="window"):
+        search_size(run, knob="h", start=1.0, target=1000, slope=-2.0, window=(1.1, 1.3))
+
+
+def test_final_seconds_is_one_run_with_the_shared_setup():
+    run, _ = _fake(lambda x: max(1, int(round(1000 / x**2))))
+    _, _, info = search_size(run, knob="h", start=0.5, target=1000, slope=-2.0,
+                             setup_seconds=3.0)
+    s = info["size_search"]
+    kept = [t for t in s["tries"] if t["value"] == s["final"]][0]
+    assert s["final_seconds"] == pytest.approx(3.0 + kept["seconds"])
+    assert s["search_seconds"] >= 3.0 + sum(t["seconds"] for t in s["tries"]) - 1e-9
+
+
+def _csf_at(monkeypatch, ratio):
+    """csf whose area estimate is off so that a plain run from it lands near ``ratio`` x N."""
+    from remeshbench.methods import csf
+
+    v, f = procedural.torus_knot(6000, seed=3)
+    monkeypatch.setitem(csf._EQUILIBRIUM_DENSITY, "paper", csf._EQUILIBRIUM_DENSITY["paper"])
+    bias_estimate(v, f, 1500, ratio, iterations=1)
+    return csf, v, f
+
+
+@pytest.mark.slow
+def test_csf_at_plus_eight_percent_is_ok_after_one_run(monkeypatch):
+    csf, v, f = _csf_at(monkeypatch, 1.08)
+    # iterations=1: the aimed first run has no iteration to rescale in, so it lands where the
+    # (biased) estimate puts it
+    out, _, info = csf.remesh(v, f, target_vertices=1500, iterations=1)
+    assert 1.05 < len(out) / 1500 < 1.3, len(out)
+    s = info["size_search"]
+    assert info["target_reached"] and len(s["tries"]) == 1 and s["tries"][0]["aimed"]
+    with search_window((0.9, 1.05)):  # the same run is not accepted in a narrower window
+        out, _, info = csf.remesh(v, f, target_vertices=1500, iterations=1)
+    assert len(info["size_search"]["tries"]) > 1 and abs(len(out) / 1500 - 1) <= 0.05

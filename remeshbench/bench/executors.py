@@ -82,7 +82,7 @@ def run_task(task, vertices, faces, reference=None, lock=None) -> dict:
         return unavailable_record(task)
     run = run_isolated(task.name, vertices, faces, params=task.params,
                        target_vertices=task.target, timeout=task.timeout,
-                       memory_mb=task.memory_mb)
+                       memory_mb=task.memory_mb, window=task.window)
     record = {**task.id_columns(), "status": run.status, "error": run.error,
               "seconds": run.seconds, "wall_seconds": run.wall_seconds,
               "peak_rss_mb": run.peak_rss_mb, "info": run.info, "details": {},

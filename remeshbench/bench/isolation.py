@@ -118,7 +118,7 @@ def _tail(path: Path, size: int = 8192) -> str:
 
 def run_isolated(method: str, vertices, faces, *, params: dict | None = None,
                  target_vertices: int | None = None, timeout: float = 600.0,
-                 memory_mb: int | None = None) -> RunResult:
+                 memory_mb: int | None = None, window=None) -> RunResult:
     """Run ``method`` on ``(vertices (n, 3), faces (m, 3))`` in a fresh Python process.
 
     Parameters
@@ -132,13 +132,17 @@ def run_isolated(method: str, vertices, faces, *, params: dict | None = None,
         Seconds before the child (and its process group) is killed: status ``timeout``.
     memory_mb : int, optional
         Address-space limit of the child: exceeding it gives status ``oom``.
+    window : (float, float), optional
+        The accepted vertex counts as fractions of ``target_vertices``, for the method's size
+        search (default the paper's [0.9, 1.3]; docs/protocol.md).
     """
     with tempfile.TemporaryDirectory(prefix="remeshbench-job-") as tmp:
         job = Path(tmp)
         np.savez(job / "input.npz", vertices=np.asarray(vertices, dtype=np.float64),
                  faces=np.asarray(faces, dtype=np.int64))
         (job / "job.json").write_text(json.dumps(
-            {"method": method, "params": params or {}, "target": target_vertices}))
+            {"method": method, "params": params or {}, "target": target_vertices,
+             "window": list(window) if window else None}))
         start = time.perf_counter()
         # The child's output goes to files, not pipes: a verbose method cannot grow this process,
         # and a grandchild holding an inherited pipe open cannot keep us waiting for EOF.

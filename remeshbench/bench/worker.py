@@ -6,10 +6,13 @@ Reads ``JOB_DIR/job.json`` (method, params, target) and ``JOB_DIR/input.npz``; w
 ``JOB_DIR/output.npz`` and ``JOB_DIR/result.json``. Kept tiny: the parent judges crashes,
 timeouts and memory from outside. What the method returns is checked here (a plug-in may return
 anything): a wrong type, NaN coordinates or out-of-range indices give ``invalid_output`` with
-the reason, and no mesh is kept. Timing follows the size-search contract (docs/competitors.md):
-``seconds`` is the final run of a searched knob (``info["size_search"]["final_seconds"]``), else
-the whole remesh call; ``search_seconds`` is always the whole call. The modules a method
-``requires`` are imported before the clock starts (adapters import them lazily).
+the reason, and no mesh is kept. Timing follows the protocol (docs/protocol.md): ``seconds`` is
+one run at the kept size (a searched knob's ``info["size_search"]["final_seconds"]``), else the
+whole remesh call; ``search_seconds`` is always the whole call; every try is in ``knob_tries``
+(one try for a method that took the count itself). The task's window (``job["window"]``) is set
+for the method's size search (:func:`~remeshbench.methods.size_search.search_window`). The
+modules a method ``requires`` are imported before the clock starts (adapters import them
+lazily).
 """
 
 from __future__ import annotations
@@ -31,6 +34,7 @@ from .._json import jsonable
 from ..errors import InvalidOutputError, MethodUnavailableError
 from ..methods import get_info, load
 from ..methods.plugins import method_version, remesh_output
+from ..methods.size_search import one_try, search_window
 from ..results import Status
 
 
@@ -39,15 +43,24 @@ def _save(job_path: Path, vertices, faces) -> None:
              faces=np.asarray(faces, dtype=np.int64))
 
 
-def _timing(result: dict, info, whole: float) -> None:
-    """Fill seconds / search_seconds / knob / knob_tries from the size-search contract."""
+def _timing(result: dict, info, whole: float, vertices: int, target) -> None:
+    """Fill seconds / search_seconds / knob / knob_tries by the protocol (docs/protocol.md):
+    ``seconds`` is one run at the kept size (a searched knob's ``final_seconds``), never more
+    than ``search_seconds``, the whole call; a method that ran once without a search (it took
+    the count itself) has one try, its whole call, recorded with the asked count as its value."""
     search = info.get("size_search") if isinstance(info, dict) else None
     result["search_seconds"] = whole
     result["seconds"] = whole
-    if isinstance(search, dict):
-        result["seconds"] = float(search.get("final_seconds", whole))
-        result["knob"] = search.get("knob", "")
-        result["knob_tries"] = search.get("tries", [])
+    tries = search.get("tries") if isinstance(search, dict) else None
+    if isinstance(tries, list) and tries:
+        final = search.get("final_seconds", whole)
+        final = float(final) if isinstance(final, (int, float)) else whole
+        result["seconds"] = min(final, whole)
+        result["knob"] = str(search.get("knob", ""))
+        result["knob_tries"] = tries
+    else:
+        result["knob"] = ""
+        result["knob_tries"] = one_try(target, vertices, whole)
 
 
 def _die_with_parent(interval: float = 0.5) -> None:
@@ -82,12 +95,13 @@ def main(job_dir: str) -> int:
             importlib.import_module(module)
         t = time.perf_counter()
         try:
-            out = method.remesh(data["vertices"], data["faces"],
-                                target_vertices=job.get("target"))
+            with search_window(job.get("window")):  # the spec's window, for every method
+                out = method.remesh(data["vertices"], data["faces"],
+                                    target_vertices=job.get("target"))
         finally:
             result["search_seconds"] = time.perf_counter() - t
         v, f, info = remesh_output(out)
-        _timing(result, info, result["search_seconds"])
+        _timing(result, info, result["search_seconds"], len(v), job.get("target"))
         _save(job_path, v, f)
         result.update(status=Status.OK, info=info)
     except MemoryError:
@@ -102,7 +116,8 @@ def main(job_dir: str) -> int:
             else:
                 _save(job_path, v, f)
                 result["info"] = info
-                _timing(result, info, result.get("search_seconds", float("nan")))
+                _timing(result, info, result.get("search_seconds", float("nan")), len(v),
+                        job.get("target"))
                 # a usable mesh that missed the asked size: evaluated, but marked as such
                 result["status"] = Status.TARGET_NOT_REACHED
         if result["status"] != Status.INVALID_OUTPUT:

@@ -29,6 +29,9 @@ def register(sub) -> None:
                                              "each capped at max_target_ratio of the input")
     p.add_argument("--max-target-ratio", type=float,
                    metavar="R", help="cap of a target as a fraction of the input's vertices")
+    p.add_argument("--window", metavar="LOW,HIGH",
+                   help="accepted output sizes as fractions of the target, for every method "
+                        "(default the paper's 0.9,1.3; docs/protocol.md)")
     p.add_argument("--repeats", type=int, metavar="N", help="runs of every task")
     p.add_argument("--seed", metavar="S[,S...]", help="comma-separated seeds of the metrics' sampling")
     p.add_argument("--timeout", type=float, metavar="SECONDS", help="seconds per run")
@@ -76,6 +79,19 @@ def _ints(text: str, flag: str) -> list[int]:
     return values
 
 
+def _window(text: str) -> tuple[float, float]:
+    # start-up cost: `remeshbench --help` imports every subcommand's module
+    from ..bench.spec import SpecError
+
+    try:
+        lo, hi = (float(x) for x in text.split(","))
+    except ValueError:
+        raise SpecError(f"--window: expected LOW,HIGH (e.g. 0.95,1.05), got {text!r}") from None
+    if not 0 < lo <= 1 <= hi:
+        raise SpecError(f"--window: expected 0 < LOW <= 1 <= HIGH, got {text!r}")
+    return lo, hi
+
+
 def build_spec(args):
     """The spec of the command line: file or preset, then the flags over every group."""
     # start-up cost: `remeshbench --help` imports every subcommand's module
@@ -98,6 +114,7 @@ def build_spec(args):
         flags.append("--methods")
     targets = _ints(args.target_vertices, "--target-vertices") if args.target_vertices else None
     seeds = _ints(args.seed, "--seed") if args.seed is not None else None
+    window = _window(args.window) if args.window is not None else None
     for name, value, minimum in (("--repeats", args.repeats, 1), ("--timeout", args.timeout, 0),
                                  ("--memory-mb", args.memory_mb, 1), ("--samples", args.samples, 1),
                                  ("--limit", args.limit, 1), ("--jobs", args.jobs, 1)):
@@ -115,6 +132,8 @@ def build_spec(args):
             g.targets = list(targets)
         if seeds:
             g.seeds = list(seeds)
+        if window:
+            g.window = window
         for attr in ("max_target_ratio", "repeats", "timeout", "memory_mb", "samples", "limit",
                      "root"):
             if getattr(args, attr) is not None:

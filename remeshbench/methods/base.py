@@ -38,9 +38,9 @@ class MethodInfo:
     adaptive : bool
         Whether the method adapts its sizing to curvature.
     knob : str or None
-        The parameter searched to reach the asked size (e.g. ``"targetlen"``), see
-        :mod:`remeshbench.methods.size_search`; None when the method takes the vertex count
-        directly (exact-count methods and ours, which search internally).
+        The parameter searched to reach the asked size (e.g. ``"targetlen"``, ours'
+        ``"scale"``) by the one search of :mod:`remeshbench.methods.size_search`; None when the
+        method takes the vertex count directly (exact-count methods: one run, one try).
     distribution : str or None
         The installed distribution whose version is reported as ``method_version``
         (None: remeshbench itself).

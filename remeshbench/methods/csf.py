@@ -39,6 +39,7 @@ import numpy as np
 from ..errors import InvalidInputError, MethodUnavailableError, SolverError
 from ..mesh.checks import clean_mesh, validate_mesh
 from ..mesh.geometry import vertex_areas
+from .size_search import TOLERANCE, one_try, search_size
 
 __all__ = ["remesh", "csf_field", "check_input", "VARIANTS", "SIZINGS"]
 
@@ -234,33 +235,12 @@ def _initial_scale(v, f, lengths, target, variant):
     return math.sqrt(_EQUILIBRIUM_DENSITY[variant] * 2.0 / math.sqrt(3.0) * density / target)
 
 
-def _search_scale(run, scale, target, tolerance, max_runs, attempts, best=None):
-    """Secant search on log(count) vs log(scale) with fixed-scale runs, from ``scale``; returns
-    ((scale, result) closest to target, reached)."""
-    slope = -2.0  # count ~ scale^-2 for any sizing field
-    prev = None
-    for _ in range(max_runs):
-        result = run(scale)
-        count = len(result["vertices"])
-        attempts.append({"scale": scale, "vertices": count})
-        if best is None or abs(count - target) < abs(len(best[1]["vertices"]) - target):
-            best = (scale, result)
-        if abs(count - target) <= tolerance * target:
-            return best, True
-        if prev is not None and prev[1] != count and prev[0] != scale:
-            measured = (math.log(count) - math.log(prev[1])) / (math.log(scale) - math.log(prev[0]))
-            if -4.0 < measured < -0.5:  # keep the secant step sane on noisy counts
-                slope = measured
-        prev = (scale, count)
-        scale = scale * math.exp((math.log(target) - math.log(count)) / slope)
-    return best, False
-
-
 def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_vertices=None,
            scale=None, iterations: int = 5, k: int = 5, factors=DEFAULT_FACTORS,
            mu: float = 0.5, tol: float = 0.005, max_iter: int = 100, subremesh="auto",
-           threads: int | None = None, target_tolerance: float = 0.05, max_scale_runs: int = 8,
-           target_strategy: str = "inloop", smoothing: bool = True):
+           threads: int | None = None, target_tolerance: float = TOLERANCE,
+           max_scale_runs: int | None = None, target_strategy: str = "inloop",
+           smoothing: bool = True, window=None):
     """Adaptively isotropic remeshing guided by the curvature smoothed field.
 
     Parameters
@@ -274,7 +254,9 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
     sizing : None, {"csf", "uniform", "dunyach"} or (n,) float
         Sizing field (module docstring). None is the CSF.
     target_vertices : int, optional
-        Search ``scale`` until the output has this many vertices within ``target_tolerance``.
+        Search ``scale`` for this many vertices with the shared size search
+        (:func:`remeshbench.methods.size_search.search_size`, docs/protocol.md): accepted inside
+        ``window``, aiming at ``target_tolerance``.
     scale : float, optional
         Global multiplier of the target edge lengths (default 1 when no target is given).
     iterations : int
@@ -286,14 +268,20 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
     threads : int, optional
         Worker threads (default: all cores); the output does not depend on it.
     target_tolerance : float
-        Relative tolerance on ``target_vertices`` (default 5 %).
-    max_scale_runs : int
-        Cap on remeshing runs of the scale search.
+        What the search aims at: it stops once the count is within this relative distance of
+        ``target_vertices`` (default 5 %, the protocol's).
+    max_scale_runs : int, optional
+        Cap on remeshing runs of the scale search (default the protocol's
+        :data:`~remeshbench.methods.size_search.MAX_TRIES`, as for every searched method).
     target_strategy : {"inloop", "search"}
-        How ``target_vertices`` is reached. "inloop" (default): one run from the area estimate
-        whose scale is corrected after iterations 1 and 2 by sqrt(count / target), so the last
-        iterations settle at the corrected density; fixed-scale secant runs only if it misses.
-        "search": fixed-scale runs only, so the result is exactly ``remesh(scale=info["scale"])``.
+        How the search's first try is made. "inloop" (default): one run from the area estimate
+        whose scale is corrected after every iteration but the last by sqrt(count / target), so
+        the last iteration settles at the corrected density; it is kept when it lands inside the
+        window, and fixed-scale runs follow only if it does not. "search": fixed-scale runs only,
+        so the result is exactly ``remesh(scale=info["scale"])``.
+    window : (float, float), optional
+        Accepted counts as fractions of ``target_vertices`` (default: the window of
+        :func:`~remeshbench.methods.size_search.search_window`, else the paper's [0.9, 1.3]).
     smoothing : bool
         CSF sizing only: False takes the classes on the raw Eq. 1 field (no Eqs. 2-4), see
         :func:`csf_field`. The ablation behind method ``csf-nosmooth``; other sizings ignore it.
@@ -305,8 +293,10 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
     info : dict
         ``seconds`` per stage and ``total``; ``cleaning``; ``subremesh`` (whether it ran and what
         it inserted); ``field`` (convergence ``trace``, ``thresholds``, ``class_counts``, ...);
-        ``iterations`` (operation counts per iteration); ``scale`` and ``scale_search`` (how it
-        was found: the attempts); ``variant``, ``sizing``, ``threads``.
+        ``iterations`` (operation counts per iteration); ``scale`` (the scale the kept run
+        ended at), ``scale_method`` and ``size_search`` (every try, as for every searched
+        method; ``final_seconds`` is one run at the kept scale, the shared setup included);
+        ``variant``, ``sizing``, ``threads``.
 
     Raises
     ------
@@ -315,7 +305,7 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
     TopologyError
         Non-manifold or inconsistently oriented input (names the edge or vertex).
     SolverError
-        ``target_vertices`` not reached within ``max_scale_runs``; the closest result so far is
+        No run inside the window within ``max_scale_runs``; the closest result so far is
         attached as ``error.result`` = (vertices, faces, info), nothing computed is lost.
     """
     t_total = time.perf_counter()
@@ -340,16 +330,16 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
     timings["build"] = time.perf_counter() - t
 
     t = time.perf_counter()
+    setup_seconds = t - t_total  # checks, sub-remeshing, field and sizing: shared by every try
+    runs = _ScaleRuns(remesher, int(iterations), target_vertices)
     if target_vertices is None:
-        (used_scale, result), reached = _run_at_scale(remesher.run, scale, info), True
+        found = runs.given(scale, setup_seconds)
     else:
-        (used_scale, result), reached = _TargetSearch(
-            remesher.run, int(target_vertices), target_tolerance, max_scale_runs, info).reach(
-            _initial_scale(v, f, lengths, int(target_vertices), variant), target_strategy,
-            int(iterations))
+        found = runs.search(_initial_scale(v, f, lengths, int(target_vertices), variant),
+                            target_strategy, target_tolerance, max_scale_runs, window,
+                            setup_seconds)
     timings["remesh"] = time.perf_counter() - t
-    return _finished(result, used_scale, reached, target_vertices, target_tolerance, info,
-                     timings, t_total)
+    return _finished(found, target_vertices, info, timings, t_total)
 
 
 def _check_remesh_args(variant, k, factors, mu, tol, max_iter, iterations, target_vertices,
@@ -404,59 +394,74 @@ def _subremeshed(core, v, f, sizing, subremesh, variant, threads, info, timings)
     return v, f
 
 
-def _run_at_scale(run, scale, info):
-    """One run at the given scale (1 when none is given): ``(scale, result)``."""
-    used_scale = float(scale) if scale is not None else 1.0
-    result = run(used_scale)
-    info["scale_search"] = [{"scale": used_scale, "vertices": len(result["vertices"])}]
-    info["scale_method"] = "given" if scale is not None else "default (1.0)"
-    return used_scale, result
+class _ScaleRuns:
+    """Runs of the built remesher at a global scale, in the shape the shared size search takes
+    (``(vertices, faces, info)``, the core's result in ``info["result"]``)."""
+
+    def __init__(self, remesher, iterations: int, target):
+        self.remesher, self.iterations, self.target = remesher, iterations, target
+
+    def fixed(self, scale: float):
+        """One run at ``scale`` throughout."""
+        result = self.remesher.run(float(scale))
+        return result["vertices"], result["faces"], {"result": result, "scale": float(scale),
+                                                     "scale_method": "fixed"}
+
+    def inloop(self, scale: float):
+        """One run from ``scale`` corrected towards the target after every iteration but the
+        last, which settles the mesh: the search's aimed first try (``settled``: the last
+        iteration's scale)."""
+        result = self.remesher.run(float(scale), target_vertices=int(self.target),
+                                   adjust_iterations=max(0, self.iterations - 1))
+        settled = float(result["scale"])
+        info = {"result": result, "scale": settled, "scale_trace": list(result["scale_trace"]),
+                "scale_method": "in-loop: area estimate, rescaled towards the target after "
+                                "every iteration but the last"}
+        return result["vertices"], result["faces"], info, settled
+
+    def given(self, scale, setup_seconds: float):
+        """One run at the given scale (1 when none is given), recorded as a one-try search."""
+        used = float(scale) if scale is not None else 1.0
+        t = time.perf_counter()
+        v, f, info = self.fixed(used)
+        seconds = time.perf_counter() - t
+        info["scale_method"] = "given" if scale is not None else "default (1.0)"
+        info["size_search"] = {"knob": "scale", "tries": one_try(used, len(v), seconds),
+                               "final": used, "final_seconds": setup_seconds + seconds,
+                               "setup_seconds": setup_seconds,
+                               "search_seconds": setup_seconds + seconds,
+                               "stopped": info["scale_method"]}
+        return v, f, info, True
+
+    def search(self, start: float, strategy: str, tolerance: float, max_runs, window,
+               setup_seconds: float):
+        """The shared size search of ``scale`` (:func:`~.size_search.search_size`), csf's
+        in-loop run as its first try unless ``strategy == "search"``."""
+        try:
+            v, f, info = search_size(
+                self.fixed, knob="scale", start=start, target=int(self.target), slope=-2.0,
+                max_tries=max_runs, tolerance=tolerance, window=window,
+                first_run=self.inloop if strategy == "inloop" else None,
+                setup_seconds=setup_seconds)
+        except SolverError as err:
+            if getattr(err, "result", None) is None:
+                raise
+            v, f, info = err.result
+            info["target_error"] = str(err)
+            return v, f, info, False
+        return v, f, info, True
 
 
-class _TargetSearch:
-    """The scale that gives ``target`` vertices within ``tolerance``: an in-loop run from the
-    area estimate, then (or only, ``strategy="search"``) fixed-scale secant runs, at most
-    ``max_runs`` runs in all; every run is recorded in ``info["scale_search"]``."""
-
-    def __init__(self, run, target: int, tolerance: float, max_runs: int, info: dict):
-        self.run, self.target, self.tolerance, self.max_runs = run, target, tolerance, max_runs
-        self.info = info
-        self.attempts: list[dict] = []
-        info["scale_search"] = self.attempts
-
-    def reach(self, scale0: float, strategy: str, iterations: int):
-        """``((scale, result), reached)``: the run closest to the target."""
-        best = None
-        if strategy == "inloop":
-            best = self._inloop(scale0, iterations)
-            if abs(len(best[1]["vertices"]) - self.target) <= self.tolerance * self.target:
-                self.info["scale_method"] = ("in-loop: area estimate, rescaled towards the target "
-                                             "after every iteration but the last")
-                return best, True
-            scale0 = best[0]
-        found = _search_scale(self.run, scale0, self.target, self.tolerance,
-                              self.max_runs - len(self.attempts), self.attempts, best)
-        self.info["scale_method"] = ("secant search on log(vertices) vs log(scale) with "
-                                     "fixed-scale runs" + (", after an in-loop run missed"
-                                                           if strategy == "inloop" else ""))
-        return found
-
-    def _inloop(self, scale0: float, iterations: int):
-        """One run whose scale is corrected towards the target after every iteration but the
-        last, which settles the mesh: ``(scale, result)``."""
-        result = self.run(scale0, target_vertices=self.target,
-                          adjust_iterations=max(0, iterations - 1))
-        self.attempts.append({"scale": float(result["scale"]),
-                              "vertices": len(result["vertices"]), "inloop": True,
-                              "scale_trace": list(result["scale_trace"])})
-        return float(result["scale"]), result
-
-
-def _finished(result, used_scale, reached, target_vertices, target_tolerance, info, timings,
-              t_total):
-    """The output arrays and ``info`` of the run that answers; a missed target is a
+def _finished(found, target_vertices, info, timings, t_total):
+    """The output arrays and ``info`` of the run that answers; a count outside the window is a
     :class:`SolverError` carrying that result (nothing computed is lost)."""
-    info["scale"] = used_scale
+    _, _, kept, reached = found
+    result = kept["result"]
+    info["scale"] = kept["scale"]
+    info["scale_method"] = kept["scale_method"]
+    if "scale_trace" in kept:
+        info["scale_trace"] = kept["scale_trace"]
+    info["size_search"] = kept["size_search"]
     info["iterations"] = list(result["iterations"])
     info["stage_seconds"] = dict(result["seconds"])
     timings["total"] = time.perf_counter() - t_total
@@ -465,10 +470,7 @@ def _finished(result, used_scale, reached, target_vertices, target_tolerance, in
     info["target_vertices"] = target_vertices
     info["target_reached"] = reached
     if not reached:
-        err = SolverError(
-            f"target of {target_vertices} vertices not reached within {target_tolerance:.0%} "
-            f"after {len(info['scale_search'])} runs (closest: {len(out_v)} at scale "
-            f"{used_scale:.4g})")
+        err = SolverError(f"target of {target_vertices} vertices: {kept['target_error']}")
         err.result = (out_v, out_f, info)
         raise err
     return out_v, out_f, info

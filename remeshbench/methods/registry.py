@@ -98,18 +98,19 @@ BUILTIN: dict[str, MethodInfo] = {
     info.name: info
     for info in [
         MethodInfo("csf", "remeshbench.methods.ours:CSF", "ours",
-                   "CSF remesher, variant 'paper' (what the paper states)", adaptive=True),
+                   "CSF remesher, variant 'paper' (what the paper states)", adaptive=True,
+                   knob="scale"),
         MethodInfo("csf-authors-code", "remeshbench.methods.ours:CSFAuthorsCode", "ours",
                    "CSF remesher, variant 'authors-code' (what the released code does)",
-                   adaptive=True),
+                   adaptive=True, knob="scale"),
         MethodInfo("isotropic-ours", "remeshbench.methods.ours:IsotropicOurs", "ours",
-                   "our engine with uniform sizing (all factors 1)"),
+                   "our engine with uniform sizing (all factors 1)", knob="scale"),
         MethodInfo("adaptive-dunyach", "remeshbench.methods.ours:AdaptiveDunyach", "ours",
                    "our engine with Dunyach et al. 2013 sizing (paper's 'Adaptive remeshing [13]')",
-                   adaptive=True),
+                   adaptive=True, knob="scale"),
         MethodInfo("csf-nosmooth", "remeshbench.methods.ours:CSFNoSmooth", "ours",
                    "our engine on the raw Eq. 1 field, no smoothing (isolates what the CSF "
-                   "smoothing contributes)", adaptive=True),
+                   "smoothing contributes)", adaptive=True, knob="scale"),
         # The paper's CVT [49] and Particle [43] rows: no implementation exists to install, so
         # these are ours (remeshbench.methods.cvt / .particle), named as ours.
         MethodInfo("cvt-lloyd", "remeshbench.methods.cvt:CVTLloyd", "cvt",

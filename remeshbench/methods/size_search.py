@@ -1,27 +1,41 @@
-"""Matched sizes: the one search of a method's size knob, shared by every adapter that has one.
+"""Matched sizes: the one search of a method's size knob, for every method that has one (csf's
+``scale`` included). The rules are the comparison protocol's (docs/protocol.md).
 
-The paper compares methods at 9k-13k vertices for a 10k target. A method whose size is set by a
-knob (a target edge length, an ``hmax``, a vertex budget it does not meet exactly) is run from
-the area estimate of the knob, then the knob is corrected on the log of the vertex count:
+The paper compares methods at 9k-13k vertices for a 10k target: a result is accepted when its
+vertex count lies in the run's *window* (default the paper's ``[0.9 N, 1.3 N]``; a spec may
+narrow it for all methods at once, and the benchmark worker passes it in with
+:func:`search_window`). A method whose size is set by a knob (a target edge length, an ``hmax``,
+a vertex budget it does not meet exactly, csf's global ``scale``) is searched:
 
-- the count is modelled as ``log n = a + b log x`` (``b`` is ``slope``: -2 for a length,
-  +1 for a count-like knob), so one step is ``log x += (log N - log n) / b``;
-- after two tries ``b`` is re-estimated from them (a secant) when it has the expected sign and a
-  sane size; once tries lie on both sides of N the step is a secant inside that bracket,
-  falling back to bisection (in log x) when the secant leaves it;
-- it stops when the count is within ``tolerance`` (±5 %) of N or after ``max_tries`` runs; a
-  try that raises after a successful one ends the search (recorded with its ``error``; the best
-  run so far is kept), a first try that raises is the method's failure.
+- the first try is the method's own estimate: the area estimate of the knob, or a run that aims
+  at N by itself (``first_run``: csf's in-loop rescale). A first try that aims by itself and
+  lands inside the window is kept after that one run, as the single run of a method that takes
+  N directly would be;
+- the count is modelled as ``log n = a + b log x`` (``b`` is ``slope``: -2 for a length, +1 for
+  a count-like knob), so one step is ``log x += (log N - log n) / b``; after two tries ``b`` is
+  re-estimated from them (a secant) when it has the expected sign and a sane size; once tries lie
+  on both sides of N the step is a secant inside that bracket, falling back to bisection (in
+  log x) when the secant leaves it;
+- it aims at ``tolerance`` (±5 %) of N (and inside the window, when that is narrower) and
+  stops there, or after ``max_tries`` (6) runs, or when
+  no new knob value is left; a try that raises after a successful one ends the search (recorded
+  with its ``error``; the best run so far is kept), a first try that raises is the method's
+  failure.
 
-Every try is recorded (knob value, count, seconds). The kept result is the try inside the
-paper's window ``[0.9 N, 1.3 N]`` closest to N (else the closest one); outside the window it is
-raised as :class:`~remeshbench.errors.SolverError` with ``.result = (vertices, faces, info)``,
-which the worker records as ``target_not_reached`` with the mesh kept (the contract in
-docs/competitors.md).
+Every try is recorded (knob value, count, seconds). The kept result is the try inside the window
+closest to N (else the closest one); outside the window it is raised as
+:class:`~remeshbench.errors.SolverError` with ``.result = (vertices, faces, info)``, which the
+worker records as ``target_not_reached`` with the mesh kept.
+
+Time has one meaning for every method: ``final_seconds`` (the record's ``seconds``) is what one
+run at the kept knob costs -- the kept try plus the setup every try shares (``setup_seconds``:
+csf's input checks, field and sizing, computed once) -- and ``search_seconds`` is everything.
 """
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import math
 import time
 from typing import Callable
@@ -32,31 +46,71 @@ from ..errors import InvalidInputError, SolverError
 from ._tools import mesh_arrays
 from .base import Competitor, RemeshOutput
 
-__all__ = ["WINDOW", "search_size", "in_window", "KnobMethod"]
+__all__ = ["WINDOW", "TOLERANCE", "MAX_TRIES", "search_size", "in_window", "search_window",
+           "current_window", "one_try", "KnobMethod"]
 
 #: The paper's acceptance window for a target of N vertices, as fractions of N.
 WINDOW = (0.9, 1.3)
+#: What the search aims at: |n / N - 1| <= TOLERANCE stops it.
+TOLERANCE = 0.05
+#: Cap on the runs of one search, every method alike.
+MAX_TRIES = 6
+
+_WINDOW = contextvars.ContextVar("size_search_window", default=None)
 
 
-def in_window(count: int, target: int, window=WINDOW) -> bool:
-    """Whether ``count`` lies in ``[window[0] N, window[1] N]``."""
-    return window[0] * target <= count <= window[1] * target
+@contextlib.contextmanager
+def search_window(window):
+    """Within the block, searches accept counts in ``window`` (fractions of N, e.g.
+    ``(0.95, 1.05)``) instead of :data:`WINDOW`; ``None`` keeps the default. The benchmark
+    worker sets the task's window (the spec's ``window``) here, so that a spec narrows the
+    window of every method at once."""
+    token = _WINDOW.set(None if window is None else _checked_window(window))
+    try:
+        yield
+    finally:
+        _WINDOW.reset(token)
 
 
-def _count(vertices) -> int:
-    return int(len(vertices))
+def current_window() -> tuple[float, float]:
+    """The window searches use now: the one of :func:`search_window`, else :data:`WINDOW`."""
+    return _WINDOW.get() or WINDOW
+
+
+def _checked_window(window) -> tuple[float, float]:
+    try:
+        lo, hi = (float(x) for x in window)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"window must be [low, high] fractions of N, got {window!r}") \
+            from None
+    if not (0 < lo <= 1 <= hi and math.isfinite(hi)):
+        raise InvalidInputError(f"window must satisfy 0 < low <= 1 <= high, got {window!r}")
+    return lo, hi
+
+
+def in_window(count: int, target: int, window=None) -> bool:
+    """Whether ``count`` lies in ``[window[0] N, window[1] N]`` (default :func:`current_window`)."""
+    lo, hi = window or current_window()
+    return lo * target <= count <= hi * target
+
+
+def one_try(value, vertices: int, seconds: float) -> list[dict]:
+    """The try list of a method that ran once (no search): ``[{"value", "vertices",
+    "seconds"}]``, the shape every record's ``knob_tries`` has."""
+    return [{"value": value, "vertices": int(vertices), "seconds": float(seconds)}]
 
 
 def search_size(run: Callable[[float], tuple], *, knob: str, start: float, target: int,
-                slope: float, max_tries: int = 6, tolerance: float = 0.05,
-                window: tuple[float, float] = WINDOW, integer: bool = False,
-                bounds: tuple[float, float] = (1e-300, 1e300)):
+                slope: float, max_tries: int | None = None, tolerance: float = TOLERANCE,
+                window: tuple[float, float] | None = None, integer: bool = False,
+                bounds: tuple[float, float] = (1e-300, 1e300),
+                first_run: Callable[[float], tuple] | None = None, setup_seconds: float = 0.0):
     """Search ``knob`` so that ``run(value)`` gives about ``target`` vertices.
 
     Parameters
     ----------
     run : callable
-        ``run(value) -> (vertices (n, 3), faces (m, 3), info dict)``.
+        ``run(value) -> (vertices (n, 3), faces (m, 3), info dict)``: one run at a fixed knob.
     knob : str
         The knob's name (recorded).
     start : float
@@ -65,16 +119,25 @@ def search_size(run: Callable[[float], tuple], *, knob: str, start: float, targe
         Asked vertex count N.
     slope : float
         Expected d log(count) / d log(knob): -2 for an edge length, +1 for a vertex budget.
-    max_tries : int
-        Cap on the number of runs.
+    max_tries : int, optional
+        Cap on the number of runs (default :data:`MAX_TRIES`).
     tolerance : float
-        Stop once ``|count / N - 1| <= tolerance``.
-    window : (float, float)
-        Accepted count range as fractions of N.
+        Stop once ``|count / N - 1| <= tolerance`` inside the window (default
+        :data:`TOLERANCE`).
+    window : (float, float), optional
+        Accepted count range as fractions of N (default :func:`current_window`).
     integer : bool
         Round the knob to integers (a vertex budget); a repeated value ends the search.
     bounds : (float, float)
         Clamp of the knob.
+    first_run : callable, optional
+        ``first_run(value) -> (vertices, faces, info, settled)``: a run from ``value`` that aims
+        at ``target`` by itself (csf's in-loop rescale), used for the first try when it starts
+        from ``start``; ``settled`` is the knob value it ended at (where the next step starts).
+        Kept after that one run when its count is inside the window.
+    setup_seconds : float
+        Seconds of the work every try shares, done before the search (added to
+        ``final_seconds`` and ``search_seconds``).
 
     Returns
     -------
@@ -82,81 +145,122 @@ def search_size(run: Callable[[float], tuple], *, knob: str, start: float, targe
     faces : (m, 3) int64
     info : dict
         The kept run's info plus ``info["size_search"] = {"knob", "tries": [{"value",
-        "vertices", "seconds"}, ...], "final", "final_seconds", "search_seconds", "target",
-        "window"}``.
+        "vertices", "seconds"[, "aimed", "settled"]}, ...], "final", "final_seconds",
+        "setup_seconds", "search_seconds", "target", "window", "tolerance", "max_tries",
+        "stopped"}``.
 
     Raises
     ------
     SolverError
         The kept count is outside the window; ``.result = (vertices, faces, info)``.
     InvalidInputError
-        ``start`` is not a positive finite number or ``max_tries < 1``.
+        ``start`` is not a positive finite number, ``max_tries < 1`` or a bad window.
     """
+    max_tries = MAX_TRIES if max_tries is None else int(max_tries)
+    window = current_window() if window is None else _checked_window(window)
     if not (math.isfinite(start) and start > 0):
         raise InvalidInputError(f"size search of {knob!r}: start value must be > 0, got {start}")
     if max_tries < 1:
         raise InvalidInputError(f"size search of {knob!r}: max_tries must be >= 1")
-    target = int(target)
-    log_n = math.log(target)
-    lo_b, hi_b = (math.log(b) for b in bounds)
+    search = _Search(run, knob, int(target), slope, tolerance, window, integer, bounds)
     t_total = time.perf_counter()
-    tries: list[dict] = []
-    points: list[tuple[float, float]] = []  # (log x, log count) of every try
-    best = None  # (score, try index, (v, f, info))
     x = float(round(start)) if integer else float(start)
+    stopped = "try cap"
     for _ in range(max_tries):
+        aimed = first_run is not None and not search.tries and x == start
+        outcome = search.attempt(first_run if aimed else run, x, aimed)
+        if outcome:
+            stopped = outcome
+            break
+        nxt = search.next_value()
+        if nxt is None:
+            stopped = "no new knob value"
+            break
+        x = nxt
+    return search.kept(stopped, setup_seconds, setup_seconds + time.perf_counter() - t_total,
+                       max_tries)
+
+
+class _Search:
+    """The state of one search: its tries, the (log knob, log count) points of the model and the
+    best run so far."""
+
+    def __init__(self, run, knob, target, slope, tolerance, window, integer, bounds):
+        self.run, self.knob, self.target, self.slope = run, knob, target, slope
+        self.tolerance, self.window, self.integer = tolerance, window, integer
+        self.log_bounds = tuple(math.log(b) for b in bounds)
+        self.tries: list[dict] = []
+        self.points: list[tuple[float, float]] = []  # (log x, log count) of every try
+        self.best = None  # (score, try index, (v, f, info))
+
+    def attempt(self, run, x: float, aimed: bool) -> str:
+        """One try at ``x``; returns why the search stops after it ("" to go on)."""
+        value = int(x) if self.integer else x
         t = time.perf_counter()
         try:
-            v, f, info = run(int(x) if integer else x)
+            out = run(value)
         except Exception as exc:
-            if best is None:
+            if self.best is None:
                 raise
             # a later try failed (e.g. a binary rejects an extreme knob): keep the best so far
-            tries.append({"value": int(x) if integer else x, "vertices": None,
-                          "seconds": time.perf_counter() - t,
-                          "error": f"{type(exc).__name__}: {exc}"[:300]})
-            break
+            self.tries.append({"value": value, "vertices": None,
+                               "seconds": time.perf_counter() - t,
+                               "error": f"{type(exc).__name__}: {exc}"[:300]})
+            return "a try failed"
         seconds = time.perf_counter() - t
-        n = _count(v)
-        tries.append({"value": int(x) if integer else x, "vertices": n, "seconds": seconds})
+        v, f, info = out[:3]
+        n = int(len(v))
+        entry = {"value": value, "vertices": n, "seconds": seconds}
+        settled = x
+        if aimed:
+            settled = float(out[3])
+            entry.update(aimed=True, settled=settled)
+        self.tries.append(entry)
+        inside = in_window(n, self.target, self.window)
         # inside the window beats outside; then closeness to N in log space
-        score = (not in_window(n, target, window), abs(math.log(max(n, 1)) - log_n))
-        if best is None or score < best[0]:
-            best = (score, len(tries) - 1, (v, f, info))
-        if abs(n / target - 1.0) <= tolerance:
-            break
-        points.append((math.log(x), math.log(max(n, 1))))
-        lx = _next_log_knob(points, log_n, slope)
-        lx = min(max(lx, lo_b), hi_b)
+        score = (not inside, abs(math.log(max(n, 1)) - math.log(self.target)))
+        if self.best is None or score < self.best[0]:
+            self.best = (score, len(self.tries) - 1, (v, f, info))
+        if inside and abs(n / self.target - 1.0) <= self.tolerance:
+            return "within tolerance"  # (a window narrower than the aim: inside it as well)
+        if aimed and inside:
+            return "aimed first run inside the window"
+        self.points.append((math.log(settled), math.log(max(n, 1))))
+        return ""
+
+    def next_value(self) -> float | None:
+        """The next knob value, or None when it would repeat one already tried."""
+        lx = _next_log_knob(self.points, math.log(self.target), self.slope)
+        lx = min(max(lx, self.log_bounds[0]), self.log_bounds[1])
         nxt = math.exp(lx)
-        if integer:
+        if self.integer:
             nxt = float(max(1, round(nxt)))
-        if any(abs(p[0] - math.log(nxt)) < 1e-12 for p in points):
-            break  # nothing new to try (integer knob, or clamped at a bound)
-        x = nxt
-    return _kept(best, tries, knob, target, window, time.perf_counter() - t_total)
+        if any(abs(p[0] - math.log(nxt)) < 1e-12 for p in self.points):
+            return None  # nothing new to try (integer knob, or clamped at a bound)
+        return nxt
 
-
-def _kept(best, tries, knob, target, window, search_seconds):
-    """The best try's ``(vertices, faces, info)`` with ``info["size_search"]`` filled; a
-    :class:`SolverError` carrying it when it is outside the window."""
-    _, index, (v, f, info) = best
-    info = dict(info or {})
-    info["size_search"] = {
-        "knob": knob, "tries": tries, "final": tries[index]["value"],
-        "final_seconds": tries[index]["seconds"],
-        "search_seconds": search_seconds, "target": target,
-        "window": [window[0] * target, window[1] * target]}
-    n = _count(v)
-    if not in_window(n, target, window):
-        tried = ", ".join(f"{t_['value']:.4g}->{t_['vertices']}" for t_ in tries)
-        err = SolverError(
-            f"{knob} search: {n} vertices after {len(tries)} tries, outside the window "
-            f"[{window[0] * target:.0f}, {window[1] * target:.0f}] of the target {target} "
-            f"(tried {tried})")
-        err.result = (v, f, info)
-        raise err
-    return v, f, info
+    def kept(self, stopped: str, setup_seconds: float, search_seconds: float, max_tries: int):
+        """The best try's ``(vertices, faces, info)`` with ``info["size_search"]`` filled; a
+        :class:`SolverError` carrying it when it is outside the window."""
+        _, index, (v, f, info) = self.best
+        info = dict(info or {})
+        target, window = self.target, self.window
+        info["size_search"] = {
+            "knob": self.knob, "tries": self.tries, "final": self.tries[index]["value"],
+            "final_seconds": setup_seconds + self.tries[index]["seconds"],
+            "setup_seconds": setup_seconds, "search_seconds": search_seconds, "target": target,
+            "window": [window[0] * target, window[1] * target], "tolerance": self.tolerance,
+            "max_tries": max_tries, "stopped": stopped}
+        n = int(len(v))
+        if not in_window(n, target, window):
+            tried = ", ".join(f"{t['value']:.4g}->{t['vertices']}" for t in self.tries)
+            err = SolverError(
+                f"{self.knob} search: {n} vertices after {len(self.tries)} tries, outside the "
+                f"window [{window[0] * target:.0f}, {window[1] * target:.0f}] of the target "
+                f"{target} (tried {tried})")
+            err.result = (v, f, info)
+            raise err
+        return v, f, info
 
 
 def _next_log_knob(points, log_n, slope) -> float:
@@ -190,14 +294,14 @@ class KnobMethod(Competitor):
     Subclasses set ``knob`` (the parameter name), ``slope`` (see :func:`search_size`) and
     implement :meth:`start` (area estimate of the knob for N vertices) and :meth:`run_once`.
     If the user passes the knob explicitly (``params[knob]``), the method runs once with it and
-    no search happens; ``max_tries`` (default 6) caps the search. With ``target_vertices=None``
-    the target is the input's vertex count (remesh at the same resolution).
+    no search happens (one try recorded); ``max_tries`` (default :data:`MAX_TRIES`) caps the
+    search. With ``target_vertices=None`` the target is the input's vertex count (remesh at the
+    same resolution).
     """
 
     knob: str = ""
     slope: float = -2.0
     integer_knob: bool = False
-    max_tries: int = 6
 
     def start(self, vertices: np.ndarray, faces: np.ndarray, target: int) -> float:
         raise NotImplementedError
@@ -209,12 +313,19 @@ class KnobMethod(Competitor):
     def remesh(self, vertices, faces, *, target_vertices=None) -> RemeshOutput:
         vertices, faces = mesh_arrays(vertices, faces)
         if self.params.get(self.knob) is not None:
-            v, f, info = self.run_once(vertices, faces, float(self.params[self.knob]))
+            value = float(self.params[self.knob])
+            t = time.perf_counter()
+            v, f, info = self.run_once(vertices, faces, value)
+            seconds = time.perf_counter() - t
+            info = dict(info or {})
+            info["size_search"] = {"knob": self.knob, "tries": one_try(value, len(v), seconds),
+                                   "final": value, "final_seconds": seconds,
+                                   "setup_seconds": 0.0, "search_seconds": seconds,
+                                   "stopped": "knob given"}
             return RemeshOutput(*mesh_arrays(v, f), info)
         target = int(target_vertices) if target_vertices else len(vertices)
         v, f, info = search_size(
             lambda value: self.run_once(vertices, faces, value), knob=self.knob,
             start=self.start(vertices, faces, target), target=target, slope=self.slope,
-            max_tries=int(self.params.get("max_tries", self.max_tries)),
-            integer=self.integer_knob)
+            max_tries=self.params.get("max_tries"), integer=self.integer_knob)
         return RemeshOutput(*mesh_arrays(v, f), info)
