@@ -118,7 +118,7 @@ def test_distance_conventions_are_named_and_read_from_their_columns(run):
     sampled = quality_table(run, 1)
     assert _cell(sampled, "hand", "csf", "Hd").value == pytest.approx(0.005)  # Hd_abs
     assert any("sampled" in n and "absolute model units" in n for n in sampled.notes)
-    assert sampled.title.endswith("[ours: sampled distances, absolute units]")
+    assert "[ours: sampled distances, absolute units] Protocol: docs/protocol.md." in sampled.title
     diag = quality_table(run, 1, units="diag")
     assert _cell(diag, "hand", "csf", "Hd").value == pytest.approx(0.0025)  # Hd
     vertex = quality_table(run, 1, distance="vertex")
@@ -189,6 +189,16 @@ def test_table5_median_or_best_beside_the_paper(run):
     cell = [r for r in rows if r["source"] == "ours" and r["method"] == "csf"
             and r["input"] == "5000" and r["output"] == "1000"][0]
     assert cell["n"] == "3" and float(cell["min"]) == pytest.approx(0.2)
+
+
+def test_every_caption_names_the_protocol_and_times_say_which_seconds(run):
+    from remeshbench.reports.tables import all_tables
+
+    for table in all_tables(run):
+        assert table.title.endswith("Protocol: docs/protocol.md."), table.name
+        assert "Protocol: docs/protocol.md." in to_markdown(table) + to_latex(table)
+    text = table5(run).title + " ".join(table5(run).notes)
+    assert "the final run alone" in text and "search_seconds" in text
 
 
 def test_csv_is_long_format_with_bold_flags(run):

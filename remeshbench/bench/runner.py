@@ -343,4 +343,5 @@ def format_summary(summary) -> str:
                      f"{num(r.seconds, '.2f'):>8s}")
     for group, note in (summary.attrs.get("notes") or {}).items():
         lines.append(f"({group}: {note})")
+    lines.append("(seconds: the final run alone, not the size search; docs/protocol.md)")
     return "\n".join(lines)

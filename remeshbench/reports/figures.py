@@ -320,7 +320,7 @@ def figure16(run, *, group: str = TIMING_GROUP, output: int = 10000,
     if low > 0 and high / low > 50:
         ax.set_yscale("log")
     ax.set_xlabel("input vertices (1k)")
-    ax.set_ylabel("seconds (remesh call)")
+    ax.set_ylabel("seconds (final run alone)")
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     fig.suptitle(f"{title} (output {target:,} vertices; median of repeats, bars min-max)",

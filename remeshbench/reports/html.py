@@ -56,7 +56,8 @@ _FIGURE_CAPTIONS = {
               "mean |Δs| per iteration (info['field']['trace'] of csf), with the paper's 0.005 "
               "line."),
     "fig16": ("Figure 16. Run time against the number of input points (1k) per method: "
-              "Ours-P = csf with all cores, Ours = csf-1thread."),
+              "Ours-P = csf with all cores, Ours = csf-1thread. Time: `seconds`, the final run "
+              "alone (not the size search), as the paper's. Protocol: docs/protocol.md."),
 }
 
 

@@ -7,7 +7,7 @@ method, with the Pareto front (no other method has both a higher Q_min and a low
 
 Distances are the sampled ``Hd`` / ``Md`` as fractions of each original's bounding-box diagonal
 (absolute distances of different models do not share a scale, so their median would mean
-nothing); ``seconds`` is the final run alone, not the size search (docs/protocol of issue 17).
+nothing); ``seconds`` is the final run alone, not the size search (docs/protocol.md).
 """
 
 from __future__ import annotations
@@ -42,7 +42,7 @@ class Leaderboard:
                 "quality group (" + self.selection.note() + "). Hd and Md: sampled, fractions "
                 "of the original's bounding-box diagonal; seconds: the final run alone (not the "
                 "size search). ★: on the Pareto front of Q_min (higher is better) against Hd "
-                "(lower is better).")
+                "(lower is better). Protocol: docs/protocol.md.")
 
 
 def pareto_front(points) -> list:

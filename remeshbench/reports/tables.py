@@ -42,6 +42,18 @@ _CONVENTION_TEXT = {
 _UNITS_TEXT = {"abs": "absolute model units", "diag": "fractions of the original's bounding-box "
                                                        "diagonal"}
 
+#: What every caption names: the rules the numbers were made under (window, size search, time).
+PROTOCOL_REFERENCE = "Protocol: docs/protocol.md."
+#: What Table 5's (and every time's) seconds are.
+SECONDS_MEANING = ("seconds = one run at the kept size (the final run alone, the size search "
+                   "excluded), as the paper's times are single runs")
+
+
+def caption(text: str) -> str:
+    """A table caption: ``text`` followed by :data:`PROTOCOL_REFERENCE`."""
+    return f"{text} {PROTOCOL_REFERENCE}"
+
+
 #: number -> (suite family, metric kind, the paper's caption).
 QUALITY_TABLES = {
     1: ("shrec", "distance",
@@ -244,7 +256,7 @@ def quality_table(run, number: int, *, distance: str = "sampled", units: str = "
     if kind == "distance":  # the convention belongs in the caption, not only in the notes
         title += (f" [ours: {distance} distances, "
                   f"{'absolute units' if units == 'abs' else 'fraction of bbox diagonal'}]")
-    return Table(number, name or f"table{number}", f"Table {number}. {title}",
+    return Table(number, name or f"table{number}", caption(f"Table {number}. {title}"),
                  [(m, titles) for m in layout.methods], "Model", rows, notes, notes_fn.items(),
                  long)
 
@@ -476,8 +488,9 @@ def table5(run, *, methods=("csf", "csf-1thread"), statistic: str = "median",
         rows.append(Row(_size_label(out), "ours", cells))
     notes = _table5_notes(run, part, methods, present, shown, statistic, repeats, tolerance,
                           group)
-    return Table(5, "table5", "Table 5. Runtime statistics (seconds) of our method with "
-                 "different numbers of input and output points.",
+    return Table(5, "table5", caption("Table 5. Runtime statistics (seconds) of our method "
+                                      "with different numbers of input and output points. "
+                                      f"[ours: {SECONDS_MEANING}]"),
                  [(_size_label(s), list(shown) + ["paper"]) for s in inputs],
                  "output \\ input", rows, notes, notes_fn.items(), pd.DataFrame(long_rows))
 
@@ -542,8 +555,10 @@ def _table5_notes(run, part, methods, present, shown, statistic, repeats, tolera
     else:
         stat = "median" if statistic == "median" else "minimum (best)"
         notes.append(f"Ours: the {stat} of {min(repeats) if repeats else 0}-"
-                     f"{max(repeats) if repeats else 0} repeats per cell of the method's remesh "
-                     "call alone (no file I/O, no process start-up), group "
+                     f"{max(repeats) if repeats else 0} repeats per cell of `seconds`: one run "
+                     "at the kept size (csf's input checks, field and sizing included; the "
+                     "other tries of the size search, file I/O and process start-up not; "
+                     "`search_seconds` has the whole search), group "
                      f"{groups_text(part)}, on {env.get('cpu', 'an unrecorded CPU')} with "
                      f"{env.get('cores', '?')} cores.")
         # how the timing tasks were scheduled is the runner's to say (run.json notes)
