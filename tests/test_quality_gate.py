@@ -66,27 +66,23 @@ def gate(new_run):
     from remeshbench.bench.compare import compare_runs, parse_threshold
 
     thresholds = dict(parse_threshold(f"{m}={v}") for m, v in TOLERANCES.items())
-    # a version bump alone must not switch the gate off: versions are not compared
-    return compare_runs(BASELINE, new_run, thresholds=thresholds, metrics=QUALITY + VALIDITY,
-                        ignore=("method_version",))
+    # a version bump is compared anyway (and marked): it must not switch the gate off; a task
+    # of the baseline missing from the new run fails it, as it fails any user's compare
+    return compare_runs(BASELINE, new_run, thresholds=thresholds, metrics=QUALITY + VALIDITY)
 
 
 @pytest.mark.slow
 def test_quick_suite_quality_not_worse_than_baseline(tmp_path):
-    from remeshbench.bench.compare import render_markdown
+    from remeshbench.bench.compare_report import render_markdown
 
     if not (BASELINE / "records.csv").exists():
         pytest.fail(f"no baseline at {BASELINE}; create it with scripts/update-baseline")
     comparison = gate(run_quick(tmp_path / "run"))
-    table = render_markdown(comparison)
-    missing = [e for e in comparison.entries if e.mark == "not comparable"]
+    # compare itself fails on a worse metric, a new failure, a baseline task missing from the
+    # run, a task the baseline does not have, and an unfinished run
     assert not comparison.failed, (
         "quality regression against tests/baselines/quick-ours (if intended: "
-        "scripts/update-baseline and commit)\n" + table)
-    assert not missing, (
-        "baseline tasks not comparable (suite, targets, inputs or parameters changed?); "
-        "regenerate with scripts/update-baseline if intended\n" + table)
-    assert {e.key["method"] for e in comparison.entries} == set(METHODS)
+        "scripts/update-baseline and commit)\n" + render_markdown(comparison))
 
 
 def _doctored(tmp_path, **changes):
@@ -120,11 +116,23 @@ def _doctored(tmp_path, **changes):
     ({"degenerate_faces": 1}, True),
 ])
 def test_gate_tolerances_on_a_doctored_baseline(tmp_path, changes, fails):
-    from remeshbench.bench.compare import render_markdown
+    from remeshbench.bench.compare_report import render_markdown
 
     comparison = gate(_doctored(tmp_path, **changes))
     assert comparison.failed == fails, render_markdown(comparison)
-    assert not [e for e in comparison.entries if e.mark == "not comparable"]
+    assert not [e for e in comparison.entries if e.mark in ("missing", "new")]
+
+
+def test_gate_fails_when_a_baseline_task_is_missing(tmp_path):
+    from remeshbench.results import RunWriter, load_run
+
+    base = load_run(BASELINE)
+    writer = RunWriter(tmp_path / "short")
+    writer.write_meta({k: v for k, v in base.meta.items() if k not in ("schema", "tasks_total")})
+    for record in base.records.to_dict("records")[1:]:  # the first task dropped
+        writer.append({k: v for k, v in record.items() if v == v})
+    comparison = gate(tmp_path / "short")
+    assert comparison.failed and [e.mark for e in comparison.entries].count("missing") == 1
 
 
 def update_baseline(out: Path = BASELINE) -> int:

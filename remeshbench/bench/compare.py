@@ -1,55 +1,65 @@
-"""Compare two benchmark runs task by task, as asv's ``compare`` does.
+"""Compare two benchmark runs task by task, as asv's ``compare`` does: a CI gate that cannot be
+fooled (the rules and their reasons: docs/protocol.md and docs/track-regressions.md).
 
 Tasks are matched on (group, mesh, method, target_vertices) -- ``group`` only when both runs
-record it (records written by hand may leave it empty). Each matched pair gets one mark:
+record it (records written by hand may leave it empty). Each task gets one mark:
 
-``newly failing``  ok in BASE, any other status in NEW (``target_not_reached`` included);
-``fixed``          the reverse;
+``newly failing``  ok in BASE, any other status in NEW (``target_not_reached``, ``unavailable``
+                   included);
+``missing``        in BASE, not in NEW (a dropped mesh or method, an unfinished run);
+``new``            in NEW, not in BASE (the runs cover different methods or meshes);
 ``worse``          a metric moved in its bad direction beyond its threshold;
+``fixed``          failing in BASE, ok in NEW;
 ``better``         a metric moved in its good direction beyond its threshold, none got worse;
-``unchanged``      nothing beyond a threshold (also: failing in both runs);
-``not comparable`` input checksum, method version, parameters or seed differ, the method is
-                   unavailable on one side, or the task exists in one run only.
+``skipped``        the method version, parameters, input or seed changed and ``skip_changed``
+                   leaves such pairs out;
+``unchanged``      nothing beyond a threshold (also: failing in both runs).
 
-Quality metrics are judged by their declared direction (:data:`remeshbench.metrics.METRICS`);
-metrics without a direction (``vertices``, ``faces``...) only when a threshold names them, and
-then a drift either way beyond it is ``worse``. Times (:data:`TIME_METRICS`) are judged against
-the spread of the repeats: ``worse`` needs at least two samples on each side, a median ratio
-beyond the threshold AND no overlap of the two ranges of samples; anything else beyond the
-threshold is reported as ``noisy`` and does not change the mark. Choices: docs/track-regressions.md.
+A pair whose method version, parameters, input checksum or seed changed is compared anyway and
+says so (``version changed: 0.1.0 -> 0.2.0``): "I changed my remesher" is the common case, and
+its regressions must fail the gate. ``newly failing``, ``worse``, ``missing`` and ``new`` fail
+the comparison (the last two not with ``allow_missing``), and so does an unfinished run; an
+empty run cannot be compared at all (exit 2).
+
+Thresholds are each metric's declared noise (:data:`remeshbench.results.METRICS`, ``noise``):
+what two equivalent runs may differ by. Metrics without a direction are judged only when a
+threshold names them (a drift either way is ``worse``). Times (:data:`remeshbench.results.TIMES`)
+are judged by a test on the repeats (:mod:`.compare_stats`). ``strict`` compares every metric
+column bit for bit and fails on any difference.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import html
 import json
 import math
 import re
 import shutil
 from pathlib import Path
 
-from .._json import jsonable
 from ..errors import InvalidInputError
-from ..results import HIGHER, ID_COLUMNS, LOWER, METRICS, RunData, RunWriter, Status, load_run
+from ..results import (HIGHER, ID_COLUMNS, LOWER, METRIC_COLUMNS, METRICS, TIMES, RunData,
+                       RunWriter, Status, load_run)
+from .compare_stats import judge_times
 
-__all__ = ["Threshold", "parse_threshold", "compare_runs", "Comparison", "Entry", "MetricChange",
-           "TIME_METRICS", "HEADLINE", "MARKS", "render_markdown", "render_json", "render_html",
-           "write_baseline"]
+__all__ = ["Threshold", "parse_threshold", "default_thresholds", "compare_runs", "Comparison",
+           "Entry", "MetricChange", "HEADLINE", "MARKS", "write_baseline"]
 
-#: Measured (noisy) quantities, judged against the spread of repeats; all lower-is-better.
-TIME_METRICS = {"seconds": LOWER, "search_seconds": LOWER, "peak_rss_mb": LOWER}
 #: Quality metrics summarised per method (mean difference NEW - BASE).
 HEADLINE = ("Q_min", "Q_avg", "Hd", "Md", "min_angle_deg")
 #: Marks, most urgent first (the order of the Markdown table).
-MARKS = ("newly failing", "worse", "not comparable", "fixed", "better", "unchanged")
-_FAILING = ("newly failing", "worse")
+MARKS = ("newly failing", "missing", "new", "worse", "fixed", "better", "skipped", "unchanged")
+#: Marks that fail a comparison (``missing`` and ``new`` unless missing tasks are allowed).
+FAILING = ("newly failing", "missing", "new", "worse")
+#: What a changed pair is changed in: (column, name in the note).
+CHANGE_COLUMNS = (("method_version", "version"), ("params", "parameters"),
+                  ("mesh_sha256", "input"), ("seed", "seed"))
 
 
 @dataclasses.dataclass(frozen=True)
 class Threshold:
     """How large a change must be to count: beyond ``absolute`` and beyond ``relative`` x |BASE|
-    (whichever are given). For times the relative part is the ratio: 0.1 = 10 % slower."""
+    (whichever are given). For times the relative part is the factor: 0.1 = 10 % slower."""
 
     absolute: float | None = None
     relative: float | None = None
@@ -58,16 +68,34 @@ class Threshold:
         limit = max(self.absolute or 0.0, (self.relative or 0.0) * abs(base))
         return abs(new - base) > limit
 
+    def factor(self, base: float) -> float:
+        """The relative change a time must exceed (an absolute threshold over BASE)."""
+        if self.relative is not None:
+            return self.relative
+        return (self.absolute or 0.0) / base if base > 0 else 0.0
+
+    @classmethod
+    def from_text(cls, text: str) -> "Threshold":
+        """``"0.01"`` (absolute) or ``"5%"`` (relative)."""
+        text = str(text).strip()
+        if text.endswith("%"):
+            return cls(relative=float(text[:-1]) / 100)
+        return cls(absolute=float(text))
+
     def __str__(self):
         parts = ([f"{self.absolute:g}"] if self.absolute is not None else []) + (
             [f"{100 * self.relative:g}%"] if self.relative is not None else [])
         return "+".join(parts) or "0"
 
 
-#: Deterministic quality metrics: any change beyond float noise counts.
-DEFAULT_QUALITY = Threshold(absolute=1e-12, relative=1e-6)
-#: Times: 10 % (asv's default factor is 1.1).
-DEFAULT_TIME = Threshold(relative=0.10)
+def default_thresholds(strict: bool = False) -> dict:
+    """metric -> :class:`Threshold`: the declared noise of every metric and time, or zero for
+    every metric column with ``strict`` (times are then not judged)."""
+    if strict:
+        return {m: Threshold(absolute=0.0) for m in METRIC_COLUMNS if m != "reason"}
+    out = {m: Threshold.from_text(info.noise) for m, info in METRICS.items()}
+    out.update({m: Threshold.from_text(info.noise) for m, info in TIMES.items()})
+    return out
 
 
 def parse_threshold(text: str) -> tuple[str, Threshold]:
@@ -82,7 +110,7 @@ def parse_threshold(text: str) -> tuple[str, Threshold]:
     if not match:
         raise InvalidInputError(f"threshold {text!r} is not METRIC=VALUE or METRIC=VALUE%")
     name, number, percent = match.groups()
-    if name not in METRICS and name not in TIME_METRICS:
+    if name not in METRICS and name not in TIMES:
         raise InvalidInputError(f"threshold {text!r}: unknown metric {name!r}")
     try:
         value = float(number)
@@ -104,7 +132,7 @@ class MetricChange:
     note: str = ""
 
     def describe(self) -> str:
-        if self.metric in TIME_METRICS and self.base > 0 and math.isfinite(self.new):
+        if self.metric in TIMES and self.base > 0 and math.isfinite(self.new):
             text = f"{self.metric} x{self.new / self.base:.2f}"
         else:
             text = f"{self.metric} {_fmt(self.base)} -> {_fmt(self.new)}"
@@ -115,7 +143,8 @@ class MetricChange:
 
 @dataclasses.dataclass
 class Entry:
-    """One task key compared: its mark, why, and the metrics that moved."""
+    """One task key compared: its mark, why, what changed between the runs, and the metrics
+    that moved."""
 
     key: dict
     mark: str
@@ -125,6 +154,7 @@ class Entry:
     changes: list = dataclasses.field(default_factory=list)
     n_base: int = 0
     n_new: int = 0
+    changed: list = dataclasses.field(default_factory=list)  # "version changed: a -> b", ...
 
     def summary(self, limit: int = 4) -> str:
         shown = [c for c in self.changes if c.mark == "worse"] + [
@@ -133,19 +163,31 @@ class Entry:
                          for c in shown[:limit])
         if len(shown) > limit:
             text += f"; +{len(shown) - limit} more"
-        return "; ".join(t for t in (self.reason, text) if t)
+        return "; ".join(t for t in ("; ".join(self.changed), self.reason, text) if t)
 
 
 @dataclasses.dataclass
 class Comparison:
-    """Result of :func:`compare_runs`."""
+    """Result of :func:`compare_runs`.
+
+    Attributes
+    ----------
+    problems : list of str
+        Run-level reasons to fail (an unfinished run); warnings instead with ``allow_missing``.
+    fatal : str
+        Why the runs could not be compared at all (an empty run); "" when they could.
+    """
 
     base: dict  # {"path", "label", "environment"}
     new: dict
     entries: list
     methods: list  # per-method aggregates (dicts)
-    thresholds: dict
+    thresholds: dict  # metric -> threshold text, for every judged metric
     warnings: list
+    problems: list = dataclasses.field(default_factory=list)
+    fatal: str = ""
+    allow_missing: bool = False
+    strict: bool = False
 
     def counts(self) -> dict:
         out = {mark: 0 for mark in MARKS}
@@ -153,10 +195,25 @@ class Comparison:
             out[entry.mark] += 1
         return out
 
+    def failing_marks(self) -> tuple:
+        """The marks that fail this comparison."""
+        marks = [m for m in FAILING if not (self.allow_missing and m in ("missing", "new"))]
+        return tuple(marks + (["fixed", "better"] if self.strict else []))
+
     @property
     def failed(self) -> bool:
-        """True when a threshold is crossed (a ``worse`` task) or a task newly fails."""
-        return any(e.mark in _FAILING for e in self.entries)
+        """True when a task fails the gate (:meth:`failing_marks`) or a run-level problem does."""
+        failing = self.failing_marks()
+        return bool(self.fatal or self.problems or any(e.mark in failing for e in self.entries))
+
+    @property
+    def verdict(self) -> str:
+        return "could not compare" if self.fatal else ("FAIL" if self.failed else "ok")
+
+    @property
+    def exit_code(self) -> int:
+        """0 clean, 1 a regression (a failing mark or an unfinished run), 2 could not compare."""
+        return 2 if self.fatal else (1 if self.failed else 0)
 
 
 def _fmt(value) -> str:
@@ -193,6 +250,8 @@ def _judge_quality(metric: str, direction, base_rows, new_rows, threshold: Thres
         return None
     if not b or not n:  # a value appeared or became NaN (not computable: the output broke)
         mark = "better" if not b else "worse"
+        if direction is None:
+            mark = "worse"
         return MetricChange(metric, _median(b), _median(n), mark,
                             "became NaN" if not n else "was NaN")
     base, new = _median(b), _median(n)
@@ -204,24 +263,16 @@ def _judge_quality(metric: str, direction, base_rows, new_rows, threshold: Thres
     return MetricChange(metric, base, new, "better" if improved else "worse")
 
 
-def _judge_time(metric: str, base_rows, new_rows, threshold: Threshold, min_samples: int):
+def _judge_time(metric: str, base_rows, new_rows, threshold: Threshold):
     if metric not in base_rows.columns or metric not in new_rows.columns:
         return None
     b, n = _finite(base_rows[metric]), _finite(new_rows[metric])
-    if not b or not n:
+    if not b or not n or _median(b) <= 0:
         return None
-    base, new = _median(b), _median(n)
-    if not threshold.exceeded(base, new):
+    verdict = judge_times(b, n, threshold.factor(_median(b)))
+    if verdict is None:
         return None
-    if len(b) < min_samples or len(n) < min_samples:
-        return MetricChange(metric, base, new, "noisy",
-                            f"{len(b)} vs {len(n)} samples: not judged")
-    slower = new > base
-    separated = min(n) > max(b) if slower else max(n) < min(b)
-    if not separated:
-        return MetricChange(metric, base, new, "noisy", "inside the spread of repeats")
-    return MetricChange(metric, base, new, "worse" if slower else "better",
-                        f"{len(b)} vs {len(n)} samples, ranges apart")
+    return MetricChange(metric, _median(b), _median(n), verdict.mark, verdict.note())
 
 
 def _first_line(text) -> str:
@@ -235,36 +286,32 @@ def _uniq(rows, column) -> list:
     out = []
     for value in rows[column]:
         value = json.dumps(value, sort_keys=True) if isinstance(value, (dict, list)) else value
+        if isinstance(value, float) and math.isnan(value):
+            continue
         if value not in out:
             out.append(value)
     return out
 
 
-def _not_comparable(base_rows, new_rows, ignore) -> str:
-    checks = [("mesh_sha256", "input checksum"), ("method_version", "method version"),
-              ("params", "parameters"), ("seed", "seed")]
-    for column, what in checks:
-        if column in ignore:
-            continue
+def _changed(base_rows, new_rows) -> list[str]:
+    """What differs between the two sides of a pair: ``["version changed: 1.0 -> 2.0"]``."""
+    def show(values, column):
+        text = ", ".join(str(v)[:12] if column == "mesh_sha256" else str(v) for v in values)
+        return text[:60] or "-"
+
+    out = []
+    for column, what in CHANGE_COLUMNS:
         b, n = _uniq(base_rows, column), _uniq(new_rows, column)
-        if b != n and not (column == "seed" and (_nanlist(b) or _nanlist(n))):
-            show = (lambda v: str(v[0])[:12] if len(v) == 1 else f"{len(v)} values")
-            return f"{what} differs ({show(b)} vs {show(n)})"
-    for side, rows in (("BASE", base_rows), ("NEW", new_rows)):
-        if (rows["status"] == Status.UNAVAILABLE).any():
-            return f"unavailable in {side}"
-    return ""
+        if b and n and b != n:
+            out.append(f"{what} changed: {show(b, column)} -> {show(n, column)}")
+    return out
 
 
-def _nanlist(values) -> bool:
-    return any(isinstance(v, float) and math.isnan(v) for v in values)
-
-
-def _judge_pair(entry: Entry, rb, rn, judged, thresholds, ignore, min_samples) -> None:
+def _judge_pair(entry: Entry, rb, rn, judged, thresholds, skip_changed: bool) -> None:
     """Set ``entry``'s mark, reason and metric changes from its BASE and NEW rows."""
-    why = _not_comparable(rb, rn, ignore)
-    if why:
-        entry.mark, entry.reason = "not comparable", why
+    entry.changed = _changed(rb, rn)
+    if entry.changed and skip_changed:
+        entry.mark, entry.reason = "skipped", "left out (--skip-changed)"
         return
     base_ok, new_ok = (rb["status"] == Status.OK).all(), (rn["status"] == Status.OK).all()
     if base_ok and not new_ok:
@@ -279,19 +326,51 @@ def _judge_pair(entry: Entry, rb, rn, judged, thresholds, ignore, min_samples) -
         entry.reason = f"failing in both ({entry.base_status} -> {entry.new_status})"
         return
     for metric in judged:
-        if metric in TIME_METRICS:
-            change = _judge_time(metric, rb, rn, thresholds.get(metric, DEFAULT_TIME), min_samples)
+        if metric in TIMES:
+            change = _judge_time(metric, rb, rn, thresholds[metric])
         else:
             change = _judge_quality(metric, METRICS[metric].direction, rb, rn,
-                                    thresholds.get(metric, DEFAULT_QUALITY))
+                                    thresholds[metric])
         if change is not None:
             entry.changes.append(change)
     marks = {c.mark for c in entry.changes}
     entry.mark = "worse" if "worse" in marks else ("better" if "better" in marks else "unchanged")
 
 
-def compare_runs(base, new, *, thresholds: dict | None = None, metrics=None, ignore=(),
-                 min_samples: int = 2) -> Comparison:
+def _judged_metrics(metrics, thresholds: dict, named: dict, strict: bool) -> list[str]:
+    """The metrics a comparison judges: the given ones, else every metric with a direction,
+    those a threshold names, and the times (none with ``strict``: every metric column)."""
+    if metrics is not None:
+        judged = list(metrics)
+    elif strict:
+        judged = [m for m in METRIC_COLUMNS if m != "reason"]
+    else:
+        judged = [m for m, info in METRICS.items() if info.direction in (HIGHER, LOWER)]
+        judged += [m for m in named if m not in judged and m not in TIMES]
+        judged += list(TIMES)
+    unknown = [m for m in judged if m not in METRICS and m not in TIMES]
+    if unknown:
+        raise InvalidInputError(f"unknown metric(s): {', '.join(unknown)}")
+    return judged
+
+
+def _unfinished(run: RunData, side: str) -> str:
+    """Why ``run`` is unfinished ("" when it finished, or does not say: a legacy file)."""
+    meta = run.meta or {}
+    keys = run.records["task_key"] if "task_key" in run.records.columns else []
+    recorded = len(set(keys)) if len(keys) else len(run.records)
+    total = meta.get("tasks_total")
+    if "finished" in meta and not meta.get("finished"):
+        return (f"{side} run did not finish (no end time in run.json; {recorded}"
+                + (f" of {total}" if isinstance(total, int) else "") + " tasks recorded)")
+    if isinstance(total, int) and recorded < total:
+        return f"{side} run is incomplete: {recorded} of {total} tasks recorded"
+    return ""
+
+
+def compare_runs(base, new, *, thresholds: dict | None = None, metrics=None,
+                 allow_missing: bool = False, skip_changed: bool = False,
+                 strict: bool = False) -> Comparison:
     """Compare run NEW against run BASE.
 
     Parameters
@@ -300,30 +379,50 @@ def compare_runs(base, new, *, thresholds: dict | None = None, metrics=None, ign
         Run directories or result files (anything :func:`remeshbench.results.load_run`
         reads), or already loaded runs.
     thresholds : dict, optional
-        metric -> :class:`Threshold`, overriding :data:`DEFAULT_QUALITY` / :data:`DEFAULT_TIME`;
-        a metric without a direction is judged only when named here.
+        metric -> :class:`Threshold`, overriding :func:`default_thresholds`; a metric without a
+        direction is judged only when named here.
     metrics : iterable of str, optional
-        Judge only these metrics (default: every directional metric and :data:`TIME_METRICS`).
-    ignore : iterable of str
-        Comparability columns not to check, e.g. ``("method_version",)`` to compare across a
-        version bump.
-    min_samples : int
-        Samples per side below which times are never judged (only reported as ``noisy``).
+        Judge only these metrics (default: every directional metric and every time).
+    allow_missing : bool
+        Tasks of one run only (``missing``, ``new``) and an unfinished run do not fail.
+    skip_changed : bool
+        Leave out of the verdict the pairs whose method version, parameters, input or seed
+        changed (marked ``skipped``); by default they are judged, and marked as changed.
+    strict : bool
+        Bit-level: every metric column judged with a zero threshold, any difference fails.
     """
     base_run = base if isinstance(base, RunData) else load_run(base)
     new_run = new if isinstance(new, RunData) else load_run(new)
-    thresholds = dict(thresholds or {})
-    if metrics is None:
-        judged = [m for m, info in METRICS.items() if info.direction in (HIGHER, LOWER)]
-        judged += [m for m in thresholds if m not in judged and m not in TIME_METRICS]
-        judged += [m for m in TIME_METRICS]
-    else:
-        judged = list(metrics)
-    unknown = [m for m in judged if m not in METRICS and m not in TIME_METRICS]
-    if unknown:
-        raise InvalidInputError(f"unknown metric(s): {', '.join(unknown)}")
+    named = dict(thresholds or {})
+    used = {**default_thresholds(strict), **named}
+    judged = _judged_metrics(metrics, used, named, strict)
+    for metric in judged:
+        used.setdefault(metric, Threshold(absolute=0.0))
+    ga, gb, key_columns = _tasks(base_run.records, new_run.records)
+    entries, pairs = [], []
+    for key in list(ga) + [k for k in gb if k not in ga]:
+        keyd = dict(zip(key_columns, key))
+        if isinstance(keyd.get("target_vertices"), float) and math.isfinite(keyd["target_vertices"]):
+            keyd["target_vertices"] = int(keyd["target_vertices"])
+        if key not in gb or key not in ga:
+            entries.append(_one_sided(keyd, ga.get(key), gb.get(key)))
+            continue
+        rb, rn = ga[key], gb[key]
+        entry = Entry(keyd, "unchanged", base_status="/".join(_uniq(rb, "status")),
+                      new_status="/".join(_uniq(rn, "status")), n_base=len(rb), n_new=len(rn))
+        _judge_pair(entry, rb, rn, judged, used, skip_changed)
+        entries.append(entry)
+        pairs.append((entry, rb, rn))
+    comparison = Comparison(base_run.describe(), new_run.describe(), entries, [],
+                            {m: str(used[m]) for m in judged}, [], allow_missing=allow_missing,
+                            strict=strict)
+    _run_level(comparison, base_run, new_run, ga, gb)
+    comparison.methods = _aggregate(entries, pairs, [m for m in judged if m not in TIMES])
+    return comparison
 
-    a, b = base_run.records, new_run.records
+
+def _tasks(a, b):
+    """The tasks of both runs by key, and the key's columns."""
     # records without a group (written by hand): tasks match on the rest of the key
     use_group = bool(len(a) and len(b)) and all(
         "group" in r.columns and (r["group"] != "").any() for r in (a, b))
@@ -338,40 +437,46 @@ def compare_runs(base, new, *, thresholds: dict | None = None, metrics=None, ign
             out[tuple("" if isinstance(k, float) and math.isnan(k) else k for k in key)] = rows
         return out
 
-    ga, gb = groups(a), groups(b)
-    entries, pairs = [], []
-    for key in list(ga) + [k for k in gb if k not in ga]:
-        keyd = dict(zip(key_columns, key))
-        if isinstance(keyd.get("target_vertices"), float) and math.isfinite(keyd["target_vertices"]):
-            keyd["target_vertices"] = int(keyd["target_vertices"])
-        if key not in gb or key not in ga:
-            side, rows = ("BASE", ga[key]) if key in ga else ("NEW", gb[key])
-            status = "/".join(_uniq(rows, "status"))
-            entries.append(Entry(keyd, "not comparable", f"only in {side}",
-                                 base_status=status if side == "BASE" else "",
-                                 new_status=status if side == "NEW" else ""))
-            continue
-        rb, rn = ga[key], gb[key]
-        entry = Entry(keyd, "unchanged", base_status="/".join(_uniq(rb, "status")),
-                      new_status="/".join(_uniq(rn, "status")), n_base=len(rb), n_new=len(rn))
-        _judge_pair(entry, rb, rn, judged, thresholds, set(ignore), min_samples)
-        entries.append(entry)
-        pairs.append((entry, rb, rn))
+    return groups(a), groups(b), key_columns
 
-    warnings = []
-    db, dn = base_run.describe(), new_run.describe()
-    if db["machine"] != dn["machine"]:
-        warnings.append("the runs come from different machines: times are not comparable")
-    comparison = Comparison(db, dn, entries, [], {m: str(t) for m, t in thresholds.items()},
-                            warnings)
-    comparison.methods = _aggregate(entries, pairs, [m for m in judged if m not in TIME_METRICS])
-    return comparison
+
+def _one_sided(keyd: dict, rb, rn) -> Entry:
+    """The entry of a task recorded in one run only: ``missing`` (BASE) or ``new`` (NEW)."""
+    rows = rb if rb is not None else rn
+    status = "/".join(_uniq(rows, "status"))
+    if rb is not None:
+        return Entry(keyd, "missing", "in BASE, not in NEW", base_status=status,
+                     n_base=len(rows))
+    return Entry(keyd, "new", "in NEW, not in BASE", new_status=status, n_new=len(rows))
+
+
+def _run_level(comparison: Comparison, base_run, new_run, ga, gb) -> None:
+    """Empty runs (fatal), unfinished runs and different sets of methods or meshes (problems),
+    different machines (a warning)."""
+    for side, run in (("BASE", base_run), ("NEW", new_run)):
+        if not len(run.records):
+            comparison.fatal = f"{side} ({run.path}) has no records: nothing to compare"
+            return
+    for side, run in (("BASE", base_run), ("NEW", new_run)):
+        why = _unfinished(run, side)
+        if why:
+            (comparison.warnings if comparison.allow_missing else comparison.problems).append(why)
+    for what, column in (("methods", "method"), ("meshes", "mesh")):
+        b = set(base_run.records[column]) if column in base_run.records.columns else set()
+        n = set(new_run.records[column]) if column in new_run.records.columns else set()
+        if b != n:
+            text = (f"different {what}: only in BASE {sorted(b - n) or '-'}, only in NEW "
+                    f"{sorted(n - b) or '-'}")
+            comparison.warnings.append(text + (" (allowed)" if comparison.allow_missing else ""))
+    if base_run.describe()["machine"] != new_run.describe()["machine"]:
+        comparison.warnings.append("the runs come from different machines: times are not "
+                                   "comparable")
 
 
 def _aggregate(entries, pairs, quality_metrics) -> list[dict]:
     """Per method: counts of marks, geometric mean of the time ratios (median NEW / median
     BASE of ``seconds`` per task) and mean differences NEW - BASE of the headline metrics, over
-    the tasks that are comparable and ok in both runs."""
+    the tasks ok in both runs and judged."""
     rows_of = {id(entry): (rb, rn) for entry, rb, rn in pairs}
     by_method: dict[str, dict] = {}
     headline = [m for m in HEADLINE if m in quality_metrics]
@@ -382,7 +487,7 @@ def _aggregate(entries, pairs, quality_metrics) -> list[dict]:
                                             "_log_ratios": [], "_diffs": {m: [] for m in headline}})
         agg["tasks"] += 1
         agg[entry.mark] += 1
-        if entry.mark in ("not comparable", "newly failing", "fixed") or entry.reason:
+        if entry.mark in ("missing", "new", "skipped", "newly failing", "fixed") or entry.reason:
             continue
         rb, rn = rows_of[id(entry)]
         if "seconds" in rb.columns:
@@ -403,114 +508,6 @@ def _aggregate(entries, pairs, quality_metrics) -> list[dict]:
         agg["mean_diff"] = {m: (sum(v) / len(v) if v else float("nan")) for m, v in diffs.items()}
         out.append(agg)
     return out
-
-
-# --- rendering ------------------------------------------------------------------------------
-
-def _headline_counts(comparison: Comparison) -> str:
-    counts = comparison.counts()
-    return ", ".join(f"{counts[m]} {m}" for m in MARKS if counts[m]) or "no tasks"
-
-
-def _run_line(side: str, d: dict) -> str:
-    commit = d["commit"] + ("+dirty" if d.get("dirty") else "") if d["commit"] else "?"
-    return f"{side}: `{d['path']}` (remeshbench {d['version'] or '?'} @ {commit}, {d['date'] or '?'})"
-
-
-def _method_rows(comparison: Comparison):
-    headline = list(comparison.methods[0]["mean_diff"]) if comparison.methods else []
-    header = ["method", "tasks", "newly failing", "worse", "fixed", "better", "not comparable",
-              "time (geomean ratio)"] + [f"mean d{m}" for m in headline]
-    rows = []
-    for agg in comparison.methods:
-        ratio = agg["time_ratio_geomean"]
-        rows.append([agg["method"], str(agg["tasks"])] + [str(agg[m]) for m in (
-            "newly failing", "worse", "fixed", "better", "not comparable")] + [
-            f"x{ratio:.2f} (n={agg['time_pairs']})" if math.isfinite(ratio) else "-"] + [
-            f"{agg['mean_diff'][m]:+.3g}" if math.isfinite(agg["mean_diff"][m]) else "-"
-            for m in headline])
-    return header, rows
-
-
-def _change_rows(comparison: Comparison):
-    header = ["mark", "mesh", "method", "target", "what changed"]
-    if any("group" in e.key for e in comparison.entries):
-        header.insert(1, "group")
-    order = {m: i for i, m in enumerate(MARKS)}
-    rows = []
-    for e in sorted(comparison.entries, key=lambda e: order[e.mark]):
-        if e.mark == "unchanged":
-            continue
-        target = e.key.get("target_vertices", "")
-        row = [e.mark, str(e.key["mesh"]), str(e.key["method"]), str(target), e.summary()]
-        if "group" in header:
-            row.insert(1, str(e.key.get("group", "")))
-        rows.append(row)
-    return header, rows
-
-
-def _md_table(header, rows) -> list[str]:
-    def cell(text):
-        return str(text).replace("|", "\\|")
-
-    return (["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
-            + ["| " + " | ".join(cell(c) for c in row) + " |" for row in rows])
-
-
-def _unchanged_line(comparison: Comparison) -> str:
-    unchanged = [e for e in comparison.entries if e.mark == "unchanged"]
-    noisy = sum(any(c.mark == "noisy" for c in e.changes) for e in unchanged)
-    return f"{len(unchanged)} unchanged task(s) not shown" + (
-        f" ({noisy} with a time difference inside the noise, not judged)." if noisy else ".")
-
-
-def render_markdown(comparison: Comparison) -> str:
-    """Short Markdown for a pull request: summary, per-method table, changed tasks only."""
-    verdict = "FAIL" if comparison.failed else "ok"
-    head = [_run_line("base", comparison.base), _run_line("new", comparison.new)]
-    if comparison.thresholds:
-        head.append("thresholds: " + ", ".join(f"{m}={t}" for m, t in comparison.thresholds.items()))
-    head += [f"**warning:** {w}" for w in comparison.warnings]
-    lines = [f"**remeshbench compare: {verdict}** -- {_headline_counts(comparison)}", "",
-             "  \n".join(head)]  # Markdown line breaks: one paragraph, one line each
-    lines += [""] + _md_table(*_method_rows(comparison))
-    header, rows = _change_rows(comparison)
-    if rows:
-        lines += [""] + _md_table(header, rows)
-    lines += ["", _unchanged_line(comparison)]
-    return "\n".join(lines) + "\n"
-
-
-def render_json(comparison: Comparison) -> str:
-    document = {"schema": "remeshbench.compare/1", "failed": comparison.failed,
-                "counts": comparison.counts(), "base": comparison.base, "new": comparison.new,
-                "thresholds": comparison.thresholds, "warnings": comparison.warnings,
-                "methods": comparison.methods,
-                "entries": [dataclasses.asdict(e) for e in comparison.entries]}
-    return json.dumps(jsonable(document, nan_to_none=True), indent=1)
-
-
-def render_html(comparison: Comparison) -> str:
-    def table(header, rows):
-        head = "".join(f"<th>{html.escape(h)}</th>" for h in header)
-        body = "".join("<tr>" + "".join(f"<td>{html.escape(str(c))}</td>" for c in row) + "</tr>"
-                       for row in rows)
-        return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
-
-    verdict = "FAIL" if comparison.failed else "ok"
-    parts = [f"<h1>remeshbench compare: {verdict}</h1>",
-             f"<p>{html.escape(_headline_counts(comparison))}</p>",
-             f"<p>{html.escape(_run_line('base', comparison.base))}<br>"
-             f"{html.escape(_run_line('new', comparison.new))}</p>"]
-    parts += [f"<p><b>warning:</b> {html.escape(w)}</p>" for w in comparison.warnings]
-    parts.append(table(*_method_rows(comparison)))
-    header, rows = _change_rows(comparison)
-    if rows:
-        parts.append(table(header, rows))
-    parts.append(f"<p>{html.escape(_unchanged_line(comparison))}</p>")
-    style = "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:2px 6px}"
-    return ("<!doctype html><html><head><meta charset='utf-8'><title>remeshbench compare</title>"
-            f"<style>{style}</style></head><body>{''.join(parts)}</body></html>\n")
 
 
 # --- baselines ------------------------------------------------------------------------------

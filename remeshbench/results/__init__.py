@@ -15,11 +15,11 @@ from __future__ import annotations
 
 from .columns import (ID_COLUMNS, JSON_COLUMNS, METRIC_COLUMNS, RUN_COLUMNS, record_columns,
                       task_key, utc_timestamp)
-from .metric_catalogue import HIGHER, LOWER, METRICS, NONE, MetricInfo
+from .metric_catalogue import HIGHER, LOWER, METRICS, NONE, TIMES, MetricInfo, noise_groups
 from .status import STATUSES, VALUE_STATUSES, Status
 from .store import RUN_SCHEMA, RunData, RunWriter, load_run, write_json_atomic
 
-__all__ = ["Status", "STATUSES", "VALUE_STATUSES", "METRICS", "MetricInfo", "HIGHER", "LOWER",
-           "NONE", "ID_COLUMNS", "RUN_COLUMNS", "JSON_COLUMNS", "METRIC_COLUMNS",
+__all__ = ["Status", "STATUSES", "VALUE_STATUSES", "METRICS", "TIMES", "MetricInfo", "HIGHER",
+           "LOWER", "NONE", "noise_groups", "ID_COLUMNS", "RUN_COLUMNS", "JSON_COLUMNS", "METRIC_COLUMNS",
            "record_columns", "task_key", "utc_timestamp", "RUN_SCHEMA", "RunData", "RunWriter",
            "load_run", "write_json_atomic"]

@@ -11,19 +11,23 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-__all__ = ["MetricInfo", "METRICS", "HIGHER", "LOWER", "NONE"]
+__all__ = ["MetricInfo", "METRICS", "TIMES", "HIGHER", "LOWER", "NONE", "noise_groups"]
 
 HIGHER, LOWER, NONE = "higher", "lower", None
 
 
 class MetricInfo(NamedTuple):
     """One metric: ``direction`` is ``"higher"``, ``"lower"`` or ``None`` (informational, or
-    "closer to the original/target is better", which a comparison must handle itself)."""
+    "closer to the original/target is better", which a comparison must handle itself);
+    ``noise`` is the change two equivalent runs may show (a threshold text: ``"0.01"``
+    absolute, ``"5%"`` relative to BASE, ``"0"`` exact), below which a comparison calls it
+    unchanged (docs/protocol.md, "Thresholds")."""
 
     name: str
     direction: str | None
     unit: str
     description: str
+    noise: str = "0"
 
 
 _DIAG = "fraction of the original's bbox diagonal"
@@ -84,5 +88,36 @@ _ROWS += [
     ("reason", NONE, "text", "why geometric fields are NaN or a family failed; empty if none"),
 ]
 
+#: Declared noise of the metrics that have any (the rest: "0", i.e. exact: counts, flags and
+#: defects do not move between equivalent runs). Why each value: docs/protocol.md.
+_NOISE = {
+    **{row[0]: "5%" for row in _ROWS if row[2] in (_DIAG, _ABS)},  # sampled distances
+    "Q_avg": "0.002", "Q_min": "0.01",
+    "min_angle_deg": "0.5", "mean_min_angle_deg": "0.1", "max_angle_deg": "1",
+    "share_angle_lt30": "0.005", "share_obtuse": "0.005", "share_valence6": "0.005",
+    "spearman_area_curvature": "0.02", "monotone_share": "0.05",
+}
+
 #: name -> MetricInfo for every key of the evaluate row.
-METRICS: dict[str, MetricInfo] = {row[0]: MetricInfo(*row) for row in _ROWS}
+METRICS: dict[str, MetricInfo] = {row[0]: MetricInfo(*row, noise=_NOISE.get(row[0], "0"))
+                                  for row in _ROWS}
+
+#: The measured run columns (not metrics of the mesh): lower is better, judged by a test on the
+#: repeats (docs/protocol.md, "Times"); the value is the factor a change must exceed as well.
+TIMES: dict[str, MetricInfo] = {
+    "seconds": MetricInfo("seconds", LOWER, "s", "one run at the kept size (the final run "
+                                                 "alone)", "10%"),
+    "search_seconds": MetricInfo("search_seconds", LOWER, "s", "the whole size search", "10%"),
+    "peak_rss_mb": MetricInfo("peak_rss_mb", LOWER, "MB", "peak resident memory of the task",
+                              "10%"),
+}
+
+
+def noise_groups(catalogue: dict | None = None) -> list[tuple[str, list[str]]]:
+    """The declared noise grouped by value: ``[("5%", ["Hd", "Md", ...]), ("0.01", ["Q_min"]),
+    ...]`` over the metrics with a direction (what a comparison judges by default)."""
+    groups: dict[str, list[str]] = {}
+    for info in (catalogue or METRICS).values():
+        if info.direction is not None:
+            groups.setdefault(info.noise, []).append(info.name)
+    return list(groups.items())

@@ -181,6 +181,11 @@ class RunWriter:
         except ImportError:
             return None
         frame = load_run(self.path).records
+        # nested columns as the JSON text of the CSV: parquet cannot store a struct without
+        # fields (every task's params empty, e.g. `run --methods csf`), which ended the run
+        for column in [c for c in frame.columns if c in JSON_COLUMNS or c == "params"]:
+            frame[column] = [json.dumps(jsonable(v, nan_to_none=True), sort_keys=True)
+                             for v in frame[column]]
         out = self.path / "records.parquet"
         frame.to_parquet(out, index=False)
         return out
