@@ -181,6 +181,15 @@ class RunWriter:
         except ImportError:
             return None
         frame = load_run(self.path).records
+        # Nested cells (params, info, ...: dicts and lists, often empty) as JSON text, as in the
+        # CSV: pyarrow refuses a struct column with no field ({} everywhere) and would end a run
+        # in a traceback after all its records were written.
+        nested = [c for c in frame.columns
+                  if frame[c].map(lambda v: isinstance(v, (dict, list, tuple))).any()]
+        for column in nested:
+            frame[column] = frame[column].map(
+                lambda v: json.dumps(jsonable(v), sort_keys=True)
+                if isinstance(v, (dict, list, tuple)) else v)
         out = self.path / "records.parquet"
         frame.to_parquet(out, index=False)
         return out
