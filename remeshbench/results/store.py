@@ -181,11 +181,15 @@ class RunWriter:
         except ImportError:
             return None
         frame = load_run(self.path).records
-        # nested columns as the JSON text of the CSV: parquet cannot store a struct without
-        # fields (every task's params empty, e.g. `run --methods csf`), which ended the run
-        for column in [c for c in frame.columns if c in JSON_COLUMNS or c == "params"]:
-            frame[column] = [json.dumps(jsonable(v, nan_to_none=True), sort_keys=True)
-                             for v in frame[column]]
+        # Nested cells (params, info, ...: dicts and lists, often empty) as JSON text, as in the
+        # CSV: pyarrow refuses a struct column with no field ({} everywhere) and would end a run
+        # in a traceback after all its records were written.
+        nested = [c for c in frame.columns
+                  if frame[c].map(lambda v: isinstance(v, (dict, list, tuple))).any()]
+        for column in nested:
+            frame[column] = frame[column].map(
+                lambda v: json.dumps(jsonable(v), sort_keys=True)
+                if isinstance(v, (dict, list, tuple)) else v)
         out = self.path / "records.parquet"
         frame.to_parquet(out, index=False)
         return out
