@@ -145,7 +145,9 @@ def test_the_ci_job_fails_a_real_regression_and_passes_a_rerun(tmp_path, version
     last = proc.stderr.strip().splitlines()[-1]
     if fails:
         assert proc.returncode == 1, report + proc.stderr[-2000:]
-        assert "version changed: 0.1.0 -> 0.2.0" in report and "| worse |" in report
+        worse = [row for row in report.splitlines() if row.startswith("| worse | quality |")]
+        assert worse and all("version changed: 0.1.0 -> 0.2.0" in row for row in worse)
+        assert any("Q_min" in row or "Q_avg" in row for row in worse), report
         assert last.startswith("remeshbench compare: FAIL: ") and " 0 missing" in last
     else:
         assert proc.returncode == 0, report + proc.stderr[-2000:]

@@ -191,7 +191,8 @@ def test_default_thresholds_are_the_declared_noise(tmp_path):
     thresholds = default_thresholds()
     assert thresholds["Q_min"] == Threshold(absolute=0.01)
     assert thresholds["Q_avg"] == Threshold(absolute=0.002)
-    assert thresholds["Hd"] == thresholds["Md"] == Threshold(relative=0.05)
+    assert thresholds["Hd"] == thresholds["Md"] == Threshold(absolute=1e-9, relative=0.05)
+    assert Threshold.from_text(str(thresholds["Hd"])) == thresholds["Hd"]
     assert thresholds["nonmanifold_edges"] == Threshold(absolute=0.0)
     assert all(info.noise for info in METRICS.values())
     base = _write(tmp_path / "b", _timed("m", "A", [1.0]))
@@ -205,6 +206,10 @@ def test_default_thresholds_are_the_declared_noise(tmp_path):
     assert verdict(Q_avg=0.7985) == "unchanged" and verdict(Q_avg=0.797) == "worse"
     assert verdict(Hd=0.0104) == "unchanged" and verdict(Hd=0.0106) == "worse"
     assert verdict(edge_manifold=False) == "worse"  # validity: no noise
+    # a distance at rounding level (a vertex on the input surface): +10 % of 1e-17 is nothing
+    base0 = _write(tmp_path / "b0", _timed("m", "A", [1.0], Md_vertex=1.5e-17))
+    new0 = _write(tmp_path / "n0", _timed("m", "A", [1.0], Md_vertex=1.7e-17))
+    assert compare_runs(base0, new0).entries[0].mark == "unchanged"
 
 
 def test_threshold_overrides_the_noise(runs):
@@ -253,7 +258,7 @@ def test_help_shows_the_default_thresholds(capsys):
     with pytest.raises(SystemExit):
         main(["compare", "--help"])
     text = capsys.readouterr().out
-    assert "0.01  Q_min" in text and "0.002  Q_avg" in text and "5%  Hd, Md" in text
+    assert "0.01  Q_min" in text and "0.002  Q_avg" in text and "1e-9+5%  Hd, Md" in text
     assert f"p <= {ALPHA:g}" in text and f"fewer than {MIN_REPEATS} repeats" in text
     for flag in ("--allow-missing", "--skip-changed", "--strict"):
         assert flag in text
@@ -261,7 +266,7 @@ def test_help_shows_the_default_thresholds(capsys):
 
 def test_the_report_shows_the_thresholds(runs):
     text = render_markdown(compare_runs(*runs))
-    assert "Q_min 0.01" in text and "Q_avg 0.002" in text and "5%: Hd, Md" in text
+    assert "Q_min 0.01" in text and "Q_avg 0.002" in text and "1e-09+5%: Hd, Md" in text
     assert "Mann-Whitney" in text
 
 

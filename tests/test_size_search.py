@@ -15,7 +15,7 @@ from remeshbench.results import load_run
 from remeshbench.datasets import procedural
 from remeshbench.errors import InvalidInputError, SolverError
 from remeshbench.methods.size_search import (MAX_TRIES, WINDOW, current_window, in_window,
-                                             search_size, search_window)
+                                             learned_start, search_size, search_window)
 
 
 
@@ -207,3 +207,38 @@ def test_csf_at_plus_eight_percent_is_ok_after_one_run(monkeypatch):
     with search_window((0.9, 1.05)):  # the same run is not accepted in a narrower window
         out, _, info = csf.remesh(v, f, target_vertices=1500, iterations=1)
     assert len(info["size_search"]["tries"]) > 1 and abs(len(out) / 1500 - 1) <= 0.05
+
+
+def test_a_learnt_start_is_aimed_and_reported():
+    run, calls = _fake(lambda x: int(round(1000 * 1.08 / x**2)))  # +8 % at x = 1
+    seen = []
+    hint = {"knob": "h", "value": 1.0, "target": 1000, "source": "knob-cache"}
+    with learned_start(hint, seen.append):
+        v, _, info = search_size(run, knob="h", start=0.5, target=1000, slope=-2.0)
+    s = info["size_search"]
+    assert calls == [1.0] and len(v) == 1080 and s["stopped"] == "aimed first run inside the window"
+    assert s["start"] == {"value": 1.0, "from": "knob-cache", "estimate": 0.5}
+    assert seen == [{**s["tries"][0], "knob": "h"}]
+    for other in ({**hint, "knob": "hmax"}, {**hint, "target": 999}):  # not this search's
+        run, calls = _fake(lambda x: int(round(1000 / x**2)))
+        with learned_start(other):
+            search_size(run, knob="h", start=0.5, target=1000, slope=-2.0)
+        assert calls[0] == 0.5
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("strategy", ["inloop", "search"])
+def test_csf_repeats_its_result_in_one_run_from_the_knob_it_kept(strategy):
+    # what the knob cache does on a rerun: the kept scale as the start, one run, same mesh
+    from remeshbench.methods import csf
+
+    v, f = procedural.torus_knot(6000, seed=5)
+    a_v, a_f, a = csf.remesh(v, f, target_vertices=1500, target_strategy=strategy,
+                             target_tolerance=0.01, window=(0.99, 1.01))
+    hint = {"knob": "scale", "value": a["size_search"]["final"], "target": 1500,
+            "source": "knob-cache"}
+    with learned_start(hint):
+        b_v, b_f, b = csf.remesh(v, f, target_vertices=1500, target_strategy=strategy,
+                                 target_tolerance=0.01, window=(0.99, 1.01))
+    assert len(b["size_search"]["tries"]) == 1 and b["size_search"]["start"]["from"] == "knob-cache"
+    assert np.array_equal(a_v, b_v) and np.array_equal(a_f, b_f)

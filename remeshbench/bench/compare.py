@@ -76,11 +76,15 @@ class Threshold:
 
     @classmethod
     def from_text(cls, text: str) -> "Threshold":
-        """``"0.01"`` (absolute) or ``"5%"`` (relative)."""
-        text = str(text).strip()
-        if text.endswith("%"):
-            return cls(relative=float(text[:-1]) / 100)
-        return cls(absolute=float(text))
+        """``"0.01"`` (absolute), ``"5%"`` (relative) or ``"1e-9+5%"`` (both) -- the form
+        ``str`` gives back."""
+        absolute = relative = None
+        for part in str(text).replace(" ", "").split("+"):
+            if part.endswith("%"):
+                relative = float(part[:-1]) / 100
+            elif part:
+                absolute = float(part)
+        return cls(absolute, relative)
 
     def __str__(self):
         parts = ([f"{self.absolute:g}"] if self.absolute is not None else []) + (
@@ -157,8 +161,10 @@ class Entry:
     changed: list = dataclasses.field(default_factory=list)  # "version changed: a -> b", ...
 
     def summary(self, limit: int = 4) -> str:
-        shown = [c for c in self.changes if c.mark == "worse"] + [
-            c for c in self.changes if c.mark != "worse"]
+        # worse first, the headline metrics first among them
+        rank = {m: i for i, m in enumerate(HEADLINE)}
+        shown = sorted(self.changes, key=lambda c: (c.mark != "worse",
+                                                    rank.get(c.metric, len(rank))))
         text = "; ".join(c.describe() + ("" if c.mark in ("worse", "better") else f" {c.mark}")
                          for c in shown[:limit])
         if len(shown) > limit:

@@ -16,7 +16,7 @@ from ..results import TIMES, noise_groups
 
 def _thresholds_epilog() -> str:
     lines = ["default thresholds (each metric's declared noise, remeshbench.results.METRICS;",
-             "a change within it is 'unchanged'; absolute unless a %, relative to BASE):"]
+             "a change within it is 'unchanged'; absolute, % relative to BASE, a+b% the larger):"]
     for text, names in noise_groups():
         label = "0 (exact)" if text == "0" else text
         lines.append(f"  {label:>9}  {', '.join(names)}")

@@ -8,7 +8,8 @@ narrow it for all methods at once, and the benchmark worker passes it in with
 a vertex budget it does not meet exactly, csf's global ``scale``) is searched:
 
 - the first try is the method's own estimate: the area estimate of the knob, or a run that aims
-  at N by itself (``first_run``: csf's in-loop rescale). A first try that aims by itself and
+  at N by itself (``first_run``: csf's in-loop rescale), or the knob an earlier run of the same
+  task kept (:func:`learned_start`, the harness's knob cache). Such an *aimed* first try that
   lands inside the window is kept after that one run, as the single run of a method that takes
   N directly would be;
 - the count is modelled as ``log n = a + b log x`` (``b`` is ``slope``: -2 for a length, +1 for
@@ -47,7 +48,7 @@ from ._tools import mesh_arrays
 from .base import Competitor, RemeshOutput
 
 __all__ = ["WINDOW", "TOLERANCE", "MAX_TRIES", "search_size", "in_window", "search_window",
-           "current_window", "one_try", "KnobMethod"]
+           "current_window", "learned_start", "one_try", "KnobMethod"]
 
 #: The paper's acceptance window for a target of N vertices, as fractions of N.
 WINDOW = (0.9, 1.3)
@@ -57,6 +58,8 @@ TOLERANCE = 0.05
 MAX_TRIES = 6
 
 _WINDOW = contextvars.ContextVar("size_search_window", default=None)
+_START_HINT = contextvars.ContextVar("size_search_start_hint", default=None)
+_ON_TRY = contextvars.ContextVar("size_search_on_try", default=None)
 
 
 @contextlib.contextmanager
@@ -70,6 +73,46 @@ def search_window(window):
         yield
     finally:
         _WINDOW.reset(token)
+
+
+@contextlib.contextmanager
+def learned_start(hint: dict | None = None, on_try: Callable[[dict], None] | None = None):
+    """Within the block, :func:`search_size` starts from ``hint`` and reports each try.
+
+    The benchmark worker sets it from the runner's knob cache (what an earlier run of the same
+    task kept): a first try from a learnt knob is aimed, as csf's in-loop run is -- kept when it
+    lands inside the window -- so a rerun of an unchanged task repeats its result in one run.
+
+    Parameters
+    ----------
+    hint : dict, optional
+        ``{"knob", "value", "target", "source"}``: used by a search of that knob for that target
+        (other searches ignore it); ``source`` is recorded in ``info["size_search"]["start"]``.
+    on_try : callable, optional
+        Called with each finished try (``{"value", "vertices", "seconds", "knob"}``), e.g. to
+        log the tries of a task that its time limit may kill.
+    """
+    tokens = (_START_HINT.set(hint), _ON_TRY.set(on_try))
+    try:
+        yield
+    finally:
+        _START_HINT.reset(tokens[0])
+        _ON_TRY.reset(tokens[1])
+
+
+def _hinted_start(knob: str, target: int, integer: bool, bounds) -> tuple:
+    """(start value, hint) from :func:`learned_start`, or (None, None) when none applies."""
+    hint = _START_HINT.get()
+    if not isinstance(hint, dict) or hint.get("knob") != knob:
+        return None, None
+    try:
+        value, hinted_target = float(hint["value"]), int(hint["target"])
+    except (KeyError, TypeError, ValueError):
+        return None, None
+    if hinted_target != target or not (math.isfinite(value) and value > 0):
+        return None, None
+    value = min(max(value, bounds[0]), bounds[1])
+    return (float(round(value)) if integer else value), hint
 
 
 def current_window() -> tuple[float, float]:
@@ -134,7 +177,9 @@ def search_size(run: Callable[[float], tuple], *, knob: str, start: float, targe
         ``first_run(value) -> (vertices, faces, info, settled)``: a run from ``value`` that aims
         at ``target`` by itself (csf's in-loop rescale), used for the first try when it starts
         from ``start``; ``settled`` is the knob value it ended at (where the next step starts).
-        Kept after that one run when its count is inside the window.
+        Kept after that one run when its count is inside the window. A learnt start
+        (:func:`learned_start`) equal to ``start`` is that run again; any other learnt start is
+        a fixed run of ``run``, also kept when inside the window.
     setup_seconds : float
         Seconds of the work every try shares, done before the search (added to
         ``final_seconds`` and ``search_seconds``).
@@ -147,7 +192,7 @@ def search_size(run: Callable[[float], tuple], *, knob: str, start: float, targe
         The kept run's info plus ``info["size_search"] = {"knob", "tries": [{"value",
         "vertices", "seconds"[, "aimed", "settled"]}, ...], "final", "final_seconds",
         "setup_seconds", "search_seconds", "target", "window", "tolerance", "max_tries",
-        "stopped"}``.
+        "stopped", "start"}`` (``start``: the first value and where it came from).
 
     Raises
     ------
@@ -164,11 +209,14 @@ def search_size(run: Callable[[float], tuple], *, knob: str, start: float, targe
         raise InvalidInputError(f"size search of {knob!r}: max_tries must be >= 1")
     search = _Search(run, knob, int(target), slope, tolerance, window, integer, bounds)
     t_total = time.perf_counter()
-    x = float(round(start)) if integer else float(start)
+    estimate = float(round(start)) if integer else float(start)
+    x, origin = _first_value(knob, int(target), integer, bounds, estimate)
     stopped = "try cap"
     for _ in range(max_tries):
-        aimed = first_run is not None and not search.tries and x == start
-        outcome = search.attempt(first_run if aimed else run, x, aimed)
+        first = not search.tries
+        own = first and first_run is not None and x == estimate
+        aimed = own or (first and origin["from"] != "estimate")
+        outcome = search.attempt(first_run if own else run, x, aimed, settles=own)
         if outcome:
             stopped = outcome
             break
@@ -177,8 +225,20 @@ def search_size(run: Callable[[float], tuple], *, knob: str, start: float, targe
             stopped = "no new knob value"
             break
         x = nxt
-    return search.kept(stopped, setup_seconds, setup_seconds + time.perf_counter() - t_total,
-                       max_tries)
+    v, f, info = search.kept(stopped, setup_seconds,
+                             setup_seconds + time.perf_counter() - t_total, max_tries, origin)
+    return v, f, info
+
+
+def _first_value(knob: str, target: int, integer: bool, bounds, estimate: float):
+    """The first knob value (a learnt one when :func:`learned_start` gives one) and where it
+    came from: ``(value, {"value", "from"[, "estimate"]})``."""
+    learnt, hint = _hinted_start(knob, target, integer, bounds)
+    if hint is None:
+        return estimate, {"value": int(estimate) if integer else estimate, "from": "estimate"}
+    return learnt, {"value": int(learnt) if integer else learnt,
+                    "from": str(hint.get("source", "hint")),
+                    "estimate": int(estimate) if integer else estimate}
 
 
 class _Search:
@@ -193,8 +253,10 @@ class _Search:
         self.points: list[tuple[float, float]] = []  # (log x, log count) of every try
         self.best = None  # (score, try index, (v, f, info))
 
-    def attempt(self, run, x: float, aimed: bool) -> str:
-        """One try at ``x``; returns why the search stops after it ("" to go on)."""
+    def attempt(self, run, x: float, aimed: bool, settles: bool = False) -> str:
+        """One try at ``x`` (``aimed``: kept when inside the window; ``settles``: ``run`` is a
+        ``first_run`` that also says where it settled); returns why the search stops after it
+        ("" to go on)."""
         value = int(x) if self.integer else x
         t = time.perf_counter()
         try:
@@ -206,16 +268,17 @@ class _Search:
             self.tries.append({"value": value, "vertices": None,
                                "seconds": time.perf_counter() - t,
                                "error": f"{type(exc).__name__}: {exc}"[:300]})
+            self._report(self.tries[-1])
             return "a try failed"
         seconds = time.perf_counter() - t
         v, f, info = out[:3]
         n = int(len(v))
         entry = {"value": value, "vertices": n, "seconds": seconds}
-        settled = x
+        settled = float(out[3]) if settles else x
         if aimed:
-            settled = float(out[3])
             entry.update(aimed=True, settled=settled)
         self.tries.append(entry)
+        self._report(entry)
         inside = in_window(n, self.target, self.window)
         # inside the window beats outside; then closeness to N in log space
         score = (not inside, abs(math.log(max(n, 1)) - math.log(self.target)))
@@ -228,6 +291,12 @@ class _Search:
         self.points.append((math.log(settled), math.log(max(n, 1))))
         return ""
 
+    def _report(self, entry: dict) -> None:
+        """Hand a finished try to the ``on_try`` of :func:`learned_start`, if any."""
+        on_try = _ON_TRY.get()
+        if on_try is not None:
+            on_try({**entry, "knob": self.knob})
+
     def next_value(self) -> float | None:
         """The next knob value, or None when it would repeat one already tried."""
         lx = _next_log_knob(self.points, math.log(self.target), self.slope)
@@ -239,7 +308,8 @@ class _Search:
             return None  # nothing new to try (integer knob, or clamped at a bound)
         return nxt
 
-    def kept(self, stopped: str, setup_seconds: float, search_seconds: float, max_tries: int):
+    def kept(self, stopped: str, setup_seconds: float, search_seconds: float, max_tries: int,
+             origin: dict):
         """The best try's ``(vertices, faces, info)`` with ``info["size_search"]`` filled; a
         :class:`SolverError` carrying it when it is outside the window."""
         _, index, (v, f, info) = self.best
@@ -250,7 +320,7 @@ class _Search:
             "final_seconds": setup_seconds + self.tries[index]["seconds"],
             "setup_seconds": setup_seconds, "search_seconds": search_seconds, "target": target,
             "window": [window[0] * target, window[1] * target], "tolerance": self.tolerance,
-            "max_tries": max_tries, "stopped": stopped}
+            "max_tries": max_tries, "stopped": stopped, "start": origin}
         n = int(len(v))
         if not in_window(n, target, window):
             tried = ", ".join(f"{t['value']:.4g}->{t['vertices']}" for t in self.tries)

@@ -20,8 +20,8 @@ class MetricInfo(NamedTuple):
     """One metric: ``direction`` is ``"higher"``, ``"lower"`` or ``None`` (informational, or
     "closer to the original/target is better", which a comparison must handle itself);
     ``noise`` is the change two equivalent runs may show (a threshold text: ``"0.01"``
-    absolute, ``"5%"`` relative to BASE, ``"0"`` exact), below which a comparison calls it
-    unchanged (docs/protocol.md, "Thresholds")."""
+    absolute, ``"5%"`` relative to BASE, ``"1e-9+5%"`` the larger of both, ``"0"`` exact), below
+    which a comparison calls it unchanged (docs/protocol.md, "Thresholds")."""
 
     name: str
     direction: str | None
@@ -91,7 +91,9 @@ _ROWS += [
 #: Declared noise of the metrics that have any (the rest: "0", i.e. exact: counts, flags and
 #: defects do not move between equivalent runs). Why each value: docs/protocol.md.
 _NOISE = {
-    **{row[0]: "5%" for row in _ROWS if row[2] in (_DIAG, _ABS)},  # sampled distances
+    # sampled distances: 5 % of BASE, and never less than 1e-9 (a distance at rounding level,
+    # e.g. the vertex distances of a remesher that keeps its vertices on the input)
+    **{row[0]: "1e-9+5%" for row in _ROWS if row[2] in (_DIAG, _ABS)},
     "Q_avg": "0.002", "Q_min": "0.01",
     "min_angle_deg": "0.5", "mean_min_angle_deg": "0.1", "max_angle_deg": "1",
     "share_angle_lt30": "0.005", "share_obtuse": "0.005", "share_valence6": "0.005",
