@@ -153,6 +153,24 @@ def test_an_aimed_first_run_outside_the_window_goes_on_from_where_it_settled():
     assert len(info["size_search"]["tries"]) == 1 + len(calls)
 
 
+def test_an_aimed_run_off_the_fixed_curve_is_no_bracket_end():
+    # measured (csf, open_patch -> 3000 in a [0.95, 1.05] window): the in-loop run settled at
+    # scale 1.381 with 2836 vertices while a fixed run there gives 3191 (count ~ 6097 / s^2);
+    # as a bracket end the search crept towards 1.381 and stopped at 3191 after the cap
+    def fixed(s):
+        return int(round(6097 / s**2))
+
+    def first(x):
+        return np.zeros((2836, 3)), np.zeros((1, 3), dtype=np.int64), {}, 1.381
+
+    run, calls = _fake(fixed)
+    with search_window((0.95, 1.05)):
+        v, _, info = search_size(run, knob="scale", start=1.183, target=3000, slope=-2.0,
+                                 first_run=first)
+    assert abs(len(v) / 3000 - 1) <= 0.05 and len(calls) <= 2
+    assert calls[0] == pytest.approx(1.381 * math.sqrt(2836 / 3000))  # stepped from settled
+
+
 def test_a_narrower_window_applies_to_every_search_and_is_recorded():
     first, _ = _aimed(1080)
     run, calls = _fake(lambda x: 1000 if x != 2.0 else 1080)

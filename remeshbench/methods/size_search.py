@@ -16,7 +16,10 @@ a vertex budget it does not meet exactly, csf's global ``scale``) is searched:
   a count-like knob), so one step is ``log x += (log N - log n) / b``; after two tries ``b`` is
   re-estimated from them (a secant) when it has the expected sign and a sane size; once tries lie
   on both sides of N the step is a secant inside that bracket, falling back to bisection (in
-  log x) when the secant leaves it;
+  log x) when the secant leaves it. A ``first_run`` try (the in-loop run) only says where the
+  steps start (the knob it settled at): it is no point of that model, because a fixed run at
+  the settled knob gives another count (csf on open_patch -> 3000: in-loop 2836 at scale 1.381,
+  fixed 3191 at 1.380; as a bracket end it held the search at 3191);
 - it aims at ``tolerance`` (±5 %) of N (and inside the window, when that is narrower) and
   stops there, or after ``max_tries`` (6) runs, or when
   no new knob value is left; a try that raises after a successful one ends the search (recorded
@@ -250,7 +253,11 @@ class _Search:
         self.tolerance, self.window, self.integer = tolerance, window, integer
         self.log_bounds = tuple(math.log(b) for b in bounds)
         self.tries: list[dict] = []
-        self.points: list[tuple[float, float]] = []  # (log x, log count) of every try
+        # (log x, log count) of every fixed-knob try: the model of the count
+        self.points: list[tuple[float, float]] = []
+        # a first_run's (log settled, log count): where the steps start until a fixed try exists
+        # (it is not on the fixed-knob curve: the in-loop run changes the knob while it meshes)
+        self.settled_point: tuple[float, float] | None = None
         self.best = None  # (score, try index, (v, f, info))
 
     def attempt(self, run, x: float, aimed: bool, settles: bool = False) -> str:
@@ -288,7 +295,11 @@ class _Search:
             return "within tolerance"  # (a window narrower than the aim: inside it as well)
         if aimed and inside:
             return "aimed first run inside the window"
-        self.points.append((math.log(settled), math.log(max(n, 1))))
+        point = (math.log(settled), math.log(max(n, 1)))
+        if settles:
+            self.settled_point = point
+        else:
+            self.points.append(point)
         return ""
 
     def _report(self, entry: dict) -> None:
@@ -299,7 +310,8 @@ class _Search:
 
     def next_value(self) -> float | None:
         """The next knob value, or None when it would repeat one already tried."""
-        lx = _next_log_knob(self.points, math.log(self.target), self.slope)
+        lx = _next_log_knob(self.points or [self.settled_point], math.log(self.target),
+                            self.slope)
         lx = min(max(lx, self.log_bounds[0]), self.log_bounds[1])
         nxt = math.exp(lx)
         if self.integer:
