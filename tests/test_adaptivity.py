@@ -29,6 +29,7 @@ from _adaptivity_oracle import (CurvatureOracle, area_curvature_correlation, bum
                                 decile_edge_ratio)
 from remeshbench.datasets import procedural
 from remeshbench.methods import load
+from remeshbench.methods.size_search import search_window
 
 TARGET = 3000
 
@@ -49,8 +50,9 @@ def _oracle(name):
 
 @functools.lru_cache(maxsize=None)
 def _run(method, name):
-    out = load(method, threads=1).remesh(*_mesh(name), target_vertices=TARGET)
-    assert abs(len(out.vertices) - TARGET) <= 0.05 * TARGET  # comparable sizes across methods
+    with search_window((0.95, 1.05)):  # comparable sizes across methods: a narrower window
+        out = load(method, threads=1).remesh(*_mesh(name), target_vertices=TARGET)
+    assert abs(len(out.vertices) - TARGET) <= 0.05 * TARGET
     return out.vertices, out.faces
 
 
