@@ -3,8 +3,12 @@
 Every generator takes the number of vertices asked for and a seed, and returns
 ``(vertices, faces)`` with ``vertices : (n, 3) float64`` and ``faces : (m, 3) int64``, oriented
 outward (counter-clockwise seen from outside), edge- and vertex-manifold, with no duplicate or
-degenerate faces. The same ``(n_vertices, seed)`` gives bit-identical arrays; the vertex count is
-within 2 % of the one asked for (exact for most shapes).
+degenerate faces. The same ``(n_vertices, seed)`` gives bit-identical arrays, on every CPU: the
+arithmetic from parameters to coordinates is numpy's ``+ - * / sqrt`` and the CPU-independent
+elementary functions of :mod:`.portable_math`, never BLAS (``@``, ``np.dot``, ``np.linalg``) nor
+numpy's or libm's ``sin`` / ``cos`` / ``exp`` / ``arctan2``, which give other last bits on other
+CPUs (docs/datasets.md, "Procedural"). The vertex count is within 2 % of the one asked for (exact
+for most shapes).
 
 Shapes cover the cases a remesher meets:
 
@@ -21,6 +25,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
+
+from .portable_math import atan2, dot_rows, exp, norm_rows, sincos, uniform
 
 __all__ = [
     "GENERATORS",
@@ -86,7 +92,7 @@ def sphere(n_vertices: int = 5000, *, radius: float = 1.0, seed: int = 0):
     radius : float
         Sphere radius.
     seed : int
-        Seed of the jitter and of a random rotation.
+        Seed of the jitter and of a uniformly random rotation.
 
     Returns
     -------
@@ -99,24 +105,44 @@ def sphere(n_vertices: int = 5000, *, radius: float = 1.0, seed: int = 0):
     rng = np.random.default_rng(seed)
     k = np.arange(n) + 0.5
     # jitter along the spiral by up to a third of the spacing: irregular but never coincident
-    k = k + rng.uniform(-0.3, 0.3, n)
+    k = k + uniform(rng, -0.3, 0.3, n)
     z = 1.0 - 2.0 * np.clip(k, 0.0, n) / n
     phi = math.pi * (3.0 - math.sqrt(5.0)) * k
     rho = np.sqrt(np.clip(1.0 - z * z, 0.0, 1.0))
-    p = np.stack([rho * np.cos(phi), rho * np.sin(phi), z], 1)
-    q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
-    p = p @ q.T
-    p /= np.linalg.norm(p, axis=1, keepdims=True)
+    sin_phi, cos_phi = sincos(phi)
+    p = _rotate(np.stack([rho * cos_phi, rho * sin_phi, z], 1), _random_rotation(rng))
+    p /= norm_rows(p)[:, None]
     faces = ConvexHull(p).simplices.astype(np.int64)
     faces = _orient_outward(p, faces)
     return p * radius, faces
+
+
+def _random_rotation(rng) -> list[list[float]]:
+    """A uniformly distributed rotation matrix (3 x 3 nested lists) from three uniform draws.
+
+    Shoemake's unit quaternion (Graphics Gems III, "Uniform random rotations"): only sqrt, the
+    portable sine and cosine and arithmetic, where a QR decomposition of a Gaussian matrix would
+    go through LAPACK / BLAS and libm's exp and log (numpy's normal sampler).
+    """
+    u1, u2, u3 = rng.random(3)
+    (s2, s3), (c2, c3) = sincos(np.array([2 * math.pi * u2, 2 * math.pi * u3]))
+    a, b = math.sqrt(1.0 - u1), math.sqrt(u1)
+    w, x, y, z = a * float(s2), a * float(c2), b * float(s3), b * float(c3)
+    return [[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]]
+
+
+def _rotate(points: np.ndarray, matrix) -> np.ndarray:
+    """``points @ matrix.T`` for (n, 3) points, summed in a fixed order (no BLAS)."""
+    return np.stack([dot_rows(points, np.asarray(row)) for row in matrix], 1)
 
 
 def _orient_outward(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """For star-shaped closed meshes around the origin: flip faces whose normal points inward."""
     tri = vertices[faces]
     normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-    inward = np.einsum("ij,ij->i", normal, tri.mean(axis=1)) < 0
+    inward = dot_rows(normal, tri.mean(axis=1)) < 0
     faces = faces.copy()
     faces[inward] = faces[inward][:, ::-1]
     return faces
@@ -134,10 +160,11 @@ def torus(n_vertices: int = 5000, *, major: float = 1.0, minor: float = 0.35, se
     n = _check_size(n_vertices, 16)
     nu, nv = _grid_shape(n, major / minor)
     rng = np.random.default_rng(seed)
-    u = (np.arange(nu)[:, None] + rng.uniform(-0.25, 0.25, (nu, nv))) * (2 * math.pi / nu)
-    v = (np.arange(nv)[None, :] + rng.uniform(-0.25, 0.25, (nu, nv))) * (2 * math.pi / nv)
-    r = major + minor * np.cos(v)
-    p = np.stack([r * np.cos(u), r * np.sin(u), minor * np.sin(v)], -1).reshape(-1, 3)
+    u = (np.arange(nu)[:, None] + uniform(rng, -0.25, 0.25, (nu, nv))) * (2 * math.pi / nu)
+    v = (np.arange(nv)[None, :] + uniform(rng, -0.25, 0.25, (nu, nv))) * (2 * math.pi / nv)
+    (sin_u, cos_u), (sin_v, cos_v) = sincos(u), sincos(v)
+    r = major + minor * cos_v
+    p = np.stack([r * cos_u, r * sin_u, minor * sin_v], -1).reshape(-1, 3)
     return p, _grid_faces(nu, nv, True, True, rng)
 
 
@@ -145,31 +172,46 @@ def _tube(curve: np.ndarray, radius: float, nv: int, rng) -> tuple[np.ndarray, n
     """Closed tube of ``radius`` around the closed polyline ``curve`` (nu, 3)."""
     nu = curve.shape[0]
     tangent = np.roll(curve, -1, 0) - np.roll(curve, 1, 0)
-    tangent /= np.linalg.norm(tangent, axis=1, keepdims=True)
+    tangent /= norm_rows(tangent)[:, None]
     # rotation-minimising frame by parallel transport, then the closing twist spread evenly
-    normal = np.empty_like(curve)
+    tangents = tangent.tolist()
     seed_axis = np.eye(3)[np.argmin(np.abs(tangent[0]))]
-    n0 = np.cross(tangent[0], seed_axis)
-    normal[0] = n0 / np.linalg.norm(n0)
-    for i in range(1, nu):  # O(nu) loop over the centre curve only, not over mesh elements
-        n_i = normal[i - 1] - tangent[i] * np.dot(normal[i - 1], tangent[i])
-        normal[i] = n_i / np.linalg.norm(n_i)
-    n_end = normal[-1] - tangent[0] * np.dot(normal[-1], tangent[0])
-    n_end /= np.linalg.norm(n_end)
-    twist = math.atan2(np.dot(np.cross(n_end, normal[0]), tangent[0]), np.dot(n_end, normal[0]))
+    normals = [_unit3(np.cross(tangent[0], seed_axis).tolist())]
+    for t_i in tangents[1:]:  # O(nu) loop over the centre curve only, not over mesh elements
+        normals.append(_transport(normals[-1], t_i))
+    n_end, n_0 = _transport(normals[-1], tangents[0]), normals[0]
+    twist = float(atan2(_dot3(np.cross(n_end, n_0).tolist(), tangents[0]), _dot3(n_end, n_0)))
+    normal = np.array(normals)
     binormal = np.cross(tangent, normal)
-    angle = twist * np.arange(nu) / nu
+    sin_a, cos_a = sincos(twist * np.arange(nu) / nu)
     normal, binormal = (
-        normal * np.cos(angle)[:, None] + binormal * np.sin(angle)[:, None],
-        -normal * np.sin(angle)[:, None] + binormal * np.cos(angle)[:, None],
+        normal * cos_a[:, None] + binormal * sin_a[:, None],
+        -normal * sin_a[:, None] + binormal * cos_a[:, None],
     )
-    theta = (np.arange(nv)[None, :] + rng.uniform(-0.25, 0.25, (nu, nv))) * (2 * math.pi / nv)
+    theta = (np.arange(nv)[None, :] + uniform(rng, -0.25, 0.25, (nu, nv))) * (2 * math.pi / nv)
+    sin_t, cos_t = sincos(theta)
     p = (
         curve[:, None, :]
-        + radius * np.cos(theta)[..., None] * normal[:, None, :]
-        + radius * np.sin(theta)[..., None] * binormal[:, None, :]
+        + radius * cos_t[..., None] * normal[:, None, :]
+        + radius * sin_t[..., None] * binormal[:, None, :]
     )
     return p.reshape(-1, 3), _grid_faces(nu, nv, True, True, rng)
+
+
+def _dot3(a, b) -> float:
+    """Dot product of two 3-vectors (Python floats), summed in a fixed order (no BLAS)."""
+    return (a[0] * b[0] + a[1] * b[1]) + a[2] * b[2]
+
+
+def _unit3(a) -> list[float]:
+    length = math.sqrt(_dot3(a, a))  # sqrt is correctly rounded (IEEE 754): the same everywhere
+    return [a[0] / length, a[1] / length, a[2] / length]
+
+
+def _transport(normal, tangent) -> list[float]:
+    """``normal`` made perpendicular to the unit ``tangent`` and normalised (one transport step)."""
+    d = _dot3(normal, tangent)
+    return _unit3([normal[0] - tangent[0] * d, normal[1] - tangent[1] * d, normal[2] - tangent[2] * d])
 
 
 def torus_knot(n_vertices: int = 50000, *, p: int = 2, q: int = 3, tube: float = 0.3, seed: int = 0):
@@ -185,9 +227,10 @@ def torus_knot(n_vertices: int = 50000, *, p: int = 2, q: int = 3, tube: float =
     length_ratio = 9.0 * max(p, q) / (2 * math.pi * tube)  # centre curve length / tube perimeter
     nu, nv = _grid_shape(n, length_ratio)
     rng = np.random.default_rng(seed)
-    t = (np.arange(nu) + rng.uniform(-0.2, 0.2, nu)) * (2 * math.pi / nu)
-    r = 2.0 + np.cos(q * t)
-    curve = np.stack([r * np.cos(p * t), r * np.sin(p * t), -np.sin(q * t)], 1)
+    t = (np.arange(nu) + uniform(rng, -0.2, 0.2, nu)) * (2 * math.pi / nu)
+    (sin_qt, cos_qt), (sin_pt, cos_pt) = sincos(q * t), sincos(p * t)
+    r = 2.0 + cos_qt
+    curve = np.stack([r * cos_pt, r * sin_pt, -sin_qt], 1)
     v, f = _tube(curve, tube, nv, rng)
     return v, (f[:, ::-1].copy() if _signed_volume(v, f) < 0 else f)
 
@@ -198,9 +241,11 @@ def _genus3_field(x, y, z):
     rounding = 0.2
     qx, qy, qz = (np.abs(x) - half[0] + rounding, np.abs(y) - half[1] + rounding,
                   np.abs(z) - half[2] + rounding)
-    outside = np.sqrt(np.maximum(qx, 0) ** 2 + np.maximum(qy, 0) ** 2 + np.maximum(qz, 0) ** 2)
+    mx, my, mz = np.maximum(qx, 0), np.maximum(qy, 0), np.maximum(qz, 0)
+    outside = np.sqrt(mx * mx + my * my + mz * mz)
     plate = outside + np.minimum(np.maximum(qx, np.maximum(qy, qz)), 0) - rounding
-    holes = np.min([np.hypot(x - cx, y) - 0.45 for cx in (-1.3, 0.0, 1.3)], axis=0)
+    # sqrt of a sum of squares rather than np.hypot (libm's, whose last bit varies between builds)
+    holes = np.min([np.sqrt((x - cx) * (x - cx) + y * y) - 0.45 for cx in (-1.3, 0.0, 1.3)], axis=0)
     k = 0.12  # smooth maximum (plate minus holes) keeps the surface smooth at the hole rims
     h = np.clip(0.5 - 0.5 * (plate + holes) / k, 0.0, 1.0)
     return plate * (1 - h) + (-holes) * h + k * h * (1 - h)
@@ -222,7 +267,7 @@ def genus3(n_vertices: int = 20000, *, seed: int = 0):
 
     n = _check_size(n_vertices, 500)
     rng = np.random.default_rng(seed)
-    offset = rng.uniform(0.0, 1.0, 3)
+    offset = uniform(rng, 0.0, 1.0, 3)
     lo, hi = np.array([-2.5, -1.2, -0.55]), np.array([2.5, 1.2, 0.55])
     area = 2 * (4.4 * 1.8) + 2 * 0.5 * (4.4 + 1.8) + 3 * (2 * math.pi * 0.45 * 0.5 - 2 * math.pi * 0.2025)
 
@@ -273,7 +318,7 @@ def _drop_unreferenced(v, f):
 
 def _signed_volume(v, f) -> float:
     tri = v[f]
-    return float(np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])).sum() / 6.0)
+    return float(dot_rows(tri[:, 0], np.cross(tri[:, 1], tri[:, 2])).sum() / 6.0)
 
 
 def open_patch(n_vertices: int = 5000, *, seed: int = 0):
@@ -291,21 +336,22 @@ def open_patch(n_vertices: int = 5000, *, seed: int = 0):
     x, y = np.meshgrid(np.linspace(-1, 1, nu), np.linspace(-1, 1, nv), indexing="ij")
     inner = (np.arange(nu)[:, None] % (nu - 1) != 0) & (np.arange(nv)[None, :] % (nv - 1) != 0)
     jitter = 0.3 * 2.0 / max(nu, nv)
-    x = x + inner * rng.uniform(-jitter, jitter, x.shape)
-    y = y + inner * rng.uniform(-jitter, jitter, y.shape)
-    centres = rng.uniform(-0.8, 0.8, (6, 2))
-    widths = rng.uniform(0.15, 0.4, 6)
-    heights = rng.uniform(-0.35, 0.35, 6)
+    x = x + inner * uniform(rng, -jitter, jitter, x.shape)
+    y = y + inner * uniform(rng, -jitter, jitter, y.shape)
+    centres = uniform(rng, -0.8, 0.8, (6, 2))
+    widths = uniform(rng, 0.15, 0.4, 6)
+    heights = uniform(rng, -0.35, 0.35, 6)
     z = np.zeros_like(x)
     for (cx, cy), w, hgt in zip(centres, widths, heights):  # six bumps, vectorised over vertices
-        z += hgt * np.exp(-((x - cx) ** 2 + (y - cy) ** 2) / (2 * w * w))
+        dx, dy = x - cx, y - cy
+        z += hgt * exp(-(dx * dx + dy * dy) / (2 * w * w))
     p = np.stack([x, y, z], -1).reshape(-1, 3)
     return p, _grid_faces(nu, nv, False, False, rng)
 
 
 def _ring(n: int, radius: float, z: float, phase: float = 0.0) -> np.ndarray:
-    a = phase + 2 * math.pi * np.arange(n) / n
-    return np.stack([radius * np.cos(a), radius * np.sin(a), np.full(n, z)], 1)
+    sin_a, cos_a = sincos(phase + 2 * math.pi * np.arange(n) / n)
+    return np.stack([radius * cos_a, radius * sin_a, np.full(n, z)], 1)
 
 
 def _extrude_star_polygon(profile: np.ndarray, height: float) -> tuple[np.ndarray, np.ndarray]:
@@ -339,10 +385,19 @@ def cad_cylinder(n_vertices: int = 2000, *, radius: float = 1.0, height: float =
     """
     n = _check_size(n_vertices, 8)
     segments = max(3, int(round((n - 2) / 2)))
-    phase = np.random.default_rng(seed).uniform(0, 2 * math.pi)
-    a = phase + 2 * math.pi * np.arange(segments) / segments
-    profile = radius * np.stack([np.cos(a), np.sin(a)], 1)
+    phase = uniform(np.random.default_rng(seed), 0, 2 * math.pi)
+    sin_a, cos_a = sincos(phase + 2 * math.pi * np.arange(segments) / segments)
+    profile = radius * np.stack([cos_a, sin_a], 1)
     return _extrude_star_polygon(profile, height)
+
+
+def _piecewise_linear(x, knots_x, knots_y):
+    """``np.interp(x, knots_x, knots_y)`` for x inside the knots, by the same formula
+    (slope * (x - x_j) + y_j) but as numpy ufuncs: numpy's C loop may be compiled with fused
+    multiply-adds on some platforms."""
+    j = np.clip(np.searchsorted(knots_x, x, side="right") - 1, 0, len(knots_x) - 2)
+    slope = (knots_y[1:] - knots_y[:-1]) / (knots_x[1:] - knots_x[:-1])
+    return slope[j] * (x - knots_x[j]) + knots_y[j]
 
 
 def cad_gear(n_vertices: int = 2000, *, teeth: int = 24, height: float = 0.6, seed: int = 0):
@@ -369,11 +424,12 @@ def cad_gear(n_vertices: int = 2000, *, teeth: int = 24, height: float = 0.6, se
     t = (np.arange(per_tooth) + 0.5) / per_tooth
     knots_t = np.array([0.0, 0.3, 0.45, 0.75, 0.9, 1.0])
     knots_r = np.array([1.0, 1.0, 1.15, 1.15, 1.0, 1.0])
-    r_tooth = np.interp(t, knots_t, knots_r)
-    phase = rng.uniform(0.0, 2 * math.pi)
+    r_tooth = _piecewise_linear(t, knots_t, knots_r)
+    phase = uniform(rng, 0.0, 2 * math.pi)
     a = phase + (np.arange(teeth)[:, None] + t[None, :]).ravel() * (2 * math.pi / teeth)
     r = np.tile(r_tooth, teeth)
-    profile = np.stack([r * np.cos(a), r * np.sin(a)], 1)
+    sin_a, cos_a = sincos(a)
+    profile = np.stack([r * cos_a, r * sin_a], 1)
     return _extrude_star_polygon(profile, height)
 
 
@@ -391,7 +447,7 @@ def cad_box(n_vertices: int = 1000, *, size=(2.0, 1.0, 0.5), seed: int = 0):
     n = _check_size(n_vertices, 26)
     k = max(2, int(round((n - 14) / 12)) + 2)  # points per box edge, corners included
     rng = np.random.default_rng(seed)
-    ticks = [np.concatenate([[0.0], np.sort(rng.uniform(0.05, 0.95, k - 2)), [1.0]]) * size[a]
+    ticks = [np.concatenate([[0.0], np.sort(uniform(rng, 0.05, 0.95, k - 2)), [1.0]]) * size[a]
              for a in range(3)]
     key_to_index: dict[tuple[int, int, int], int] = {}
     verts: list = []
