@@ -10,6 +10,8 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from .portable_math import dot_rows
+
 __all__ = ["clean", "CleanReport"]
 
 
@@ -102,7 +104,7 @@ def clean(vertices, faces, *, merge_tolerance: float = 0.0, drop_zero_area: bool
         u, w, x = p1 - p0, p2 - p0, p2 - p1
         c = np.stack([u[:, 1] * w[:, 2] - u[:, 2] * w[:, 1], u[:, 2] * w[:, 0] - u[:, 0] * w[:, 2],
                       u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0]], axis=1)  # faster than np.cross
-        sq = lambda a: np.einsum("ij,ij->i", a, a)  # noqa: E731
+        sq = lambda a: dot_rows(a, a)  # noqa: E731  (not einsum: its summation order is its own)
         edge2 = np.maximum(np.maximum(sq(u), sq(w)), sq(x))
         zero = sq(c) <= (zero_area_eps * edge2) ** 2
         rep.zero_area_faces_dropped = int(zero.sum())

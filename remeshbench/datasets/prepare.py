@@ -41,6 +41,7 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import breadth_first_order, connected_components
 
+from .portable_math import norm_rows
 from .topology import edge_ids as _edge_ids
 from .topology import fan_labels, glued_pairs as _glued_pairs
 from .topology import halfedges as _halfedges
@@ -49,7 +50,10 @@ __all__ = ["RepairReport", "repair", "PREPARE_VERSION", "DEFAULT_REPAIR_OPTIONS"
 
 # Bump when the output of ``repair`` changes for some input: it is part of the prepared-mesh cache
 # key (remeshbench.datasets.prepared_cache), so stale cached meshes are never reused.
-PREPARE_VERSION = 2
+# 3: the zero-area test and max_split_offset summed in a fixed order (portable_math), not by
+# einsum / linalg.norm (a face within an ulp of the threshold could go the other way; none of the
+# 151 real meshes installed here is within 10^13 of it)
+PREPARE_VERSION = 3
 
 DEFAULT_REPAIR_OPTIONS = {"min_component_faces": 20, "min_component_fraction": 0.001, "split_offset": 0.01}
 
@@ -146,7 +150,7 @@ def _split_fans(V, F, labels, offset):
     base = V[p_vertex[extra_pairs]]
     step = offset * (sums[extra_pairs] / counts[extra_pairs, None] - base)
     V2 = np.concatenate([V, base + step])
-    return V2, new_src.reshape(-1, 3), len(extra_pairs), float(np.linalg.norm(step, axis=1).max())
+    return V2, new_src.reshape(-1, 3), len(extra_pairs), float(norm_rows(step).max())
 
 
 def _orientation(F, h1, h2, m):
