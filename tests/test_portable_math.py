@@ -8,7 +8,7 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from remeshbench.datasets import portable_math as pm
+from remeshbench.mesh import portable_math as pm
 
 
 def ulps(got, ref):

@@ -20,14 +20,16 @@ import json
 import os
 from pathlib import Path
 
+import pandas as pd
+
 from ..errors import InvalidInputError
+from ..results import RunWriter, Status, load_run, utc_timestamp
 from .environment import capture_environment
-from .executors import _now
+from .executors import make_executor, unavailable_record
 from .plan import (BenchMesh, EmptySuiteError, Task, UnknownMethodError, build_tasks,
                    load_meshes, resolve_methods, resolve_suites, targets_for)
 from .progress import Progress
-from .spec import RunSpec
-from .store import RunWriter, load_run
+from .spec import RunSpec, parse_spec
 from .summary import common_medians, failures_text
 
 __all__ = ["BenchMesh", "Task", "Plan", "UnknownMethodError", "EmptySuiteError", "plan_run",
@@ -83,8 +85,6 @@ def plan_for_meshes(meshes, methods, *, group: str = "quality", suite: str = "ar
     ------
     SpecError, UnknownMethodError
     """
-    from .spec import parse_spec
-
     spec = parse_spec({"groups": {group: {"suites": [suite], "methods": methods, **keys}}},
                       "plan_for_meshes")
     resolved = resolve_methods(spec)
@@ -218,8 +218,6 @@ def execute(plan: Plan, out, *, resume: bool = False, log=None, progress_stream=
     executor : object, optional
         An executor (:mod:`~remeshbench.bench.executors`); default: the spec's.
     """
-    from .executors import make_executor, unavailable_record
-
     say = log or (lambda message: None)
     out = Path(out)
     previous = None
@@ -229,7 +227,7 @@ def execute(plan: Plan, out, *, resume: bool = False, log=None, progress_stream=
         except (OSError, ValueError):
             previous = None
     writer = RunWriter(out, resume=resume, keep_outputs=plan.spec.keep_outputs)
-    started = _now()
+    started = utc_timestamp()
     meshes = {m.id: m for members in plan.meshes.values() for m in members}
     spec = plan.spec
     own_executor = executor is None
@@ -258,7 +256,7 @@ def execute(plan: Plan, out, *, resume: bool = False, log=None, progress_stream=
 
             executor.run([t for t in runnable if not t.timing], record)
             executor.run([t for t in runnable if t.timing], record, concurrency=1)
-        meta["finished"] = _now()
+        meta["finished"] = utc_timestamp()
         writer.write_meta(meta)
         writer.write_parquet()
     finally:
@@ -298,8 +296,6 @@ def summarize(run_dir):
         ``common``: meshes behind the medians, 0 for a method not compared). ``attrs["notes"]``
         holds one sentence per group saying what the medians are over.
     """
-    import pandas as pd
-
     run = load_run(run_dir)
     frame = run.records
     # the spec's order of groups and methods, not the order in which tasks happened to finish
@@ -317,7 +313,7 @@ def summarize(run_dir):
         medians, selection = common_medians(part, ["Q_min", "Hd", "seconds"], methods)
         notes[group] = selection.note()
         tasks = part.groupby("method").size()
-        valid = part[part["status"] == "ok"].groupby("method").size()
+        valid = part[part["status"] == Status.OK].groupby("method").size()
         for r in medians.set_index("method").loc[methods].reset_index().itertuples(index=False):
             rows.append({"group": group, "method": r.method, "tasks": int(tasks[r.method]),
                          "valid": int(valid.get(r.method, 0)),

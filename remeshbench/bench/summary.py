@@ -22,6 +22,8 @@ from __future__ import annotations
 import dataclasses
 from collections import Counter
 
+from ..results import Status
+
 __all__ = ["CASE_COLUMNS", "NOT_RUN", "CommonMeshes", "case_keys", "common_meshes",
            "common_medians", "failures_text"]
 

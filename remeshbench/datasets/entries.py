@@ -8,7 +8,6 @@ can and reports every member it could not load, with the reason, instead of stop
 
 from __future__ import annotations
 
-import hashlib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Optional
@@ -16,8 +15,12 @@ from typing import Callable, Optional
 import numpy as np
 
 from ..errors import ChecksumError, MeshFileError, RemeshError
-from .cleaning import CleanReport, clean
-from .topology import summary
+from ..io import read_mesh
+from ..mesh.cleaning import CleanReport
+from ..mesh.topology import summary
+from . import prepared_cache
+from .checksums import array_sha256, file_sha256
+from .prepare import DEFAULT_REPAIR_OPTIONS, prepare
 
 __all__ = [
     "MeshEntry",
@@ -25,8 +28,6 @@ __all__ = [
     "Suite",
     "SuiteFailure",
     "RawMesh",
-    "file_sha256",
-    "array_sha256",
     "DatasetUnavailableError",
     "cache_options",
 ]
@@ -36,34 +37,8 @@ class DatasetUnavailableError(RemeshError):
     """A dataset source is not present here (package not installed, folder not given, not installed)."""
 
 
-def file_sha256(path) -> str:
-    """SHA-256 (hex) of a file's bytes, read in 1 MiB blocks."""
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for block in iter(lambda: fh.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
-
-
-def array_sha256(vertices, faces) -> str:
-    """SHA-256 (hex) of a mesh's arrays: shapes, then little-endian float64 vertices, int64 faces.
-
-    Identical for identical arrays on every platform, so a procedural mesh or a cleaned mesh can be
-    compared across runs and machines.
-    """
-    V = np.ascontiguousarray(vertices, dtype="<f8")
-    F = np.ascontiguousarray(faces, dtype="<i8")
-    h = hashlib.sha256()
-    h.update(f"V{V.shape}F{F.shape}".encode())
-    h.update(V.tobytes())
-    h.update(F.tobytes())
-    return h.hexdigest()
-
-
 def cache_options(clean_options=None, repair_options=None) -> dict:
     """The preparation options that key the prepared-mesh cache (defaults filled in)."""
-    from .prepare import DEFAULT_REPAIR_OPTIONS
-
     return {"clean": dict(clean_options or {}), "repair": {**DEFAULT_REPAIR_OPTIONS, **(repair_options or {})}}
 
 
@@ -86,7 +61,7 @@ class LoadedMesh:
     ----------
     id, source, license : str
     vertices : (n, 3) float64
-        After :func:`~remeshbench.datasets.clean` (the original file is never modified).
+        After :func:`~remeshbench.mesh.cleaning.clean` (the original file is never modified).
     faces : (m, 3) int64
     sha256_bytes : str
         SHA-256 of the file's bytes (procedural meshes: of the generated arrays, see
@@ -95,7 +70,7 @@ class LoadedMesh:
         SHA-256 of the cleaned arrays (:func:`array_sha256`).
     cleaning : CleanReport
     topology : dict
-        :func:`~remeshbench.datasets.topology.summary` of the cleaned mesh.
+        :func:`~remeshbench.mesh.topology.summary` of the cleaned mesh.
     raw_topology : dict
         The same of the arrays as read, before cleaning.
     path : str or None
@@ -211,28 +186,21 @@ class MeshEntry:
         repair_options : dict, optional
             Keyword arguments of :func:`~remeshbench.datasets.prepare.repair`.
         **clean_options
-            Passed to :func:`~remeshbench.datasets.clean` (``merge_tolerance``, ``drop_zero_area``).
+            Passed to :func:`~remeshbench.mesh.cleaning.clean` (``merge_tolerance``,
+            ``drop_zero_area``).
 
         Raises
         ------
         DatasetUnavailableError, MeshFileError, ChecksumError
         """
-        from . import prepared_cache
-        from .prepare import prepare
-
         if self.unavailable is not None:
             raise DatasetUnavailableError(f"{self.id}: unavailable: {self.unavailable}")
         repair = (self.repair if repair is None else bool(repair)) and do_clean
         options = cache_options(clean_options, repair_options)
         use_cache = repair and cache and prepared_cache.enabled()
-        if use_cache and self.expected_sha256 and self.path and Path(self.path).is_file():
-            # the bytes' checksum is known: when the file still has it, the cache needs no parsing
-            # (a changed file goes on to the reader, which raises its own precise error)
-            if file_sha256(self.path) == self.expected_sha256:
-                hit = prepared_cache.read(prepared_cache.cache_key(self.expected_sha256, options))
-                if hit is not None:
-                    notes = [n for n in hit[3]["notes"] if not n.startswith("SHA-256 verified")]
-                    return self._from_cache(hit, self.path, notes + [f"SHA-256 verified against {self.checksum_origin}"])
+        known = self._cached_by_checksum(options) if use_cache else None
+        if known is not None:
+            return known
         raw = self.reader()
         notes = list(raw.notes)
         if self.expected_sha256 is not None:
@@ -246,21 +214,9 @@ class MeshEntry:
             if hit is not None:
                 return self._from_cache(hit, raw.path, notes)
         raw_topo = summary(raw.vertices, raw.faces)
-        if do_clean:
-            V, F, report, prep = prepare(raw.vertices, raw.faces, repair_mesh=repair,
-                                         repair_options=repair_options, clean_options=clean_options,
-                                         raw_topology=raw_topo)  # fmt: skip
-            topo = prep["topology_after"]
-        else:
-            V, F = raw.vertices, raw.faces
-            report = CleanReport(
-                vertices_in=len(V), faces_in=len(F), vertices_out=len(V), faces_out=len(F),
-                vertex_map=np.arange(len(V)),
-            )  # fmt: skip
-            topo = raw_topo
-            sha = array_sha256(V, F)
-            prep = {"repair": False, "summary": "arrays as read (do_clean=False)", "steps": None,
-                    "sha256_before": sha, "sha256_after": sha, "topology_after": topo}  # fmt: skip
+        V, F, report, prep = _prepared(raw, raw_topo, do_clean, repair, repair_options,
+                                       clean_options)
+        topo = prep["topology_after"]
         if topo["faces"] == 0:
             raise MeshFileError(raw.path or self.id, "no faces left after cleaning")
         prep["cache"] = "off"
@@ -286,6 +242,21 @@ class MeshEntry:
             if not prepared_cache.write(key, V, F, report.vertex_map, meta):
                 prep["cache"] = "off (cache not writable)"
         return mesh
+
+    def _cached_by_checksum(self, options):
+        """The cached preparation of :attr:`path` when the file still has the recorded bytes
+        checksum (no parsing), else None (a changed file goes on to the reader, which raises its
+        own precise error)."""
+        if not (self.expected_sha256 and self.path and Path(self.path).is_file()):
+            return None
+        if file_sha256(self.path) != self.expected_sha256:
+            return None
+        hit = prepared_cache.read(prepared_cache.cache_key(self.expected_sha256, options))
+        if hit is None:
+            return None
+        notes = [n for n in hit[3]["notes"] if not n.startswith("SHA-256 verified")]
+        return self._from_cache(hit, self.path,
+                                notes + [f"SHA-256 verified against {self.checksum_origin}"])
 
     def _check_sha(self, actual: str, path) -> None:
         if actual != self.expected_sha256:
@@ -403,12 +374,27 @@ class Suite:
         }
 
 
+def _prepared(raw: RawMesh, raw_topo: dict, do_clean: bool, repair: bool, repair_options,
+              clean_options):
+    """``(vertices, faces, cleaning, preparation)`` of the arrays as read: the preparation stage
+    (:func:`~remeshbench.datasets.prepare.prepare`), or with ``do_clean=False`` the arrays
+    untouched and a preparation record that says so."""
+    if do_clean:
+        return prepare(raw.vertices, raw.faces, repair_mesh=repair, repair_options=repair_options,
+                       clean_options=clean_options, raw_topology=raw_topo)
+    V, F = raw.vertices, raw.faces
+    report = CleanReport(vertices_in=len(V), faces_in=len(F), vertices_out=len(V),
+                         faces_out=len(F), vertex_map=np.arange(len(V)))
+    sha = array_sha256(V, F)
+    prep = {"repair": False, "summary": "arrays as read (do_clean=False)", "steps": None,
+            "sha256_before": sha, "sha256_after": sha, "topology_after": raw_topo}
+    return V, F, report, prep
+
+
 def file_reader(path, *, triangulate: bool = True) -> Callable[[], RawMesh]:
     """A reader for a mesh file: hashes its bytes and reads it with :func:`remeshbench.io.read_mesh`."""
 
     def read() -> RawMesh:
-        from ..io import read_mesh
-
         p = Path(path)
         mesh = read_mesh(p, triangulate=triangulate)  # raises MeshFileError for missing/bad files
         return RawMesh(mesh.vertices, mesh.faces, file_sha256(p), str(p), list(mesh.notes))

@@ -5,10 +5,10 @@ Every generator takes the number of vertices asked for and a seed, and returns
 outward (counter-clockwise seen from outside), edge- and vertex-manifold, with no duplicate or
 degenerate faces. The same ``(n_vertices, seed)`` gives bit-identical arrays, on every CPU: the
 arithmetic from parameters to coordinates is numpy's ``+ - * / sqrt`` and the CPU-independent
-elementary functions of :mod:`.portable_math`, never BLAS (``@``, ``np.dot``, ``np.linalg``) nor
-numpy's or libm's ``sin`` / ``cos`` / ``exp`` / ``arctan2``, which give other last bits on other
-CPUs (docs/datasets.md, "Procedural"). The vertex count is within 2 % of the one asked for (exact
-for most shapes).
+elementary functions of :mod:`remeshbench.mesh.portable_math`, never BLAS (``@``, ``np.dot``,
+``np.linalg``) nor numpy's or libm's ``sin`` / ``cos`` / ``exp`` / ``arctan2``, which give other
+last bits on other CPUs (docs/datasets.md, "Procedural"). The vertex count is within 2 % of the
+one asked for (exact for most shapes).
 
 Shapes cover the cases a remesher meets:
 
@@ -25,8 +25,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy.spatial import ConvexHull
 
-from .portable_math import atan2, dot_rows, exp, norm_rows, sincos, uniform
+from ..errors import InvalidInputError
+from ..mesh.portable_math import atan2, dot_rows, exp, norm_rows, sincos, uniform
 
 __all__ = [
     "GENERATORS",
@@ -43,8 +45,6 @@ __all__ = [
 
 
 def _check_size(n_vertices: int, minimum: int) -> int:
-    from ..errors import InvalidInputError
-
     if not isinstance(n_vertices, (int, np.integer)) or isinstance(n_vertices, bool):
         raise InvalidInputError(f"n_vertices must be an integer, got {n_vertices!r}")
     if n_vertices < minimum:
@@ -99,8 +99,6 @@ def sphere(n_vertices: int = 5000, *, radius: float = 1.0, seed: int = 0):
     vertices : (n, 3) float64
     faces : (2n - 4, 3) int64
     """
-    from scipy.spatial import ConvexHull
-
     n = _check_size(n_vertices, 12)
     rng = np.random.default_rng(seed)
     k = np.arange(n) + 0.5
@@ -263,7 +261,7 @@ def genus3(n_vertices: int = 20000, *, seed: int = 0):
     vertices : (n, 3) float64
     faces : (m, 3) int64
     """
-    from skimage.measure import marching_cubes
+    from skimage.measure import marching_cubes  # start-up cost (~0.4 s), for this shape only
 
     n = _check_size(n_vertices, 500)
     rng = np.random.default_rng(seed)
@@ -495,8 +493,6 @@ GENERATORS = {
 
 def make(name: str, n_vertices: int, seed: int = 0):
     """Generate the named procedural mesh; see :data:`GENERATORS` for the names."""
-    from ..errors import InvalidInputError
-
     try:
         generator = GENERATORS[name]
     except KeyError:

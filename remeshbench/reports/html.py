@@ -10,6 +10,7 @@ import html
 import json
 from collections import Counter
 
+from ..results import Status
 from .gallery import GALLERY_STYLE, gallery_html
 from .leaderboard import leaderboard_html
 from .selection import VALUE_STATUSES, short_error, standin_suites
@@ -81,7 +82,7 @@ def table_html(table, *, max_rows: int = 200) -> str:
         out.append(f'<tr{cls}><td class="label">{_e(row.label)}</td>')
         for cell in row.cells:
             text = decorate(cell, _e, "<strong>{}</strong>", "<sup>{}</sup>")
-            klass = {"not run": ' class="notrun"', "unavailable": ' class="notrun"',
+            klass = {"not run": ' class="notrun"', Status.UNAVAILABLE.value: ' class="notrun"',
                      "Nan": ' class="nan"'}.get(cell.text, "")
             out.append(f"<td{klass}>{text}</td>")
         out.append("</tr>")
@@ -120,7 +121,7 @@ def _kv_table(mapping: dict, caption: str) -> str:
 
 def _failures(run, value_statuses) -> str:
     records = run.records
-    bad = records[~records["status"].isin(("ok",))] if len(records) else records
+    bad = records[records["status"] != Status.OK] if len(records) else records
     parts = []
     if len(bad):
         counts = Counter(bad["status"])
@@ -149,29 +150,8 @@ def _failures(run, value_statuses) -> str:
     return "\n".join(parts)
 
 
-def render_index(run, tables, figures_png: dict, claims, *, value_statuses=VALUE_STATUSES,
-                 leaderboard=None, styles=None, pictures=None, mesh_figures=()) -> str:
-    """The whole page as one string.
-
-    Parameters
-    ----------
-    run : store.RunData
-    tables : list of Table
-    figures_png : dict
-        ``{"fig12": png bytes, ...}``: the charts, embedded as base64 data URIs.
-    claims : list of claims.Claim
-    leaderboard : leaderboard.Leaderboard, optional
-        Shown at the top with the ``leaderboard`` chart of ``figures_png``.
-    styles : styles.MethodStyles, optional
-    pictures : pictures.PictureSet, optional
-        The gallery (a section per model).
-    mesh_figures : list of mesh_figures.MeshFigure
-        Linked (files next to the page), with their captions.
-    """
-    meta = run.meta or {}
-    env = meta.get("environment") or {}
-    records = run.records
-    spec = meta.get("spec") if isinstance(meta.get("spec"), dict) else {}
+def _page_head(run, records, meta, spec) -> list[str]:
+    """The page's head, title, run summary, stand-in banner and section links."""
     name = spec.get("name") or spec.get("preset") or getattr(run.path, "name", str(run.path))
     meshes = meta.get("meshes") or {}
     standins = standin_suites(records, meshes, meta.get("suites")) if len(records) else []
@@ -191,22 +171,21 @@ def render_index(run, tables, figures_png: dict, claims, *, value_statuses=VALUE
                 ("gallery", "Gallery"), ("figures", "Figures"), ("failures", "Failures"),
                 ("environment", "Environment")]
     out.append("<p>" + " · ".join(f'<a href="#{a}">{t}</a>' for a, t in sections) + "</p>")
-    if leaderboard is not None and styles is not None:
-        out.append('<h2 id="leaderboard">Leaderboard</h2>')
-        out.append(leaderboard_html(leaderboard, styles))
-        if "leaderboard" in figures_png:
-            out.append(f'<figure id="leaderboard-chart">{_img(figures_png["leaderboard"], "")}'
-                       f"<figcaption>{_e(_FIGURE_CAPTIONS['leaderboard'])} Files: "
-                       "leaderboard.png, leaderboard.svg.</figcaption></figure>")
+    return out
 
-    out.append('<h2 id="claims">Which of the paper\'s claims hold here</h2><ul>')
+
+def _claims_section(claims) -> list[str]:
+    out = ['<h2 id="claims">Which of the paper\'s claims hold here</h2><ul>']
     for claim in claims:
         out.append(f'<li><span class="verdict {_verdict_class(claim.verdict)}">'
                    f"{_e(claim.verdict)}</span> <b>{_e(claim.topic)}</b>. Paper: "
                    f"“{_e(claim.paper)}”. Here: {_e(claim.finding)}</li>")
     out.append("</ul>")
+    return out
 
-    out.append('<h2 id="tables">Tables</h2>')
+
+def _tables_section(tables) -> list[str]:
+    out = ['<h2 id="tables">Tables</h2>']
     main = [t for t in tables if t.name == f"table{t.number}"]
     extra = [t for t in tables if t.name != f"table{t.number}"]
     for table in main:
@@ -214,14 +193,11 @@ def render_index(run, tables, figures_png: dict, claims, *, value_statuses=VALUE
     for table in extra:
         out.append(f"<details><summary>{_e(table.name)}: {_e(table.title)} (other distance "
                    f"convention)</summary>{table_html(table)}</details>")
+    return out
 
-    out.append('<h2 id="gallery">Gallery</h2>')
-    if pictures is not None and styles is not None:
-        out.append(gallery_html(pictures, tables, styles))
-    else:
-        out.append("<p>No gallery in this report.</p>")
 
-    out.append('<h2 id="figures">Figures</h2>')
+def _figures_section(figures_png: dict, mesh_figures) -> list[str]:
+    out = ['<h2 id="figures">Figures</h2>']
     for figure in mesh_figures:
         files = ", ".join(p.name for p in figure.files)
         note = f" ({_e(figure.note)})" if figure.note else ""
@@ -235,11 +211,11 @@ def render_index(run, tables, figures_png: dict, claims, *, value_statuses=VALUE
         caption = _FIGURE_CAPTIONS.get(key, key)
         out.append(f'<figure id="{_e(key)}">{_img(png, caption)}<figcaption>{_e(caption)} '
                    f"Files: {_e(key)}.png, {_e(key)}.svg.</figcaption></figure>")
+    return out
 
-    out.append('<h2 id="failures">Failures</h2>')
-    out.append(_failures(run, value_statuses))
 
-    out.append('<h2 id="environment">Environment</h2>')
+def _environment_section(meta, env, spec) -> list[str]:
+    out = ['<h2 id="environment">Environment</h2>']
     flat = {k: v for k, v in env.items() if k != "packages"}
     out.append(_kv_table(flat, "run.json environment"))
     packages = env.get("packages") or {}
@@ -253,5 +229,49 @@ def render_index(run, tables, figures_png: dict, claims, *, value_statuses=VALUE
         out.append("<p>Notes of the run:</p><ul>" + "".join(
             f"<li>{_e(n)}</li>" for n in (notes if isinstance(notes, list) else [notes]))
             + "</ul>")
+    return out
+
+
+def render_index(run, tables, figures_png: dict, claims, *, value_statuses=VALUE_STATUSES,
+                 leaderboard=None, styles=None, pictures=None, mesh_figures=()) -> str:
+    """The whole page as one string.
+
+    Parameters
+    ----------
+    run : results.RunData
+    tables : list of Table
+    figures_png : dict
+        ``{"fig12": png bytes, ...}``: the charts, embedded as base64 data URIs.
+    claims : list of claims.Claim
+    leaderboard : leaderboard.Leaderboard, optional
+        Shown at the top with the ``leaderboard`` chart of ``figures_png``.
+    styles : styles.MethodStyles, optional
+    pictures : pictures.PictureSet, optional
+        The gallery (a section per model).
+    mesh_figures : list of mesh_figures.MeshFigure
+        Linked (files next to the page), with their captions.
+    """
+    meta = run.meta or {}
+    env = meta.get("environment") or {}
+    spec = meta.get("spec") if isinstance(meta.get("spec"), dict) else {}
+    out = _page_head(run, run.records, meta, spec)
+    if leaderboard is not None and styles is not None:
+        out.append('<h2 id="leaderboard">Leaderboard</h2>')
+        out.append(leaderboard_html(leaderboard, styles))
+        if "leaderboard" in figures_png:
+            out.append(f'<figure id="leaderboard-chart">{_img(figures_png["leaderboard"], "")}'
+                       f"<figcaption>{_e(_FIGURE_CAPTIONS['leaderboard'])} Files: "
+                       "leaderboard.png, leaderboard.svg.</figcaption></figure>")
+    out += _claims_section(claims)
+    out += _tables_section(tables)
+    out.append('<h2 id="gallery">Gallery</h2>')
+    if pictures is not None and styles is not None:
+        out.append(gallery_html(pictures, tables, styles))
+    else:
+        out.append("<p>No gallery in this report.</p>")
+    out += _figures_section(figures_png, mesh_figures)
+    out.append('<h2 id="failures">Failures</h2>')
+    out.append(_failures(run, value_statuses))
+    out += _environment_section(meta, env, spec)
     out.append("</body></html>")
     return "\n".join(out) + "\n"

@@ -17,9 +17,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..bench.outputs import load_original, load_output
 from ..metrics import Reference
 from ..metrics.validity import defects
+from ..results import Status
+from ..results.outputs import load_original, load_output
 from .mesh_maps import face_values
 from .pictures import ORIGINAL, cell_label
 from .render import Camera, ColorMap, Overlay, without_bar
@@ -181,7 +182,7 @@ def figure11(out_dir, pictures, styles) -> MeshFigure:
     rows = []
     for model in pictures.models:
         rivals = [c for c in model.cells if c.method not in (ORIGINAL,) and not is_ours(c.method)
-                  and c.status == "ok" and finite(c.numbers.get("Q_min"))]
+                  and c.status == Status.OK and finite(c.numbers.get("Q_min"))]
         best = max(rivals, key=lambda c: c.numbers["Q_min"]) if rivals else None
         rows.append((model.mesh, [_tile(out_dir, model.cell(ORIGINAL), "quality"),
                                   _tile(out_dir, best, "quality"),
@@ -303,7 +304,7 @@ def figure4(out_dir, run, pictures, renderer, field) -> MeshFigure:
         return _empty(out_dir, "fig4", title, caption.format(model="-", params="-"),
                       pictures.note or "no model")
     candidates = [m for m in pictures.models if m.camera is not None
-                  and getattr(m.cell("csf"), "status", "") == "ok"]
+                  and getattr(m.cell("csf"), "status", "") == Status.OK]
     if not candidates:
         return _empty(out_dir, "fig4", title, caption.format(model="-", params="-"),
                       "csf is ok on no model with a kept original")
@@ -381,7 +382,7 @@ def _local_normal(vertices, faces, point, radius):
 
 def _failed_with_mesh(run, methods, limit):
     records = group_records(run.records, QUALITY_GROUP)
-    bad = records[(records["status"] != "ok") & records["method"].isin(methods)]
+    bad = records[(records["status"] != Status.OK) & records["method"].isin(methods)]
     kept = [r for r in bad.itertuples(index=False)
             if (Path(run.path) / "outputs" / f"{r.task_key}.npz").is_file()]
     return kept[:limit], len(kept)

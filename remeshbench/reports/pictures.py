@@ -20,9 +20,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..bench.outputs import load_original, load_output, missing_reason
 from ..errors import ResultStoreError
 from ..metrics import Reference
+from ..results import Status
+from ..results.outputs import load_original, load_output, missing_reason
 from .mesh_maps import MAPS, colormap, face_values, model_scale
 from .render import Camera, RenderUnavailable, Renderer, save_png
 from .selection import QUALITY_GROUP, finite, group_records, short_error
@@ -71,7 +72,7 @@ class Cell:
 
     @property
     def failed(self) -> bool:
-        return self.status not in ("ok", ORIGINAL)
+        return self.status not in (Status.OK, ORIGINAL)
 
 
 @dataclasses.dataclass
@@ -152,7 +153,7 @@ def _choose(part):
     if targets.notna().any():
         target = targets.mode().iloc[0]
         part = part[targets == target]
-    ranked = part.assign(_rank=(part["status"] != "ok").astype(int))
+    ranked = part.assign(_rank=(part["status"] != Status.OK).astype(int))
     return ranked.sort_values("_rank", kind="stable").iloc[0]
 
 

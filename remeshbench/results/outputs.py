@@ -28,8 +28,6 @@ import os
 import warnings
 from pathlib import Path
 
-import numpy as np
-
 from ..errors import ResultStoreError
 
 __all__ = ["OUTPUT_MESH", "INPUT_MESH", "OUTPUTS_DIR", "ORIGINALS_DIR", "OutputKeeper",
@@ -59,6 +57,7 @@ def original_path(run, mesh_sha256: str) -> Path:
 
 
 def _save(path: Path, vertices, faces, **extra) -> None:
+    import numpy as np  # on use: importing the results layer stays free of numpy
     faces = np.asarray(faces)
     small = len(vertices) < 2**31 - 1
     tmp = path.with_name(path.name + ".tmp.npz")  # np.savez adds .npz to other names
@@ -72,6 +71,7 @@ def _save(path: Path, vertices, faces, **extra) -> None:
 
 
 def _load(path: Path):
+    import numpy as np  # on use: importing the results layer stays free of numpy
     if not path.is_file():
         return None
     try:
@@ -159,6 +159,7 @@ class OutputKeeper:
         A mesh that cannot be written (disk full) gives a warning and stops the keeping for the
         rest of the run; the record, written before, is never lost for it.
         """
+        import numpy as np  # on use: importing the results layer stays free of numpy
         if not self.keep:
             return
         try:

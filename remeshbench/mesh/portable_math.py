@@ -1,4 +1,5 @@
-"""Elementary functions whose results do not depend on the CPU, for the procedural meshes.
+"""Elementary functions whose results do not depend on the CPU: the procedural meshes'
+coordinates (:mod:`remeshbench.datasets.procedural`) and the cleaning's zero-area test.
 
 Why: numpy's float64 ``sin``, ``cos``, ``exp``, ``arctan2`` ... and Python's ``math`` versions run
 CPU-specific code: numpy dispatches them to AVX-512 (SVML) kernels where the CPU has AVX-512 and
