@@ -233,9 +233,11 @@ def test_repair_removes_a_nonmanifold_edge_and_refills(far):
     assert info["repair_removed"] > 0 and info["repair_added"] > 0
     assert info["repair_unfilled"] == 0
     # a vertex whose whole star was cut out (x's fan plus the stray face: not vertex-manifold)
-    # is left unreferenced; the dual drops such sites (info["dual"]["sites_dropped"])
+    # is left unreferenced; the dual drops such sites (info["dual"]["sites_dropped"]). How many
+    # depends on the triangulation: 0-3 over sphere(80) seeds 0-59 (1 on this seed's old
+    # sphere, 2 on the sphere rotated the CPU-independent way), never more
     used = np.unique(fixed)
-    assert len(v) - len(used) <= 1
+    assert len(v) - len(used) <= 3
     remap = np.full(len(v), -1)
     remap[used] = np.arange(len(used))
     assert_valid_like(v[used], remap[fixed], summary(v, f))
