@@ -44,6 +44,7 @@ from scipy.sparse.csgraph import breadth_first_order, connected_components
 from ..errors import TopologyError
 from ..mesh.cleaning import clean, count_phrases
 from ..mesh.edges import edge_ids, fan_labels, glued_pairs, halfedges
+from ..mesh.portable_math import norm_rows
 from ..mesh.topology import summary
 from .checksums import array_sha256
 
@@ -51,7 +52,11 @@ __all__ = ["RepairReport", "repair", "PREPARE_VERSION", "DEFAULT_REPAIR_OPTIONS"
 
 # Bump when the output of ``repair`` changes for some input: it is part of the prepared-mesh cache
 # key (remeshbench.datasets.prepared_cache), so stale cached meshes are never reused.
-PREPARE_VERSION = 3  # 3: non-manifold vertices counted by two-face fans (mesh.topology)
+# 3: non-manifold vertices counted by two-face fans (mesh.topology).
+# 4: the zero-area test and max_split_offset summed in a fixed order (mesh.portable_math), not by
+# einsum / linalg.norm (a face within an ulp of the threshold could go the other way; none of the
+# 151 real meshes installed here is within 10^13 of it).
+PREPARE_VERSION = 4
 
 DEFAULT_REPAIR_OPTIONS = {"min_component_faces": 20, "min_component_fraction": 0.001, "split_offset": 0.01}
 
@@ -146,7 +151,7 @@ def _split_fans(V, F, labels, offset):
     base = V[p_vertex[extra_pairs]]
     step = offset * (sums[extra_pairs] / counts[extra_pairs, None] - base)
     V2 = np.concatenate([V, base + step])
-    return V2, new_src.reshape(-1, 3), len(extra_pairs), float(np.linalg.norm(step, axis=1).max())
+    return V2, new_src.reshape(-1, 3), len(extra_pairs), float(norm_rows(step).max())
 
 
 def _orientation(F, h1, h2, m):
