@@ -50,7 +50,9 @@ def children_of(pid: int) -> list[int]:
 
 
 def job_dirs() -> set:
-    return set(glob.glob(os.path.join(tempfile.gettempdir(), "remeshbench-job-*")))
+    """Task job folders and fork-server folders in the temp dir."""
+    return {p for pattern in ("remeshbench-job-*", "remeshbench-forkservers-*")
+            for p in glob.glob(os.path.join(tempfile.gettempdir(), pattern))}
 
 
 def cmdline(pid: int) -> str:
@@ -88,6 +90,9 @@ def run_load(n_tasks: int, executor_kind: str, jobs: int, out: Path) -> dict:
             stop.wait(0.25)
 
     before_dirs = job_dirs()
+    # processes this one had before (e.g. the fork servers of earlier run_isolated calls) are
+    # not this run's leftovers
+    before_children = set(children_of(os.getpid()))
     thread = threading.Thread(target=sampler, daemon=True)
     start = time.perf_counter()
     thread.start()
@@ -112,7 +117,8 @@ def run_load(n_tasks: int, executor_kind: str, jobs: int, out: Path) -> dict:
             # multiprocessing's resource tracker lives as long as this process (Dask starts
             # it once); it is no per-task leftover
             "leaked_processes": [p for p in children_of(os.getpid())
-                                 if "resource_tracker" not in cmdline(p)],
+                                 if p not in before_children
+                                 and "resource_tracker" not in cmdline(p)],
             "leaked_dirs": sorted(job_dirs() - before_dirs)}
 
 

@@ -12,3 +12,17 @@ TESTS = str(Path(__file__).resolve().parent)
 def child_sees_test_methods(monkeypatch):
     """Child processes (isolated runs) can import the test methods in tests/ (``module:Class``)."""
     monkeypatch.setenv("PYTHONPATH", TESTS + os.pathsep + os.environ.get("PYTHONPATH", ""))
+
+
+@pytest.fixture(autouse=True, scope="session")
+def private_knob_cache(tmp_path_factory):
+    """Runs of the test session learn knobs in a cache of their own, never the user's (a test
+    that checks what the cache does sets its own file)."""
+    path = tmp_path_factory.mktemp("knob-cache") / "knobs.jsonl"
+    old = os.environ.get("REMESHBENCH_KNOB_CACHE")
+    os.environ["REMESHBENCH_KNOB_CACHE"] = str(path)
+    yield path
+    if old is None:
+        os.environ.pop("REMESHBENCH_KNOB_CACHE", None)
+    else:
+        os.environ["REMESHBENCH_KNOB_CACHE"] = old

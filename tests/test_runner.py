@@ -80,10 +80,10 @@ def test_timing_groups_run_alone_after_the_others(tmp_path, meshes):
     calls = []
 
     class Spy(LocalExecutor):
-        def run(self, tasks, on_record, concurrency=None):
+        def run(self, tasks, on_record, concurrency=None, **kwargs):
             tasks = list(tasks)
             calls.append(({t.group for t in tasks}, concurrency))
-            super().run(tasks, on_record, concurrency)
+            super().run(tasks, on_record, concurrency, **kwargs)
 
     spy = Spy({m.id: m for m in members}, 2)
     out = runner.execute(plan, tmp_path / "run", tty=False, executor=spy,

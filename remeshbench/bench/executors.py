@@ -1,20 +1,25 @@
 """Where tasks run: a local pool or a Dask cluster; the same record for a task either way.
 
 A task is one method on one mesh at one target (:class:`~remeshbench.bench.plan.Task`). Each runs
-in its own child process (:func:`~remeshbench.bench.isolation.run_isolated`), so a crash or a hang
-is a recorded status, and its output is evaluated against the input
-(:func:`remeshbench.metrics.evaluate` with ``details=True``, one
+in its own process (:func:`~remeshbench.bench.isolation.run_isolated`: a fresh fork of the
+method's warm fork server), so a crash or a hang is a recorded status, and its output is evaluated
+against the input (:func:`remeshbench.metrics.evaluate` with ``details=True``, one
 :class:`~remeshbench.metrics.Reference` per mesh). :func:`run_task` turns that into one row of
 ``records.csv``; the executors only decide where and how many at a time:
 
-- :class:`LocalExecutor`: a thread pool of ``jobs`` threads, each waiting on its own child
-  process (the method's work happens in the child, so threads are enough); evaluation happens
-  in the parent, one at a time per mesh.
+- :class:`LocalExecutor`: a thread pool of ``jobs`` threads, each waiting on its own task process
+  (the method's work happens there, so threads are enough); meshes are read when their first task
+  starts and released after their last (:class:`~remeshbench.bench.mesh_store.MeshStore`, which
+  also builds each mesh's Reference once per run); evaluation happens in the parent, one at a
+  time per mesh.
 - :class:`DaskExecutor`: the same :func:`run_task` on Dask workers (an existing scheduler, or a
-  ``LocalCluster`` of ``jobs`` single-threaded worker processes); each mesh is sent once.
+  ``LocalCluster`` of ``jobs`` single-threaded worker processes), each worker with its own fork
+  servers and Reference cache; each mesh is sent once, when its first task is submitted, and
+  dropped after its last; a bounded number of tasks is in flight.
 
-``run(tasks, on_record, concurrency)`` calls ``on_record(record)`` in the calling thread as each
-task finishes, so records are appended by one writer in finishing order.
+``run(tasks, on_record, concurrency, hint)`` calls ``on_record(record)`` in the calling thread as
+each task finishes, so records are appended by one writer in finishing order; ``hint(task)``
+gives the task's size-search start (:mod:`~remeshbench.bench.knob_cache`) when it is started.
 """
 
 from __future__ import annotations
@@ -23,6 +28,7 @@ import concurrent.futures
 import datetime
 import math
 import threading
+import time
 
 __all__ = ["run_task", "unavailable_record", "LocalExecutor", "DaskExecutor", "make_executor"]
 
@@ -57,7 +63,12 @@ def unavailable_record(task) -> dict:
             "tries": 0, "finished_at": _now(), "info": {}, "details": {}, "knob_tries": []}
 
 
-def run_task(task, vertices, faces, reference=None, lock=None) -> dict:
+def _no_hint(task):
+    return None
+
+
+def run_task(task, vertices, faces, reference=None, lock=None, *, knob_hint=None,
+             pool=None) -> dict:
     """Run one task isolated and evaluate its output; never raises for a failing method.
 
     Parameters
@@ -69,6 +80,10 @@ def run_task(task, vertices, faces, reference=None, lock=None) -> dict:
         The evaluation reference of this mesh (built here when None).
     lock : threading.Lock, optional
         Held while evaluating (one evaluation per mesh at a time in a thread pool).
+    knob_hint : dict, optional
+        Where the method's size search starts (:meth:`KnobTable.hint`).
+    pool : ForkServerPool, optional
+        The fork servers to run the task in (default: this process's).
 
     Returns
     -------
@@ -81,16 +96,19 @@ def run_task(task, vertices, faces, reference=None, lock=None) -> dict:
 
     if not task.available:
         return unavailable_record(task)
+    started = time.perf_counter()
     run = run_isolated(task.name, vertices, faces, params=task.params,
                        target_vertices=task.target, timeout=task.timeout,
-                       memory_mb=task.memory_mb)
+                       memory_mb=task.memory_mb, wall_timeout=task.wall_timeout,
+                       knob_hint=knob_hint, pool=pool)
     record = {**task.id_columns(), "status": run.status, "error": run.error,
               "seconds": run.seconds, "wall_seconds": run.wall_seconds,
-              "peak_rss_mb": run.peak_rss_mb, "info": run.info, "details": {},
-              **_search_columns(run)}
+              "cpu_seconds": run.cpu_seconds, "peak_rss_mb": run.peak_rss_mb, "info": run.info,
+              "details": {}, **_search_columns(run)}
     if run.method_version:
         record["method_version"] = run.method_version
     if run.vertices is not None:
+        t_eval = time.perf_counter()
         try:
             with lock or _NoLock():
                 ref = reference() if callable(reference) else reference
@@ -104,6 +122,7 @@ def run_task(task, vertices, faces, reference=None, lock=None) -> dict:
             record.update(status="exception",
                           error=f"evaluation failed: {type(exc).__name__}: {exc}")
             row = {}
+        record["eval_seconds"] = time.perf_counter() - t_eval
         record["details"] = {k: v for k, v in row.items() if k not in METRICS}
         record.update({k: v for k, v in row.items() if k in METRICS and k != "target_vertices"})
         if row and record["status"] in ("ok", "target_not_reached"):
@@ -117,8 +136,17 @@ def run_task(task, vertices, faces, reference=None, lock=None) -> dict:
                     record.update(status="target_not_reached",
                                   error=f"{int(n)} vertices, outside the window "
                                         f"[{lo:g}, {hi:g}] x {task.target}")
+    record["task_seconds"] = time.perf_counter() - started
     record["finished_at"] = _now()
     return record
+
+
+def _failed_record(task, exc, started: float) -> dict:
+    """The record of a task whose input could not be read again (its file changed or went)."""
+    return {**task.id_columns(), "status": "exception", "tries": 0,
+            "error": f"input mesh not readable again: {type(exc).__name__}: {exc}",
+            "task_seconds": time.perf_counter() - started, "finished_at": _now(), "info": {},
+            "details": {}, "knob_tries": []}
 
 
 class _NoLock:
@@ -130,7 +158,7 @@ class _NoLock:
 
 
 class LocalExecutor:
-    """Tasks on this machine, ``jobs`` child processes at a time.
+    """Tasks on this machine, ``jobs`` task processes at a time.
 
     Parameters
     ----------
@@ -142,78 +170,83 @@ class LocalExecutor:
     name = "local"
 
     def __init__(self, meshes: dict, jobs: int):
+        from .forkserver import ForkServerPool
+        from .mesh_store import MeshStore
+
         self.meshes, self.jobs = meshes, max(1, int(jobs))
-        self._refs: dict = {}
-        self._locks: dict = {}
-        self._guard = threading.Lock()
-        self._left: dict = {}
+        self.store = MeshStore(meshes)
+        self.pool = ForkServerPool()
 
     def describe(self) -> dict:
-        return {"executor": "local", "jobs": self.jobs}
+        return {"executor": "local", "jobs": self.jobs, "isolation": "fork server per method"}
 
-    def _reference(self, mesh_id):
-        def build():
-            from ..metrics import Reference
+    def stats(self) -> dict:
+        """What the run cost around the tasks: meshes read again, references, fork servers."""
+        return {**self.store.describe(), "fork_servers_started": self.pool.started}
 
-            if mesh_id not in self._refs:  # called under the mesh's lock
-                mesh = self.meshes[mesh_id]
-                self._refs[mesh_id] = Reference((mesh.vertices, mesh.faces))
-            return self._refs[mesh_id]
+    def _one(self, task, hint):
+        started = time.perf_counter()
+        try:
+            vertices, faces = self.store.acquire(task.mesh)
+        except Exception as exc:  # noqa: BLE001 -- ChecksumError, MeshFileError, OSError
+            self.store.done(task.mesh)
+            return _failed_record(task, exc, started)
+        try:
+            return run_task(task, vertices, faces, lambda: self.store.reference(task.mesh),
+                            self.store.evaluation_lock(task.mesh), knob_hint=hint(task),
+                            pool=self.pool)
+        finally:
+            self.store.done(task.mesh)  # the last task of a mesh releases it
 
-        return build
-
-    def _one(self, task):
-        with self._guard:
-            lock = self._locks.setdefault(task.mesh, threading.Lock())
-        mesh = self.meshes[task.mesh]
-        record = run_task(task, mesh.vertices, mesh.faces, self._reference(task.mesh), lock)
-        with self._guard:  # drop a mesh's reference once its last task is done
-            self._left[task.mesh] -= 1
-            if self._left[task.mesh] == 0:
-                self._refs.pop(task.mesh, None)
-        return record
-
-    def run(self, tasks, on_record, concurrency: int | None = None) -> None:
-        """Run ``tasks``, at most ``concurrency`` (default ``jobs``) at a time."""
+    def run(self, tasks, on_record, concurrency: int | None = None, hint=None) -> None:
+        """Run ``tasks`` in their order, at most ``concurrency`` (default ``jobs``) at a time."""
         tasks = list(tasks)
-        with self._guard:
-            for t in tasks:
-                self._left[t.mesh] = self._left.get(t.mesh, 0) + 1
+        hint = hint or _no_hint
+        self.store.expect(tasks)
         width = max(1, min(concurrency or self.jobs, len(tasks) or 1))
         if width == 1:
             for t in tasks:
-                on_record(self._one(t))
+                on_record(self._one(t, hint))
             return
         pool = concurrent.futures.ThreadPoolExecutor(width, thread_name_prefix="remeshbench-task")
         try:
-            futures = [pool.submit(self._one, t) for t in tasks]
+            # submitted in order; the pool starts them in that order as threads free up
+            futures = [pool.submit(self._one, t, hint) for t in tasks]
             for future in concurrent.futures.as_completed(futures):
                 on_record(future.result())
+        except BaseException:
+            # Ctrl-C (or a store failure): start nothing new and end the tasks in flight (their
+            # fork servers kill them); they are not recorded, so --resume runs them again
+            pool.shutdown(wait=False, cancel_futures=True)
+            self.pool.close()
+            raise
         finally:
-            # on Ctrl-C: start nothing new; the tasks in flight finish in their own processes
             pool.shutdown(wait=True, cancel_futures=True)
 
     def close(self) -> None:
-        self._refs.clear()
+        self.store.close()
+        self.pool.close()
 
 
 _WORKER_REFS: dict = {}  # mesh checksum -> Reference, per Dask worker process
+_WORKER_REFS_KEPT = 4
 
 
-def _dask_run_task(task, mesh):
-    """run_task on a Dask worker, with a small per-worker cache of references."""
+def _dask_run_task(task, mesh, hint=None):
+    """run_task on a Dask worker, with a small per-worker cache of references (the tasks of a
+    mesh are submitted together, so the last few meshes' references are the ones reused)."""
     from ..metrics import Reference
 
     vertices, faces = mesh
 
     def reference():
         if task.mesh_sha256 not in _WORKER_REFS:
-            while len(_WORKER_REFS) >= 4:
+            while len(_WORKER_REFS) >= _WORKER_REFS_KEPT:
                 _WORKER_REFS.pop(next(iter(_WORKER_REFS)))
             _WORKER_REFS[task.mesh_sha256] = Reference((vertices, faces))
         return _WORKER_REFS[task.mesh_sha256]
 
-    return run_task(task, vertices, faces, reference)
+    return run_task(task, vertices, faces, reference, knob_hint=hint)
 
 
 class DaskExecutor:
@@ -236,50 +269,94 @@ class DaskExecutor:
 
         from dask.distributed import Client, LocalCluster
 
+        from .mesh_store import MeshStore
+
         self.meshes, self.jobs, self.scheduler = meshes, max(1, int(jobs)), scheduler
+        self.store = MeshStore(meshes)
         self._cluster = None
         if scheduler:
             self.client = Client(scheduler)
         else:
-            # one thread per worker: each worker waits on one child process at a time
+            # one thread per worker: each worker waits on one task process at a time
             self._cluster = LocalCluster(n_workers=self.jobs, threads_per_worker=1,
                                          processes=True, dashboard_address=None,
                                          memory_limit=0, silence_logs=logging.ERROR)
             self.client = Client(self._cluster)
         self._scattered: dict = {}
+        self._left: dict = {}
 
     def describe(self) -> dict:
         workers = self.client.scheduler_info().get("workers", {})
         return {"executor": "dask", "scheduler": self.scheduler or "LocalCluster",
                 "workers": len(workers),
-                "threads": sum(w.get("nthreads", 0) for w in workers.values())}
+                "threads": sum(w.get("nthreads", 0) for w in workers.values()),
+                "isolation": "fork server per method and worker"}
 
-    def _mesh(self, mesh_id):
-        if mesh_id not in self._scattered:
-            mesh = self.meshes[mesh_id]
-            [self._scattered[mesh_id]] = self.client.scatter([(mesh.vertices, mesh.faces)],
-                                                             hash=False)
-        return self._scattered[mesh_id]
+    def stats(self) -> dict:
+        return self.store.describe()
 
-    def run(self, tasks, on_record, concurrency: int | None = None) -> None:
+    def _threads(self) -> int:
+        workers = self.client.scheduler_info().get("workers", {})
+        return max(1, sum(w.get("nthreads", 0) for w in workers.values()))
+
+    def _submit(self, task, hint):
+        """Submit one task; its mesh is read (if released) and sent at its mesh's first task."""
+        if task.mesh not in self._scattered:
+            [self._scattered[task.mesh]] = self.client.scatter(
+                [self.store.acquire(task.mesh)], hash=False)
+        return self.client.submit(_dask_run_task, task, self._scattered[task.mesh], hint(task),
+                                  pure=False)
+
+    def _finished(self, task) -> None:
+        self._left[task.mesh] -= 1
+        if self._left[task.mesh] == 0:  # its last task: the cluster and this process drop it
+            self._scattered.pop(task.mesh, None)
+        self.store.done(task.mesh)
+
+    def run(self, tasks, on_record, concurrency: int | None = None, hint=None) -> None:
+        """Run ``tasks`` in their order with at most ``concurrency`` (default: 2 per worker
+        thread) submitted at a time, so that only the meshes of those are held."""
         from dask.distributed import as_completed
 
         tasks = list(tasks)
-        if concurrency == 1:  # timing tasks: one at a time on the whole cluster
-            for t in tasks:
-                on_record(self.client.submit(_dask_run_task, t, self._mesh(t.mesh),
-                                             pure=False).result())
-            return
-        futures = [self.client.submit(_dask_run_task, t, self._mesh(t.mesh), pure=False)
-                   for t in tasks]
+        hint = hint or _no_hint
+        self.store.expect(tasks)
+        for t in tasks:
+            self._left[t.mesh] = self._left.get(t.mesh, 0) + 1
+        width = concurrency or 2 * self._threads()
+        queue = iter(tasks)
+        running: dict = {}
+        done = as_completed()
+
+        def top_up():
+            while len(running) < width:
+                t = next(queue, None)
+                if t is None:
+                    return
+                try:
+                    future = self._submit(t, hint)
+                except Exception as exc:  # noqa: BLE001 -- its mesh cannot be read again
+                    self._finished(t)
+                    on_record(_failed_record(t, exc, time.perf_counter()))
+                    continue
+                running[future] = t
+                done.add(future)
+
         try:
-            for future in as_completed(futures):
-                on_record(future.result())
+            top_up()
+            while running:
+                future = next(done)
+                task = running.pop(future)
+                record = future.result()
+                self._finished(task)
+                on_record(record)
+                top_up()
         finally:
-            for future in futures:
+            for future in running:
                 future.cancel()
 
     def close(self) -> None:
+        self.store.close()
         self.client.close()
         if self._cluster is not None:
             self._cluster.close()

@@ -65,26 +65,76 @@ class BenchMesh:
     ----------
     id : str
     suite : str
-    vertices : (n, 3) float64
-    faces : (m, 3) int64
+    vertices : (n, 3) float64 or None
+        None while the arrays are released (:meth:`release`); :meth:`arrays` loads them again.
+    faces : (m, 3) int64 or None
     meta : dict
         Source, license, checksums, topology, preparation (recorded in run.json as given).
     sha256 : str
         Checksum of the arrays the methods get (part of the resume key).
+    loader : callable () -> (vertices, faces), optional
+        Reads the mesh again (the same preparation); without one the arrays are never released.
     """
 
     id: str
     suite: str
-    vertices: np.ndarray
-    faces: np.ndarray
+    vertices: np.ndarray | None
+    faces: np.ndarray | None
     meta: dict = dataclasses.field(default_factory=dict)
     sha256: str = ""
+    loader: object = dataclasses.field(default=None, repr=False, compare=False)
 
     def __post_init__(self):
         if not self.sha256:
             from ..datasets import array_sha256
 
             self.sha256 = self.meta.get("sha256_arrays") or array_sha256(self.vertices, self.faces)
+        if self.vertices is not None:
+            self.meta.setdefault("vertices", int(len(self.vertices)))
+            self.meta.setdefault("faces", int(len(self.faces)))
+
+    @property
+    def n_vertices(self) -> int:
+        return int(self.meta["vertices"])
+
+    @property
+    def n_faces(self) -> int:
+        return int(self.meta["faces"])
+
+    @property
+    def nbytes(self) -> int:
+        """Bytes of the arrays (also while released: what loading them costs)."""
+        return 24 * self.n_vertices + 24 * self.n_faces
+
+    def release(self) -> bool:
+        """Drop the arrays when they can be read again; whether they were dropped."""
+        if self.loader is None:
+            return False
+        self.vertices = self.faces = None
+        return True
+
+    def arrays(self) -> tuple:
+        """``(vertices, faces)``, read again if released.
+
+        Raises
+        ------
+        ChecksumError
+            What was read differs from what the run was planned with (the file changed).
+        RemeshError, OSError
+            It cannot be read any more.
+        """
+        if self.vertices is None:
+            from ..datasets import array_sha256
+            from ..errors import ChecksumError
+
+            vertices, faces = self.loader()
+            got = array_sha256(vertices, faces)
+            if got != self.sha256:
+                raise ChecksumError(f"{self.id}: the mesh read again differs from the one the "
+                                    f"run was planned with (arrays sha256 {got[:12]}, planned "
+                                    f"{self.sha256[:12]}); was its file changed during the run?")
+            self.vertices, self.faces = vertices, faces
+        return self.vertices, self.faces
 
 
 @dataclasses.dataclass
@@ -112,6 +162,7 @@ class Task:
     timing: bool
     available: bool = True
     unavailable_reason: str = ""
+    wall_timeout: float | None = None  # the wall-clock backstop (limits.WALL_BACKSTOP x timeout)
 
     def id_columns(self) -> dict:
         return {"task_key": self.key, "group": self.group, "suite": self.suite, "mesh": self.mesh,
@@ -249,8 +300,24 @@ def resolve_suites(spec: RunSpec) -> dict:
     return out
 
 
-def load_meshes(suites: dict, log=None) -> tuple[dict, list]:
-    """Load every suite member once (a suite shared by two groups is loaded once).
+#: Arrays kept in memory after planning, in MB; past it a mesh is released once its checksum and
+#: metadata are taken, and read again when its first task starts (a folder of 12k models is not
+#: held in memory before the first task).
+KEEP_LOADED_MB = 256.0
+
+
+def _reader(entry, repair):
+    def read():
+        mesh = entry.load(repair=repair)
+        return mesh.vertices, mesh.faces
+
+    return read
+
+
+def load_meshes(suites: dict, log=None, *, keep_mb: float = KEEP_LOADED_MB) -> tuple[dict, list]:
+    """Load every suite member once (a suite shared by two groups is loaded once) for its
+    checksum and metadata; keep the arrays of the first ``keep_mb`` MB, release the others
+    (:meth:`BenchMesh.arrays` reads them again when a task needs them).
 
     Returns
     -------
@@ -259,22 +326,37 @@ def load_meshes(suites: dict, log=None) -> tuple[dict, list]:
     failures : list of dict
         ``{"id", "suite", "reason", "error"}`` of members that could not be loaded.
     """
+    from ..errors import RemeshError
+
     say = log or (lambda message: None)
     cache, meshes, failures = {}, {}, []
+    kept = 0.0
     for (group, name), s in suites.items():
         key = (name, getattr(s, "repair", None), tuple(e.id for e in s.entries))
         if key not in cache:
             say(f"loading suite {name!r} ({len(s.entries)} meshes)")
-            loaded, failed = s.load()
+            repair = getattr(s, "repair", True)
             # a suite standing in for the paper's data set says so on every mesh (reports label
             # those tables); read with defaults, older datasets packages have no such fields
             standin = {"standin": getattr(s, "standin_for", None), "suite_note": getattr(s, "note", "")}
-            cache[key] = ([BenchMesh(m.id, name, m.vertices, m.faces,
-                                     {**m.info(), **standin, "vertices": int(len(m.vertices)),
-                                      "faces": int(len(m.faces))}) for m in loaded],
-                          [{**f.info(), "suite": name} for f in failed])
-            failures += cache[key][1]
-            for f in cache[key][1]:
+            members, failed = [], [{**f.info(), "suite": name} for f in getattr(s, "missing", [])]
+            for entry in s.entries:
+                try:
+                    m = entry.load(repair=repair)
+                except (RemeshError, OSError) as exc:
+                    failed.append({"id": entry.id, "reason": str(exc), "error": type(exc).__name__,
+                                   "suite": name})
+                    continue
+                mesh = BenchMesh(m.id, name, m.vertices, m.faces,
+                                 {**m.info(), **standin, "vertices": int(len(m.vertices)),
+                                  "faces": int(len(m.faces))}, loader=_reader(entry, repair))
+                kept += mesh.nbytes / 2**20
+                if kept > keep_mb:
+                    mesh.release()
+                members.append(mesh)
+            cache[key] = (members, failed)
+            failures += failed
+            for f in failed:
                 say(f"  not loaded: {f['id']}: {f['reason']}")
         meshes[(group, name)] = cache[key][0]
     return meshes, failures
@@ -301,12 +383,16 @@ def build_tasks(spec: RunSpec, methods: dict, meshes: dict) -> list[Task]:
     repeats). The resume key is :func:`~remeshbench.bench.store.task_key` of (group/method name,
     method version, params, mesh id and checksum, target, repeat, seed): the same mesh listed by
     two suites of a group runs once, while two files of identical content keep a row each."""
+    from .limits import default_memory_mb
+
     tasks, seen = [], set()
+    default_cap = default_memory_mb()
     for group in spec.groups:
+        memory_mb = default_cap if group.memory_mb is None else group.memory_mb  # 0: no cap
         for name in group.suites:
             for mesh in meshes[(group.name, name)]:
                 for rm in methods[group.name]:
-                    for target in targets_for(len(mesh.vertices), group):
+                    for target in targets_for(mesh.n_vertices, group):
                         for seed in group.seeds:
                             for repeat in range(group.repeats):
                                 m = rm.spec
@@ -318,10 +404,11 @@ def build_tasks(spec: RunSpec, methods: dict, meshes: dict) -> list[Task]:
                                 seen.add(key)
                                 tasks.append(Task(
                                     key, group.name, name, mesh.id, mesh.sha256,
-                                    int(len(mesh.vertices)), int(len(mesh.faces)), m.label,
+                                    mesh.n_vertices, mesh.n_faces, m.label,
                                     m.name, rm.version, dict(m.params), target, repeat, seed,
-                                    group.timeout, group.memory_mb, group.samples, group.window,
+                                    group.timeout, memory_mb, group.samples, group.window,
                                     group.timing, rm.available,
                                     "" if rm.available else
-                                    (rm.why + (f"; install: {rm.install}" if rm.install and rm.install not in rm.why else ""))))
+                                    (rm.why + (f"; install: {rm.install}" if rm.install and rm.install not in rm.why else "")),
+                                    group.timeout * group.wall_backstop))
     return tasks

@@ -7,8 +7,9 @@ Stages (the CLI calls them in this order so that every check comes before the fi
 3. :func:`check_out` -- the run directory must be writable (and not hold a run, unless resumed);
 4. :func:`~remeshbench.bench.plan.load_meshes` and :func:`~remeshbench.bench.plan.build_tasks`;
 5. :func:`execute` -- unavailable methods get ``unavailable`` records without running; tasks of
-   ordinary groups run ``jobs`` at a time; tasks of ``timing`` groups after them, one at a time;
-   each record is appended as its task finishes; finished tasks are skipped on resume.
+   ordinary groups run ``jobs`` at a time, longest first; tasks of ``timing`` groups after them,
+   one at a time; each record is appended as its task finishes; finished tasks are skipped on
+   resume; size searches start from the knob cache.
 
 :func:`run_spec` does all of it in one call (the Python API).
 """
@@ -44,6 +45,7 @@ class Plan:
     meshes: dict = dataclasses.field(default_factory=dict)  # (group, suite) -> [BenchMesh]
     mesh_failures: list = dataclasses.field(default_factory=list)
     tasks: list = dataclasses.field(default_factory=list)
+    load_seconds: float = 0.0  # reading the meshes while planning
 
     def unavailable(self) -> list:
         """(group, ResolvedMethod) of every method that cannot run here."""
@@ -102,7 +104,11 @@ def load_plan(plan: Plan, log=None) -> Plan:
     EmptySuiteError
         No mesh of any suite could be loaded (the reasons are in the message).
     """
+    import time
+
+    t = time.perf_counter()
     plan.meshes, plan.mesh_failures = load_meshes(plan.suites, log)
+    plan.load_seconds = time.perf_counter() - t
     if not any(plan.meshes.values()):
         reasons = "; ".join(f"{f['id']}: {f['reason']}" for f in plan.mesh_failures[:3])
         raise EmptySuiteError(f"no mesh could be loaded ({reasons})")
@@ -208,16 +214,78 @@ def _meta(plan: Plan, executor_info: dict, started: str, previous: dict | None) 
     return meta
 
 
+def _limits_meta(plan: Plan) -> dict:
+    """run.json's ``limits``: what each group's tasks ran under, the default memory cap named."""
+    from .limits import MEMORY_FRACTION, default_memory_mb, machine_memory_mb
+
+    groups = {}
+    for g in plan.spec.groups:
+        if g.memory_mb is None:
+            memory, source = default_memory_mb(), (
+                f"default: {MEMORY_FRACTION:g} of the machine's {machine_memory_mb()} MB")
+        elif g.memory_mb == 0:
+            memory, source = None, "none (memory_mb = 0)"
+        else:
+            memory, source = g.memory_mb, "memory_mb"
+        groups[g.name] = {"cpu_seconds": g.timeout, "wall_seconds": g.timeout * g.wall_backstop,
+                          "wall_backstop": g.wall_backstop, "memory_mb": memory,
+                          "memory_source": source}
+    return {"judged_on": "CPU time (user + system) of the task's process group, children "
+                         "included; wall_seconds is a backstop for hangs that use no CPU",
+            "groups": groups}
+
+
+class _Phases:
+    """Seconds summed over the tasks of a run, by phase (run.json ``phases``)."""
+
+    NAMES = ("startup", "search_tries", "final_run", "metrics", "write")
+
+    def __init__(self, load_seconds: float = 0.0):
+        self.sums = {name: 0.0 for name in self.NAMES}
+        self.load_seconds = load_seconds
+        self.tasks = 0
+
+    def add(self, row: dict, write_seconds: float) -> None:
+        def num(key):
+            x = row.get(key)
+            return float(x) if isinstance(x, (int, float)) and x == x else 0.0
+
+        task, search, final, metrics = (num("task_seconds"), num("search_seconds"),
+                                        num("seconds"), num("eval_seconds"))
+        if row.get("status") == "unavailable":
+            return
+        self.tasks += 1
+        ran = search if search > 0 else 0.0
+        self.sums["search_tries"] += max(0.0, ran - final) if ran else 0.0
+        self.sums["final_run"] += final if ran else 0.0
+        self.sums["metrics"] += metrics
+        # everything else of the task: process start, input and output, checks, limits
+        self.sums["startup"] += max(0.0, task - ran - metrics) if task else 0.0
+        self.sums["write"] += write_seconds
+
+    def describe(self, extra: dict) -> dict:
+        return {"tasks": self.tasks, "load": self.load_seconds + extra.get("reload_seconds", 0.0),
+                **self.sums, **extra}
+
+
 def execute(plan: Plan, out, *, resume: bool = False, log=None, progress_stream=None,
             tty: bool | None = None, executor=None) -> Path:
     """Stage 5: run the plan's tasks into the run directory ``out``; returns its path.
+
+    Tasks of ordinary groups run longest first (:mod:`~remeshbench.bench.schedule`), each size
+    search starting from what earlier tasks learnt (:mod:`~remeshbench.bench.knob_cache`: the
+    machine's knob cache unless ``spec.knob_cache`` is false, the resumed records, this run).
 
     Parameters
     ----------
     executor : object, optional
         An executor (:mod:`~remeshbench.bench.executors`); default: the spec's.
     """
+    import time
+
     from .executors import make_executor, unavailable_record
+    from .knob_cache import KnobTable, knob_cache_path
+    from .schedule import order_by_cost
 
     say = log or (lambda message: None)
     out = Path(out)
@@ -231,11 +299,17 @@ def execute(plan: Plan, out, *, resume: bool = False, log=None, progress_stream=
     started = _now()
     meshes = {m.id: m for members in plan.meshes.values() for m in members}
     spec = plan.spec
+    knobs = KnobTable(knob_cache_path() if spec.knob_cache else None)
+    if resume and writer.done:
+        knobs.seed_from_records(plan.tasks, load_run(out).records.to_dict("records"))
     own_executor = executor is None
     if own_executor:
         executor = make_executor(spec.executor, meshes, spec.effective_jobs(), spec.scheduler)
+    phases = _Phases(getattr(plan, "load_seconds", 0.0))
     try:
         meta = _meta(plan, executor.describe(), started, previous)
+        meta["limits"] = _limits_meta(plan)
+        meta["knob_cache"] = knobs.describe()
         todo = [t for t in plan.tasks if t.key not in writer.done]
         meta["tasks_skipped"] = len(plan.tasks) - len(todo)
         writer.write_meta(meta)
@@ -250,14 +324,26 @@ def execute(plan: Plan, out, *, resume: bool = False, log=None, progress_stream=
             say(f"recorded {len(gone)} `unavailable` rows without running "
                 f"({', '.join(sorted({t.method for t in gone}))})")
         runnable = [t for t in todo if t.available]
+        by_key = {t.key: t for t in runnable}
+        ordinary = [t for t in runnable if not t.timing]
+        ordinary = order_by_cost(ordinary, knobs.expected_costs(ordinary))
         with Progress(len(runnable), stream=progress_stream, tty=tty) as progress:
             def record(row):
+                t = time.perf_counter()
                 writer.append(row)
+                phases.add(row, time.perf_counter() - t)
+                task = by_key.get(row.get("task_key"))
+                if task is not None:
+                    knobs.learn(task, row)
                 progress.update(row)
 
-            executor.run([t for t in runnable if not t.timing], record)
-            executor.run([t for t in runnable if t.timing], record, concurrency=1)
+            executor.run(ordinary, record, hint=knobs.hint)
+            executor.run([t for t in runnable if t.timing], record, concurrency=1,
+                         hint=knobs.hint)
         meta["finished"] = _now()
+        meta["knob_cache"] = knobs.describe()
+        stats = executor.stats() if hasattr(executor, "stats") else {}
+        meta["phases"] = phases.describe(stats)
         writer.write_meta(meta)
         writer.write_parquet()
     finally:

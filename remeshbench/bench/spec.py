@@ -9,6 +9,7 @@ run with the same limits (the paper preset has ``quality``, Tables 1-4, and ``ti
     executor = "local"            # or "dask"
     jobs = 2                      # 0 / absent: every core
     out = "results/mine"
+    knob_cache = true             # start size searches where earlier runs ended (--no-knob-cache)
 
     [groups.quality]
     suites = ["quick"]
@@ -18,7 +19,9 @@ run with the same limits (the paper preset has ``quality``, Tables 1-4, and ``ti
     window = [0.9, 1.3]           # an ``ok`` result outside [0.9 t, 1.3 t] is target_not_reached
     repeats = 1
     seeds = [0]
-    timeout = 600
+    timeout = 600                 # CPU seconds of the task's processes (docs/reliability.md)
+    wall_backstop = 4             # ... and a wall-clock backstop of 4 x timeout
+    memory_mb = 4096              # absent: a quarter of the machine's memory; 0: no cap
     samples = 100000
     timing = false                # true: the group's tasks run one at a time, after the others
     repair = true
@@ -36,6 +39,7 @@ from importlib import resources
 from pathlib import Path
 
 from ..errors import InvalidInputError
+from .limits import WALL_BACKSTOP
 
 __all__ = ["SpecError", "MethodSpec", "GroupSpec", "RunSpec", "load_spec", "parse_spec",
            "load_preset", "list_presets", "ALL_AVAILABLE", "EXECUTORS"]
@@ -80,6 +84,7 @@ class GroupSpec:
     repeats: int = 1
     seeds: list = dataclasses.field(default_factory=lambda: [0])
     timeout: float = 600.0
+    wall_backstop: float = WALL_BACKSTOP
     memory_mb: int | None = None
     samples: int | None = None
     timing: bool = False
@@ -103,6 +108,9 @@ class RunSpec:
         Address of an existing Dask scheduler (None: a LocalCluster).
     out : str or None
         Run directory.
+    knob_cache : bool
+        Start size searches from the knob cache of earlier runs on this machine
+        (:mod:`~remeshbench.bench.knob_cache`; ``--no-knob-cache``).
     source : str
         Where the spec came from (a path, ``preset:NAME`` or ``command line``).
     """
@@ -113,6 +121,7 @@ class RunSpec:
     scheduler: str | None = None
     out: str | None = None
     source: str = "command line"
+    knob_cache: bool = True
 
     def effective_jobs(self) -> int:
         return int(self.jobs or os.cpu_count() or 1)
@@ -128,10 +137,11 @@ class RunSpec:
             d["window"] = list(g.window) if g.window else None
             groups[g.name] = d
         return {"source": self.source, "executor": self.executor, "jobs": self.jobs,
-                "scheduler": self.scheduler, "out": self.out, "groups": groups}
+                "scheduler": self.scheduler, "out": self.out, "knob_cache": self.knob_cache,
+                "groups": groups}
 
 
-_RUN_KEYS = {"executor", "jobs", "scheduler", "out", "groups"}
+_RUN_KEYS = {"executor", "jobs", "scheduler", "out", "groups", "knob_cache"}
 _GROUP_KEYS = {f.name for f in dataclasses.fields(GroupSpec)} - {"name"}
 
 
@@ -254,8 +264,13 @@ def _group(where, name: str, table) -> GroupSpec:
         g.seeds = [_int(where, f"{k('seeds')}[{i}]", s, minimum=0) for i, s in enumerate(seeds)]
     if "timeout" in table:
         g.timeout = _number(where, k("timeout"), table["timeout"])
+    if "wall_backstop" in table:
+        g.wall_backstop = _number(where, k("wall_backstop"), table["wall_backstop"])
+        if g.wall_backstop < 1:
+            raise where.error(k("wall_backstop"), f"must be >= 1 (a multiple of timeout), "
+                                                  f"got {table['wall_backstop']}")
     if "memory_mb" in table:
-        g.memory_mb = _int(where, k("memory_mb"), table["memory_mb"], minimum=1)
+        g.memory_mb = _int(where, k("memory_mb"), table["memory_mb"], minimum=0)
     if "samples" in table:
         g.samples = _int(where, k("samples"), table["samples"], minimum=1)
     if "limit" in table:
@@ -300,6 +315,10 @@ def parse_spec(document: dict, source: str = "spec") -> RunSpec:
     spec.executor = executor
     jobs = document.get("jobs", 0)
     spec.jobs = _int(where, "jobs", jobs, minimum=0) or None
+    if "knob_cache" in document:
+        if not isinstance(document["knob_cache"], bool):
+            raise where.error("knob_cache", f"expected true or false, got {document['knob_cache']!r}")
+        spec.knob_cache = document["knob_cache"]
     for key in ("scheduler", "out"):
         value = document.get(key)
         if value is not None and (not isinstance(value, str) or not value):

@@ -49,9 +49,11 @@ SCHEMA = LEGACY_SCHEMA  # the single-file schema (save_results / load_results)
 #: ``csf-1thread`` for csf with ``params = {threads = 1}``).
 ID_COLUMNS = ["task_key", "group", "suite", "mesh", "mesh_sha256", "mesh_vertices", "mesh_faces",
               "method", "method_version", "params", "target_vertices", "repeat", "seed"]
-#: What happened: status is one of the run statuses (docs/results-format.md).
+#: What happened: status is one of the run statuses (docs/results-format.md). ``cpu_seconds``
+#: (what the time limit is judged on), ``eval_seconds`` and ``task_seconds`` were added later
+#: (appended, as the schema's rule asks).
 RUN_COLUMNS = ["status", "error", "seconds", "search_seconds", "wall_seconds", "peak_rss_mb",
-               "knob", "tries", "finished_at"]
+               "knob", "tries", "finished_at", "cpu_seconds", "eval_seconds", "task_seconds"]
 #: Nested values, stored as JSON text in the CSV.
 JSON_COLUMNS = ["knob_tries", "info", "details"]
 
@@ -161,6 +163,7 @@ class RunWriter:
                                    f"({self.path}); at least {min_free_mb:g} MB are needed: free "
                                    "space or choose another --out")
         self.done: set[str] = set()
+        self._later_columns: set = set()
         if self.records_path.exists() and self.records_path.stat().st_size > 0:
             if not resume:
                 raise InvalidInputError(
@@ -169,6 +172,9 @@ class RunWriter:
             existing = _read_records_csv(self.records_path)
             self.columns = list(existing[0].keys()) if existing else self.columns
             self.done = {r["task_key"] for r in existing}
+            # a run begun by an older version lacks the columns added since: its file keeps its
+            # header, and those values are left out of its rows (never a misaligned row)
+            self._later_columns = set(record_columns()) - set(self.columns)
             _truncate_partial_last_line(self.records_path)
         else:
             with open(self.records_path, "w", newline="") as fh:
@@ -182,7 +188,7 @@ class RunWriter:
 
     def append(self, record: dict) -> None:
         """Append one task's record (missing columns are empty; unknown keys are an error)."""
-        unknown = set(record) - set(self.columns)
+        unknown = set(record) - set(self.columns) - self._later_columns
         if unknown:
             raise InvalidInputError(f"record has columns the store does not know: {sorted(unknown)}")
         buf = io.StringIO()

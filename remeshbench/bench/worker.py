@@ -1,9 +1,12 @@
-"""Child process of :mod:`remeshbench.bench.isolation`: runs one method on one mesh.
+"""The task process of :mod:`remeshbench.bench.isolation`: runs one method on one mesh.
 
     python -m remeshbench.bench.worker JOB_DIR
 
-Reads ``JOB_DIR/job.json`` (method, params, target) and ``JOB_DIR/input.npz``; writes
-``JOB_DIR/output.npz`` and ``JOB_DIR/result.json``. Kept tiny: the parent judges crashes,
+or :func:`main` in a fresh fork of a fork server (:mod:`remeshbench.bench.forkserver`).
+Reads ``JOB_DIR/job.json`` (method, params, target, knob hint) and ``JOB_DIR/vertices.npy``,
+``faces.npy``; writes ``out_vertices.npy``, ``out_faces.npy``, ``result.json``, and each
+finished try of a size search to ``tries.jsonl`` as it happens (so that a task killed by its
+limit still shows its tries). Kept tiny: the parent judges crashes,
 timeouts and memory from outside. What the method returns is checked here (a plug-in may return
 anything): a wrong type, NaN coordinates or out-of-range indices give ``invalid_output`` with
 the reason, and no mesh is kept. Timing follows the size-search contract (docs/competitors.md):
@@ -29,8 +32,19 @@ from ..errors import InvalidOutputError, MethodUnavailableError
 
 
 def _save(job_path: Path, vertices, faces) -> None:
-    np.savez(job_path / "output.npz", vertices=np.asarray(vertices, dtype=np.float64),
-             faces=np.asarray(faces, dtype=np.int64))
+    np.save(job_path / "out_vertices.npy", np.asarray(vertices, dtype=np.float64))
+    np.save(job_path / "out_faces.npy", np.asarray(faces, dtype=np.int64))
+
+
+def _try_log(job_path: Path):
+    """``on_try`` of the size search: one JSON line per finished try, flushed at once."""
+    path = job_path / "tries.jsonl"
+
+    def write(attempt: dict) -> None:
+        with open(path, "a") as fh:
+            fh.write(json.dumps(jsonable(attempt), default=str) + "\n")
+
+    return write
 
 
 def _timing(result: dict, info, whole: float) -> None:
@@ -70,11 +84,13 @@ def main(job_dir: str) -> int:
     _die_with_parent()
     job_path = Path(job_dir)
     job = json.loads((job_path / "job.json").read_text())
-    data = np.load(job_path / "input.npz")
+    data = {"vertices": np.load(job_path / "vertices.npy"),
+            "faces": np.load(job_path / "faces.npy")}
     result: dict = {"status": "exception"}
     try:
         from ..methods import get_info, load
         from ..methods.plugins import method_version, remesh_output
+        from ..methods.size_search import learned_start
 
         info_meta = get_info(job["method"])
         method = load(job["method"], **job.get("params", {}))
@@ -83,8 +99,9 @@ def main(job_dir: str) -> int:
             importlib.import_module(module)
         t = time.perf_counter()
         try:
-            out = method.remesh(data["vertices"], data["faces"],
-                                target_vertices=job.get("target"))
+            with learned_start(job.get("knob_hint"), _try_log(job_path)):
+                out = method.remesh(data["vertices"], data["faces"],
+                                    target_vertices=job.get("target"))
         finally:
             result["search_seconds"] = time.perf_counter() - t
         v, f, info = remesh_output(out)

@@ -62,9 +62,12 @@ def register(sub) -> None:
                    help="a parameter of the method, repeatable; VALUE is read as JSON when it "
                         "parses (3, 0.5, true, [1,2], \"x\"), else taken as a string")
     p.add_argument("--timeout", type=float, default=3600.0, metavar="S",
-                   help="seconds before the method is killed (status timeout; default 3600)")
+                   help="CPU seconds (user + system of the method's processes) before it is "
+                        "killed, status timeout; a wall-clock backstop of 4 x this ends a hang "
+                        "that uses no CPU (default 3600)")
     p.add_argument("--memory-mb", type=int, metavar="M",
-                   help="address-space limit of the method's process (status oom when hit)")
+                   help="memory cap of the method's processes, status oom when hit (default: "
+                        "a quarter of the machine's memory; 0: no cap)")
     p.add_argument("--mkdir", action="store_true",
                    help="create the output's folder when it does not exist (else an error)")
     p.add_argument("--json", action="store_true",
@@ -196,6 +199,8 @@ def run(args) -> int:
             return _EXIT["unavailable"]
         if args.timeout is not None and not args.timeout > 0:
             raise InvalidInputError(f"--timeout must be > 0 seconds, got {args.timeout:g}")
+        if args.memory_mb is not None and args.memory_mb < 0:
+            raise InvalidInputError(f"--memory-mb must be >= 0 (0: no cap), got {args.memory_mb}")
         check_output_path(args.output, mkdir=args.mkdir,
                           hint=" (create it, or pass --mkdir to have it created)")
         mesh = read_mesh(args.input)
@@ -220,8 +225,9 @@ def run(args) -> int:
         print("remeshbench remesh: interrupted; the method's process was stopped", file=sys.stderr)
         return 130
     record.update(status=result.status, error=result.error, seconds=result.seconds,
-                  wall_seconds=result.wall_seconds, peak_rss_mb=result.peak_rss_mb,
-                  method_version=result.method_version)
+                  wall_seconds=result.wall_seconds, cpu_seconds=result.cpu_seconds,
+                  peak_rss_mb=result.peak_rss_mb, method_version=result.method_version,
+                  limits=result.limits)
     error_type = getattr(result, "error_type", "")  # when the isolation layer reports it
     if error_type:
         record["error_type"] = error_type

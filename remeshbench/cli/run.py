@@ -29,8 +29,13 @@ def register(sub) -> None:
                    metavar="R", help="cap of a target as a fraction of the input's vertices")
     p.add_argument("--repeats", type=int, metavar="N", help="runs of every task")
     p.add_argument("--seed", metavar="S[,S...]", help="comma-separated seeds of the metrics' sampling")
-    p.add_argument("--timeout", type=float, metavar="SECONDS", help="seconds per run")
-    p.add_argument("--memory-mb", type=int, metavar="MB", help="address-space limit per run")
+    p.add_argument("--timeout", type=float, metavar="SECONDS",
+                   help="CPU seconds per task (its processes' user + system time, so a status "
+                        "does not depend on the machine's load); a wall-clock backstop of "
+                        "4 x this ends tasks that hang without using CPU")
+    p.add_argument("--memory-mb", type=int, metavar="MB",
+                   help="memory cap per task (address space of each process, resident memory "
+                        "of all); default a quarter of the machine's memory, 0 for none")
     p.add_argument("--samples", type=int, metavar="N", help="samples per surface for the sampled distances")
     p.add_argument("--limit", type=int, metavar="N", help="only the first N meshes of each suite")
     p.add_argument("--root", metavar="DIR", help="folder of a folder-based suite (folder, shrec, modelnet, "
@@ -43,6 +48,9 @@ def register(sub) -> None:
     p.add_argument("--out", metavar="DIR", help="run directory (default: the spec's, e.g. results/default)")
     p.add_argument("--resume", action="store_true",
                    help="continue the run in --out: finished tasks are skipped")
+    p.add_argument("--no-knob-cache", action="store_true",
+                   help="do not start size searches from the knob values earlier runs on this "
+                        "machine found (every try is recorded either way)")
     p.add_argument("--no-report", action="store_true", help="do not write the report at the end")
     p.set_defaults(func=run)
 
@@ -92,10 +100,12 @@ def build_spec(args):
     targets = _ints(args.target_vertices, "--target-vertices") if args.target_vertices else None
     seeds = _ints(args.seed, "--seed") if args.seed is not None else None
     for name, value, minimum in (("--repeats", args.repeats, 1), ("--timeout", args.timeout, 0),
-                                 ("--memory-mb", args.memory_mb, 1), ("--samples", args.samples, 1),
+                                 ("--samples", args.samples, 1),
                                  ("--limit", args.limit, 1), ("--jobs", args.jobs, 1)):
         if value is not None and (value < minimum or (minimum == 0 and value <= 0)):
             raise SpecError(f"{name}: must be {'> 0' if minimum == 0 else f'>= {minimum}'}, got {value}")
+    if args.memory_mb is not None and args.memory_mb < 0:
+        raise SpecError(f"--memory-mb: must be >= 0 (0: no cap), got {args.memory_mb}")
     if args.max_target_ratio is not None and not args.max_target_ratio > 0:
         raise SpecError(f"--max-target-ratio: must be > 0, got {args.max_target_ratio}")
     for g in spec.groups:
@@ -117,6 +127,9 @@ def build_spec(args):
     for attr in ("executor", "jobs", "scheduler", "out"):
         if getattr(args, attr) is not None:
             setattr(spec, attr, getattr(args, attr))
+    if getattr(args, "no_knob_cache", False):
+        spec.knob_cache = False
+        flags.append("--no-knob-cache")
     if flags:
         spec.source += " with " + ", ".join(flags)
     if spec.scheduler and spec.executor != "dask":

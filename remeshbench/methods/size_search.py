@@ -13,6 +13,14 @@ the area estimate of the knob, then the knob is corrected on the log of the vert
   try that raises after a successful one ends the search (recorded with its ``error``; the best
   run so far is kept), a first try that raises is the method's failure.
 
+A search can start from a knob value learnt earlier instead of the area estimate
+(:func:`learned_start`, set by the benchmark worker from the runner's knob cache,
+docs/results-format.md "Knob cache"): when that first try lands inside the window the search stops
+there (a rerun of an unchanged task reproduces the earlier result with one run); otherwise it
+goes on as usual from that point. Where the search started is recorded
+(``info["size_search"]["start"]``), and each finished try can be reported as it happens
+(``on_try``), so that the tries of a task killed by its time limit are still known.
+
 Every try is recorded (knob value, count, seconds). The kept result is the try inside the
 paper's window ``[0.9 N, 1.3 N]`` closest to N (else the closest one); outside the window it is
 raised as :class:`~remeshbench.errors.SolverError` with ``.result = (vertices, faces, info)``,
@@ -22,6 +30,8 @@ docs/competitors.md).
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import math
 import time
 from typing import Callable
@@ -31,10 +41,48 @@ import numpy as np
 from ..errors import InvalidInputError, SolverError
 from .base import Competitor, RemeshOutput
 
-__all__ = ["WINDOW", "search_size", "in_window", "KnobMethod"]
+__all__ = ["WINDOW", "search_size", "in_window", "KnobMethod", "learned_start"]
 
 #: The paper's acceptance window for a target of N vertices, as fractions of N.
 WINDOW = (0.9, 1.3)
+
+_START_HINT = contextvars.ContextVar("size_search_start_hint", default=None)
+_ON_TRY = contextvars.ContextVar("size_search_on_try", default=None)
+
+
+@contextlib.contextmanager
+def learned_start(hint: dict | None = None, on_try: Callable[[dict], None] | None = None):
+    """Within the block, :func:`search_size` starts from ``hint`` and reports each try.
+
+    Parameters
+    ----------
+    hint : dict, optional
+        ``{"knob", "value", "target", "source"}``: used by a search of that knob for that target
+        (other searches ignore it); ``source`` is recorded (e.g. ``"knob-cache"``).
+    on_try : callable, optional
+        Called with each finished try (``{"value", "vertices", "seconds", "knob"}``).
+    """
+    tokens = (_START_HINT.set(hint), _ON_TRY.set(on_try))
+    try:
+        yield
+    finally:
+        _START_HINT.reset(tokens[0])
+        _ON_TRY.reset(tokens[1])
+
+
+def _hinted_start(knob: str, target: int, integer: bool, bounds) -> tuple:
+    """(start value, hint) from :func:`learned_start`, or (None, None) when none applies."""
+    hint = _START_HINT.get()
+    if not isinstance(hint, dict) or hint.get("knob") != knob:
+        return None, None
+    try:
+        value, hinted_target = float(hint["value"]), int(hint["target"])
+    except (KeyError, TypeError, ValueError):
+        return None, None
+    if hinted_target != target or not (math.isfinite(value) and value > 0):
+        return None, None
+    value = min(max(value, bounds[0]), bounds[1])
+    return (float(round(value)) if integer else value), hint
 
 
 def in_window(count: int, target: int, window=WINDOW) -> bool:
@@ -102,7 +150,14 @@ def search_size(run: Callable[[float], tuple], *, knob: str, start: float, targe
     tries: list[dict] = []
     points: list[tuple[float, float]] = []  # (log x, log count) of every try
     best = None  # (score, try index, (v, f, info))
+    on_try = _ON_TRY.get()
     x = float(round(start)) if integer else float(start)
+    learned, hint = _hinted_start(knob, target, integer, bounds)
+    origin = {"value": int(x) if integer else x, "from": "estimate"}
+    if hint is not None:
+        x = learned
+        origin = {"value": int(x) if integer else x, "from": str(hint.get("source", "hint")),
+                  "estimate": origin["value"]}
     for _ in range(max_tries):
         t = time.perf_counter()
         try:
@@ -114,16 +169,22 @@ def search_size(run: Callable[[float], tuple], *, knob: str, start: float, targe
             tries.append({"value": int(x) if integer else x, "vertices": None,
                           "seconds": time.perf_counter() - t,
                           "error": f"{type(exc).__name__}: {exc}"[:300]})
+            if on_try is not None:
+                on_try({**tries[-1], "knob": knob})
             break
         seconds = time.perf_counter() - t
         n = _count(v)
         tries.append({"value": int(x) if integer else x, "vertices": n, "seconds": seconds})
+        if on_try is not None:
+            on_try({**tries[-1], "knob": knob})
         # inside the window beats outside; then closeness to N in log space
         score = (not in_window(n, target, window), abs(math.log(max(n, 1)) - log_n))
         if best is None or score < best[0]:
             best = (score, len(tries) - 1, (v, f, info))
         if abs(n / target - 1.0) <= tolerance:
             break
+        if hint is not None and len(tries) == 1 and in_window(n, target, window):
+            break  # the learnt knob lands in the window again: the earlier result, one run
         points.append((math.log(x), math.log(max(n, 1))))
         lx = _next_log_knob(points, log_n, slope)
         lx = min(max(lx, lo_b), hi_b)
@@ -139,7 +200,7 @@ def search_size(run: Callable[[float], tuple], *, knob: str, start: float, targe
         "knob": knob, "tries": tries, "final": tries[index]["value"],
         "final_seconds": tries[index]["seconds"],
         "search_seconds": time.perf_counter() - t_total, "target": target,
-        "window": [window[0] * target, window[1] * target]}
+        "window": [window[0] * target, window[1] * target], "start": origin}
     n = _count(v)
     if not in_window(n, target, window):
         tried = ", ".join(f"{t_['value']:.4g}->{t_['vertices']}" for t_ in tries)
