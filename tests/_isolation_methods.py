@@ -87,3 +87,57 @@ class HangsWithChild(Method):
         with open(self.params["pidfile"], "w") as fh:
             fh.write(str(child.pid))
         time.sleep(600)
+
+
+class SeesState(Method):
+    """Leaves state behind (a module global, an environment variable, numpy's global random
+    state) and reports what it found: a task that sees another task's state would say so."""
+
+    def remesh(self, vertices, faces, *, target_vertices=None):
+        import sys
+
+        module = sys.modules[__name__]
+        found = {"global": getattr(module, "_LEFT_BEHIND", None),
+                 "env": os.environ.get("REMESHBENCH_TEST_LEFT_BEHIND"),
+                 "seen_env": os.environ.get("REMESHBENCH_TEST_VISIBLE"),
+                 "random": float(np.random.random()), "pid": os.getpid(), "ppid": os.getppid()}
+        module._LEFT_BEHIND = "set by an earlier task"
+        os.environ["REMESHBENCH_TEST_LEFT_BEHIND"] = "set by an earlier task"
+        return RemeshOutput(vertices, faces, found)
+
+
+class BurnCPU(Method):
+    """Burns ``cpu`` seconds of CPU time (not wall time) in this process, or with
+    ``child=True`` in a child process it waits for, then returns its input."""
+
+    def remesh(self, vertices, faces, *, target_vertices=None):
+        seconds = float(self.params.get("cpu", 2.0))
+        if self.params.get("child"):
+            import subprocess
+            import sys
+
+            code = ("import time\nend = time.process_time() + %r\n"
+                    "while time.process_time() < end: pass\n" % seconds)
+            subprocess.run([sys.executable, "-c", code], check=True)
+        else:
+            end = time.process_time() + seconds
+            while time.process_time() < end:
+                pass
+        return RemeshOutput(vertices, faces, {"cpu": seconds})
+
+
+class HogInChildren(Method):
+    """Starts ``children`` processes that each hold ``mb`` MB of touched memory: each stays
+    under a per-process address-space cap, their sum does not."""
+
+    def remesh(self, vertices, faces, *, target_vertices=None):
+        import subprocess
+        import sys
+
+        mb, n = int(self.params.get("mb", 400)), int(self.params.get("children", 3))
+        code = ("import time\nb = bytearray(%d * 2**20)\nfor i in range(0, len(b), 4096): "
+                "b[i] = 1\ntime.sleep(60)\n" % mb)
+        procs = [subprocess.Popen([sys.executable, "-c", code]) for _ in range(n)]
+        for p in procs:
+            p.wait()
+        return RemeshOutput(vertices, faces, {})

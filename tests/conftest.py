@@ -26,3 +26,12 @@ def private_knob_cache(tmp_path_factory):
         os.environ.pop("REMESHBENCH_KNOB_CACHE", None)
     else:
         os.environ["REMESHBENCH_KNOB_CACHE"] = old
+
+
+@pytest.fixture(autouse=True)
+def knob_cache_of_the_test(tmp_path_factory, monkeypatch):
+    """Each test starts with an empty knob cache, so that what one test's runs learnt never
+    changes how many tries another test sees (module-scoped runs use the session's)."""
+    path = tmp_path_factory.mktemp("knobs") / "knobs.jsonl"
+    monkeypatch.setenv("REMESHBENCH_KNOB_CACHE", str(path))
+    return path

@@ -9,9 +9,9 @@ against the input (:func:`remeshbench.metrics.evaluate` with ``details=True``, o
 
 - :class:`LocalExecutor`: a thread pool of ``jobs`` threads, each waiting on its own task process
   (the method's work happens there, so threads are enough); meshes are read when their first task
-  starts and released after their last (:class:`~remeshbench.bench.mesh_store.MeshStore`, which
-  also builds each mesh's Reference once per run); evaluation happens in the parent, one at a
-  time per mesh.
+  starts and released after their last (:class:`~remeshbench.bench.mesh_store.MeshStore`);
+  outputs are evaluated in ``jobs`` evaluator processes, each mesh by one of them, which builds
+  its Reference once per run (:class:`~remeshbench.bench.evaluator.EvaluatorPool`).
 - :class:`DaskExecutor`: the same :func:`run_task` on Dask workers (an existing scheduler, or a
   ``LocalCluster`` of ``jobs`` single-threaded worker processes), each worker with its own fork
   servers and Reference cache; each mesh is sent once, when its first task is submitted, and
@@ -68,7 +68,7 @@ def _no_hint(task):
 
 
 def run_task(task, vertices, faces, reference=None, lock=None, *, knob_hint=None,
-             pool=None) -> dict:
+             pool=None, evaluator=None) -> dict:
     """Run one task isolated and evaluate its output; never raises for a failing method.
 
     Parameters
@@ -84,6 +84,9 @@ def run_task(task, vertices, faces, reference=None, lock=None, *, knob_hint=None
         Where the method's size search starts (:meth:`KnobTable.hint`).
     pool : ForkServerPool, optional
         The fork servers to run the task in (default: this process's).
+    evaluator : callable (vertices, faces, **kwargs) -> dict, optional
+        Evaluates the output instead of :func:`~remeshbench.metrics.evaluate` here (the local
+        executor's evaluator processes); ``reference`` and ``lock`` are then unused.
 
     Returns
     -------
@@ -109,15 +112,18 @@ def run_task(task, vertices, faces, reference=None, lock=None, *, knob_hint=None
         record["method_version"] = run.method_version
     if run.vertices is not None:
         t_eval = time.perf_counter()
+        kwargs = {"seed": task.seed, "target_vertices": task.target, "details": True}
+        if task.samples:
+            kwargs["samples"] = task.samples
         try:
-            with lock or _NoLock():
-                ref = reference() if callable(reference) else reference
-                if ref is None:
-                    ref = Reference((vertices, faces))
-                kwargs = {"seed": task.seed, "target_vertices": task.target, "details": True}
-                if task.samples:
-                    kwargs["samples"] = task.samples
-                row = evaluate(ref, (run.vertices, run.faces), **kwargs)
+            if evaluator is not None:
+                row = evaluator(run.vertices, run.faces, **kwargs)
+            else:
+                with lock or _NoLock():
+                    ref = reference() if callable(reference) else reference
+                    if ref is None:
+                        ref = Reference((vertices, faces))
+                    row = evaluate(ref, (run.vertices, run.faces), **kwargs)
         except Exception as exc:  # noqa: BLE001 -- the run goes on; the row says why
             record.update(status="exception",
                           error=f"evaluation failed: {type(exc).__name__}: {exc}")
@@ -170,11 +176,13 @@ class LocalExecutor:
     name = "local"
 
     def __init__(self, meshes: dict, jobs: int):
+        from .evaluator import EvaluatorPool
         from .forkserver import ForkServerPool
         from .mesh_store import MeshStore
 
         self.meshes, self.jobs = meshes, max(1, int(jobs))
-        self.store = MeshStore(meshes)
+        self.evaluators = EvaluatorPool(self.jobs)
+        self.store = MeshStore(meshes, on_release=self.evaluators.drop)
         self.pool = ForkServerPool()
 
     def describe(self) -> dict:
@@ -182,7 +190,10 @@ class LocalExecutor:
 
     def stats(self) -> dict:
         """What the run cost around the tasks: meshes read again, references, fork servers."""
-        return {**self.store.describe(), "fork_servers_started": self.pool.started}
+        return {**self.store.describe(), "references_built": self.evaluators.references,
+                "reference_seconds": self.evaluators.reference_seconds,
+                "evaluators_started": self.evaluators.started,
+                "fork_servers_started": self.pool.started}
 
     def _one(self, task, hint):
         started = time.perf_counter()
@@ -191,10 +202,14 @@ class LocalExecutor:
         except Exception as exc:  # noqa: BLE001 -- ChecksumError, MeshFileError, OSError
             self.store.done(task.mesh)
             return _failed_record(task, exc, started)
+
+        def evaluate(out_vertices, out_faces, **kwargs):
+            return self.evaluators.evaluate(task.mesh, lambda: self.store.acquire(task.mesh),
+                                            out_vertices, out_faces, **kwargs)[0]
+
         try:
-            return run_task(task, vertices, faces, lambda: self.store.reference(task.mesh),
-                            self.store.evaluation_lock(task.mesh), knob_hint=hint(task),
-                            pool=self.pool)
+            return run_task(task, vertices, faces, knob_hint=hint(task), pool=self.pool,
+                            evaluator=evaluate)
         finally:
             self.store.done(task.mesh)  # the last task of a mesh releases it
 
@@ -224,7 +239,7 @@ class LocalExecutor:
             pool.shutdown(wait=True, cancel_futures=True)
 
     def close(self) -> None:
-        self.store.close()
+        self.evaluators.close()
         self.pool.close()
 
 
@@ -356,7 +371,6 @@ class DaskExecutor:
                 future.cancel()
 
     def close(self) -> None:
-        self.store.close()
         self.client.close()
         if self._cluster is not None:
             self._cluster.close()

@@ -327,6 +327,8 @@ def execute(plan: Plan, out, *, resume: bool = False, log=None, progress_stream=
         by_key = {t.key: t for t in runnable}
         ordinary = [t for t in runnable if not t.timing]
         ordinary = order_by_cost(ordinary, knobs.expected_costs(ordinary))
+        if hasattr(executor, "store"):  # every mesh is kept until its last task of the run
+            executor.store.expect(runnable)
         with Progress(len(runnable), stream=progress_stream, tty=tty) as progress:
             def record(row):
                 t = time.perf_counter()
