@@ -100,3 +100,65 @@ def test_workers_die_with_a_killed_runner(mesh, tmp_path):
             break
         time.sleep(0.1)
     assert not _alive(grandchild), "the method's process outlived its killed runner"
+
+
+def _processes_with(marker: str) -> list:
+    """Live processes whose environment holds ``marker`` (every descendant of a run inherits it,
+    also the ones reparented after their parent ended)."""
+    found = []
+    for environ in Path("/proc").glob("[0-9]*/environ"):
+        try:
+            if marker.encode() in environ.read_bytes() and _alive(int(environ.parent.name)):
+                found.append(int(environ.parent.name))
+        except (OSError, ValueError):
+            continue
+    return found
+
+
+def test_ctrl_c_stops_a_run_at_once_leaving_no_process_and_resume_completes(tmp_path):
+    """SIGINT (what Ctrl-C sends) to `remeshbench run` with two slow tasks in flight: the run
+    stops within seconds with a message naming --resume, its fork servers, evaluators and task
+    processes are all gone, and --resume completes it."""
+    import signal
+    import subprocess
+    import sys
+    import uuid
+
+    from remeshbench.bench.isolation import child_environment
+    from remeshbench.io import write_mesh
+
+    folder = tmp_path / "meshes"
+    folder.mkdir()
+    for i in range(3):
+        write_mesh(folder / f"s{i}.obj", *procedural.sphere(300 + 50 * i))
+    marker = f"rb-test-{uuid.uuid4().hex}"
+    env = child_environment()
+    env["PYTHONPATH"] = str(Path(__file__).resolve().parent) + os.pathsep + env["PYTHONPATH"]
+    env["REMESHBENCH_TEST_MARK"] = marker
+    argv = [sys.executable, "-m", "remeshbench", "run", "--suite", "folder", "--root",
+            str(folder), "--methods", "_runner_support:Slow,csf", "--target-vertices", "150",
+            "--samples", "1000", "--jobs", "2", "--no-report", "--out", str(tmp_path / "run")]
+    proc = subprocess.Popen(argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    records = tmp_path / "run" / "records.csv"
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and not (records.exists()
+                                               and len(records.read_text().splitlines()) >= 2):
+        time.sleep(0.05)
+    time.sleep(0.5)  # the next tasks (Slow sleeps 1 s) are in flight
+    proc.send_signal(signal.SIGINT)
+    start = time.monotonic()
+    _, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == 130 and "--resume" in stderr, stderr[-800:]
+    assert time.monotonic() - start < 20
+    for _ in range(50):
+        if not _processes_with(marker):
+            break
+        time.sleep(0.1)
+    assert not _processes_with(marker), "processes of the interrupted run are still running"
+    done = len(records.read_text().splitlines()) - 1
+    assert done < 6
+    resumed = subprocess.run(argv + ["--resume"], env=env, capture_output=True, text=True,
+                             timeout=300)
+    assert resumed.returncode == 0, resumed.stderr[-800:]
+    assert len(records.read_text().splitlines()) - 1 == 6

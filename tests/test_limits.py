@@ -86,3 +86,39 @@ def test_the_default_memory_cap_is_a_fraction_of_the_machine(mesh):
     r = run_isolated("_isolation_methods:Identity", *mesh)
     assert r.status == "ok" and r.limits["memory_mb"] == default_memory_mb()
     assert run_isolated("_isolation_methods:Identity", *mesh, memory_mb=0).limits["memory_mb"] is None
+
+
+def test_runs_show_the_memory_cap_in_force_in_run_json(mesh, tmp_path):
+    from remeshbench.bench import runner
+    from remeshbench.bench.store import load_run
+
+    plan = runner.plan_for_meshes([("s", *mesh)], ["_isolation_methods:Identity"], targets=[100],
+                                  samples=500, window=[], timeout=30)
+    limits = load_run(runner.execute(plan, tmp_path / "a", tty=False)).meta["limits"]["groups"]
+    assert limits["quality"]["memory_mb"] == default_memory_mb()
+    assert limits["quality"]["memory_source"].startswith(f"default: {MEMORY_FRACTION:g} of")
+    assert limits["quality"]["cpu_seconds"] == 30 and limits["quality"]["wall_seconds"] == 120
+    assert {t.memory_mb for t in plan.tasks} == {default_memory_mb()}
+    plan = runner.plan_for_meshes([("s", *mesh)], ["_isolation_methods:Identity"], targets=[100],
+                                  samples=500, window=[], memory_mb=0)
+    limits = load_run(runner.execute(plan, tmp_path / "b", tty=False)).meta["limits"]["groups"]
+    assert limits["quality"]["memory_mb"] is None and plan.tasks[0].memory_mb == 0
+
+
+def test_remesh_reports_its_limits_and_takes_memory_mb(tmp_path, capsys):
+    import json
+
+    from remeshbench.cli import main
+    from remeshbench.io import write_mesh
+
+    src = tmp_path / "in.obj"
+    write_mesh(src, *procedural.sphere(300))
+    for extra, cap in (([], default_memory_mb()), (["--memory-mb", "0"], None),
+                       (["--memory-mb", "2500"], 2500)):
+        code = main(["remesh", str(src), str(tmp_path / "out.obj"), "--method", "csf",
+                     "--target-vertices", "150", "--timeout", "60", "--json", *extra])
+        record = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+        assert code == 0, record
+        assert record["limits"] == {"cpu_seconds": 60.0, "wall_seconds": 240.0, "memory_mb": cap}
+        assert record["cpu_seconds"] > 0
+    assert main(["remesh", str(src), str(tmp_path / "out.obj"), "--memory-mb", "-1"]) == 2

@@ -14,8 +14,9 @@ against the input (:func:`remeshbench.metrics.evaluate` with ``details=True``, o
   its Reference once per run (:class:`~remeshbench.bench.evaluator.EvaluatorPool`).
 - :class:`DaskExecutor`: the same :func:`run_task` on Dask workers (an existing scheduler, or a
   ``LocalCluster`` of ``jobs`` single-threaded worker processes), each worker with its own fork
-  servers and Reference cache; each mesh is sent once, when its first task is submitted, and
-  dropped after its last; a bounded number of tasks is in flight.
+  servers and evaluator process (holding the last few meshes' references); each mesh is sent
+  once, when its first task is submitted, and dropped after its last; a bounded number of tasks
+  is in flight.
 
 ``run(tasks, on_record, concurrency, hint)`` calls ``on_record(record)`` in the calling thread as
 each task finishes, so records are appended by one writer in finishing order; ``hint(task)``
@@ -243,25 +244,36 @@ class LocalExecutor:
         self.pool.close()
 
 
-_WORKER_REFS: dict = {}  # mesh checksum -> Reference, per Dask worker process
-_WORKER_REFS_KEPT = 4
+_WORKER_EVALUATOR = None  # per Dask worker process: its evaluator process
+_WORKER_MESHES: list = []  # mesh checksums its evaluator holds, oldest first
+_WORKER_MESHES_KEPT = 4
 
 
 def _dask_run_task(task, mesh, hint=None):
-    """run_task on a Dask worker, with a small per-worker cache of references (the tasks of a
-    mesh are submitted together, so the last few meshes' references are the ones reused)."""
-    from ..metrics import Reference
+    """run_task on a Dask worker. The worker evaluates in an evaluator process of its own, as
+    the local executor does, holding the references of the last few meshes it saw (the tasks of
+    a mesh are submitted together); a worker does not know a mesh's last task."""
+    global _WORKER_EVALUATOR
+    from .evaluator import EvaluatorPool
 
     vertices, faces = mesh
+    if _WORKER_EVALUATOR is None:
+        import atexit
 
-    def reference():
-        if task.mesh_sha256 not in _WORKER_REFS:
-            while len(_WORKER_REFS) >= _WORKER_REFS_KEPT:
-                _WORKER_REFS.pop(next(iter(_WORKER_REFS)))
-            _WORKER_REFS[task.mesh_sha256] = Reference((vertices, faces))
-        return _WORKER_REFS[task.mesh_sha256]
+        _WORKER_EVALUATOR = EvaluatorPool(1)
+        atexit.register(_WORKER_EVALUATOR.close)
+    key = task.mesh_sha256
+    if key in _WORKER_MESHES:
+        _WORKER_MESHES.remove(key)
+    _WORKER_MESHES.append(key)
+    while len(_WORKER_MESHES) > _WORKER_MESHES_KEPT:
+        _WORKER_EVALUATOR.drop(_WORKER_MESHES.pop(0))
 
-    return run_task(task, vertices, faces, reference, knob_hint=hint)
+    def evaluate(out_vertices, out_faces, **kwargs):
+        return _WORKER_EVALUATOR.evaluate(key, lambda: (vertices, faces), out_vertices,
+                                          out_faces, **kwargs)[0]
+
+    return run_task(task, vertices, faces, knob_hint=hint, evaluator=evaluate)
 
 
 class DaskExecutor:

@@ -36,7 +36,8 @@ class MeshStore:
         self._guard = threading.Lock()
         self.load_seconds = 0.0  # reading released meshes again
         self.loads = 0
-        self.peak_loaded = 0
+        self._loaded = sum(1 for m in meshes.values() if m.vertices is not None)
+        self.peak_loaded = self._loaded
 
     def expect(self, tasks) -> None:
         """Count ``tasks`` as still to run (a mesh is kept until they are done); a task counted
@@ -54,7 +55,8 @@ class MeshStore:
             return self._locks.setdefault(mesh_id, threading.Lock())
 
     def loaded(self) -> int:
-        return sum(1 for m in self.meshes.values() if m.vertices is not None)
+        """Meshes whose arrays are in memory now."""
+        return self._loaded
 
     def acquire(self, mesh_id) -> tuple:
         """``(vertices, faces)`` of a mesh, read again if it was released.
@@ -72,7 +74,8 @@ class MeshStore:
                 with self._guard:
                     self.load_seconds += time.perf_counter() - t
                     self.loads += 1
-                    self.peak_loaded = max(self.peak_loaded, self.loaded())
+                    self._loaded += 1
+                    self.peak_loaded = max(self.peak_loaded, self._loaded)
                 return arrays
             return mesh.vertices, mesh.faces
 
@@ -85,7 +88,9 @@ class MeshStore:
             if last:
                 self._locks.pop(mesh_id, None)
         if last:
-            self.meshes[mesh_id].release()
+            if self.meshes[mesh_id].vertices is not None and self.meshes[mesh_id].release():
+                with self._guard:
+                    self._loaded -= 1
             if self.on_release is not None:
                 self.on_release(mesh_id)
 

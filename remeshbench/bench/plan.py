@@ -314,10 +314,11 @@ def _reader(entry, repair):
     return read
 
 
-def load_meshes(suites: dict, log=None, *, keep_mb: float = KEEP_LOADED_MB) -> tuple[dict, list]:
+def load_meshes(suites: dict, log=None, *, keep_mb: float | None = None) -> tuple[dict, list]:
     """Load every suite member once (a suite shared by two groups is loaded once) for its
     checksum and metadata; keep the arrays of the first ``keep_mb`` MB, release the others
-    (:meth:`BenchMesh.arrays` reads them again when a task needs them).
+    (:meth:`BenchMesh.arrays` reads them again when a task needs them); ``keep_mb`` defaults
+    to :data:`KEEP_LOADED_MB`.
 
     Returns
     -------
@@ -329,6 +330,7 @@ def load_meshes(suites: dict, log=None, *, keep_mb: float = KEEP_LOADED_MB) -> t
     from ..errors import RemeshError
 
     say = log or (lambda message: None)
+    keep_mb = KEEP_LOADED_MB if keep_mb is None else keep_mb
     cache, meshes, failures = {}, {}, []
     kept = 0.0
     for (group, name), s in suites.items():
