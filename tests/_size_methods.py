@@ -27,3 +27,15 @@ class Stuck(Monotone):
     def run_once(self, vertices, faces, value):
         v, f = procedural.sphere(3 * 300)
         return v, f, {"length": value}
+
+
+class SlowMonotone(Monotone):
+    """Monotone, burning 0.8 s of CPU per try: a search that its time limit cuts short."""
+
+    def run_once(self, vertices, faces, value):
+        import time
+
+        end = time.process_time() + 0.8
+        while time.process_time() < end:
+            pass
+        return super().run_once(vertices, faces, value)

@@ -126,19 +126,43 @@ def test_a_resumed_run_starts_from_its_own_records(tmp_path, mesh):
     assert rows[0]["tries"] >= 2 and rows[1]["tries"] == 1
 
 
-def test_the_tries_of_a_timed_out_search_are_recorded_and_learnt():
-    class Task:
-        name, method_version, params, mesh_sha256, target = "m", "1", {}, "abc", 1000
-        key, mesh_vertices = "k", 5000
+class _Task:
+    name, method_version, params, mesh_sha256, target = "m", "1", {}, "abc", 1000
+    key, mesh_vertices = "k", 5000
 
+
+def _searched(status, final, count):
+    return {"status": status, "knob": "h", "target_vertices": 1000,
+            "info": {"size_search": {"final": final, "window": [900.0, 1300.0],
+                                     "tries": [{"value": 1.0, "vertices": 10000, "seconds": 9.0},
+                                               {"value": final, "vertices": count,
+                                                "seconds": 9.0}]}}}
+
+
+def test_only_a_kept_knob_inside_the_window_is_learnt():
     table = KnobTable()
-    record = {"status": "timeout", "knob": "h", "target_vertices": 1000, "info": {},
-              "knob_tries": [{"value": 1.0, "vertices": 10000, "seconds": 9.0},
-                             {"value": 3.0, "vertices": 1100, "seconds": 9.0}]}
-    table.learn(Task, record)
-    hint = table.hint(Task)
-    assert hint["value"] == 3.0 and hint["knob"] == "h" and hint["target"] == 1000
+    table.learn(_Task, _searched("ok", 3.0, 1100))
+    assert table.hint(_Task) == {"knob": "h", "value": 3.0, "target": 1000, "vertices": 1100,
+                                 "source": "knob-cache"}
+    for status, count in (("target_not_reached", 2000), ("ok", 2000), ("timeout", 1100),
+                          ("crash", 1100)):
+        table = KnobTable()
+        record = _searched(status, 3.0, count)
+        if status in ("timeout", "crash"):  # only the tries it finished, no kept run
+            record = {"status": status, "knob": "h", "target_vertices": 1000, "info": {},
+                      "knob_tries": record["info"]["size_search"]["tries"]}
+        table.learn(_Task, record)
+        assert table.hint(_Task) is None, status
     assert knob_key("m", "1", {}, "abc", 1000) != knob_key("m", "2", {}, "abc", 1000)
+
+
+def test_a_timed_out_search_records_the_tries_it_finished(mesh):
+    from remeshbench.bench.isolation import run_isolated
+
+    r = run_isolated("_size_methods:SlowMonotone", *mesh, target_vertices=150, timeout=2.0,
+                     wall_timeout=60)
+    assert r.status == "timeout" and r.knob == "length"
+    assert r.tries >= 1 and all(t["vertices"] for t in r.knob_tries)
 
 
 def test_expected_costs_use_what_was_learnt():

@@ -28,6 +28,8 @@ import sys
 import threading
 import time
 
+from .isolation import child_environment
+
 __all__ = ["EvaluatorPool", "EvaluationError"]
 
 _HEADER = struct.Struct("!Q")
@@ -56,6 +58,7 @@ def _read(fh):
 
 def serve(response_fd: int) -> int:
     """The evaluator's loop (in its own process) until stdin closes."""
+    # start-up cost: only the evaluator process needs the metrics, the runner never evaluates
     from ..metrics import Reference, evaluate
 
     requests, responses = sys.stdin.buffer, os.fdopen(response_fd, "wb")
@@ -147,8 +150,6 @@ class EvaluatorPool:
 
     def _evaluator(self, index: int) -> _Evaluator:
         """The slot's live evaluator (started, or started again: a new one holds no mesh)."""
-        from .isolation import child_environment
-
         ev = self._evaluators[index]
         if ev is None or not ev.alive():
             if ev is not None:

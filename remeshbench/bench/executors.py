@@ -31,6 +31,10 @@ import math
 import threading
 import time
 
+from .evaluator import EvaluatorPool
+from .forkserver import ForkServerPool
+from .mesh_store import MeshStore
+
 __all__ = ["run_task", "unavailable_record", "LocalExecutor", "DaskExecutor", "make_executor"]
 
 
@@ -177,10 +181,6 @@ class LocalExecutor:
     name = "local"
 
     def __init__(self, meshes: dict, jobs: int):
-        from .evaluator import EvaluatorPool
-        from .forkserver import ForkServerPool
-        from .mesh_store import MeshStore
-
         self.meshes, self.jobs = meshes, max(1, int(jobs))
         self.evaluators = EvaluatorPool(self.jobs)
         self.store = MeshStore(meshes, on_release=self.evaluators.drop)
@@ -254,8 +254,6 @@ def _dask_run_task(task, mesh, hint=None):
     the local executor does, holding the references of the last few meshes it saw (the tasks of
     a mesh are submitted together); a worker does not know a mesh's last task."""
     global _WORKER_EVALUATOR
-    from .evaluator import EvaluatorPool
-
     vertices, faces = mesh
     if _WORKER_EVALUATOR is None:
         import atexit
@@ -294,9 +292,7 @@ class DaskExecutor:
     def __init__(self, meshes: dict, jobs: int, scheduler: str | None = None):
         import logging
 
-        from dask.distributed import Client, LocalCluster
-
-        from .mesh_store import MeshStore
+        from dask.distributed import Client, LocalCluster  # optional dependency
 
         self.meshes, self.jobs, self.scheduler = meshes, max(1, int(jobs)), scheduler
         self.store = MeshStore(meshes)

@@ -29,6 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .forkserver import ForkServerError, default_pool
 from .limits import TaskLimits, default_memory_mb, kill_group, monitor
 
 __all__ = ["RunResult", "run_isolated", "child_environment", "WARM_ENV"]
@@ -174,8 +175,6 @@ def _start(method: str, job: Path, memory_mb, pool):
     env = child_environment()
     t = time.perf_counter()
     if os.environ.get(WARM_ENV, "1") != "0":
-        from .forkserver import ForkServerError, default_pool
-
         try:
             server = (pool or default_pool()).server(method, env)
             started = time.perf_counter() - t

@@ -3,8 +3,9 @@ task cost. Used to start size searches where they ended before and to schedule b
 
 A task's **knob key** is (method name, method version, params, mesh checksum, target): the same
 computation up to the metrics' seed and the repeat. For each key the runner keeps the knob value
-a size search kept (``info["size_search"]["final"]``; for a task killed by its time limit, the
-best of the tries it finished) and the task's costs. It learns from three sources, newest last:
+a size search kept (``info["size_search"]["final"]``) when that run landed inside the window and
+the task ended ``ok`` or ``invalid_output`` -- starting there again reproduces the same result --
+and, for every task, what it cost. It learns from three sources, newest last:
 
 1. the **knob cache** of earlier runs on this machine (``$REMESHBENCH_KNOB_CACHE``, default
    ``~/.cache/remeshbench/knobs.jsonl``, one JSON object per finished task, appended; opt-out
@@ -17,6 +18,11 @@ search (:func:`remeshbench.methods.size_search.learned_start`): the search start
 and stops after that one run when it lands inside the window again. Every try is still recorded
 in ``knob_tries``, and ``seconds`` is still the final run alone, so a hinted task's numbers mean
 what an unhinted task's mean; ``info["size_search"]["start"]`` says where the search started.
+
+What is not learnt, on purpose: the best try of a search that timed out, crashed or missed the
+window. Starting such a task from there could change its outcome (a search that needed more CPU
+time than its limit from the estimate may fit from a better start), so a rerun would no longer
+repeat the first run's statuses. Those tasks search from the estimate again, as the first time.
 """
 
 from __future__ import annotations
@@ -31,13 +37,17 @@ import time
 from pathlib import Path
 
 from .._json import jsonable
+from ..datasets import cache_dir
 
 __all__ = ["KNOB_CACHE_ENV", "knob_cache_path", "knob_key", "KnobTable"]
 
 KNOB_CACHE_ENV = "REMESHBENCH_KNOB_CACHE"
 
-#: Statuses whose record carries a kept knob worth starting from.
-_LEARNABLE = ("ok", "target_not_reached", "invalid_output", "timeout")
+#: Statuses whose kept knob is learnt (when its count lies in the window): starting there again
+#: reproduces the same result. A timeout, a crash or a missed window is not learnt: a search
+#: started elsewhere could end differently (e.g. ``ok`` after a first run's ``timeout``), and a
+#: rerun must give the statuses and numbers of the run it repeats.
+_LEARNABLE = ("ok", "invalid_output")
 
 
 def knob_cache_path() -> Path:
@@ -45,8 +55,6 @@ def knob_cache_path() -> Path:
     env = os.environ.get(KNOB_CACHE_ENV)
     if env:
         return Path(env)
-    from ..datasets import cache_dir
-
     return cache_dir() / "knobs.jsonl"
 
 
@@ -66,22 +74,22 @@ def _finite(x) -> bool:
 
 
 def _kept(record: dict):
-    """(knob, value, vertices) a record's search kept, or None."""
+    """(knob, value, vertices) of the search's kept run when it lies in the search's window and
+    the task ended ``ok`` or ``invalid_output``; else None."""
     knob = record.get("knob") or ""
     if not knob or record.get("status") not in _LEARNABLE:
         return None
     info = record.get("info") if isinstance(record.get("info"), dict) else {}
     search = info.get("size_search") if isinstance(info.get("size_search"), dict) else {}
-    if _finite(search.get("final")):
-        return knob, float(search["final"]), record.get("vertices")
-    target = record.get("target_vertices")
-    tries = [t for t in (record.get("knob_tries") or [])
-             if isinstance(t, dict) and _finite(t.get("value")) and _finite(t.get("vertices"))]
-    if not tries or not _finite(target):
+    tries = [t for t in (search.get("tries") or record.get("knob_tries") or [])
+             if isinstance(t, dict) and t.get("value") == search.get("final")]
+    window = search.get("window")
+    if not _finite(search.get("final")) or not tries or not isinstance(window, list):
         return None
-    best = min(tries, key=lambda t: (not 0.9 * target <= t["vertices"] <= 1.3 * target,
-                                     abs(math.log(max(t["vertices"], 1) / target))))
-    return knob, float(best["value"]), best["vertices"]
+    count = tries[0].get("vertices")
+    if not (_finite(count) and len(window) == 2 and window[0] <= count <= window[1]):
+        return None
+    return knob, float(search["final"]), count
 
 
 class KnobTable:

@@ -14,7 +14,8 @@ import inspect
 
 import numpy as np
 
-from ..errors import InvalidInputError
+from ..errors import ChecksumError, InvalidInputError, RemeshError
+from .limits import default_memory_mb
 from .spec import ALL_AVAILABLE, GroupSpec, MethodSpec, RunSpec
 from .store import task_key
 
@@ -125,7 +126,6 @@ class BenchMesh:
         """
         if self.vertices is None:
             from ..datasets import array_sha256
-            from ..errors import ChecksumError
 
             vertices, faces = self.loader()
             got = array_sha256(vertices, faces)
@@ -327,8 +327,6 @@ def load_meshes(suites: dict, log=None, *, keep_mb: float | None = None) -> tupl
     failures : list of dict
         ``{"id", "suite", "reason", "error"}`` of members that could not be loaded.
     """
-    from ..errors import RemeshError
-
     say = log or (lambda message: None)
     keep_mb = KEEP_LOADED_MB if keep_mb is None else keep_mb
     cache, meshes, failures = {}, {}, []
@@ -385,8 +383,6 @@ def build_tasks(spec: RunSpec, methods: dict, meshes: dict) -> list[Task]:
     repeats). The resume key is :func:`~remeshbench.bench.store.task_key` of (group/method name,
     method version, params, mesh id and checksum, target, repeat, seed): the same mesh listed by
     two suites of a group runs once, while two files of identical content keep a row each."""
-    from .limits import default_memory_mb
-
     tasks, seen = [], set()
     default_cap = default_memory_mb()
     for group in spec.groups:

@@ -19,14 +19,18 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
+import time
 from pathlib import Path
 
 from ..errors import InvalidInputError
 from .environment import capture_environment
 from .executors import _now
+from .knob_cache import KnobTable, knob_cache_path
+from .limits import MEMORY_FRACTION, default_memory_mb, machine_memory_mb
 from .plan import (BenchMesh, EmptySuiteError, Task, UnknownMethodError, build_tasks,
                    load_meshes, resolve_methods, resolve_suites, targets_for)
 from .progress import Progress
+from .schedule import order_by_cost
 from .spec import RunSpec
 from .store import RunWriter, load_run
 
@@ -104,8 +108,6 @@ def load_plan(plan: Plan, log=None) -> Plan:
     EmptySuiteError
         No mesh of any suite could be loaded (the reasons are in the message).
     """
-    import time
-
     t = time.perf_counter()
     plan.meshes, plan.mesh_failures = load_meshes(plan.suites, log)
     plan.load_seconds = time.perf_counter() - t
@@ -216,8 +218,6 @@ def _meta(plan: Plan, executor_info: dict, started: str, previous: dict | None) 
 
 def _limits_meta(plan: Plan) -> dict:
     """run.json's ``limits``: what each group's tasks ran under, the default memory cap named."""
-    from .limits import MEMORY_FRACTION, default_memory_mb, machine_memory_mb
-
     groups = {}
     for g in plan.spec.groups:
         if g.memory_mb is None:
@@ -281,11 +281,7 @@ def execute(plan: Plan, out, *, resume: bool = False, log=None, progress_stream=
     executor : object, optional
         An executor (:mod:`~remeshbench.bench.executors`); default: the spec's.
     """
-    import time
-
     from .executors import make_executor, unavailable_record
-    from .knob_cache import KnobTable, knob_cache_path
-    from .schedule import order_by_cost
 
     say = log or (lambda message: None)
     out = Path(out)
