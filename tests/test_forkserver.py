@@ -91,7 +91,7 @@ def test_without_a_server_the_task_runs_in_a_fresh_interpreter(mesh, monkeypatch
 def test_servers_preload_the_method_and_what_it_requires():
     mods = preloads("meshlab-isotropic")
     assert "numpy" in mods and "pymeshlab" in mods and "remeshbench.methods.meshlab" in mods
-    assert "remeshbench._core" in preloads("csf")
+    assert "remeshbench.methods.csf" in preloads("csf")
     assert preloads("no-such-method")[-1] == "remeshbench.bench.worker"
 
 

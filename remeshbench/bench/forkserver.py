@@ -42,13 +42,17 @@ import sys
 import threading
 import time
 
+from ..methods import get_info
+
 __all__ = ["SHARED_PRELOADS", "preloads", "ForkServer", "ForkServerPool", "Spawned",
            "default_pool", "ForkServerError"]
 
 #: Imported by every server: what every task needs before its method runs.
-SHARED_PRELOADS = ("numpy", "remeshbench.errors", "remeshbench._json", "remeshbench.methods",
-                   "remeshbench.methods.plugins", "remeshbench.methods._input",
-                   "remeshbench.bench.worker")
+SHARED_PRELOADS = ("numpy", "remeshbench.methods", "remeshbench.methods.plugins",
+                   "remeshbench.methods.size_search", "remeshbench.bench.worker")
+
+#: Method families whose adapters import our engine's Python face when they run.
+_ENGINE_FAMILIES = ("ours", "cvt", "particle")
 
 
 class ForkServerError(RuntimeError):
@@ -64,14 +68,12 @@ def preloads(method: str) -> tuple:
     reports the error as it would in a fresh interpreter.
     """
     try:
-        from ..methods import get_info
-
         info = get_info(method)
     except Exception:  # noqa: BLE001 -- an unknown name fails in the task, with its message
         return SHARED_PRELOADS
     extra = [info.entry.partition(":")[0], *info.requires]
-    if info.family == "ours" or info.family in ("cvt", "particle"):
-        extra += ["remeshbench._core", "remeshbench.methods.csf"]
+    if info.family in _ENGINE_FAMILIES:
+        extra.append("remeshbench.methods.csf")
     return SHARED_PRELOADS + tuple(m for m in extra if m and m not in SHARED_PRELOADS)
 
 
@@ -149,7 +151,8 @@ def serve(response_fd: int, modules) -> int:
     buffer = b""
     keep = {response_fd, wake_r, wake_w}
     open_ = True
-    while open_ or children:
+    closing = None
+    while open_ or (children and time.monotonic() - closing < 10.0):
         for key, _ in sel.select(timeout=1.0 if open_ else 0.2):
             if key.data == "child":
                 try:
@@ -160,12 +163,14 @@ def serve(response_fd: int, modules) -> int:
             chunk = os.read(0, 65536)
             if not chunk:  # the runner is gone, or done: end every task still running
                 open_ = False
+                closing = time.monotonic()
                 sel.unregister(0)
                 for pid in children:
-                    try:
-                        os.killpg(pid, signal.SIGKILL)
-                    except OSError:
-                        pass
+                    for kill in (os.killpg, os.kill):  # the group, or a child not yet its leader
+                        try:
+                            kill(pid, signal.SIGKILL)
+                        except OSError:
+                            pass
                 continue
             buffer += chunk
             while b"\n" in buffer:

@@ -92,6 +92,12 @@ def _kept(record: dict):
     return knob, float(search["final"]), count
 
 
+def _learnt(entry: dict) -> bool:
+    """Whether a cache entry holds a knob to start from (see :func:`_kept`)."""
+    return (_finite(entry.get("value")) and bool(entry.get("knob"))
+            and entry.get("knob_status", entry.get("status")) in _LEARNABLE)
+
+
 class KnobTable:
     """Knob values and costs by knob key, for one run.
 
@@ -155,12 +161,13 @@ class KnobTable:
                  "cpu_seconds": record.get("cpu_seconds"), "at": time.time()}
         kept = _kept(record)
         if kept is not None:
-            entry.update(knob=kept[0], value=kept[1], vertices=kept[2])
+            entry.update(knob=kept[0], value=kept[1], vertices=kept[2],
+                         knob_status=record.get("status"))
         with self._lock:
             old = self._entries.get(entry["key"])
-            if kept is None and old is not None and "value" in old:
+            if kept is None and old is not None and _learnt(old):
                 # e.g. a crash this time: keep the knob learnt before, take the new costs
-                entry.update(knob=old["knob"], value=old["value"], vertices=old.get("vertices"))
+                entry.update({k: old.get(k) for k in ("knob", "value", "vertices", "knob_status")})
             self._entries[entry["key"]] = entry
         return entry
 
@@ -183,7 +190,7 @@ class KnobTable:
         """Where ``task``'s size search starts, or None (nothing known)."""
         with self._lock:
             entry = self._entries.get(_task_key(task))
-        if not entry or not _finite(entry.get("value")) or not entry.get("knob"):
+        if not entry or not _learnt(entry):
             return None
         with self._lock:
             self.hints += 1
@@ -218,7 +225,7 @@ class KnobTable:
             if e is not None and _finite(e.get("wall_seconds")):
                 cost = e["wall_seconds"]
                 one_run = (_finite(e.get("seconds")) and _finite(e.get("search_seconds"))
-                           and e.get("status") == "ok" and _finite(e.get("value")))
+                           and e.get("status") == "ok" and _learnt(e))
                 if one_run:  # the next search stops at its first try
                     cost -= max(0.0, e["search_seconds"] - e["seconds"])
             if cost is None:
