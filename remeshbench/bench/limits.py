@@ -165,11 +165,6 @@ class GroupMonitor:
         self._wake.set()
         return w
 
-    def sample(self, w: _Watch) -> None:
-        """Update one watch now (used once more when its task has ended)."""
-        cpu, rss = _scan().get(w.pgid, (0.0, 0.0))
-        w.cpu, w.rss_peak_mb = max(w.cpu, cpu), max(w.rss_peak_mb, rss)
-
     def unwatch(self, w: _Watch) -> None:
         with self._lock:
             if self._watches.get(w.pgid) is w:
@@ -180,30 +175,31 @@ class GroupMonitor:
         while True:
             with self._lock:
                 watches = list(self._watches.values())
-            if not watches:
-                self._wake.wait(5.0)
+            if not watches:  # nothing to watch: sleep until the next watch
+                self._wake.wait()
                 self._wake.clear()
-                with self._lock:
-                    if not self._watches:
-                        continue
                 continue
             usage = _scan()
             now = time.monotonic()
             for w in watches:
                 cpu, rss = usage.get(w.pgid, (0.0, 0.0))
                 w.cpu, w.rss_peak_mb = max(w.cpu, cpu), max(w.rss_peak_mb, rss)
-                if w.verdict:
-                    continue
-                lim = w.limits
-                if w.cpu > lim.cpu_seconds:
-                    w.verdict = "cpu"
-                elif now - w.started > lim.wall_seconds:
-                    w.verdict = "wall"
-                elif lim.memory_mb and rss > lim.memory_mb:
-                    w.verdict = "memory"
-                if w.verdict:
-                    kill_group(w.pgid)
+                if not w.verdict:
+                    w.verdict = self._verdict(w, rss, now)
+                    if w.verdict:
+                        kill_group(w.pgid)
             time.sleep(self.tick)
+
+    @staticmethod
+    def _verdict(w: _Watch, rss: float, now: float) -> str:
+        lim = w.limits
+        if w.cpu > lim.cpu_seconds:
+            return "cpu"
+        if now - w.started > lim.wall_seconds:
+            return "wall"
+        if lim.memory_mb and rss > lim.memory_mb:
+            return "memory"
+        return ""
 
 
 _MONITOR: GroupMonitor | None = None
