@@ -164,17 +164,18 @@ def same_metrics(a_dir: Path, b_dir: Path) -> dict:
 
 
 def _phase_table(runs: list) -> str:
-    names = ["startup", "load", "search_tries", "final_run", "metrics", "write"]
-    head = ("| run | wall | load avg | tasks | tries | CPU of tasks | "
+    names = ["startup", "load", "search_tries", "final_run", "ended_by_limit", "metrics", "write"]
+    head = ("| run | wall | load avg | tasks | tries | CPU of tasks | CPU of metrics | "
             + " | ".join(names) + " | hints |")
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
     for label, r in runs:
         ph = r["phases"]
         lines.append(f"| {label} | {r['wall'] / 60:.1f} min | {r['load']} | {r['tasks']} | "
-                     f"{r['tries']} | {r['cpu']:.0f} s | "
+                     f"{r['tries']} | {r['cpu']:.0f} s | {ph.get('metrics_cpu', float('nan')):.0f} s | "
                      + " | ".join(f"{ph.get(n, float('nan')):.0f} s" for n in names)
                      + f" | {r['hints']} |")
-    return "\n".join(lines)
+    return "\n".join(lines) + ("\n\n(phases: wall seconds summed over the tasks, which run "
+                               "`jobs` at a time; CPU: user + system seconds)")
 
 
 def main(argv=None) -> int:

@@ -58,7 +58,7 @@ def test_leftover_children_are_killed(mesh, tmp_path):
 def test_timeout_kills_the_method_and_its_children(mesh, tmp_path):
     pidfile = tmp_path / "pid"
     run = run_isolated("_isolation_methods:HangsWithChild", *mesh,
-                       params={"pidfile": str(pidfile)}, timeout=5)
+                       params={"pidfile": str(pidfile)}, timeout=1)
     assert run.status == "timeout"
     pid = int(pidfile.read_text())
     for _ in range(50):

@@ -30,7 +30,7 @@ def test_segfault_is_a_crash_with_its_signal(mesh):
 
 
 def test_hang_is_a_timeout(mesh):
-    r = run_isolated("_isolation_methods:Hang", *mesh, timeout=3)
+    r = run_isolated("_isolation_methods:Hang", *mesh, timeout=1)  # no CPU: the wall backstop
     assert r.status == "timeout" and r.wall_seconds < 30
 
 

@@ -68,9 +68,9 @@ def test_cpu_of_a_child_process_counts(mesh):
 
 
 def test_a_hang_without_cpu_meets_the_wall_backstop(mesh):
-    r = run_isolated("_isolation_methods:Hang", *mesh, timeout=1.0)  # backstop 4 x 1 s
+    r = run_isolated("_isolation_methods:Hang", *mesh, timeout=0.5)  # backstop 10 x 0.5 s
     assert r.status == "timeout" and "backstop" in r.error
-    assert 4.0 <= r.wall_seconds < 30 and r.cpu_seconds < 1.0
+    assert 5.0 <= r.wall_seconds < 30 and r.cpu_seconds < 0.5
 
 
 def test_memory_spread_over_child_processes_is_oom(mesh):
@@ -97,7 +97,7 @@ def test_runs_show_the_memory_cap_in_force_in_run_json(mesh, tmp_path):
     limits = load_run(runner.execute(plan, tmp_path / "a", tty=False)).meta["limits"]["groups"]
     assert limits["quality"]["memory_mb"] == default_memory_mb()
     assert limits["quality"]["memory_source"].startswith(f"default: {MEMORY_FRACTION:g} of")
-    assert limits["quality"]["cpu_seconds"] == 30 and limits["quality"]["wall_seconds"] == 120
+    assert limits["quality"]["cpu_seconds"] == 30 and limits["quality"]["wall_seconds"] == 300
     assert {t.memory_mb for t in plan.tasks} == {default_memory_mb()}
     plan = runner.plan_for_meshes([("s", *mesh)], ["_isolation_methods:Identity"], targets=[100],
                                   samples=500, window=[], memory_mb=0)
@@ -119,6 +119,6 @@ def test_remesh_reports_its_limits_and_takes_memory_mb(tmp_path, capsys):
                      "--target-vertices", "150", "--timeout", "60", "--json", *extra])
         record = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
         assert code == 0, record
-        assert record["limits"] == {"cpu_seconds": 60.0, "wall_seconds": 240.0, "memory_mb": cap}
+        assert record["limits"] == {"cpu_seconds": 60.0, "wall_seconds": 600.0, "memory_mb": cap}
         assert record["cpu_seconds"] > 0
     assert main(["remesh", str(src), str(tmp_path / "out.obj"), "--memory-mb", "-1"]) == 2

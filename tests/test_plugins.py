@@ -147,7 +147,7 @@ def test_entry_points_are_listed_with_their_distribution():
 @pytest.mark.parametrize("name", sorted(METHODS))
 def test_each_plugin_gives_its_status_through_run_isolated(name, mesh):
     expected = METHODS[name][1]
-    r = run_isolated(name, *mesh, target_vertices=100, timeout=4)
+    r = run_isolated(name, *mesh, target_vertices=100, timeout=1)
     assert r.status == expected, r.error
     if expected == "ok":
         assert np.array_equal(r.vertices, mesh[0]) and r.faces.dtype == np.int64
@@ -161,7 +161,7 @@ def test_each_plugin_gives_its_status_through_run_isolated(name, mesh):
 
 def test_the_runner_records_every_plugin_and_goes_on(tmp_path, mesh):
     names = sorted(METHODS)
-    plan = runner.plan_for_meshes([("sphere-200", *mesh)], names, targets=[100], timeout=4,
+    plan = runner.plan_for_meshes([("sphere-200", *mesh)], names, targets=[100], timeout=1,
                                   samples=2000, window=[])
     out = runner.execute(plan, tmp_path / "run", tty=False)
     rows = {r["method"]: r for r in load_run(out).records.to_dict("records")}

@@ -14,8 +14,9 @@ and is started again.
 
 Protocol: length-prefixed pickles; requests on the process's stdin, answers on a separate pipe
 (a library printing to stdout cannot garble them): ``("mesh", id, vertices, faces)`` ->
-``("ok", seconds)``; ``("eval", id, vertices, faces, kwargs)`` -> ``("row", row, seconds)``;
-``("drop", id)`` (no answer); any failure -> ``("error", message)``.
+``("ok", seconds, cpu)``; ``("eval", id, vertices, faces, kwargs)`` -> ``("row", row, seconds,
+cpu)``; ``("drop", id)`` (no answer); any failure -> ``("error", message)``. ``cpu`` is the CPU
+time the request took in the evaluator (what the metrics cost without the machine's load).
 """
 
 from __future__ import annotations
@@ -69,16 +70,17 @@ def serve(response_fd: int) -> int:
         except EOFError:
             return 0
         kind = message[0]
-        t = time.perf_counter()
+        t, cpu = time.perf_counter(), time.process_time()
         try:
             if kind == "mesh":
                 _, mesh_id, vertices, faces = message
                 refs[mesh_id] = Reference((vertices, faces))
-                _write(responses, ("ok", time.perf_counter() - t))
+                _write(responses, ("ok", time.perf_counter() - t, time.process_time() - cpu))
             elif kind == "eval":
                 _, mesh_id, vertices, faces, kwargs = message
                 row = evaluate(refs[mesh_id], (vertices, faces), **kwargs)
-                _write(responses, ("row", row, time.perf_counter() - t))
+                _write(responses, ("row", row, time.perf_counter() - t,
+                                   time.process_time() - cpu))
             elif kind == "drop":
                 refs.pop(message[1], None)
         except Exception as exc:  # noqa: BLE001 -- the runner records it and goes on
@@ -146,6 +148,7 @@ class EvaluatorPool:
         self._guard = threading.Lock()
         self.references = 0
         self.reference_seconds = 0.0
+        self.cpu_seconds = 0.0  # of every request, references included
         self.started = 0
 
     def _evaluator(self, index: int) -> _Evaluator:
@@ -192,12 +195,15 @@ class EvaluatorPool:
             ev = self._evaluator(index)
             built = 0.0
             if mesh_id not in ev.meshes:
-                _, built = ev.call(("mesh", mesh_id, *arrays()))
+                _, built, cpu = ev.call(("mesh", mesh_id, *arrays()))
                 ev.meshes.add(mesh_id)
                 with self._guard:
                     self.references += 1
                     self.reference_seconds += built
-            _, row, _ = ev.call(("eval", mesh_id, vertices, faces, kwargs))
+                    self.cpu_seconds += cpu
+            _, row, _, cpu = ev.call(("eval", mesh_id, vertices, faces, kwargs))
+            with self._guard:
+                self.cpu_seconds += cpu
             return row, built
 
     def drop(self, mesh_id) -> None:

@@ -193,6 +193,7 @@ class LocalExecutor:
         """What the run cost around the tasks: meshes read again, references, fork servers."""
         return {**self.store.describe(), "references_built": self.evaluators.references,
                 "reference_seconds": self.evaluators.reference_seconds,
+                "metrics_cpu": self.evaluators.cpu_seconds,
                 "evaluators_started": self.evaluators.started,
                 "fork_servers_started": self.pool.started}
 

@@ -27,11 +27,12 @@ import time
 __all__ = ["WALL_BACKSTOP", "MEMORY_FRACTION", "TaskLimits", "default_memory_mb",
            "machine_memory_mb", "GroupMonitor", "monitor", "kill_group"]
 
-#: Wall-clock backstop as a multiple of the CPU-time limit. On this project's 2-core machine
-#: shared by several jobs (load average 4-8), a single-threaded task gets a third to a half of a
-#: core, so it needs 2-3x its CPU time on the wall clock; 4x leaves room for that and still ends
-#: a hang that uses no CPU.
-WALL_BACKSTOP = 4.0
+#: Wall-clock backstop as a multiple of the CPU-time limit. It must never be what ends a task
+#: that computes, or the status would depend on the load again: in the builtin main job on this
+#: project's 2-core machine at load average 10-13 (2026-12-17), CPU-bound tasks needed up to
+#: 4.8x (median 2.8x) their CPU time on the wall clock. 10x leaves room for twice that load and
+#: still ends a task that hangs without using CPU.
+WALL_BACKSTOP = 10.0
 
 #: Default memory cap of a task as a fraction of the machine's physical memory: a quarter, so two
 #: tasks at their caps (the default two jobs on two cores) still leave half of the machine.

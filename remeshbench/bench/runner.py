@@ -238,12 +238,13 @@ def _limits_meta(plan: Plan) -> dict:
 class _Phases:
     """Seconds summed over the tasks of a run, by phase (run.json ``phases``)."""
 
-    NAMES = ("startup", "search_tries", "final_run", "metrics", "write")
+    NAMES = ("startup", "search_tries", "final_run", "ended_by_limit", "metrics", "write")
 
     def __init__(self, load_seconds: float = 0.0):
         self.sums = {name: 0.0 for name in self.NAMES}
         self.load_seconds = load_seconds
         self.tasks = 0
+        self.cpu = 0.0
 
     def add(self, row: dict, write_seconds: float) -> None:
         def num(key):
@@ -255,17 +256,20 @@ class _Phases:
         if row.get("status") == "unavailable":
             return
         self.tasks += 1
-        ran = search if search > 0 else 0.0
-        self.sums["search_tries"] += max(0.0, ran - final) if ran else 0.0
-        self.sums["final_run"] += final if ran else 0.0
-        self.sums["metrics"] += metrics
-        # everything else of the task: process start, input and output, checks, limits
-        self.sums["startup"] += max(0.0, task - ran - metrics) if task else 0.0
+        self.cpu += num("cpu_seconds")
         self.sums["write"] += write_seconds
+        self.sums["metrics"] += metrics
+        if search <= 0:  # killed by a limit, crashed: how its time split is unknown
+            self.sums["ended_by_limit"] += max(0.0, task - metrics)
+            return
+        self.sums["search_tries"] += max(0.0, search - final)
+        self.sums["final_run"] += final
+        # everything else of the task: process start, input and output, checks, limits
+        self.sums["startup"] += max(0.0, task - search - metrics)
 
     def describe(self, extra: dict) -> dict:
         return {"tasks": self.tasks, "load": self.load_seconds + extra.get("reload_seconds", 0.0),
-                **self.sums, **extra}
+                **self.sums, **extra, "cpu_of_tasks": self.cpu}
 
 
 def execute(plan: Plan, out, *, resume: bool = False, log=None, progress_stream=None,

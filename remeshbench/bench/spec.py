@@ -20,7 +20,7 @@ run with the same limits (the paper preset has ``quality``, Tables 1-4, and ``ti
     repeats = 1
     seeds = [0]
     timeout = 600                 # CPU seconds of the task's processes (docs/reliability.md)
-    wall_backstop = 4             # ... and a wall-clock backstop of 4 x timeout
+    wall_backstop = 10            # ... and a wall-clock backstop of 10 x timeout
     memory_mb = 4096              # absent: a quarter of the machine's memory; 0: no cap
     samples = 100000
     timing = false                # true: the group's tasks run one at a time, after the others

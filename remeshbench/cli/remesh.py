@@ -63,7 +63,7 @@ def register(sub) -> None:
                         "parses (3, 0.5, true, [1,2], \"x\"), else taken as a string")
     p.add_argument("--timeout", type=float, default=3600.0, metavar="S",
                    help="CPU seconds (user + system of the method's processes) before it is "
-                        "killed, status timeout; a wall-clock backstop of 4 x this ends a hang "
+                        "killed, status timeout; a wall-clock backstop of 10 x this ends a hang "
                         "that uses no CPU (default 3600)")
     p.add_argument("--memory-mb", type=int, metavar="M",
                    help="memory cap of the method's processes, status oom when hit (default: "

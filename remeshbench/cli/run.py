@@ -32,7 +32,7 @@ def register(sub) -> None:
     p.add_argument("--timeout", type=float, metavar="SECONDS",
                    help="CPU seconds per task (its processes' user + system time, so a status "
                         "does not depend on the machine's load); a wall-clock backstop of "
-                        "4 x this ends tasks that hang without using CPU")
+                        "10 x this ends tasks that hang without using CPU")
     p.add_argument("--memory-mb", type=int, metavar="MB",
                    help="memory cap per task (address space of each process, resident memory "
                         "of all); default a quarter of the machine's memory, 0 for none")
