@@ -17,8 +17,9 @@ run and rerun with the knob cache, with the time of each phase summed over the t
    tasks, tries, statuses, and the phases of ``run.json`` (start-up, load, search tries, final
    runs, metrics, write) summed over the tasks, with the CPU seconds of the task processes.
    Targets: builtin < 12 min first run, < 6 min rerun; quick < 3 min.
-3. With ``--baseline RUN_DIR`` (a quick-suite run of an earlier version): whether every metric
-   column of each method's records is identical in the first run here.
+3. With ``--baseline RUN_DIR`` (a quick-suite run of an earlier version): one more quick run
+   under the baseline's limits (its ``timeout``; no knob cache), and whether every metric column
+   of each method's records is identical to the baseline's.
 
 Prints the environment (date, commit, machine, load) first. Timings on a shared machine are
 indicative: rely on the ratios (warm / cold, rerun / first run) and the CPU seconds.
@@ -115,12 +116,12 @@ def overhead(n_tasks: int, jobs: int, workdir: Path) -> dict:
     return out
 
 
-def run_suite(suite: str, out: Path, cache: Path, jobs: int) -> dict:
+def run_suite(suite: str, out: Path, cache: Path, jobs: int, *extra: str) -> dict:
     """``remeshbench run --suite SUITE`` (every available method) as a user runs it."""
     import pandas as pd
 
     cmd = [sys.executable, "-m", "remeshbench", "run", "--suite", suite, "--out", str(out),
-           "--jobs", str(jobs), "--no-report"]
+           "--jobs", str(jobs), "--no-report", *extra]
     with LoadSampler() as load:
         t = time.perf_counter()
         proc = subprocess.run(cmd, env=_env(cache), capture_output=True, text=True)
@@ -237,10 +238,17 @@ def main(argv=None) -> int:
                   f"{sum(same.values())} of {len(same)} methods"
                   + (f" (differ: {', '.join(differ)})" if differ else ""))
         if suite == "quick" and args.baseline:
-            same = same_metrics(Path(args.baseline), work / "quick-first")
+            base = Path(args.baseline)
+            groups = json.loads((base / "run.json").read_text())["spec"]["groups"]
+            timeout = next(iter(groups.values()))["timeout"]
+            same_limits = run_suite(suite, work / "quick-baseline-limits", cache, args.jobs,
+                                    "--timeout", f"{timeout:g}", "--no-knob-cache")
+            same = same_metrics(base, work / "quick-baseline-limits")
             differ = sorted(m for m, ok in same.items() if not ok)
-            print(f"first run vs baseline {args.baseline}: identical for {sum(same.values())} of "
-                  f"{len(same)} methods" + (f" (differ: {', '.join(differ)})" if differ else ""))
+            print(f"under the baseline's limit (timeout {timeout:g} s, now CPU seconds; "
+                  f"{same_limits['wall'] / 60:.1f} min): every metric column identical to "
+                  f"{base} for {sum(same.values())} of {len(same)} methods"
+                  + (f" (differ: {', '.join(differ)})" if differ else ""))
         sys.stdout.flush()
     print(f"\nruns in {work}")
     return 1 if failed else 0

@@ -38,7 +38,7 @@ WALL_BACKSTOP = 10.0
 #: tasks at their caps (the default two jobs on two cores) still leave half of the machine.
 MEMORY_FRACTION = 0.25
 
-_TICK = 0.3  # seconds between two scans of /proc
+_TICK = 0.5  # seconds between two scans of /proc (a scan of ~100 processes: ~8 ms)
 _CLK_TCK = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
 _PAGE_MB = (os.sysconf("SC_PAGE_SIZE") if hasattr(os, "sysconf") else 4096) / 2**20
 

@@ -214,6 +214,11 @@ class RunWriter:
         except ImportError:
             return None
         frame = load_run(self.path).records
+        # nested values as the JSON text of the CSV: pyarrow cannot type dicts whose members
+        # differ from row to row (an info with a list where another row has a number)
+        for column in JSON_COLUMNS + ["params"]:
+            if column in frame.columns:
+                frame[column] = [_cell(column, value) for value in frame[column]]
         out = self.path / "records.parquet"
         frame.to_parquet(out, index=False)
         return out
