@@ -141,3 +141,4 @@ class HogInChildren(Method):
         for p in procs:
             p.wait()
         return RemeshOutput(vertices, faces, {})
+

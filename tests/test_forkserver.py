@@ -101,3 +101,10 @@ def test_closing_the_pool_ends_its_servers(mesh):
     [server] = pool._servers.values()
     pool.close()
     assert server.proc.poll() is not None and not os.path.exists(pool.workdir)
+
+
+def test_a_module_that_starts_a_thread_at_import_runs_its_tasks_fresh(mesh, pool):
+    r = run_isolated("_thread_at_import:ThreadAtImport", *mesh, pool=pool)
+    assert r.status == "ok" and r.start == "fresh-process" and r.info["thread_alive"]
+    again = run_isolated("_thread_at_import:ThreadAtImport", *mesh, pool=pool)
+    assert again.start == "fresh-process" and pool.started == 0  # refused once, not retried

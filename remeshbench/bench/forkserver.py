@@ -143,7 +143,11 @@ def serve(response_fd: int, modules) -> int:
     signal.set_wakeup_fd(wake_w)
     signal.signal(signal.SIGCHLD, lambda *_: None)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    _send(response_fd, {"ready": os.getpid(), "failed": failed})
+    # a preload that started a Python thread: a fork keeps only the forking thread, so such a
+    # server cannot give its tasks what a fresh interpreter would; the runner then starts them
+    # fresh instead
+    threads = sorted(t.name for t in threading.enumerate() if t is not threading.main_thread())
+    _send(response_fd, {"ready": os.getpid(), "failed": failed, "threads": threads})
     sel = selectors.DefaultSelector()
     sel.register(0, selectors.EVENT_READ, "request")
     sel.register(wake_r, selectors.EVENT_READ, "child")
@@ -251,6 +255,7 @@ class ForkServer:
         self._responses = os.fdopen(read_fd, "rb")
         self._ready = threading.Event()
         self.failed: dict = {}
+        self.threads: list = []
         self._reader = threading.Thread(target=self._read, name="remeshbench-forkserver",
                                         daemon=True)
         self._reader.start()
@@ -258,6 +263,10 @@ class ForkServer:
             self.close()
             raise ForkServerError(f"fork server for {modules[-1]} did not start: "
                                   f"{self._log_tail()}")
+        if self.threads:
+            self.close()
+            raise ForkServerError(f"importing {modules[-1]} started Python threads "
+                                  f"({', '.join(self.threads)}): its tasks run fresh")
 
     def _log_tail(self) -> str:
         try:
@@ -274,6 +283,7 @@ class ForkServer:
                 continue
             if "ready" in message:
                 self.failed = message.get("failed", {})
+                self.threads = message.get("threads", [])
                 self._ready.set()
                 continue
             with self._lock:
@@ -369,6 +379,7 @@ class ForkServerPool:
         self.max_servers = max_servers
         self._servers: dict = {}
         self._starting: dict = {}
+        self._refused: dict = {}  # key -> why no server can serve it (tasks then run fresh)
         self._lock = threading.Lock()
         self._pid = os.getpid()
         self.workdir = tempfile.mkdtemp(prefix="remeshbench-forkservers-")
@@ -385,6 +396,8 @@ class ForkServerPool:
         key = (modules, _env_key(env))
         while True:
             with self._lock:
+                if key in self._refused:
+                    raise ForkServerError(self._refused[key])
                 server = self._servers.get(key)
                 if server is not None and server.alive:
                     server.last_used = time.monotonic()
@@ -396,7 +409,12 @@ class ForkServerPool:
             gate.wait()  # another thread is starting this server
         try:
             self._retire_idle()
-            server = ForkServer(modules, env, self.workdir)
+            try:
+                server = ForkServer(modules, env, self.workdir)
+            except ForkServerError as exc:
+                with self._lock:  # not tried again for every task of the method
+                    self._refused[key] = str(exc)
+                raise
             with self._lock:
                 self._servers[key] = server
                 self.started += 1
