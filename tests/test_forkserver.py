@@ -108,3 +108,33 @@ def test_a_module_that_starts_a_thread_at_import_runs_its_tasks_fresh(mesh, pool
     assert r.status == "ok" and r.start == "fresh-process" and r.info["thread_alive"]
     again = run_isolated("_thread_at_import:ThreadAtImport", *mesh, pool=pool)
     assert again.start == "fresh-process" and pool.started == 0  # refused once, not retried
+
+
+def test_a_killed_runner_leaves_no_server_and_no_folder(tmp_path):
+    """SIGKILL of a process that holds a pool: its servers see their pipe close, end, and
+    remove their logs and the pool's folder."""
+    import subprocess
+    import sys
+
+    from remeshbench.bench.isolation import child_environment
+
+    code = ("import sys, time\n"
+            "from remeshbench.bench.forkserver import ForkServerPool\n"
+            "from remeshbench.bench.isolation import run_isolated, child_environment\n"
+            "from remeshbench.datasets import procedural\n"
+            "pool = ForkServerPool()\n"
+            "r = run_isolated('_isolation_methods:Identity', *procedural.sphere(100), pool=pool)\n"
+            "[s] = pool._servers.values()\n"
+            "print(pool.workdir, s.proc.pid, r.status, flush=True)\n"
+            "time.sleep(600)\n")
+    proc = subprocess.Popen([sys.executable, "-c", code], env=child_environment(),
+                            stdout=subprocess.PIPE, text=True)
+    workdir, server, status = proc.stdout.readline().split()
+    assert status == "ok" and os.path.isdir(workdir)
+    proc.kill()
+    proc.wait()
+    for _ in range(100):
+        if not os.path.exists(workdir) and not os.path.exists(f"/proc/{server}"):
+            break
+        time.sleep(0.1)
+    assert not os.path.exists(f"/proc/{server}") and not os.path.exists(workdir)

@@ -27,7 +27,10 @@ cannot garble it) ``{"id", "pid"}`` once forked and ``{"id", "status", "cpu", "m
 once the child is reaped (``status`` as :func:`os.waitstatus_to_exitcode`, negative for a
 signal; ``cpu`` from the child's rusage, its waited-for children included).
 
-    python -m remeshbench.bench.forkserver RESPONSE_FD MODULE [MODULE ...]
+    python -m remeshbench.bench.forkserver RESPONSE_FD LOG MODULE [MODULE ...]
+
+(LOG: the server's own output, removed when it ends cleanly, with its folder once empty, so
+that a runner killed with SIGKILL leaves nothing behind either.)
 
 :class:`ForkServerPool` is the runner's side: one server per key, started on first use, kept
 for the pool's life (at most ``max_servers``, least recently used idle ones retired first).
@@ -126,9 +129,10 @@ def _child(job: str, memory_mb, keep: set) -> None:
             os._exit(code)
 
 
-def serve(response_fd: int, modules) -> int:
+def serve(response_fd: int, log: str, modules) -> int:
     """The server's loop: preload ``modules``, answer ``ready``, then fork one child per request
-    read on stdin until stdin closes; then kill what is still running and exit."""
+    read on stdin until stdin closes; then kill what is still running, remove ``log`` (and its
+    folder when empty) and exit."""
     import selectors
     import signal
 
@@ -204,6 +208,11 @@ def serve(response_fd: int, modules) -> int:
                 _send(response_fd, {"id": rid, "status": os.waitstatus_to_exitcode(status),
                                     "cpu": usage.ru_utime + usage.ru_stime,
                                     "maxrss_kb": usage.ru_maxrss})
+    for remove in (os.unlink, os.rmdir):
+        try:
+            remove(log if remove is os.unlink else os.path.dirname(log))
+        except OSError:
+            pass  # another server's log is still there
     return 0
 
 
@@ -248,7 +257,8 @@ class ForkServer:
         self.log = os.path.join(workdir, f"forkserver-{os.getpid()}-{id(self)}.log")
         with open(self.log, "wb") as log:
             self.proc = subprocess.Popen(
-                [sys.executable, "-m", "remeshbench.bench.forkserver", str(write_fd), *modules],
+                [sys.executable, "-m", "remeshbench.bench.forkserver", str(write_fd), self.log,
+                 *modules],
                 stdin=subprocess.PIPE, stdout=log, stderr=log, pass_fds=(write_fd,),
                 cwd=workdir, env=env, start_new_session=True)
         os.close(write_fd)
@@ -468,4 +478,4 @@ def default_pool() -> ForkServerPool:
 
 
 if __name__ == "__main__":
-    sys.exit(serve(int(sys.argv[1]), sys.argv[2:]))
+    sys.exit(serve(int(sys.argv[1]), sys.argv[2], sys.argv[3:]))
