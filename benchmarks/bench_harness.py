@@ -86,7 +86,7 @@ def _env(cache: Path, **extra) -> dict:
 def overhead(n_tasks: int, jobs: int, workdir: Path) -> dict:
     """Per-task overhead through the runner on a 10k mesh, warm and cold, in one run."""
     from remeshbench.bench import runner
-    from remeshbench.bench.store import load_run
+    from remeshbench.results import load_run
     from remeshbench.datasets import procedural
 
     sys.path.insert(0, str(HERE))

@@ -119,7 +119,7 @@ def run_load(n_tasks: int, executor_kind: str, jobs: int, out: Path, *,
                                                os.environ.get("PYTHONPATH", "")])
     from remeshbench.bench import runner
     from remeshbench.bench.executors import make_executor
-    from remeshbench.bench.store import load_run
+    from remeshbench.results import load_run
     from remeshbench.datasets import procedural
 
     samples, stop = [], threading.Event()

@@ -9,7 +9,7 @@ import pytest
 
 from remeshbench.bench import runner
 from remeshbench.bench.knob_cache import KnobTable, knob_key
-from remeshbench.bench.store import load_run
+from remeshbench.results import load_run
 from remeshbench.datasets import procedural
 from remeshbench.methods.size_search import learned_start, search_size
 

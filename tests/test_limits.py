@@ -90,7 +90,7 @@ def test_the_default_memory_cap_is_a_fraction_of_the_machine(mesh):
 
 def test_runs_show_the_memory_cap_in_force_in_run_json(mesh, tmp_path):
     from remeshbench.bench import runner
-    from remeshbench.bench.store import load_run
+    from remeshbench.results import load_run
 
     plan = runner.plan_for_meshes([("s", *mesh)], ["_isolation_methods:Identity"], targets=[100],
                                   samples=500, window=[], timeout=30)

@@ -12,7 +12,7 @@ from remeshbench.bench.mesh_store import MeshStore
 from remeshbench.bench.plan import BenchMesh, load_meshes
 from remeshbench.bench.schedule import order_by_cost
 from remeshbench.bench.spec import parse_spec
-from remeshbench.bench.store import load_run
+from remeshbench.results import load_run
 from remeshbench.datasets import Suite, procedural, procedural_entry
 from remeshbench.errors import ChecksumError
 from remeshbench.metrics import Reference, evaluate

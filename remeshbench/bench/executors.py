@@ -26,20 +26,21 @@ gives the task's size-search start (:mod:`~remeshbench.bench.knob_cache`) when i
 from __future__ import annotations
 
 import concurrent.futures
-import datetime
+import logging
 import math
 import threading
 import time
 
+from ..metrics import METRICS, Reference, evaluate
+from ..metrics.validity import validity_problems
+from ..results import VALUE_STATUSES, Status, utc_timestamp
+from ..results.outputs import INPUT_MESH, OUTPUT_MESH
 from .evaluator import EvaluatorPool
 from .forkserver import ForkServerPool
+from .isolation import run_isolated
 from .mesh_store import MeshStore
 
 __all__ = ["run_task", "unavailable_record", "LocalExecutor", "DaskExecutor", "make_executor"]
-
-
-def _now() -> str:
-    return datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
 
 
 def _finite(x) -> bool:
@@ -47,15 +48,16 @@ def _finite(x) -> bool:
 
 
 def _search_columns(run) -> dict:
-    """The size-knob search fields (contracts.md), read with defaults so that a worker without
-    them still gives a record: from the RunResult, else from info["size_search"]."""
+    """The size-knob search fields (docs/competitors.md, "Matched sizes"), read with defaults so
+    that a worker without them still gives a record: from the RunResult, else from
+    info["size_search"]."""
     info = run.info if isinstance(run.info, dict) else {}
     search = info.get("size_search") if isinstance(info.get("size_search"), dict) else {}
     tries = getattr(run, "knob_tries", None) or search.get("tries") or []
     search_seconds = getattr(run, "search_seconds", None)
     if not _finite(search_seconds):
         search_seconds = search.get("search_seconds", run.seconds)
-    ran = run.status not in ("unavailable",) and _finite(run.seconds)
+    ran = run.status != Status.UNAVAILABLE and _finite(run.seconds)
     return {"search_seconds": search_seconds,
             "knob": getattr(run, "knob", None) or search.get("knob") or "",
             "tries": len(tries) if tries else (1 if ran else 0),
@@ -64,8 +66,8 @@ def _search_columns(run) -> dict:
 
 def unavailable_record(task) -> dict:
     """The record of a task whose method cannot run here (not run at all)."""
-    return {**task.id_columns(), "status": "unavailable", "error": task.unavailable_reason,
-            "tries": 0, "finished_at": _now(), "info": {}, "details": {}, "knob_tries": []}
+    return {**task.id_columns(), "status": Status.UNAVAILABLE, "error": task.unavailable_reason,
+            "tries": 0, "finished_at": utc_timestamp(), "info": {}, "details": {}, "knob_tries": []}
 
 
 def _no_hint(task):
@@ -96,12 +98,9 @@ def run_task(task, vertices, faces, reference=None, lock=None, *, knob_hint=None
     Returns
     -------
     dict
-        One row of ``records.csv`` (:func:`remeshbench.bench.store.record_columns`).
+        One row of ``records.csv`` (:func:`remeshbench.results.record_columns`), carrying the
+        output and input meshes for the writer to keep (:mod:`remeshbench.results.outputs`).
     """
-    from ..metrics import METRICS, Reference, evaluate
-    from ..metrics.validity import validity_problems
-    from .isolation import run_isolated
-
     if not task.available:
         return unavailable_record(task)
     started = time.perf_counter()
@@ -115,7 +114,8 @@ def run_task(task, vertices, faces, reference=None, lock=None, *, knob_hint=None
               "details": {}, **_search_columns(run)}
     if run.method_version:
         record["method_version"] = run.method_version
-    if run.vertices is not None:
+    if run.vertices is not None:  # the writer keeps them (results.outputs), never in the CSV
+        record[OUTPUT_MESH], record[INPUT_MESH] = (run.vertices, run.faces), (vertices, faces)
         t_eval = time.perf_counter()
         kwargs = {"seed": task.seed, "target_vertices": task.target, "details": True}
         if task.samples:
@@ -130,33 +130,34 @@ def run_task(task, vertices, faces, reference=None, lock=None, *, knob_hint=None
                         ref = Reference((vertices, faces))
                     row = evaluate(ref, (run.vertices, run.faces), **kwargs)
         except Exception as exc:  # noqa: BLE001 -- the run goes on; the row says why
-            record.update(status="exception",
+            record.update(status=Status.EXCEPTION,
                           error=f"evaluation failed: {type(exc).__name__}: {exc}")
             row = {}
         record["eval_seconds"] = time.perf_counter() - t_eval
         record["details"] = {k: v for k, v in row.items() if k not in METRICS}
         record.update({k: v for k, v in row.items() if k in METRICS and k != "target_vertices"})
-        if row and record["status"] in ("ok", "target_not_reached"):
+        if row and record["status"] in VALUE_STATUSES:
             why = validity_problems(row)
             if why:
-                record.update(status="invalid_output", error=why)
-            elif record["status"] == "ok" and task.window:
+                record.update(status=Status.INVALID_OUTPUT, error=why)
+            elif record["status"] == Status.OK and task.window:
                 lo, hi = task.window
                 n = row.get("vertices")
                 if _finite(n) and not lo * task.target <= n <= hi * task.target:
-                    record.update(status="target_not_reached",
+                    record.update(status=Status.TARGET_NOT_REACHED,
                                   error=f"{int(n)} vertices, outside the window "
                                         f"[{lo:g}, {hi:g}] x {task.target}")
     record["task_seconds"] = time.perf_counter() - started
-    record["finished_at"] = _now()
+    record["finished_at"] = utc_timestamp()
     return record
 
 
 def _failed_record(task, exc, started: float) -> dict:
     """The record of a task whose input could not be read again (its file changed or went)."""
-    return {**task.id_columns(), "status": "exception", "tries": 0,
+    return {**task.id_columns(), "status": Status.EXCEPTION, "tries": 0,
             "error": f"input mesh not readable again: {type(exc).__name__}: {exc}",
-            "task_seconds": time.perf_counter() - started, "finished_at": _now(), "info": {},
+            "task_seconds": time.perf_counter() - started, "finished_at": utc_timestamp(),
+            "info": {},
             "details": {}, "knob_tries": []}
 
 
@@ -291,9 +292,7 @@ class DaskExecutor:
     name = "dask"
 
     def __init__(self, meshes: dict, jobs: int, scheduler: str | None = None):
-        import logging
-
-        from dask.distributed import Client, LocalCluster  # optional dependency
+        from dask.distributed import Client, LocalCluster  # optional third-party (the dask extra)
 
         self.meshes, self.jobs, self.scheduler = meshes, max(1, int(jobs)), scheduler
         self.store = MeshStore(meshes)
@@ -340,7 +339,7 @@ class DaskExecutor:
     def run(self, tasks, on_record, concurrency: int | None = None, hint=None) -> None:
         """Run ``tasks`` in their order with at most ``concurrency`` (default: 2 per worker
         thread) submitted at a time, so that only the meshes of those are held."""
-        from dask.distributed import as_completed
+        from dask.distributed import as_completed  # optional third-party (the dask extra)
 
         tasks = list(tasks)
         hint = hint or _no_hint

@@ -133,81 +133,10 @@ def serve(response_fd: int, log: str, modules) -> int:
     """The server's loop: preload ``modules``, answer ``ready``, then fork one child per request
     read on stdin until stdin closes; then kill what is still running, remove ``log`` (and its
     folder when empty) and exit."""
-    import selectors
-    import signal
-
-    failed = {}
-    for name in modules:
-        try:
-            importlib.import_module(name)
-        except BaseException as exc:  # noqa: BLE001 -- the task reports it as a fresh process would
-            failed[name] = f"{type(exc).__name__}: {exc}"[:200]
-    wake_r, wake_w = os.pipe()
-    os.set_blocking(wake_w, False)
-    signal.set_wakeup_fd(wake_w)
-    signal.signal(signal.SIGCHLD, lambda *_: None)
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    # a preload that started a Python thread: a fork keeps only the forking thread, so such a
-    # server cannot give its tasks what a fresh interpreter would; the runner then starts them
-    # fresh instead
-    threads = sorted(t.name for t in threading.enumerate() if t is not threading.main_thread())
-    _send(response_fd, {"ready": os.getpid(), "failed": failed, "threads": threads})
-    sel = selectors.DefaultSelector()
-    sel.register(0, selectors.EVENT_READ, "request")
-    sel.register(wake_r, selectors.EVENT_READ, "child")
-    children: dict = {}  # pid -> request id
-    buffer = b""
-    keep = {response_fd, wake_r, wake_w}
-    open_ = True
-    closing = None
-    while open_ or (children and time.monotonic() - closing < 10.0):
-        for key, _ in sel.select(timeout=1.0 if open_ else 0.2):
-            if key.data == "child":
-                try:
-                    os.read(wake_r, 4096)
-                except BlockingIOError:
-                    pass
-                continue
-            chunk = os.read(0, 65536)
-            if not chunk:  # the runner is gone, or done: end every task still running
-                open_ = False
-                closing = time.monotonic()
-                sel.unregister(0)
-                for pid in children:
-                    for kill in (os.killpg, os.kill):  # the group, or a child not yet its leader
-                        try:
-                            kill(pid, signal.SIGKILL)
-                        except OSError:
-                            pass
-                continue
-            buffer += chunk
-            while b"\n" in buffer:
-                line, buffer = buffer.split(b"\n", 1)
-                request = json.loads(line)
-                sys.stdout.flush()
-                sys.stderr.flush()
-                try:
-                    pid = os.fork()
-                except OSError as exc:
-                    _send(response_fd, {"id": request["id"], "error": f"fork failed: {exc}"})
-                    continue
-                if pid == 0:
-                    _child(request["job"], request.get("memory_mb"),
-                           keep | {sel.fileno(), *_selector_fds(sel)})
-                children[pid] = request["id"]
-                _send(response_fd, {"id": request["id"], "pid": pid})
-        while children:  # reap every child that ended (SIGCHLD may coalesce)
-            try:
-                pid, status, usage = os.wait4(-1, os.WNOHANG)
-            except ChildProcessError:
-                break
-            if pid == 0:
-                break
-            rid = children.pop(pid, None)
-            if rid is not None:
-                _send(response_fd, {"id": rid, "status": os.waitstatus_to_exitcode(status),
-                                    "cpu": usage.ru_utime + usage.ru_stime,
-                                    "maxrss_kb": usage.ru_maxrss})
+    server = _Server(response_fd)
+    server.ready(_preload(modules))
+    while server.open or server.closing_children():
+        server.step()
     for remove in (os.unlink, os.rmdir):
         try:
             remove(log if remove is os.unlink else os.path.dirname(log))
@@ -216,8 +145,110 @@ def serve(response_fd: int, log: str, modules) -> int:
     return 0
 
 
-def _selector_fds(sel) -> set:
-    return {k.fd for k in sel.get_map().values()}
+def _preload(modules) -> dict:
+    """Import ``modules``; {module: error} of those that fail (their tasks report it as a fresh
+    interpreter would)."""
+    failed = {}
+    for name in modules:
+        try:
+            importlib.import_module(name)
+        except BaseException as exc:  # noqa: BLE001 -- a preload must not end the server
+            failed[name] = f"{type(exc).__name__}: {exc}"[:200]
+    return failed
+
+
+class _Server:
+    """The fork server's state: its pipes, its children (pid -> request id), the unread bytes."""
+
+    def __init__(self, response_fd: int):
+        import selectors
+        import signal
+
+        self.response_fd = response_fd
+        self.wake_r, wake_w = os.pipe()
+        os.set_blocking(wake_w, False)
+        signal.set_wakeup_fd(wake_w)  # a SIGCHLD wakes the select below
+        signal.signal(signal.SIGCHLD, lambda *_: None)
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        self.sel = selectors.DefaultSelector()
+        self.sel.register(0, selectors.EVENT_READ, "request")
+        self.sel.register(self.wake_r, selectors.EVENT_READ, "child")
+        self.keep = {response_fd, self.wake_r, wake_w, self.sel.fileno()}  # closed in children
+        self.children: dict = {}
+        self.buffer = b""
+        self.open = True
+        self.closed_at = 0.0
+
+    def ready(self, failed: dict) -> None:
+        # a preload that started a Python thread: a fork keeps only the forking thread, so such
+        # a server cannot give its tasks what a fresh interpreter would; the runner then starts
+        # them fresh instead
+        threads = sorted(t.name for t in threading.enumerate() if t is not threading.main_thread())
+        _send(self.response_fd, {"ready": os.getpid(), "failed": failed, "threads": threads})
+
+    def closing_children(self) -> bool:
+        """After the pipe closed: children still to reap, for at most 10 s."""
+        return bool(self.children) and time.monotonic() - self.closed_at < 10.0
+
+    def step(self) -> None:
+        for key, _ in self.sel.select(timeout=1.0 if self.open else 0.2):
+            if key.data == "child":
+                try:
+                    os.read(self.wake_r, 4096)
+                except BlockingIOError:
+                    pass
+            else:
+                self._requests()
+        self._reap()
+
+    def _requests(self) -> None:
+        chunk = os.read(0, 65536)
+        if not chunk:  # the runner is gone, or done: end every task still running
+            self._close()
+            return
+        self.buffer += chunk
+        while b"\n" in self.buffer:
+            line, self.buffer = self.buffer.split(b"\n", 1)
+            self._fork(json.loads(line))
+
+    def _fork(self, request: dict) -> None:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        try:
+            pid = os.fork()
+        except OSError as exc:
+            _send(self.response_fd, {"id": request["id"], "error": f"fork failed: {exc}"})
+            return
+        if pid == 0:
+            _child(request["job"], request.get("memory_mb"), self.keep)
+        self.children[pid] = request["id"]
+        _send(self.response_fd, {"id": request["id"], "pid": pid})
+
+    def _close(self) -> None:
+        import signal
+
+        self.open, self.closed_at = False, time.monotonic()
+        self.sel.unregister(0)
+        for pid in self.children:
+            for kill in (os.killpg, os.kill):  # the group, or a child not yet its leader
+                try:
+                    kill(pid, signal.SIGKILL)
+                except OSError:
+                    pass
+
+    def _reap(self) -> None:
+        while self.children:  # every child that ended (SIGCHLD may coalesce)
+            try:
+                pid, status, usage = os.wait4(-1, os.WNOHANG)
+            except ChildProcessError:
+                return
+            if pid == 0:
+                return
+            rid = self.children.pop(pid, None)
+            if rid is not None:
+                _send(self.response_fd, {"id": rid, "status": os.waitstatus_to_exitcode(status),
+                                         "cpu": usage.ru_utime + usage.ru_stime,
+                                         "maxrss_kb": usage.ru_maxrss})
 
 
 # --- the runner's side ------------------------------------------------------------------------

@@ -29,6 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..results import Status
 from .forkserver import ForkServerError, default_pool
 from .limits import TaskLimits, default_memory_mb, kill_group, monitor
 
@@ -104,9 +105,7 @@ def child_environment() -> dict:
     ``sys.path``, where a source checkout would shadow the installed, compiled package), and the
     directory this process imported remeshbench from goes first on ``PYTHONPATH``.
     """
-    import remeshbench
-
-    package_parent = str(Path(remeshbench.__file__).resolve().parents[1])
+    package_parent = str(Path(__file__).resolve().parents[2])  # remeshbench/bench/isolation.py
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join(
         [package_parent] + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p])
@@ -251,51 +250,54 @@ def run_isolated(method: str, vertices, faces, *, params: dict | None = None,
         finally:
             kill_group(proc.pid)  # whatever the method started is ended with it (also on ^C)
             monitor().unwatch(watch)
-        wall = time.perf_counter() - start
         cpu = max(watch.cpu, proc.cpu if proc.cpu == proc.cpu else 0.0)
         knob, tries = _read_tries(job)
-        common = {"wall_seconds": wall, "cpu_seconds": cpu, "limits": limits.describe(),
-                  "start": how, "server_seconds": server_seconds, "knob": knob,
-                  "knob_tries": tries}
-        over_cpu = watch.verdict == "cpu" or cpu > limits.cpu_seconds
-        if over_cpu or watch.verdict == "wall":
-            why = (f"used {cpu:.1f} s of CPU, over the limit of {limits.cpu_seconds:g} s"
-                   if over_cpu else
-                   f"no result after {limits.wall_seconds:g} s of wall time (the backstop, "
-                   f"{limits.wall_seconds / limits.cpu_seconds:g} x the CPU limit of "
-                   f"{limits.cpu_seconds:g} s) with {cpu:.1f} s of CPU used")
-            return RunResult("timeout", error=why + "; killed", **common)
-        if watch.verdict == "memory":
-            return RunResult("oom", error=f"resident memory of the task's processes reached "
-                                          f"{watch.rss_peak_mb:.0f} MB, over the cap of "
-                                          f"{limits.memory_mb} MB; killed", **common)
-        stderr = _tail(job / "stderr.log")
-        result_file = job / "result.json"
-        if proc.lost or proc.status is None or proc.status < 0 or not result_file.exists():
-            tail = stderr.strip().splitlines()[-3:]
-            if proc.lost:
-                why = proc.error
-            elif proc.status is not None and proc.status < 0:
-                sig = -proc.status
-                why = f"killed by signal {sig} ({signal.Signals(sig).name})"
-            else:
-                why = f"exited with code {proc.status} without a result"
-            status = "crash"
-            if limits.memory_mb and any("MemoryError" in line or "bad_alloc" in line
-                                        for line in tail):
-                status = "oom"
-            return RunResult(status, error=why + ("; " + " | ".join(tail) if tail else ""),
-                             **common)
-        record = json.loads(result_file.read_text())
-        common["knob_tries"] = record.get("knob_tries") or common["knob_tries"]
-        common["knob"] = record.get("knob") or common["knob"]
-        out = RunResult(record["status"], seconds=record.get("seconds", float("nan")),
-                        peak_rss_mb=record.get("peak_rss_mb", float("nan")),
-                        method_version=record.get("method_version", ""),
-                        info=record.get("info", {}), error=record.get("error", ""),
-                        search_seconds=record.get("search_seconds", float("nan")),
-                        error_type=record.get("error_type", ""), **common)
-        if (job / "out_vertices.npy").exists():
-            out.vertices = np.load(job / "out_vertices.npy")
-            out.faces = np.load(job / "out_faces.npy")
-        return out
+        common = {"wall_seconds": time.perf_counter() - start, "cpu_seconds": cpu,
+                  "limits": limits.describe(), "start": how, "server_seconds": server_seconds,
+                  "knob": knob, "knob_tries": tries}
+        return _outcome(job, proc, watch, limits, common)
+
+
+def _outcome(job: Path, proc, watch, limits: TaskLimits, common: dict) -> RunResult:
+    """What a finished task process left: a limit's verdict, a crash, or its result files."""
+    cpu = common["cpu_seconds"]
+    over_cpu = watch.verdict == "cpu" or cpu > limits.cpu_seconds
+    if over_cpu or watch.verdict == "wall":
+        why = (f"used {cpu:.1f} s of CPU, over the limit of {limits.cpu_seconds:g} s"
+               if over_cpu else
+               f"no result after {limits.wall_seconds:g} s of wall time (the backstop, "
+               f"{limits.wall_seconds / limits.cpu_seconds:g} x the CPU limit of "
+               f"{limits.cpu_seconds:g} s) with {cpu:.1f} s of CPU used")
+        return RunResult(Status.TIMEOUT, error=why + "; killed", **common)
+    if watch.verdict == "memory":
+        return RunResult(Status.OOM, error=f"resident memory of the task's processes reached "
+                                           f"{watch.rss_peak_mb:.0f} MB, over the cap of "
+                                           f"{limits.memory_mb} MB; killed", **common)
+    result_file = job / "result.json"
+    if proc.lost or proc.status is None or proc.status < 0 or not result_file.exists():
+        tail = _tail(job / "stderr.log").strip().splitlines()[-3:]
+        if proc.lost:
+            why = proc.error
+        elif proc.status is not None and proc.status < 0:
+            sig = -proc.status
+            why = f"killed by signal {sig} ({signal.Signals(sig).name})"
+        else:
+            why = f"exited with code {proc.status} without a result"
+        status = Status.CRASH
+        if limits.memory_mb and any("MemoryError" in line or "bad_alloc" in line
+                                    for line in tail):
+            status = Status.OOM
+        return RunResult(status, error=why + ("; " + " | ".join(tail) if tail else ""), **common)
+    record = json.loads(result_file.read_text())
+    common["knob_tries"] = record.get("knob_tries") or common["knob_tries"]
+    common["knob"] = record.get("knob") or common["knob"]
+    out = RunResult(record["status"], seconds=record.get("seconds", float("nan")),
+                    peak_rss_mb=record.get("peak_rss_mb", float("nan")),
+                    method_version=record.get("method_version", ""),
+                    info=record.get("info", {}), error=record.get("error", ""),
+                    search_seconds=record.get("search_seconds", float("nan")),
+                    error_type=record.get("error_type", ""), **common)
+    if (job / "out_vertices.npy").exists():
+        out.vertices = np.load(job / "out_vertices.npy")
+        out.faces = np.load(job / "out_faces.npy")
+    return out

@@ -38,6 +38,7 @@ from pathlib import Path
 
 from .._json import jsonable
 from ..datasets import cache_dir
+from ..results import Status
 
 __all__ = ["KNOB_CACHE_ENV", "knob_cache_path", "knob_key", "KnobTable"]
 
@@ -47,7 +48,7 @@ KNOB_CACHE_ENV = "REMESHBENCH_KNOB_CACHE"
 #: reproduces the same result. A timeout, a crash or a missed window is not learnt: a search
 #: started elsewhere could end differently (e.g. ``ok`` after a first run's ``timeout``), and a
 #: rerun must give the statuses and numbers of the run it repeats.
-_LEARNABLE = ("ok", "invalid_output")
+_LEARNABLE = (Status.OK, Status.INVALID_OUTPUT)
 
 
 def knob_cache_path() -> Path:
@@ -173,7 +174,7 @@ class KnobTable:
 
     def learn(self, task, record: dict) -> None:
         """Remember a finished task (and append it to the machine's cache)."""
-        if record.get("status") == "unavailable":
+        if record.get("status") == Status.UNAVAILABLE:
             return
         entry = self._remember(task, record)
         if self.path is None:
@@ -225,7 +226,7 @@ class KnobTable:
             if e is not None and _finite(e.get("wall_seconds")):
                 cost = e["wall_seconds"]
                 one_run = (_finite(e.get("seconds")) and _finite(e.get("search_seconds"))
-                           and e.get("status") == "ok" and _learnt(e))
+                           and e.get("status") == Status.OK and _learnt(e))
                 if one_run:  # the next search stops at its first try
                     cost -= max(0.0, e["search_seconds"] - e["seconds"])
             if cost is None:

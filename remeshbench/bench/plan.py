@@ -10,14 +10,16 @@ from __future__ import annotations
 
 import dataclasses
 import importlib
-import inspect
 
 import numpy as np
 
+from .. import datasets
+from ..datasets import array_sha256, folders
 from ..errors import ChecksumError, InvalidInputError, RemeshError
+from ..methods import get_info, is_available, list_methods
+from ..results import task_key
 from .limits import default_memory_mb
 from .spec import ALL_AVAILABLE, GroupSpec, MethodSpec, RunSpec
-from .store import task_key
 
 __all__ = ["ResolvedMethod", "BenchMesh", "Task", "UnknownMethodError", "EmptySuiteError",
            "resolve_methods", "resolve_suites", "load_meshes", "targets_for", "build_tasks"]
@@ -87,8 +89,6 @@ class BenchMesh:
 
     def __post_init__(self):
         if not self.sha256:
-            from ..datasets import array_sha256
-
             self.sha256 = self.meta.get("sha256_arrays") or array_sha256(self.vertices, self.faces)
         if self.vertices is not None:
             self.meta.setdefault("vertices", int(len(self.vertices)))
@@ -125,8 +125,6 @@ class BenchMesh:
             It cannot be read any more.
         """
         if self.vertices is None:
-            from ..datasets import array_sha256
-
             vertices, faces = self.loader()
             got = array_sha256(vertices, faces)
             if got != self.sha256:
@@ -174,8 +172,6 @@ class Task:
 
 def _method_version(name: str) -> str:
     """The adapter's version without running it (the worker reports the same one)."""
-    from ..methods import get_info
-
     module_name, _, class_name = get_info(name).entry.partition(":")
     try:
         cls = getattr(importlib.import_module(module_name), class_name)
@@ -199,8 +195,6 @@ def resolve_methods(spec: RunSpec) -> dict:
     UnknownMethodError
         Names the unknown methods, where they appear, and every known name.
     """
-    from ..methods import get_info, is_available, list_methods
-
     resolved, unknown = {}, []
     for group in spec.groups:
         if group.methods == ALL_AVAILABLE:
@@ -228,22 +222,16 @@ def resolve_methods(spec: RunSpec) -> dict:
 
 
 def _suite_kwargs(group: GroupSpec) -> dict:
-    """Keyword arguments of :func:`remeshbench.datasets.suite` for a group; ``repair`` only when
-    the installed datasets package takes it by name (a ``**options`` catch-all would drop it)."""
-    from .. import datasets
-
+    """Keyword arguments of :func:`remeshbench.datasets.suite` for a group."""
     kwargs = dict(group.suite_options)
     if group.root is not None:
         kwargs["root"] = group.root
-    if "repair" in inspect.signature(datasets.suite).parameters:
-        kwargs["repair"] = group.repair
+    kwargs["repair"] = group.repair
     return kwargs
 
 
 def _where_looked(name: str, root) -> tuple[str, str]:
     """(where the suite's meshes are looked for, how to point at them), in the CLI's words."""
-    from ..datasets import folders
-
     kind = {"paper-shrec": "shrec", "shrec": "shrec", "paper-modelnet": "modelnet",
             "modelnet": "modelnet", "thingi10k": "thingi10k"}.get(name)
     if kind:
@@ -280,8 +268,6 @@ def resolve_suites(spec: RunSpec) -> dict:
     InvalidInputError
         Unknown suite or bad suite option (from :func:`remeshbench.datasets.suite`).
     """
-    from .. import datasets
-
     out = {}
     for group in spec.groups:
         for name in group.suites:
@@ -328,38 +314,43 @@ def load_meshes(suites: dict, log=None, *, keep_mb: float | None = None) -> tupl
         ``{"id", "suite", "reason", "error"}`` of members that could not be loaded.
     """
     say = log or (lambda message: None)
-    keep_mb = KEEP_LOADED_MB if keep_mb is None else keep_mb
+    budget = [KEEP_LOADED_MB if keep_mb is None else keep_mb]  # MB still to keep, shared
     cache, meshes, failures = {}, {}, []
-    kept = 0.0
     for (group, name), s in suites.items():
         key = (name, getattr(s, "repair", None), tuple(e.id for e in s.entries))
         if key not in cache:
             say(f"loading suite {name!r} ({len(s.entries)} meshes)")
-            repair = getattr(s, "repair", True)
-            # a suite standing in for the paper's data set says so on every mesh (reports label
-            # those tables); read with defaults, older datasets packages have no such fields
-            standin = {"standin": getattr(s, "standin_for", None), "suite_note": getattr(s, "note", "")}
-            members, failed = [], [{**f.info(), "suite": name} for f in getattr(s, "missing", [])]
-            for entry in s.entries:
-                try:
-                    m = entry.load(repair=repair)
-                except (RemeshError, OSError) as exc:
-                    failed.append({"id": entry.id, "reason": str(exc), "error": type(exc).__name__,
-                                   "suite": name})
-                    continue
-                mesh = BenchMesh(m.id, name, m.vertices, m.faces,
-                                 {**m.info(), **standin, "vertices": int(len(m.vertices)),
-                                  "faces": int(len(m.faces))}, loader=_reader(entry, repair))
-                kept += mesh.nbytes / 2**20
-                if kept > keep_mb:
-                    mesh.release()
-                members.append(mesh)
-            cache[key] = (members, failed)
-            failures += failed
-            for f in failed:
+            cache[key] = _load_suite(name, s, budget)
+            failures += cache[key][1]
+            for f in cache[key][1]:
                 say(f"  not loaded: {f['id']}: {f['reason']}")
         meshes[(group, name)] = cache[key][0]
     return meshes, failures
+
+
+def _load_suite(name: str, s, budget: list) -> tuple[list, list]:
+    """(BenchMesh of every member that loads, failure records); a mesh past ``budget[0]`` MB of
+    arrays is released once its metadata is taken."""
+    repair = getattr(s, "repair", True)
+    # a suite standing in for the paper's data set says so on every mesh (reports label those
+    # tables); read with defaults, older datasets packages have no such fields
+    standin = {"standin": getattr(s, "standin_for", None), "suite_note": getattr(s, "note", "")}
+    members, failed = [], [{**f.info(), "suite": name} for f in getattr(s, "missing", [])]
+    for entry in s.entries:
+        try:
+            m = entry.load(repair=repair)
+        except (RemeshError, OSError) as exc:  # as Suite.load: the run goes on without it
+            failed.append({"id": entry.id, "reason": str(exc), "error": type(exc).__name__,
+                           "suite": name})
+            continue
+        mesh = BenchMesh(m.id, name, m.vertices, m.faces,
+                         {**m.info(), **standin, "vertices": int(len(m.vertices)),
+                          "faces": int(len(m.faces))}, loader=_reader(entry, repair))
+        budget[0] -= mesh.nbytes / 2**20
+        if budget[0] < 0:
+            mesh.release()
+        members.append(mesh)
+    return members, failed
 
 
 def targets_for(n_input: int, group: GroupSpec) -> list[int]:
@@ -380,7 +371,7 @@ def targets_for(n_input: int, group: GroupSpec) -> list[int]:
 
 def build_tasks(spec: RunSpec, methods: dict, meshes: dict) -> list[Task]:
     """Every task of the run, in spec order (groups, suites, meshes, methods, targets, seeds,
-    repeats). The resume key is :func:`~remeshbench.bench.store.task_key` of (group/method name,
+    repeats). The resume key is :func:`~remeshbench.results.task_key` of (group/method name,
     method version, params, mesh id and checksum, target, repeat, seed): the same mesh listed by
     two suites of a group runs once, while two files of identical content keep a row each."""
     tasks, seen = [], set()

@@ -8,6 +8,7 @@ run with the same limits (the paper preset has ``quality``, Tables 1-4, and ``ti
 
     executor = "local"            # or "dask"
     jobs = 2                      # 0 / absent: every core
+    keep_outputs = true           # keep each task's output mesh (reports draw them)
     out = "results/mine"
     knob_cache = true             # start size searches where earlier runs ended (--no-knob-cache)
 
@@ -113,6 +114,9 @@ class RunSpec:
         (:mod:`~remeshbench.bench.knob_cache`; ``--no-knob-cache``).
     source : str
         Where the spec came from (a path, ``preset:NAME`` or ``command line``).
+    keep_outputs : bool
+        Keep each task's output mesh and each model's prepared original in the run directory
+        (:mod:`remeshbench.results.outputs`), so reports can draw them.
     """
 
     groups: list
@@ -121,6 +125,7 @@ class RunSpec:
     scheduler: str | None = None
     out: str | None = None
     source: str = "command line"
+    keep_outputs: bool = True
     knob_cache: bool = True
 
     def effective_jobs(self) -> int:
@@ -137,11 +142,11 @@ class RunSpec:
             d["window"] = list(g.window) if g.window else None
             groups[g.name] = d
         return {"source": self.source, "executor": self.executor, "jobs": self.jobs,
-                "scheduler": self.scheduler, "out": self.out, "knob_cache": self.knob_cache,
-                "groups": groups}
+                "scheduler": self.scheduler, "out": self.out, "keep_outputs": self.keep_outputs,
+                "knob_cache": self.knob_cache, "groups": groups}
 
 
-_RUN_KEYS = {"executor", "jobs", "scheduler", "out", "groups", "knob_cache"}
+_RUN_KEYS = {"executor", "jobs", "scheduler", "out", "keep_outputs", "knob_cache", "groups"}
 _GROUP_KEYS = {f.name for f in dataclasses.fields(GroupSpec)} - {"name"}
 
 
@@ -315,10 +320,11 @@ def parse_spec(document: dict, source: str = "spec") -> RunSpec:
     spec.executor = executor
     jobs = document.get("jobs", 0)
     spec.jobs = _int(where, "jobs", jobs, minimum=0) or None
-    if "knob_cache" in document:
-        if not isinstance(document["knob_cache"], bool):
-            raise where.error("knob_cache", f"expected true or false, got {document['knob_cache']!r}")
-        spec.knob_cache = document["knob_cache"]
+    for key in ("keep_outputs", "knob_cache"):
+        value = document.get(key, True)
+        if not isinstance(value, bool):
+            raise where.error(key, f"expected true or false, got {value!r}")
+        setattr(spec, key, value)
     for key in ("scheduler", "out"):
         value = document.get(key)
         if value is not None and (not isinstance(value, str) or not value):

@@ -39,6 +39,7 @@ from typing import Callable
 import numpy as np
 
 from ..errors import InvalidInputError, SolverError
+from ._tools import mesh_arrays
 from .base import Competitor, RemeshOutput
 
 __all__ = ["WINDOW", "search_size", "in_window", "KnobMethod", "learned_start"]
@@ -68,6 +69,18 @@ def learned_start(hint: dict | None = None, on_try: Callable[[dict], None] | Non
     finally:
         _START_HINT.reset(tokens[0])
         _ON_TRY.reset(tokens[1])
+
+
+def _first_value(start: float, knob: str, target: int, integer: bool, bounds) -> tuple:
+    """(first knob value, the hint used or None, where the search started: ``{"value", "from",
+    "estimate"}``) -- the learnt start when :func:`learned_start` gives one, else ``start``."""
+    x = float(round(start)) if integer else float(start)
+    origin = {"value": int(x) if integer else x, "from": "estimate"}
+    learned, hint = _hinted_start(knob, target, integer, bounds)
+    if hint is None:
+        return x, None, origin
+    return learned, hint, {"value": int(learned) if integer else learned,
+                           "from": str(hint.get("source", "hint")), "estimate": origin["value"]}
 
 
 def _hinted_start(knob: str, target: int, integer: bool, bounds) -> tuple:
@@ -151,13 +164,7 @@ def search_size(run: Callable[[float], tuple], *, knob: str, start: float, targe
     points: list[tuple[float, float]] = []  # (log x, log count) of every try
     best = None  # (score, try index, (v, f, info))
     on_try = _ON_TRY.get()
-    x = float(round(start)) if integer else float(start)
-    learned, hint = _hinted_start(knob, target, integer, bounds)
-    origin = {"value": int(x) if integer else x, "from": "estimate"}
-    if hint is not None:
-        x = learned
-        origin = {"value": int(x) if integer else x, "from": str(hint.get("source", "hint")),
-                  "estimate": origin["value"]}
+    x, hint, origin = _first_value(start, knob, target, integer, bounds)
     for _ in range(max_tries):
         t = time.perf_counter()
         try:
@@ -194,12 +201,18 @@ def search_size(run: Callable[[float], tuple], *, knob: str, start: float, targe
         if any(abs(p[0] - math.log(nxt)) < 1e-12 for p in points):
             break  # nothing new to try (integer knob, or clamped at a bound)
         x = nxt
+    return _kept(best, tries, knob, target, window, time.perf_counter() - t_total, origin)
+
+
+def _kept(best, tries, knob, target, window, search_seconds, origin):
+    """The best try's ``(vertices, faces, info)`` with ``info["size_search"]`` filled; a
+    :class:`SolverError` carrying it when it is outside the window."""
     _, index, (v, f, info) = best
     info = dict(info or {})
     info["size_search"] = {
         "knob": knob, "tries": tries, "final": tries[index]["value"],
         "final_seconds": tries[index]["seconds"],
-        "search_seconds": time.perf_counter() - t_total, "target": target,
+        "search_seconds": search_seconds, "target": target,
         "window": [window[0] * target, window[1] * target], "start": origin}
     n = _count(v)
     if not in_window(n, target, window):
@@ -261,8 +274,6 @@ class KnobMethod(Competitor):
         raise NotImplementedError
 
     def remesh(self, vertices, faces, *, target_vertices=None) -> RemeshOutput:
-        from ._tools import mesh_arrays
-
         vertices, faces = mesh_arrays(vertices, faces)
         if self.params.get(self.knob) is not None:
             v, f, info = self.run_once(vertices, faces, float(self.params[self.knob]))

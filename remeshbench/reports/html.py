@@ -1,5 +1,7 @@
-"""``index.html``: one self-contained page (no external file, script or font) with every table
-and figure of the report, the claims, the failures and the environment of the run."""
+"""``index.html``: one page with the leaderboard, every table and figure of the report, the
+gallery, the claims, the failures and the environment of the run. Charts are embedded; pictures
+of meshes are files next to the page (``fig9.png``, ``pictures/...``), so it reads from disk
+without a server and loads nothing from elsewhere."""
 
 from __future__ import annotations
 
@@ -8,6 +10,9 @@ import html
 import json
 from collections import Counter
 
+from ..results import Status
+from .gallery import GALLERY_STYLE, gallery_html
+from .leaderboard import leaderboard_html
 from .selection import VALUE_STATUSES, short_error, standin_suites
 from .tables import decorate
 
@@ -34,15 +39,19 @@ figcaption{font-size:.85em;color:#333}
 .holds{background:#d4edda}.fails{background:#f8d7da}.nodata{background:#e2e3e5}
 .info{background:#d1ecf1}
 pre{background:#f6f6f6;padding:.6em;overflow-x:auto;font-size:.8em}
-"""
+""" + GALLERY_STYLE
 
 _FIGURE_CAPTIONS = {
     "fig12": ("Figure 12. Curve-based charts of remeshing results. X axis: curvature values "
               "computed by Equation 1; Y axis: triangle area (normalised to [0, 1] per output "
               "mesh), mean per equal-count curvature bin. The pooled panel averages the bins by "
               "curvature quantile over all meshes."),
-    "fig13": ("Figure 13. Interior-angle distributions of adaptive remeshing [13] "
-              "(adaptive-dunyach) and our method (csf): share of angles per 5-degree bin."),
+    "fig13_histograms": ("Figure 13 (histograms). Interior-angle distributions of adaptive "
+                         "remeshing [13] (adaptive-dunyach) and our method (csf): share of "
+                         "angles per 5-degree bin, pooled and per mesh."),
+    "leaderboard": ("Who is ahead: each method's median Q_min against its median Hd (fraction "
+                    "of the bbox diagonal) over the common successful meshes, the Pareto front "
+                    "dashed; thick markers: ours and the paper's methods."),
     "fig15": ("Figure 15. Convergence curves of the smooth processing for generating the CSF: "
               "mean |Δs| per iteration (info['field']['trace'] of csf), with the paper's 0.005 "
               "line."),
@@ -73,7 +82,7 @@ def table_html(table, *, max_rows: int = 200) -> str:
         out.append(f'<tr{cls}><td class="label">{_e(row.label)}</td>')
         for cell in row.cells:
             text = decorate(cell, _e, "<strong>{}</strong>", "<sup>{}</sup>")
-            klass = {"not run": ' class="notrun"', "unavailable": ' class="notrun"',
+            klass = {"not run": ' class="notrun"', Status.UNAVAILABLE.value: ' class="notrun"',
                      "Nan": ' class="nan"'}.get(cell.text, "")
             out.append(f"<td{klass}>{text}</td>")
         out.append("</tr>")
@@ -112,7 +121,7 @@ def _kv_table(mapping: dict, caption: str) -> str:
 
 def _failures(run, value_statuses) -> str:
     records = run.records
-    bad = records[~records["status"].isin(("ok",))] if len(records) else records
+    bad = records[records["status"] != Status.OK] if len(records) else records
     parts = []
     if len(bad):
         counts = Counter(bad["status"])
@@ -141,22 +150,8 @@ def _failures(run, value_statuses) -> str:
     return "\n".join(parts)
 
 
-def render_index(run, tables, figures_png: dict, claims, *,
-                 value_statuses=VALUE_STATUSES) -> str:
-    """The whole page as one string.
-
-    Parameters
-    ----------
-    run : store.RunData
-    tables : list of Table
-    figures_png : dict
-        ``{"fig12": png bytes, ...}``, embedded as base64 data URIs.
-    claims : list of claims.Claim
-    """
-    meta = run.meta or {}
-    env = meta.get("environment") or {}
-    records = run.records
-    spec = meta.get("spec") if isinstance(meta.get("spec"), dict) else {}
+def _page_head(run, records, meta, spec) -> list[str]:
+    """The page's head, title, run summary, stand-in banner and section links."""
     name = spec.get("name") or spec.get("preset") or getattr(run.path, "name", str(run.path))
     meshes = meta.get("meshes") or {}
     standins = standin_suites(records, meshes, meta.get("suites")) if len(records) else []
@@ -172,18 +167,25 @@ def render_index(run, tables, figures_png: dict, claims, *,
     if standins:
         out.append(f'<div class="banner">Computed on stand-ins: suite(s) {_e(", ".join(standins))} '
                    "stand in for the paper's data sets; tables say so in their notes.</div>")
-    sections = [("claims", "Claims"), ("tables", "Tables"), ("figures", "Figures"),
-                ("failures", "Failures"), ("environment", "Environment")]
+    sections = [("leaderboard", "Leaderboard"), ("claims", "Claims"), ("tables", "Tables"),
+                ("gallery", "Gallery"), ("figures", "Figures"), ("failures", "Failures"),
+                ("environment", "Environment")]
     out.append("<p>" + " · ".join(f'<a href="#{a}">{t}</a>' for a, t in sections) + "</p>")
+    return out
 
-    out.append('<h2 id="claims">Which of the paper\'s claims hold here</h2><ul>')
+
+def _claims_section(claims) -> list[str]:
+    out = ['<h2 id="claims">Which of the paper\'s claims hold here</h2><ul>']
     for claim in claims:
         out.append(f'<li><span class="verdict {_verdict_class(claim.verdict)}">'
                    f"{_e(claim.verdict)}</span> <b>{_e(claim.topic)}</b>. Paper: "
                    f"“{_e(claim.paper)}”. Here: {_e(claim.finding)}</li>")
     out.append("</ul>")
+    return out
 
-    out.append('<h2 id="tables">Tables</h2>')
+
+def _tables_section(tables) -> list[str]:
+    out = ['<h2 id="tables">Tables</h2>']
     main = [t for t in tables if t.name == f"table{t.number}"]
     extra = [t for t in tables if t.name != f"table{t.number}"]
     for table in main:
@@ -191,17 +193,29 @@ def render_index(run, tables, figures_png: dict, claims, *,
     for table in extra:
         out.append(f"<details><summary>{_e(table.name)}: {_e(table.title)} (other distance "
                    f"convention)</summary>{table_html(table)}</details>")
+    return out
 
-    out.append('<h2 id="figures">Figures</h2>')
+
+def _figures_section(figures_png: dict, mesh_figures) -> list[str]:
+    out = ['<h2 id="figures">Figures</h2>']
+    for figure in mesh_figures:
+        files = ", ".join(p.name for p in figure.files)
+        note = f" ({_e(figure.note)})" if figure.note else ""
+        out.append(f'<figure id="{_e(figure.name)}"><a href="{_e(files.split(", ")[0])}">'
+                   f'<img alt="{_e(figure.name)}" src="{_e(files.split(", ")[0])}"></a>'
+                   f"<figcaption>{_e(figure.caption)}{note} Files: {_e(files)}."
+                   "</figcaption></figure>")
     for key, png in figures_png.items():
+        if key == "leaderboard":
+            continue
         caption = _FIGURE_CAPTIONS.get(key, key)
         out.append(f'<figure id="{_e(key)}">{_img(png, caption)}<figcaption>{_e(caption)} '
                    f"Files: {_e(key)}.png, {_e(key)}.svg.</figcaption></figure>")
+    return out
 
-    out.append('<h2 id="failures">Failures</h2>')
-    out.append(_failures(run, value_statuses))
 
-    out.append('<h2 id="environment">Environment</h2>')
+def _environment_section(meta, env, spec) -> list[str]:
+    out = ['<h2 id="environment">Environment</h2>']
     flat = {k: v for k, v in env.items() if k != "packages"}
     out.append(_kv_table(flat, "run.json environment"))
     packages = env.get("packages") or {}
@@ -215,5 +229,49 @@ def render_index(run, tables, figures_png: dict, claims, *,
         out.append("<p>Notes of the run:</p><ul>" + "".join(
             f"<li>{_e(n)}</li>" for n in (notes if isinstance(notes, list) else [notes]))
             + "</ul>")
+    return out
+
+
+def render_index(run, tables, figures_png: dict, claims, *, value_statuses=VALUE_STATUSES,
+                 leaderboard=None, styles=None, pictures=None, mesh_figures=()) -> str:
+    """The whole page as one string.
+
+    Parameters
+    ----------
+    run : results.RunData
+    tables : list of Table
+    figures_png : dict
+        ``{"fig12": png bytes, ...}``: the charts, embedded as base64 data URIs.
+    claims : list of claims.Claim
+    leaderboard : leaderboard.Leaderboard, optional
+        Shown at the top with the ``leaderboard`` chart of ``figures_png``.
+    styles : styles.MethodStyles, optional
+    pictures : pictures.PictureSet, optional
+        The gallery (a section per model).
+    mesh_figures : list of mesh_figures.MeshFigure
+        Linked (files next to the page), with their captions.
+    """
+    meta = run.meta or {}
+    env = meta.get("environment") or {}
+    spec = meta.get("spec") if isinstance(meta.get("spec"), dict) else {}
+    out = _page_head(run, run.records, meta, spec)
+    if leaderboard is not None and styles is not None:
+        out.append('<h2 id="leaderboard">Leaderboard</h2>')
+        out.append(leaderboard_html(leaderboard, styles))
+        if "leaderboard" in figures_png:
+            out.append(f'<figure id="leaderboard-chart">{_img(figures_png["leaderboard"], "")}'
+                       f"<figcaption>{_e(_FIGURE_CAPTIONS['leaderboard'])} Files: "
+                       "leaderboard.png, leaderboard.svg.</figcaption></figure>")
+    out += _claims_section(claims)
+    out += _tables_section(tables)
+    out.append('<h2 id="gallery">Gallery</h2>')
+    if pictures is not None and styles is not None:
+        out.append(gallery_html(pictures, tables, styles))
+    else:
+        out.append("<p>No gallery in this report.</p>")
+    out += _figures_section(figures_png, mesh_figures)
+    out.append('<h2 id="failures">Failures</h2>')
+    out.append(_failures(run, value_statuses))
+    out += _environment_section(meta, env, spec)
     out.append("</body></html>")
     return "\n".join(out) + "\n"
