@@ -6,7 +6,9 @@
   the triangle quality Q (Eq. 9);
 - :mod:`.topology` -- the one topology summary (datasets record it, metrics read validity from it);
 - :mod:`.cleaning` -- explicit, reported cleaning (duplicates, degenerate faces);
-- :mod:`.checks` -- the input checks of a method (shapes, dtypes, NaN, index range).
+- :mod:`.checks` -- the input checks of a method (shapes, dtypes, NaN, index range);
+- :mod:`.portable_math` -- sin / cos / exp / atan2 and row dot products with the same bits on
+  every CPU (no libm, no SIMD dispatch, no BLAS), for the procedural meshes.
 
 Arrays in, arrays out (``vertices : (n, 3) float``, ``faces : (m, 3) int``); nothing here imports
 remeshbench beyond :mod:`remeshbench.errors` (docs/architecture.md).

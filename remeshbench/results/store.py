@@ -185,11 +185,17 @@ class RunWriter:
         except ImportError:
             return None
         frame = load_run(self.path).records
-        # nested values as the JSON text of the CSV: pyarrow cannot type dicts whose members
-        # differ from row to row (an info with a list where another row has a number)
-        for column in JSON_COLUMNS + ["params"]:
-            if column in frame.columns:
+        # Nested cells (params, info, ...: dicts and lists, often empty) as the JSON text of the
+        # CSV: pyarrow refuses a struct column with no field ({} everywhere) and cannot type dicts
+        # whose members differ from row to row, and would end a run in a traceback after all its
+        # records were written. Any other column holding dicts or lists likewise.
+        for column in frame.columns:
+            if column in JSON_COLUMNS or column == "params":
                 frame[column] = [_cell(column, value) for value in frame[column]]
+            elif frame[column].map(lambda v: isinstance(v, (dict, list, tuple))).any():
+                frame[column] = frame[column].map(
+                    lambda v: json.dumps(jsonable(v), sort_keys=True)
+                    if isinstance(v, (dict, list, tuple)) else v)
         out = self.path / "records.parquet"
         frame.to_parquet(out, index=False)
         return out
