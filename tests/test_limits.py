@@ -122,3 +122,24 @@ def test_remesh_reports_its_limits_and_takes_memory_mb(tmp_path, capsys):
         assert record["limits"] == {"cpu_seconds": 60.0, "wall_seconds": 600.0, "memory_mb": cap}
         assert record["cpu_seconds"] > 0
     assert main(["remesh", str(src), str(tmp_path / "out.obj"), "--memory-mb", "-1"]) == 2
+
+
+def test_a_run_holds_every_method_to_one_cpu_limit_and_records_a_timeout_with_both_times(
+        mesh, tmp_path):
+    """The limit is the group's, the same for ours (csf) and for any other method; a task past it
+    is `timeout` in records.csv with the CPU and wall seconds it used."""
+    from remeshbench.bench import runner
+    from remeshbench.results import load_run
+
+    plan = runner.plan_for_meshes(
+        [("s", *mesh)], ["csf", {"name": "_isolation_methods:BurnCPU", "label": "burn",
+                                 "params": {"cpu": 30.0}}],
+        targets=[100], samples=500, window=[], timeout=3)
+    assert {t.timeout for t in plan.tasks} == {3} and {t.wall_timeout for t in plan.tasks} == {30}
+    frame = load_run(runner.execute(plan, tmp_path / "run", tty=False)).records
+    row = {m: r for m, r in zip(frame["method"], frame.to_dict("records"))}
+    assert row["csf"]["status"] == "ok", row["csf"]["error"]
+    burn = row["burn"]
+    assert burn["status"] == "timeout" and "CPU" in burn["error"]
+    assert 3.0 <= burn["cpu_seconds"] < 15 and burn["wall_seconds"] >= 1.0
+    assert burn["wall_seconds"] < 30  # judged on CPU: ended long before the wall backstop

@@ -29,6 +29,9 @@ def test_presets_ship_the_papers_protocol():
     assert timing.targets == [1000, 5000, 10000, 50000] and timing.max_target_ratio == 1.0
     default = load_preset("default")
     assert default.groups[0].suites == ["builtin"] and default.groups[0].methods == ALL_AVAILABLE
+    # one limit per group, for every method (a method entry cannot carry its own): 16 CPU s,
+    # wall backstop 10 x that (the preset's comment gives the measurement behind 16)
+    assert [(g.timeout, g.wall_backstop) for g in default.groups] == [(16, 10)]
 
 
 def test_a_spec_file_round_trips(tmp_path):
