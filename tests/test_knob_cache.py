@@ -92,6 +92,11 @@ def test_a_rerun_with_the_knob_cache_needs_one_try_and_gives_the_same_numbers(
     assert b["knob_tries"][0]["value"] == a["info"]["size_search"]["final"]
     for column in METRIC_COLUMNS:
         assert a[column] == b[column], column
+    # every try is recorded, and `seconds` is the kept run alone in both runs, not the search
+    assert len(a["knob_tries"]) == a["tries"] and len(b["knob_tries"]) == 1
+    for r in (a, b):
+        assert r["seconds"] == r["info"]["size_search"]["final_seconds"] <= r["search_seconds"]
+    assert a["seconds"] < sum(t["seconds"] for t in a["knob_tries"])
     assert load_run(rerun_out).meta["knob_cache"]["hints"] == 1
     # opting out: the search starts from the estimate again, and nothing is read or written
     plan = _plan(mesh, methods)
