@@ -47,7 +47,9 @@ def test_a_hint_in_the_window_is_one_run():
     assert calls2 == [first["final"]] and len(v2) == len(v)
     again = info2["size_search"]
     assert again["start"]["from"] == "knob-cache" and again["start"]["estimate"] == 1.0
-    assert again["tries"] == [{k: t[k] for k in ("value", "vertices", "seconds")} for t in seen]
+    # each try reported as it finished, as recorded (a try may carry more keys, e.g. "aimed")
+    keys = ("value", "vertices", "seconds")
+    assert [{k: t[k] for k in keys} for t in again["tries"]] == [{k: t[k] for k in keys} for t in seen]
     assert seen[0]["knob"] == "h"
 
 
