@@ -55,3 +55,15 @@ class CSFBiased(CSF):
     def remesh(self, vertices, faces, *, target_vertices=None):
         bias_estimate(vertices, faces, target_vertices, 1.08, **self.params)
         return super().remesh(vertices, faces, target_vertices=target_vertices)
+
+
+class SlowMonotone(Monotone):
+    """Monotone, burning 0.8 s of CPU per try: a search that its time limit cuts short."""
+
+    def run_once(self, vertices, faces, value):
+        import time
+
+        end = time.process_time() + 0.8
+        while time.process_time() < end:
+            pass
+        return super().run_once(vertices, faces, value)

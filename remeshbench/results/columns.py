@@ -26,8 +26,10 @@ __all__ = ["ID_COLUMNS", "RUN_COLUMNS", "JSON_COLUMNS", "METRIC_COLUMNS", "recor
 ID_COLUMNS = ["task_key", "group", "suite", "mesh", "mesh_sha256", "mesh_vertices", "mesh_faces",
               "method", "method_version", "params", "target_vertices", "repeat", "seed"]
 #: What happened: status is one of :data:`~remeshbench.results.status.STATUSES`.
+#: ``cpu_seconds`` (what the time limit is judged on), ``eval_seconds`` and ``task_seconds`` were
+#: added later (appended, as the schema's rule asks).
 RUN_COLUMNS = ["status", "error", "seconds", "search_seconds", "wall_seconds", "peak_rss_mb",
-               "knob", "tries", "finished_at"]
+               "knob", "tries", "finished_at", "cpu_seconds", "eval_seconds", "task_seconds"]
 #: Nested values, stored as JSON text in the CSV.
 JSON_COLUMNS = ["knob_tries", "info", "details"]
 #: The metric columns (``target_vertices`` of the metrics row is the identity column above).

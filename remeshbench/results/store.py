@@ -131,6 +131,7 @@ class RunWriter:
                                    f"({self.path}); at least {min_free_mb:g} MB are needed: free "
                                    "space or choose another --out")
         self.done: set[str] = set()
+        self._later_columns: set = set()
         if self.records_path.exists() and self.records_path.stat().st_size > 0:
             if not resume:
                 raise InvalidInputError(
@@ -139,6 +140,9 @@ class RunWriter:
             existing = _read_records_csv(self.records_path)
             self.columns = list(existing[0].keys()) if existing else self.columns
             self.done = {r["task_key"] for r in existing}
+            # a run begun by an older version lacks the columns added since: its file keeps its
+            # header, and those values are left out of its rows (never a misaligned row)
+            self._later_columns = set(record_columns()) - set(self.columns)
             _truncate_partial_last_line(self.records_path)
         else:
             with open(self.records_path, "w", newline="") as fh:
@@ -154,7 +158,7 @@ class RunWriter:
         """Append one task's record (missing columns are empty; unknown keys are an error), then
         keep the meshes it carries (:mod:`.outputs`)."""
         output, original = self.outputs.pop(record)
-        unknown = set(record) - set(self.columns)
+        unknown = set(record) - set(self.columns) - self._later_columns
         if unknown:
             raise InvalidInputError(f"record has columns the store does not know: {sorted(unknown)}")
         buf = io.StringIO()
@@ -181,15 +185,17 @@ class RunWriter:
         except ImportError:
             return None
         frame = load_run(self.path).records
-        # Nested cells (params, info, ...: dicts and lists, often empty) as JSON text, as in the
-        # CSV: pyarrow refuses a struct column with no field ({} everywhere) and would end a run
-        # in a traceback after all its records were written.
-        nested = [c for c in frame.columns
-                  if frame[c].map(lambda v: isinstance(v, (dict, list, tuple))).any()]
-        for column in nested:
-            frame[column] = frame[column].map(
-                lambda v: json.dumps(jsonable(v), sort_keys=True)
-                if isinstance(v, (dict, list, tuple)) else v)
+        # Nested cells (params, info, ...: dicts and lists, often empty) as the JSON text of the
+        # CSV: pyarrow refuses a struct column with no field ({} everywhere) and cannot type dicts
+        # whose members differ from row to row, and would end a run in a traceback after all its
+        # records were written. Any other column holding dicts or lists likewise.
+        for column in frame.columns:
+            if column in JSON_COLUMNS or column == "params":
+                frame[column] = [_cell(column, value) for value in frame[column]]
+            elif frame[column].map(lambda v: isinstance(v, (dict, list, tuple))).any():
+                frame[column] = frame[column].map(
+                    lambda v: json.dumps(jsonable(v), sort_keys=True)
+                    if isinstance(v, (dict, list, tuple)) else v)
         out = self.path / "records.parquet"
         frame.to_parquet(out, index=False)
         return out
