@@ -153,4 +153,7 @@ def test_the_paper_preset_lists_delaunay_gpu_as_unavailable(monkeypatch):
     quality = {m.spec.name: m for m in methods["quality"]}
     assert not quality["delaunay-gpu"].available and quality["delaunay-gpu"].why
     assert quality["csf"].available and quality["csf"].version
-    assert [m.spec.label for m in methods["timing"]] == ["csf", "csf-1thread"]
+    assert [m.spec.label for m in methods["timing-grid"]] == ["csf", "csf-1thread"]
+    timing = {m.spec.label: m for m in methods["timing"]}  # Figure 16: the paper's methods too
+    assert list(timing) == ["adaptive-dunyach", "cvt-lloyd", "particle", "delaunay-gpu", "csf",
+                            "csf-1thread"] and not timing["delaunay-gpu"].available

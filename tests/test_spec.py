@@ -13,22 +13,86 @@ def _args(*argv):
     return build_parser().parse_args(["run", *argv])
 
 
+PAPER_METHODS = ["adaptive-dunyach", "cvt-lloyd", "particle", "delaunay-gpu", "csf",
+                 "csf-authors-code"]
+
+
 def test_presets_ship_the_papers_protocol():
-    assert {"default", "paper"} <= set(list_presets())
+    assert {"default", "paper", "paper-small"} <= set(list_presets())
     paper = load_preset("paper")
-    quality, timing = paper.groups
-    assert (quality.name, timing.name) == ("quality", "timing")
+    quality, timing, grid = paper.groups
+    assert (quality.name, timing.name, grid.name) == ("quality", "timing", "timing-grid")
     assert quality.suites == ["paper-shrec", "paper-modelnet"]
-    assert [m.name for m in quality.methods] == ["adaptive-dunyach", "cvt-lloyd", "particle",
-                                                 "delaunay-gpu", "csf", "csf-authors-code"]
+    assert [m.name for m in quality.methods] == PAPER_METHODS
     assert quality.targets == [10000] and quality.window == (0.9, 1.3)
+    # Figure 16: the paper's methods at 10k over the paper's inputs, 3 repeats, one at a time
     assert timing.suites == ["scaling"] and timing.timing and timing.repeats == 3
     assert timing.suite_options == {"sizes": [5000, 10000, 50000, 100000]}
-    assert [(m.name, m.label, m.params) for m in timing.methods] == [
-        ("csf", "csf", {}), ("csf", "csf-1thread", {"threads": 1})]
-    assert timing.targets == [1000, 5000, 10000, 50000] and timing.max_target_ratio == 1.0
+    assert [(m.name, m.label) for m in timing.methods] == [
+        ("adaptive-dunyach", "adaptive-dunyach"), ("cvt-lloyd", "cvt-lloyd"),
+        ("particle", "particle"), ("delaunay-gpu", "delaunay-gpu"), ("csf", "csf"),
+        ("csf", "csf-1thread")]
+    assert timing.methods[-1].params == {"threads": 1}
+    assert timing.targets == [10000] and timing.max_target_ratio is None
+    # Table 5's other rows: ours over 1k, 5k, 50k, never above the input (the paper's "-")
+    assert grid.timing and grid.repeats == 3 and grid.suite_options == timing.suite_options
+    assert [(m.label, m.params) for m in grid.methods] == [("csf", {}),
+                                                          ("csf-1thread", {"threads": 1})]
+    assert grid.targets == [1000, 5000, 50000] and grid.max_target_ratio == 1.0
     default = load_preset("default")
     assert default.groups[0].suites == ["builtin"] and default.groups[0].methods == ALL_AVAILABLE
+    # the cap belongs to the default preset: its all-available methods include simplifiers
+    assert default.groups[0].max_target_ratio == 0.5
+
+
+#: Vertex counts of every stand-in of the paper preset (docs/datasets.md), smallest to largest.
+STANDIN_SIZES = [1138, 1197, 1264, 3897, 5246, 5400, 8231, 8629, 9210, 9770, 10000, 12977,
+                 15843, 17495, 23984, 26002, 44460, 50068]
+
+
+def test_the_paper_preset_asks_every_model_for_10k_without_a_cap():
+    """The paper's protocol: every quality-group method asked for 10,000 vertices whatever the
+    input (the paper's methods refine as well as coarsen). Putting max_target_ratio = 0.5 back
+    into the preset asks the 1.2k hand for 598 vertices, and this goes red."""
+    quality, timing, _ = load_preset("paper").groups
+    assert quality.max_target_ratio is None
+    for n in STANDIN_SIZES:
+        assert targets_for(n, quality) == [10000], n
+    assert targets_for(5000, timing) == [10000]  # Figure 16's 5k input is refined too
+    small = load_preset("paper-small")
+    assert [m.name for m in small.groups[0].methods] == PAPER_METHODS
+    assert small.groups[0].window == quality.window and small.groups[0].max_target_ratio is None
+    assert targets_for(1197, small.groups[0]) == [1500]
+
+
+def test_no_cap_and_a_mesh_list_in_a_spec(tmp_path):
+    spec = parse_spec({"groups": {"g": {"suites": ["quick"], "max_target_ratio": False,
+                                        "meshes": ["pymeshlab/bone"]}}}, "here")
+    assert spec.groups[0].max_target_ratio is None and spec.groups[0].meshes == ["pymeshlab/bone"]
+    assert parse_spec({"groups": {"g": {"suites": ["quick"]}}}).groups[0].max_target_ratio is None
+    with pytest.raises(SpecError, match="groups.g.max_target_ratio: must be > 0"):
+        parse_spec({"groups": {"g": {"suites": ["quick"], "max_target_ratio": 0}}}, "here")
+    with pytest.raises(SpecError, match="groups.g.meshes: expected a non-empty list"):
+        parse_spec({"groups": {"g": {"suites": ["quick"], "meshes": []}}}, "here")
+    assert build_spec(_args("--preset", "default", "--max-target-ratio", "none")).groups[
+        0].max_target_ratio is None
+    assert build_spec(_args("--preset", "paper", "--max-target-ratio", "0.5")).groups[
+        0].max_target_ratio == 0.5
+
+
+def test_a_mesh_list_picks_members_and_names_unknown_ids():
+    from remeshbench.bench.plan import resolve_suites
+    from remeshbench.errors import InvalidInputError
+
+    spec = parse_spec({"groups": {"g": {"suites": ["quick", "scaling"],
+                                        "suite_options": {"sizes": [500]},
+                                        "meshes": ["procedural/sphere-n2000-s0"]}}})
+    suites = resolve_suites(spec)
+    assert list(suites) == [("g", "quick")]  # scaling has none of them: left out
+    assert [e.id for e in suites[("g", "quick")].entries] == ["procedural/sphere-n2000-s0"]
+    spec.groups[0].meshes = ["procedural/sphere-n2000-s0", "no/such-mesh"]
+    with pytest.raises(InvalidInputError, match="no/such-mesh not in suite"):
+        resolve_suites(spec)
 
 
 def test_a_spec_file_round_trips(tmp_path):

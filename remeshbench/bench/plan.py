@@ -204,37 +204,64 @@ def _where_looked(name: str, root) -> tuple[str, str]:
 
 
 def resolve_suites(spec: RunSpec) -> dict:
-    """The :class:`~remeshbench.datasets.Suite` of every (group, suite) pair, limited.
+    """The :class:`~remeshbench.datasets.Suite` of every (group, suite) pair, limited (a group's
+    ``meshes``, then its ``limit``).
 
     Returns
     -------
     dict
-        (group name, suite name) -> Suite.
+        (group name, suite name) -> Suite; a suite the group's ``meshes`` leaves nothing of is
+        left out.
 
     Raises
     ------
     EmptySuiteError
         A suite has no entry at all (message: where its meshes are looked for and how to point
-        at them).
+        at them), or none of a group's ``meshes`` could be found.
     InvalidInputError
-        Unknown suite or bad suite option (from :func:`remeshbench.datasets.suite`).
+        Unknown suite or bad suite option (from :func:`remeshbench.datasets.suite`), or an id of
+        a group's ``meshes`` that none of its suites lists.
     """
     out = {}
     for group in spec.groups:
+        picked = {}
         for name in group.suites:
             s = datasets.suite(name, **_suite_kwargs(group))
+            if group.meshes is None and not s.entries:
+                raise _empty_suite(name, group, s)
+            if group.meshes is not None:
+                s.entries = [e for e in s.entries if e.id in group.meshes]
+                s.missing = [f for f in s.missing if f.id in group.meshes]
             if group.limit:
                 s.entries = s.entries[: group.limit]
-            if not s.entries:
-                where, how = _where_looked(name, group.root)
-                reasons = sorted({f.reason for f in s.missing})[:3]
-                raise EmptySuiteError(
-                    f"suite {name!r} resolves no mesh"
-                    + (f" ({'; '.join(reasons)})" if reasons else "")
-                    + f". Its meshes are looked for {where}; to point at them, {how}.",
-                    name, where)
-            out[(group.name, name)] = s
+            picked[name] = s
+        if group.meshes is not None:
+            _check_picked(group, picked)
+        out.update({(group.name, name): s for name, s in picked.items()
+                    if s.entries or group.meshes is None})
     return out
+
+
+def _empty_suite(name: str, group: GroupSpec, s) -> EmptySuiteError:
+    where, how = _where_looked(name, group.root)
+    reasons = sorted({f.reason for f in s.missing})[:3]
+    return EmptySuiteError(
+        f"suite {name!r} resolves no mesh" + (f" ({'; '.join(reasons)})" if reasons else "")
+        + f". Its meshes are looked for {where}; to point at them, {how}.", name, where)
+
+
+def _check_picked(group: GroupSpec, picked: dict) -> None:
+    """Every id of ``group.meshes`` is a member of one of the group's suites (found, or listed
+    as missing: not installed), and at least one was found."""
+    known = {e.id for s in picked.values() for e in s.entries}
+    known |= {f.id for s in picked.values() for f in s.missing}
+    unknown = [m for m in group.meshes if m not in known]
+    if unknown:
+        raise InvalidInputError(f"groups.{group.name}.meshes: {', '.join(unknown)} not in "
+                                f"suite(s) {', '.join(group.suites)}")
+    if not any(s.entries for s in picked.values()):
+        name = group.suites[0]
+        raise _empty_suite(name, group, picked[name])
 
 
 def load_meshes(suites: dict, log=None) -> tuple[dict, list]:
@@ -257,9 +284,14 @@ def load_meshes(suites: dict, log=None) -> tuple[dict, list]:
             # a suite standing in for the paper's data set says so on every mesh (reports label
             # those tables); read with defaults, older datasets packages have no such fields
             standin = {"standin": getattr(s, "standin_for", None), "suite_note": getattr(s, "note", "")}
+            # a stand-in's card (why it stands in, for which paper model) goes with its mesh,
+            # so that every table showing it can say so
+            cards = {e.id: e.card for e in s.entries if getattr(e, "card", "")}
             cache[key] = ([BenchMesh(m.id, name, m.vertices, m.faces,
                                      {**m.info(), **standin, "vertices": int(len(m.vertices)),
-                                      "faces": int(len(m.faces))}) for m in loaded],
+                                      "faces": int(len(m.faces)),
+                                      **({"card": cards[m.id]} if m.id in cards else {})})
+                           for m in loaded],
                           [{**f.info(), "suite": name} for f in failed])
             failures += cache[key][1]
             for f in cache[key][1]:
@@ -269,16 +301,23 @@ def load_meshes(suites: dict, log=None) -> tuple[dict, list]:
 
 
 def targets_for(n_input: int, group: GroupSpec) -> list[int]:
-    """The group's targets for an input of ``n_input`` vertices: each capped at
-    ``max_target_ratio * n_input`` (a remesh is not an upsampling), duplicates dropped, in order.
+    """The group's targets for an input of ``n_input`` vertices, in order, duplicates dropped.
+
+    Without ``max_target_ratio`` (the default, and the paper's protocol: every method is asked
+    for the same size whatever the input's, refining being part of remeshing) they are the
+    group's targets as given; with it, each is capped at ``max_target_ratio * n_input`` (for
+    methods that cannot refine, such as simplifiers, or a grid that must not upsample).
 
     >>> from remeshbench.bench.spec import GroupSpec
     >>> targets_for(5000, GroupSpec("t", ["s"], targets=[1000, 5000, 10000], max_target_ratio=1.0))
     [1000, 5000]
+    >>> targets_for(1200, GroupSpec("q", ["s"], targets=[10000]))
+    [10000]
     """
     out = []
+    ratio = group.max_target_ratio
     for t in group.targets:
-        capped = int(max(4, min(t, round(group.max_target_ratio * n_input))))
+        capped = int(t if ratio is None else max(4, min(t, round(ratio * n_input))))
         if capped not in out:
             out.append(capped)
     return out

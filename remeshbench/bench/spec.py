@@ -15,7 +15,8 @@ run with the same limits (the paper preset has ``quality``, Tables 1-4, and ``ti
     suites = ["quick"]
     methods = ["csf", {name = "csf", label = "csf-1thread", params = {threads = 1}}]
     targets = [10000]
-    max_target_ratio = 0.5        # a target is capped at this fraction of the input's vertices
+    max_target_ratio = 0.5        # cap each target at this fraction of the input (default: none)
+    meshes = ["cgal/hand"]        # only these mesh ids of the suites (default: every member)
     window = [0.9, 1.3]           # an ``ok`` result outside [0.9 t, 1.3 t] is target_not_reached
     repeats = 1
     seeds = [0]
@@ -76,7 +77,7 @@ class GroupSpec:
     suites: list
     methods: list | str = ALL_AVAILABLE  # list of MethodSpec, or ALL_AVAILABLE
     targets: list = dataclasses.field(default_factory=lambda: [10000])
-    max_target_ratio: float = 0.5
+    max_target_ratio: float | None = None  # None: no cap (a remesher refines as well as coarsens)
     window: tuple | None = (0.9, 1.3)
     repeats: int = 1
     seeds: list = dataclasses.field(default_factory=lambda: [0])
@@ -87,6 +88,7 @@ class GroupSpec:
     repair: bool = True
     root: str | None = None
     limit: int | None = None
+    meshes: list | None = None
     suite_options: dict = dataclasses.field(default_factory=dict)
 
 
@@ -238,7 +240,11 @@ def _group(where, name: str, table) -> GroupSpec:
             raise where.error(k("targets"), f"expected a non-empty list of vertex counts, got {targets!r}")
         g.targets = [_int(where, f"{k('targets')}[{i}]", t, minimum=4) for i, t in enumerate(targets)]
     if "max_target_ratio" in table:
-        g.max_target_ratio = _number(where, k("max_target_ratio"), table["max_target_ratio"])
+        ratio = table["max_target_ratio"]
+        # false: no cap, as when the key is absent (a preset-derived file can say so explicitly)
+        g.max_target_ratio = None if ratio is False else _number(where, k("max_target_ratio"), ratio)
+    if "meshes" in table:
+        g.meshes = _str_list(where, k("meshes"), table["meshes"])
     if "window" in table:
         w = table["window"]
         if w in ([], False):

@@ -25,10 +25,10 @@ def register(sub) -> None:
     p.add_argument("--suite", metavar="NAMES", help="comma-separated dataset suites (see `remeshbench datasets list`)")
     p.add_argument("--methods", metavar="NAMES", help="comma-separated method names, or all-available "
                                      "(see `remeshbench methods`)")
-    p.add_argument("--target-vertices", metavar="N[,N...]", help="comma-separated output sizes asked of every method, "
-                                             "each capped at max_target_ratio of the input")
-    p.add_argument("--max-target-ratio", type=float,
-                   metavar="R", help="cap of a target as a fraction of the input's vertices")
+    p.add_argument("--target-vertices", metavar="N[,N...]", help="comma-separated output sizes asked of every method "
+                                             "(capped only where a group sets max_target_ratio)")
+    p.add_argument("--max-target-ratio", type=_ratio, metavar="R|none",
+                   help="cap of a target as a fraction of the input's vertices; none: no cap")
     p.add_argument("--repeats", type=int, metavar="N", help="runs of every task")
     p.add_argument("--seed", metavar="S[,S...]", help="comma-separated seeds of the metrics' sampling")
     p.add_argument("--timeout", type=float, metavar="SECONDS", help="seconds per run")
@@ -61,6 +61,19 @@ def _cli_words(message: str) -> str:
 def _fail(err) -> int:
     print(f"remeshbench run: {type(err).__name__}: {_cli_words(str(err))}", file=sys.stderr)
     return 2
+
+
+_NO_CAP = "none"
+
+
+def _ratio(text: str):
+    """``--max-target-ratio``: a positive number, or ``none`` (no cap)."""
+    if text.strip().lower() == _NO_CAP:
+        return _NO_CAP
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number or 'none', got {text!r}") from None
 
 
 def _ints(text: str, flag: str) -> list[int]:
@@ -103,8 +116,8 @@ def build_spec(args):
                                  ("--limit", args.limit, 1), ("--jobs", args.jobs, 1)):
         if value is not None and (value < minimum or (minimum == 0 and value <= 0)):
             raise SpecError(f"{name}: must be {'> 0' if minimum == 0 else f'>= {minimum}'}, got {value}")
-    if args.max_target_ratio is not None and not args.max_target_ratio > 0:
-        raise SpecError(f"--max-target-ratio: must be > 0, got {args.max_target_ratio}")
+    if args.max_target_ratio not in (None, _NO_CAP) and not args.max_target_ratio > 0:
+        raise SpecError(f"--max-target-ratio: must be > 0 or none, got {args.max_target_ratio}")
     for g in spec.groups:
         if args.suite is not None:
             g.suites = list(suites)
@@ -119,6 +132,8 @@ def build_spec(args):
                      "root"):
             if getattr(args, attr) is not None:
                 setattr(g, attr, getattr(args, attr))
+        if args.max_target_ratio == _NO_CAP:
+            g.max_target_ratio = None
         if args.no_repair:
             g.repair = False
     for attr in ("executor", "jobs", "scheduler", "out"):
@@ -184,3 +199,4 @@ def _report(out: Path) -> int:
     where = index or (Path(paths[0]).parent if paths else out / "report")
     print(f"report: {where}")
     return 0
+
