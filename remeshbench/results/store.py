@@ -181,6 +181,12 @@ class RunWriter:
         except ImportError:
             return None
         frame = load_run(self.path).records
+        # the nested columns as the CSV holds them (JSON text): their dicts differ from method
+        # to method (csf's info["iterations"] is a list, CVT's a number), which parquet's one
+        # type per column cannot hold
+        for column in frame.columns:
+            if column in JSON_COLUMNS or column == "params":
+                frame[column] = [_cell(column, value) for value in frame[column]]
         out = self.path / "records.parquet"
         frame.to_parquet(out, index=False)
         return out
