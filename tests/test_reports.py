@@ -15,7 +15,7 @@ from _report_runs import handmade_run, real_run
 from remeshbench.results import load_run
 from remeshbench.errors import InvalidInputError
 from remeshbench.reports import write_report
-from remeshbench.reports.claims import paper_claims
+from remeshbench.reports.claims import claims_markdown, paper_claims
 from remeshbench.reports.figures import figure12, figure13, figure15, figure16
 from remeshbench.reports.paper_values import paper_model, paper_models, paper_values
 from remeshbench.reports.selection import is_standin
@@ -34,9 +34,14 @@ def _row(table, label):
 
 
 def _cell(table, label, method, metric):
-    methods = [g for g, _ in table.groups]
-    subs = table.groups[0][1]
-    return _row(table, label).cells[methods.index(method) * len(subs) + subs.index(metric)]
+    """The cell of (row label, method, metric), found by what the cell is, not where it sits."""
+    matches = [c for c in _row(table, label).cells if c.method == method and c.metric == metric]
+    assert matches, f"no {method} {metric} cell in row {label!r}"
+    return matches[0]
+
+
+def _methods(table):
+    return list(dict.fromkeys(c.method for c in table.rows[0].cells))
 
 
 def test_paper_values_are_the_shipped_transcription():
@@ -65,7 +70,8 @@ def test_best_per_row_is_bold(run):
     assert _cell(quality, "hand", "adaptive-dunyach", "Q_min").bold
     assert not _cell(quality, "hand", "csf", "Q_min").bold
     md = to_markdown(table)
-    assert "| hand | 0.007 | **0.0001** |" in md
+    # the model's input vertices and data kind lead, each method shows its output vertices
+    assert "| hand | 20,000 | paper's | 0.007 | **0.0001** | 10.0k |" in md
 
 
 def test_failure_is_nan_with_status_footnote(run):
@@ -83,7 +89,7 @@ def test_failure_is_nan_with_status_footnote(run):
 
 def test_missing_methods_say_not_run(run):
     table = quality_table(run, 1)
-    methods = [g for g, _ in table.groups]
+    methods = _methods(table)
     # the paper's columns are kept for methods this run never ran...
     assert "cvt-lloyd" in methods and "delaunay-gpu" in methods
     assert _cell(table, "hand", "cvt-lloyd", "Hd").text == "not run"
@@ -173,7 +179,8 @@ def test_table5_median_or_best_beside_the_paper(run):
     table = table5(run)
     groups = [g for g, _ in table.groups]
     subs = table.groups[0][1]
-    assert subs == ["csf", "csf-1thread", "paper"]
+    assert subs == ["csf: Ours-P, all cores", "csf-1thread: Ours, 1 thread", "paper"]
+    subs = ["csf", "csf-1thread", "paper"]
     row = _row(table, "1k")
     at = lambda size, sub: row.cells[groups.index(size) * len(subs) + subs.index(sub)]  # noqa: E731
     assert at("5k", "csf").value == pytest.approx(0.30)  # median of 0.3, 0.2, 0.4 (5,002 v)
@@ -202,16 +209,31 @@ def test_csv_is_long_format_with_bold_flags(run):
 
 
 def test_claims_are_computed_from_the_records(run):
-    claims = {c.topic: c for c in paper_claims(run)}
-    # Hd: csf best on hand, airplane_0001, knot is alone (not compared), loses on blob
-    geo = claims["geometric consistency"]
-    assert "the smallest Hd (sampled) on 2 of 3 models" in geo.finding
+    claims = paper_claims(run)
+    paper = {c.topic: c for c in claims if c.section == "paper"}
+    # against the paper's set over the common successful meshes: csf and adaptive-dunyach are
+    # both ok on hand and blob only (adaptive-dunyach misses the window on airplane_0001, knot
+    # has csf alone); particle (crash) and delaunay-gpu (unavailable) are not compared.
+    # Hd: csf wins hand (0.005 < 0.007), loses blob; Md: loses hand, wins blob
+    geo = paper["geometric consistency"]
+    assert "2 of 4 (50%) model-measure pairs (Hd (sampled) 1/2, Md 1/2)" in geo.finding
+    assert "against adaptive-dunyach;" in geo.finding
     assert "23 of 36 (64%)" in geo.finding and geo.verdict == "does not hold"
-    assert "best Q_avg on 3 of 3" in claims["mesh quality"].finding
-    assert claims["mesh quality"].verdict == "holds"
-    assert claims["CSF convergence"].verdict == "no data"
-    assert claims["CSF convergence"].finding.startswith("No data")
-    assert "median speed-up 2.00x" in claims["parallel speed-up"].finding
+    assert any("particle (no ok result)" in d for d in geo.details)
+    assert geo.data == "on 1 of the paper's models and 1 other mesh (not in the paper)"
+    assert "Q_avg 2/2" in paper["mesh quality"].finding
+    assert paper["mesh quality"].verdict == "holds"
+    assert paper["CSF convergence"].verdict == "no data"
+    assert paper["CSF convergence"].finding.startswith("No data")
+    assert "median speed-up 2.00x" in paper["parallel speed-up"].finding
+    assert "Delaunay-GPU [28]: no data" in paper["run time against the paper's methods"].finding
+    # the second section places csf among every method; its verdicts are information
+    field = [c for c in claims if c.section == "all"]
+    assert field and all(c.verdict in ("information", "no data") for c in field)
+    assert "Q_min 1/2" in [c for c in field if c.topic == "rank among all methods"][0].finding
+    md = claims_markdown(claims)
+    assert md.index("Against the paper's comparison set") < md.index("among every method")
+    assert "<details>" in md  # the long lists are folded
 
 
 def test_write_report_formats_and_errors(run, tmp_path):
@@ -236,6 +258,7 @@ def test_cli_report(run, tmp_path, capsys):
 
 
 EXPECTED = ([f"table{n}.{ext}" for n in range(1, 6) for ext in ("md", "tex", "csv")]
+            + [f"table_fig16.{ext}" for ext in ("md", "tex", "csv")]
             + [f"table{n}_vertex.{ext}" for n in (1, 3) for ext in ("md", "tex", "csv")]
             + [f"{name}.{ext}" for name in ("fig12", "fig13_histograms", "fig15", "fig16",
                                              "leaderboard") for ext in ("png", "svg")]
@@ -287,7 +310,8 @@ def test_real_run_figures_are_drawn_from_the_records():
     assert any(np.allclose(y, 0.005) for y in ys)  # the paper's line
     fig16 = figure16(run)
     labels = [t.get_text() for t in fig16.axes[0].get_legend().get_texts()]
-    assert any("Ours-P" in t for t in labels) and any("Ours (" in t for t in labels)
+    assert any("csf: Ours-P" in t for t in labels) and any("csf-1thread: Ours," in t
+                                                           for t in labels)
 
 
 def test_figures_without_data_say_so(run):
@@ -304,7 +328,8 @@ def test_empty_run_writes_every_file_saying_what_is_missing(tmp_path):
     assert sorted(p.name for p in paths) == sorted(EXPECTED)
     assert "Not computed" in (tmp_path / "empty" / "report" / "table1.md").read_text()
     claims = (tmp_path / "empty" / "report" / "claims.md").read_text()
-    assert claims.count("no data.") == 7
+    # every claim of both sections (8 of the paper's, 4 among all methods) says no data
+    assert claims.count("- **no data** ·") == 12
     fig = figure12(load_run(tmp_path / "empty"))
     assert "No curvature curves" in " ".join(t.get_text() for ax in fig.axes for t in ax.texts)
 
@@ -373,6 +398,6 @@ def test_groups_named_otherwise_are_found(tmp_path):
     assert _cell(table, "hand", "csf", "Q_min").text == "0.600"
     assert any("group 'main'" in n for n in table.notes)
     grid = table5(run)
-    assert grid.groups[1] == ("10k", ["csf", "paper"])
+    assert grid.groups[1] == ("10k", ["csf: Ours-P, all cores", "paper"])
     assert _row(grid, "1k").cells[2].value == pytest.approx(1.5)  # 10k input, csf
     assert all(r.label != "s10k" for r in table.rows)  # timing records stay out of Table 2

@@ -31,6 +31,9 @@ def register(subparsers) -> None:
                         "the bounding-box diagonal")
     p.add_argument("--statistic", choices=("median", "best"), default="median",
                    help="how Table 5 combines timing repeats")
+    p.add_argument("--layout", choices=("auto", "wide", "rows"), default="auto",
+                   help="Tables 1-4: the paper's layout (wide: a column group per method), "
+                        "methods as rows (rows), or wide up to 8 methods (auto)")
     p.add_argument("--methods", metavar="A,B,...",
                    help="only these method labels in every table, figure and the leaderboard "
                         "(colours stay those of the whole run)")
@@ -62,7 +65,8 @@ def run(args) -> int:
     try:
         paths = write_report(args.run_dir, args.out, formats, log, distance=args.distance,
                              units=args.units, statistic=args.statistic, methods=methods,
-                             field=csf_field_of, pictures=not args.no_pictures)
+                             field=csf_field_of, pictures=not args.no_pictures,
+                             layout=args.layout)
     except RemeshError as exc:
         print(f"remeshbench report: {type(exc).__name__}: {exc}", file=sys.stderr)
         return 2

@@ -197,6 +197,20 @@ def _report(out: Path) -> int:
         return 1
     index = next((p for p in paths if Path(p).name == "index.html"), None)
     where = index or (Path(paths[0]).parent if paths else out / "report")
+    _print_claims(out)
     print(f"report: {where}")
     return 0
 
+
+def _print_claims(out: Path) -> None:
+    """The paper's claims judged against its comparison set, one line each (claims.md has both
+    sections and the details)."""
+    # start-up cost: `remeshbench --help` imports every subcommand's module
+    from ..reports.claims import SECTION_TITLES, PAPER_SECTION, claim_lines, paper_claims
+    from ..results import load_run
+
+    lines = claim_lines(paper_claims(load_run(out)), PAPER_SECTION)
+    if lines:
+        print(f"claims, {SECTION_TITLES[PAPER_SECTION]}:")
+        for line in lines:
+            print(f"  {line}")

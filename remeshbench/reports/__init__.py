@@ -5,12 +5,15 @@
 - :mod:`.selection` -- which records feed which table, stand-ins, one value per mesh and method;
 - :mod:`.styles` -- one colour per method, the paper's methods and ours drawn strong;
 - :mod:`.leaderboard` -- medians over the common successful meshes, Q_min vs Hd with its front;
-- :mod:`.tables` -- Tables 1-5 (Markdown, LaTeX, CSV);
+- :mod:`.tables` -- Tables 1-5 and Figure 16's numbers (Markdown, LaTeX, CSV), built by
+  :mod:`.quality_tables` and :mod:`.timing_tables` on :mod:`.table_model`, captions from
+  :mod:`.protocol`;
 - :mod:`.figures` -- the charts (PNG, SVG; matplotlib, headless);
 - :mod:`.render`, :mod:`.mesh_maps`, :mod:`.pictures`, :mod:`.sheets`, :mod:`.mesh_figures`
   -- pictures of the kept meshes (VTK off screen; skipped with a note without it);
 - :mod:`.gallery` -- the per-model gallery of ``index.html``;
-- :mod:`.claims` -- which of the paper's claims hold, computed from the records;
+- :mod:`.claims` -- which of the paper's claims hold, computed from the records (counts:
+  :mod:`.claim_counts`);
 - :mod:`.html` -- ``index.html``, readable from disk without a server.
 
 :func:`write_report` writes them all. What each file shows: docs/reports.md.
@@ -41,7 +44,7 @@ FORMATS = ("md", "tex", "csv", "html")
 
 def write_report(run_dir, out_dir=None, formats=FORMATS, log=None, *, distance: str = "sampled",
                  units: str = "abs", statistic: str = "median", methods=None, field=None,
-                 pictures: bool = True, max_models: int = 24) -> list:
+                 pictures: bool = True, max_models: int = 24, layout: str = "auto") -> list:
     """Write the report of a run directory.
 
     Parameters
@@ -73,6 +76,9 @@ def write_report(run_dir, out_dir=None, formats=FORMATS, log=None, *, distance: 
         Draw the pictures of meshes (False: their figures say they were not asked for).
     max_models : int
         Models in the gallery and the mesh figures (the first ones).
+    layout : {"auto", "wide", "rows"}
+        Tables 1-4: the paper's layout (``wide``), methods as rows (``rows``), or ``wide`` up
+        to 8 methods (``auto``).
 
     Returns
     -------
@@ -117,7 +123,7 @@ def write_report(run_dir, out_dir=None, formats=FORMATS, log=None, *, distance: 
         for path in paths:
             say(f"wrote {path}")
 
-    tables = all_tables(run, distance=distance, units=units, statistic=statistic)
+    tables = all_tables(run, distance=distance, units=units, statistic=statistic, layout=layout)
     renderers = {"md": to_markdown, "tex": to_latex, "csv": to_csv}
     for table in tables:
         for fmt in formats:

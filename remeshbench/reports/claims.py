@@ -1,209 +1,262 @@
 """Which of the paper's claims hold in a run: every sentence is computed from the records.
 
-Each claim is a :class:`Claim` with the paper's statement, what the records say (a sentence built
-from counts and medians of the records) and a verdict: ``holds``, ``does not hold``, ``no data``
-or ``information`` (a comparison the paper makes without a threshold). The thresholds a verdict
-uses are the paper's own numbers (70 %, 53 %, "most" = more than half, ...): docs/reports.md.
+Two sections (docs/reports.md, "Claims"):
+
+- **against the paper's comparison set** -- each of the paper's claims judged as the paper made
+  it: ours (``csf``) against Adaptive [13], CVT [49], Particle [43] and Delaunay-GPU [28]
+  (:data:`~.paper_values.PAPER_SET`, the labels that stand for them), with the counts behind
+  the verdict;
+- **among every method that ran** -- where ours stands in the whole field (information: the
+  paper made no claim about methods it did not run).
+
+Counts are over the common successful meshes of the compared methods (:mod:`.claim_counts`),
+and every verdict names its data (the paper's models or stand-ins). A :class:`Claim` is one line
+(verdict, the numbers); the paper's words and the long lists are its folded ``details``.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import math
+import html
 import statistics
 
-import numpy as np
-import pandas as pd
-
-from .figures import PAPER_TRACE_LINE, plural, timing_points, traces
-from .paper_values import paper_values
-from .selection import QUALITY_GROUP, VALUE_STATUSES, finite, group_records, summarise
+from ..bench.summary import common_medians
+from .claim_counts import compare, data_text, paper_share, wide, wins
+from .figures import PAPER_TRACE_LINE, timing_points, traces
+from .paper_values import PAPER_SET, comparison_set
+from .selection import (QUALITY_GROUP, VALUE_STATUSES, finite, group_records, summarise,
+                        timing_records)
 from .tables import DISTANCE_COLUMNS, table5
 
-__all__ = ["Claim", "paper_claims", "claims_markdown"]
+__all__ = ["Claim", "PAPER_SECTION", "ALL_SECTION", "SECTION_TITLES", "paper_claims",
+           "claims_markdown", "claims_html", "claim_lines"]
 
 HOLDS, FAILS, NO_DATA, INFO = "holds", "does not hold", "no data", "information"
+PAPER_SECTION, ALL_SECTION = "paper", "all"
+SECTION_TITLES = {
+    PAPER_SECTION: ("Against the paper's comparison set (Adaptive [13], CVT [49], Particle [43], "
+                    "Delaunay-GPU [28]; adaptive-dunyach, cvt-lloyd and particle are our "
+                    "implementations after them, Delaunay-GPU has none here)"),
+    ALL_SECTION: "Ours among every method that ran (information: the paper ran none of the others)",
+}
 
 
 @dataclasses.dataclass
 class Claim:
-    """One claim of the paper and what this run says about it."""
+    """One claim of the paper and what this run says about it.
+
+    Attributes
+    ----------
+    topic : str
+    paper : str
+        The paper's words (and where).
+    finding : str
+        The numbers behind the verdict, one line.
+    verdict : str
+        ``holds``, ``does not hold``, ``no data`` or ``information``.
+    section : str
+        :data:`PAPER_SECTION` or :data:`ALL_SECTION`.
+    data : str
+        Which data the counts are on (``on 12 stand-ins``).
+    details : list of str
+        What a reader unfolds: the compared methods, those left out and why, per-mesh results.
+    """
 
     topic: str
     paper: str
     finding: str
     verdict: str
+    section: str = PAPER_SECTION
+    data: str = ""
+    details: list = dataclasses.field(default_factory=list)
 
 
 def _pct(a: int, b: int) -> str:
     return f"{a} of {b} ({100.0 * a / b:.0f}%)" if b else f"{a} of {b}"
 
 
-def _wide(summary, metric):
-    """mesh x method table of one metric (NaN where missing or not finite)."""
-    values = pd.to_numeric(summary[metric], errors="coerce").replace([np.inf, -np.inf], np.nan)
-    frame = pd.DataFrame({"mesh": summary["mesh"].tolist(), "method": summary["method"].tolist(),
-                          "v": values.tolist()})
-    return frame.pivot_table(index="mesh", columns="method", values="v", aggfunc="first",
-                             dropna=False)
+@dataclasses.dataclass
+class _Inputs:
+    """What every claim reads: the run, its quality records and their summary."""
 
-
-def _wins(summary, metric: str, ours: str, direction: str):
-    """(meshes where ``ours`` has the best value of ``metric``, meshes compared, rivals seen).
-
-    A mesh counts when ``ours`` and at least one other method have a finite value; ties count
-    as wins (the tables bold them all)."""
-    if metric not in summary.columns or not len(summary):
-        return 0, 0, set()
-    wide = _wide(summary, metric)
-    if ours not in wide.columns:
-        return 0, 0, set()
-    rows = wide[wide[ours].notna() & (wide.notna().sum(axis=1) >= 2)]
-    best = rows.min(axis=1) if direction == "lower" else rows.max(axis=1)
-    rivals = {m for m in rows.columns if m != ours and rows[m].notna().any()}
-    return int((rows[ours] == best).sum()), len(rows), rivals
-
-
-def _paper_share(tables, metrics, method="csf", direction="lower"):
-    """The share of (model, measure) cells of the paper's own tables where ``method`` is best."""
-    frame = pd.concat([paper_values(t) for t in tables])
-    wide = frame[frame["metric"].isin(metrics)].pivot_table(
-        index=["table", "model", "metric"], columns="method", values="value")
-    best = wide.idxmin(axis=1) if direction == "lower" else wide.idxmax(axis=1)
-    return int((best == method).sum()), len(best)
-
-
-def _medians(summary, metric, methods):
-    out = []
-    for method in methods:
-        values = summary.loc[summary["method"] == method, metric]
-        values = [v for v in values if finite(v)]
-        if values:
-            values.sort()
-            mid = len(values) // 2
-            median = values[mid] if len(values) % 2 else 0.5 * (values[mid - 1] + values[mid])
-            out.append(f"{method} {median:.3g}")
-    return ", ".join(out)
-
-
-def _best_share_claim(summary, ours, topic, stated, measures, direction, paper_tables,
-                      paper_metrics, threshold, also=None) -> Claim:
-    """A "csf is best on X % of the meshes" claim: the share of (mesh, measure) pairs where
-    ``ours`` has the best value, against ``threshold`` (the paper's number), with the share the
-    paper's own tables give under the same count; ``also``: a second method whose share the
-    paper states too."""
-    if summary is None or not len(summary):
-        return Claim(topic, stated, "No data: no records in the quality group.", NO_DATA)
-    counts = [(_wins(summary, column, ours, direction), text) for column, text in measures]
-    w = sum(c[0] for c, _ in counts)
-    n = sum(c[1] for c, _ in counts)
-    if not n:
-        return Claim(topic, stated, f"No data: {ours} and another method never both have a "
-                                    f"value of {', '.join(c for c, _ in measures)} on the same "
-                                    "mesh.", NO_DATA)
-    rivals = sorted(set().union(*(c[2] for c, _ in counts)))
-    parts = " and ".join(f"the {text} on {c[0]} of {plural(c[1], 'model')}" for c, text in counts)
-    extra = ""
-    if also is not None:
-        a_w = sum(_wins(summary, column, also, direction)[0] for column, _ in measures)
-        a_n = sum(_wins(summary, column, also, direction)[1] for column, _ in measures)
-        extra = (f"; {also} is best on {_pct(a_w, a_n)}" if a_n else
-                 f"; {also}: no data (not run or unavailable here)")
-    pw, pn = _paper_share(paper_tables, paper_metrics, direction=direction)
-    tables = " and ".join(str(t) for t in paper_tables)
-    return Claim(topic, stated,
-                 f"{ours} has {parts}, i.e. {_pct(w, n)} model-measure pairs (compared with "
-                 f"{', '.join(rivals)}){extra}; the paper's own Tables {tables} give {ours} "
-                 f"{_pct(pw, pn)}.", HOLDS if w / n >= threshold else FAILS)
+    run: object
+    records: object
+    summary: object
+    ours: str
+    hd: str
+    md: str
+    distance: str
 
 
 def paper_claims(run, *, ours: str = "csf", adaptive: str = "adaptive-dunyach",
                  one_thread: str = "csf-1thread", distance: str = "sampled",
                  value_statuses=VALUE_STATUSES, group: str = QUALITY_GROUP) -> list:
-    """The paper's claims checked against a run's records (list of :class:`Claim`), one
-    function per claim, in the paper's order."""
+    """The paper's claims checked against a run's records (list of :class:`Claim`): first those
+    judged against the paper's comparison set, in the paper's order, then ours among every
+    method that ran."""
     hd, md = DISTANCE_COLUMNS[(distance, "abs")]
     metrics = [hd, md, "Q_avg", "Q_min", "monotone_share", "spearman_area_curvature",
                "share_obtuse"]
     records = group_records(run.records, group)
     summary = summarise(records, metrics, value_statuses=value_statuses) if len(records) else None
-    return [
-        _distance_claim(summary, ours, hd, md, distance),
-        _quality_claim(summary, ours),
-        _monotonicity_claim(summary, ours),
-        _obtuse_claim(summary, ours, adaptive, hd),
+    inputs = _Inputs(run, records, summary, ours, hd, md, distance)
+    methods = list(dict.fromkeys(records["method"])) if len(records) else []
+    paper_set = comparison_set(methods) or list(PAPER_SET)
+    everyone = [m for m in methods if m != ours]
+    claims = [
+        _distance_claim(inputs, paper_set),
+        _quality_claim(inputs, paper_set),
+        _monotonicity_claim(inputs, paper_set),
+        _obtuse_claim(inputs, adaptive),
         _convergence_claim(run, ours, group, value_statuses),
         _speedup_claim(run, ours, one_thread),
+        _fig16_claim(run, ours),
         _runtime_claim(run, ours),
     ]
+    field = [dataclasses.replace(c, section=ALL_SECTION, verdict=INFO if c.verdict in
+                                 (HOLDS, FAILS) else c.verdict)
+             for c in (_distance_claim(inputs, everyone), _quality_claim(inputs, everyone),
+                       _monotonicity_claim(inputs, everyone))]
+    return claims + field + [_rank_claim(inputs, methods)]
 
 
-def _distance_claim(summary, ours, hd, md, distance) -> Claim:
+# --- quality claims ------------------------------------------------------------------------------
+
+def _best_share_claim(inputs, rivals, topic, stated, measures, direction, paper_tables,
+                      paper_metrics, threshold, also=None) -> Claim:
+    """A "csf is best on X % of the meshes" claim: the share of (mesh, measure) pairs of the
+    common successful meshes where ours has the best value among the compared, against
+    ``threshold`` (the paper's number), with the share the paper's own tables give under the
+    same count; ``also``: a second method whose share the paper states too."""
+    ours = inputs.ours
+    comparison = compare(inputs.records, inputs.summary, ours, rivals) \
+        if inputs.summary is not None else None
+    if comparison is None or not comparison.rivals:
+        why = ("no records in the quality group" if inputs.summary is None else
+               f"{ours} has no ok result" if comparison is None else
+               f"no rival of {ours} has an ok result ({comparison.left_out()})")
+        return Claim(topic, stated, f"No data: {why}.", NO_DATA)
+    counts = [(wins(comparison.summary, column, ours, direction), text)
+              for column, text in measures]
+    w, n = sum(c[0] for c, _ in counts), sum(c[1] for c, _ in counts)
+    pw, pn = paper_share(paper_tables, paper_metrics, direction=direction)
+    data = data_text(inputs.run, inputs.records, comparison.meshes)
+    if not n:
+        return Claim(topic, stated, f"No data: no common successful mesh of {ours} and "
+                                    f"{', '.join(comparison.rivals)}.", NO_DATA, data=data,
+                     details=[comparison.left_out()] if comparison.not_compared else [])
+    parts = ", ".join(f"{text} {c[0]}/{c[1]}" for c, text in counts)
+    extra = ""
+    if also is not None:
+        a = [wins(comparison.summary, column, also, direction) for column, _ in measures]
+        extra = (f"; {also} best on {_pct(sum(x[0] for x in a), sum(x[1] for x in a))}"
+                 if sum(x[1] for x in a) else f"; {also}: no data")
+    tables = " and ".join(str(t) for t in paper_tables)
+    finding = (f"{ours} best on {_pct(w, n)} model-measure pairs ({parts}) against "
+               f"{', '.join(comparison.rivals)}{extra}; threshold {threshold:.0%}, the paper's "
+               f"own Tables {tables} give {ours} {_pct(pw, pn)}")
+    details = [f"Paper: \"{stated}\".", f"Counted {comparison.over()}."]
+    if comparison.not_compared:
+        details.append(comparison.left_out().capitalize() + ".")
+    for (_, _, winners), text in counts:
+        details.append(f"{text}: " + "; ".join(f"{mesh} {', '.join(best)}"
+                                               for mesh, best in winners.items()))
+    return Claim(topic, stated, finding, HOLDS if w / n >= threshold else FAILS, data=data,
+                 details=details)
+
+
+def _distance_claim(inputs, rivals) -> Claim:
     """Tables 1 and 3: csf best on 70 % of the model-measure pairs of distances."""
     return _best_share_claim(
-        summary, ours, "geometric consistency",
+        inputs, rivals, "geometric consistency",
         "our method obtains smaller Hausdorff and mean distances for 70% test meshes "
-        "(Sec. 5.2, Tables 1 and 3)", [(hd, f"smallest Hd ({distance})"), (md, "smallest Md")],
+        "(Sec. 5.2, Tables 1 and 3)", [(inputs.hd, f"Hd ({inputs.distance})"), (inputs.md, "Md")],
         "lower", (1, 3), ("Hd", "Md"), 0.70)
 
 
-def _quality_claim(summary, ours) -> Claim:
+def _quality_claim(inputs, rivals) -> Claim:
     """Tables 2 and 4: csf best on 53 % of the model-measure pairs of Q, Delaunay-GPU on 22 %."""
     return _best_share_claim(
-        summary, ours, "mesh quality",
+        inputs, rivals, "mesh quality",
         "our method obtains the best Q(t) values for 53% test meshes, Delaunay-GPU for only 22% "
-        "(Sec. 5.2, Tables 2 and 4)", [("Q_avg", "best Q_avg"), ("Q_min", "best Q_min")],
+        "(Sec. 5.2, Tables 2 and 4)", [("Q_avg", "Q_avg"), ("Q_min", "Q_min")],
         "higher", (2, 4), ("Q_avg", "Q_min"), 0.53, also="delaunay-gpu")
 
 
-def _monotonicity_claim(summary, ours) -> Claim:
+def _medians(summary, metric, methods) -> str:
+    out = []
+    for method in methods:
+        values = [v for v in summary.loc[summary["method"] == method, metric] if finite(v)]
+        if values:
+            out.append(f"{method} {statistics.median(values):.3g}")
+    return ", ".join(out)
+
+
+def _monotonicity_claim(inputs, rivals) -> Claim:
     """Figure 12: better monotonicity of the area-curvature curve."""
     stated = ("the curves generated by our method have better monotonicity, i.e. better "
               "curvature sensitivity (Sec. 5.3, Figure 12)")
-    w, n, rivals = (_wins(summary, "monotone_share", ours, "higher") if summary is not None
-                    else (0, 0, set()))
+    ours = inputs.ours
+    comparison = compare(inputs.records, inputs.summary, ours, rivals) \
+        if inputs.summary is not None else None
+    w, n, winners = (wins(comparison.summary, "monotone_share", ours, "higher")
+                     if comparison is not None and comparison.rivals else (0, 0, {}))
     if not n:
-        return Claim("curvature sensitivity", stated,
-                     f"No data: no mesh with monotone_share of {ours} and another method.",
-                     NO_DATA)
-    methods = [ours] + sorted(rivals)
-    rho = _medians(summary, "spearman_area_curvature", methods)
-    return Claim(
-        "curvature sensitivity", stated,
-        f"{ours}'s curve is the most monotone (highest share of decreasing consecutive bins) "
-        f"on {_pct(w, n)} meshes; median monotone_share: "
-        f"{_medians(summary, 'monotone_share', methods)}"
-        + (f"; median Spearman rho(area, curvature): {rho}." if rho else "."),
-        HOLDS if w > n / 2 else FAILS)
+        return Claim("curvature sensitivity", stated, f"No data: no common successful mesh "
+                     f"with monotone_share of {ours} and a rival.", NO_DATA)
+    methods = [ours] + comparison.rivals
+    rho = _medians(comparison.summary, "spearman_area_curvature", methods)
+    finding = (f"{ours}'s curve the most monotone (share of decreasing consecutive bins) on "
+               f"{_pct(w, n)} meshes against {', '.join(comparison.rivals)}; median "
+               f"monotone_share: {_medians(comparison.summary, 'monotone_share', methods)}")
+    details = [f"Paper: \"{stated}\".", f"Counted {comparison.over()}."]
+    if rho:
+        details.append(f"Median Spearman rho(area, curvature): {rho}.")
+    if comparison.not_compared:
+        details.append(comparison.left_out().capitalize() + ".")
+    details.append("Most monotone per mesh: " + "; ".join(
+        f"{mesh} {', '.join(best)}" for mesh, best in winners.items()))
+    return Claim("curvature sensitivity", stated, finding, HOLDS if w > n / 2 else FAILS,
+                 data=data_text(inputs.run, inputs.records, comparison.meshes), details=details)
 
 
 def _both(summary, metric, ours, other) -> list:
     """(ours, other) values of ``metric`` on the meshes where both have one."""
     if summary is None or not len(summary):
         return []
-    wide = _wide(summary, metric)
-    if ours not in wide.columns or other not in wide.columns:
+    table = wide(summary, metric)
+    if ours not in table.columns or other not in table.columns:
         return []
-    both = wide[[ours, other]].dropna()
+    both = table[[ours, other]].dropna()
     return list(zip(both[ours].tolist(), both[other].tolist()))
 
 
-def _obtuse_claim(summary, ours, adaptive, hd) -> Claim:
+def _obtuse_claim(inputs, adaptive) -> Claim:
     """Figure 13 / abstract: fewer obtuse triangles than the adaptive remeshing, features kept."""
     stated = ("compared with adaptive remeshing [13], our method avoids obtuse triangles as much "
               "as possible and keeps geometric features better (abstract, Figure 13)")
-    obtuse, dist = _both(summary, "share_obtuse", ours, adaptive), _both(summary, hd, ours, adaptive)
+    ours = inputs.ours
+    comparison = compare(inputs.records, inputs.summary, ours, [adaptive]) \
+        if inputs.summary is not None else None
+    summary = comparison.summary if comparison is not None and comparison.rivals else None
+    obtuse = _both(summary, "share_obtuse", ours, adaptive)
+    dist = _both(summary, inputs.hd, ours, adaptive)
     if not obtuse:
-        return Claim("obtuse triangles", stated,
-                     f"No data: no mesh with values of both {ours} and {adaptive}.", NO_DATA)
+        return Claim("obtuse triangles", stated, f"No data: no common successful mesh of {ours} "
+                     f"and {adaptive} (our implementation after [13]).", NO_DATA)
     fewer = sum(a < b for a, b in obtuse)
     closer = sum(a < b for a, b in dist)
     return Claim(
         "obtuse triangles", stated,
-        f"{ours} has a smaller share of obtuse faces than {adaptive} on "
-        f"{_pct(fewer, len(obtuse))} meshes and a smaller Hd on {_pct(closer, len(dist))}.",
-        HOLDS if fewer > len(obtuse) / 2 and closer > len(dist) / 2 else FAILS)
+        f"{ours} has fewer obtuse faces than {adaptive} on {_pct(fewer, len(obtuse))} meshes "
+        f"and a smaller Hd on {_pct(closer, len(dist))}",
+        HOLDS if fewer > len(obtuse) / 2 and closer > len(dist) / 2 else FAILS,
+        data=data_text(inputs.run, inputs.records, comparison.meshes),
+        details=[f"Paper: \"{stated}\".", f"Counted {comparison.over()}; {adaptive} is our "
+                 "implementation after [13]."])
 
+
+# --- csf's own claims and the timing claims ------------------------------------------------------
 
 def _convergence_claim(run, ours, group, value_statuses) -> Claim:
     """Figure 15: mean |ds| < 0.005 after 8 iterations for most models."""
@@ -213,45 +266,85 @@ def _convergence_claim(run, ours, group, value_statuses) -> Claim:
     if not data:
         return Claim("CSF convergence", stated,
                      f"No data: no {ours} record with a smoothing trace.", NO_DATA)
-    reached = sum(any(x < PAPER_TRACE_LINE for x in trace[:8]) for _, trace in data.values())
+    reached = {mesh: any(x < PAPER_TRACE_LINE for x in trace[:8])
+               for mesh, (_, trace) in data.items()}
     lengths = sorted(len(trace) for _, trace in data.values())
+    records = group_records(run.records, group)
     return Claim(
         "CSF convergence", stated,
-        f"The smoothing trace of {ours} falls below {PAPER_TRACE_LINE:g} within 8 "
-        f"iterations on {_pct(reached, len(data))} meshes (iterations run: "
-        f"{lengths[0]}-{lengths[-1]}).", HOLDS if reached > len(data) / 2 else FAILS)
+        f"{ours}'s smoothing trace below {PAPER_TRACE_LINE:g} within 8 iterations on "
+        f"{_pct(sum(reached.values()), len(data))} meshes (iterations run: "
+        f"{lengths[0]}-{lengths[-1]})", HOLDS if sum(reached.values()) > len(data) / 2 else FAILS,
+        data=data_text(run, records, list(data)),
+        details=[f"Paper: \"{stated}\".", "Not below within 8: " + (
+            ", ".join(m for m, ok in reached.items() if not ok) or "none") + "."])
+
+
+def _timing_data(run) -> str:
+    records = timing_records(run)
+    sizes = sorted({int(n) for n in records["mesh_vertices"] if finite(n)}) if len(records) \
+        else []
+    suites = ", ".join(sorted(set(records["suite"]))) if len(records) else ""
+    return (f"on the timing inputs ({suites}: {', '.join(f'{n:,}' for n in sizes)} vertices; "
+            "generated, not the paper's models)") if sizes else ""
 
 
 def _speedup_claim(run, ours, one_thread) -> Claim:
-    """Figure 16: parallel acceleration (Ours-P faster than Ours); Delaunay-GPU the fastest."""
-    stated = ("our method with parallel acceleration (Ours-P) is faster than without (Ours); "
-              "Delaunay-GPU is the fastest (Sec. 5.4, Figure 16)")
+    """Figure 16: parallel acceleration (Ours-P faster than Ours)."""
+    stated = ("our method with parallel acceleration (Ours-P) is faster than without (Ours) "
+              "(Sec. 5.4, Figure 16)")
     target, points = timing_points(run)
     if ours not in points or one_thread not in points:
         missing = [m for m in (ours, one_thread) if m not in points]
         return Claim("parallel speed-up", stated,
-                     f"No data: no timing records of {', '.join(missing)}.", NO_DATA)
+                     f"No data: no timing records inside the window of {', '.join(missing)}.",
+                     NO_DATA)
     a = {p[0]: p[1] for p in points[ours]}
     b = {p[0]: p[1] for p in points[one_thread]}
     common = sorted(set(a) & set(b))
     faster = sum(a[s] < b[s] for s in common)
     speedups = [b[s] / a[s] for s in common if a[s] > 0]
     median = statistics.median(speedups) if speedups else float("nan")
-    gpu = "delaunay-gpu"
-    if gpu in points:
-        medians = {m: {p[0]: p[1] for p in v} for m, v in points.items()}
-        sizes = sorted(medians[gpu])
-        fastest = sum(medians[gpu][s] <= min(v.get(s, math.inf) for v in medians.values())
-                      for s in sizes)
-        gpu_text = f"; {gpu} is the fastest method at {_pct(fastest, len(sizes))} input sizes"
-    else:
-        gpu_text = f"; {gpu}: no data (not run or unavailable here)"
+    cores = (run.meta or {}).get("environment", {}).get("cores", "?")
     return Claim(
         "parallel speed-up", stated,
-        f"At {target:,} output vertices, {ours} (all cores) is faster than {one_thread} at "
-        f"{_pct(faster, len(common))} input sizes (median speed-up {median:.2f}x; "
-        f"{run.meta.get('environment', {}).get('cores', '?')} cores){gpu_text}.",
-        HOLDS if common and faster > len(common) / 2 else FAILS)
+        f"at {target:,} output vertices {ours} (all cores) faster than {one_thread} at "
+        f"{_pct(faster, len(common))} input sizes, median speed-up {median:.2f}x on {cores} "
+        "cores (seconds: the final run alone)",
+        HOLDS if common and faster > len(common) / 2 else FAILS, data=_timing_data(run),
+        details=[f"Paper: \"{stated}\"."] + [f"{int(s):,} v: {ours} {a[s]:.3g} s, "
+                                             f"{one_thread} {b[s]:.3g} s" for s in common])
+
+
+def _fig16_claim(run, ours) -> Claim:
+    """Figure 16: Delaunay-GPU the fastest; ours "a better balance" (times against the paper's
+    methods at each input size)."""
+    stated = ("The Delaunay-GPU achieves the fastest speed for remeshing tasks ... In contrast, "
+              "our method can achieve a better balance (Sec. 5.4, Figure 16)")
+    target, points = timing_points(run)
+    gpu = "delaunay-gpu"
+    if ours not in points:
+        return Claim("run time against the paper's methods", stated,
+                     f"No data: no timing records of {ours} inside the window.", NO_DATA)
+    mine = {p[0]: p[1] for p in points[ours]}
+    rivals = [m for m in comparison_set(points) if m != gpu]
+    parts, details = [], [f"Paper: \"{stated}\"."]
+    for rival in rivals:
+        theirs = {p[0]: p[1] for p in points[rival]}
+        common = sorted(set(mine) & set(theirs))
+        faster = sum(mine[s] < theirs[s] for s in common)
+        ratios = [theirs[s] / mine[s] for s in common if mine[s] > 0]
+        parts.append(f"faster than {rival} at {faster}/{len(common)} inputs (median "
+                     f"{statistics.median(ratios):.2g}x)" if ratios else f"{rival}: no common input")
+        details.append(f"{rival}: " + ", ".join(f"{int(s):,} v {theirs[s]:.3g} s vs "
+                                                f"{mine[s]:.3g} s" for s in common))
+    gpu_text = ("Delaunay-GPU [28]: no data (no implementation runs here), so whether it is the "
+                "fastest cannot be checked" if gpu not in points else
+                f"{gpu} timed: see details")
+    finding = (f"at {target:,} output vertices {ours} " + "; ".join(parts) + f". {gpu_text}"
+               if parts else f"no paper method other than Delaunay-GPU timed. {gpu_text}")
+    return Claim("run time against the paper's methods", stated, finding,
+                 INFO if gpu in points else NO_DATA, data=_timing_data(run), details=details)
 
 
 def _runtime_claim(run, ours) -> Claim:
@@ -273,20 +366,99 @@ def _runtime_claim(run, ours) -> Claim:
     ratios = [paper.get((i, o)) / v for i, o, v in
               zip(ours_grid["input"], ours_grid["output"], ours_grid["value"])
               if finite(paper.get((i, o))) and v > 0]
-    ratio_text = (f"; the paper's seconds are {statistics.median(ratios):.0f}x ours "
-                  f"(median over the {len(ratios)} cells both have; other machine and "
-                  "implementation)" if ratios else "; no cell in common with the paper")
+    ratio_text = (f"; the paper's seconds {statistics.median(ratios):.0f}x ours (median of "
+                  f"{len(ratios)} shared cells; other machine and implementation)"
+                  if ratios else "; no cell in common with the paper")
     growth = (f"{ours}'s seconds grow with the input size in {grown} of {rows} output rows"
               if rows else "only one input size per output row was timed")
-    return Claim("run time", stated, growth + ratio_text + ".",
-                 (HOLDS if grown == rows else FAILS) if rows else INFO)
+    return Claim("run time", stated, growth + ratio_text,
+                 (HOLDS if grown == rows else FAILS) if rows else INFO, data=_timing_data(run),
+                 details=[f"Paper: \"{stated}\".", "Seconds: the final run alone, median of "
+                          "the repeats (table5.csv has every cell)."])
+
+
+def _rank_claim(inputs, methods) -> Claim:
+    """Ours among every method: its rank by each median over the common successful meshes."""
+    stated = "(no claim of the paper: where ours stands among every method that ran)"
+    if inputs.summary is None or inputs.ours not in methods:
+        return Claim("rank among all methods", stated, "No data: no quality records of ours.",
+                     NO_DATA, section=ALL_SECTION)
+    columns = (("Q_min", True), ("Q_avg", True), ("Hd", False), ("Md", False))
+    table, selection = common_medians(inputs.records, [c for c, _ in columns], methods)
+    compared = table[table["compared"]]
+    if inputs.ours not in set(compared["method"]) or not selection.cases:
+        return Claim("rank among all methods", stated, "No data: no common successful mesh of "
+                     "every method that ran.", NO_DATA, section=ALL_SECTION,
+                     details=[selection.note()])
+    parts = []
+    for column, higher in columns:
+        values = compared.set_index("method")[column]
+        values = values[[finite(v) for v in values]]
+        if inputs.ours in values.index:
+            rank = int((values > values[inputs.ours]).sum() if higher else
+                       (values < values[inputs.ours]).sum()) + 1
+            parts.append(f"{column} {rank}/{len(values)}")
+    meshes = list(dict.fromkeys(case[1] for case in selection.cases))
+    return Claim("rank among all methods", stated,
+                 f"{inputs.ours}'s rank by median over the common successful meshes: "
+                 + ", ".join(parts) + " (Hd, Md: fractions of the bbox diagonal)", INFO,
+                 section=ALL_SECTION, data=data_text(inputs.run, inputs.records, meshes),
+                 details=[selection.note()])
+
+
+# --- rendering -----------------------------------------------------------------------------------
+
+def claim_lines(claims, section: str = PAPER_SECTION) -> list:
+    """One plain line per claim of ``section`` (what ``remeshbench run`` prints)."""
+    return [f"{c.verdict}: {c.topic}" + (f" ({c.data})" if c.data else "")
+            + f": {c.finding.rstrip('.')}"
+            for c in claims if c.section == section]
 
 
 def claims_markdown(claims) -> str:
-    """The claims as a Markdown list (also written as claims.md)."""
+    """The claims as Markdown (claims.md): one line per claim (verdict, topic, data, the
+    numbers), the paper's words and the long lists folded under it; two sections."""
     lines = ["**Which of the paper's claims hold here** (every sentence computed from the "
-             "records)", ""]
-    for claim in claims:
-        lines.append(f"- **{claim.topic}: {claim.verdict}.** Paper: \"{claim.paper}\". "
-                     f"Here: {claim.finding}")
-    return "\n".join(lines) + "\n"
+             "records; counts over the common successful meshes of the compared methods)", ""]
+    for section in (PAPER_SECTION, ALL_SECTION):
+        part = [c for c in claims if c.section == section]
+        if not part:
+            continue
+        lines += [f"### {SECTION_TITLES[section]}", ""]
+        for c in part:
+            data = f" · {c.data}" if c.data else ""
+            lines.append(f"- **{c.verdict}** · {c.topic}{data}: {c.finding.rstrip('.')}.")
+            if c.details:
+                lines.append("  <details><summary>details</summary>")
+                lines.append("")
+                lines += [f"  - {d}" for d in c.details if d]
+                lines.append("")
+                lines.append("  </details>")
+        lines.append("")
+    return "\n".join(lines).rstrip() + "\n"
+
+
+def _verdict_class(verdict: str) -> str:
+    return {"holds": "holds", "does not hold": "fails", "no data": "nodata"}.get(verdict, "info")
+
+
+def claims_html(claims) -> list:
+    """The claims section of index.html: one line per claim, details folded."""
+    e = lambda text: html.escape(str(text), quote=True)  # noqa: E731
+    out = ['<h2 id="claims">Which of the paper\'s claims hold here</h2>',
+           "<p>Every sentence computed from the records; counts over the common successful "
+           "meshes of the compared methods.</p>"]
+    for section in (PAPER_SECTION, ALL_SECTION):
+        part = [c for c in claims if c.section == section]
+        if not part:
+            continue
+        out.append(f'<h3 id="claims-{section}">{e(SECTION_TITLES[section])}</h3><ul class="claims">')
+        for c in part:
+            data = f" <i>{e(c.data)}</i>" if c.data else ""
+            folded = (f"<details><summary>details</summary><ul>"
+                      + "".join(f"<li>{e(d)}</li>" for d in c.details if d)
+                      + "</ul></details>") if c.details else ""
+            out.append(f'<li><span class="verdict {_verdict_class(c.verdict)}">{e(c.verdict)}'
+                       f"</span> <b>{e(c.topic)}</b>{data}: {e(c.finding.rstrip('.'))}.{folded}</li>")
+        out.append("</ul>")
+    return out

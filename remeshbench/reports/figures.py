@@ -20,9 +20,12 @@ from pathlib import Path
 
 import numpy as np
 
-from .selection import (QUALITY_GROUP, TIMING_GROUP, VALUE_STATUSES, finite, group_records,
-                        method_order, suite_family)
+from ..results import Status
+from .paper_values import method_header, timing_header
+from .selection import (QUALITY_GROUP, VALUE_STATUSES, finite, group_records, method_order,
+                        suite_family, timing_records)
 from .styles import method_styles
+from .timing_tables import DELAUNAY_GPU_REMARK, FIG16_OUTPUT, closest_target
 
 __all__ = ["figure12", "figure13", "figure15", "figure16", "all_figures", "save_figure", "plural",
            "PAPER_TRACE_LINE", "method_colors"]
@@ -31,8 +34,6 @@ __all__ = ["figure12", "figure13", "figure15", "figure16", "all_figures", "save_
 #: iterations".
 PAPER_TRACE_LINE = 0.005
 
-#: How the paper names our two CSF runs in Figure 16.
-FIG16_LABELS = {"csf": "Ours-P (csf, all cores)", "csf-1thread": "Ours (csf-1thread, 1 thread)"}
 
 
 def plural(count: int, noun: str = "mesh") -> str:
@@ -120,7 +121,7 @@ def figure12(run, *, group: str = QUALITY_GROUP, value_statuses=VALUE_STATUSES,
         x = (np.arange(length) + 0.5) / length
         pooled.plot(x, mean, "-o", ms=style.markersize / 2.5, lw=style.linewidth,
                     color=style.color, alpha=style.alpha, zorder=style.zorder,
-                    label=f"{method} ({len(curves)})")
+                    label=f"{method_header(method)} ({len(curves)})")
     pooled.set_title(f"pooled over {plural(len(data))}", fontsize=9)
     pooled.set_xlabel("curvature quantile (equal-count bin)", fontsize=8)
     pooled.set_ylabel("normalised area", fontsize=8)
@@ -171,7 +172,8 @@ def figure13(run, *, methods=("csf", "adaptive-dunyach"), group: str = QUALITY_G
         hists = [per[method] for per in data.values() if method in per]
         edges = np.asarray(hists[0]["edges"], float)
         same = [np.asarray(h["share"], float) for h in hists if len(h["edges"]) == len(edges)]
-        draw(axes[0], method, edges, np.mean(same, axis=0), f"{method} ({plural(len(same))})")
+        draw(axes[0], method, edges, np.mean(same, axis=0),
+             f"{method_header(method)} ({plural(len(same))})")
     axes[0].set_title(f"pooled over {plural(len(data))}", fontsize=9)
     axes[0].set_ylabel("share of angles", fontsize=8)
     for ax, mesh in zip(axes[1:], meshes):
@@ -272,18 +274,17 @@ def figure15(run, *, method: str = "csf", group: str = QUALITY_GROUP,
     return fig
 
 
-def timing_points(run, *, group: str = TIMING_GROUP, output: int = 10000,
-                  value_statuses=VALUE_STATUSES):
+def timing_points(run, *, group: str | None = None, output: int = FIG16_OUTPUT,
+                  value_statuses=(Status.OK.value,)):
     """Figure 16's data: ``(target, {method: [(input vertices, median s, min s, max s, n)]})``
-    at the output size of the timing records closest to ``output``."""
-    records = _valid(group_records(run.records, group), value_statuses)
-    if not len(records):
+    at the output size of the timing records closest to ``output``, from the repeats with a
+    status of ``value_statuses`` (default ``ok``: outputs inside the window, as the paper's
+    "controlled in 9000~13000"); the records of every timing group unless ``group`` is given."""
+    records = timing_records(run, group)
+    target = closest_target(records, output)
+    if target is None:
         return None, {}
-    targets = sorted({int(t) for t in records["target_vertices"] if finite(t)})
-    if not targets:
-        return None, {}
-    target = min(targets, key=lambda t: abs(math.log(t / output)))
-    part = records[records["target_vertices"] == target]
+    part = _valid(records[records["target_vertices"] == target], value_statuses)
     out: dict = {}
     for (method, size), sel in part.groupby(["method", "mesh_vertices"], sort=True):
         seconds = np.asarray([s for s in sel["seconds"] if finite(s)], float)
@@ -294,37 +295,63 @@ def timing_points(run, *, group: str = TIMING_GROUP, output: int = 10000,
     return target, out
 
 
-def figure16(run, *, group: str = TIMING_GROUP, output: int = 10000,
-             value_statuses=VALUE_STATUSES, styles=None):
+def _without_points(run, group, target, drawn) -> list:
+    """Methods of the timing records at ``target`` with no point drawn, with why."""
+    records = timing_records(run, group)
+    part = records[records["target_vertices"] == target] if len(records) else records
+    out = []
+    for method in method_order(list(dict.fromkeys(part["method"]))) if len(part) else []:
+        if method in drawn:
+            continue
+        statuses = sorted(set(part.loc[part["method"] == method, "status"]))
+        why = (DELAUNAY_GPU_REMARK if method == "delaunay-gpu" and statuses == ["unavailable"]
+               else "no repeat inside the window: " + ", ".join(statuses))
+        out.append(f"{timing_header(method)}: {why}")
+    return out
+
+
+def figure16(run, *, group: str | None = None, output: int = FIG16_OUTPUT,
+             value_statuses=(Status.OK.value,), styles=None):
     """Figure 16: seconds against input size (thousands of vertices), one line per method, at
-    the output size closest to ``output``; median of repeats with min-max bars."""
+    the output size closest to ``output``; median of the repeats inside the window with min-max
+    bars. Log axes where the range is wide (inputs over 10x, seconds over 20x). Each line has
+    the SVG id ``fig16-<method>``; methods without a point are named under the chart."""
     target, data = timing_points(run, group=group, output=output, value_statuses=value_statuses)
     title = "Figure 16: run time vs input size"
     if not data:
-        return _placeholder(title, f"No timing records with seconds in group '{group}'.")
+        return _placeholder(title, "No timing records with seconds inside the window in the "
+                                   "run's timing groups.")
     styles = styles if styles is not None else method_styles(method_order(list(data)))
     labels = styles.order(method_order(list(data)))
-    fig = _figure(6.4, 4.2)
+    missing = _without_points(run, group, target, data)
+    fig = _figure(7.2, 4.6 + 0.3 * len(missing))
     ax = fig.add_subplot()
-    low, high = math.inf, 0.0
+    low, high, xs = math.inf, 0.0, []
     for method in labels:
         points = sorted(data[method])
         x = [p[0] / 1000.0 for p in points]
         y = [p[1] for p in points]
         err = [[p[1] - p[2] for p in points], [p[3] - p[1] for p in points]]
         style = styles[method]
-        ax.errorbar(x, y, yerr=err, fmt="-o", ms=style.markersize * 0.6, lw=style.linewidth,
-                    capsize=2, color=style.color, alpha=style.alpha, zorder=style.zorder,
-                    label=FIG16_LABELS.get(method, method))
+        line = ax.errorbar(x, y, yerr=err, fmt="-o", ms=style.markersize * 0.6,
+                           lw=style.linewidth, capsize=2, color=style.color, alpha=style.alpha,
+                           zorder=style.zorder, label=timing_header(method))
+        line.lines[0].set_gid(f"fig16-{method}")
         low, high = min(low, min(p[2] for p in points)), max(high, max(p[3] for p in points))
-    if low > 0 and high / low > 50:
+        xs += x
+    if low > 0 and high / low > 20:
         ax.set_yscale("log")
+    if xs and min(xs) > 0 and max(xs) / min(xs) > 10:
+        ax.set_xscale("log")
+        ax.set_xticks(sorted(set(xs)), [f"{x:g}" for x in sorted(set(xs))])
     ax.set_xlabel("input vertices (1k)")
-    ax.set_ylabel("seconds (remesh call)")
-    ax.legend(fontsize=8)
+    ax.set_ylabel("seconds (final run alone)")
+    ax.legend(fontsize=7)
     ax.grid(alpha=0.3)
-    fig.suptitle(f"{title} (output {target:,} vertices; median of repeats, bars min-max)",
-                 fontsize=10)
+    if missing:
+        ax.set_title("not drawn: " + "; ".join(missing), fontsize=6.5, loc="left", wrap=True)
+    fig.suptitle(f"{title} (output {target:,} vertices asked, window-ok repeats only; median, "
+                 "bars min-max)", fontsize=9.5)
     return fig
 
 

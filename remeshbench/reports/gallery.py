@@ -87,23 +87,20 @@ def _thumb(cell, styles) -> str:
     return f'<div class="{klass}" data-method="{_e(cell.method)}">{picture}{label}</div>'
 
 
-def _table_columns(table):
-    """[(method, metric)] of a quality table's columns, in cell order."""
-    return [(group, sub) for group, subs in table.groups for sub in subs]
-
-
 def _row_table(model, tables, styles, methods) -> str:
-    """The model's row of Tables 1 and 2, one line per method."""
+    """The model's row of Tables 1-4, one line per method (cells found by what they are, so
+    either table layout works)."""
     found = {}
     for table in tables:
         if table.name not in ("table1", "table2", "table3", "table4"):
             continue
-        columns = _table_columns(table)
         for row in table.rows:
-            if row.kind == "ours" and row.label == model.mesh:
-                for (method, metric), cell in zip(columns, row.cells):
-                    found.setdefault(metric, {}).setdefault(method, (table, cell))
-    metrics = [m for m in ("Hd", "Md", "Q_avg", "Q_min") if m in found]
+            if row.kind != "ours" or row.mesh != model.mesh:
+                continue
+            for cell in row.cells:
+                if cell.source == "ours" and cell.method:
+                    found.setdefault(cell.metric, {}).setdefault(cell.method, (table, cell))
+    metrics = [m for m in ("Hd", "Md", "Q_avg", "Q_min", "v") if m in found]
     if not metrics:
         return '<p class="notes">No row of Tables 1-4 for this model.</p>'
     sources = sorted({found[m][next(iter(found[m]))][0].name for m in metrics})

@@ -11,6 +11,7 @@ import json
 from collections import Counter
 
 from ..results import Status
+from .claims import claims_html
 from .gallery import GALLERY_STYLE, gallery_html
 from .leaderboard import leaderboard_html
 from .selection import VALUE_STATUSES, short_error, standin_suites
@@ -27,8 +28,11 @@ table.rb{border-collapse:collapse;font-size:.82em;margin:.6em 0}
 p.tcap{font-weight:600;margin:1.2em 0 .2em 0;font-size:.9em}
 table.rb th,table.rb td{border:1px solid #ccc;padding:.2em .45em;text-align:right;
 white-space:nowrap}
-table.rb th{background:#f0f0f0}table.rb td.label,table.rb th.label{text-align:left}
+table.rb th{background:#f0f0f0}
+table.rb thead th{white-space:normal;vertical-align:bottom}table.rb td.label,table.rb th.label{text-align:left}
 table.rb tr.paper td{background:#f7f7fb;font-style:italic;color:#444}
+table.rb th.ours,table.rb td.ours,table.rb tr.ours td{background:#fff4e0}
+p.protocol{font-size:.8em;color:#333;margin:.1em 0 .4em 0;max-width:95ch}
 td.notrun{color:#999}td.nan{color:#b00}
 ul.notes{font-size:.8em;color:#333;margin:.2em 0 1em 0}
 .wide{overflow-x:auto}
@@ -45,18 +49,27 @@ _FIGURE_CAPTIONS = {
     "fig12": ("Figure 12. Curve-based charts of remeshing results. X axis: curvature values "
               "computed by Equation 1; Y axis: triangle area (normalised to [0, 1] per output "
               "mesh), mean per equal-count curvature bin. The pooled panel averages the bins by "
-              "curvature quantile over all meshes."),
-    "fig13_histograms": ("Figure 13 (histograms). Interior-angle distributions of adaptive "
-                         "remeshing [13] (adaptive-dunyach) and our method (csf): share of "
-                         "angles per 5-degree bin, pooled and per mesh."),
+              "curvature quantile over all meshes. Legend: each method with what it is "
+              "(adaptive-dunyach, cvt-lloyd, particle: our implementations after [13], [49], "
+              "[43]; csf: Ours)."),
+    "fig13_histograms": ("Figure 13 (histograms). Interior-angle distributions of "
+                         "adaptive-dunyach (Adaptive remeshing after [13], our implementation) "
+                         "and csf (Ours): share of angles per 5-degree bin, pooled and per "
+                         "mesh."),
     "leaderboard": ("Who is ahead: each method's median Q_min against its median Hd (fraction "
                     "of the bbox diagonal) over the common successful meshes, the Pareto front "
                     "dashed; thick markers: ours and the paper's methods."),
     "fig15": ("Figure 15. Convergence curves of the smooth processing for generating the CSF: "
               "mean |Δs| per iteration (info['field']['trace'] of csf), with the paper's 0.005 "
               "line."),
-    "fig16": ("Figure 16. Run time against the number of input points (1k) per method: "
-              "Ours-P = csf with all cores, Ours = csf-1thread."),
+    "fig16": ("Figure 16. Run time chart for different methods: `seconds`, the method's final "
+              "run alone (not its size search; docs/protocol.md), against the number of input "
+              "points (1k), at the output size closest to 10,000 vertices, only repeats inside "
+              "the window (the paper's 9,000~13,000), median of the repeats run one task at a "
+              "time, bars min-max. csf = Ours-P (all cores), csf-1thread = Ours (one thread); "
+              "adaptive-dunyach, cvt-lloyd and particle are our implementations after [13], "
+              "[49] and [43]; Delaunay-GPU [28] has no implementation here (the paper: the "
+              "fastest, on a GPU). Its numbers: table_fig16."),
 }
 
 
@@ -64,27 +77,45 @@ def _e(text) -> str:
     return html.escape(str(text), quote=True)
 
 
+def _cell_class(cell, ours_column: bool) -> str:
+    klass = {"not run": "notrun", Status.UNAVAILABLE.value: "notrun", "Nan": "nan",
+             "out": "nan"}.get(cell.text, "")
+    klass = " ".join(k for k in (klass, "ours" if ours_column else "") if k)
+    return f' class="{klass}"' if klass else ""
+
+
 def table_html(table, *, max_rows: int = 200) -> str:
-    """A :class:`~remeshbench.reports.tables.Table` as an HTML ``<table>`` with a two-row
-    grouped header, the paper's rows styled apart, notes and footnotes below."""
+    """A :class:`~remeshbench.reports.table_model.Table` as an HTML ``<table>``: the caption
+    with its protocol sentences above it, a two-row grouped header, the paper's rows styled
+    apart, ours highlighted (their columns, or their rows when methods are rows), then the
+    notes, the models with their cards (folded) and the footnotes."""
     # the caption sits above the table, not in <caption>, which would wrap to the table's width
-    out = [f'<p class="tcap">{_e(table.title)}</p>', '<div class="wide">',
-           f'<table class="rb" id="{_e(table.name)}">', "<thead><tr>",
-           f'<th class="label" rowspan="2">{_e(table.row_header)}</th>']
+    out = [f'<p class="tcap">{_e(table.title)}</p>']
+    if table.protocol:
+        out.append(f'<p class="protocol">{_e(" ".join(table.protocol))}</p>')
+    out += ['<div class="wide">', f'<table class="rb" id="{_e(table.name)}">', "<thead><tr>",
+            f'<th class="label" rowspan="2">{_e(table.row_header)}</th>']
+    out.extend(f'<th class="label" rowspan="2">{_e(h)}</th>' for h in table.lead_headers)
+    ours = []
     for group, subs in table.groups:
-        out.append(f'<th colspan="{len(subs)}">{_e(group)}</th>')
+        mine = group in table.highlight
+        ours += [mine] * len(subs)
+        klass = ' class="ours"' if mine else ""
+        out.append(f'<th colspan="{len(subs)}"{klass}>{_e(group)}</th>')
     out.append("</tr><tr>")
-    for _, subs in table.groups:
-        out.extend(f"<th>{_e(s)}</th>" for s in subs)
+    for group, subs in table.groups:
+        klass = ' class="ours"' if group in table.highlight else ""
+        out.extend(f"<th{klass}>{_e(s)}</th>" for s in subs)
     out.append("</tr></thead><tbody>")
     for row in table.rows[:max_rows]:
-        cls = ' class="paper"' if row.kind == "paper" else ""
-        out.append(f'<tr{cls}><td class="label">{_e(row.label)}</td>')
-        for cell in row.cells:
+        classes = " ".join(c for c in ("paper" if row.kind == "paper" else "",
+                                       "ours" if row.highlight else "") if c)
+        klass = f' class="{classes}"' if classes else ""
+        out.append(f'<tr{klass}><td class="label">{_e(row.label)}</td>'
+                   + "".join(f'<td class="label">{_e(x)}</td>' for x in row.lead))
+        for cell, mine in zip(row.cells, ours):
             text = decorate(cell, _e, "<strong>{}</strong>", "<sup>{}</sup>")
-            klass = {"not run": ' class="notrun"', Status.UNAVAILABLE.value: ' class="notrun"',
-                     "Nan": ' class="nan"'}.get(cell.text, "")
-            out.append(f"<td{klass}>{text}</td>")
+            out.append(f"<td{_cell_class(cell, mine)}>{text}</td>")
         out.append("</tr>")
     out.append("</tbody></table></div>")
     notes = list(table.notes)
@@ -93,6 +124,10 @@ def table_html(table, *, max_rows: int = 200) -> str:
                         f"{table.name}.md / .csv have them all.")
     out.append('<ul class="notes">')
     out.extend(f"<li>{_e(n)}</li>" for n in notes)
+    if table.models:
+        out.append(f"<li><details><summary>Models: the paper's, or stand-ins with their cards "
+                   f"({len(table.models)})</summary><ul>"
+                   + "".join(f"<li>{_e(m)}</li>" for m in table.models) + "</ul></details></li>")
     out.extend(f"<li><sup>{_e(m)}</sup> {_e(t)}</li>" for m, t in table.footnotes)
     out.append("</ul>")
     return "\n".join(out)
@@ -101,10 +136,6 @@ def table_html(table, *, max_rows: int = 200) -> str:
 def _img(png_bytes: bytes, alt: str) -> str:
     data = base64.b64encode(png_bytes).decode("ascii")
     return f'<img alt="{_e(alt)}" src="data:image/png;base64,{data}">'
-
-
-def _verdict_class(verdict: str) -> str:
-    return {"holds": "holds", "does not hold": "fails", "no data": "nodata"}.get(verdict, "info")
 
 
 def _kv_table(mapping: dict, caption: str) -> str:
@@ -175,19 +206,14 @@ def _page_head(run, records, meta, spec) -> list[str]:
 
 
 def _claims_section(claims) -> list[str]:
-    out = ['<h2 id="claims">Which of the paper\'s claims hold here</h2><ul>']
-    for claim in claims:
-        out.append(f'<li><span class="verdict {_verdict_class(claim.verdict)}">'
-                   f"{_e(claim.verdict)}</span> <b>{_e(claim.topic)}</b>. Paper: "
-                   f"“{_e(claim.paper)}”. Here: {_e(claim.finding)}</li>")
-    out.append("</ul>")
-    return out
+    return claims_html(claims)
 
 
 def _tables_section(tables) -> list[str]:
     out = ['<h2 id="tables">Tables</h2>']
-    main = [t for t in tables if t.name == f"table{t.number}"]
-    extra = [t for t in tables if t.name != f"table{t.number}"]
+    other = ("_vertex", "_sampled")  # the other distance convention: folded
+    main = [t for t in tables if not t.name.endswith(other)]
+    extra = [t for t in tables if t.name.endswith(other)]
     for table in main:
         out.append(table_html(table))
     for table in extra:

@@ -60,11 +60,14 @@ FIGURE_CAPTIONS = {
              "methods (with the original first), columns models; each picture is labelled with "
              "the method, its output's vertices, Q_min and Hd (sampled, fraction of the bbox "
              "diagonal); a failed task shows its status in red (its mesh too when it has one), "
-             "an unavailable method its reason. " + _CAMERA_TEXT + "."),
+             "an unavailable method its reason. adaptive-dunyach, cvt-lloyd and particle are "
+             "our implementations after [13], [49] and [43]; csf is ours. " + _CAMERA_TEXT
+             + "."),
     "fig11": ("Figure 11. Triangle quality Q (Eq. 9) per face, red = sliver, on [0, 1]: the "
               "original, the best competitor of each model by Q_min (not one of ours), and "
               "ours (csf). " + _CAMERA_TEXT + "."),
-    "fig13": ("Figure 13. Adaptive remeshing [13] (adaptive-dunyach) against ours (csf): each "
+    "fig13": ("Figure 13. Adaptive remeshing after [13] (adaptive-dunyach, our implementation) "
+              "against ours (csf): each "
               "model's two results and, under each, its interior-angle histogram (share of "
               "angles per 5-degree bin, details['angle_histogram'] of its record; dotted: 60 "
               "degrees). " + _CAMERA_TEXT + "."),
@@ -237,7 +240,8 @@ def figure13(out_dir, run, pictures, styles, methods=("adaptive-dunyach", "csf")
         top = max(ax.get_ylim()[1] for ax in hist_axes)  # one scale per model: comparable
         for ax in hist_axes:
             ax.set_ylim(0, top)
-    fig.suptitle("Figure 13: adaptive remeshing [13] vs ours, with interior-angle histograms"
+    fig.suptitle("Figure 13: adaptive remeshing after [13] (our implementation) vs ours, with "
+                 "interior-angle histograms"
                  + (f" ({pictures.note})" if pictures.note else ""), fontsize=11,
                  y=1 - 0.25 / height)
     path = Path(out_dir) / "fig13.png"

@@ -15,8 +15,9 @@ from pathlib import Path
 
 import pandas as pd
 
-__all__ = ["PAPER_METHODS", "PAPER_METHOD_TITLES", "PAPER_DISTANCE_NOTE", "paper_values",
-           "paper_method", "paper_model", "paper_models", "paper_seconds"]
+__all__ = ["PAPER_METHODS", "PAPER_METHOD_TITLES", "PAPER_DISTANCE_NOTE", "METHOD_TITLES",
+           "PAPER_SET", "paper_values", "paper_method", "paper_model", "paper_models",
+           "paper_seconds", "method_title", "method_header", "timing_header", "comparison_set"]
 
 _DATA = Path(__file__).with_name("data") / "paper_tables.csv"
 
@@ -41,6 +42,29 @@ PAPER_METHOD_TITLES = {
     "delaunay_gpu": "Delaunay-GPU [28]",
     "csf": "Ours",
 }
+
+#: What each of our labels is, honestly (every legend, caption and header says it): the paper's
+#: CVT [49], Particle [43] and Adaptive remeshing [13] have no code to install, so those rows are
+#: our implementations written from the cited papers; csf-authors-code is what the authors'
+#: released code does, not what the paper states. ``(long title, short header)``.
+METHOD_TITLES = {
+    "adaptive-dunyach": ("Adaptive remeshing after [13] (Dunyach et al. sizing), our "
+                         "implementation", "Adaptive after [13], ours"),
+    "cvt-lloyd": ("CVT after [49], our implementation", "CVT after [49], ours"),
+    "particle": ("Particle after [43], our implementation", "Particle after [43], ours"),
+    "delaunay-gpu": ("Delaunay-GPU [28]: no implementation runs here (no released code, needs a "
+                     "GPU); the paper's values only", "Delaunay-GPU [28], not run"),
+    "csf": ("Ours: the CSF remesher as the paper states it (all cores: the paper's Ours-P in "
+            "Fig. 16)", "Ours"),
+    "csf-1thread": ("Ours with one thread (the paper's 'Ours' of Fig. 16, without parallel "
+                    "acceleration)", "Ours, 1 thread"),
+    "csf-authors-code": ("CSF as the authors' released code does it (its choices where it "
+                         "departs from the paper), in our engine", "authors' released code"),
+}
+
+#: The paper's comparison set: the labels that stand for the methods the paper compares itself
+#: with (its claims are about these, not about every method a run has).
+PAPER_SET = tuple(label for label, column in PAPER_METHODS.items() if column != "csf")
 
 #: What the paper's distance units are, as far as anyone can tell (docs/metrics-and-competitors).
 PAPER_DISTANCE_NOTE = ("the paper does not say whether its distances are absolute or divided by "
@@ -78,6 +102,39 @@ def paper_method(label: str) -> str | None:
 
 _STANDS_IN = re.compile(r"stands? in for (.*)", re.IGNORECASE | re.DOTALL)
 _SUFFIX = re.compile(r"\.(obj|ply|off|stl|glb|gltf)$", re.IGNORECASE)
+
+
+def method_title(label: str) -> str:
+    """The honest long title of a method label: ``"cvt-lloyd (CVT after [49], our
+    implementation)"``; a label the paper did not run: ``"qem-fast (not in the paper)"``."""
+    entry = METHOD_TITLES.get(str(label))
+    if entry is None:
+        return f"{label} (not in the paper)"
+    return f"{label} ({entry[0]})"
+
+
+def method_header(label: str) -> str:
+    """The short honest header of a method label, for table headers and legends:
+    ``"cvt-lloyd: CVT after [49], ours"``; a label the paper did not run: the label."""
+    entry = METHOD_TITLES.get(str(label))
+    return f"{label}: {entry[1]}" if entry is not None else str(label)
+
+
+#: How the paper names our two runs in Figure 16 and Table 5 (short headers of the timing tables).
+TIMING_TITLES = {"csf": "Ours-P, all cores", "csf-1thread": "Ours, 1 thread"}
+
+
+def timing_header(label: str) -> str:
+    """:func:`method_header` in the timing tables' words: csf is the paper's "Ours-P" (all
+    cores), csf-1thread its "Ours"."""
+    short = TIMING_TITLES.get(str(label))
+    return f"{label}: {short}" if short else method_header(label)
+
+
+def comparison_set(labels) -> list:
+    """The labels of ``labels`` that stand for the paper's comparison set (:data:`PAPER_SET`),
+    in order."""
+    return [m for m in dict.fromkeys(labels) if m in PAPER_SET]
 
 
 def paper_model(mesh_id: str, meta: dict | None, models) -> str | None:

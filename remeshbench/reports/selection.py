@@ -16,7 +16,8 @@ from ..errors import InvalidInputError
 from ..results import VALUE_STATUSES, Status
 from .paper_values import PAPER_METHOD_TITLES, paper_method
 
-__all__ = ["VALUE_STATUSES", "QUALITY_GROUP", "TIMING_GROUP", "group_records", "suite_family",
+__all__ = ["VALUE_STATUSES", "QUALITY_GROUP", "TIMING_GROUP", "group_records", "timing_groups",
+           "timing_records", "suite_family",
            "groups_text", "is_standin", "standin_suites", "method_order", "summarise", "finite",
            "short_error", "run_methods", "only_methods"]
 
@@ -56,6 +57,33 @@ def group_records(records, group: str):
     if group == TIMING_GROUP:
         return records[timing_like]
     return exact
+
+
+def timing_groups(run) -> list:
+    """The run's timing groups: those its spec (run.json) marks ``timing = true``, in spec order
+    (the paper preset has two: ``timing``, the paper's methods at 10k for Figure 16, and
+    ``timing-grid``, our remesher's other output sizes for Table 5); [] when the spec says
+    nothing (a legacy or hand-written run)."""
+    spec = (run.meta or {}).get("spec")
+    groups = spec.get("groups") if isinstance(spec, dict) else None
+    if not isinstance(groups, dict):
+        return []
+    return [name for name, g in groups.items() if isinstance(g, dict) and g.get("timing")]
+
+
+def timing_records(run, group: str | None = None):
+    """The records that timing tables and figures read: those of ``group`` when given
+    (:func:`group_records`), else those of every timing group of the run
+    (:func:`timing_groups`), else :func:`group_records` of ``timing`` (by name)."""
+    records = run.records
+    if group is not None:
+        return group_records(records, group)
+    names = timing_groups(run)
+    if names and "group" in records.columns:
+        part = records[records["group"].isin(names)]
+        if len(part):
+            return part
+    return group_records(records, TIMING_GROUP)
 
 
 def groups_text(frame) -> str:
