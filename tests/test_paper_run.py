@@ -134,6 +134,7 @@ def test_tables_with_20_methods_have_methods_as_rows(tmp_path):
     assert len(table.rows) == 40  # one line per (model, method)
     # bold per model: csf (Hd 0.010) is the best of its block; ours highlighted
     assert table.cell("m1", "csf", "Hd").bold and not table.cell("m1", "other-3", "Hd").bold
+    assert table.cell("m1", "csf", "Hd", source="paper") is None  # m1 is no paper model
     # the paper's order: its methods first, the others, ours last (highlighted)
     assert [r.highlight for r in table.rows[:20]] == [False] * 19 + [True]
     assert '<tr class="ours">' in table_html(table)

@@ -401,3 +401,20 @@ def test_groups_named_otherwise_are_found(tmp_path):
     assert grid.groups[1] == ("10k", ["csf: Ours-P, all cores", "paper"])
     assert _row(grid, "1k").cells[2].value == pytest.approx(1.5)  # 10k input, csf
     assert all(r.label != "s10k" for r in table.rows)  # timing records stay out of Table 2
+
+
+def test_methods_as_rows_put_the_papers_value_beside_ours(run):
+    table = quality_table(run, 1, layout="rows")
+    assert table.lead_headers == ["input v", "data", "method"]
+    # one line per method of hand: ours and the paper's csf value in the same line
+    assert table.cell("hand", "csf", "Hd").text == "0.005"
+    assert table.cell("hand", "csf", "Hd", source="paper").text == "0.0088"
+    line = [r for r in table.rows if r.mesh == "hand" and r.highlight][0]
+    assert [c.text for c in line.cells if c.metric == "Hd"] == ["0.005", "0.0088"]
+    # bold per model block, ours and the paper's apart: csf has hand's lowest Hd of ours, and
+    # the paper's csf (0.0088) the lowest of the paper's
+    assert table.cell("hand", "csf", "Hd").bold
+    assert table.cell("hand", "csf", "Hd", source="paper").bold
+    assert not table.cell("hand", "adaptive-dunyach", "Hd").bold
+    with pytest.raises(InvalidInputError, match="layout"):
+        quality_table(run, 1, layout="sideways")

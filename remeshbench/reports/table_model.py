@@ -113,7 +113,7 @@ class Table:
     def cell(self, mesh: str, method: str, metric: str, source: str = "ours"):
         """The cell of (mesh, method, metric, source), whatever the layout; None if absent."""
         for row in self.rows:
-            if row.mesh != mesh or (source == "ours") != (row.kind == "ours"):
+            if row.mesh != mesh:
                 continue
             for c in row.cells:
                 if c.method == method and c.metric == metric and c.source == source:

@@ -20,6 +20,7 @@ from .paper_values import method_title, paper_seconds, timing_header
 from .protocol import PROTOCOL_DOC, count_text, target_text, window_of, window_text
 from .selection import (VALUE_STATUSES, finite, groups_text, method_order, short_error,
                         standin_suites, timing_records)
+from .styles import is_ours
 from .table_model import Cell, Footnotes, Row, Table, fmt, size_text
 
 __all__ = ["PAPER_INPUTS", "PAPER_OUTPUTS", "FIG16_OUTPUT", "table5", "fig16_table",
@@ -335,7 +336,7 @@ def fig16_table(run, *, output: int = FIG16_OUTPUT, statistic: str = "median",
                  "input", rows, notes, notes_fn.items(), pd.DataFrame(long_rows),
                  protocol=_timing_protocol(run, part, statistic, repeats) if len(part) else [],
                  lead_headers=["input v"],
-                 highlight=[timing_header(m) for m in methods if m.startswith("csf")])
+                 highlight=[timing_header(m) for m in methods if is_ours(m)])
 
 
 def _fig16_notes(run, part, methods, tolerance) -> list:
