@@ -157,3 +157,14 @@ def test_the_paper_preset_lists_delaunay_gpu_as_unavailable(monkeypatch):
     timing = {m.spec.label: m for m in methods["timing"]}  # Figure 16: the paper's methods too
     assert list(timing) == ["adaptive-dunyach", "cvt-lloyd", "particle", "delaunay-gpu", "csf",
                             "csf-1thread"] and not timing["delaunay-gpu"].available
+
+
+def test_help_names_every_shipped_preset(tmp_path):
+    from remeshbench.bench.spec import list_presets
+
+    result = _cli("--help", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    text = " ".join(result.stdout.split())  # argparse wraps the help
+    assert "paper-small" in list_presets()
+    for name in list_presets():
+        assert name in text, name

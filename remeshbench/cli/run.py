@@ -21,7 +21,10 @@ def register(sub) -> None:
     p = sub.add_parser("run", help="run methods on suites into a run directory, then the report",
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("spec", nargs="?", help="a TOML run specification (default: the default preset)")
-    p.add_argument("--preset", metavar="NAME", help="a shipped spec instead of a file: default, paper")
+    from ..bench.spec import list_presets  # light: tomllib and the preset folder
+
+    p.add_argument("--preset", metavar="NAME",
+                   help="a shipped spec instead of a file: " + ", ".join(list_presets()))
     p.add_argument("--suite", metavar="NAMES", help="comma-separated dataset suites (see `remeshbench datasets list`)")
     p.add_argument("--methods", metavar="NAMES", help="comma-separated method names, or all-available "
                                      "(see `remeshbench methods`)")
