@@ -21,6 +21,7 @@ from remeshbench.reports.claims import paper_claims
 from remeshbench.reports.html import table_html
 from remeshbench.reports.tables import quality_table, to_latex, to_markdown
 from remeshbench.results import RunWriter, load_run, task_key
+from remeshbench.results.status import STATUSES
 
 TIMED = ["adaptive-dunyach", "cvt-lloyd", "particle", "csf", "csf-1thread"]
 
@@ -44,7 +45,8 @@ def small_run(tmp_path_factory):
         env.pop(name, None)
     result = subprocess.run([sys.executable, "-m", "remeshbench", "run", "--preset",
                              "paper-small", "--out", str(out), "--no-keep-outputs"],
-                            capture_output=True, text=True, timeout=1800, env=env)
+                            capture_output=True, text=True, timeout=1800, env=env,
+                            cwd=out.parent)
     assert result.returncode == 0, result.stderr[-3000:]
     return out, result.stdout
 
@@ -53,43 +55,87 @@ def _csv(path):
     return list(csv.DictReader(io.StringIO(path.read_text())))
 
 
+def _md_row(table_md: str, model: str) -> dict[str, str]:
+    """The cells of ``model``'s row of a Markdown table, by header."""
+    lines = [line for line in table_md.splitlines() if line.startswith("| ")]
+    header = [c.strip() for c in lines[0].strip("|").split("|")]
+    row = [line for line in lines if line.startswith(f"| {model} |")][0]
+    return dict(zip(header, (c.strip() for c in row.strip("|").split("|"))))
+
+
 @pytest.mark.slow
-def test_every_quality_row_asks_the_target_and_table1_shows_the_sizes(small_run):
+@pytest.mark.parametrize("table, model, inputs", [("table1", "cgal/hand", 1197),
+                                                   ("table3", "pymeshlab/airplane", 5400)])
+def test_every_quality_row_asks_10k_and_the_table_shows_the_sizes(small_run, table, model, inputs):
+    """The paper's protocol: 10,000 vertices asked of every method on every model, no cap (with
+    max_target_ratio = 0.5 back, the 1.2k hand is asked for 598 and this goes red)."""
     out, _ = small_run
     records = load_run(out).records
     quality = records[records["group"] == "quality"]
-    # no cap: the 1.2k hand is asked for 1,500 vertices (0.5 x 1,197 = 598 with the old cap)
-    assert set(quality["target_vertices"]) == {1500}
+    assert set(quality["target_vertices"]) == {10000}
     ran = quality[quality["status"] != "unavailable"]
     assert set(ran["mesh"]) == {"cgal/hand", "pymeshlab/airplane"}
+    assert set(ran["method"]) == {"adaptive-dunyach", "cvt-lloyd", "particle", "csf",
+                                  "csf-authors-code"}
     ok = ran[ran["status"] == "ok"]
-    assert len(ok) and all(1350 <= v <= 1950 for v in ok["vertices"])
-    table1 = (out / "report" / "table1.md").read_text()
-    assert "| cgal/hand | 1,197 | stand-in |" in table1  # input vertices and data kind
-    assert "Target: 1,500 vertices asked of every method on every model whatever" in table1
-    assert "Window: [0.9, 1.3] x target = 1,350-1,950 vertices" in table1
-    assert "docs/protocol.md" in table1 and "stands in for the paper's 'hand'" in table1
-    assert "cvt-lloyd: CVT after [49], ours v" in table1  # a column of output vertices
-    rows = _csv(out / "report" / "table1.csv")
-    csf = [r for r in rows if r["method"] == "csf" and r["metric"] == "vertices"]
-    assert csf and csf[0]["input_vertices"] == "1197.0" and csf[0]["target_vertices"] == "1500.0"
-    assert 1350 <= float(csf[0]["output_vertices"]) <= 1950
-    for name in ("table1.tex", "index.html"):
+    assert len(ok) and all(9000 <= v <= 13000 for v in ok["vertices"])
+    mine = ran[ran["mesh"] == model]
+    md = (out / "report" / f"{table}.md").read_text()
+    assert "Target: 10,000 vertices asked of every method on every model whatever" in md
+    assert "Window: [0.9, 1.3] x target = 9,000-13,000 vertices" in md
+    assert "docs/protocol.md" in md and "stand-in for the paper's" in md
+    cells = _md_row(md, model)  # per model its input vertices, per method its output vertices
+    assert cells["input v"] == f"{inputs:,}" and cells["data"] == "stand-in"
+    for method, status, vertices in zip(mine["method"], mine["status"], mine["vertices"]):
+        (v,) = [c for h, c in cells.items() if h.startswith(f"{method}: ") and h.endswith(" v")]
+        if status == "ok":
+            assert re.fullmatch(r"\d+\.\dk", v) and abs(float(v[:-1]) * 1000 - vertices) <= 50, v
+        else:
+            assert v.startswith("out"), (method, v)
+    rows = [r for r in _csv(out / "report" / f"{table}.csv") if r["source"] == "ours"]
+    assert {r["model"] for r in rows} == {model}
+    for method, vertices in zip(mine["method"], mine["vertices"]):
+        of_method = [r for r in rows if r["method"] == method]
+        assert of_method, method
+        for r in of_method:
+            assert float(r["input_vertices"]) == inputs and float(r["target_vertices"]) == 10000
+            assert float(r["output_vertices"]) == vertices, (method, r)
+    for name in (f"{table}.tex", "index.html"):
         text = (out / "report" / name).read_text()
-        assert "1,500 vertices asked" in text and "1,197" in text, name
+        assert "10,000 vertices asked" in text and f"{inputs:,}" in text, name
+
+
+@pytest.mark.slow
+def test_statuses_come_from_the_one_vocabulary(small_run):
+    out, stdout = small_run
+    records = load_run(out).records
+    assert set(records["status"]) <= set(STATUSES)
+    assert set(records[records["method"] == "delaunay-gpu"]["status"]) == {"unavailable"}
+    for name in ("table1.csv", "table3.csv", "table_fig16.csv"):
+        statuses = {r["status"] for r in _csv(out / "report" / name) if r["status"]}
+        assert statuses and statuses <= set(STATUSES), (name, statuses - set(STATUSES))
+    summary = [line.split() for line in stdout.splitlines() if line.startswith("quality ")]
+    assert ["quality", "delaunay-gpu", "0/2", "2", "unavailable"] == summary[3][:5]
 
 
 @pytest.mark.slow
 def test_figure16_has_a_line_per_timed_method_and_delaunay_gpu_says_why(small_run):
     out, _ = small_run
+    rows = _csv(out / "report" / "table_fig16.csv")  # the numbers the figure is drawn from
+    assert {r["method"] for r in rows} == set(TIMED) | {"delaunay-gpu"}
+    inputs = sorted({int(r["input"]) for r in rows})
+    assert len(inputs) == 2  # two points per line: the 1k and 2k inputs
     svg = (out / "report" / "fig16.svg").read_text()
     for method in TIMED:
-        assert f'id="fig16-{method}"' in svg, method
+        seconds = [r for r in rows if r["method"] == method and r["metric"] == "seconds"]
+        assert sorted(int(r["input"]) for r in seconds) == inputs, method
+        assert all(r["status"] == "ok" and float(r["value"]) > 0 for r in seconds), method
+        group = re.search(rf'<g id="fig16-{method}">\s*<path d="([^"]*)"', svg)
+        assert group, method  # one line per timed method, through one point per input
+        assert group.group(1).count("M ") + group.group(1).count("L ") == len(inputs), method
     assert 'id="fig16-delaunay-gpu"' not in svg
-    rows = _csv(out / "report" / "table_fig16.csv")
-    assert {r["method"] for r in rows} == set(TIMED) | {"delaunay-gpu"}
     gpu = [r for r in rows if r["method"] == "delaunay-gpu"]
-    assert all(r["status"] == "unavailable" for r in gpu)
+    assert gpu and all(r["status"] == "unavailable" for r in gpu)
     table = (out / "report" / "table_fig16.md").read_text()
     assert "the paper: \"The Delaunay-GPU achieves the fastest speed" in table
     assert "seconds of the final run alone" in table
@@ -102,11 +148,18 @@ def test_claims_are_judged_against_the_papers_comparison_set(small_run):
     out, stdout = small_run
     claims = (out / "report" / "claims.md").read_text()
     paper, field = claims.split("### Ours among every method that ran")
-    assert "### Against the paper's comparison set" in paper
-    geo = [line for line in paper.splitlines() if "· geometric consistency" in line][0]
-    assert "against adaptive-dunyach, cvt-lloyd, particle;" in geo  # the paper's set only
-    assert "csf-authors-code" not in geo and re.search(r"best on \d+ of 4 ", geo)
-    assert "on 2 stand-ins (not the paper's models)" in geo
+    assert ("### Against the paper's comparison set (Adaptive [13], CVT [49], Particle [43], "
+            "Delaunay-GPU [28]") in paper
+    verdicts = [line for line in paper.splitlines() if line.startswith("- **")]
+    assert len(verdicts) == 8
+    assert all(re.match(r"- \*\*(holds|does not hold|no data)\*\* · ", v) for v in verdicts)
+    assert all(re.search(r"\d+ of \d+|\d+/\d+", v) for v in verdicts)  # the counts behind each
+    assert all("csf-authors-code" not in v for v in verdicts)  # the paper's set only
+    geo = [line for line in verdicts if "· geometric consistency" in line][0]
+    assert "against adaptive-dunyach, cvt-lloyd, particle;" in geo
+    assert re.search(r"best on \d+ of 4 ", geo) and "on 2 stand-ins (not the paper's models)" in geo
+    others = [line for line in field.splitlines() if line.startswith("- **information**")]
+    assert others and all(re.search(r"\d+ of \d+|\d+/\d+", line) for line in others)
     assert "csf-authors-code" in field  # the second section places ours among everyone
     assert "claims, Against the paper's comparison set" in stdout  # `run` prints them
 

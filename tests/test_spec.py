@@ -62,7 +62,7 @@ def test_the_paper_preset_asks_every_model_for_10k_without_a_cap():
     small = load_preset("paper-small")
     assert [m.name for m in small.groups[0].methods] == PAPER_METHODS
     assert small.groups[0].window == quality.window and small.groups[0].max_target_ratio is None
-    assert targets_for(1197, small.groups[0]) == [1500]
+    assert targets_for(1197, small.groups[0]) == [10000]  # the paper's target, refined 8x
 
 
 def test_no_cap_and_a_mesh_list_in_a_spec(tmp_path):
