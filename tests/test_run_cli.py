@@ -168,3 +168,16 @@ def test_help_names_every_shipped_preset(tmp_path):
     assert "paper-small" in list_presets()
     for name in list_presets():
         assert name in text, name
+
+
+def test_dry_run_prints_the_tasks_and_writes_nothing(tmp_path, mesh_folder):
+    r = _cli("--suite", "folder", "--root", str(mesh_folder), "--methods", "csf,delaunay-gpu",
+             "--target-vertices", "300,400", "--max-target-ratio", "none", "--repeats", "2",
+             "--out", "res", "--dry-run",
+             cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    rows = {tuple(line.split()[:4]) for line in r.stdout.splitlines()}
+    # 2 meshes x 2 targets x 2 repeats per method; delaunay-gpu planned but not runnable
+    assert ("quality", "csf", "8", "8") in rows and ("quality", "delaunay-gpu", "8", "0") in rows
+    assert "16 tasks, 8 runnable, 8 unavailable" in r.stdout and "300, 400; 2; 2" in r.stdout
+    assert not (tmp_path / "res").exists() and "[1/" not in r.stderr  # nothing run or written

@@ -52,6 +52,9 @@ def register(sub) -> None:
                    help="do not keep each task's output mesh in the run directory (saves space; "
                         "the report then has no pictures of meshes)")
     p.add_argument("--no-report", action="store_true", help="do not write the report at the end")
+    p.add_argument("--dry-run", action="store_true",
+                   help="plan only: load the meshes, print the tasks per group and method "
+                        "(runnable, unavailable, targets, repeats), run nothing, write nothing")
     p.set_defaults(func=run)
 
 
@@ -165,6 +168,10 @@ def run(args) -> int:
             install = f"; install: {m.install}" if m.install and m.install not in m.why else ""
             say(f"remeshbench run: method {m.spec.label!r} (group {group}) is unavailable: "
                 f"{m.why}{install}; recorded as `unavailable`, not run")
+        if args.dry_run:
+            runner.load_plan(plan, say)
+            print(format_plan(plan))
+            return 0
         out = runner.check_out(spec.out, resume=args.resume)
         runner.load_plan(plan, say)
     except RemeshError as err:
@@ -183,6 +190,27 @@ def run(args) -> int:
     print(runner.format_summary(runner.summarize(out)))
     print(f"run directory: {out}")
     return _report(out) if not args.no_report else 0
+
+
+def format_plan(plan) -> str:
+    """The tasks of a loaded plan, one line per (group, method): what ``--dry-run`` prints."""
+    lines, total = [], {}
+    header = f"{'group':<12}{'method':<24}{'tasks':>6}{'runnable':>9}  targets; repeats; meshes"
+    lines += [header, "-" * len(header)]
+    for group in plan.spec.groups:
+        for m in plan.methods.get(group.name, []):
+            tasks = [t for t in plan.tasks if t.group == group.name and t.method == m.spec.label]
+            runnable = sum(t.available for t in tasks)
+            targets = ", ".join(f"{n:,}" for n in sorted({t.target for t in tasks}))
+            meshes = len({t.mesh for t in tasks})
+            lines.append(f"{group.name:<12}{m.spec.label:<24}{len(tasks):>6}{runnable:>9}  "
+                         f"{targets or '-'}; {group.repeats}; {meshes}")
+            total[group.name] = total.get(group.name, 0) + len(tasks)
+    runnable = sum(t.available for t in plan.tasks)
+    lines.append(f"{len(plan.tasks)} tasks, {runnable} runnable, "
+                 f"{len(plan.tasks) - runnable} unavailable (recorded without running); "
+                 + ", ".join(f"{g} {n}" for g, n in total.items()) + "; nothing run (--dry-run)")
+    return "\n".join(lines)
 
 
 def _report(out: Path) -> int:
