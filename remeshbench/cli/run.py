@@ -21,14 +21,17 @@ def register(sub) -> None:
     p = sub.add_parser("run", help="run methods on suites into a run directory, then the report",
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("spec", nargs="?", help="a TOML run specification (default: the default preset)")
-    p.add_argument("--preset", metavar="NAME", help="a shipped spec instead of a file: default, paper")
+    from ..bench.spec import list_presets  # light: tomllib and the preset folder
+
+    p.add_argument("--preset", metavar="NAME",
+                   help="a shipped spec instead of a file: " + ", ".join(list_presets()))
     p.add_argument("--suite", metavar="NAMES", help="comma-separated dataset suites (see `remeshbench datasets list`)")
     p.add_argument("--methods", metavar="NAMES", help="comma-separated method names, or all-available "
                                      "(see `remeshbench methods`)")
-    p.add_argument("--target-vertices", metavar="N[,N...]", help="comma-separated output sizes asked of every method, "
-                                             "each capped at max_target_ratio of the input")
-    p.add_argument("--max-target-ratio", type=float,
-                   metavar="R", help="cap of a target as a fraction of the input's vertices")
+    p.add_argument("--target-vertices", metavar="N[,N...]", help="comma-separated output sizes asked of every method "
+                                             "(capped only where a group sets max_target_ratio)")
+    p.add_argument("--max-target-ratio", type=_ratio, metavar="R|none",
+                   help="cap of a target as a fraction of the input's vertices; none: no cap")
     p.add_argument("--window", metavar="LOW,HIGH",
                    help="accepted output sizes as fractions of the target, for every method "
                         "(default the paper's 0.9,1.3; docs/protocol.md)")
@@ -60,6 +63,9 @@ def register(sub) -> None:
                    help="do not keep each task's output mesh in the run directory (saves space; "
                         "the report then has no pictures of meshes)")
     p.add_argument("--no-report", action="store_true", help="do not write the report at the end")
+    p.add_argument("--dry-run", action="store_true",
+                   help="plan only: load the meshes, print the tasks per group and method "
+                        "(runnable, unavailable, targets, repeats), run nothing, write nothing")
     p.set_defaults(func=run)
 
 
@@ -72,6 +78,19 @@ def _cli_words(message: str) -> str:
 def _fail(err) -> int:
     print(f"remeshbench run: {type(err).__name__}: {_cli_words(str(err))}", file=sys.stderr)
     return 2
+
+
+_NO_CAP = "none"
+
+
+def _ratio(text: str):
+    """``--max-target-ratio``: a positive number, or ``none`` (no cap)."""
+    if text.strip().lower() == _NO_CAP:
+        return _NO_CAP
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number or 'none', got {text!r}") from None
 
 
 def _ints(text: str, flag: str) -> list[int]:
@@ -130,8 +149,8 @@ def build_spec(args):
             raise SpecError(f"{name}: must be {'> 0' if minimum == 0 else f'>= {minimum}'}, got {value}")
     if args.memory_mb is not None and args.memory_mb < 0:
         raise SpecError(f"--memory-mb: must be >= 0 (0: no cap), got {args.memory_mb}")
-    if args.max_target_ratio is not None and not args.max_target_ratio > 0:
-        raise SpecError(f"--max-target-ratio: must be > 0, got {args.max_target_ratio}")
+    if args.max_target_ratio not in (None, _NO_CAP) and not args.max_target_ratio > 0:
+        raise SpecError(f"--max-target-ratio: must be > 0 or none, got {args.max_target_ratio}")
     for g in spec.groups:
         if args.suite is not None:
             g.suites = list(suites)
@@ -148,6 +167,8 @@ def build_spec(args):
                      "root"):
             if getattr(args, attr) is not None:
                 setattr(g, attr, getattr(args, attr))
+        if args.max_target_ratio == _NO_CAP:
+            g.max_target_ratio = None
         if args.no_repair:
             g.repair = False
     for attr in ("executor", "jobs", "scheduler", "out"):
@@ -179,6 +200,10 @@ def run(args) -> int:
             install = f"; install: {m.install}" if m.install and m.install not in m.why else ""
             say(f"remeshbench run: method {m.spec.label!r} (group {group}) is unavailable: "
                 f"{m.why}{install}; recorded as `unavailable`, not run")
+        if args.dry_run:
+            runner.load_plan(plan, say)
+            print(format_plan(plan))
+            return 0
         out = runner.check_out(spec.out, resume=args.resume)
         runner.load_plan(plan, say)
     except RemeshError as err:
@@ -199,6 +224,27 @@ def run(args) -> int:
     return _report(out) if not args.no_report else 0
 
 
+def format_plan(plan) -> str:
+    """The tasks of a loaded plan, one line per (group, method): what ``--dry-run`` prints."""
+    lines, total = [], {}
+    header = f"{'group':<12}{'method':<24}{'tasks':>6}{'runnable':>9}  targets; repeats; meshes"
+    lines += [header, "-" * len(header)]
+    for group in plan.spec.groups:
+        for m in plan.methods.get(group.name, []):
+            tasks = [t for t in plan.tasks if t.group == group.name and t.method == m.spec.label]
+            runnable = sum(t.available for t in tasks)
+            targets = ", ".join(f"{n:,}" for n in sorted({t.target for t in tasks}))
+            meshes = len({t.mesh for t in tasks})
+            lines.append(f"{group.name:<12}{m.spec.label:<24}{len(tasks):>6}{runnable:>9}  "
+                         f"{targets or '-'}; {group.repeats}; {meshes}")
+            total[group.name] = total.get(group.name, 0) + len(tasks)
+    runnable = sum(t.available for t in plan.tasks)
+    lines.append(f"{len(plan.tasks)} tasks, {runnable} runnable, "
+                 f"{len(plan.tasks) - runnable} unavailable (recorded without running); "
+                 + ", ".join(f"{g} {n}" for g, n in total.items()) + "; nothing run (--dry-run)")
+    return "\n".join(lines)
+
+
 def _report(out: Path) -> int:
     """Write the report (:func:`remeshbench.reports.write_report`, docs/reports.md) and print its
     path."""
@@ -214,5 +260,20 @@ def _report(out: Path) -> int:
         return 1
     index = next((p for p in paths if Path(p).name == "index.html"), None)
     where = index or (Path(paths[0]).parent if paths else out / "report")
+    _print_claims(out)
     print(f"report: {where}")
     return 0
+
+
+def _print_claims(out: Path) -> None:
+    """The paper's claims judged against its comparison set, one line each (claims.md has both
+    sections and the details)."""
+    # start-up cost: `remeshbench --help` imports every subcommand's module
+    from ..reports.claims import SECTION_TITLES, PAPER_SECTION, claim_lines, paper_claims
+    from ..results import load_run
+
+    lines = claim_lines(paper_claims(load_run(out)), PAPER_SECTION)
+    if lines:
+        print(f"claims, {SECTION_TITLES[PAPER_SECTION]}:")
+        for line in lines:
+            print(f"  {line}")
