@@ -13,7 +13,9 @@ A run directory holds (schema ``remeshbench.run/2``, documented in docs/results-
     (nested values as JSON text). A partly written last line (the process was killed mid-write)
     is ignored on load.
 ``records.parquet``
-    The same table, written at the end of a run when pyarrow is installed.
+    The same table, written at the end of every run (pyarrow is a dependency): numbers as
+    float64, text as strings, the nested columns as the CSV's JSON text, so that
+    ``load_run(run_dir / "records.parquet")`` gives the frame ``load_run(run_dir)`` gives.
 
 :class:`RunWriter` writes a run directory, :func:`load_run` reads one; the single-file
 ``results.json`` of schema ``remeshbench.results/1`` (before run directories) is read by
@@ -174,16 +176,54 @@ class RunWriter:
             self.done.add(record["task_key"])
         self.outputs.save(record, output, original)
 
-    def write_parquet(self) -> Path | None:
-        """``records.parquet`` beside the CSV when pyarrow is installed; None otherwise."""
-        try:
-            import pyarrow  # noqa: F401  (optional: pandas writes parquet through it)
-        except ImportError:
-            return None
-        frame = load_run(self.path).records
+    def write_parquet(self) -> Path:
+        """``records.parquet`` beside the CSV, rewritten from it (through a temporary file and a
+        rename): the table :func:`load_run` reads, with the nested columns (``params`` and
+        :data:`JSON_COLUMNS`) kept as the CSV's JSON text -- pyarrow cannot store a column of
+        dicts that are often empty.
+
+        Raises
+        ------
+        ResultStoreError
+            pyarrow is missing or the file cannot be written; ``records.csv`` is intact.
+        """
         out = self.path / "records.parquet"
-        frame.to_parquet(out, index=False)
+        tmp = out.with_name(out.name + ".tmp")
+        try:
+            # start-up cost (~0.3 s): every task's worker imports this layer for Status
+            import pyarrow  # noqa: F401  (pandas writes parquet through it)
+
+            _parquet_frame(self.records_path).to_parquet(tmp, index=False)
+            os.replace(tmp, out)
+        except Exception as exc:  # noqa: BLE001 -- pyarrow's own errors too (ArrowException):
+            # the records are all written, so the run must not end in a traceback here
+            tmp.unlink(missing_ok=True)
+            raise ResultStoreError(f"cannot write {out}: {type(exc).__name__}: {exc}; "
+                                   f"{self.records_path.name} is intact (pyarrow is a dependency:"
+                                   " pip install pyarrow)") from None
         return out
+
+
+def _nested(column: str) -> bool:
+    return column in JSON_COLUMNS or column == "params"
+
+
+def _raw_frame(records_csv: Path):
+    """The CSV's cells as text, one row per whole record line."""
+    import pandas as pd  # start-up cost (~1 s): every task's worker imports this layer for Status
+
+    rows = _read_records_csv(records_csv) if records_csv.exists() else []
+    return pd.DataFrame(rows, columns=record_columns() if not rows else list(rows[0].keys()))
+
+
+def _parquet_frame(records_csv: Path):
+    """The decoded records with the nested columns put back as their JSON text."""
+    raw = _raw_frame(records_csv)
+    frame = _decode(raw.copy())
+    for column in frame.columns:
+        if _nested(column):
+            frame[column] = [text if text else "{}" for text in raw[column].fillna("")]
+    return frame
 
 
 def _truncate_partial_last_line(path: Path) -> None:
@@ -237,7 +277,7 @@ _TEXT_COLUMNS = {"task_key", "group", "suite", "mesh", "mesh_sha256", "method", 
 
 def _decode(frame):
     for column in frame.columns:
-        if column in JSON_COLUMNS or column == "params":
+        if _nested(column):
             frame[column] = [json.loads(x) if isinstance(x, str) and x else {} for x in frame[column]]
         elif column in _TEXT_COLUMNS:
             frame[column] = frame[column].fillna("").astype(str)
@@ -251,15 +291,14 @@ def _decode(frame):
 
 
 def load_run(path) -> RunData:
-    """Load a run directory, its ``run.json``/``records.csv``, or a legacy ``results.json``.
+    """Load a run directory, its ``run.json``/``records.csv``, its ``records.parquet`` (the same
+    frame as the CSV gives), or a legacy ``results.json``.
 
     Raises
     ------
     InvalidInputError
         Nothing loadable at ``path`` (the message says what was looked for).
     """
-    import pandas as pd  # start-up cost (~1 s): every task's worker imports this layer for Status
-
     path = Path(path)
     if path.is_dir():
         if (path / "records.csv").exists() or (path / "run.json").exists():
@@ -268,23 +307,43 @@ def load_run(path) -> RunData:
             return _load_legacy(path / "results.json")
         else:
             raise InvalidInputError(f"{path}: no run.json, records.csv or results.json in it")
+    elif path.name == "records.parquet":
+        return RunData(path.parent, _run_meta(path.parent), _from_parquet(path))
     elif path.name in ("run.json", "records.csv"):
         run_dir = path.parent
     elif path.suffix == ".json" and path.exists():
         return _load_legacy(path)
     else:
         raise InvalidInputError(f"{path}: not a run directory or result file")
-    meta = {}
-    if (run_dir / "run.json").exists():
-        try:
-            meta = json.loads((run_dir / "run.json").read_text())
-        except (OSError, ValueError) as exc:
-            raise InvalidInputError(f"{run_dir / 'run.json'}: not readable JSON ({exc})") from None
-        if meta.get("schema") != RUN_SCHEMA:
-            raise InvalidInputError(f"{run_dir / 'run.json'}: not a {RUN_SCHEMA} file")
-    rows = _read_records_csv(run_dir / "records.csv") if (run_dir / "records.csv").exists() else []
-    frame = pd.DataFrame(rows, columns=record_columns() if not rows else list(rows[0].keys()))
-    return RunData(run_dir, meta, _decode(frame))
+    return RunData(run_dir, _run_meta(run_dir), _decode(_raw_frame(run_dir / "records.csv")))
+
+
+def _run_meta(run_dir: Path) -> dict:
+    """``run.json`` of a run directory ({} when absent)."""
+    if not (run_dir / "run.json").exists():
+        return {}
+    try:
+        meta = json.loads((run_dir / "run.json").read_text())
+    except (OSError, ValueError) as exc:
+        raise InvalidInputError(f"{run_dir / 'run.json'}: not readable JSON ({exc})") from None
+    if meta.get("schema") != RUN_SCHEMA:
+        raise InvalidInputError(f"{run_dir / 'run.json'}: not a {RUN_SCHEMA} file")
+    return meta
+
+
+def _from_parquet(path: Path):
+    """The records of ``records.parquet``, decoded as :func:`load_run` decodes the CSV."""
+    import pandas as pd  # start-up cost, as in load_run
+
+    try:
+        frame = pd.read_parquet(path)
+    except (ImportError, OSError, ValueError) as exc:
+        raise InvalidInputError(f"{path}: not a readable parquet file ({type(exc).__name__}: "
+                                f"{exc})") from None
+    for column in frame.columns:
+        if _nested(column):
+            frame[column] = [json.loads(x) if isinstance(x, str) and x else {} for x in frame[column]]
+    return frame
 
 
 def _load_legacy(path: Path) -> RunData:
