@@ -13,6 +13,7 @@ void bind_aabb(nb::module_& m);
 void bind_subremesh(nb::module_& m);
 void bind_halfedge(nb::module_& m);
 void bind_remesher(nb::module_& m);
+void bind_validate(nb::module_& m);
 
 namespace {
 void raise_as(const char* cls_name, const char* what) {
@@ -40,4 +41,5 @@ NB_MODULE(_core, m) {
   bind_subremesh(m);
   bind_halfedge(m);
   bind_remesher(m);
+  bind_validate(m);
 }

@@ -123,9 +123,19 @@ def test_non_manifold_edge_and_vertex_raise_topology_error():
         remesh(v, fin)
     tv, tf = procedural.sphere(50)
     bow = np.vstack([tv, tv + [3.0, 0, 0]])
-    bow[len(tv)] = bow[0]  # glue the two spheres at one vertex -> non-manifold vertex
+    glued = np.vstack([tf, np.where(tf == 0, -len(tv), tf) + len(tv)])  # one vertex shared
     with pytest.raises(TopologyError, match="non-manifold vertex"):
-        remesh(bow, np.vstack([tf, tf + len(tv)]))
+        remesh(bow, glued)
+    # two spheres with one coincident vertex each: merging them would pinch a valid mesh, so
+    # the default cleaning keeps them apart; "all" merges them as the cleaning once did
+    bow[len(tv)] = bow[0]
+    two = np.vstack([tf, tf + len(tv)])
+    with pytest.raises(TopologyError, match="non-manifold vertex"):
+        remesh(bow, two, merge_vertices="all")
+    out_v, out_f, info = remesh(bow, two, scale=2.0)
+    assert info["cleaning"]["coincident_vertices_kept"] == 1
+    assert info["cleaning"]["duplicate_vertices"] == 0
+    assert summary(out_v, out_f)["vertex_manifold"] and summary(out_v, out_f)["components"] == 2
 
 
 def test_bad_parameters_raise():

@@ -74,15 +74,18 @@ def validate_mesh(vertices, faces) -> tuple[np.ndarray, np.ndarray]:
         raise InvalidInputError(f"faces must have shape (m, 3) (triangles), got {f.shape}{hint}")
     if not np.issubdtype(v.dtype, np.number) or np.issubdtype(v.dtype, np.complexfloating):
         raise InvalidInputError(f"vertices must be real numbers, got dtype {v.dtype}")
-    v = np.ascontiguousarray(v, dtype=np.float64)
-    bad = ~np.isfinite(v).all(axis=1)
-    if bad.any():
+    v = np.ascontiguousarray(v, dtype=np.float64)  # no copy when it already is
+    # One reduction per check on the whole array; the per-row masks that name the first bad
+    # vertex or face are computed only when a check fails (validation of a 50k-vertex mesh went
+    # from 12 ms to under 1 ms, docs/reliability.md "Input cleaning").
+    if not np.isfinite(v).all():
+        bad = ~np.isfinite(v).all(axis=1)
         i = _first(bad)
         raise InvalidInputError(
             f"{int(bad.sum())} vertices have NaN or infinite coordinates (first: vertex {i} = "
             f"{v[i].tolist()})")
-    huge = (np.abs(v) > MAX_COORDINATE).any(axis=1)
-    if huge.any():
+    if v.max() > MAX_COORDINATE or v.min() < -MAX_COORDINATE:
+        huge = (np.abs(v) > MAX_COORDINATE).any(axis=1)
         i = _first(huge)
         raise InvalidInputError(
             f"{int(huge.sum())} vertices have coordinates beyond {MAX_COORDINATE:g} (first: vertex "
@@ -95,7 +98,15 @@ def validate_mesh(vertices, faces) -> tuple[np.ndarray, np.ndarray]:
     n = v.shape[0]
     if n > _INT32_MAX:
         raise InvalidInputError(f"{n} vertices exceed the core's 32-bit index range")
-    fi = f.astype(np.int64)
+    if np.issubdtype(f.dtype, np.floating) or not (f.min() >= 0 and f.max() < n):
+        _check_indices(f, n)
+    return v, np.ascontiguousarray(f, dtype=np.int32)  # one copy at most (none for int32)
+
+
+def _check_indices(f: np.ndarray, n: int) -> None:
+    """Raise naming the first face with a negative or out-of-range index, if any (the slow path:
+    integer indices reach it only when one is out of range, integral floats always)."""
+    fi = f.astype(np.int64)  # as the file's integers; unsigned values past 2^63 read negative
     neg = (fi < 0).any(axis=1)
     if neg.any():
         i = _first(neg)
@@ -105,7 +116,6 @@ def validate_mesh(vertices, faces) -> tuple[np.ndarray, np.ndarray]:
         i = _first(big)
         raise InvalidInputError(
             f"face {i} has vertex index {int(fi[i].max())} out of range for {n} vertices")
-    return v, np.ascontiguousarray(fi, dtype=np.int32)
 
 
 def clean_mesh(vertices: np.ndarray, faces: np.ndarray, *, area_eps: float = 1e-14):

@@ -37,12 +37,15 @@ import time
 import numpy as np
 
 from ..errors import InvalidInputError, MethodUnavailableError, SolverError
-from ..mesh.checks import clean_mesh, validate_mesh
+from ..mesh.checks import validate_mesh
 from ..mesh.geometry import vertex_areas
 
 __all__ = ["remesh", "csf_field", "check_input", "VARIANTS", "SIZINGS"]
 
 VARIANTS = ("paper", "authors-code")
+#: Zero-area faces: twice the area at most this times the longest edge squared (as
+#: mesh.checks.clean_mesh's ``area_eps``).
+CLEAN_AREA_EPS = 1e-14
 SIZINGS = ("csf", "uniform", "dunyach")
 DEFAULT_FACTORS = (1.8, 1.4, 1.0, 0.8, 0.6)
 
@@ -91,7 +94,7 @@ def _check_field_params(k, factors, mu, tol, max_iter):
     return factors
 
 
-def check_input(vertices, faces, timings):
+def check_input(vertices, faces, timings, merge: str = "safe"):
     """Validate, clean and check manifoldness, as every method built on our engine does.
 
     Parameters
@@ -99,30 +102,46 @@ def check_input(vertices, faces, timings):
     vertices : (n, 3) float
     faces : (m, 3) int
     timings : dict
-        Receives ``validate_clean`` and ``check_manifold`` (seconds).
+        Receives ``validate_clean`` (seconds: validation, cleaning and the manifold check).
+    merge : {"safe", "all", "none"}
+        Vertices of identical coordinates: "safe" merges them except where merging would make
+        the mesh non-manifold or inconsistently oriented (a valid input stays valid); "all"
+        merges every one (before: a manifold input could be pinched); "none" merges none.
 
     Returns
     -------
     vertices : (n', 3) float64
+        The validated input itself when cleaning changes nothing (no copy).
     faces : (m', 3) int32
     report : dict
-        What cleaning changed (:func:`remeshbench.mesh.checks.clean_mesh`).
+        What cleaning changed: ``duplicate_vertices`` (merged), ``coincident_vertices_kept``
+        (left apart), ``repeated_index_faces``, ``zero_area_faces``, ``duplicate_faces``,
+        ``unreferenced_vertices``, and ``vertex_map`` (n,) int64, the cleaned index of every
+        input vertex (-1 if dropped).
 
     Raises
     ------
     InvalidInputError
-        Bad arrays (:func:`remeshbench.mesh.checks.validate_mesh`), or no face left.
+        Bad arrays (:func:`remeshbench.mesh.checks.validate_mesh`), a bad ``merge``, or no face
+        left.
     TopologyError
         Non-manifold or inconsistently oriented after cleaning.
     """
     t = time.perf_counter()
     v, f = validate_mesh(vertices, faces)
-    v, f, report = clean_mesh(v, f)
+    # the core's one-pass cleaning (cpp/validate.cpp): the decisions of mesh.checks.clean_mesh
+    # (tests/test_input_cleaning_core.py), in a fraction of its time
+    out = dict(_core().clean_and_check(v, f, area_eps=CLEAN_AREA_EPS, merge=merge))
+    if out.pop("changed"):
+        f = out.pop("faces")
+        v = out.pop("vertices") if "vertices" in out else v
+        if len(f) == 0:
+            raise InvalidInputError(f"all {len(faces)} faces are degenerate (repeated vertices or "
+                                    "zero area)")
+    else:
+        out["vertex_map"] = np.arange(len(v), dtype=np.int64)
     timings["validate_clean"] = time.perf_counter() - t
-    t = time.perf_counter()
-    _core().check_manifold(v, f)
-    timings["check_manifold"] = time.perf_counter() - t
-    return v, f, report
+    return v, f, out
 
 
 def _field(core, v, f, variant, k, factors, mu, tol, max_iter, threads, smoothing=True):
@@ -154,7 +173,8 @@ def _raw_field(core, v, f, variant, k, factors, threads):
 
 def csf_field(vertices, faces, *, variant: str = "paper", k: int = 5,
               factors=DEFAULT_FACTORS, mu: float = 0.5, tol: float = 0.005,
-              max_iter: int = 100, threads: int | None = None, smoothing: bool = True) -> dict:
+              max_iter: int = 100, threads: int | None = None, smoothing: bool = True,
+              merge_vertices: str = "safe") -> dict:
     """Compute the curvature smoothed field without remeshing.
 
     Parameters
@@ -178,6 +198,8 @@ def csf_field(vertices, faces, *, variant: str = "paper", k: int = 5,
         False skips Eqs. 2-4: the classes are taken on the raw Eq. 1 values (``smoothed`` is then
         a copy of ``raw``, ``trace`` is empty, ``iterations`` is 0; ``mu``, ``tol`` and
         ``max_iter`` are unused). An ablation, not the paper's method: method ``csf-nosmooth``.
+    merge_vertices : {"safe", "all", "none"}
+        Which vertices of identical coordinates the cleaning merges (:func:`check_input`).
 
     Returns
     -------
@@ -192,7 +214,7 @@ def csf_field(vertices, faces, *, variant: str = "paper", k: int = 5,
     _check_variant(variant)
     factors = _check_field_params(k, factors, mu, tol, max_iter)
     timings: dict[str, float] = {}
-    v, f, report = check_input(vertices, faces, timings)
+    v, f, report = check_input(vertices, faces, timings, merge_vertices)
     t = time.perf_counter()
     field = dict(_field(_core(), v, f, variant, k, factors, mu, tol, max_iter, threads or 0,
                         smoothing=bool(smoothing)))
@@ -260,7 +282,8 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
            scale=None, iterations: int = 5, k: int = 5, factors=DEFAULT_FACTORS,
            mu: float = 0.5, tol: float = 0.005, max_iter: int = 100, subremesh="auto",
            threads: int | None = None, target_tolerance: float = 0.05, max_scale_runs: int = 8,
-           target_strategy: str = "inloop", smoothing: bool = True):
+           target_strategy: str = "inloop", smoothing: bool = True,
+           merge_vertices: str = "safe"):
     """Adaptively isotropic remeshing guided by the curvature smoothed field.
 
     Parameters
@@ -269,7 +292,7 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
     faces : (m, 3) int
         A triangle mesh: edge- and vertex-manifold, consistently oriented; open boundaries and
         several components are fine. Duplicate vertices, degenerate and duplicate faces are
-        cleaned (counts in ``info["cleaning"]``).
+        cleaned (counts in ``info["cleaning"]``); a valid input stays valid (``merge_vertices``).
     variant : {"paper", "authors-code"}
     sizing : None, {"csf", "uniform", "dunyach"} or (n,) float
         Sizing field (module docstring). None is the CSF.
@@ -297,6 +320,12 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
     smoothing : bool
         CSF sizing only: False takes the classes on the raw Eq. 1 field (no Eqs. 2-4), see
         :func:`csf_field`. The ablation behind method ``csf-nosmooth``; other sizings ignore it.
+    merge_vertices : {"safe", "all", "none"}
+        Vertices of identical coordinates: "safe" (default) merges them except at the groups
+        where merging would make the mesh non-manifold or inconsistently oriented, so a valid
+        input is never pinched; "all" merges every one (the behaviour before); "none" merges
+        none. Counts in ``info["cleaning"]`` (``duplicate_vertices`` merged,
+        ``coincident_vertices_kept`` left apart).
 
     Returns
     -------
@@ -325,7 +354,7 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
     info: dict = {"variant": variant, "sizing": sizing if isinstance(sizing, str) or sizing is None
                   else "array", "threads": threads, "smoothing": bool(smoothing),
                   "seconds": timings}
-    v, f, report = check_input(vertices, faces, timings)
+    v, f, report = check_input(vertices, faces, timings, merge_vertices)
     info["cleaning"] = {key: val for key, val in report.items() if key != "vertex_map"}
     v, f = _subremeshed(core, v, f, sizing, subremesh, variant, threads, info, timings)
 

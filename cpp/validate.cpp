@@ -1,0 +1,383 @@
+// Cleaning and manifold check of a method's input (validate.h). A small private class runs the
+// stages in the order of the Python reference (remeshbench.mesh.cleaning.clean): merge coincident
+// vertices, drop faces with a repeated corner, zero-area faces, duplicate faces, unreferenced
+// vertices; then the manifold check, without building a halfedge mesh. Hash tables instead of
+// sorts: O(n) and no copy of the input when nothing changes.
+#include "validate.h"
+
+#include <algorithm>
+#include <array>
+#include <cstring>
+#include <functional>
+#include <memory>
+
+#include "errors.h"
+#include "halfedge.h"
+
+namespace rb {
+
+MergeMode merge_mode_from(const std::string& name) {
+  if (name == "safe") return MergeMode::Safe;
+  if (name == "all") return MergeMode::All;
+  if (name == "none") return MergeMode::None;
+  throw InvalidInput("merge must be 'safe', 'all' or 'none', got '" + name + "'");
+}
+
+namespace {
+
+uint64_t mix(uint64_t h) {  // splitmix64's finaliser
+  h ^= h >> 30;
+  h *= 0xbf58476d1ce4e5b9ULL;
+  h ^= h >> 27;
+  h *= 0x94d049bb133111ebULL;
+  return h ^ (h >> 31);
+}
+uint64_t bits_of(double d) {
+  d += 0.0;  // -0.0 -> +0.0: coordinates are compared by value, as numpy's sort does
+  uint64_t b;
+  std::memcpy(&b, &d, sizeof b);
+  return b;
+}
+size_t table_size(size_t n) {
+  size_t cap = 16;
+  while (cap < 2 * n) cap <<= 1;
+  return cap;
+}
+
+// A face corner seen from its vertex v: the face's halfedge v -> dst, its third vertex, the face.
+struct Corner {
+  Index dst, third, face;
+};
+
+// The corners of every vertex, grouped by vertex (a counting sort of the kept faces): all the
+// checks below read one vertex's few corners at a time, so they stay in cache.
+struct CornerLists {
+  std::vector<Index> start;  // (nv + 1): the corners of v are corners[start[v] .. start[v + 1])
+  std::vector<Corner> corners;
+
+  CornerLists(const Index* F, Index nf, Index nv, const std::vector<Index>* rep,
+              const std::vector<char>* keep) {
+    auto corner = [&](Index f, int k) {
+      Index x = F[3 * static_cast<size_t>(f) + k];
+      return rep ? (*rep)[x] : x;
+    };
+    start.assign(static_cast<size_t>(nv) + 1, 0);
+    for (Index f = 0; f < nf; ++f)
+      if (!keep || (*keep)[f])
+        for (int k = 0; k < 3; ++k) ++start[corner(f, k) + 1];
+    for (Index v = 0; v < nv; ++v) start[v + 1] += start[v];
+    corners.resize(start[nv]);
+    std::vector<Index> fill(start.begin(), start.end() - 1);
+    for (Index f = 0; f < nf; ++f) {
+      if (keep && !(*keep)[f]) continue;
+      const Index a = corner(f, 0), b = corner(f, 1), c = corner(f, 2);
+      corners[fill[a]++] = {b, c, f};
+      corners[fill[b]++] = {c, a, f};
+      corners[fill[c]++] = {a, b, f};
+    }
+  }
+};
+
+// Is the fan of corners around one vertex v manifold? Faces (v, b_i, c_i) are oriented, so the
+// edge v-b_i is shared by two faces exactly when some c_j == b_i. Problems: an out-edge v -> b
+// twice (an edge of more than two faces or of two faces the same way round), more than one
+// boundary (c_i that is no b_j), or the corners in more than one fan.
+class FanCheck {
+ public:
+  bool ok(Index v, const std::vector<std::pair<Index, Index>>& bc, const std::function<void(Index)>& problem) {
+    const size_t d = bc.size();
+    bool good = true;
+    for (size_t i = 1; i < d; ++i)
+      if (bc[i].first == bc[i - 1].first) problem(v), problem(bc[i].first), good = false;
+    if (!good) return false;
+    parent_.resize(d);
+    for (size_t i = 0; i < d; ++i) parent_[i] = static_cast<Index>(i);
+    size_t open = 0, fans = d;
+    for (size_t i = 0; i < d; ++i) {
+      auto it = std::lower_bound(bc.begin(), bc.end(), std::make_pair(bc[i].second, Index(-1)));
+      if (it == bc.end() || it->first != bc[i].second) {
+        ++open;  // the edge v-c_i has only this face: a boundary edge leaving v
+        continue;
+      }
+      Index x = find(static_cast<Index>(i)), y = find(static_cast<Index>(it - bc.begin()));
+      if (x != y) parent_[x] = y, --fans;
+    }
+    if (open > 1 || fans != 1) problem(v);
+    return open <= 1 && fans == 1;
+  }
+
+ private:
+  Index find(Index x) {
+    while (parent_[x] != x) x = parent_[x] = parent_[parent_[x]];
+    return x;
+  }
+  std::vector<Index> parent_;
+};
+
+class InputCleaner {
+ public:
+  InputCleaner(const MeshView& in, double area_eps) : in_(in), eps_(area_eps) {}
+
+  // The first vertex of equal coordinates for every vertex; `any` says whether one is not itself.
+  std::vector<Index> coincident(bool& any) const {
+    const Index n = in_.nv;
+    std::vector<Index> rep(n);
+    const size_t mask = table_size(n) - 1;
+    std::vector<Index> slot(mask + 1, -1);
+    any = false;
+    for (Index i = 0; i < n; ++i) {
+      const double* p = in_.V + 3 * static_cast<size_t>(i);
+      size_t h = mix(bits_of(p[0]) ^ mix(bits_of(p[1]) ^ mix(bits_of(p[2])))) & mask;
+      rep[i] = i;
+      while (slot[h] >= 0) {
+        const double* q = in_.V + 3 * static_cast<size_t>(slot[h]);
+        if (p[0] == q[0] && p[1] == q[1] && p[2] == q[2]) {
+          rep[i] = slot[h];
+          any = true;
+          break;
+        }
+        h = (h + 1) & mask;
+      }
+      if (rep[i] == i) slot[h] = i;
+    }
+    return rep;
+  }
+
+  // Faces renumbered through `rep` and cleaned, vertices renumbered; `manifold` receives the
+  // verdict on the result and `problems` (if given) the output vertices at its problems.
+  CleanResult apply(const std::vector<Index>& rep, bool& manifold, std::vector<Index>* problems) const {
+    CleanResult r;
+    const Index n = in_.nv, nf = in_.nf;
+    for (Index i = 0; i < n; ++i) r.duplicate_vertices += rep[i] != i;
+    std::vector<char> keep(nf, 1);
+    for (Index f = 0; f < nf; ++f) {
+      const Index* t = in_.F + 3 * static_cast<size_t>(f);
+      const Index a = rep[t[0]], b = rep[t[1]], c = rep[t[2]];
+      if (a == b || b == c || c == a) {
+        keep[f] = 0, ++r.repeated_index_faces;
+      } else if (zero_area(a, b, c)) {
+        keep[f] = 0, ++r.zero_area_faces;
+      }
+    }
+    CornerLists lists(in_.F, nf, n, r.duplicate_vertices ? &rep : nullptr, &keep);
+    std::vector<Index> new_index(n, -1);
+    Index next = 0;
+    r.duplicate_faces = duplicates_and_fans(lists, keep, new_index, next, manifold, problems);
+    r.unreferenced_vertices = n - next - r.duplicate_vertices;
+    const Index kept = nf - static_cast<Index>(r.repeated_index_faces + r.zero_area_faces + r.duplicate_faces);
+    r.changed = r.duplicate_vertices || kept != nf || next != n;
+    if (problems)  // in the output's numbering, as check_manifold names them
+      for (Index& v : *problems) v = new_index[v];
+    if (r.changed) renumber(rep, keep, new_index, next, r);
+    return r;
+  }
+
+  const Index* faces_of(const CleanResult& r) const { return r.changed ? r.F.data() : in_.F; }
+  Index nf_of(const CleanResult& r) const { return r.changed ? static_cast<Index>(r.F.size() / 3) : in_.nf; }
+  Index nv_of(const CleanResult& r) const {
+    if (!r.changed) return in_.nv;
+    return r.V.empty() ? in_.nv : static_cast<Index>(r.V.size() / 3);
+  }
+
+  // check_manifold on the result: throws its TopologyError (named as it always named it).
+  void throw_if_not_manifold(const CleanResult& r) const {
+    TriMesh mesh;
+    const Index nv = nv_of(r), nf = nf_of(r);
+    const double* V = r.V.empty() ? in_.V : r.V.data();
+    mesh.V.resize(nv);
+    for (Index i = 0; i < nv; ++i) mesh.V[i] = Vec3(V[3 * i], V[3 * i + 1], V[3 * i + 2]);
+    mesh.F.resize(nf);
+    std::memcpy(mesh.F.data(), faces_of(r), sizeof(Index) * 3 * static_cast<size_t>(nf));
+    check_manifold(mesh);
+  }
+
+ private:
+  // The reference's arithmetic, operation for operation (identical bits at the threshold).
+  bool zero_area(Index a, Index b, Index c) const {
+    const double *p0 = in_.V + 3 * static_cast<size_t>(a), *p1 = in_.V + 3 * static_cast<size_t>(b),
+                 *p2 = in_.V + 3 * static_cast<size_t>(c);
+    const double u[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
+    const double w[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
+    const double x[3] = {p2[0] - p1[0], p2[1] - p1[1], p2[2] - p1[2]};
+    const double cr[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
+    auto sq = [](const double* v) { return v[0] * v[0] + v[1] * v[1] + v[2] * v[2]; };
+    const double su = sq(u), sw = sq(w), sx = sq(x);
+    double edge2 = su > sw ? su : sw;
+    edge2 = edge2 > sx ? edge2 : sx;
+    const double bound = eps_ * edge2;
+    return sq(cr) <= bound * bound;
+  }
+
+  // One pass over the vertices in increasing order. At v: first the faces whose smallest vertex
+  // is v and that repeat an earlier kept face's three vertices are dropped (every other face at
+  // v has its smallest vertex below v, so it was decided before); then v is numbered if a kept
+  // face uses it, and its fan is checked. Returns the duplicate faces dropped; `manifold` the
+  // verdict.
+  static int64_t duplicates_and_fans(const CornerLists& lists, std::vector<char>& keep,
+                                     std::vector<Index>& new_index, Index& next, bool& manifold,
+                                     std::vector<Index>* problems) {
+    int64_t dropped = 0;
+    manifold = true;
+    auto problem = [&](Index v) {
+      manifold = false;
+      if (problems) problems->push_back(v);
+    };
+    std::function<void(Index)> note = problem;
+    FanCheck fan;
+    std::vector<std::array<Index, 3>> keys;  // (smaller, larger other vertex, face)
+    std::vector<std::pair<Index, Index>> bc;
+    const Index nv = static_cast<Index>(lists.start.size()) - 1;
+    for (Index v = 0; v < nv; ++v) {
+      const Corner* begin = lists.corners.data() + lists.start[v];
+      const Corner* end = lists.corners.data() + lists.start[v + 1];
+      keys.clear();
+      for (const Corner* c = begin; c < end; ++c)
+        if (c->dst > v && c->third > v) keys.push_back({std::min(c->dst, c->third), std::max(c->dst, c->third), c->face});
+      if (keys.size() > 1) {
+        std::sort(keys.begin(), keys.end());
+        for (size_t i = 1; i < keys.size(); ++i)
+          if (keys[i][0] == keys[i - 1][0] && keys[i][1] == keys[i - 1][1]) keep[keys[i][2]] = 0, ++dropped;
+      }
+      bc.clear();
+      for (const Corner* c = begin; c < end; ++c)
+        if (keep[c->face]) bc.emplace_back(c->dst, c->third);
+      if (bc.empty()) continue;
+      new_index[v] = next++;
+      std::sort(bc.begin(), bc.end());
+      fan.ok(v, bc, note);
+    }
+    return dropped;
+  }
+
+  void renumber(const std::vector<Index>& rep, const std::vector<char>& keep,
+                const std::vector<Index>& new_index, Index next, CleanResult& r) const {
+    const Index n = in_.nv;
+    r.F.reserve(3 * static_cast<size_t>(in_.nf));
+    for (Index f = 0; f < in_.nf; ++f)
+      if (keep[f])
+        for (int k = 0; k < 3; ++k) r.F.push_back(new_index[rep[in_.F[3 * static_cast<size_t>(f) + k]]]);
+    if (next != n) {
+      r.V.reserve(3 * static_cast<size_t>(next));
+      for (Index i = 0; i < n; ++i)
+        if (new_index[i] >= 0)
+          r.V.insert(r.V.end(), in_.V + 3 * static_cast<size_t>(i), in_.V + 3 * static_cast<size_t>(i) + 3);
+    }
+    r.vertex_map.resize(n);
+    for (Index i = 0; i < n; ++i) r.vertex_map[i] = new_index[rep[i]];
+  }
+
+  const MeshView& in_;
+  double eps_;
+};
+
+// Safe mode: at the coincident groups where the merged mesh has a problem, merge less, round by
+// round -- first only the members of a group that share a neighbour (they glue an edge: a seam
+// stored twice), then none -- until the result is manifold (true, `out`) or nothing is left to
+// keep apart (false).
+class KeepApart {
+ public:
+  KeepApart(const InputCleaner& cleaner, const MeshView& in, const std::vector<Index>& rep_all)
+      : cleaner_(cleaner), in_(in), rep_all_(rep_all), rep_(rep_all), stage_(rep_all.size(), 0) {}
+
+  bool run(std::vector<Index> problems, const CleanResult& merged, CleanResult& out) {
+    const Index n = in_.nv;
+    const CleanResult* current = &merged;
+    CleanResult next;
+    for (int round = 0; round < 64; ++round) {
+      // output index -> the input vertex it came from (its representative)
+      std::vector<Index> origin(cleaner_.nv_of(*current), -1);
+      for (Index i = 0; i < n; ++i) {
+        const Index j = current->changed ? static_cast<Index>(current->vertex_map[i]) : i;
+        if (j >= 0 && rep_[i] == i) origin[j] = i;
+      }
+      bool changed = false;
+      for (Index j : problems)
+        if (j >= 0 && origin[j] >= 0) changed |= merge_less(rep_all_[origin[j]]);
+      if (!changed) return false;
+      problems.clear();
+      bool manifold = false;
+      next = cleaner_.apply(rep_, manifold, &problems);
+      current = &next;
+      if (manifold) {
+        for (Index i = 0; i < n; ++i) next.coincident_kept += rep_all_[i] != i && rep_[i] == i;
+        out = std::move(next);
+        return true;
+      }
+    }
+    return false;
+  }
+
+ private:
+  // One step less merging for the group of root r: stage 0 -> members joined only through a
+  // shared neighbour, stage 1 -> every member apart. False when there is nothing left to undo.
+  bool merge_less(Index r) {
+    if (stage_[r] >= 2) return false;
+    std::vector<Index> members;
+    for (Index i = r; i < in_.nv; ++i)  // members come after their root
+      if (rep_all_[i] == r) members.push_back(i);
+    if (members.size() < 2) return false;
+    if (stage_[r]++ == 1) {
+      for (Index m : members) rep_[m] = m;
+      return true;
+    }
+    if (!corners_) corners_.reset(new CornerLists(in_.F, in_.nf, in_.nv, nullptr, nullptr));
+    std::vector<Index> parent(members.size());
+    for (size_t k = 0; k < members.size(); ++k) parent[k] = static_cast<Index>(k);
+    auto find = [&](Index x) {
+      while (parent[x] != x) x = parent[x] = parent[parent[x]];
+      return x;
+    };
+    std::vector<std::pair<Index, Index>> around;  // (neighbour's root, member slot)
+    for (size_t k = 0; k < members.size(); ++k)
+      for (Index c = corners_->start[members[k]]; c < corners_->start[members[k] + 1]; ++c) {
+        around.emplace_back(rep_all_[corners_->corners[c].dst], static_cast<Index>(k));
+        around.emplace_back(rep_all_[corners_->corners[c].third], static_cast<Index>(k));
+      }
+    std::sort(around.begin(), around.end());
+    for (size_t a = 1; a < around.size(); ++a)
+      if (around[a].first == around[a - 1].first) {
+        const Index x = find(around[a].second), y = find(around[a - 1].second);
+        if (x != y) parent[std::max(x, y)] = std::min(x, y);
+      }
+    bool split = false;
+    for (size_t k = 0; k < members.size(); ++k) {
+      const Index root = members[find(static_cast<Index>(k))];  // the smallest member of its part
+      split |= rep_[members[k]] != root;
+      rep_[members[k]] = root;
+    }
+    return split || merge_less(r);  // one part only: go straight to keeping every member apart
+  }
+
+  const InputCleaner& cleaner_;
+  const MeshView& in_;
+  const std::vector<Index>& rep_all_;
+  std::vector<Index> rep_;
+  std::vector<char> stage_;
+  std::unique_ptr<CornerLists> corners_;
+};
+
+}  // namespace
+
+CleanResult clean_and_check(const MeshView& in, double area_eps, MergeMode mode) {
+  InputCleaner cleaner(in, area_eps);
+  bool any = false, manifold = false;
+  std::vector<Index> rep = cleaner.coincident(any);
+  if (any && mode == MergeMode::None) {
+    int64_t coincident = 0;
+    for (Index i = 0; i < in.nv; ++i) coincident += rep[i] != i, rep[i] = i;
+    CleanResult r = cleaner.apply(rep, manifold, nullptr);
+    r.coincident_kept = coincident;
+    if (!manifold) cleaner.throw_if_not_manifold(r);
+    return r;
+  }
+  std::vector<Index> problems;
+  CleanResult merged = cleaner.apply(rep, manifold, mode == MergeMode::Safe ? &problems : nullptr);
+  if (manifold) return merged;
+  CleanResult safe;
+  if (any && mode == MergeMode::Safe && KeepApart(cleaner, in, rep).run(problems, merged, safe))
+    return safe;
+  cleaner.throw_if_not_manifold(merged);  // the merged mesh's message, as without Safe
+  return merged;  // reached only if check_manifold accepts what the fan check refused
+}
+
+}  // namespace rb
