@@ -41,6 +41,7 @@ nb::dict params_dict(const rb::RemeshParams& p) {
   d["cleanup_quality"] = p.cleanup_quality;
   d["collapse_no_worse"] = p.collapse_no_worse;
   d["initial_collapse_ratio"] = p.initial_collapse_ratio;
+  d["max_vertices"] = p.max_vertices;
   return d;
 }
 
@@ -89,7 +90,8 @@ void bind_remesher(nb::module_& m) {
               int max_split_passes, int max_collapse_passes, int max_flip_passes,
               std::optional<int> relax_weighting, double min_normal_cos, double min_input_cos, double collapse_min_quality,
               std::optional<bool> final_cleanup, double cleanup_quality,
-              std::optional<int> collapse_no_worse, double initial_collapse_ratio) {
+              std::optional<int> collapse_no_worse, double initial_collapse_ratio,
+              int64_t max_vertices) {
              rb::RemeshParams p;
              p.variant = parse_variant(variant);
              p.iterations = iterations;
@@ -110,6 +112,7 @@ void bind_remesher(nb::module_& m) {
              p.cleanup_quality = cleanup_quality;
              p.collapse_no_worse = collapse_no_worse.value_or(-1);
              p.initial_collapse_ratio = initial_collapse_ratio;
+             p.max_vertices = max_vertices;
              rb::TriMesh mesh = mesh_from_arrays(V, F);
              std::vector<double> s = vector_from_array(sizing);
              nb::gil_scoped_release release;
@@ -125,6 +128,7 @@ void bind_remesher(nb::module_& m) {
            nb::arg("collapse_min_quality") = 0.1,
            nb::arg("final_cleanup") = nb::none(), nb::arg("cleanup_quality") = 0.5,
            nb::arg("collapse_no_worse") = nb::none(), nb::arg("initial_collapse_ratio") = 0.5,
+           nb::arg("max_vertices") = 0,
            "Edge-reconnection remesher over a fixed input surface and per-vertex sizing (scale 1). "
            "None = the variant's default. Raises InvalidInputError / TopologyError.")
       .def("run",

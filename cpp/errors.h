@@ -15,6 +15,10 @@ struct InvalidInput : std::runtime_error {
 struct TopologyError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
+// A run would exceed its output-size cap (RemeshParams::max_vertices); an InvalidInput.
+struct OutputSizeError : InvalidInput {
+  using InvalidInput::InvalidInput;
+};
 // A numerical procedure failed (no convergence, NaN produced, scale search failed).
 struct SolverError : std::runtime_error {
   using std::runtime_error::runtime_error;

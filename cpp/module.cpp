@@ -27,6 +27,8 @@ NB_MODULE(_core, m) {
   nb::register_exception_translator([](const std::exception_ptr& p, void*) {
     try {
       std::rethrow_exception(p);
+    } catch (const rb::OutputSizeError& e) {
+      raise_as("OutputSizeError", e.what());
     } catch (const rb::InvalidInput& e) {
       raise_as("InvalidInputError", e.what());
     } catch (const rb::TopologyError& e) {

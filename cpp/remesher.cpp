@@ -98,6 +98,7 @@ RemeshParams resolve(RemeshParams p) {
   if (p.project > 1 || p.reject_obtuse_flips > 1 || p.final_cleanup > 1) bad("project / reject_obtuse_flips / final_cleanup must be -1, 0 or 1");
   if (p.relax_weighting > 2) bad("relax_weighting must be -1, 0, 1 or 2");
   if (p.max_split_passes < 0 || p.max_collapse_passes < 0 || p.max_flip_passes < 0) bad("pass counts must be >= 0");
+  if (p.max_vertices < 0) bad("max_vertices must be >= 0 (0: no cap)");
   if (!(p.min_normal_cos > -1 && p.min_normal_cos < 1)) bad("min_normal_cos must be in (-1, 1)");
   if (!(p.min_input_cos > -1 && p.min_input_cos < 1)) bad("min_input_cos must be in (-1, 1)");
   if (!(p.collapse_min_quality >= 0 && p.collapse_min_quality < 1)) bad("collapse_min_quality must be in [0, 1)");
@@ -315,10 +316,18 @@ class RemeshRun {
         L_.push_back(Lm);
         hint_.push_back(h);
         ++count;
+        if (p_.max_vertices > 0 && mesh_.n_vertices() > p_.max_vertices) refuse_size();
       }
       if (count == before) break;
     }
     return count;
+  }
+
+  [[noreturn]] void refuse_size() const {
+    throw OutputSizeError("the run reached " + std::to_string(mesh_.n_vertices()) +
+                          " vertices in the split stage of iteration " +
+                          std::to_string(res_.iterations.size() + 1) + ", past the cap of " +
+                          std::to_string(p_.max_vertices));
   }
 
   // Splitting the long edge of a needle or cap at its midpoint gives children of about half its

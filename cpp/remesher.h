@@ -73,6 +73,9 @@ struct RemeshParams {
   // per pass (0 = off: the literal loop). Without it, splitting fan spokes copies the rim's
   // density inward ring after ring (millions of splits).
   double initial_collapse_ratio = 0.5;
+  // Output-size guard: the run stops with OutputSizeError as soon as the mesh has more than
+  // max_vertices vertices (checked at every split; 0 = no cap). methods/output_guard.py.
+  int64_t max_vertices = 0;
 };
 
 struct IterationStats {

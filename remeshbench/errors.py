@@ -5,6 +5,8 @@ runner, which must record a failure and go on) can catch them all in one place, 
 
 - :class:`InvalidInputError` -- the input breaks a documented precondition (shape, dtype, NaN,
   index range, empty mesh, bad parameter). Also a ``ValueError``.
+- :class:`OutputSizeError` -- an :class:`InvalidInputError`: the asked size makes a run whose
+  estimated vertex count exceeds the method's cap (``max_vertices``); says both numbers.
 - :class:`TopologyError` -- the connectivity cannot be handled (non-manifold edge or vertex,
   inconsistent orientation).
 - :class:`SolverError` -- a numerical procedure failed (no convergence, target count not reached).
@@ -22,6 +24,7 @@ from __future__ import annotations
 __all__ = [
     "RemeshError",
     "InvalidInputError",
+    "OutputSizeError",
     "TopologyError",
     "SolverError",
     "MeshFileError",
@@ -38,6 +41,29 @@ class RemeshError(Exception):
 
 class InvalidInputError(RemeshError, ValueError):
     """The input breaks a documented precondition; the message names the problem and where."""
+
+
+class OutputSizeError(InvalidInputError):
+    """A run would make more vertices than its cap allows (estimated before it starts).
+
+    Attributes
+    ----------
+    estimate : int
+        The estimated vertex count.
+    cap : int
+        The cap it exceeds.
+    """
+
+    def __init__(self, message: str, *, estimate: int = 0, cap: int = 0):
+        super().__init__(message)
+        self.estimate, self.cap = int(estimate), int(cap)
+
+    def __reduce__(self):  # picklable across process boundaries (isolated runs)
+        return (_output_size_error, (str(self), self.estimate, self.cap))
+
+
+def _output_size_error(message, estimate, cap):
+    return OutputSizeError(message, estimate=estimate, cap=cap)
 
 
 class TopologyError(RemeshError):

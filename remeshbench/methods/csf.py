@@ -36,9 +36,10 @@ import time
 
 import numpy as np
 
-from ..errors import InvalidInputError, MethodUnavailableError, SolverError
+from ..errors import InvalidInputError, MethodUnavailableError, OutputSizeError, SolverError
 from ..mesh.checks import validate_mesh
 from ..mesh.geometry import vertex_areas
+from .output_guard import OutputGuard
 
 __all__ = ["remesh", "csf_field", "check_input", "VARIANTS", "SIZINGS"]
 
@@ -283,7 +284,7 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
            mu: float = 0.5, tol: float = 0.005, max_iter: int = 100, subremesh="auto",
            threads: int | None = None, target_tolerance: float = 0.05, max_scale_runs: int = 8,
            target_strategy: str = "inloop", smoothing: bool = True,
-           merge_vertices: str = "safe"):
+           merge_vertices: str = "safe", max_vertices: int | None = None):
     """Adaptively isotropic remeshing guided by the curvature smoothed field.
 
     Parameters
@@ -326,6 +327,11 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
         input is never pinched; "all" merges every one (the behaviour before); "none" merges
         none. Counts in ``info["cleaning"]`` (``duplicate_vertices`` merged,
         ``coincident_vertices_kept`` left apart).
+    max_vertices : int, optional
+        Cap on the run's size (:mod:`.output_guard`): a run whose vertex count, estimated from
+        the sizing, exceeds it is refused before it starts, and the engine stops a run the moment
+        its mesh passes it. Default max(200,000, 50 x the input's vertices). The estimate is in
+        ``info["output_estimate"]``.
 
     Returns
     -------
@@ -343,6 +349,9 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
         Bad arrays or parameters (names the problem and where).
     TopologyError
         Non-manifold or inconsistently oriented input (names the edge or vertex).
+    OutputSizeError
+        The estimated output exceeds ``max_vertices``, or a run passed it (an
+        :class:`InvalidInputError`; states the estimate and the cap).
     SolverError
         ``target_vertices`` not reached within ``max_scale_runs``; the closest result so far is
         attached as ``error.result`` = (vertices, faces, info), nothing computed is lost.
@@ -356,6 +365,7 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
                   "seconds": timings}
     v, f, report = check_input(vertices, faces, timings, merge_vertices)
     info["cleaning"] = {key: val for key, val in report.items() if key != "vertex_map"}
+    n_input = len(v)
     v, f = _subremeshed(core, v, f, sizing, subremesh, variant, threads, info, timings)
 
     t = time.perf_counter()
@@ -364,16 +374,19 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
     timings["sizing"] = time.perf_counter() - t
 
     t = time.perf_counter()
+    guard = OutputGuard(v, f, lengths, _EQUILIBRIUM_DENSITY[variant] * 2.0 / math.sqrt(3.0),
+                        max_vertices, n_input)
     remesher = core.Remesher(v, f, lengths, variant=variant, iterations=int(iterations),
-                             threads=threads)
+                             threads=threads, max_vertices=guard.cap)
+    run = _guarded_run(remesher, guard, target_vertices, info)
     timings["build"] = time.perf_counter() - t
 
     t = time.perf_counter()
     if target_vertices is None:
-        (used_scale, result), reached = _run_at_scale(remesher.run, scale, info), True
+        (used_scale, result), reached = _run_at_scale(run, scale, info), True
     else:
         (used_scale, result), reached = _TargetSearch(
-            remesher.run, int(target_vertices), target_tolerance, max_scale_runs, info).reach(
+            run, int(target_vertices), target_tolerance, max_scale_runs, info).reach(
             _initial_scale(v, f, lengths, int(target_vertices), variant), target_strategy,
             int(iterations))
     timings["remesh"] = time.perf_counter() - t
@@ -431,6 +444,22 @@ def _subremeshed(core, v, f, sizing, subremesh, variant, threads, info, timings)
                                   ("e_ave", "long_edges", "inserted_vertices", "passes")})
     timings["subremesh"] = time.perf_counter() - t
     return v, f
+
+
+def _guarded_run(remesher, guard, target, info):
+    """``remesher.run`` behind the output-size guard (:mod:`.output_guard`): a target past the
+    cap is refused at once, every run first checks its scale's estimate (the last goes to
+    ``info["output_estimate"]``), and a run the engine stops at the cap says the estimate too."""
+    if target is not None:
+        guard.check_target(int(target))
+
+    def run(scale, *args, **kwargs):
+        info["output_estimate"] = guard.check(scale)
+        try:
+            return remesher.run(scale, *args, **kwargs)
+        except OutputSizeError as err:
+            raise guard.stopped(err, scale) from None
+    return run
 
 
 def _run_at_scale(run, scale, info):
