@@ -42,10 +42,12 @@ nb::dict clean_and_check(const VertsIn& V, const FacesIn& F, double area_eps, co
   out["unreferenced_vertices"] = r.unreferenced_vertices;
   out["coincident_vertices_kept"] = r.coincident_kept;
   out["changed"] = r.changed;
+  if (!r.topology_error.empty()) out["topology_error"] = r.topology_error;
   if (r.changed) {
     size_t nf = r.F.size() / 3;
     out["faces"] = to_numpy(std::move(r.F), {nf, 3});
     out["vertex_map"] = to_numpy(std::move(r.vertex_map));
+    out["face_origin"] = to_numpy(std::move(r.face_origin));
     if (!r.V.empty()) {
       size_t nv = r.V.size() / 3;
       out["vertices"] = to_numpy(std::move(r.V), {nv, 3});
@@ -60,6 +62,7 @@ void bind_validate(nb::module_& m) {
   m.def("clean_and_check", &clean_and_check, "vertices"_a, "faces"_a, "area_eps"_a, "merge"_a,
         "Cleans a validated mesh (coincident vertices merged per `merge`: 'safe', 'all' or "
         "'none'; repeated-corner, zero-area and duplicate faces and unreferenced vertices dropped) "
-        "and checks it is manifold and oriented (TopologyError otherwise). Returns the counts, "
-        "`changed`, and when changed `faces`, `vertex_map` and (if renumbered) `vertices`.");
+        "and checks it is manifold and oriented. Returns the counts, `changed`, when changed "
+        "`faces`, `vertex_map`, `face_origin` and (if renumbered) `vertices`, and when not "
+        "manifold `topology_error` (check_manifold's message, in the result's numbering).");
 }

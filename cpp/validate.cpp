@@ -179,8 +179,19 @@ class InputCleaner {
     return r.V.empty() ? in_.nv : static_cast<Index>(r.V.size() / 3);
   }
 
-  // check_manifold on the result: throws its TopologyError (named as it always named it).
-  void throw_if_not_manifold(const CleanResult& r) const {
+  // check_manifold's verdict on the result, as it always named the problem: its message in
+  // r.topology_error (in the result's numbering; face_origin and vertex_map translate it back).
+  CleanResult with_check_manifold(CleanResult r) const {
+    try {
+      check_manifold_of(r);
+    } catch (const TopologyError& e) {
+      r.topology_error = e.what();
+    }
+    return r;
+  }
+
+ private:
+  void check_manifold_of(const CleanResult& r) const {
     TriMesh mesh;
     const Index nv = nv_of(r), nf = nf_of(r);
     const double* V = r.V.empty() ? in_.V : r.V.data();
@@ -191,7 +202,6 @@ class InputCleaner {
     check_manifold(mesh);
   }
 
- private:
   // The reference's arithmetic, operation for operation (identical bits at the threshold).
   bool zero_area(Index a, Index b, Index c) const {
     const double *p0 = in_.V + 3 * static_cast<size_t>(a), *p1 = in_.V + 3 * static_cast<size_t>(b),
@@ -264,6 +274,9 @@ class InputCleaner {
     }
     r.vertex_map.resize(n);
     for (Index i = 0; i < n; ++i) r.vertex_map[i] = new_index[rep[i]];
+    r.face_origin.reserve(r.F.size() / 3);
+    for (Index f = 0; f < in_.nf; ++f)
+      if (keep[f]) r.face_origin.push_back(f);
   }
 
   const MeshView& in_;
@@ -367,8 +380,7 @@ CleanResult clean_and_check(const MeshView& in, double area_eps, MergeMode mode)
     for (Index i = 0; i < in.nv; ++i) coincident += rep[i] != i, rep[i] = i;
     CleanResult r = cleaner.apply(rep, manifold, nullptr);
     r.coincident_kept = coincident;
-    if (!manifold) cleaner.throw_if_not_manifold(r);
-    return r;
+    return manifold ? r : cleaner.with_check_manifold(std::move(r));
   }
   std::vector<Index> problems;
   CleanResult merged = cleaner.apply(rep, manifold, mode == MergeMode::Safe ? &problems : nullptr);
@@ -376,8 +388,7 @@ CleanResult clean_and_check(const MeshView& in, double area_eps, MergeMode mode)
   CleanResult safe;
   if (any && mode == MergeMode::Safe && KeepApart(cleaner, in, rep).run(problems, merged, safe))
     return safe;
-  cleaner.throw_if_not_manifold(merged);  // the merged mesh's message, as without Safe
-  return merged;  // reached only if check_manifold accepts what the fan check refused
+  return cleaner.with_check_manifold(std::move(merged));  // its message, as without Safe
 }
 
 }  // namespace rb

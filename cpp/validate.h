@@ -45,6 +45,8 @@ struct CleanResult {
   std::vector<Index> F;               // (nf', 3) when changed
   std::vector<int64_t> vertex_map;    // (nv,) output index of every input vertex (-1: dropped);
                                       // empty when unchanged (the identity)
+  std::vector<Index> face_origin;     // (nf',) input index of every output face (when changed)
+  std::string topology_error;         // not manifold: check_manifold's message on the result
 };
 
 // Merges coincident vertices (per `mode`), drops faces with a repeated corner, zero-area faces
@@ -53,9 +55,10 @@ struct CleanResult {
 // oriented.
 //
 // Preconditions: `in` validated (finite, indices in range). area_eps >= 0.
-// Throws: TopologyError (check_manifold's message on the result; for Safe, on the fully merged
-// mesh, so a mesh rejected by All is rejected with the same words). A result with no face is
-// returned as is (the caller says "all faces are degenerate").
+// A result that is not manifold carries check_manifold's message in topology_error, in the
+// result's numbering (for Safe: the fully merged mesh's, so a mesh rejected by All is rejected
+// with the same words); vertex_map and face_origin name the input's elements. A result with no
+// face is returned as is (the caller says "all faces are degenerate").
 CleanResult clean_and_check(const MeshView& in, double area_eps, MergeMode mode);
 
 }  // namespace rb

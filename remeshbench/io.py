@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import os
 import re
+import stat
 import struct
 import tempfile
 from dataclasses import dataclass, field
@@ -40,7 +41,7 @@ import numpy as np
 from .errors import MeshFileError
 
 __all__ = ["MeshData", "read_mesh", "write_mesh", "check_output_path", "SUPPORTED_FORMATS",
-           "format_of"]
+           "format_of", "renumber"]
 
 SUPPORTED_FORMATS = ("obj", "ply", "off", "stl")
 
@@ -74,9 +75,60 @@ class MeshData:
     encoding: str = "ascii"
     n_polygons_triangulated: int = 0
     notes: list = field(default_factory=list)
+    where: object = field(default=None, repr=False)  # _Where: the file's numbering
+    polygon_of: object = field(default=None, repr=False)  # (m,) file polygon of each triangle
 
     def __iter__(self):  # ``V, F = read_mesh(p)`` works too
         return iter((self.vertices, self.faces))
+
+    def vertex_in_file(self, i: int):
+        """``(number, line)`` of vertex ``i`` of :attr:`vertices` as the file numbers it (OBJ from
+        1, OFF and PLY from 0; the line in text formats, else None; STL, which has no vertex
+        numbers: ``"at a corner of facet 2"``)."""
+        return self.where.vertex_number(int(i)) if self.where is not None else (str(i), None)
+
+    def face_in_file(self, j: int):
+        """``(number, line)`` of triangle ``j`` of :attr:`faces` as the file's face (the polygon
+        it was cut from)."""
+        j = int(j)
+        if self.polygon_of is not None and 0 <= j < len(self.polygon_of):
+            j = int(self.polygon_of[j])
+        return self.where.face_number(j) if self.where is not None else (str(j), None)
+
+    def in_file_numbering(self, message: str) -> str:
+        """``message`` about these arrays (0-based names: :func:`renumber`) in the file's
+        numbering, with the line where the format has lines."""
+        return renumber(message, self.vertex_in_file, self.face_in_file)
+
+
+# our messages' element names, matched in one pass so that a replacement is never rewritten
+_ELEMENTS = re.compile(r"\bedge \((\d+), (\d+)\)|\bfaces (\d+) and (\d+)|\b(vertex|face) (\d+)")
+
+
+def renumber(message: str, vertex, face) -> str:
+    """Rewrite the 0-based element names of ``message`` (``vertex N``, ``edge (A, B)``,
+    ``face N``, ``faces A and B``, as the methods and metrics word them) in another numbering.
+
+    ``vertex(i)`` and ``face(j)`` return ``(number, line)``: the element's number there (text)
+    and its line in a file, or None. ``renumber("edge (0, 1)", ...)`` gives ``"edge (1, 2)"``,
+    or with lines ``"edge (1, 2) (vertices at lines 3 and 4)"``.
+    """
+    def one(kind, number, line):
+        return f"{kind} {number}" + (f" (line {line})" if line is not None else "")
+
+    def two(pair, a, b, label):
+        (na, la), (nb, lb) = a, b
+        lines = f" ({label} {la} and {lb})" if la is not None and lb is not None else ""
+        return pair.format(na, nb) + lines
+
+    def name(m):
+        if m[1] is not None:
+            return two("edge ({}, {})", vertex(int(m[1])), vertex(int(m[2])), "vertices at lines")
+        if m[3] is not None:
+            return two("faces {} and {}", face(int(m[3])), face(int(m[4])), "lines")
+        return one(m[5], *(vertex(int(m[6])) if m[5] == "vertex" else face(int(m[6]))))
+
+    return _ELEMENTS.sub(name, message)
 
 
 def format_of(path) -> str:
@@ -106,13 +158,6 @@ def max_file_bytes() -> int:
         return 1024**3
 
 
-def _file_size(path: Path) -> int:
-    try:
-        return path.stat().st_size
-    except OSError:
-        return 0  # the read below reports why
-
-
 def read_mesh(path, *, triangulate: bool = True) -> MeshData:
     """Read a triangle mesh from an OBJ, PLY, OFF or STL file.
 
@@ -138,18 +183,7 @@ def read_mesh(path, *, triangulate: bool = True) -> MeshData:
     """
     path = Path(path)
     fmt = format_of(path)
-    if not path.exists():
-        raise MeshFileError(path, "file does not exist")
-    if path.is_dir():
-        raise MeshFileError(path, "is a directory, not a mesh file")
-    limit, size = max_file_bytes(), _file_size(path)
-    if size > limit:
-        raise MeshFileError(path, f"file is {size / 1024**3:.2f} GiB, over the readers' limit of "
-                                  f"{limit / 1024**3:.2f} GiB (set {MAX_FILE_BYTES_ENV} to raise it)")
-    try:
-        data = path.read_bytes()
-    except OSError as exc:
-        raise MeshFileError(path, f"cannot read: {exc.strerror or exc}") from exc
+    data = _read_file(path)
     if not data.strip():
         raise MeshFileError(path, "file is empty")
 
@@ -160,7 +194,7 @@ def read_mesh(path, *, triangulate: bool = True) -> MeshData:
         raise
     except (ValueError, IndexError, struct.error, UnicodeDecodeError) as exc:
         raise MeshFileError(path, f"malformed {fmt.upper()} file: {exc}") from exc
-    faces, n_poly = _triangulate(path, polygons, triangulate, where)
+    faces, n_poly, polygon_of = _triangulate(path, polygons, triangulate, where)
     if n_poly:
         notes.append(f"{n_poly} polygon(s) with more than 3 corners fan-triangulated")
     _validate(path, vertices, polygons, where)
@@ -172,7 +206,63 @@ def read_mesh(path, *, triangulate: bool = True) -> MeshData:
         encoding=encoding,
         n_polygons_triangulated=n_poly,
         notes=notes,
+        where=where,
+        polygon_of=polygon_of,
     )
+
+
+
+
+_KINDS = ((stat.S_ISDIR, "a directory"), (stat.S_ISFIFO, "a FIFO (named pipe)"),
+          (stat.S_ISSOCK, "a socket"), (stat.S_ISCHR, "a character device"),
+          (stat.S_ISBLK, "a block device"))
+
+
+def _open_regular(path: Path) -> tuple[int, int]:
+    """``(fd, size)`` of a regular file, opened without blocking (a FIFO would wait for a writer
+    forever) and checked on the open descriptor (no window between the check and the read)."""
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK)
+    except FileNotFoundError:
+        raise MeshFileError(path, "file does not exist (or vanished before it could be read)") from None
+    except PermissionError:
+        raise MeshFileError(path, "cannot read: permission denied") from None
+    except OSError as exc:
+        raise MeshFileError(path, f"cannot read: {exc.strerror or exc}") from None
+    info = os.fstat(fd)
+    for test, kind in _KINDS:
+        if test(info.st_mode):
+            os.close(fd)
+            raise MeshFileError(path, f"is {kind}, not a mesh file")
+    return fd, info.st_size
+
+
+def _read_file(path: Path) -> bytes:
+    """The bytes of a regular file, refused over :func:`max_file_bytes` before reading; a read
+    that ends before the size the file had when opened (it shrank, or the device gave up) is an
+    error, not a silently truncated mesh."""
+    fd, size = _open_regular(path)
+    try:
+        limit = max_file_bytes()
+        if size > limit:
+            raise MeshFileError(path, f"file is {size / 1024**3:.2f} GiB, over the readers' limit "
+                                      f"of {limit / 1024**3:.2f} GiB (set {MAX_FILE_BYTES_ENV} to "
+                                      "raise it)")
+        chunks, got = [], 0
+        while got < size:
+            try:
+                chunk = os.read(fd, min(size - got, 1 << 24))
+            except OSError as exc:
+                raise MeshFileError(path, f"read failed after {got} of {size} bytes: "
+                                          f"{exc.strerror or exc}") from None
+            if not chunk:
+                raise MeshFileError(path, f"truncated read: got {got} of the {size} bytes the file "
+                                          "had when opened (it shrank while being read?)")
+            chunks.append(chunk)
+            got += len(chunk)
+        return b"".join(chunks)
+    finally:
+        os.close(fd)
 
 
 class _Where:
@@ -207,6 +297,17 @@ class _Where:
     def face(self, j: int) -> str:
         return f"{self._line(self.face_lines, j)}{self.face_word} {j + self.base}"
 
+    @staticmethod
+    def _line_of(lines, i):
+        return int(lines[i]) if lines is not None and 0 <= i < len(lines) else None
+
+    def vertex_number(self, i: int):
+        """``(number, line)`` of vertex ``i`` (0-based in the arrays) in the file."""
+        return str(i + self.base), self._line_of(self.vertex_lines, i)
+
+    def face_number(self, j: int):
+        return str(j + self.base), self._line_of(self.face_lines, j)
+
     def index(self, k: int, value: int) -> str:
         return str(int(self.written[k]) if self.written is not None else int(value) + self.base)
 
@@ -223,6 +324,9 @@ class _StlWhere(_Where):
 
     def vertex(self, i: int) -> str:
         return f"a corner of facet {int(self.first_corner[i]) // 3 + 1}"
+
+    def vertex_number(self, i: int):
+        return (f"at {self.vertex(i)}" if 0 <= i < len(self.first_corner) else str(i)), None
 
 
 def _validate(path, vertices: np.ndarray, polys: "_Polygons", where: _Where) -> None:
@@ -265,14 +369,14 @@ class _Polygons:
 def _triangulate(path, polys: _Polygons, triangulate: bool, where: _Where):
     counts, flat = polys.counts, polys.flat
     if len(counts) == 0:
-        return np.zeros((0, 3), np.int64), 0
+        return np.zeros((0, 3), np.int64), 0, None
     small = np.flatnonzero(counts < 3)
     if len(small):
         raise MeshFileError(
             path, f"{where.face(int(small[0]))} has {int(counts[small[0]])} corner(s); a face needs 3"
         )
     if np.all(counts == 3):
-        return flat.reshape(-1, 3), 0
+        return flat.reshape(-1, 3), 0, None
     n_poly = int(np.count_nonzero(counts > 3))
     if not triangulate:
         f = int(np.flatnonzero(counts > 3)[0])
@@ -286,7 +390,7 @@ def _triangulate(path, polys: _Polygons, triangulate: bool, where: _Where):
     local = np.arange(n_tri.sum()) - np.repeat(np.cumsum(n_tri) - n_tri, n_tri)
     s = starts[face_of_tri]
     tris = np.stack([flat[s], flat[s + local + 1], flat[s + local + 2]], axis=1)
-    return tris, n_poly
+    return tris, n_poly, face_of_tri
 
 
 def _text(path, data: bytes, fmt: str) -> str:

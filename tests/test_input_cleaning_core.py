@@ -4,6 +4,8 @@ check_manifold. With merge="all" both must take the same decisions -- the same a
 counts, the same error class and message -- on valid and broken meshes alike; the default
 "safe" differs only where merging would have pinched a valid mesh (issue 9's nudged cases)."""
 
+import re
+
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -38,10 +40,15 @@ def outcome(fn, vertices, faces):
     return ("mesh", v, f, {k: report[k] for k in COUNTS}, np.asarray(report["vertex_map"]))
 
 
-def assert_same(a, b):
+def assert_same(a, b, renumbered=False):
+    """Same outcome; with ``renumbered`` (the input needed cleaning) a topology message names the
+    caller's elements where the reference named the cleaned mesh's: same words, other numbers."""
     assert a[0] == b[0], (a[:3], b[:3])
     if a[0] == "error":
-        assert a[1:] == b[1:]
+        if renumbered and a[1] == "TopologyError":
+            assert a[1] == b[1] and re.sub(r"\d+", "#", a[2]) == re.sub(r"\d+", "#", b[2]), (a, b)
+        else:
+            assert a[1:] == b[1:]
         return
     assert np.array_equal(a[1], b[1]) and a[1].dtype == b[1].dtype == np.float64
     assert np.array_equal(a[2], b[2]) and a[2].dtype == b[2].dtype == np.int32
@@ -93,9 +100,18 @@ def _split_fan():
     return v, np.array(f)
 
 
+def needs_cleaning(vertices, faces) -> bool:
+    try:
+        _, _, report = clean_mesh(*validate_mesh(vertices, faces))
+    except RemeshError:
+        return True
+    return any(report[k] for k in COUNTS)
+
+
 @pytest.mark.parametrize("name, vertices, faces", list(_cases()), ids=[c[0] for c in _cases()])
 def test_merge_all_decides_as_the_reference(name, vertices, faces):
-    assert_same(outcome(core_all, vertices, faces), outcome(reference, vertices, faces))
+    assert_same(outcome(core_all, vertices, faces), outcome(reference, vertices, faces),
+                needs_cleaning(vertices, faces))
 
 
 @settings(max_examples=60, deadline=None, derandomize=True,
@@ -105,7 +121,7 @@ def test_merge_all_decides_as_the_reference_on_fuzzed_meshes(mesh, shuffle):
     v, f, _ = mesh
     if shuffle and len(f) > 1:  # face order decides which duplicate is kept
         f = f[np.random.default_rng(len(f)).permutation(len(f))]
-    assert_same(outcome(core_all, v, f), outcome(reference, v, f))
+    assert_same(outcome(core_all, v, f), outcome(reference, v, f), needs_cleaning(v, f))
 
 
 def test_safe_merge_equals_all_wherever_all_gives_a_valid_mesh():
@@ -223,3 +239,15 @@ def test_the_binding_checks_its_arguments():
         core.clean_and_check(v, np.array([[0, 1, 7]], np.int32), area_eps=0.0, merge="all")
     with pytest.raises(InvalidInputError, match="merge must be"):
         csf.remesh(*_tetra(), merge_vertices="maybe")
+
+
+def test_a_topology_error_names_the_callers_own_elements():
+    """An unreferenced vertex in front and a degenerate face shift the cleaned numbering; the
+    message names the input's vertices 1 and 2 (the edge of three faces) and its faces."""
+    v = np.array([[9, 9, 9], [0, 0, 0], [1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1]], float)
+    f = np.array([[1, 1, 2], [1, 2, 3], [2, 1, 4], [1, 2, 5]])
+    with pytest.raises(TopologyError, match=r"^non-manifold edge \(1, 2\) shared by 3 faces$"):
+        csf.check_input(v, f, {})
+    flipped = np.array([[1, 1, 2], [1, 2, 3], [1, 2, 4]])  # faces 1 and 2 run the edge one way
+    with pytest.raises(TopologyError, match=r"edge \(1, 2\) \(faces 1 and 2\)"):
+        csf.check_input(v, flipped, {})

@@ -36,8 +36,10 @@ import time
 
 import numpy as np
 
-from ..errors import InvalidInputError, MethodUnavailableError, OutputSizeError, SolverError
+from ..errors import (InvalidInputError, MethodUnavailableError, OutputSizeError, SolverError,
+                      TopologyError)
 from ..mesh.checks import validate_mesh
+from ..io import renumber
 from ..mesh.geometry import vertex_areas
 from .output_guard import OutputGuard
 
@@ -133,6 +135,9 @@ def check_input(vertices, faces, timings, merge: str = "safe"):
     # the core's one-pass cleaning (cpp/validate.cpp): the decisions of mesh.checks.clean_mesh
     # (tests/test_input_cleaning_core.py), in a fraction of its time
     out = dict(_core().clean_and_check(v, f, area_eps=CLEAN_AREA_EPS, merge=merge))
+    if "topology_error" in out:
+        raise TopologyError(_in_input_numbering(out))
+    out.pop("face_origin", None)
     if out.pop("changed"):
         f = out.pop("faces")
         v = out.pop("vertices") if "vertices" in out else v
@@ -143,6 +148,21 @@ def check_input(vertices, faces, timings, merge: str = "safe"):
         out["vertex_map"] = np.arange(len(v), dtype=np.int64)
     timings["validate_clean"] = time.perf_counter() - t
     return v, f, out
+
+
+def _in_input_numbering(cleaned: dict) -> str:
+    """The core's topology message about the cleaned mesh, naming the caller's own vertices and
+    faces (a merged vertex by its first copy, a face by its index before others were dropped)."""
+    message = cleaned["topology_error"]
+    if not cleaned.get("changed"):
+        return message
+    vertex_map, face_origin = cleaned["vertex_map"], cleaned["face_origin"]
+    kept = np.flatnonzero(vertex_map >= 0)
+    out_index, at = np.unique(vertex_map[kept], return_index=True)  # first input of each
+    first = np.full(int(vertex_map.max()) + 1, -1, np.int64)
+    first[out_index] = kept[at]
+    return renumber(message, lambda j: (str(int(first[j])), None),
+                    lambda k: (str(int(face_origin[k])), None))
 
 
 def _field(core, v, f, variant, k, factors, mu, tol, max_iter, threads, smoothing=True):
