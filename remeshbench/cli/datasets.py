@@ -1,12 +1,14 @@
 """``remeshbench datasets``: list suites and meshes, show one mesh, install a Debian data source.
 
-    remeshbench datasets list [--json] [--suite NAME] [--root DIR] [--no-repair]
+    remeshbench datasets list [--json] [--suite NAME] [--root DIR] [--classes A,B] [--splits S]
+                              [--no-repair]
     remeshbench datasets show ID [--json] [--root DIR] [--no-repair]
     remeshbench datasets install {cgal,glmark2,all} [--cache DIR] [--force] [--no-prepare]
 
 Meshes are prepared when loaded (cleaned, then non-manifold edges/vertices cut, orientation made
 coherent, small components dropped; recorded under "preparation"); --no-repair keeps the strict
-behaviour (cleaning only).
+behaviour (cleaning only). Every message and listing says --root, --classes, --splits where
+the Python API says root=, classes=, splits=.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ import sys
 import time
 
 from ..errors import RemeshError
+from ._words import cli_words
 
 
 def register(sub) -> None:
@@ -26,6 +29,10 @@ def register(sub) -> None:
     lp = dsub.add_parser("list", help="suites, or the members of one suite (nothing is loaded)")
     lp.add_argument("--suite", help="list this suite's members (see `datasets list`)")
     lp.add_argument("--root", help="user folder for paper-*/shrec/modelnet/thingi10k/folder suites")
+    lp.add_argument("--classes", metavar="NAMES",
+                    help="comma-separated ModelNet classes (--suite modelnet; default: all)")
+    lp.add_argument("--splits", metavar="NAMES",
+                    help="comma-separated ModelNet splits (--suite modelnet; default: train,test)")
     lp.add_argument("--json", action="store_true", help="machine-readable output")
     lp.add_argument("--no-repair", action="store_true",
                     help="strict loading, no repair (changes which meshes the `real` suite keeps)")
@@ -48,8 +55,19 @@ def register(sub) -> None:
 
 
 def _fail(err) -> int:
-    print(f"remeshbench datasets: {type(err).__name__}: {err}", file=sys.stderr)
+    print(f"remeshbench datasets: {type(err).__name__}: {cli_words(str(err))}", file=sys.stderr)
     return 2
+
+
+def _say(text: str = "", **kwargs) -> None:
+    """print, in the CLI's words (a reason or note from the datasets API may say root=)."""
+    print(cli_words(text), **kwargs)
+
+
+def _suite_options(args) -> dict:
+    """--classes / --splits as the modelnet suite's options (other suites ignore them)."""
+    return {key: [x.strip() for x in getattr(args, key).split(",") if x.strip()]
+            for key in ("classes", "splits") if getattr(args, key, None)}
 
 
 def cmd_list(args) -> int:
@@ -65,35 +83,36 @@ def cmd_list(args) -> int:
                                    "note": "see `datasets list --suite real`"})  # fmt: skip
                     continue
                 try:
-                    s = datasets.suite(name, root=args.root)
+                    s = datasets.suite(name, root=args.root, **_suite_options(args))
                     n, n_ok, note = len(s), sum(e.available for e in s.entries), ""
                 except RemeshError as err:  # e.g. a folder suite without a folder
                     n, n_ok, note = 0, 0, str(err)
                 suites.append({"name": name, "description": desc, "members": n, "available": n_ok, "note": note})
             if args.json:
-                print(json.dumps({"suites": suites}, indent=1))
+                _say(json.dumps(cli_words({"suites": suites}), indent=1))
             else:
                 for s in suites:
                     count = f"{s['available']}/{s['members']}" if s["members"] else "-"
-                    print(f"{s['name']:15s} {count:>8s}  {s['description']}")
+                    _say(f"{s['name']:15s} {count:>8s}  {s['description']}")
                 print("\n(members available/total; `datasets list --suite NAME` for the members)")
             return 0
-        suite = datasets.suite(args.suite, root=args.root, repair=not args.no_repair)
+        suite = datasets.suite(args.suite, root=args.root, repair=not args.no_repair,
+                               **_suite_options(args))
     except RemeshError as err:
         return _fail(err)
     if args.json:
-        print(json.dumps(suite.info(), indent=1, default=str))
+        print(json.dumps(cli_words(json.loads(json.dumps(suite.info(), default=str))), indent=1))
         return 0
-    print(f"suite {suite.name}: {suite.description}")
+    _say(f"suite {suite.name}: {suite.description}")
     if suite.note:
-        print(f"note: {suite.note}")
+        _say(f"note: {suite.note}")
     for e in suite.entries:
         state = "ok" if e.available else f"UNAVAILABLE: {e.unavailable}"
-        print(f"  {e.id:40s} {e.source:10s} {state}")
+        _say(f"  {e.id:40s} {e.source:10s} {state}")
         if e.card:
-            print(f"      stand-in: {e.card}")
+            _say(f"      stand-in: {e.card}")
     for m in suite.missing:
-        print(f"  {m.id:40s} {'-':10s} MISSING: {m.reason}")
+        _say(f"  {m.id:40s} {'-':10s} MISSING: {m.reason}")
     if suite.excluded:
         print(f"  ({len(suite.excluded)} candidates excluded; --json lists them with the reason)")
     return 0
@@ -114,7 +133,7 @@ def cmd_show(args) -> int:
         info["expected"] = entry.info()["expected"]
         info["matches_expected"] = _matches(mesh.topology, entry.expected)
     if args.json:
-        print(json.dumps(info, indent=1, default=str))
+        print(json.dumps(cli_words(json.loads(json.dumps(info, default=str))), indent=1))
         return 0
     t = mesh.topology
     print(f"{mesh.id}  ({mesh.source})  {entry.description}")
@@ -134,7 +153,7 @@ def cmd_show(args) -> int:
         f"{'oriented' if t['oriented'] else 'inconsistently oriented'}"
     )
     for note in mesh.notes:
-        print(f"  note:     {note}")
+        _say(f"  note:     {note}")
     if "matches_expected" in info:
         print(f"  stated topology {'matches' if info['matches_expected'] else 'DOES NOT MATCH'}")
     return 0

@@ -225,6 +225,9 @@ def run(args) -> int:
     record.update(status=result.status, error=result.error, seconds=result.seconds,
                   wall_seconds=result.wall_seconds, peak_rss_mb=result.peak_rss_mb,
                   method_version=result.method_version)
+    if info.family == "ours" and record["error"]:
+        # our engine names the arrays' vertices and faces from 0; the user knows the file's
+        record["error"] = mesh.in_file_numbering(record["error"])
     error_type = getattr(result, "error_type", "")  # when the isolation layer reports it
     if error_type:
         record["error_type"] = error_type

@@ -15,6 +15,7 @@ import sys
 from pathlib import Path
 
 from ..errors import RemeshError
+from ._words import cli_words
 
 
 def register(sub) -> None:
@@ -37,6 +38,10 @@ def register(sub) -> None:
     p.add_argument("--limit", type=int, metavar="N", help="only the first N meshes of each suite")
     p.add_argument("--root", metavar="DIR", help="folder of a folder-based suite (folder, shrec, modelnet, "
                                   "thingi10k, paper-shrec, paper-modelnet)")
+    p.add_argument("--classes", metavar="NAMES", help="comma-separated ModelNet classes (suite "
+                                                   "modelnet; default: every class)")
+    p.add_argument("--splits", metavar="NAMES", help="comma-separated ModelNet splits (suite modelnet; "
+                                                  "default: train,test)")
     p.add_argument("--no-repair", action="store_true",
                    help="keep the meshes as read (no preparation/repair stage)")
     p.add_argument("--executor", choices=["local", "dask"], help="where tasks run")
@@ -52,14 +57,8 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _cli_words(message: str) -> str:
-    """Error text in the CLI's words: the datasets API says ``root=``, the user typed ``--root``."""
-    return (message.replace("pass root=", "pass --root DIR").replace("needs root=", "needs --root DIR")
-            .replace("root=", "--root"))
-
-
 def _fail(err) -> int:
-    print(f"remeshbench run: {type(err).__name__}: {_cli_words(str(err))}", file=sys.stderr)
+    print(f"remeshbench run: {type(err).__name__}: {cli_words(str(err))}", file=sys.stderr)
     return 2
 
 
@@ -74,6 +73,16 @@ def _ints(text: str, flag: str) -> list[int]:
     if not values:
         raise SpecError(f"{flag}: expected at least one integer")
     return values
+
+
+def _names(text: str, flag: str) -> list[str]:
+    # start-up cost: `remeshbench --help` imports every subcommand's module
+    from ..bench.spec import SpecError
+
+    names = [x.strip() for x in text.split(",") if x.strip()]
+    if not names:
+        raise SpecError(f"{flag}: expected at least one name")
+    return names
 
 
 def build_spec(args):
@@ -119,6 +128,9 @@ def build_spec(args):
                      "root"):
             if getattr(args, attr) is not None:
                 setattr(g, attr, getattr(args, attr))
+        for attr in ("classes", "splits"):  # options of the modelnet suite (others ignore them)
+            if getattr(args, attr) is not None:
+                g.suite_options[attr] = _names(getattr(args, attr), f"--{attr}")
         if args.no_repair:
             g.repair = False
     for attr in ("executor", "jobs", "scheduler", "out"):
@@ -139,7 +151,7 @@ def run(args) -> int:
     # start-up cost: `remeshbench --help` imports every subcommand's module
     from ..bench import runner
 
-    say = lambda message: print(message, file=sys.stderr, flush=True)  # noqa: E731
+    say = lambda message: print(cli_words(message), file=sys.stderr, flush=True)  # noqa: E731
     try:
         spec = build_spec(args)
         plan = runner.plan_run(spec)  # unknown methods, empty suites: stop before anything
