@@ -1,7 +1,9 @@
 """Shared pieces of the runner tests: a slow adapter (loaded in a child as "module:Class") and a
 plan built on hand-made meshes, without a dataset suite."""
 
+import os
 import time
+from pathlib import Path
 
 from remeshbench.methods.base import Method, RemeshOutput
 
@@ -12,6 +14,17 @@ class Slow(Method):
     def remesh(self, vertices, faces, *, target_vertices=None):
         time.sleep(float(self.params.get("sleep", 1.0)))
         return RemeshOutput(vertices, faces, {"slept": self.params.get("sleep", 1.0)})
+
+
+class SlowLeavesPid(Slow):
+    """Slow, and first writes its process id as a file into $REMESHBENCH_TEST_PIDS (when set): a
+    test can then check that no method's process outlived an interrupted run."""
+
+    def remesh(self, vertices, faces, *, target_vertices=None):
+        folder = os.environ.get("REMESHBENCH_TEST_PIDS")
+        if folder:
+            (Path(folder) / str(os.getpid())).touch()
+        return super().remesh(vertices, faces, target_vertices=target_vertices)
 
 
 def make_plan(meshes, methods, **group):

@@ -117,6 +117,81 @@ def test_sigkill_then_resume_equals_an_uninterrupted_run(tmp_path, mesh_folder):
             assert row[column] == b[key][column], (row["mesh"], row["method"], column)
 
 
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state not in ("Z", "X")  # killed, not yet reaped: not running
+
+
+def _descendants(pid: int) -> set[int]:
+    """Every process below ``pid`` (walking /proc's parent links), whatever its session."""
+    parents = {}
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        parents.setdefault(int(fields[1]), []).append(int(stat.parent.name))
+    found, todo = set(), [pid]
+    while todo:
+        for child in parents.get(todo.pop(), []):
+            if child not in found:
+                found.add(child)
+                todo.append(child)
+    return found
+
+
+@pytest.mark.skipif(not Path("/proc/self/task").exists(), reason="needs Linux /proc")
+def test_ctrl_c_stops_a_run_naming_resume_and_resume_completes_it(tmp_path, mesh_folder):
+    """Ctrl-C as a terminal sends it (SIGINT to the run's whole process group) with tasks in
+    flight: exit 130 naming --resume, no process of the run (pool workers, methods' processes
+    in their own sessions) left behind, and --resume ends with the uninterrupted run's records."""
+    argv = ["--suite", "folder", "--root", str(mesh_folder), "--methods",
+            "_isolation_methods:Identity,_runner_support:SlowLeavesPid", "--target-vertices",
+            "300", "--samples", "2000", "--jobs", "2", "--max-target-ratio", "1.0",
+            "--no-report"]
+    pids = tmp_path / "pids"
+    pids.mkdir()
+    env = _env()
+    env["REMESHBENCH_TEST_PIDS"] = str(pids)
+    proc = subprocess.Popen([sys.executable, "-m", "remeshbench", "run", *argv, "--out", "cut"],
+                            cwd=tmp_path, env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and proc.poll() is None and not any(pids.iterdir()):
+        time.sleep(0.05)  # a SlowLeavesPid task is in flight
+    assert proc.poll() is None, "the run finished before it could be interrupted"
+    time.sleep(0.3)
+    below = _descendants(proc.pid)
+    assert below, "no worker or method process seen under the run"
+    os.killpg(proc.pid, signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err[-2000:]
+    assert "interrupted" in err and "--resume --out cut" in err and "Traceback" not in err, err
+    methods = {int(p.name) for p in pids.iterdir()}
+    deadline = time.monotonic() + 10
+    while any(_alive(p) for p in below | methods) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    left = [p for p in below | methods if _alive(p)]
+    assert not left, f"processes outlived the interrupted run: {left}"
+    cut = _records(tmp_path / "cut") if (tmp_path / "cut" / "records.csv").exists() else []
+    assert len(cut) < 4
+    resumed = _cli(*argv, "--out", "cut", "--resume", cwd=tmp_path)
+    assert resumed.returncode == 0, resumed.stderr
+    assert not cut or f"{len(cut)} of 4 tasks already recorded" in resumed.stderr
+    whole = _cli(*argv, "--out", "whole", cwd=tmp_path)
+    assert whole.returncode == 0, whole.stderr
+    a = {r["task_key"]: r for r in _records(tmp_path / "whole")}
+    rows = _records(tmp_path / "cut")
+    b = {r["task_key"]: r for r in rows}
+    assert len(rows) == len(b) == 4 and set(a) == set(b)
+    for key, row in a.items():
+        for column in ("mesh", "method", "status", "vertices", "faces", "Q_min", "Hd"):
+            assert row[column] == b[key][column], (row["mesh"], row["method"], column)
+
+
 def test_an_unavailable_method_is_named_with_its_install_command_and_recorded(
         tmp_path, mesh_folder, monkeypatch, capsys):
     from remeshbench.cli import main

@@ -2,8 +2,10 @@
 original, printed as a table (or one JSON object).
 
 Exit codes: 0 the remeshed file was read and measured; 1 the remeshed file is missing or
-unreadable (the row of NaN metrics with its ``reason`` is still printed, so a script gets both
-the row and a failure); 2 nothing was measured (unreadable original, bad arguments).
+unreadable, or could not be measured (coordinates beyond what the metrics can square, an empty
+mesh...: the row of NaN metrics with its ``reason`` is still printed, so a script gets both the
+row and a failure); 2 nothing was measured (unreadable or unmeasurable original, bad arguments).
+Messages name vertices and faces as the files number them.
 """
 
 from __future__ import annotations
@@ -18,8 +20,9 @@ from ..errors import MeshFileError, RemeshError
 EPILOG = """\
 exit codes:
   0  the remeshed file was read and measured (its validity fields say whether it is valid)
-  1  the remeshed file is missing or unreadable; the row (NaN metrics, "reason") is still printed
-  2  nothing was measured: unreadable original or bad arguments
+  1  the remeshed file is missing, unreadable or could not be measured; the row (NaN metrics,
+     "reason") is still printed
+  2  nothing was measured: unreadable or unmeasurable original, or bad arguments
 """
 
 
@@ -66,14 +69,18 @@ def run(args) -> int:
     try:
         row = evaluate(original, remeshed, samples=samples, seed=args.seed,
                        target_vertices=args.target_vertices, details=args.details)
-    except RemeshError as exc:
-        print(f"remeshbench evaluate: {type(exc).__name__}: {exc}", file=sys.stderr)
+    except RemeshError as exc:  # about the original: named as its file numbers it
+        print(f"remeshbench evaluate: {type(exc).__name__}: "
+              f"{_about(original, str(exc), 'original mesh: ')}", file=sys.stderr)
         return 2
-    if file_problem:
-        row["reason"] = "; ".join(x for x in (file_problem, row.get("reason", "")) if x)
-    status = 1 if file_problem else 0
-    if file_problem:
-        print(f"remeshbench evaluate: MeshFileError: {file_problem}", file=sys.stderr)
+    unmeasured = row.get("reason", "")
+    if unmeasured and not file_problem:
+        unmeasured = f"{args.remeshed}: {remeshed.in_file_numbering(unmeasured)}"
+    row["reason"] = "; ".join(x for x in (file_problem, unmeasured) if x)
+    status = 1 if row["reason"] else 0
+    if status:  # NaN numbers are never an exit 0
+        print(f"remeshbench evaluate: {'MeshFileError' if file_problem else 'not measured'}: "
+              f"{row['reason']}", file=sys.stderr)
     if args.json:
         print(json.dumps(jsonable(row, nan_to_none=True), indent=1))
         return status
@@ -84,6 +91,12 @@ def run(args) -> int:
                                                                            "text") else ""
         print(f"{key:<{width}}  {_fmt(value)}{unit}")
     return status
+
+
+def _about(mesh, message: str, prefix: str) -> str:
+    """``message`` (from the metrics, about ``mesh``'s arrays) in the file's numbering."""
+    return f"{mesh.path}: {mesh.in_file_numbering(message.removeprefix(prefix))}" if (
+        message.startswith(prefix)) else message
 
 
 def _fmt(value) -> str:
