@@ -48,10 +48,20 @@ def collection_root(kind: str, root=None):
     return Path(env).expanduser() if env else None
 
 
+def _named_like_a_mesh(p: Path) -> bool:
+    """``p`` has a mesh extension and is not a folder of meshes: a FIFO, socket, dangling link or
+    empty directory named like a mesh is listed, so that the reader refuses it by name in the
+    run's load failures instead of the file silently missing from the run."""
+    if p.suffix.lower().lstrip(".") not in SUPPORTED_FORMATS:
+        return False
+    try:
+        return not p.is_dir() or not any(q.is_file() for q in p.rglob("*"))
+    except OSError:
+        return True
+
+
 def _mesh_files(root: Path):
-    return sorted(
-        p for p in root.rglob("*") if p.is_file() and p.suffix.lower().lstrip(".") in SUPPORTED_FORMATS
-    )
+    return sorted(p for p in root.rglob("*") if _named_like_a_mesh(p))
 
 
 def file_entry(path, *, source="folder", mesh_id=None, description="") -> MeshEntry:
@@ -79,7 +89,7 @@ def folder_entries(path_or_glob, *, source: str = "folder") -> list:
         base = base if text.endswith(os.sep) or base.is_dir() else base.parent
         files = sorted(
             Path(p) for p in _glob.glob(os.path.expanduser(text), recursive=True)
-            if Path(p).is_file() and Path(p).suffix.lower().lstrip(".") in SUPPORTED_FORMATS
+            if _named_like_a_mesh(Path(p))
         )  # fmt: skip
         if not files:
             raise InvalidInputError(f"{text}: the glob matches no mesh files ({', '.join(SUPPORTED_FORMATS)})")
