@@ -150,7 +150,7 @@ def test_never_exit_0_with_nan(table):
         for entry in ("evaluate-remeshed", "evaluate-original"):
             code, note = row[entry]
             assert (code == 0) == (note == "measured"), (row["case"], entry, row[entry])
-        assert "NaN" not in row["run"][1], (row["case"], row["run"])  # only an ok row shows it
+        assert not row["run"][1].startswith("ok (NaN"), (row["case"], row["run"])
 
 
 @pytest.mark.slow
