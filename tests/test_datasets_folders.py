@@ -139,3 +139,23 @@ def test_folder_and_glob(tmp_path):
         datasets.folder_entries(str(tmp_path / "*.stl"))
     with pytest.raises(InvalidInputError, match="needs root"):
         datasets.suite("folder")
+
+
+def test_a_non_file_named_like_a_mesh_is_listed_and_refused_by_the_reader(tmp_path):
+    """A FIFO, a dangling link or an empty directory called x.obj is listed (its load then fails
+    by name), not silently left out of the run; a directory of meshes called x.obj is a folder."""
+    import os
+
+    from remeshbench.datasets import procedural
+    from remeshbench.errors import MeshFileError
+
+    os.mkfifo(tmp_path / "pipe.obj")
+    (tmp_path / "gone.obj").symlink_to(tmp_path / "missing.obj")
+    (tmp_path / "empty.obj").mkdir()
+    (tmp_path / "holder.obj").mkdir()
+    write_mesh(tmp_path / "holder.obj" / "inner.obj", *procedural.sphere(50))
+    entries = {e.id: e for e in datasets.folder_entries(tmp_path)}
+    assert set(entries) == {"folder/pipe", "folder/gone", "folder/empty", "folder/holder.obj/inner"}
+    for name, words in (("pipe", "fifo"), ("gone", "does not exist"), ("empty", "directory")):
+        with pytest.raises(MeshFileError, match=f"(?i){words}"):
+            entries[f"folder/{name}"].reader()
