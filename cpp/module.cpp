@@ -13,6 +13,7 @@ void bind_aabb(nb::module_& m);
 void bind_subremesh(nb::module_& m);
 void bind_halfedge(nb::module_& m);
 void bind_remesher(nb::module_& m);
+void bind_validate(nb::module_& m);
 
 namespace {
 void raise_as(const char* cls_name, const char* what) {
@@ -26,6 +27,8 @@ NB_MODULE(_core, m) {
   nb::register_exception_translator([](const std::exception_ptr& p, void*) {
     try {
       std::rethrow_exception(p);
+    } catch (const rb::OutputSizeError& e) {
+      raise_as("OutputSizeError", e.what());
     } catch (const rb::InvalidInput& e) {
       raise_as("InvalidInputError", e.what());
     } catch (const rb::TopologyError& e) {
@@ -40,4 +43,5 @@ NB_MODULE(_core, m) {
   bind_subremesh(m);
   bind_halfedge(m);
   bind_remesher(m);
+  bind_validate(m);
 }

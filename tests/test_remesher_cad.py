@@ -11,6 +11,7 @@ import pytest
 from remeshbench import _core
 from remeshbench.datasets import procedural
 from remeshbench.methods.csf import remesh
+from remeshbench.methods.size_search import in_window
 
 from _mesh_checks import assert_valid_like, summary
 from _meshes_for_core import flipped_faces
@@ -24,7 +25,8 @@ def test_dense_fans_reach_the_target_without_ballooning(name, n, variant):
     v, f = getattr(procedural, name)(n)
     target = n // 2
     vo, fo, info = remesh(v, f, variant=variant, sizing="uniform", target_vertices=target)
-    assert abs(len(vo) - target) <= 0.05 * target
+    # the protocol's acceptance (docs/protocol.md): an aimed in-loop run inside the window is kept
+    assert in_window(len(vo), target) and info["target_reached"], (len(vo), target)
     assert_valid_like(vo, fo, summary(v, f))
     for attempt_its in [info["iterations"]]:
         assert attempt_its[0]["splits"] < SPLIT_BOUND * len(v), attempt_its[0]

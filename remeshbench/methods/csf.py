@@ -36,14 +36,20 @@ import time
 
 import numpy as np
 
-from ..errors import InvalidInputError, MethodUnavailableError, SolverError
-from ..mesh.checks import clean_mesh, validate_mesh
+from ..errors import (InvalidInputError, MethodUnavailableError, OutputSizeError, SolverError,
+                      TopologyError)
+from ..mesh.checks import validate_mesh
+from ..io import renumber
 from ..mesh.geometry import vertex_areas
+from .output_guard import OutputGuard
 from .size_search import TOLERANCE, one_try, search_size
 
 __all__ = ["remesh", "csf_field", "check_input", "VARIANTS", "SIZINGS"]
 
 VARIANTS = ("paper", "authors-code")
+#: Zero-area faces: twice the area at most this times the longest edge squared (as
+#: mesh.checks.clean_mesh's ``area_eps``).
+CLEAN_AREA_EPS = 1e-14
 SIZINGS = ("csf", "uniform", "dunyach")
 DEFAULT_FACTORS = (1.8, 1.4, 1.0, 0.8, 0.6)
 
@@ -92,7 +98,7 @@ def _check_field_params(k, factors, mu, tol, max_iter):
     return factors
 
 
-def check_input(vertices, faces, timings):
+def check_input(vertices, faces, timings, merge: str = "safe"):
     """Validate, clean and check manifoldness, as every method built on our engine does.
 
     Parameters
@@ -100,30 +106,64 @@ def check_input(vertices, faces, timings):
     vertices : (n, 3) float
     faces : (m, 3) int
     timings : dict
-        Receives ``validate_clean`` and ``check_manifold`` (seconds).
+        Receives ``validate_clean`` (seconds: validation, cleaning and the manifold check).
+    merge : {"safe", "all", "none"}
+        Vertices of identical coordinates: "safe" merges them except where merging would make
+        the mesh non-manifold or inconsistently oriented (a valid input stays valid); "all"
+        merges every one (before: a manifold input could be pinched); "none" merges none.
 
     Returns
     -------
     vertices : (n', 3) float64
+        The validated input itself when cleaning changes nothing (no copy).
     faces : (m', 3) int32
     report : dict
-        What cleaning changed (:func:`remeshbench.mesh.checks.clean_mesh`).
+        What cleaning changed: ``duplicate_vertices`` (merged), ``coincident_vertices_kept``
+        (left apart), ``repeated_index_faces``, ``zero_area_faces``, ``duplicate_faces``,
+        ``unreferenced_vertices``, and ``vertex_map`` (n,) int64, the cleaned index of every
+        input vertex (-1 if dropped).
 
     Raises
     ------
     InvalidInputError
-        Bad arrays (:func:`remeshbench.mesh.checks.validate_mesh`), or no face left.
+        Bad arrays (:func:`remeshbench.mesh.checks.validate_mesh`), a bad ``merge``, or no face
+        left.
     TopologyError
         Non-manifold or inconsistently oriented after cleaning.
     """
     t = time.perf_counter()
     v, f = validate_mesh(vertices, faces)
-    v, f, report = clean_mesh(v, f)
+    # the core's one-pass cleaning (cpp/validate.cpp): the decisions of mesh.checks.clean_mesh
+    # (tests/test_input_cleaning_core.py), in a fraction of its time
+    out = dict(_core().clean_and_check(v, f, area_eps=CLEAN_AREA_EPS, merge=merge))
+    if "topology_error" in out:
+        raise TopologyError(_in_input_numbering(out))
+    out.pop("face_origin", None)
+    if out.pop("changed"):
+        f = out.pop("faces")
+        v = out.pop("vertices") if "vertices" in out else v
+        if len(f) == 0:
+            raise InvalidInputError(f"all {len(faces)} faces are degenerate (repeated vertices or "
+                                    "zero area)")
+    else:
+        out["vertex_map"] = np.arange(len(v), dtype=np.int64)
     timings["validate_clean"] = time.perf_counter() - t
-    t = time.perf_counter()
-    _core().check_manifold(v, f)
-    timings["check_manifold"] = time.perf_counter() - t
-    return v, f, report
+    return v, f, out
+
+
+def _in_input_numbering(cleaned: dict) -> str:
+    """The core's topology message about the cleaned mesh, naming the caller's own vertices and
+    faces (a merged vertex by its first copy, a face by its index before others were dropped)."""
+    message = cleaned["topology_error"]
+    if not cleaned.get("changed"):
+        return message
+    vertex_map, face_origin = cleaned["vertex_map"], cleaned["face_origin"]
+    kept = np.flatnonzero(vertex_map >= 0)
+    out_index, at = np.unique(vertex_map[kept], return_index=True)  # first input of each
+    first = np.full(int(vertex_map.max()) + 1, -1, np.int64)
+    first[out_index] = kept[at]
+    return renumber(message, lambda j: (str(int(first[j])), None),
+                    lambda k: (str(int(face_origin[k])), None))
 
 
 def _field(core, v, f, variant, k, factors, mu, tol, max_iter, threads, smoothing=True):
@@ -155,7 +195,8 @@ def _raw_field(core, v, f, variant, k, factors, threads):
 
 def csf_field(vertices, faces, *, variant: str = "paper", k: int = 5,
               factors=DEFAULT_FACTORS, mu: float = 0.5, tol: float = 0.005,
-              max_iter: int = 100, threads: int | None = None, smoothing: bool = True) -> dict:
+              max_iter: int = 100, threads: int | None = None, smoothing: bool = True,
+              merge_vertices: str = "safe") -> dict:
     """Compute the curvature smoothed field without remeshing.
 
     Parameters
@@ -179,6 +220,8 @@ def csf_field(vertices, faces, *, variant: str = "paper", k: int = 5,
         False skips Eqs. 2-4: the classes are taken on the raw Eq. 1 values (``smoothed`` is then
         a copy of ``raw``, ``trace`` is empty, ``iterations`` is 0; ``mu``, ``tol`` and
         ``max_iter`` are unused). An ablation, not the paper's method: method ``csf-nosmooth``.
+    merge_vertices : {"safe", "all", "none"}
+        Which vertices of identical coordinates the cleaning merges (:func:`check_input`).
 
     Returns
     -------
@@ -193,7 +236,7 @@ def csf_field(vertices, faces, *, variant: str = "paper", k: int = 5,
     _check_variant(variant)
     factors = _check_field_params(k, factors, mu, tol, max_iter)
     timings: dict[str, float] = {}
-    v, f, report = check_input(vertices, faces, timings)
+    v, f, report = check_input(vertices, faces, timings, merge_vertices)
     t = time.perf_counter()
     field = dict(_field(_core(), v, f, variant, k, factors, mu, tol, max_iter, threads or 0,
                         smoothing=bool(smoothing)))
@@ -240,7 +283,8 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
            mu: float = 0.5, tol: float = 0.005, max_iter: int = 100, subremesh="auto",
            threads: int | None = None, target_tolerance: float = TOLERANCE,
            max_scale_runs: int | None = None, target_strategy: str = "inloop",
-           smoothing: bool = True, window=None):
+           smoothing: bool = True, window=None, merge_vertices: str = "safe",
+           max_vertices: int | None = None):
     """Adaptively isotropic remeshing guided by the curvature smoothed field.
 
     Parameters
@@ -249,7 +293,7 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
     faces : (m, 3) int
         A triangle mesh: edge- and vertex-manifold, consistently oriented; open boundaries and
         several components are fine. Duplicate vertices, degenerate and duplicate faces are
-        cleaned (counts in ``info["cleaning"]``).
+        cleaned (counts in ``info["cleaning"]``); a valid input stays valid (``merge_vertices``).
     variant : {"paper", "authors-code"}
     sizing : None, {"csf", "uniform", "dunyach"} or (n,) float
         Sizing field (module docstring). None is the CSF.
@@ -285,6 +329,17 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
     smoothing : bool
         CSF sizing only: False takes the classes on the raw Eq. 1 field (no Eqs. 2-4), see
         :func:`csf_field`. The ablation behind method ``csf-nosmooth``; other sizings ignore it.
+    merge_vertices : {"safe", "all", "none"}
+        Vertices of identical coordinates: "safe" (default) merges them except at the groups
+        where merging would make the mesh non-manifold or inconsistently oriented, so a valid
+        input is never pinched; "all" merges every one (the behaviour before); "none" merges
+        none. Counts in ``info["cleaning"]`` (``duplicate_vertices`` merged,
+        ``coincident_vertices_kept`` left apart).
+    max_vertices : int, optional
+        Cap on the run's size (:mod:`.output_guard`): a run whose vertex count, estimated from
+        the sizing, exceeds it is refused before it starts, and the engine stops a run the moment
+        its mesh passes it. Default max(200,000, 50 x the input's vertices). The estimate is in
+        ``info["output_estimate"]``.
 
     Returns
     -------
@@ -304,6 +359,9 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
         Bad arrays or parameters (names the problem and where).
     TopologyError
         Non-manifold or inconsistently oriented input (names the edge or vertex).
+    OutputSizeError
+        The estimated output exceeds ``max_vertices``, or a run passed it (an
+        :class:`InvalidInputError`; states the estimate and the cap).
     SolverError
         No run inside the window within ``max_scale_runs``; the closest result so far is
         attached as ``error.result`` = (vertices, faces, info), nothing computed is lost.
@@ -315,8 +373,9 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
     info: dict = {"variant": variant, "sizing": sizing if isinstance(sizing, str) or sizing is None
                   else "array", "threads": threads, "smoothing": bool(smoothing),
                   "seconds": timings}
-    v, f, report = check_input(vertices, faces, timings)
+    v, f, report = check_input(vertices, faces, timings, merge_vertices)
     info["cleaning"] = {key: val for key, val in report.items() if key != "vertex_map"}
+    n_input = len(v)
     v, f = _subremeshed(core, v, f, sizing, subremesh, variant, threads, info, timings)
 
     t = time.perf_counter()
@@ -325,13 +384,16 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
     timings["sizing"] = time.perf_counter() - t
 
     t = time.perf_counter()
+    guard = OutputGuard(v, f, lengths, _EQUILIBRIUM_DENSITY[variant] * 2.0 / math.sqrt(3.0),
+                        max_vertices, n_input)
     remesher = core.Remesher(v, f, lengths, variant=variant, iterations=int(iterations),
-                             threads=threads)
+                             threads=threads, max_vertices=guard.cap)
+    run = _guarded_run(remesher, guard, target_vertices, info)
     timings["build"] = time.perf_counter() - t
 
     t = time.perf_counter()
     setup_seconds = t - t_total  # checks, sub-remeshing, field and sizing: shared by every try
-    runs = _ScaleRuns(remesher, int(iterations), target_vertices)
+    runs = _ScaleRuns(run, int(iterations), target_vertices)
     if target_vertices is None:
         found = runs.given(scale, setup_seconds)
     else:
@@ -398,12 +460,13 @@ class _ScaleRuns:
     """Runs of the built remesher at a global scale, in the shape the shared size search takes
     (``(vertices, faces, info)``, the core's result in ``info["result"]``)."""
 
-    def __init__(self, remesher, iterations: int, target):
-        self.remesher, self.iterations, self.target = remesher, iterations, target
+    def __init__(self, run, iterations: int, target):
+        # run: the remesher's run behind the output-size guard (_guarded_run)
+        self.run, self.iterations, self.target = run, iterations, target
 
     def fixed(self, scale: float):
         """One run at ``scale`` throughout."""
-        result = self.remesher.run(float(scale))
+        result = self.run(float(scale))
         return result["vertices"], result["faces"], {"result": result, "scale": float(scale),
                                                      "scale_method": "fixed"}
 
@@ -411,8 +474,8 @@ class _ScaleRuns:
         """One run from ``scale`` corrected towards the target after every iteration but the
         last, which settles the mesh: the search's aimed first try (``settled``: the last
         iteration's scale)."""
-        result = self.remesher.run(float(scale), target_vertices=int(self.target),
-                                   adjust_iterations=max(0, self.iterations - 1))
+        result = self.run(float(scale), target_vertices=int(self.target),
+                          adjust_iterations=max(0, self.iterations - 1))
         settled = float(result["scale"])
         info = {"result": result, "scale": settled, "scale_trace": list(result["scale_trace"]),
                 "scale_method": "in-loop: area estimate, rescaled towards the target after "
@@ -450,6 +513,22 @@ class _ScaleRuns:
             info["target_error"] = str(err)
             return v, f, info, False
         return v, f, info, True
+
+
+def _guarded_run(remesher, guard, target, info):
+    """``remesher.run`` behind the output-size guard (:mod:`.output_guard`): a target past the
+    cap is refused at once, every run first checks its scale's estimate (the last goes to
+    ``info["output_estimate"]``), and a run the engine stops at the cap says the estimate too."""
+    if target is not None:
+        guard.check_target(int(target))
+
+    def run(scale, *args, **kwargs):
+        info["output_estimate"] = guard.check(scale)
+        try:
+            return remesher.run(scale, *args, **kwargs)
+        except OutputSizeError as err:
+            raise guard.stopped(err, scale) from None
+    return run
 
 
 def _finished(found, target_vertices, info, timings, t_total):
