@@ -4,6 +4,10 @@ The bindings expose it only on a ``Polyhedron_3`` with a uniform target length (
 relaxation or projection options). The adapter builds the polyhedron with a
 ``Polyhedron_modifier`` (exact coordinates, no file round trip) and reads it back through vertex
 ids. Knob: ``target_edge_length``, searched from the area estimate.
+
+The bindings' overload without an iteration count, ``isotropic_remeshing(faces, length, poly)``,
+returns the input unchanged (measured: 0 iterations, not the C++ default of 1), so the adapter
+always passes ``iterations``.
 """
 
 from __future__ import annotations
@@ -60,8 +64,8 @@ class CGALIsotropic(KnobMethod):
     target_edge_length : float, optional
         Given, it runs once (no size search).
     iterations : int
-        Remeshing iterations (default 3, between the 1 (CGAL's default) and 5 timed in
-        docs/metrics-and-competitors.md; not tuned further).
+        Remeshing iterations (default 10, as CGAL's isotropic_remeshing example since 5.5; the
+        function's own default is 1, and the bindings' overload without it runs none).
     max_tries : int
         Cap of the size search (default 6).
     """
@@ -69,7 +73,7 @@ class CGALIsotropic(KnobMethod):
     info = get_info("cgal-isotropic")
     knob = "target_edge_length"
     slope = -2.0
-    defaults = {"target_edge_length": None, "iterations": 3}
+    defaults = {"target_edge_length": None, "iterations": 10}
 
     def start(self, vertices, faces, target):
         return edge_length_for(vertices, faces, target)

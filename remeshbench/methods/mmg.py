@@ -22,10 +22,47 @@ from .registry import get_info
 from .size_search import KnobMethod
 
 
+#: MMG's default ``-hausd`` (0.01) is for "an object of size 1": the adapter scales it by the
+#: input's bounding-box diagonal.
+HAUSD_PER_SIZE = 0.01
+
+
 def _binary():
     import mmgs
 
     return Path(mmgs.__file__).resolve().parent / "mmgs_O3"
+
+
+def run_mmgs(vertices, faces, args: list[str]):
+    """``mmgs_O3 -in in.mesh -out out.mesh ARGS`` on the mesh, in a temporary directory.
+
+    Returns ``(vertices (n, 3) float64, faces (m, 3) int64)`` of the output triangles, without
+    the points that lie on no triangle (required corners etc.).
+
+    Raises
+    ------
+    SolverError
+        The binary failed, or wrote no output or no triangles.
+    """
+    import meshio
+
+    with work_dir("mmg") as tmp:
+        meshio.write(tmp / "in.mesh", meshio.Mesh(vertices, [("triangle", faces)]))
+        run_binary([_binary(), "-in", "in.mesh", "-out", "out.mesh", *args], tmp)
+        if not (tmp / "out.mesh").exists():
+            raise SolverError("mmgs_O3 wrote no output mesh")
+        with quiet():  # meshio prints a warning per Medit keyword it skips
+            mesh = meshio.read(tmp / "out.mesh")
+    tris = [c.data for c in mesh.cells if c.type == "triangle"]
+    if not tris:
+        raise SolverError("mmgs_O3 output has no triangles")
+    v, f = mesh_arrays(mesh.points, np.vstack(tris))
+    used = np.unique(f)
+    if len(used) < len(v):  # drop points not on any triangle (required corners, etc.)
+        remap = np.full(len(v), -1, dtype=np.int64)
+        remap[used] = np.arange(len(used))
+        v, f = v[used], remap[f]
+    return v, f
 
 
 class MMG(KnobMethod):
@@ -36,8 +73,12 @@ class MMG(KnobMethod):
     hmax : float, optional
         Maximal edge length; given, it runs once (no size search).
     hausd : float or None
-        Hausdorff tolerance of the boundary/surface approximation; None: 0.01 x the bounding-box
-        diagonal (MMG's default 0.01, made scale-free).
+        Hausdorff tolerance of the surface approximation; None (default): 0.01 x the bounding-box
+        diagonal. MMG's docs: its default 0.01 "is a suitable value for an object of size 1",
+        to be scaled with the object. A tighter tolerance also bounds how coarse MMG may go
+        (MMG's absolute 0.01 cannot bring a unit sphere of 1,200 vertices below ~1,100, 0.01 x
+        the largest side not below ~570, 0.01 x the diagonal reaches 400); on hand.obj and the
+        torus knot the three give the same Q_min within its spread (docs/competitors.md).
     hgrad : float
         Gradation of neighbouring sizes (default 1.3, MMG's default).
     ridges : bool
@@ -66,30 +107,13 @@ class MMG(KnobMethod):
         return 1.35 * edge_length_for(vertices, faces, target)
 
     def run_once(self, vertices, faces, value):
-        import meshio
-
         hausd = self.param("hausd")
         if hausd is None:
-            hausd = 0.01 * float(np.linalg.norm(vertices.max(0) - vertices.min(0)))
-        argv = [_binary(), "-in", "in.mesh", "-out", "out.mesh", "-hmax", f"{value:.10g}",
-                "-hausd", f"{hausd:.10g}", "-hgrad", f"{float(self.param('hgrad')):g}"]
+            hausd = HAUSD_PER_SIZE * float(np.linalg.norm(vertices.max(0) - vertices.min(0)))
+        args = ["-hmax", f"{value:.10g}", "-hausd", f"{hausd:.10g}",
+                "-hgrad", f"{float(self.param('hgrad')):g}"]
         if not self.param("ridges"):
-            argv.append("-nr")
-        with work_dir("mmg") as tmp:
-            meshio.write(tmp / "in.mesh", meshio.Mesh(vertices, [("triangle", faces)]))
-            run_binary(argv, tmp)
-            if not (tmp / "out.mesh").exists():
-                raise SolverError("mmgs_O3 wrote no output mesh")
-            with quiet():  # meshio prints a warning per Medit keyword it skips
-                mesh = meshio.read(tmp / "out.mesh")
-        tris = [c.data for c in mesh.cells if c.type == "triangle"]
-        if not tris:
-            raise SolverError("mmgs_O3 output has no triangles")
-        v, f = mesh_arrays(mesh.points, np.vstack(tris))
-        used = np.unique(f)
-        if len(used) < len(v):  # drop points not on any triangle (required corners, etc.)
-            remap = np.full(len(v), -1, dtype=np.int64)
-            remap[used] = np.arange(len(used))
-            v, f = v[used], remap[f]
+            args.append("-nr")
+        v, f = run_mmgs(vertices, faces, args)
         return v, f, {"hmax": float(value), "hausd": float(hausd),
                       "ridges": bool(self.param("ridges"))}
