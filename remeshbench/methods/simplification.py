@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InvalidInputError
-from ._tools import face_budget, mesh_arrays, quiet
+from ._tools import face_budget, mesh_arrays
 from .base import Competitor, RemeshOutput
 from .registry import get_info
 
@@ -88,14 +88,10 @@ class QEMMeshlab(_QEM):
     defaults = {"qualitythr": 0.3, "preservetopology": True, "optimalplacement": True}
 
     def _decimate(self, vertices, faces, n_faces):
-        import pymeshlab
+        from .meshlab import apply_filter, quadric_defaults
 
-        ms = pymeshlab.MeshSet()
-        ms.add_mesh(pymeshlab.Mesh(vertices, faces))
-        with quiet():
-            ms.meshing_decimation_quadric_edge_collapse(
-                targetfacenum=int(n_faces), qualitythr=float(self.param("qualitythr")),
-                preservetopology=bool(self.param("preservetopology")),
-                optimalplacement=bool(self.param("optimalplacement")))
-        m = ms.current_mesh()
-        return m.vertex_matrix(), m.face_matrix()
+        params = quadric_defaults()
+        params.update(targetfacenum=int(n_faces), qualitythr=float(self.param("qualitythr")),
+                      preservetopology=bool(self.param("preservetopology")),
+                      optimalplacement=bool(self.param("optimalplacement")))
+        return apply_filter(vertices, faces, "meshing_decimation_quadric_edge_collapse", params)
