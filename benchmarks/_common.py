@@ -70,3 +70,35 @@ def quality(vertices, faces):
     area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
     q = 6.0 / math.sqrt(3.0) * area / (0.5 * e.sum(1) * e.max(1))
     return float(q.mean()), float(q.min())
+
+
+HAND = _ROOT.parent / "shared" / "data" / "hand.obj"
+
+
+def meshes(which=("knot", "hand")):
+    """The competitor benchmarks' meshes: ``(id, (vertices, faces))`` of the 50k torus knot,
+    ``../shared/data/hand.obj`` (skipped, with a note, when absent) and, asked for, a 50k open
+    patch."""
+    from remeshbench.datasets import procedural
+    from remeshbench.io import read_mesh
+
+    for name in which:
+        if name == "knot":
+            yield "torus-knot-50k", procedural.torus_knot(50000)
+        elif name == "hand":
+            if HAND.exists():
+                m = read_mesh(HAND)
+                yield "hand", (m.vertices, m.faces)
+            else:
+                print(f"(skipped hand: {HAND} not found)")
+        elif name == "patch":  # open: where the border handling of a method shows
+            yield "open-patch-50k", procedural.open_patch(50000)
+        else:
+            raise SystemExit(f"unknown mesh {name!r}: knot, hand or patch")
+
+
+def is_valid(metrics: dict) -> bool:
+    """Edge- and vertex-manifold, no duplicate or zero-area faces, Euler number kept."""
+    return bool(metrics.get("edge_manifold") and metrics.get("vertex_manifold")
+                and not metrics.get("duplicate_faces") and not metrics.get("degenerate_faces")
+                and metrics.get("euler_kept"))

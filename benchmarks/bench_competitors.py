@@ -25,33 +25,14 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
-from _common import environment_line  # noqa: E402
+from _common import environment_line, is_valid, meshes  # noqa: E402
 
 import numpy as np  # noqa: E402
 
 from remeshbench.bench.isolation import run_isolated  # noqa: E402
 from remeshbench.datasets import procedural  # noqa: E402
-from remeshbench.io import read_mesh  # noqa: E402
 from remeshbench.methods import is_available, list_methods  # noqa: E402
 from remeshbench.methods.size_search import WINDOW  # noqa: E402
-
-HAND = HERE.parent / ".." / "shared" / "data" / "hand.obj"
-
-
-def meshes():
-    yield "torus-knot-50k", procedural.torus_knot(50000)
-    if HAND.exists():
-        m = read_mesh(HAND)
-        yield "hand", (m.vertices, m.faces)
-    else:
-        print(f"(skipped hand: {HAND} not found)")
-
-
-def valid(metrics: dict) -> bool:
-    return bool(metrics.get("edge_manifold") and metrics.get("vertex_manifold")
-                and not metrics.get("duplicate_faces") and not metrics.get("degenerate_faces")
-                and metrics.get("euler_kept"))
-
 
 def run_table(mesh_id, v, f, methods, target, timeout):
     from remeshbench.metrics import Reference, evaluate
@@ -71,7 +52,7 @@ def run_table(mesh_id, v, f, methods, target, timeout):
         if r.vertices is not None:
             m = evaluate(reference, (r.vertices, r.faces), target_vertices=target)
             row.update(vertices=int(len(r.vertices)), Hd=m["Hd"], Q_avg=m["Q_avg"],
-                       Q_min=m["Q_min"], valid=valid(m), in_window=lo <= len(r.vertices) <= hi)
+                       Q_min=m["Q_min"], valid=is_valid(m), in_window=lo <= len(r.vertices) <= hi)
             cells = [f"{r.tries}", f"{len(r.vertices):,}", "yes" if row["in_window"] else "NO",
                      f"{m['Hd']:.4f}", f"{m['Q_avg']:.3f}", f"{m['Q_min']:.3f}",
                      "yes" if row["valid"] else "no"]
