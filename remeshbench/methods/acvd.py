@@ -58,11 +58,11 @@ class ACVD(Competitor):
     ----------
     gradation : float
         Curvature gradation: 0 uniform (default here), > 0 denser where curved.
-    subsample : int or None
+    subsample : int
         ACVD's ``-s`` ratio: the input is subdivided until it has ``subsample`` x N vertices.
-        Default 100, ACVD's README for "high output mesh quality" (the binary's own default is
-        10; None passes none): Q_min 0.519 -> 0.577 on hand.obj, 0.477 -> 0.637 on the torus
-        knot, for about 10x the time (docs/competitors.md).
+        Default 100, ACVD's README for "high output mesh quality" (10 is the binary's own
+        default): Q_min 0.519 -> 0.577 on hand.obj, 0.477 -> 0.637 on the torus knot, for
+        about 10x the time (docs/competitors.md).
     """
 
     info = get_info("acvd")
@@ -81,9 +81,7 @@ class ACVD(Competitor):
         vertices, faces = mesh_arrays(vertices, faces)
         target = _target(vertices, target_vertices)
         gradation = float(self.param("gradation"))
-        args = [str(target), f"{gradation:g}"]
-        if self.param("subsample") is not None:
-            args += ["-s", str(int(self.param("subsample")))]
+        args = [str(target), f"{gradation:g}", "-s", str(int(self.param("subsample")))]
         v, f = run_acvd(vertices, faces, args)
         return RemeshOutput(v, f, {"gradation": gradation})
 
