@@ -144,9 +144,8 @@ def meshlab_uses():
             "checksurfdist on", searched(m, _meshlab_once())),
         Use(m, "iterations=30", "variant", call + ", iterations=30)",
             searched(m, _meshlab_once(iterations=30))),
-        Use(m, "featuredeg=180, iterations=30", "variant",
-            call + ", featuredeg=180, iterations=30)",
-            searched(m, _meshlab_once(featuredeg=180.0, iterations=30))),
+        Use(m, "featuredeg=180", "variant", call + ", featuredeg=180)  # no creases",
+            searched(m, _meshlab_once(featuredeg=180.0))),
         adapter_use(m)]
 
 
@@ -501,6 +500,68 @@ def versions(methods) -> dict:
     return out
 
 
+def report_verdicts(verdicts: list[dict]) -> None:
+    print("\n### Verdicts (median Q_min over the spread; comparable: valid, in the window, Hd <= "
+          f"{HD_FACTOR} x the plain call's)\n")
+    for vd in verdicts:
+        if not vd.get("judged"):
+            print(f"- {vd['mesh']} / {vd['method']}: not judged (a row failed)")
+            continue
+        print(f"- {vd['mesh']} / {vd['method']}: adapter not worse than plain: "
+              f"{'yes' if vd['not_worse_than_plain'] else 'NO'}; clearly better than the "
+              f"adapter: {', '.join(vd['clearly_better']) or 'none'}; highest median: "
+              f"{vd['best_use']}" + (f" ({vd['best_Q_min']:.3f})" if vd["best_use"] else ""))
+
+
+def summary(rows: list[dict], verdicts: list[dict]) -> None:
+    """One line per adapter and mesh: the plain call's and the adapter's median Q_min (range)
+    and Hd, and the verdict."""
+    def cell(row):
+        if row is None or "Q_min" not in row:
+            return row["status"] if row else "-"
+        return (f"{row['Q_min']:.3f} ({min(row['Q_min_runs']):.3f}-{max(row['Q_min_runs']):.3f})"
+                f", Hd {row['Hd']:.4f}")
+
+    print("\n### Plain call and adapter (median Q_min (range over the spread), Hd)\n")
+    print("| method | mesh | plain call | adapter | adapter not worse | clearly better uses |\n"
+          "|---|---|---|---|---|---|")
+    for vd in verdicts:
+        mine = {r["use"]: r for r in rows if r["mesh"] == vd["mesh"]
+                and r["method"] == vd["method"]}
+        print(f"| {vd['method']} | {vd['mesh']} | {cell(mine.get('plain'))} | "
+              f"{cell(mine.get('adapter'))} | "
+              f"{('yes' if vd['not_worse_than_plain'] else 'NO') if vd.get('judged') else '-'} | "
+              f"{', '.join(vd.get('clearly_better', [])) or 'none'} |")
+
+
+def from_json(paths: list[str]) -> int:
+    """Print the tables, verdicts and summary of stored runs; a later file replaces the rows of
+    the (mesh, method) pairs it holds (a rerun of some methods)."""
+    rows: dict = {}
+    for path in paths:
+        data = json.loads(Path(path).read_text())
+        print(f"{path}: {data['environment']}; spread {data.get('spread', '-')}; versions "
+              + ", ".join(f"{k} {v}" for k, v in data["versions"].items()))
+        fresh = {}
+        for r in data["rows"]:
+            fresh.setdefault((r["mesh"], r["method"]), []).append(r)
+        rows.update(fresh)
+    meshes_seen = list(dict.fromkeys(m for m, _ in rows))
+    verdicts = []
+    for mesh_id in meshes_seen:
+        print(f"\n### {mesh_id}\n")
+        print("| method | use | status | V | s | s (search) | tries | Hd | Q_avg | Q_min | "
+              "Q_min range | rho | valid |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+        for (m, method), mine in rows.items():
+            if m == mesh_id:
+                for r in mine:
+                    print(fmt(r))
+                verdicts.append({"mesh": mesh_id, "method": method, **verdict(mine)})
+    report_verdicts(verdicts)
+    summary([r for mine in rows.values() for r in mine], verdicts)
+    return 0
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--methods", help="comma-separated subset of the competitor adapters")
@@ -509,7 +570,10 @@ def main() -> int:
     ap.add_argument("--spread", default=",".join(f"{x:g}" for x in SPREAD),
                     help="multiples of N each use runs at (default %(default)s; 1: one run)")
     ap.add_argument("--json", help="also write the rows here")
+    ap.add_argument("--from-json", help="print stored runs (comma-separated JSON files) instead")
     args = ap.parse_args()
+    if args.from_json:
+        return from_json(args.from_json.split(","))
     wanted = set(args.methods.split(",")) if args.methods else None
     uses = [u for make in USES for u in make() if wanted is None or u.method in wanted]
     missing = sorted({u.method for u in uses if not is_available(u.method)[0]})
@@ -550,19 +614,12 @@ def main() -> int:
         for row in (r for r in rows if r["mesh"] == mesh_id):
             if row["status"] != "ok":
                 print(f"  {row['method']} / {row['use']}: {row['status']}: {row['error'][:200]}")
-    print("\n### Verdicts (median Q_min over the spread; comparable: valid, in the window, Hd <= "
-          f"{HD_FACTOR} x the plain call's)\n")
-    for vd in verdicts:
-        if not vd.get("judged"):
-            print(f"- {vd['mesh']} / {vd['method']}: not judged (a row failed)")
-            continue
-        print(f"- {vd['mesh']} / {vd['method']}: adapter not worse than plain: "
-              f"{'yes' if vd['not_worse_than_plain'] else 'NO'}; clearly better than the "
-              f"adapter: {', '.join(vd['clearly_better']) or 'none'}; highest median: "
-              f"{vd['best_use']}" + (f" ({vd['best_Q_min']:.3f})" if vd["best_use"] else ""))
+    report_verdicts(verdicts)
+    summary(rows, verdicts)
     if args.json:
         Path(args.json).write_text(json.dumps({"environment": environment_line(),
-                                               "versions": vers, "rows": rows,
+                                               "versions": vers, "target": args.target,
+                                               "spread": spread, "rows": rows,
                                                "verdicts": verdicts}, indent=1, default=str))
     return 0
 
