@@ -2,18 +2,37 @@
 
 Each run becomes one point per series (a method, or a (method, mesh) pair with ``per_mesh``):
 the median over the repeats of each task that finished ``ok``, then over the meshes the
-arithmetic mean (the geometric mean for times, which are ratios at heart). Runs are ordered by
+arithmetic mean (the geometric mean for times, which are ratios at heart). The meshes are the
+common successful ones (:mod:`.summary`): those where every method shown is ``ok`` in every run,
+so that a version that fails on the hard meshes does not look better for it; each point's
+failures are counted beside it. Runs are ordered by
 remeshbench version (numerically: 0.10 after 0.9), then date, then commit, all read from the
 environment in ``run.json``; ``order="given"`` keeps the command line's order.
 """
 
 from __future__ import annotations
 
+import csv
 import dataclasses
+import io
+import json
 import math
 import re
+import statistics
+from collections import Counter
+from pathlib import Path
 
+import pandas as pd
+
+from .._json import jsonable
 from ..errors import InvalidInputError
+from ..results import METRICS, Status, load_run
+from .summary import case_keys, common_meshes, failures_text
+
+try:  # optional third-party: orders pre-releases and post-releases right; else numbers only
+    from packaging.version import InvalidVersion, Version
+except ImportError:
+    Version = None
 
 __all__ = ["History", "load_history", "render_table", "plot_history"]
 
@@ -24,24 +43,24 @@ _GEOMETRIC = {"seconds", "search_seconds", "wall_seconds", "peak_rss_mb"}
 class History:
     """``runs``: one dict per run (label, path, version, commit, date), in order; ``series``:
     name -> list of values (NaN where the run has no ok task), aligned with ``runs``;
-    ``counts``: name -> list of the number of tasks behind each value."""
+    ``counts``: name -> list of the number of meshes behind each value; ``failures``: name ->
+    list of the series' failures in each run (``"1 crash"``, "" for none); ``note``: what the
+    values are over."""
 
     metric: str
     runs: list
     series: dict
     counts: dict
+    failures: dict = dataclasses.field(default_factory=dict)
+    note: str = ""
 
 
 def _version_key(text: str):
-    try:
-        from packaging.version import InvalidVersion, Version
-
+    if Version is not None:
         try:
             return (0, Version(text))
         except InvalidVersion:
             pass
-    except ImportError:
-        pass
     numbers = tuple(int(n) for n in re.findall(r"\d+", text or ""))
     return (1, numbers) if numbers else (2, ())
 
@@ -66,7 +85,7 @@ def load_history(paths, metric: str, *, method: str | None = None, mesh: str | N
     Parameters
     ----------
     paths : iterable of path-like
-        Run directories or result files (:func:`remeshbench.bench.store.load_run`).
+        Run directories or result files (:func:`remeshbench.results.load_run`).
     metric : str
         A column of the records (a metric of :data:`remeshbench.metrics.METRICS` or ``seconds``,
         ``search_seconds``, ``wall_seconds``, ``peak_rss_mb``).
@@ -81,11 +100,6 @@ def load_history(paths, metric: str, *, method: str | None = None, mesh: str | N
     InvalidInputError
         A run does not load, the metric is not a column, or nothing matches the filters.
     """
-    import statistics
-
-    from .compare import _describe_run
-    from .store import load_run
-
     if order not in ("version", "date", "given"):
         raise InvalidInputError(f"order must be version, date or given, not {order!r}")
     loaded = []
@@ -98,7 +112,7 @@ def load_history(paths, metric: str, *, method: str | None = None, mesh: str | N
         raise InvalidInputError("no runs given")
     described = []
     for index, run in enumerate(loaded):
-        d = _describe_run(run)
+        d = run.describe()
         d["label"] = run.path.parent.name if run.path.is_file() else run.path.name
         d["index"] = index
         described.append(d)
@@ -109,41 +123,48 @@ def load_history(paths, metric: str, *, method: str | None = None, mesh: str | N
     else:
         pairs = list(zip(described, loaded))
 
-    per_run = []
-    names: list[str] = []
-    for _, run in pairs:
+    frames = []
+    for index, (_, run) in enumerate(pairs):
         frame = run.records
         if method is not None:
             frame = frame[frame["method"] == method]
         if mesh is not None:
             frame = frame[frame["mesh"] == mesh]
-        frame = frame[frame["status"] == "ok"]
-        points: dict[str, list[float]] = {}
-        for (m, mesh_id), rows in frame.groupby(["method", "mesh"], sort=False):
-            values = [float(v) for v in rows[metric] if isinstance(v, (int, float))
-                      and math.isfinite(float(v))]
-            if values:
-                name = f"{m} / {mesh_id}" if per_mesh else m
-                points.setdefault(name, []).append(statistics.median(values))
-                if name not in names:
-                    names.append(name)
-        per_run.append(points)
-    if not names:
+        frame = frame.assign(_run=index)
+        frame["_series"] = (frame["method"] + " / " + frame["mesh"]) if per_mesh else frame["method"]
+        frames.append(frame)
+    combined = pd.concat(frames, ignore_index=True)
+    names = list(dict.fromkeys(combined["_series"]))
+    # one compared unit per (run, series): a mesh counts only where every one of them is ok
+    combined["_unit"] = combined["_run"].astype(str) + "\t" + combined["_series"]
+    selection = common_meshes(combined, unit="_unit")
+    # a per-mesh series aggregates nothing across meshes: its points are its mesh where ok
+    ok = combined[(combined["status"] == Status.OK) if per_mesh else selection.mask(combined)]
+    per_run = [{} for _ in pairs]
+    for (index, name, _key), rows in ok.groupby(["_run", "_series", case_keys(ok)], sort=False):
+        values = [float(v) for v in rows[metric] if isinstance(v, (int, float))
+                  and math.isfinite(float(v))]
+        if values:
+            per_run[index].setdefault(name, []).append(statistics.median(values))
+    if not len(combined) or not any(per_run):
         raise InvalidInputError(
-            f"no ok task with a finite {metric!r} matches"
-            + (f" method {method!r}" if method else "") + (f" mesh {mesh!r}" if mesh else ""))
+            f"no mesh where every method is ok in every run has a finite {metric!r}"
+            + (f" (method {method!r})" if method else "") + (f" (mesh {mesh!r})" if mesh else ""))
+    names = [n for n in names if any(n in p for p in per_run)]  # no value anywhere: no series
     geometric = metric in _GEOMETRIC
     series = {n: [_aggregate(p.get(n, []), geometric) for p in per_run] for n in names}
     counts = {n: [len(p.get(n, [])) for p in per_run] for n in names}
-    return History(metric, [d for d, _ in pairs], series, counts)
+    failures = {n: [failures_text(selection.failures.get(f"{i}\t{n}", Counter()), empty="")
+                    for i in range(len(pairs))] for n in names}
+    note = (f"per mesh: each value is its mesh's median over the ok repeats" if per_mesh else
+            f"{'arithmetic' if not geometric else 'geometric'} means over the "
+            f"{len(selection.cases)} of {selection.total} meshes where every method shown is ok "
+            "in every run (common successful meshes)")
+    return History(metric, [d for d, _ in pairs], series, counts, failures, note)
 
 
 def render_table(history: History, fmt: str = "md") -> str:
     """The history as Markdown (``md``), CSV (``csv``) or JSON (``json``)."""
-    import json
-
-    from .._json import jsonable
-
     if fmt == "json":
         return json.dumps(jsonable(dataclasses.asdict(history), nan_to_none=True), indent=1) + "\n"
     header = ["run", "version", "commit", "date"] + list(history.series)
@@ -152,39 +173,38 @@ def render_table(history: History, fmt: str = "md") -> str:
         cells = [run["label"], run["version"] or "?", run["commit"] or "?", run["date"][:19]]
         for name, values in history.series.items():
             v, n = values[i], history.counts[name][i]
-            cells.append("-" if not math.isfinite(v) else f"{v:.6g}" + (
-                f" (n={n})" if n > 1 and fmt == "md" else ""))
+            failed = (history.failures.get(name) or [""] * len(history.runs))[i]
+            extra = ", ".join(x for x in (f"n={n}" if n > 1 else "",
+                                          f"failed: {failed}" if failed else "") if x)
+            cells.append(("-" if not math.isfinite(v) else f"{v:.6g}")
+                         + (f" ({extra})" if extra and fmt == "md" else ""))
         rows.append(cells)
     if fmt == "csv":
-        import csv
-        import io
-
         buf = io.StringIO()
         writer = csv.writer(buf)
         writer.writerow(header)
-        writer.writerows([[c.split(" (n=")[0] for c in row] for row in rows])
+        writer.writerows([[c.split(" (")[0] for c in row] for row in rows])
         return buf.getvalue()
     if fmt != "md":
         raise InvalidInputError(f"format must be md, csv or json, not {fmt!r}")
     lines = [f"{history.metric} over {len(history.runs)} runs", "",
              "| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
     lines += ["| " + " | ".join(row) + " |" for row in rows]
+    if history.note:
+        lines += ["", f"({history.note}; n: meshes behind a value; failed: the series' meshes "
+                      "that are not ok in that run)"]
     return "\n".join(lines) + "\n"
 
 
-def plot_history(history: History, out) -> "Path":
+def plot_history(history: History, out) -> Path:
     """Line plot of every series over the runs, saved to ``out`` (.png or .svg)."""
-    from pathlib import Path
-
     out = Path(out)
     if out.suffix.lower() not in (".png", ".svg"):
         raise InvalidInputError(f"plot file {out} must end in .png or .svg")
-    import matplotlib
+    import matplotlib  # start-up cost (~1 s): only a plot needs it, not `history` tables
 
     matplotlib.use("Agg")  # files only, never a display
     import matplotlib.pyplot as plt
-
-    from ..metrics import METRICS
 
     info = METRICS.get(history.metric)
     x = list(range(len(history.runs)))

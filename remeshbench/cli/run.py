@@ -14,6 +14,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from ..errors import RemeshError
+
 
 def register(sub) -> None:
     p = sub.add_parser("run", help="run methods on suites into a run directory, then the report",
@@ -43,6 +45,9 @@ def register(sub) -> None:
     p.add_argument("--out", metavar="DIR", help="run directory (default: the spec's, e.g. results/default)")
     p.add_argument("--resume", action="store_true",
                    help="continue the run in --out: finished tasks are skipped")
+    p.add_argument("--no-keep-outputs", action="store_true",
+                   help="do not keep each task's output mesh in the run directory (saves space; "
+                        "the report then has no pictures of meshes)")
     p.add_argument("--no-report", action="store_true", help="do not write the report at the end")
     p.set_defaults(func=run)
 
@@ -59,6 +64,7 @@ def _fail(err) -> int:
 
 
 def _ints(text: str, flag: str) -> list[int]:
+    # start-up cost: `remeshbench --help` imports every subcommand's module
     from ..bench.spec import SpecError
 
     try:
@@ -72,6 +78,7 @@ def _ints(text: str, flag: str) -> list[int]:
 
 def build_spec(args):
     """The spec of the command line: file or preset, then the flags over every group."""
+    # start-up cost: `remeshbench --help` imports every subcommand's module
     from ..bench.spec import ALL_AVAILABLE, MethodSpec, SpecError, load_preset, load_spec
 
     if args.spec and args.preset:
@@ -117,6 +124,8 @@ def build_spec(args):
     for attr in ("executor", "jobs", "scheduler", "out"):
         if getattr(args, attr) is not None:
             setattr(spec, attr, getattr(args, attr))
+    if args.no_keep_outputs:
+        spec.keep_outputs = False
     if flags:
         spec.source += " with " + ", ".join(flags)
     if spec.scheduler and spec.executor != "dask":
@@ -127,8 +136,8 @@ def build_spec(args):
 
 
 def run(args) -> int:
+    # start-up cost: `remeshbench --help` imports every subcommand's module
     from ..bench import runner
-    from ..errors import RemeshError
 
     say = lambda message: print(message, file=sys.stderr, flush=True)  # noqa: E731
     try:
@@ -159,15 +168,14 @@ def run(args) -> int:
 
 
 def _report(out: Path) -> int:
-    """Write the report (remeshbench.reports.write_report, contracts.md) and print its path."""
+    """Write the report (:func:`remeshbench.reports.write_report`, docs/reports.md) and print its
+    path."""
+    # start-up cost: `remeshbench --help` imports every subcommand's module
+    from ..reports import write_report
+    from .report import csf_field_of
+
     try:
-        from ..reports import write_report
-    except (ImportError, AttributeError):
-        print("report: not written (remeshbench.reports.write_report is not in this version); "
-              f"records are in {out}", file=sys.stderr)
-        return 0
-    try:
-        paths = write_report(out)
+        paths = write_report(out, field=csf_field_of)
     except Exception as err:  # noqa: BLE001 -- the run's records are safe; say what failed
         print(f"remeshbench run: report failed: {type(err).__name__}: {err} "
               f"(records are in {out}; retry with `remeshbench report {out}`)", file=sys.stderr)

@@ -41,15 +41,22 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import breadth_first_order, connected_components
 
-from .topology import edge_ids as _edge_ids
-from .topology import fan_labels, glued_pairs as _glued_pairs
-from .topology import halfedges as _halfedges
+from ..errors import TopologyError
+from ..mesh.cleaning import clean, count_phrases
+from ..mesh.edges import edge_ids, fan_labels, glued_pairs, halfedges
+from ..mesh.portable_math import norm_rows
+from ..mesh.topology import summary
+from .checksums import array_sha256
 
 __all__ = ["RepairReport", "repair", "PREPARE_VERSION", "DEFAULT_REPAIR_OPTIONS"]
 
 # Bump when the output of ``repair`` changes for some input: it is part of the prepared-mesh cache
 # key (remeshbench.datasets.prepared_cache), so stale cached meshes are never reused.
-PREPARE_VERSION = 2
+# 3: non-manifold vertices counted by two-face fans (mesh.topology).
+# 4: the zero-area test and max_split_offset summed in a fixed order (mesh.portable_math), not by
+# einsum / linalg.norm (a face within an ulp of the threshold could go the other way; none of the
+# 151 real meshes installed here is within 10^13 of it).
+PREPARE_VERSION = 4
 
 DEFAULT_REPAIR_OPTIONS = {"min_component_faces": 20, "min_component_fraction": 0.001, "split_offset": 0.01}
 
@@ -86,8 +93,6 @@ class RepairReport:
     def summary(self) -> str:
         if not self.changed:
             return "nothing to repair"
-        from .cleaning import count_phrases
-
         return count_phrases(
             (self.nonmanifold_edges_in, "{} non-manifold edges cut"),
             (self.nonmanifold_vertices_in, "{} non-manifold vertices"),
@@ -146,12 +151,12 @@ def _split_fans(V, F, labels, offset):
     base = V[p_vertex[extra_pairs]]
     step = offset * (sums[extra_pairs] / counts[extra_pairs, None] - base)
     V2 = np.concatenate([V, base + step])
-    return V2, new_src.reshape(-1, 3), len(extra_pairs), float(np.linalg.norm(step, axis=1).max())
+    return V2, new_src.reshape(-1, 3), len(extra_pairs), float(norm_rows(step).max())
 
 
 def _orientation(F, h1, h2, m):
     """Faces to flip (m,) bool so every glued pair agrees, and the glued pairs that still disagree."""
-    src, dst = _halfedges(F)
+    src, _ = halfedges(F)
     f1, f2 = h1 // 3, h2 // 3
     rel = (src[h1] == src[h2]).astype(np.int8)  # 1: same direction = inconsistent pair
     # one BFS over all components: a virtual root (node m) joined to the first face of each
@@ -198,7 +203,8 @@ def repair(vertices, faces, *, min_component_faces: int = 20, min_component_frac
     ----------
     vertices : (n, 3) float64
     faces : (m, 3) int64
-        A cleaned mesh (:func:`~remeshbench.datasets.clean`: no degenerate or duplicate faces).
+        A cleaned mesh (:func:`~remeshbench.mesh.cleaning.clean`: no degenerate or duplicate
+        faces).
     min_component_faces : int
         Components with fewer faces are dropped...
     min_component_fraction : float
@@ -210,7 +216,7 @@ def repair(vertices, faces, *, min_component_faces: int = 20, min_component_frac
     max_rounds : int
         Bound on the cut / split / orient rounds (two suffice on every mesh measured).
     topology : dict, optional
-        :func:`~remeshbench.datasets.topology.summary` of the input, when already known.
+        :func:`~remeshbench.mesh.topology.summary` of the input, when already known.
 
     Returns
     -------
@@ -225,8 +231,6 @@ def repair(vertices, faces, *, min_component_faces: int = 20, min_component_frac
     TopologyError
         The cut / split / orient rounds did not converge within ``max_rounds``.
     """
-    from .topology import summary
-
     V = np.asarray(vertices, dtype=np.float64)
     F = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
     rep = RepairReport(vertices_in=len(V), faces_in=len(F), min_component_faces=int(min_component_faces),
@@ -241,68 +245,9 @@ def repair(vertices, faces, *, min_component_faces: int = 20, min_component_frac
     needs_topology = not (topo["edge_manifold"] and topo["vertex_manifold"] and topo["oriented"])
     V0, F0 = V, F
     if needs_topology:
-        V, F = V.copy(), F.copy()
-        noglue = np.zeros(3 * len(F), bool)  # half-edges that may not be glued (cut)
-        for _ in range(max_rounds):
-            src, dst = _halfedges(F)
-            eid, counts = _edge_ids(src, dst)
-            noglue |= counts[eid] > 2
-            h1, h2 = _glued_pairs(eid, ~noglue)
-            V, F, added, moved = _split_fans(V, F, fan_labels(F, h1, h2), split_offset)
-            rep.vertices_split += added
-            rep.max_split_offset = max(rep.max_split_offset, moved)
-            src, dst = _halfedges(F)
-            eid, counts = _edge_ids(src, dst)
-            if (counts > 2).any():  # all faces of the edge in one fan at both ends: drop extras
-                order = np.argsort(eid, kind="stable")
-                e = eid[order]
-                rank = np.arange(len(e)) - np.searchsorted(e, e)
-                drop_faces = np.unique(order[(counts[e] > 2) & (rank >= 2)] // 3)
-                keep = np.ones(len(F), bool)
-                keep[drop_faces] = False
-                rep.faces_removed_nonmanifold += int(len(drop_faces))
-                F, noglue = F[keep], noglue.reshape(-1, 3)[keep].reshape(-1)
-                continue
-            h1, h2 = _glued_pairs(eid, np.ones(3 * len(F), bool))
-            flip, bad = _orientation(F, h1, h2, len(F))
-            if bad.any():
-                # pairs already cut but still shared (one fan at both ends): remove a face of each
-                recut = noglue[h1[bad]] | noglue[h2[bad]]
-                if recut.any():
-                    drop_faces = np.unique(np.maximum(h1[bad][recut], h2[bad][recut]) // 3)
-                    keep = np.ones(len(F), bool)
-                    keep[drop_faces] = False
-                    rep.faces_removed_nonmanifold += int(len(drop_faces))
-                    F, noglue = F[keep], noglue.reshape(-1, 3)[keep].reshape(-1)
-                    continue
-                rep.orientation_cuts += int(bad.sum())
-                noglue[h1[bad]] = True
-                noglue[h2[bad]] = True
-                continue
-            if flip.any():
-                F[flip] = F[flip][:, [0, 2, 1]]
-                rep.faces_flipped = int(flip.sum())
-                # corners permuted: half-edge flags no longer line up, but nothing is left to cut
-            break
-        else:  # never seen on a real mesh; say so rather than hand on a half-repaired mesh
-            from ..errors import TopologyError
-
-            raise TopologyError(f"repair did not converge in {max_rounds} rounds "
-                                f"({rep.vertices_split} vertices split so far)")  # fmt: skip
-    # small components (faces sharing a vertex are connected: after the split, an edge or a fan);
-    # a mesh of one component has none to drop (a whole mesh is never dropped)
-    m, n = len(F), len(V)
-    small = np.zeros(m, bool)
-    if needs_topology or topo["components"] > 1:
-        a = np.repeat(np.arange(m), 3)
-        g = coo_matrix((np.ones(3 * m, np.int8), (a, m + F.reshape(-1))), shape=(m + n, m + n))
-        _, lab = connected_components(g, directed=False)
-        size = np.bincount(lab[:m], minlength=m + n)
-        small = size[lab[:m]] < threshold
-    if small.any() and not small.all():  # never drop everything: a tiny mesh stays as it is
-        rep.components_dropped = int(len(np.unique(lab[:m][small])))
-        rep.faces_dropped_small_components = int(small.sum())
-        F = F[~small]
+        V, F = _cut_split_orient(V.copy(), F.copy(), rep, split_offset, max_rounds)
+    F = _drop_small_components(V, F, rep, threshold,
+                               needs_topology or topo["components"] > 1)
     used = np.zeros(len(V), bool)
     used[F.reshape(-1)] = True
     if not used.all():
@@ -315,8 +260,86 @@ def repair(vertices, faces, *, min_component_faces: int = 20, min_component_frac
     return V, F, rep
 
 
+def _cut_split_orient(V, F, rep, split_offset, max_rounds):
+    """Steps 1-2 of :func:`repair` (module docstring), in rounds until nothing is left to cut:
+    edges of more than two faces are cut, vertices split into one per fan, faces beyond two on
+    a still-shared edge removed, the orientation made coherent (a disagreeing pair cut). Counts
+    go to ``rep``; returns the new arrays.
+
+    Raises
+    ------
+    TopologyError
+        The rounds did not converge within ``max_rounds``.
+    """
+    noglue = np.zeros(3 * len(F), bool)  # half-edges that may not be glued (cut)
+    for _ in range(max_rounds):
+        eid, counts = edge_ids(F)
+        noglue |= counts[eid] > 2
+        h1, h2 = glued_pairs(eid, ~noglue)
+        V, F, added, moved = _split_fans(V, F, fan_labels(F, h1, h2), split_offset)
+        rep.vertices_split += added
+        rep.max_split_offset = max(rep.max_split_offset, moved)
+        eid, counts = edge_ids(F)
+        if (counts > 2).any():  # all faces of the edge in one fan at both ends: drop extras
+            order = np.argsort(eid, kind="stable")
+            e = eid[order]
+            rank = np.arange(len(e)) - np.searchsorted(e, e)
+            F, noglue = _drop_faces(F, noglue, order[(counts[e] > 2) & (rank >= 2)] // 3, rep)
+            continue
+        h1, h2 = glued_pairs(eid, np.ones(3 * len(F), bool))
+        flip, bad = _orientation(F, h1, h2, len(F))
+        if bad.any():
+            # pairs already cut but still shared (one fan at both ends): remove a face of each
+            recut = noglue[h1[bad]] | noglue[h2[bad]]
+            if recut.any():
+                F, noglue = _drop_faces(F, noglue, np.maximum(h1[bad][recut], h2[bad][recut]) // 3,
+                                        rep)
+                continue
+            rep.orientation_cuts += int(bad.sum())
+            noglue[h1[bad]] = True
+            noglue[h2[bad]] = True
+            continue
+        if flip.any():
+            F[flip] = F[flip][:, [0, 2, 1]]
+            rep.faces_flipped = int(flip.sum())
+            # corners permuted: half-edge flags no longer line up, but nothing is left to cut
+        return V, F
+    # never seen on a real mesh; say so rather than hand on a half-repaired mesh
+    raise TopologyError(f"repair did not converge in {max_rounds} rounds "
+                        f"({rep.vertices_split} vertices split so far)")  # fmt: skip
+
+
+def _drop_faces(F, noglue, faces, rep):
+    """``F`` and its half-edge flags without ``faces`` (counted as removed on non-manifold
+    edges)."""
+    drop = np.unique(faces)
+    keep = np.ones(len(F), bool)
+    keep[drop] = False
+    rep.faces_removed_nonmanifold += int(len(drop))
+    return F[keep], noglue.reshape(-1, 3)[keep].reshape(-1)
+
+
+def _drop_small_components(V, F, rep, threshold, check: bool):
+    """Step 3 of :func:`repair`: faces of components with fewer than ``threshold`` faces (faces
+    sharing a vertex are connected: after the split, an edge or a fan), unless that is every
+    face; ``check`` False (a mesh of one component, nothing cut) skips the search."""
+    m, n = len(F), len(V)
+    small = np.zeros(m, bool)
+    if check:
+        a = np.repeat(np.arange(m), 3)
+        g = coo_matrix((np.ones(3 * m, np.int8), (a, m + F.reshape(-1))), shape=(m + n, m + n))
+        _, lab = connected_components(g, directed=False)
+        size = np.bincount(lab[:m], minlength=m + n)
+        small = size[lab[:m]] < threshold
+    if small.any() and not small.all():  # never drop everything: a tiny mesh stays as it is
+        rep.components_dropped = int(len(np.unique(lab[:m][small])))
+        rep.faces_dropped_small_components = int(small.sum())
+        F = F[~small]
+    return F
+
+
 # The remesher drops faces whose doubled area is at most this times their longest edge squared
-# (remeshbench.methods._input.clean_mesh); the preparation drops the same ones first, so every
+# (remeshbench.mesh.checks.clean_mesh); the preparation drops the same ones first, so every
 # method gets the same faces and the remesher's own cleaning has nothing left to do.
 ZERO_AREA_EPS = 1e-14
 
@@ -337,7 +360,7 @@ def prepare(vertices, faces, *, repair_mesh: bool = True, repair_options=None, c
     repair_options : dict, optional
         Keyword arguments of :func:`repair` (default :data:`DEFAULT_REPAIR_OPTIONS`).
     clean_options : dict, optional
-        Keyword arguments of :func:`~remeshbench.datasets.clean`.
+        Keyword arguments of :func:`~remeshbench.mesh.cleaning.clean`.
     raw_topology : dict, optional
         Topology summary of the input arrays, if known (reused when cleaning changes nothing).
 
@@ -349,12 +372,8 @@ def prepare(vertices, faces, *, repair_mesh: bool = True, repair_options=None, c
     preparation : dict
         ``repair`` (bool), ``version``, ``options``, ``steps`` (:meth:`RepairReport.to_dict`, or
         None without repair), ``summary``, ``sha256_before`` (arrays as read), ``sha256_after``
-        (what the methods get), ``topology_after`` (:func:`~remeshbench.datasets.topology.summary`).
+        (what the methods get), ``topology_after`` (:func:`~remeshbench.mesh.topology.summary`).
     """
-    from .cleaning import clean
-    from .entries import array_sha256
-    from .topology import summary
-
     V0 = np.asarray(vertices, dtype=np.float64)
     F0 = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
     copts = dict(clean_options or {})

@@ -10,9 +10,12 @@ binary reports only whole-process timing, so ``seconds`` includes its file I/O (
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 from ..errors import InvalidInputError, SolverError
+from ..io import read_mesh, write_mesh
 from ._tools import mesh_arrays, quiet, work_dir
 from .base import Competitor, RemeshOutput
 from .registry import get_info
@@ -34,9 +37,7 @@ def run_acvd(vertices, faces, args: list[str]):
     SolverError
         Non-zero exit or no output file (the message holds the log's tail).
     """
-    from remesh_tools_bin import run_native
-
-    from ..io import read_mesh, write_mesh
+    from remesh_tools_bin import run_native  # optional third-party (competitors extra)
 
     with work_dir("acvd") as tmp:
         write_mesh(tmp / "in.ply", vertices, faces)
@@ -71,7 +72,7 @@ class ACVD(Competitor):
     @classmethod
     def available(cls):
         try:
-            from remesh_tools_bin import native_bin_dir
+            from remesh_tools_bin import native_bin_dir  # optional third-party (competitors extra)
         except ImportError as exc:
             return False, f"remesh_tools_bin does not import: {exc}"
         exe = native_bin_dir() / "ACVD"
@@ -144,10 +145,8 @@ class PyACVD(Competitor):
                 "maxiter": 100}
 
     def remesh(self, vertices, faces, *, target_vertices=None) -> RemeshOutput:
-        import warnings
-
-        import pyacvd
-        import pyvista as pv
+        import pyacvd  # optional third-party (competitors extra)
+        import pyvista as pv  # optional third-party (competitors extra)
 
         vertices, faces = mesh_arrays(vertices, faces)
         target = _target(vertices, target_vertices)

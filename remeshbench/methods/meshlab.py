@@ -22,7 +22,7 @@ def isotropic_defaults() -> dict:
     """Every parameter of ``meshing_isotropic_explicit_remeshing`` at MeshLab's default
     (pymeshlab 2025.7.post1, ``pymeshlab.print_filter_parameter_list``); ``targetlen`` is set by
     the caller."""
-    import pymeshlab
+    import pymeshlab  # optional third-party (competitors extra)
 
     return {"iterations": 10, "adaptive": False, "selectedonly": False, "featuredeg": 30.0,
             "checksurfdist": True, "maxsurfdist": pymeshlab.PercentageValue(1.0),
@@ -42,7 +42,7 @@ def quadric_defaults() -> dict:
 def apply_filter(vertices, faces, name: str, params: dict):
     """Run the pymeshlab filter ``name`` with ``params`` on the mesh, its C++ output to a
     temporary log; returns ``(vertices (n, 3) float64, faces (m, 3) int64)``."""
-    import pymeshlab
+    import pymeshlab  # optional third-party (competitors extra)
 
     ms = pymeshlab.MeshSet()
     ms.add_mesh(pymeshlab.Mesh(vertices, faces))
@@ -79,7 +79,7 @@ class MeshlabIsotropic(KnobMethod):
         return edge_length_for(vertices, faces, target)
 
     def run_once(self, vertices, faces, value):
-        import pymeshlab
+        import pymeshlab  # optional third-party (competitors extra)
 
         params = isotropic_defaults()
         params.update(iterations=int(self.param("iterations")),

@@ -28,7 +28,7 @@ HAUSD_PER_SIZE = 0.01
 
 
 def _binary():
-    import mmgs
+    import mmgs  # optional third-party (competitors extra)
 
     return Path(mmgs.__file__).resolve().parent / "mmgs_O3"
 
@@ -44,7 +44,7 @@ def run_mmgs(vertices, faces, args: list[str]):
     SolverError
         The binary failed, or wrote no output or no triangles.
     """
-    import meshio
+    import meshio  # optional third-party (competitors extra)
 
     with work_dir("mmg") as tmp:
         meshio.write(tmp / "in.mesh", meshio.Mesh(vertices, [("triangle", faces)]))

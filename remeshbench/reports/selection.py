@@ -1,21 +1,29 @@
 """Which records feed which table or figure: groups, suite families, stand-ins, method order, and
 one value per (mesh, method) when a task ran more than once.
 
-Everything here is read from the run's records (``store.load_run(run_dir).records``) and its
+Everything here is read from the run's records (``results.load_run(run_dir).records``) and its
 ``run.json``; nothing is computed that the records do not hold.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
-__all__ = ["VALUE_STATUSES", "QUALITY_GROUP", "TIMING_GROUP", "group_records", "suite_family",
-           "groups_text", "is_standin", "standin_suites", "method_order", "summarise", "finite", "short_error"]
+import pandas as pd
 
-#: Statuses whose metrics are shown as numbers. ``target_not_reached`` is a usable mesh that
-#: missed the asked size (shown, with a footnote); ``invalid_output`` is the paper's "significant
-#: error" (shown as Nan, with the reason in a footnote). A parameter of every table.
-VALUE_STATUSES = ("ok", "target_not_reached")
+from ..errors import InvalidInputError
+from ..results import VALUE_STATUSES, Status
+from .paper_values import PAPER_METHOD_TITLES, paper_method
+
+__all__ = ["VALUE_STATUSES", "QUALITY_GROUP", "TIMING_GROUP", "group_records", "suite_family",
+           "groups_text", "is_standin", "standin_suites", "method_order", "summarise", "finite",
+           "short_error", "run_methods", "only_methods"]
+
+# VALUE_STATUSES (results layer): statuses whose metrics are shown as numbers.
+# ``target_not_reached`` is a usable mesh that missed the asked size (shown, with a footnote);
+# ``invalid_output`` is the paper's "significant error" (shown as Nan, with the reason in a
+# footnote). A parameter of every table.
 QUALITY_GROUP = "quality"
 TIMING_GROUP = "timing"
 
@@ -31,8 +39,8 @@ def finite(value) -> bool:
 def group_records(records, group: str):
     """The records of one spec group, leniently.
 
-    - A run without a ``group`` column (or with it empty everywhere: a legacy ``results.json``)
-      counts as all ``quality``: that is what the old runner measured.
+    - Records without a ``group`` column (or with it empty everywhere: written by hand) count
+      as all ``quality``.
     - No record of group ``quality`` (a user's spec named its sections otherwise): every record
       that is not of a timing group.
     - No record of group ``timing``: the groups whose name contains ``timing`` or ``scaling``.
@@ -127,8 +135,6 @@ def method_order(labels, *, paper_first: bool = True) -> list[str]:
     """Method labels in the paper's column order (Adaptive, CVT, Particle, Delaunay-GPU, Ours),
     other methods after them in their order of appearance, and our CSF variants last as the
     paper puts "Ours" last."""
-    from .paper_values import PAPER_METHOD_TITLES, paper_method
-
     labels = list(dict.fromkeys(labels))
     if not paper_first:
         return labels
@@ -144,6 +150,36 @@ def method_order(labels, *, paper_first: bool = True) -> list[str]:
         return (1, 0, index)
 
     return [label for _, label in sorted(enumerate(labels), key=key)]
+
+
+def run_methods(run) -> list:
+    """Every method label of a run: run.json's method lists (spec order), then any other label
+    of the records."""
+    labels = [m.get("label") for entries in ((run.meta or {}).get("methods") or {}).values()
+              for m in entries if isinstance(m, dict) and m.get("label")]
+    records = run.records
+    return list(dict.fromkeys(labels + (records["method"].tolist() if len(records) else [])))
+
+
+def only_methods(run, methods):
+    """The run with only the records of ``methods`` (None: the run as it is).
+
+    Raises
+    ------
+    InvalidInputError
+        A label the run does not have (the message lists those it has).
+    """
+    if methods is None:
+        return run
+    wanted = [m.strip() for m in ([methods] if isinstance(methods, str) else methods)
+              if m.strip()]
+    known = run_methods(run)
+    unknown = [m for m in wanted if m not in known]
+    if unknown or not wanted:
+        raise InvalidInputError(f"--methods: {', '.join(unknown) or '(none given)'} not in this "
+                                f"run; its methods: {', '.join(known)}")
+    records = run.records[run.records["method"].isin(wanted)]
+    return dataclasses.replace(run, records=records.reset_index(drop=True))
 
 
 def short_error(text: str, limit: int = 160) -> str:
@@ -171,8 +207,6 @@ def summarise(frame, metrics, *, value_statuses=VALUE_STATUSES, by=("mesh", "met
         Columns ``by`` + ``suite, status, error, reason, n`` + metrics, keys in order of first
         appearance.
     """
-    import pandas as pd
-
     by = list(by)
     columns = by + ["suite", "status", "error", "reason", "n"] + list(metrics)
     if not len(frame):
@@ -184,7 +218,7 @@ def summarise(frame, metrics, *, value_statuses=VALUE_STATUSES, by=("mesh", "met
     good = work["status"].isin(value_statuses)
     # vectorised (a ModelNet run has ~10^5 records): the speaking record is the first after a
     # stable sort by priority, the metrics the group medians of the records with a value status
-    work["_priority"] = (~good).astype(int) + (work["status"] != "ok").astype(int)
+    work["_priority"] = (~good).astype(int) + (work["status"] != Status.OK).astype(int)
     work["_order"] = range(len(work))
     first = (work.sort_values(["_priority", "_order"], kind="stable")
              .groupby(by, sort=False).first()[["suite", "status", "error", "reason"]])

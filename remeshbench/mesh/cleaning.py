@@ -1,7 +1,9 @@
-"""Explicit, recorded cleaning of a triangle mesh before it enters a benchmark.
+"""Explicit, recorded cleaning of a triangle mesh: duplicate vertices merged, degenerate and
+duplicate faces and unreferenced vertices dropped.
 
 ``clean`` never changes its inputs and never touches a file; what it changed is in the returned
-:class:`CleanReport`, stored with every loaded dataset mesh.
+:class:`CleanReport`, stored with every loaded dataset mesh. The datasets' preparation stage and
+the remesher's input check (:func:`remeshbench.mesh.checks.clean_mesh`) both clean through it.
 """
 
 from __future__ import annotations
@@ -9,6 +11,8 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
+
+from .portable_math import dot_rows
 
 __all__ = ["clean", "CleanReport"]
 
@@ -73,7 +77,7 @@ def clean(vertices, faces, *, merge_tolerance: float = 0.0, drop_zero_area: bool
     zero_area_eps : float
         With ``drop_zero_area``: a face counts as zero-area when twice its area is at most
         ``zero_area_eps`` times its longest edge squared (scale-free; 0 = exactly zero). The
-        remesher's input check uses 1e-14 (:func:`remeshbench.methods._input.clean_mesh`).
+        remesher's input check uses 1e-14 (:func:`remeshbench.mesh.checks.clean_mesh`).
 
     Returns
     -------
@@ -102,7 +106,7 @@ def clean(vertices, faces, *, merge_tolerance: float = 0.0, drop_zero_area: bool
         u, w, x = p1 - p0, p2 - p0, p2 - p1
         c = np.stack([u[:, 1] * w[:, 2] - u[:, 2] * w[:, 1], u[:, 2] * w[:, 0] - u[:, 0] * w[:, 2],
                       u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0]], axis=1)  # faster than np.cross
-        sq = lambda a: np.einsum("ij,ij->i", a, a)  # noqa: E731
+        sq = lambda a: dot_rows(a, a)  # noqa: E731  (not einsum: its summation order is its own)
         edge2 = np.maximum(np.maximum(sq(u), sq(w)), sq(x))
         zero = sq(c) <= (zero_area_eps * edge2) ** 2
         rep.zero_area_faces_dropped = int(zero.sum())
