@@ -309,3 +309,29 @@ def test_instant_meshes_botsch_and_qem_pass_their_documented_defaults(monkeypatc
                             spy("fast", fast_simplification.simplify))
         load("qem-fast").remesh(v, f, target_vertices=TARGET)
         assert calls["fast"][1]["agg"] == 7
+
+
+# --- the versions docs/competitors.md names are the ones pyproject.toml pins -----------------
+
+def competitor_pins() -> dict:
+    import tomllib
+
+    extra = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"][
+        "optional-dependencies"]["competitors"]
+    return dict(re.fullmatch(r"([\w.-]+)==(\S+)", pin).groups() for pin in extra)
+
+
+def test_docs_name_the_pinned_competitor_versions():
+    """Every "<distribution> <version>" of the adapters table is the pinned version (a prefix
+    of it: "cgal 6.0.1" for 6.0.1.post...), and so is every "dist==version" of the text (the
+    pyacvd explanation: "the pin stays pyacvd==0.4.0")."""
+    pins = competitor_pins()
+    text = (ROOT / "docs" / "competitors.md").read_text()
+    table = "\n".join(line for line in text.splitlines()
+                      if re.match(r"\| `[\w-]+` \| \w+\.py", line))
+    named = re.findall(r"\b(" + "|".join(map(re.escape, pins)) + r") (\d[\w.]*)", table)
+    assert {d for d, _ in named} >= {"pymeshlab", "pyacvd", "pyvista", "pymmg", "gpytoolbox"}
+    for dist, version in named:
+        assert pins[dist].startswith(version.rstrip(".")), (dist, version, pins[dist])
+    for dist, version in re.findall(r"`([\w-]+)==(\S+?)`", text):
+        assert pins.get(dist) == version, (dist, version, pins.get(dist))

@@ -60,7 +60,10 @@ class MeshlabIsotropic(KnobMethod):
     targetlen : float, optional
         Absolute target edge length; given, it runs once (no size search).
     iterations : int
-        Remeshing iterations (default 10, MeshLab's default).
+        Remeshing iterations. Default 30, by measurement: MeshLab's default 10 leaves the torus
+        knot at Q_min 0.50 (0.46-0.51 over sizes 9.4k-10.6k), 30 gives 0.56 (0.56-0.61), for
+        3x the time; on hand.obj the two are within each other's spread (docs/competitors.md;
+        no other count was tried).
     featuredeg : float
         Edges whose dihedral angle exceeds it are kept as creases. Default 180 (none), by
         measurement: MeshLab's default 30 takes the noise of a scan for creases and pins
@@ -73,7 +76,7 @@ class MeshlabIsotropic(KnobMethod):
     info = get_info("meshlab-isotropic")
     knob = "targetlen"
     slope = -2.0
-    defaults = {"targetlen": None, "iterations": 10, "featuredeg": 180.0}
+    defaults = {"targetlen": None, "iterations": 30, "featuredeg": 180.0}
 
     def start(self, vertices, faces, target):
         return edge_length_for(vertices, faces, target)
