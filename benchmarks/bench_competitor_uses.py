@@ -66,6 +66,8 @@ SPREAD = (0.94, 1.0, 1.06)
 #: Hd "comparable" to the plain call's: at most this factor above it (sampled Hd is a maximum,
 #: and the uniform remeshers at 10k on hand.obj span about 2x among themselves).
 HD_FACTOR = 2.0
+#: A run of one use longer than this is killed and the use dropped (status ``timeout``).
+USE_TIMEOUT = 600.0
 
 
 @dataclasses.dataclass
@@ -392,8 +394,13 @@ def call_in_child(use: Use, vertices, faces, target):
     """
     with tempfile.TemporaryDirectory(prefix="bench-uses-") as tmp:
         np.savez(Path(tmp) / "in.npz", vertices=vertices, faces=faces, target=target)
-        proc = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--child",
-                               use.method, use.label, tmp], capture_output=True, text=True)
+        try:
+            proc = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--child",
+                                   use.method, use.label, tmp], capture_output=True, text=True,
+                                  timeout=USE_TIMEOUT)
+        except subprocess.TimeoutExpired:
+            return ("timeout", None, None, None, float("nan"),
+                    f"dropped: one run took more than {USE_TIMEOUT:.0f} s")
         out = Path(tmp) / "out.npz"
         if not out.exists():
             return ("crash", None, None, None, float("nan"),
