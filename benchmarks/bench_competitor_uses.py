@@ -482,7 +482,9 @@ def verdict(rows: list[dict]) -> dict:
     better = [r["use"] for r in comparable
               if r is not adapter and min(r["Q_min_runs"]) > adapter["Q_min"]]
     not_worse = "Q_min" not in plain or adapter["Q_min"] >= plain["Q_min"] - Q_MIN_TOL
-    return {"judged": True, "not_worse_than_plain": bool(not_worse and adapter.get("valid")),
+    # an invalid adapter mesh is worse, unless the plain call's is invalid too
+    valid_enough = adapter.get("valid") or not plain.get("valid", True)
+    return {"judged": True, "not_worse_than_plain": bool(not_worse and valid_enough),
             "clearly_better": better, "best_use": best["use"] if best else None,
             "best_Q_min": best["Q_min"] if best else None}
 
@@ -521,24 +523,29 @@ def report_verdicts(verdicts: list[dict]) -> None:
 
 
 def summary(rows: list[dict], verdicts: list[dict]) -> None:
-    """One line per adapter and mesh: the plain call's and the adapter's median Q_min (range)
-    and Hd, and the verdict."""
-    def cell(row):
+    """One line per adapter and mesh: the plain call's and the adapter's median Q_min (its range
+    over the spread when there is one), Hd, vertices and seconds (the final run), and the
+    verdict. tests/test_competitor_defaults.py reads this table in docs/competitors.md."""
+    def cells(row):
         if row is None or "Q_min" not in row:
-            return row["status"] if row else "-"
-        return (f"{row['Q_min']:.3f} ({min(row['Q_min_runs']):.3f}-{max(row['Q_min_runs']):.3f})"
-                f", Hd {row['Hd']:.4f}")
+            return [row["status"] if row else "-"] + ["-"] * 3
+        lo, hi = min(row["Q_min_runs"]), max(row["Q_min_runs"])
+        q = f"{row['Q_min']:.3f}" + (f" ({lo:.3f}-{hi:.3f})" if len(row["Q_min_runs"]) > 1
+                                      else "")
+        return [q, f"{row['Hd']:.4f}", f"{row['vertices']:,}", f"{row['seconds']:.1f}"]
 
-    print("\n### Plain call and adapter (median Q_min (range over the spread), Hd)\n")
-    print("| method | mesh | plain call | adapter | adapter not worse | clearly better uses |\n"
-          "|---|---|---|---|---|---|")
+    print("\n### Plain call and adapter (Q_min: median run (range over the spread); Hd / bbox "
+          "diagonal; V vertices; s the final run)\n")
+    print("| method | mesh | plain Q_min | plain Hd | plain V | plain s | adapter Q_min | "
+          "adapter Hd | adapter V | adapter s | adapter not worse | clearly better uses |\n"
+          "|---|---|---|---|---|---|---|---|---|---|---|---|")
     for vd in verdicts:
         mine = {r["use"]: r for r in rows if r["mesh"] == vd["mesh"]
                 and r["method"] == vd["method"]}
-        print(f"| {vd['method']} | {vd['mesh']} | {cell(mine.get('plain'))} | "
-              f"{cell(mine.get('adapter'))} | "
-              f"{('yes' if vd['not_worse_than_plain'] else 'NO') if vd.get('judged') else '-'} | "
-              f"{', '.join(vd.get('clearly_better', [])) or 'none'} |")
+        judged = ('yes' if vd['not_worse_than_plain'] else 'NO') if vd.get('judged') else '-'
+        print(f"| {vd['method']} | {vd['mesh']} | " + " | ".join(cells(mine.get("plain")))
+              + " | " + " | ".join(cells(mine.get("adapter")))
+              + f" | {judged} | {', '.join(vd.get('clearly_better', [])) or 'none'} |")
 
 
 def from_json(paths: list[str]) -> int:
