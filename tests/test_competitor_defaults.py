@@ -335,3 +335,52 @@ def test_docs_name_the_pinned_competitor_versions():
         assert pins[dist].startswith(version.rstrip(".")), (dist, version, pins[dist])
     for dist, version in re.findall(r"`([\w-]+)==(\S+?)`", text):
         assert pins.get(dist) == version, (dist, version, pins.get(dist))
+
+
+# --- docs/competitors.md holds the measured plain-call-vs-adapter table for every adapter -----
+
+SUMMARY_HEADER = "| method | mesh | plain Q_min | plain Hd | plain V | plain s | adapter Q_min |"
+SUMMARY_MESHES = ("hand", "torus-knot-50k")
+
+
+def summary_rows() -> dict:
+    """``(method, mesh) -> {column: cell}`` of the summary table bench_competitor_uses.py prints,
+    as pasted into docs/competitors.md (the first table whose header is SUMMARY_HEADER...)."""
+    lines = (ROOT / "docs" / "competitors.md").read_text().splitlines()
+    start = next((i for i, line in enumerate(lines) if line.startswith(SUMMARY_HEADER)), None)
+    assert start is not None, "docs/competitors.md: no plain-call-vs-adapter summary table"
+    columns = [c.strip() for c in lines[start].strip("|").split("|")]
+    rows = {}
+    for line in lines[start + 2:]:
+        if not line.startswith("|"):
+            break
+        cells = dict(zip(columns, (c.strip() for c in line.strip("|").split("|"))))
+        rows[cells["method"], cells["mesh"]] = cells
+    return rows
+
+
+def number(cell: str) -> float:
+    """The leading number of a cell ("0.412 (0.40-0.45)" -> 0.412, "10,000" -> 10000)."""
+    m = re.match(r"[\d,]+(\.\d+)?", cell)
+    assert m, f"not a measured number: {cell!r}"
+    return float(m.group().replace(",", ""))
+
+
+def test_docs_table_the_plain_call_and_the_adapter_of_every_competitor(bench):
+    """Every competitor adapter the benchmark knows (all of the registry's but the one that
+    never runs) has, on hand.obj and the knot, the plain call's and the adapter's Q_min, Hd,
+    vertices and seconds in docs/competitors.md, and the adapter is not worse than the plain
+    call by Q_min (the benchmark's tolerance) on either mesh. Reads the doc only: no run."""
+    adapters = {info.name for info in COMPETITORS if info.family != "unavailable"}
+    assert {u.method for make in bench.USES for u in make()} == adapters
+    rows = summary_rows()
+    for name in sorted(adapters):
+        for mesh in SUMMARY_MESHES:
+            assert (name, mesh) in rows, f"docs/competitors.md: no summary row {name} / {mesh}"
+            row = rows[name, mesh]
+            for side in ("plain", "adapter"):
+                for column in ("Q_min", "Hd", "V", "s"):
+                    number(row[f"{side} {column}"])
+            assert (number(row["adapter Q_min"])
+                    >= number(row["plain Q_min"]) - bench.Q_MIN_TOL), (name, mesh, row)
+            assert row["adapter not worse"] == "yes", (name, mesh, row)
