@@ -30,7 +30,8 @@ Per method and mesh the verdict line says whether the adapter's median Q_min is 
 plain call's (within ``Q_MIN_TOL``), and which comparable uses (valid, in the window, Hd at most
 ``HD_FACTOR`` x the plain call's) are clearly better than the adapter: their lowest Q_min over
 the spread above the adapter's median. Quality numbers do not depend on the machine's load;
-times on a shared machine are indicative.
+times on a shared machine are indicative. A run longer than ``USE_TIMEOUT`` (10 min) is killed
+and its use reported ``timeout`` (dropped from the comparison).
 """
 
 from __future__ import annotations
