@@ -34,6 +34,9 @@ nb::dict params_dict(const rb::RemeshParams& p) {
   d["max_collapse_passes"] = p.max_collapse_passes;
   d["max_flip_passes"] = p.max_flip_passes;
   d["relax_weighting"] = p.relax_weighting;
+  d["relax_steps"] = p.relax_steps;
+  d["graded_ratio"] = p.graded_ratio;
+  d["flip_max_angle"] = p.flip_max_angle;
   d["min_normal_cos"] = p.min_normal_cos;
   d["min_input_cos"] = p.min_input_cos;
   d["collapse_min_quality"] = p.collapse_min_quality;
@@ -57,6 +60,7 @@ nb::dict result_dict(rb::RemeshResult&& r) {
     x["flips"] = s.flips;
     x["vertices"] = s.vertices;
     x["faces"] = s.faces;
+    x["length_ratio_sq"] = s.length_ratio_sq;
     x["seconds"] = s.seconds;
     its.append(x);
   }
@@ -89,7 +93,8 @@ void bind_remesher(nb::module_& m) {
               int max_split_passes, int max_collapse_passes, int max_flip_passes,
               std::optional<int> relax_weighting, double min_normal_cos, double min_input_cos, double collapse_min_quality,
               std::optional<bool> final_cleanup, double cleanup_quality,
-              std::optional<int> collapse_no_worse, double initial_collapse_ratio) {
+              std::optional<int> collapse_no_worse, double initial_collapse_ratio,
+              std::optional<int> relax_steps, double flip_max_angle, double graded_ratio) {
              rb::RemeshParams p;
              p.variant = parse_variant(variant);
              p.iterations = iterations;
@@ -110,6 +115,9 @@ void bind_remesher(nb::module_& m) {
              p.cleanup_quality = cleanup_quality;
              p.collapse_no_worse = collapse_no_worse.value_or(-1);
              p.initial_collapse_ratio = initial_collapse_ratio;
+             p.relax_steps = relax_steps.value_or(-1);
+             p.flip_max_angle = flip_max_angle;
+             p.graded_ratio = graded_ratio;
              rb::TriMesh mesh = mesh_from_arrays(V, F);
              std::vector<double> s = vector_from_array(sizing);
              nb::gil_scoped_release release;
@@ -125,6 +133,8 @@ void bind_remesher(nb::module_& m) {
            nb::arg("collapse_min_quality") = 0.1,
            nb::arg("final_cleanup") = nb::none(), nb::arg("cleanup_quality") = 0.5,
            nb::arg("collapse_no_worse") = nb::none(), nb::arg("initial_collapse_ratio") = 0.5,
+           nb::arg("relax_steps") = nb::none(), nb::arg("flip_max_angle") = 120.0,
+           nb::arg("graded_ratio") = 3.0,
            "Edge-reconnection remesher over a fixed input surface and per-vertex sizing (scale 1). "
            "None = the variant's default. Raises InvalidInputError / TopologyError.")
       .def("run",

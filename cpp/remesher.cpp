@@ -86,7 +86,8 @@ RemeshParams resolve(RemeshParams p) {
   if (p.relax_lambda < 0) p.relax_lambda = paper ? 1.0 : 0.6;
   if (p.project < 0) p.project = paper ? 1 : 0;
   if (p.reject_obtuse_flips < 0) p.reject_obtuse_flips = paper ? 1 : 0;
-  if (p.relax_weighting < 0) p.relax_weighting = paper ? 0 : 1;
+  if (p.relax_weighting < 0) p.relax_weighting = paper ? 4 : 1;
+  if (p.relax_steps < 0) p.relax_steps = paper ? 3 : 1;
   if (p.final_cleanup < 0) p.final_cleanup = 1;
   if (p.collapse_no_worse < 0) p.collapse_no_worse = 1;
   auto bad = [](const std::string& what) { throw InvalidInput("remesher parameter " + what); };
@@ -96,7 +97,10 @@ RemeshParams resolve(RemeshParams p) {
   if (!(p.collapse_ratio < p.split_ratio)) bad("collapse_ratio must be < split_ratio (else split and collapse undo each other)");
   if (!(p.relax_lambda >= 0 && p.relax_lambda <= 1)) bad("relax_lambda must be in [0, 1]");
   if (p.project > 1 || p.reject_obtuse_flips > 1 || p.final_cleanup > 1) bad("project / reject_obtuse_flips / final_cleanup must be -1, 0 or 1");
-  if (p.relax_weighting > 2) bad("relax_weighting must be -1, 0, 1 or 2");
+  if (p.relax_weighting > 4) bad("relax_weighting must be -1, 0, 1, 2, 3 or 4");
+  if (!(p.graded_ratio >= 1)) bad("graded_ratio must be >= 1");
+  if (p.relax_steps > 100) bad("relax_steps must be in [0, 100]");
+  if (!(p.flip_max_angle >= 60 && p.flip_max_angle <= 180)) bad("flip_max_angle must be in [60, 180] degrees");
   if (p.max_split_passes < 0 || p.max_collapse_passes < 0 || p.max_flip_passes < 0) bad("pass counts must be >= 0");
   if (!(p.min_normal_cos > -1 && p.min_normal_cos < 1)) bad("min_normal_cos must be in (-1, 1)");
   if (!(p.min_input_cos > -1 && p.min_input_cos < 1)) bad("min_input_cos must be in (-1, 1)");
@@ -154,10 +158,11 @@ class RemeshRun {
       timed(res_.seconds_project, [&] { project_to_surface(); return 0; });
       st.vertices = mesh_.n_vertices();
       st.faces = mesh_.n_faces();
+      st.length_ratio_sq = length_ratio_sq();
       st.seconds = seconds_since(t0);
       res_.iterations.push_back(st);
       res_.scale_trace.push_back(scale_);
-      if (target_ > 0 && it < adjust_iterations_ && it + 1 < p_.iterations) rescale_towards_target();
+      if (target_ > 0 && it < adjust_iterations_ && it + 1 < p_.iterations) rescale_towards_target(it);
     }
     res_.scale = scale_;
     if (p_.final_cleanup && p_.iterations > 0)
@@ -177,14 +182,38 @@ class RemeshRun {
   const int64_t target_;
   const int adjust_iterations_;
 
+  double length_ratio_sq() const {
+    double sum = 0;
+    int64_t n = 0;
+    const Index ne = mesh_.edges_capacity();
+    for (Index e = 0; e < ne; ++e) {
+      if (mesh_.is_deleted_edge(e)) continue;
+      const Index a = mesh_.to_vertex(2 * e), b = mesh_.to_vertex(2 * e + 1);
+      const double r = 2.0 * distance(pos(a), pos(b)) / (L_[a] + L_[b]);
+      sum += r * r;
+      ++n;
+    }
+    return n ? sum / n : 0.0;
+  }
   // In-loop target control: an isotropic mesh's vertex count goes as 1/scale^2, so scaling by
-  // sqrt(n / target) moves the density towards the target; the clamp keeps one noisy count (an
-  // iteration that has not settled yet) from throwing the sizing far off.
-  void rescale_towards_target() {
-    const double ratio =
-        std::clamp(std::sqrt(double(mesh_.n_vertices()) / double(target_)), 0.7, 1.4);
+  // sqrt(n_final / target) moves the density towards the target; the clamp keeps one noisy count
+  // (an iteration that has not settled yet) from throwing the sizing far off. n_final is the
+  // count now times the drift still to come: at a fixed scale the count keeps falling after
+  // iteration k by the factor kCountDrift[k] per iteration (relaxation lengthens edges that the
+  // next collapse stage removes), so the uncorrected count overestimates the final one and every
+  // run landed 2-5 % under its target (docs/remesher.md, "Target count").
+  void rescale_towards_target(int it) {
+    double n_final = double(mesh_.n_vertices());
+    for (int j = it; j + 1 < p_.iterations; ++j) n_final *= count_drift(j);
+    const double ratio = std::clamp(std::sqrt(n_final / double(target_)), 0.7, 1.4);
     scale_ *= ratio;
     for (double& l : L_) l *= ratio;
+  }
+  // Median ratio n_{j+2} / n_{j+1} of vertex counts after consecutive iterations at a fixed
+  // scale (j = 0 after the first iteration), measured over 12 meshes x 3 sizings.
+  static double count_drift(int j) {
+    static constexpr double kCountDrift[] = {0.954, 0.985, 0.995, 0.995};
+    return j < 4 ? kCountDrift[j] : 0.998;
   }
   struct Mesh : HalfedgeMesh {
     explicit Mesh(const HalfedgeMesh& m) : HalfedgeMesh(m) {}
@@ -614,9 +643,9 @@ class RemeshRun {
     if (q_new < 0.01 && q_new < std::min(triangle_quality(p1, p0, p2), triangle_quality(p0, p1, p3)))
       return false;
     if (p_.reject_obtuse_flips) {
-      const double right = 0.5 * M_PI;
+      const double limit = p_.flip_max_angle * (M_PI / 180.0);
       double after = std::max(max_angle(p3, p2, p1), max_angle(p2, p3, p0));
-      if (after > right) {
+      if (after > limit) {
         double before = std::max(max_angle(p1, p0, p2), max_angle(p0, p1, p3));
         if (after > before) return false;
       }
@@ -662,6 +691,13 @@ class RemeshRun {
   }
 
   void tangential_relaxation() {
+    for (int step = 0; step < p_.relax_steps; ++step) relaxation_step();
+    if (!p_.project) update_sizing();
+  }
+
+  // One Jacobi step: every interior vertex moves towards its centroid (relax_weighting), in its
+  // tangent plane, from the positions before the step.
+  void relaxation_step() {
     const Index nv = mesh_.vertices_capacity();
     const std::vector<Vec3> normal = vertex_normals();
     std::vector<double> varea;
@@ -687,15 +723,32 @@ class RemeshRun {
       Vec3 c;
       double ww = 0;
       Index h0 = mesh_.halfedge(v), h = h0;
+      // relax_weighting 4: the uniform centroid where the target length is about constant over
+      // the 1-ring, the area-weighted one where it changes by more than graded_ratio: there the
+      // uniform centroid pulls the vertex across the gradation (towards the far, coarse side),
+      // and the next iteration's splits have to undo it (docs/remesher.md, "Relaxation").
+      int mode = p_.relax_weighting;
+      if (mode == 4) {
+        double lo = L_[v], hi = L_[v];
+        do {
+          lo = std::min(lo, L_[mesh_.to_vertex(h)]);
+          hi = std::max(hi, L_[mesh_.to_vertex(h)]);
+          h = mesh_.rotate(h);
+        } while (h != h0);
+        mode = hi > p_.graded_ratio * lo ? 0 : 3;
+      }
       do {
         const Index w = mesh_.to_vertex(h), x = mesh_.to_vertex(mesh_.next(h));
-        if (p_.relax_weighting == 1) {
+        if (mode == 3) {
+          c += pos(w);
+          ww += 1;
+        } else if (mode == 1) {
           double wt = varea[w] * L_[w];
           c += wt * pos(w);
           ww += wt;
         } else {
           double a = triangle_area(p, pos(w), pos(x));
-          if (p_.relax_weighting == 2) {
+          if (mode == 2) {
             double l = (L_[v] + L_[w] + L_[x]) / 3.0;
             a /= l * l;
           }
@@ -713,7 +766,6 @@ class RemeshRun {
     std::vector<char> moved = guard_moves(out, normal);
     for (Index v = 0; v < nv; ++v)
       if (moved[v]) mesh_.position(v) = out[v];
-    if (!p_.project) update_sizing();
   }
 
   // Vertex moves (relaxation, projection) are Jacobi: every vertex gets a target position from the

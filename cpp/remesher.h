@@ -37,16 +37,29 @@ struct RemeshParams {
   double relax_lambda = -1;
   // Project moved/new vertices onto the input surface (paper: yes; authors-code: no, as released).
   int project = -1;  // -1 default, 0 no, 1 yes
-  // Refuse flips that create an obtuse angle (paper's rule).
+  // Refuse flips that create an obtuse angle (paper's rule): a flip may not create an angle
+  // wider than flip_max_angle (degrees) that is wider than the widest angle of the pair before.
+  // 90 is the literal "obtuse"; the default 120 lets through the valence flips of a near-regular
+  // mesh, whose angles the relocation that follows straightens (docs/remesher.md, "Flip").
   int reject_obtuse_flips = -1;
+  double flip_max_angle = 120;
   int max_split_passes = 10;
   int max_collapse_passes = 10;
   int max_flip_passes = 10;
   // Relocation weights (-1 = the variant's default):
-  //   0 area:         centroid of the 1-ring faces' centroids weighted by face area (paper);
+  //   0 area:         centroid of the 1-ring faces' centroids weighted by face area;
   //   1 area_size:    neighbour vertices weighted by their vertex area x target size (authors-code);
-  //   2 area_density: face centroids weighted by area / mean(L)^2 (Dunyach et al., as in PMP).
+  //   2 area_density: face centroids weighted by area / mean(L)^2 (Dunyach et al., as in PMP);
+  //   3 uniform:      mean of the 1-ring vertices (paper: "the center of its 1-ring
+  //                   neighborhood"; Botsch-Kobbelt);
+  //   4 uniform_graded: 3, or 0 where the target length changes by more than graded_ratio over
+  //                   the 1-ring (paper's default; docs/remesher.md says why).
   int relax_weighting = -1;
+  double graded_ratio = 3.0;
+  // Relocation steps per iteration (-1 = the variant's default: paper 3, authors-code 1), each a
+  // Jacobi update of every interior vertex from the previous step's positions; the projection
+  // follows the last one.
+  int relax_steps = -1;
   // Collapse and flip refuse a face whose unit normal turns by more than acos(min_normal_cos)
   // against the face(s) it replaces.
   double min_normal_cos = 0.5;
@@ -78,6 +91,7 @@ struct RemeshParams {
 struct IterationStats {
   int64_t splits = 0, collapses = 0, flips = 0;
   int64_t vertices = 0, faces = 0;  // after the iteration
+  double length_ratio_sq = 0;       // mean over edges of (length / target length)^2, after it
   double seconds = 0;
 };
 

@@ -122,18 +122,29 @@ def test_paper_variant_moves_vertices_onto_the_input_surface():
     assert np.sqrt(d2.max()) < 1e-9
 
 
+def obtuse_share(v, f):
+    t = v[f]
+    d = [np.einsum("ij,ij->i", t[:, (k + 1) % 3] - t[:, k], t[:, (k + 2) % 3] - t[:, k]) for k in range(3)]
+    return float(np.mean((d[0] < 0) | (d[1] < 0) | (d[2] < 0)))
+
+
 def test_obtuse_flip_rule_refuses_flips():
-    # The paper's rule (refuse a flip that creates an obtuse angle) has no fingerprint in the
-    # output quality: measured with the CSF sizing at scale 1, turning it OFF raises Q_avg
-    # (sphere 0.8746 -> 0.8799, torus knot 0.8646 -> 0.8689, genus3 0.8768 -> 0.8819) and lowers
-    # the share of obtuse faces (sphere 0.0186 -> 0.0152). What it does visibly is refuse flips:
-    # sphere(5000) 1526 flips with the rule, 4154 without (ratio 0.37; knot 0.33).
+    # The paper's rule refuses a flip that creates an angle wider than flip_max_angle (default
+    # 120 degrees) and wider than the pair had. Measured on sphere(5000), CSF sizing, scale 1:
+    # 2997 flips with the rule, 3811 without (ratio 0.79); with the literal 90 degrees, 1322
+    # (0.35), and the output then has 12x the share of obtuse faces (0.0106 against 0.0009 at
+    # 120): refusing the valence flips of a near-regular mesh, whose 100-110 degree angles the
+    # relocation straightens, leaves more obtuse triangles, not fewer (docs/remesher.md, "Flip").
     v, f = shape("sphere", 5000)
     lengths = np.asarray(_core.csf_field(v, f)["target_length"])
-    flips = {rule: sum(it["flips"] for it in remesh(v, f, lengths,
-                                                     reject_obtuse_flips=rule)["iterations"])
-             for rule in (True, False)}
-    assert flips[True] < 0.6 * flips[False], flips
+    runs = {key: remesh(v, f, lengths, **kw) for key, kw in (
+        ("on", {"reject_obtuse_flips": True}), ("off", {"reject_obtuse_flips": False}),
+        ("90", {"reject_obtuse_flips": True, "flip_max_angle": 90.0}))}
+    flips = {key: sum(it["flips"] for it in r["iterations"]) for key, r in runs.items()}
+    assert flips["on"] < 0.9 * flips["off"], flips
+    assert flips["90"] < 0.6 * flips["off"], flips
+    share = {key: obtuse_share(r["vertices"], r["faces"]) for key, r in runs.items()}
+    assert share["90"] > 5 * share["on"], share
 
 
 def test_parameters_resolve_per_variant():
@@ -142,8 +153,10 @@ def test_parameters_resolve_per_variant():
     p = _core.Remesher(v, f, s).params
     assert p["split_ratio"] == pytest.approx(5 / 3) and p["collapse_ratio"] == pytest.approx(0.8)
     assert p["project"] and p["reject_obtuse_flips"] and p["relax_lambda"] == 1.0
+    assert p["relax_weighting"] == 4 and p["relax_steps"] == 3 and p["flip_max_angle"] == 120.0
     q = _core.Remesher(v, f, s, variant="authors-code").params
     assert q["split_ratio"] == pytest.approx(4 / 3) and not q["project"] and q["relax_lambda"] == 0.6
+    assert q["relax_weighting"] == 1 and q["relax_steps"] == 1
 
 
 def test_bad_parameters_raise_invalid_input():

@@ -45,12 +45,13 @@ VARIANTS = ("paper", "authors-code")
 SIZINGS = ("csf", "uniform", "dunyach")
 DEFAULT_FACTORS = (1.8, 1.4, 1.0, 0.8, 0.6)
 
-# Vertices of an isotropic mesh per unit of (area / target_length^2) at the equilibrium of the
-# split/collapse thresholds. An equilateral mesh with edge h has 2 / (sqrt(3) h^2) vertices per
-# unit area; the edges the loop settles on are longer than L (between 4/5 L and 5/3 L), hence
-# fewer vertices. Measured on the procedural suite (docs/csf-method.md, "target count"); it only
-# seeds the scale search, so its accuracy changes the number of trial runs, never the result.
-_EQUILIBRIUM_DENSITY = {"paper": 0.53, "authors-code": 0.52}
+# Vertices of an isotropic mesh per unit of (area / target_length^2) after five iterations,
+# relative to an equilateral mesh with edge L (2 / (sqrt(3) L^2) vertices per unit area). paper's
+# edges settle longer than L (between 4/5 L and 5/3 L), hence fewer vertices; authors-code's
+# thresholds use min(La, Lb) on both sides, hence more. Measured over 12 meshes x 3 sizings
+# (docs/csf-method.md, "Target vertex count"); it seeds the in-loop control, so its accuracy
+# changes how often one run lands within the tolerance, never a fixed-scale result.
+_EQUILIBRIUM_DENSITY = {"paper": 0.76, "authors-code": 1.08}
 
 
 def _core():
