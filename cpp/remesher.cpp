@@ -30,8 +30,49 @@ struct Remesher::Impl {
   std::vector<Vec3> face_normal;    // unit normals of the input faces
   HalfedgeMesh base;  // the input's connectivity, built once (throws TopologyError first)
   std::vector<Index> vertex_face;  // one input face per input vertex (projection hint)
+  // face_adj[f][k]: the input face across the edge opposite corner k of face f (-1: boundary).
+  std::vector<std::array<Index, 3>> face_adj;
   Impl(TriMesh in, std::vector<double> s, const RemeshParams& p)
-      : input(std::move(in)), sizing(std::move(s)), params(p), base(build_base()) {}
+      : input(std::move(in)), sizing(std::move(s)), params(p), base(build_base()) {
+    face_adj.resize(input.nf());
+    for (Index f = 0; f < input.nf(); ++f)
+      for (int k = 0; k < 3; ++k) {
+        const Index h = base.find_halfedge(input.F[f][(k + 2) % 3], input.F[f][(k + 1) % 3]);
+        face_adj[f][k] = h < 0 ? -1 : base.face(h);
+      }
+  }
+
+  // The exact closest point of the input surface to p (as tree->closest(p)), seeded by a walk
+  // from `hint` over adjacent input faces towards p: the walk ends on or next to the closest face,
+  // so the tree query starts with a near-final bound and visits one or two leaves instead of
+  // every leaf within the distance to the hint face (a vertex that moved by a third of an output
+  // edge is several input faces away from its old closest face). Same result for any hint.
+  ClosestHit closest(const Vec3& p, Index hint) const {
+    if (hint >= 0) {
+      auto on = [&](Index f) {
+        const auto& t = input.F[f];
+        return closest_point_on_triangle(p, input.V[t[0]], input.V[t[1]], input.V[t[2]]);
+      };
+      ClosestHit cur = on(hint);
+      for (int step = 0; step < 16; ++step) {
+        Index next = -1;
+        ClosestHit best = cur;
+        for (int k = 0; k < 3; ++k) {
+          // the closest point lies on the edge opposite corner k only where its weight is 0
+          if (cur.bary[k] > 0 || face_adj[hint][k] < 0) continue;
+          const ClosestHit h = on(face_adj[hint][k]);
+          if (h.sqdist < best.sqdist) {
+            best = h;
+            next = face_adj[hint][k];
+          }
+        }
+        if (next < 0) break;
+        hint = next;
+        cur = best;
+      }
+    }
+    return tree->closest(p, hint);
+  }
 
  private:
   void build_search_structures() {
@@ -270,7 +311,7 @@ class RemeshRun {
   // the geometric checks use as the input normal near the vertex (so both variants query the
   // tree; authors-code then reads the nearest input vertex's sizing).
   double sizing_at(const Vec3& p, Index& hint) const {
-    ClosestHit hit = in_.tree->closest(p, hint);
+    ClosestHit hit = in_.closest(p, hint);
     hint = hit.face;
     return sizing_of(hit, p);
   }
@@ -303,7 +344,7 @@ class RemeshRun {
         if (*b >= 0 && *b != *a) agree = std::min(agree, dot(na, in_.face_normal[*b]));
     }
     if (agree > 0.5) return best > p_.min_input_cos;
-    const ClosestHit hit = in_.tree->closest(c, first);
+    const ClosestHit hit = in_.closest(c, first);
     return dot(n, in_.face_normal[hit.face]) > p_.min_input_cos;
   }
 
@@ -839,7 +880,7 @@ class RemeshRun {
     std::vector<Vec3> target(nv);
     parallel_for(0, nv, p_.threads, [&](int64_t v) {
       if (mesh_.is_deleted_vertex(v)) return;
-      hits[v] = in_.tree->closest(pos(v), hint_[v]);
+      hits[v] = in_.closest(pos(v), hint_[v]);
       target[v] = hits[v].point;
     }, 1024);
     std::vector<char> moved = guard_moves(target, vertex_normals());
@@ -970,7 +1011,7 @@ class RemeshRun {
     Index hint = hint_[b];
     if (!cleanup_collapse_ok(a, b, p, q_floor)) return false;
     if (p_.project) {
-      const ClosestHit hit = in_.tree->closest(p, hint);
+      const ClosestHit hit = in_.closest(p, hint);
       p = hit.point;
       hint = hit.face;
       if (!cleanup_collapse_ok(a, b, p, q_floor)) return false;
