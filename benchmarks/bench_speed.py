@@ -2,6 +2,7 @@
 
     python benchmarks/bench_speed.py            # 50k -> 10k (both tools) and 100k -> 10k (ours)
     python benchmarks/bench_speed.py --large    # also 1M -> 100k with peak memory (ours)
+    python benchmarks/bench_speed.py --shape    # only the shape table (equal iterations)
 
 Fairness rules (issue 13): both tools get the same input, a target of the same size (ours:
 ``target_vertices``; pymeshlab: the equilateral edge length for that count over the same area),
@@ -15,6 +16,17 @@ Two comparisons, and which target refers to which:
 - "defaults": pymeshlab at its default 10 iterations, ours at its default 5. The target
   "ours <= 0.15 x pymeshlab" (docs/benchmarks.md) refers to THIS comparison, as does the spec's
   speed table (pymeshlab, 50k knot, 10 iterations).
+Runs per call: the csf calls print how many remesher runs they needed (``info["scale_search"]``):
+1 when the in-loop run lands within the target tolerance, more when fixed-scale runs follow.
+
+Shape table (issue 19 item 3, ``--shape`` or after the timings): hand (../shared/data/hand.obj,
+skipped when absent), cgal armadillo / man / camel (skipped when not installed) and the builtin
+suite's real meshes, each to min(10k, n/2) vertices at 5 iterations: ours with uniform sizing
+(``isotropic-ours``), gpytoolbox's ``remesh_botsch`` at the equilateral edge length for the count
+of ours' output (the same target length; its count is printed), and csf. Q_avg / Q_min / Hd per
+mesh from remeshbench.metrics; the targets (ours' Q_avg >= botsch's on every mesh; csf on hand
+Q_avg >= 0.90, Q_min >= 0.55, Hd <= 0.0025) are checked and printed.
+
 Absolute targets: 50k -> 10k under 1 s (ours, default threads); 100k -> 10k under 2 s; 1M -> 100k
 under 25 s with peak memory under 2 GB. pymeshlab runs on one thread; ours uses all cores unless
 ``threads=1`` (also printed, the paper's "Ours" vs "Ours-P").
@@ -35,11 +47,86 @@ from remeshbench.datasets import procedural  # noqa: E402
 from remeshbench.methods.csf import remesh  # noqa: E402
 
 RATIO_TARGET = 0.15  # ours / pymeshlab, "defaults" comparison (module docstring)
+SHAPE_ITERATIONS = 5
+HAND = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "hand.obj"
+SHAPE_MESHES = ("cgal/armadillo", "cgal/man", "cgal/camel", "pymeshlab/bunny",
+                "pymeshfix/stanford-bunny", "pymeshlab/airplane", "pymeshlab/face-rangemap")
+CSF_HAND = {"Q_avg": 0.90, "Q_min": 0.55, "Hd": 0.0025}  # issue 19 item 3
 
 
 def ours(v, f, target, **kw):
     out_v, out_f, _ = remesh(v, f, target_vertices=target, **kw)
     return out_v, out_f
+
+
+def runs_per_call(v, f, target, **kw) -> int:
+    """Remesher runs one call needed (1: the in-loop run landed within the tolerance)."""
+    return len(remesh(v, f, target_vertices=target, **kw)[2]["scale_search"])
+
+
+def botsch(v, f, h, iterations):
+    from gpytoolbox import remesh_botsch  # optional third-party (competitors extra)
+
+    import numpy as np
+
+    out_v, out_f = remesh_botsch(v, f.astype(np.int32), iterations, float(h), True)
+    return np.asarray(out_v, dtype=np.float64), np.asarray(out_f, dtype=np.int64)
+
+
+def shape_meshes():
+    """(name, vertices, faces) of the shape table; absent meshes are skipped with a note."""
+    from remeshbench.datasets import suites
+    from remeshbench.io import read_mesh
+
+    if HAND.exists():
+        m = read_mesh(HAND)
+        yield "hand", m.vertices, m.faces
+    else:
+        print(f"  hand: skipped ({HAND} absent)")
+    for mesh_id in SHAPE_MESHES:
+        entry = suites.get(mesh_id)
+        if entry.unavailable:
+            print(f"  {mesh_id}: skipped ({entry.unavailable})")
+            continue
+        m = entry.load()
+        yield mesh_id.split("/", 1)[1], m.vertices, m.faces
+
+
+def shape_table() -> bool:
+    """Q_avg / Q_min / Hd at equal iterations, same target length; True if the targets are met."""
+    from remeshbench.metrics import evaluate
+
+    try:
+        import gpytoolbox  # noqa: F401
+    except ImportError:
+        print("shape table: gpytoolbox not installed, skipped")
+        return True
+    it = SHAPE_ITERATIONS
+    print(f"shape at {it} iterations (ours-uniform / botsch at ours' edge length / csf): "
+          "Q_avg / Q_min / Hd, vertices")
+    met = True
+    for name, v, f in shape_meshes():
+        n = min(10000, len(v) // 2)
+        cells = {}
+        uni = ours(v, f, n, sizing="uniform", iterations=it)
+        bot = botsch(v, f, isotropic_edge_for(v, f, len(uni[0])), it)
+        for key, out in (("ours", uni), ("botsch", bot),
+                         ("csf", ours(v, f, n, iterations=it))):
+            row = evaluate((v, f), out)
+            cells[key] = row
+        text = "  ".join(f"{key} {r['Q_avg']:.3f} / {r['Q_min']:.3f} / {r['Hd']:.4f} "
+                         f"{r['vertices']:>5}v" for key, r in cells.items())
+        ok = cells["ours"]["Q_avg"] >= cells["botsch"]["Q_avg"]
+        if name == "hand":
+            c = cells["csf"]
+            ok = ok and (c["Q_avg"] >= CSF_HAND["Q_avg"] and c["Q_min"] >= CSF_HAND["Q_min"]
+                         and c["Hd"] <= CSF_HAND["Hd"])
+        met = met and ok
+        print(f"  {name:<16} {text}  {'met' if ok else 'NOT met'}")
+    print(f"  targets (ours Q_avg >= botsch on every mesh; csf on hand Q_avg >= "
+          f"{CSF_HAND['Q_avg']}, Q_min >= {CSF_HAND['Q_min']}, Hd <= {CSF_HAND['Hd']}): "
+          f"{'met' if met else 'NOT met'}")
+    return met
 
 
 def meshlab(v, f, target, iterations):
@@ -84,6 +171,7 @@ def _large_child(n_in: int, n_out: int) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--large", action="store_true", help="also 1M -> 100k (about a minute)")
+    parser.add_argument("--shape", action="store_true", help="only the shape table")
     parser.add_argument("--repeat", type=int, default=5, help="best of N after one warm-up")
     parser.add_argument("--child", nargs=2, type=int, help=argparse.SUPPRESS)
     args = parser.parse_args()
@@ -91,6 +179,9 @@ def main() -> None:
         _large_child(*args.child)
         return
     print(environment_line())
+    if args.shape:
+        shape_table()
+        return
     print(f"best of {args.repeat} after one warm-up run, each tool")
     v, f = procedural.torus_knot(50000)
     n = 10000
