@@ -59,9 +59,34 @@ def ours(v, f, target, **kw):
     return out_v, out_f
 
 
-def runs_per_call(v, f, target, **kw) -> int:
-    """Remesher runs one call needed (1: the in-loop run landed within the tolerance)."""
-    return len(remesh(v, f, target_vertices=target, **kw)[2]["scale_search"])
+def runs_per_call(v, f, target, **kw):
+    """``(runs, in-loop error)``: remesher runs one csf call needed (1: the in-loop run landed
+    within the tolerance) and the in-loop run's relative count error."""
+    attempts = remesh(v, f, target_vertices=target, **kw)[2]["scale_search"]
+    return len(attempts), attempts[0]["vertices"] / target - 1
+
+
+def runs_table(suite_name: str) -> None:
+    """Runs per csf call over a suite at the protocol's target (min(10k, n/2), 5 iterations)."""
+    from remeshbench.datasets import suites
+
+    print(f"csf runs per call over suite {suite_name!r} (target min(10000, n/2), "
+          f"{SHAPE_ITERATIONS} iterations, tolerance 5 %): in-loop error, runs")
+    rows = []
+    for entry in suites.suite(suite_name).entries:
+        if entry.unavailable:
+            continue
+        m = entry.load()
+        target = min(10000, len(m.vertices) // 2)
+        runs, err = runs_per_call(m.vertices, m.faces, target, iterations=SHAPE_ITERATIONS)
+        rows.append((runs, err))
+        print(f"  {entry.id:<36} {len(m.vertices):>7}v -> {target:>5}  in-loop "
+              f"{100 * err:+5.1f} %  runs {runs}")
+    if rows:
+        one = sum(r == 1 for r, _ in rows)
+        within3 = sum(abs(e) <= 0.03 for _, e in rows)
+        print(f"  one-run calls {one} / {len(rows)} ({100 * one / len(rows):.0f} %); in-loop "
+              f"within 3 %: {within3} / {len(rows)}; mean runs {sum(r for r, _ in rows) / len(rows):.2f}")
 
 
 def botsch(v, f, h, iterations):
@@ -172,6 +197,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--large", action="store_true", help="also 1M -> 100k (about a minute)")
     parser.add_argument("--shape", action="store_true", help="only the shape table")
+    parser.add_argument("--runs", action="store_true", help="only the runs-per-call table")
+    parser.add_argument("--suite", default="builtin", help="suite of the runs-per-call table")
     parser.add_argument("--repeat", type=int, default=5, help="best of N after one warm-up")
     parser.add_argument("--child", nargs=2, type=int, help=argparse.SUPPRESS)
     args = parser.parse_args()
@@ -179,8 +206,11 @@ def main() -> None:
         _large_child(*args.child)
         return
     print(environment_line())
-    if args.shape:
-        shape_table()
+    if args.shape or args.runs:
+        if args.runs:
+            runs_table(args.suite)
+        if args.shape:
+            shape_table()
         return
     print(f"best of {args.repeat} after one warm-up run, each tool")
     v, f = procedural.torus_knot(50000)
