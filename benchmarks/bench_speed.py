@@ -1,8 +1,11 @@
-"""Speed of our CSF remesher against pymeshlab's isotropic explicit remeshing, timed in one run.
+"""Speed of our CSF remesher against pymeshlab's isotropic explicit remeshing and gpytoolbox's
+Botsch-Kobbelt remesher, timed in one run; runs per call and the shape table.
 
-    python benchmarks/bench_speed.py            # 50k -> 10k (both tools) and 100k -> 10k (ours)
+    python benchmarks/bench_speed.py            # 50k -> 10k (all tools), 100k -> 10k (ours),
+                                                # runs per call (builtin), the shape table
     python benchmarks/bench_speed.py --large    # also 1M -> 100k with peak memory (ours)
     python benchmarks/bench_speed.py --shape    # only the shape table (equal iterations)
+    python benchmarks/bench_speed.py --runs --suite real   # only runs per call, over a suite
 
 Fairness rules (issue 13): both tools get the same input, a target of the same size (ours:
 ``target_vertices``; pymeshlab: the equilateral edge length for that count over the same area),
@@ -11,8 +14,9 @@ vertex count, Q_avg, Q_min and the sampled Hausdorff distance (remeshbench.metri
 diagonal) next to the time, so a faster but worse or smaller result shows as such.
 
 Two comparisons, and which target refers to which:
-- "equal iterations": pymeshlab at 5 iterations, ours at 5 (our default). No target; reported
-  because it is the like-for-like loop count.
+- "equal iterations": pymeshlab and gpytoolbox's ``remesh_botsch`` at 5 iterations (the same
+  equilateral edge length), ours at 5 (our default). Targets (issue 19): ours <= 0.10 x
+  pymeshlab and <= 0.15 x botsch.
 - "defaults": pymeshlab at its default 10 iterations, ours at its default 5. The target
   "ours <= 0.15 x pymeshlab" (docs/benchmarks.md) refers to THIS comparison, as does the spec's
   speed table (pymeshlab, 50k knot, 10 iterations).
@@ -47,6 +51,7 @@ from remeshbench.datasets import procedural  # noqa: E402
 from remeshbench.methods.csf import remesh  # noqa: E402
 
 RATIO_TARGET = 0.15  # ours / pymeshlab, "defaults" comparison (module docstring)
+EQUAL_TARGETS = {"pymeshlab": 0.10, "botsch": 0.15}  # ours / tool at 5 / 5 iterations (issue 19)
 SHAPE_ITERATIONS = 5
 HAND = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "hand.obj"
 SHAPE_MESHES = ("cgal/armadillo", "cgal/man", "cgal/camel", "pymeshlab/bunny",
@@ -235,12 +240,30 @@ def main() -> None:
         print(f"  defaults (ours 5 / pymeshlab 10): ours / pymeshlab = {ratio:.3f} "
               f"(1 thread: {t1 / t10:.3f}); target <= {RATIO_TARGET} (all cores): "
               f"{'met' if ratio <= RATIO_TARGET else 'NOT met'}")
+    try:
+        import gpytoolbox  # noqa: F401
+    except ImportError:
+        print("  gpytoolbox not installed: no botsch ratio")
+    else:
+        h = isotropic_edge_for(v, f, n)
+        tb, b5 = timed(lambda: botsch(v, f, h, 5), args.repeat)
+        print(f"  gpytoolbox botsch, 5 iterations           {describe(v, f, b5, tb)}")
+        print(f"  equal iterations (5 / 5): ours / botsch = {t_ours / tb:.3f} (1 thread: "
+              f"{t1 / tb:.3f}); target <= {EQUAL_TARGETS['botsch']}: "
+              f"{'met' if t_ours / tb <= EQUAL_TARGETS['botsch'] else 'NOT met'}")
+    if "t5" in locals():
+        print(f"  equal iterations target ours / pymeshlab <= {EQUAL_TARGETS['pymeshlab']}: "
+              f"{'met' if t_ours / t5 <= EQUAL_TARGETS['pymeshlab'] else 'NOT met'}")
+    runs, err = runs_per_call(v, f, n)
+    print(f"  csf runs per call: {runs} (in-loop run {100 * err:+.1f} % off the target)")
     print(f"  50k -> 10k under 1 s: {'met' if t_ours < 1 else 'NOT met'}")
     v, f = procedural.torus_knot(100000)
     t100, out = timed(lambda: ours(v, f, n), args.repeat)
     print(f"100k knot -> {n}")
     print(f"  ours, default                             {describe(v, f, out, t100)}")
     print(f"  under 2 s: {'met' if t100 < 2 else 'NOT met'}")
+    runs_table("builtin")
+    shape_table()
     if args.large:
         res = subprocess.run([sys.executable, __file__, "--child", "1000000", "100000"],
                              capture_output=True, text=True, check=True).stdout
