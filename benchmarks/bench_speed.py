@@ -1,7 +1,11 @@
-"""Speed of our CSF remesher against pymeshlab's isotropic explicit remeshing, timed in one run.
+"""Speed of our CSF remesher against pymeshlab's isotropic explicit remeshing and gpytoolbox's
+Botsch-Kobbelt remesher, timed in one run; runs per call and the shape table.
 
-    python benchmarks/bench_speed.py            # 50k -> 10k (both tools) and 100k -> 10k (ours)
+    python benchmarks/bench_speed.py            # 50k -> 10k (all tools), 100k -> 10k (ours),
+                                                # runs per call (builtin), the shape table
     python benchmarks/bench_speed.py --large    # also 1M -> 100k with peak memory (ours)
+    python benchmarks/bench_speed.py --shape    # only the shape table (equal iterations)
+    python benchmarks/bench_speed.py --runs --suite real   # only runs per call, over a suite
 
 Fairness rules (issue 13): both tools get the same input, a target of the same size (ours:
 ``target_vertices``; pymeshlab: the equilateral edge length for that count over the same area),
@@ -10,11 +14,23 @@ vertex count, Q_avg, Q_min and the sampled Hausdorff distance (remeshbench.metri
 diagonal) next to the time, so a faster but worse or smaller result shows as such.
 
 Two comparisons, and which target refers to which:
-- "equal iterations": pymeshlab at 5 iterations, ours at 5 (our default). No target; reported
-  because it is the like-for-like loop count.
+- "equal iterations": pymeshlab and gpytoolbox's ``remesh_botsch`` at 5 iterations (the same
+  equilateral edge length), ours at 5 (our default). Targets (issue 19): ours <= 0.10 x
+  pymeshlab and <= 0.15 x botsch.
 - "defaults": pymeshlab at its default 10 iterations, ours at its default 5. The target
   "ours <= 0.15 x pymeshlab" (docs/benchmarks.md) refers to THIS comparison, as does the spec's
   speed table (pymeshlab, 50k knot, 10 iterations).
+Runs per call: the csf calls print how many remesher runs they needed (``info["scale_search"]``):
+1 when the in-loop run lands within the target tolerance, more when fixed-scale runs follow.
+
+Shape table (issue 19 item 3, ``--shape`` or after the timings): hand (../shared/data/hand.obj,
+skipped when absent), cgal armadillo / man / camel (skipped when not installed) and the builtin
+suite's real meshes, each to min(10k, n/2) vertices at 5 iterations: ours with uniform sizing
+(``isotropic-ours``), gpytoolbox's ``remesh_botsch`` at the equilateral edge length for the count
+of ours' output (the same target length; its count is printed), and csf. Q_avg / Q_min / Hd per
+mesh from remeshbench.metrics; the targets (ours' Q_avg >= botsch's on every mesh; csf on hand
+Q_avg >= 0.90, Q_min >= 0.55, Hd <= 0.0025) are checked and printed.
+
 Absolute targets: 50k -> 10k under 1 s (ours, default threads); 100k -> 10k under 2 s; 1M -> 100k
 under 25 s with peak memory under 2 GB. pymeshlab runs on one thread; ours uses all cores unless
 ``threads=1`` (also printed, the paper's "Ours" vs "Ours-P").
@@ -35,11 +51,112 @@ from remeshbench.datasets import procedural  # noqa: E402
 from remeshbench.methods.csf import remesh  # noqa: E402
 
 RATIO_TARGET = 0.15  # ours / pymeshlab, "defaults" comparison (module docstring)
+EQUAL_TARGETS = {"pymeshlab": 0.10, "botsch": 0.15}  # ours / tool at 5 / 5 iterations (issue 19)
+SHAPE_ITERATIONS = 5
+HAND = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "hand.obj"
+SHAPE_MESHES = ("cgal/armadillo", "cgal/man", "cgal/camel", "pymeshlab/bunny",
+                "pymeshfix/stanford-bunny", "pymeshlab/airplane", "pymeshlab/face-rangemap")
+CSF_HAND = {"Q_avg": 0.90, "Q_min": 0.55, "Hd": 0.0025}  # issue 19 item 3
 
 
 def ours(v, f, target, **kw):
     out_v, out_f, _ = remesh(v, f, target_vertices=target, **kw)
     return out_v, out_f
+
+
+def runs_per_call(v, f, target, **kw):
+    """``(runs, in-loop error)``: remesher runs one csf call needed (1: the in-loop run landed
+    within the tolerance) and the in-loop run's relative count error."""
+    attempts = remesh(v, f, target_vertices=target, **kw)[2]["scale_search"]
+    return len(attempts), attempts[0]["vertices"] / target - 1
+
+
+def runs_table(suite_name: str) -> None:
+    """Runs per csf call over a suite at the protocol's target (min(10k, n/2), 5 iterations)."""
+    from remeshbench.datasets import suites
+
+    print(f"csf runs per call over suite {suite_name!r} (target min(10000, n/2), "
+          f"{SHAPE_ITERATIONS} iterations, tolerance 5 %): in-loop error, runs")
+    rows = []
+    for entry in suites.suite(suite_name).entries:
+        if entry.unavailable:
+            continue
+        m = entry.load()
+        target = min(10000, len(m.vertices) // 2)
+        runs, err = runs_per_call(m.vertices, m.faces, target, iterations=SHAPE_ITERATIONS)
+        rows.append((runs, err))
+        print(f"  {entry.id:<36} {len(m.vertices):>7}v -> {target:>5}  in-loop "
+              f"{100 * err:+5.1f} %  runs {runs}")
+    if rows:
+        one = sum(r == 1 for r, _ in rows)
+        within3 = sum(abs(e) <= 0.03 for _, e in rows)
+        print(f"  one-run calls {one} / {len(rows)} ({100 * one / len(rows):.0f} %); in-loop "
+              f"within 3 %: {within3} / {len(rows)}; mean runs {sum(r for r, _ in rows) / len(rows):.2f}")
+
+
+def botsch(v, f, h, iterations):
+    from gpytoolbox import remesh_botsch  # optional third-party (competitors extra)
+
+    import numpy as np
+
+    out_v, out_f = remesh_botsch(v, f.astype(np.int32), iterations, float(h), True)
+    return np.asarray(out_v, dtype=np.float64), np.asarray(out_f, dtype=np.int64)
+
+
+def shape_meshes():
+    """(name, vertices, faces) of the shape table; absent meshes are skipped with a note."""
+    from remeshbench.datasets import suites
+    from remeshbench.io import read_mesh
+
+    if HAND.exists():
+        m = read_mesh(HAND)
+        yield "hand", m.vertices, m.faces
+    else:
+        print(f"  hand: skipped ({HAND} absent)")
+    for mesh_id in SHAPE_MESHES:
+        entry = suites.get(mesh_id)
+        if entry.unavailable:
+            print(f"  {mesh_id}: skipped ({entry.unavailable})")
+            continue
+        m = entry.load()
+        yield mesh_id.split("/", 1)[1], m.vertices, m.faces
+
+
+def shape_table() -> bool:
+    """Q_avg / Q_min / Hd at equal iterations, same target length; True if the targets are met."""
+    from remeshbench.metrics import evaluate
+
+    try:
+        import gpytoolbox  # noqa: F401
+    except ImportError:
+        print("shape table: gpytoolbox not installed, skipped")
+        return True
+    it = SHAPE_ITERATIONS
+    print(f"shape at {it} iterations (ours-uniform / botsch at ours' edge length / csf): "
+          "Q_avg / Q_min / Hd, vertices")
+    met = True
+    for name, v, f in shape_meshes():
+        n = min(10000, len(v) // 2)
+        cells = {}
+        uni = ours(v, f, n, sizing="uniform", iterations=it)
+        bot = botsch(v, f, isotropic_edge_for(v, f, len(uni[0])), it)
+        for key, out in (("ours", uni), ("botsch", bot),
+                         ("csf", ours(v, f, n, iterations=it))):
+            row = evaluate((v, f), out)
+            cells[key] = row
+        text = "  ".join(f"{key} {r['Q_avg']:.3f} / {r['Q_min']:.3f} / {r['Hd']:.4f} "
+                         f"{r['vertices']:>5}v" for key, r in cells.items())
+        ok = cells["ours"]["Q_avg"] >= cells["botsch"]["Q_avg"]
+        if name == "hand":
+            c = cells["csf"]
+            ok = ok and (c["Q_avg"] >= CSF_HAND["Q_avg"] and c["Q_min"] >= CSF_HAND["Q_min"]
+                         and c["Hd"] <= CSF_HAND["Hd"])
+        met = met and ok
+        print(f"  {name:<16} {text}  {'met' if ok else 'NOT met'}")
+    print(f"  targets (ours Q_avg >= botsch on every mesh; csf on hand Q_avg >= "
+          f"{CSF_HAND['Q_avg']}, Q_min >= {CSF_HAND['Q_min']}, Hd <= {CSF_HAND['Hd']}): "
+          f"{'met' if met else 'NOT met'}")
+    return met
 
 
 def meshlab(v, f, target, iterations):
@@ -84,6 +201,9 @@ def _large_child(n_in: int, n_out: int) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--large", action="store_true", help="also 1M -> 100k (about a minute)")
+    parser.add_argument("--shape", action="store_true", help="only the shape table")
+    parser.add_argument("--runs", action="store_true", help="only the runs-per-call table")
+    parser.add_argument("--suite", default="builtin", help="suite of the runs-per-call table")
     parser.add_argument("--repeat", type=int, default=5, help="best of N after one warm-up")
     parser.add_argument("--child", nargs=2, type=int, help=argparse.SUPPRESS)
     args = parser.parse_args()
@@ -91,6 +211,12 @@ def main() -> None:
         _large_child(*args.child)
         return
     print(environment_line())
+    if args.shape or args.runs:
+        if args.runs:
+            runs_table(args.suite)
+        if args.shape:
+            shape_table()
+        return
     print(f"best of {args.repeat} after one warm-up run, each tool")
     v, f = procedural.torus_knot(50000)
     n = 10000
@@ -114,12 +240,30 @@ def main() -> None:
         print(f"  defaults (ours 5 / pymeshlab 10): ours / pymeshlab = {ratio:.3f} "
               f"(1 thread: {t1 / t10:.3f}); target <= {RATIO_TARGET} (all cores): "
               f"{'met' if ratio <= RATIO_TARGET else 'NOT met'}")
+    try:
+        import gpytoolbox  # noqa: F401
+    except ImportError:
+        print("  gpytoolbox not installed: no botsch ratio")
+    else:
+        h = isotropic_edge_for(v, f, n)
+        tb, b5 = timed(lambda: botsch(v, f, h, 5), args.repeat)
+        print(f"  gpytoolbox botsch, 5 iterations           {describe(v, f, b5, tb)}")
+        print(f"  equal iterations (5 / 5): ours / botsch = {t_ours / tb:.3f} (1 thread: "
+              f"{t1 / tb:.3f}); target <= {EQUAL_TARGETS['botsch']}: "
+              f"{'met' if t_ours / tb <= EQUAL_TARGETS['botsch'] else 'NOT met'}")
+    if "t5" in locals():
+        print(f"  equal iterations target ours / pymeshlab <= {EQUAL_TARGETS['pymeshlab']}: "
+              f"{'met' if t_ours / t5 <= EQUAL_TARGETS['pymeshlab'] else 'NOT met'}")
+    runs, err = runs_per_call(v, f, n)
+    print(f"  csf runs per call: {runs} (in-loop run {100 * err:+.1f} % off the target)")
     print(f"  50k -> 10k under 1 s: {'met' if t_ours < 1 else 'NOT met'}")
     v, f = procedural.torus_knot(100000)
     t100, out = timed(lambda: ours(v, f, n), args.repeat)
     print(f"100k knot -> {n}")
     print(f"  ours, default                             {describe(v, f, out, t100)}")
     print(f"  under 2 s: {'met' if t100 < 2 else 'NOT met'}")
+    runs_table("builtin")
+    shape_table()
     if args.large:
         res = subprocess.run([sys.executable, __file__, "--child", "1000000", "100000"],
                              capture_output=True, text=True, check=True).stdout
