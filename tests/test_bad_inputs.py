@@ -9,8 +9,6 @@ are real under root too: a FIFO, a directory named like a mesh, a file that vani
 a file that shrinks while read (bad_inputs.faults). docs/reliability.md shows the computed table.
 """
 
-import contextlib
-import io
 import os
 import resource
 import subprocess
@@ -21,7 +19,6 @@ import numpy as np
 import pytest
 
 import bad_inputs
-from remeshbench.cli import main
 from remeshbench.errors import RemeshError
 from remeshbench.io import read_mesh, write_mesh
 
@@ -43,17 +40,6 @@ def good_mesh(tmp_path_factory):
     path = tmp_path_factory.mktemp("good") / "sphere.obj"
     write_mesh(path, *procedural.sphere(500))
     return path
-
-
-def _cli(argv):
-    """Run the CLI in-process; (exit code, stdout, stderr). An exception escaping is a failure."""
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        try:
-            code = main(argv)
-        except SystemExit as exc:  # argparse
-            code = exc.code
-    return code, out.getvalue(), err.getvalue()
 
 
 def _ids(cases):
