@@ -35,14 +35,16 @@ except OutputSizeError as exc:
 def test_the_fuzz_blowup_stops_at_the_cap_with_the_estimate():
     """Replayed in a child, with a timeout far under the minutes the run used to take: the sizing
     settles on ~22k vertices, but the first split stage overshoots; the engine stops it at the
-    default cap and the error says both numbers."""
+    default cap and the error says both numbers (the estimate uses the engine's equilibrium
+    density, csf._EQUILIBRIUM_DENSITY: ~46k vertices for this authors-code run since the density
+    was re-measured for issue 19, ~22k before)."""
     from remeshbench.bench.isolation import child_environment
 
     res = subprocess.run([sys.executable, "-c", REPLAY, str(BLOWUP)], capture_output=True,
                          text=True, timeout=30, env=child_environment())
     assert res.returncode == 0, res.stderr[-2000:]
     out = json.loads(res.stdout)
-    assert out["cap"] == DEFAULT_FLOOR and 15_000 < out["estimate"] < 30_000, out
+    assert out["cap"] == DEFAULT_FLOOR and 30_000 < out["estimate"] < 60_000, out
     assert f"past the cap of {DEFAULT_FLOOR}" in out["message"]
     assert f"settle on {out['estimate']:,} vertices" in out["message"]
     assert "max_vertices" in out["message"]
@@ -78,11 +80,10 @@ def test_every_sizing_is_estimated_and_guarded(sphere, sizing):
         out_v, _, info = csf.remesh(v, f, scale=scale, **kw)
         est = info["output_estimate"]
         assert est["cap"] == default_cap(len(v)) and est["scale"] == scale
-        # measured on this sphere, paper variant, 5 iterations: output / estimate 1.35-1.44 for
-        # every sizing at scales 1 and 0.6 (the estimate is the target search's seed, made for
-        # in-loop runs; fixed-scale runs settle denser: 1.0-1.6 paper, 1.3-2.4 authors-code on
-        # the procedural meshes, docs/reliability.md "Output size")
-        assert 1.0 < len(out_v) / est["settled"] < 2.0, (est, len(out_v))
+        # measured on this sphere, paper variant, 5 iterations: output / estimate 0.97-0.99 for
+        # every sizing at scales 1 and 0.6, since the equilibrium density was re-measured after
+        # five iterations (issue 19; 1.35-1.44 with the old density)
+        assert 0.8 < len(out_v) / est["settled"] < 1.25, (est, len(out_v))
 
 
 def test_a_target_past_the_cap_is_refused_at_once(sphere):

@@ -9,8 +9,8 @@ the run.
   states the estimate and the cap; a ``target_vertices`` past the cap likewise.
 - **During the run**: the estimate is of where the loop settles, not of the way there. On inputs
   of long slivers the first split stage overshoots by far: the fuzz campaign's 62-vertex open CAD
-  box at Dunyach sizing and scale 0.2 settles on ~22,000 vertices, but its first split stage made
-  1.15 million and the run took minutes (docs/reliability.md, "Output size"). So the engine holds
+  box at Dunyach sizing and scale 0.2 is estimated at ~46,000 vertices (authors-code), but its
+  first split stage made 1.15 million and the run took minutes (docs/reliability.md, "Output size"). So the engine holds
   the same cap (``Remesher(max_vertices=...)``, checked at every split) and stops the run the
   moment it is passed; that error too states the estimate and the cap.
 
