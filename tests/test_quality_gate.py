@@ -96,8 +96,9 @@ def _doctored(tmp_path, **changes):
     for record in base.records.to_dict("records"):
         record = {k: v for k, v in record.items() if v == v}  # NaN -> empty
         if first and record["method"] == "csf":
-            for metric, delta in changes.items():
-                record[metric] = record[metric] + delta
+            for metric, delta in changes.items():  # "+6%": relative, else absolute
+                record[metric] = (record[metric] * (1 + float(delta[:-1]) / 100)
+                                  if isinstance(delta, str) else record[metric] + delta)
             first = False
         writer.append(record)
     return tmp_path / "doctored"
@@ -109,9 +110,10 @@ def _doctored(tmp_path, **changes):
     ({"Q_min": -0.03}, True),
     ({"Q_min": +0.03}, False),          # better is never a failure
     ({"Q_avg": -0.006}, True),
-    ({"Hd": 0.0008}, True),             # Hd of the bone's csf task is 0.00694: +11.5 % fails,
-    ({"Hd": 0.0005}, False),            # +7.2 % passes
-    ({"vertices": 40}, True),           # 741 -> 781 vertices: a 5.4 % drift
+    ({"Hd": "+12%"}, True),             # past the 10 % threshold of Hd
+    ({"Hd": "+7%"}, False),             # inside it
+    ({"vertices": "+6%"}, True),        # a 6 % drift of the count, past the 5 % threshold
+    ({"vertices": "+3%"}, False),       # 3 % passes
     ({"edge_manifold": -1}, True),      # validity: no tolerance
     ({"degenerate_faces": 1}, True),
 ])
