@@ -32,7 +32,7 @@ except OutputSizeError as exc:
 '''
 
 
-def test_the_fuzz_blowup_stops_at_the_cap_with_the_estimate():
+def test_the_fuzz_blowup_stops_at_the_cap_with_the_estimate(tmp_path):
     """Replayed in a child, with a timeout far under the minutes the run used to take: the sizing
     settles on ~22k vertices, but the first split stage overshoots; the engine stops it at the
     default cap and the error says both numbers (the estimate uses the engine's equilibrium
@@ -40,8 +40,10 @@ def test_the_fuzz_blowup_stops_at_the_cap_with_the_estimate():
     was re-measured for issue 19, ~22k before)."""
     from remeshbench.bench.isolation import child_environment
 
+    # run outside the checkout: `python -c` puts its working directory first on sys.path, where
+    # a clean clone's source tree (no compiled core) would shadow the installed package
     res = subprocess.run([sys.executable, "-c", REPLAY, str(BLOWUP)], capture_output=True,
-                         text=True, timeout=30, env=child_environment())
+                         text=True, timeout=30, env=child_environment(), cwd=tmp_path)
     assert res.returncode == 0, res.stderr[-2000:]
     out = json.loads(res.stdout)
     assert out["cap"] == DEFAULT_FLOOR and 30_000 < out["estimate"] < 60_000, out
