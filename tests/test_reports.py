@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import csv
 import io
-import time
 
 import numpy as np
 import pytest
@@ -282,16 +281,13 @@ EXPECTED = ([f"table{n}.{ext}" for n in range(1, 6) for ext in ("md", "tex", "cs
 @pytest.mark.slow
 def test_real_run_writes_every_table_and_figure(tmp_path):
     run_dir = real_run()
-    start = time.perf_counter()
-    paths = write_report(run_dir, tmp_path / "report")
-    elapsed = time.perf_counter() - start
+    paths = write_report(run_dir, tmp_path / "report")  # its time: benchmarks/bench_render.py
     assert sorted(p.name for p in paths) == sorted(EXPECTED)
     for path in paths:
         assert path.stat().st_size > 0, path
     # no ModelNet suite in this run: Tables 3-4 say so instead of inventing rows
     assert "Not computed: this run has no ModelNet suite" in (
         tmp_path / "report" / "table3.md").read_text()
-    assert elapsed < 30  # the target is < 10 s; the margin is for a loaded 2-core machine
     loaded = load_run(run_dir)
     assert set(loaded.records["status"]) == {"ok"}
     table1 = (tmp_path / "report" / "table1.md").read_text()

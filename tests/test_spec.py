@@ -39,6 +39,7 @@ def test_presets_ship_the_papers_protocol():
     assert [(m.label, m.params) for m in grid.methods] == [("csf", {}),
                                                           ("csf-1thread", {"threads": 1})]
     assert grid.targets == [1000, 5000, 50000] and grid.max_target_ratio == 1.0
+    assert grid.max_target_action == "skip"
     default = load_preset("default")
     assert default.groups[0].suites == ["builtin"] and default.groups[0].methods == ALL_AVAILABLE
     # one limit per group, for every method (a method entry cannot carry its own): 16 CPU s,
@@ -197,6 +198,24 @@ def test_targets_are_capped_by_the_input_and_deduplicated():
     timing = GroupSpec("t", ["s"], targets=[1000, 5000, 10000, 50000], max_target_ratio=1.0)
     assert targets_for(5000, timing) == [1000, 5000]
     assert targets_for(100000, timing) == [1000, 5000, 10000, 50000]
+
+
+def test_the_table5_grid_skips_targets_above_the_input_instead_of_lowering_them():
+    """The paper's "-" cells: 50k asked of the 10k input is not run. Capped instead, it ran at
+    10,010 and folded three extra runs into the 10k x 10k cell (and 5,005 beside 5,000)."""
+    _, _, grid = load_preset("paper").groups
+    sizes = {n: targets_for(n, grid) for n in (5005, 10010, 50068, 100000)}
+    assert sizes == {5005: [1000, 5000], 10010: [1000, 5000], 50068: [1000, 5000, 50000],
+                     100000: [1000, 5000, 50000]}
+    assert load_preset("paper-small").groups[2].max_target_action == "skip"
+    capped = GroupSpec("t", ["s"], targets=[1000, 50000], max_target_ratio=1.0)
+    assert targets_for(10010, capped) == [1000, 10010]  # "cap", the default, lowers it
+    assert parse_spec({"groups": {"g": {"suites": ["s"], "max_target_ratio": 1.0,
+                                        "max_target_action": "skip"}}}).groups[0] \
+        .max_target_action == "skip"
+    with pytest.raises(SpecError, match="groups.g.max_target_action: expected one of 'cap', "
+                                        "'skip', got 'drop'"):
+        parse_spec({"groups": {"g": {"suites": ["s"], "max_target_action": "drop"}}}, "here")
 
 
 def test_parse_spec_without_a_file_names_its_source():

@@ -389,11 +389,16 @@ def targets_for(n_input: int, group: GroupSpec) -> list[int]:
 
     Without ``max_target_ratio`` (the default, and the paper's protocol: every method is asked
     for the same size whatever the input's, refining being part of remeshing) they are the
-    group's targets as given; with it, each is capped at ``max_target_ratio * n_input`` (for
-    methods that cannot refine, such as simplifiers, or a grid that must not upsample).
+    group's targets as given. With it, a target above ``max_target_ratio * n_input`` is lowered
+    to that (``max_target_action = "cap"``: for methods that cannot refine, such as
+    simplifiers) or left out (``"skip"``: a grid whose cells over the input are the paper's
+    "-", Table 5, where a capped target would fold into a smaller cell).
 
     >>> from remeshbench.bench.spec import GroupSpec
     >>> targets_for(5000, GroupSpec("t", ["s"], targets=[1000, 5000, 10000], max_target_ratio=1.0))
+    [1000, 5000]
+    >>> targets_for(5005, GroupSpec("t", ["s"], targets=[1000, 5000, 50000], max_target_ratio=1.0,
+    ...                             max_target_action="skip"))
     [1000, 5000]
     >>> targets_for(1200, GroupSpec("q", ["s"], targets=[10000]))
     [10000]
@@ -401,6 +406,8 @@ def targets_for(n_input: int, group: GroupSpec) -> list[int]:
     out = []
     ratio = group.max_target_ratio
     for t in group.targets:
+        if ratio is not None and t > ratio * n_input and group.max_target_action == "skip":
+            continue
         capped = int(t if ratio is None else max(4, min(t, round(ratio * n_input))))
         if capped not in out:
             out.append(capped)

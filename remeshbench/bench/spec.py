@@ -17,6 +17,7 @@ run with the same limits (the paper preset has ``quality``, Tables 1-4, and ``ti
     methods = ["csf", {name = "csf", label = "csf-1thread", params = {threads = 1}}]
     targets = [10000]
     max_target_ratio = 0.5        # cap each target at this fraction of the input (default: none)
+    max_target_action = "cap"     # ... or "skip": do not run a target above it (Table 5's "-")
     meshes = ["cgal/hand"]        # only these mesh ids of the suites (default: every member)
     window = [0.9, 1.3]           # an ``ok`` result outside [0.9 t, 1.3 t] is target_not_reached
     repeats = 1
@@ -44,10 +45,13 @@ from ..errors import InvalidInputError
 from .limits import WALL_BACKSTOP
 
 __all__ = ["SpecError", "MethodSpec", "GroupSpec", "RunSpec", "load_spec", "parse_spec",
-           "load_preset", "list_presets", "ALL_AVAILABLE", "EXECUTORS"]
+           "load_preset", "list_presets", "ALL_AVAILABLE", "EXECUTORS", "TARGET_ACTIONS"]
 
 ALL_AVAILABLE = "all-available"
 EXECUTORS = ("local", "dask")
+#: What a group does with a target above ``max_target_ratio`` x the input: run it at the cap
+#: (methods that cannot refine), or not at all (a grid whose cells over the input are "-").
+TARGET_ACTIONS = ("cap", "skip")
 
 
 class SpecError(InvalidInputError):
@@ -82,6 +86,7 @@ class GroupSpec:
     methods: list | str = ALL_AVAILABLE  # list of MethodSpec, or ALL_AVAILABLE
     targets: list = dataclasses.field(default_factory=lambda: [10000])
     max_target_ratio: float | None = None  # None: no cap (a remesher refines as well as coarsens)
+    max_target_action: str = "cap"  # a target above the ratio: lowered to it, or "skip"ped
     window: tuple | None = (0.9, 1.3)
     repeats: int = 1
     seeds: list = dataclasses.field(default_factory=lambda: [0])
@@ -252,6 +257,12 @@ def _group(where, name: str, table) -> GroupSpec:
         ratio = table["max_target_ratio"]
         # false: no cap, as when the key is absent (a preset-derived file can say so explicitly)
         g.max_target_ratio = None if ratio is False else _number(where, k("max_target_ratio"), ratio)
+    if "max_target_action" in table:
+        action = table["max_target_action"]
+        if action not in TARGET_ACTIONS:
+            raise where.error(k("max_target_action"), f"expected one of "
+                              f"{', '.join(map(repr, TARGET_ACTIONS))}, got {action!r}")
+        g.max_target_action = action
     if "meshes" in table:
         g.meshes = _str_list(where, k("meshes"), table["meshes"])
     if "window" in table:

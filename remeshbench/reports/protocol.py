@@ -47,19 +47,27 @@ def window_of(run, groups) -> tuple | None:
 
 
 def _caps(run, groups) -> dict:
-    """group -> its max_target_ratio (None: no cap), for the groups run.json has a spec of."""
+    """group -> ``(max_target_ratio, max_target_action)`` (ratio None: no cap), for the groups
+    run.json has a spec of."""
     out = {}
     for g in groups:
         spec = group_spec(run, g)
         if spec:
             ratio = spec.get("max_target_ratio")
-            out[g] = float(ratio) if finite(ratio) else None
+            out[g] = (float(ratio) if finite(ratio) else None,
+                      spec.get("max_target_action") or "cap")
     return out
 
 
+def _cap_text(ratio: float, action: str) -> str:
+    if action == "skip":
+        return f"targets above {ratio:g} x the input's vertices not run"
+    return f"capped at {ratio:g} x the input's vertices"
+
+
 def target_text(run, part, groups, several: str = "see the target column") -> str:
-    """One sentence: the vertex count(s) asked and whether a cap lowered them (``several``:
-    where a table with more than one target shows each)."""
+    """One sentence: the vertex count(s) asked and whether a cap lowered (or left out) some
+    (``several``: where a table with more than one target shows each)."""
     targets = sorted({int(t) for t in part["target_vertices"] if finite(t)}) if len(part) else []
     caps = _caps(run, groups)
     if not targets:
@@ -68,13 +76,12 @@ def target_text(run, part, groups, several: str = "see the target column") -> st
         text = f"Target: {count_text(targets[0])} vertices asked of every method on every model"
     else:
         text = f"Targets: {', '.join(count_text(t) for t in targets)} vertices ({several})"
-    capped = {g: c for g, c in caps.items() if c is not None}
+    capped = {g: c for g, c in caps.items() if c[0] is not None}
     if capped and len(capped) == len(caps):
-        text += (", each capped at " + ", ".join(sorted({f"{c:g}" for c in capped.values()}))
-                 + " x the input's vertices (max_target_ratio)")
+        text += (", each " + ", ".join(sorted({_cap_text(*c) for c in capped.values()}))
+                 + " (max_target_ratio)")
     elif capped:
-        text += (" (capped at " + "; ".join(f"{c:g} x the input's vertices in group {g}"
-                                            for g, c in capped.items())
+        text += (" (" + "; ".join(f"{_cap_text(*c)} in group {g}" for g, c in capped.items())
                  + "; no cap in " + ", ".join(g for g in caps if g not in capped) + ")")
     elif caps:
         text += " whatever the input's size (no cap: smaller inputs are refined)"
