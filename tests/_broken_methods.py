@@ -51,6 +51,17 @@ class NaNOutput(_Wrapped):
         return RemeshOutput(v, out.faces, {})
 
 
+class MisWound(_Wrapped):
+    """Turns every other face around (still manifold, finite and in range): 'valid output'
+    must fail on its orientation."""
+
+    def remesh(self, vertices, faces, *, target_vertices=None):
+        out = self.good(vertices, faces, target_vertices)
+        f = out.faces.copy()
+        f[::2] = f[::2, ::-1]
+        return RemeshOutput(out.vertices, f, {})
+
+
 class Crash(Method):
     """Segfaults: every 'runs' item and the bad-input items must fail."""
 

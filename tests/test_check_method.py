@@ -49,6 +49,7 @@ def test_duck_typed_plugin():
 @pytest.mark.parametrize("cls, broken", [
     ("WrongShape", {"valid output on sphere"}),
     ("NaNOutput", {"valid output on sphere"}),
+    ("MisWound", {"valid output on sphere"}),
     ("Nondeterministic", {"deterministic"}),
     ("MissesTarget", {"target window on sphere"}),
     ("Unvalidated", {"rejects NaN vertices", "rejects out-of-range faces"}),

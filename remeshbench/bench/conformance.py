@@ -12,7 +12,8 @@ A checklist, each item ``pass``, ``fail`` or ``skip`` (an earlier item it depend
 - per mesh of :data:`MESHES` (sphere, open patch, genus 3, CAD part), each run isolated
   (:func:`remeshbench.bench.isolation.run_isolated`): ``runs`` (no exception, crash, timeout),
   ``target window`` ([0.9 N, 1.3 N] vertices for N asked, the paper's window), ``valid output``
-  (:data:`VALIDITY`, from :func:`remeshbench.metrics.evaluate`) and, optional, ``topology kept``
+  (:data:`VALIDITY`, from :func:`remeshbench.metrics.evaluate`: manifold, consistently oriented,
+  no degenerate or duplicate face) and, optional, ``topology kept``
   (same Euler characteristic as the input);
 - ``deterministic``: a second run on the first mesh (the sphere) with the same parameters (and so the same seed)
   gives the same mesh (vertices within 1e-9 of the bounding-box diagonal, identical faces);
@@ -46,7 +47,10 @@ MESHES = {"sphere": ("sphere", 2000), "open patch": ("open_patch", 2000),
 VALIDITY = (("nan_vertices", 0, "non-finite vertices"), ("bad_index_faces", 0, "faces out of range"),
             ("nonmanifold_edges", 0, "non-manifold edges"),
             ("nonmanifold_vertices", 0, "non-manifold vertices"),
-            ("degenerate_faces", 0, "degenerate faces"), ("duplicate_faces", 0, "duplicate faces"))
+            ("degenerate_faces", 0, "degenerate faces"), ("duplicate_faces", 0, "duplicate faces"),
+            # a plug-in's output is used as a surface: faces wound against their neighbours
+            # break normals, shading and every consumer that walks the half-edges
+            ("orientation_errors", 0, "edges whose two faces are wound against each other"))
 
 
 @dataclasses.dataclass
