@@ -39,9 +39,6 @@ def register(subparsers) -> None:
                         "(colours stay those of the whole run)")
     p.add_argument("--no-pictures", action="store_true",
                    help="do not draw pictures of meshes (faster; their figures say so)")
-    p.add_argument("--jobs", type=int, metavar="N", default=None,
-                   help="processes drawing the figures and pictures (default: the cores, at "
-                        "most 4; 1: one process); the files are the same for any N")
     p.add_argument("--quiet", action="store_true", help="do not list the written files")
     p.set_defaults(func=run)
 
@@ -69,7 +66,7 @@ def run(args) -> int:
         paths = write_report(args.run_dir, args.out, formats, log, distance=args.distance,
                              units=args.units, statistic=args.statistic, methods=methods,
                              field=csf_field_of, pictures=not args.no_pictures,
-                             layout=args.layout, jobs=args.jobs)
+                             layout=args.layout)
     except RemeshError as exc:
         print(f"remeshbench report: {type(exc).__name__}: {exc}", file=sys.stderr)
         return 2

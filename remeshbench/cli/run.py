@@ -265,7 +265,7 @@ def _report(out: Path) -> int:
     from .report import csf_field_of
 
     try:
-        paths = write_report(out, field=csf_field_of, jobs=None)
+        paths = write_report(out, field=csf_field_of)
     except Exception as err:  # noqa: BLE001 -- the run's records are safe; say what failed
         print(f"remeshbench run: report failed: {type(err).__name__}: {err} "
               f"(records are in {out}; retry with `remeshbench report {out}`)", file=sys.stderr)

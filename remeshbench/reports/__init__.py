@@ -27,12 +27,11 @@ from ..errors import InvalidInputError
 from ..results import load_run
 from ..results.outputs import missing_reason
 from .claims import claims_markdown, paper_claims
-from .figures import chart_builders, draw_chart
+from .figures import all_figures, save_figure
 from .html import render_index
 from .leaderboard import leaderboard, leaderboard_chart, leaderboard_markdown
-from .jobs import ReportJobs, default_jobs
-from .mesh_figures import submit_mesh_figures
-from .pictures import PictureSet, collect_pictures, open_renderer, submit_pictures
+from .mesh_figures import write_mesh_figures
+from .pictures import PictureSet, draw_pictures, open_renderer
 from .selection import method_order, only_methods, run_methods
 from .styles import method_styles
 from .tables import all_tables, to_csv, to_latex, to_markdown
@@ -45,8 +44,7 @@ FORMATS = ("md", "tex", "csv", "html")
 
 def write_report(run_dir, out_dir=None, formats=FORMATS, log=None, *, distance: str = "sampled",
                  units: str = "abs", statistic: str = "median", methods=None, field=None,
-                 pictures: bool = True, max_models: int = 24, layout: str = "auto",
-                 jobs: int | None = 1) -> list:
+                 pictures: bool = True, max_models: int = 24, layout: str = "auto") -> list:
     """Write the report of a run directory.
 
     Parameters
@@ -81,10 +79,6 @@ def write_report(run_dir, out_dir=None, formats=FORMATS, log=None, *, distance: 
     layout : {"auto", "wide", "rows"}
         Tables 1-4: the paper's layout (``wide``), methods as rows (``rows``), or ``wide`` up
         to 8 methods (``auto``).
-    jobs : int or None
-        Processes drawing the charts, the pictures (one model per piece) and the mesh figures
-        (:mod:`.jobs`; 1: all here, None: :func:`.jobs.default_jobs`, the cores up to 4). The
-        files are the same for any number.
 
     Returns
     -------
@@ -140,35 +134,13 @@ def write_report(run_dir, out_dir=None, formats=FORMATS, log=None, *, distance: 
     if "md" in formats:
         put("claims.md", claims_markdown(claims))
         put("leaderboard.md", leaderboard_markdown(board))
-    jobs = default_jobs() if jobs is None else int(jobs)
-    why = missing_reason(run) if pictures else "not asked for"
-    renderer = None
-    if not why:
-        renderer, why = open_renderer()
-    if jobs > 1 and renderer is not None:
-        renderer.close()  # it could draw here: the workers will, each with its own
-        renderer = None
-    try:
-        with ReportJobs(jobs, renderer, why) as pool:
-            # the pictures first: the mesh figures wait for them, the charts fill the gaps
-            pending = submit_pictures(run, out, shown, pool, max_models=max_models) \
-                if pictures else None
-            builders = {"leaderboard": (leaderboard_chart, (board, styles), {}),
-                        **chart_builders(run, styles=styles)}
-            charts = {name: pool.submit(draw_chart, out, name, *builder)
-                      for name, builder in builders.items()}
-            drawn = _pictures_drawn(pending, shown, say)
-            mesh_figures = submit_mesh_figures(out, run, drawn, styles, jobs=pool,
-                                               field=field if pictures else None)
-            pngs = {}
-            for name, future in charts.items():
-                paths = future.result()
-                wrote(paths)
-                pngs[name] = paths[0].read_bytes()
-            mesh_figures = [future.result() for future in mesh_figures]
-    finally:
-        if renderer is not None:
-            renderer.close()
+    charts = {"leaderboard": leaderboard_chart(board, styles), **all_figures(run, styles=styles)}
+    pngs = {}
+    for name, fig in charts.items():
+        paths = save_figure(fig, out, name)
+        wrote(paths)
+        pngs[name] = paths[0].read_bytes()
+    mesh_figures, drawn = _pictures(run, out, shown, styles, field, pictures, max_models, say)
     for figure in mesh_figures:
         wrote(figure.files)
     if drawn.drawn:
@@ -179,10 +151,19 @@ def write_report(run_dir, out_dir=None, formats=FORMATS, log=None, *, distance: 
     return written
 
 
-def _pictures_drawn(pending, methods, say):
-    """The drawn :class:`PictureSet` (an empty one saying so when pictures were not asked
-    for)."""
-    if pending is None:
-        return PictureSet([], methods, note="pictures of meshes were not asked for "
-                                            "(--no-pictures)")
-    return collect_pictures(pending, log=say)
+def _pictures(run, out, methods, styles, field, wanted, max_models, say):
+    """The pictures and mesh figures (each figure written even when nothing can be drawn)."""
+    if not wanted:
+        drawn = PictureSet([], methods, note="pictures of meshes were not asked for "
+                                             "(--no-pictures)")
+        return write_mesh_figures(out, run, drawn, styles), drawn
+    renderer, why = (None, missing_reason(run)) if missing_reason(run) else open_renderer()
+    try:
+        drawn = draw_pictures(run, out, methods, renderer=renderer, max_models=max_models,
+                              log=say)
+        if why and not drawn.note:
+            drawn.note = f"no pictures of meshes: {why}"
+        return write_mesh_figures(out, run, drawn, styles, renderer, field), drawn
+    finally:
+        if renderer is not None:
+            renderer.close()

@@ -373,23 +373,9 @@ def save_figure(fig, out_dir, name: str, formats=("png", "svg")) -> list:
     return paths
 
 
-def chart_builders(run, styles=None, **options) -> dict:
-    """``{name: (builder, args, kwargs)}`` of the charts (:func:`all_figures` builds them; a
-    report may build each in its own process, :func:`draw_chart`)."""
-    return {"fig12": (figure12, (run,), {"styles": styles}),
-            "fig13_histograms": (figure13, (run,), {"styles": styles}),
-            "fig15": (figure15, (run,), {}),
-            "fig16": (figure16, (run,), {"styles": styles, **options})}
-
-
 def all_figures(run, styles=None, **options) -> dict:
     """``{"fig12": Figure, "fig13_histograms": ..., "fig15": ..., "fig16": ...}`` (the charts;
     the pictures of meshes, Fig. 13's renders among them, are :mod:`.mesh_figures`)."""
-    return {name: build(*args, **kwargs)
-            for name, (build, args, kwargs) in chart_builders(run, styles, **options).items()}
-
-
-def draw_chart(out_dir, name: str, build, args=(), kwargs=None) -> list:
-    """Build one chart (``build(*args, **kwargs)``) and write it (:func:`save_figure`);
-    returns the paths, the PNG first."""
-    return save_figure(build(*args, **(kwargs or {})), out_dir, name)
+    return {"fig12": figure12(run, styles=styles),
+            "fig13_histograms": figure13(run, styles=styles), "fig15": figure15(run),
+            "fig16": figure16(run, styles=styles, **options)}

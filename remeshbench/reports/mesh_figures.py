@@ -21,7 +21,6 @@ from ..metrics import Reference
 from ..metrics.validity import defects
 from ..results import Status
 from ..results.outputs import load_original, load_output
-from .jobs import RENDERER, ReportJobs
 from .mesh_maps import face_values
 from .pictures import ORIGINAL, cell_label
 from .render import Camera, ColorMap, Overlay, without_bar
@@ -29,7 +28,7 @@ from .selection import QUALITY_GROUP, finite, group_records, short_error, suite_
 from .sheets import Tile, sheet
 from .styles import is_ours
 
-__all__ = ["MeshFigure", "write_mesh_figures", "submit_mesh_figures", "defect_overlays", "worst_spot",
+__all__ = ["MeshFigure", "write_mesh_figures", "defect_overlays", "worst_spot",
            "DEFECT_COLORS", "FIGURE_CAPTIONS"]
 
 #: Colours (RGB in [0, 1]) of the highlighted defects of Fig. 17.
@@ -440,38 +439,23 @@ def _failure_tiles(run, renderer, record) -> list:
     return [whole, zoom]
 
 
-def write_mesh_figures(out_dir, run, pictures, styles, renderer=None, field=None,
-                       jobs=None) -> list:
+def write_mesh_figures(out_dir, run, pictures, styles, renderer=None, field=None) -> list:
     """Write Figs. 4, 9 (and 10 with ModelNet models), 11, 13, 14, 17; returns the
-    :class:`MeshFigure` list, in that order.
-
-    ``jobs`` (:class:`.jobs.ReportJobs`): draw each figure as one piece of these (their
-    renderers; ``renderer`` is then ignored and ``jobs.why`` says whether one can draw).
-    """
-    return [future.result() for future in submit_mesh_figures(out_dir, run, pictures, styles,
-                                                              renderer, field, jobs)]
-
-
-def submit_mesh_figures(out_dir, run, pictures, styles, renderer=None, field=None,
-                        jobs=None) -> list:
-    """:func:`write_mesh_figures` as futures (one per figure, in its order) of ``jobs``, so
-    that a report can do other work while they are drawn."""
-    if jobs is None:
-        jobs = ReportJobs(1, renderer, "" if renderer is not None else "no renderer")
-    draw = None if jobs.why else RENDERER
-    out = [jobs.submit(figure4, out_dir, run, pictures, draw, field)]
+    :class:`MeshFigure` list, in that order."""
+    out = []
+    out.append(figure4(out_dir, run, pictures, renderer, field))
     for name, models in _family_models(pictures, run).items():
-        out.append(jobs.submit(figure9, out_dir, run, pictures, styles, name, models))
-    if not pictures.models or draw is None:
+        out.append(figure9(out_dir, run, pictures, styles, name, models))
+    if not pictures.models or renderer is None:
         note = pictures.note or "no model"
         for name, title in (("fig11", "Figure 11: triangle quality per face"),
                             ("fig13", "Figure 13: adaptive vs ours"),
                             ("fig14", "Figure 14: original and ours"),
                             ("fig17", "Figure 17: failure cases")):
-            out.append(jobs.submit(_empty, out_dir, name, title, FIGURE_CAPTIONS[name], note))
+            out.append(_empty(out_dir, name, title, FIGURE_CAPTIONS[name], note))
         return out
-    out.append(jobs.submit(figure11, out_dir, pictures, styles))
-    out.append(jobs.submit(figure13, out_dir, run, pictures, styles))
-    out.append(jobs.submit(figure14, out_dir, pictures))
-    out.append(jobs.submit(figure17, out_dir, run, pictures, styles, draw))
+    out.append(figure11(out_dir, pictures, styles))
+    out.append(figure13(out_dir, run, pictures, styles))
+    out.append(figure14(out_dir, pictures))
+    out.append(figure17(out_dir, run, pictures, styles, renderer))
     return out

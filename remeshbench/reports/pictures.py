@@ -24,13 +24,11 @@ from ..errors import ResultStoreError
 from ..metrics import Reference
 from ..results import Status
 from ..results.outputs import load_original, load_output, missing_reason
-from .jobs import RENDERER, ReportJobs
 from .mesh_maps import MAPS, colormap, face_values, model_scale
 from .render import Camera, RenderUnavailable, Renderer, save_png
 from .selection import QUALITY_GROUP, finite, group_records, short_error
 
-__all__ = ["ORIGINAL", "Cell", "Model", "PictureSet", "draw_pictures", "submit_pictures",
-           "collect_pictures", "draw_model", "open_renderer",
+__all__ = ["ORIGINAL", "Cell", "Model", "PictureSet", "draw_pictures", "open_renderer",
            "cell_label", "slug"]
 
 #: The method name of a model's original in a :class:`Model`'s cells.
@@ -169,7 +167,7 @@ def _cells(records, methods):
 
 
 def draw_pictures(run, out_dir, methods, *, maps=MAPS, max_models: int = 24, renderer=None,
-                  jobs=None, log=None) -> PictureSet:
+                  log=None) -> PictureSet:
     """Draw every picture of a run into ``out_dir/pictures``.
 
     Parameters
@@ -184,10 +182,7 @@ def draw_pictures(run, out_dir, methods, *, maps=MAPS, max_models: int = 24, ren
     max_models : int
         At most this many models (the first ones); the note says when more were left out.
     renderer : Renderer, optional
-        Reused (default: one opened here); ignored with ``jobs``.
-    jobs : .jobs.ReportJobs, optional
-        Draw each model's pictures as one piece of these (its processes' renderers, or its
-        ``renderer`` with one process; its ``why`` says when nothing can be drawn).
+        Reused (default: one opened here).
 
     Returns
     -------
@@ -196,34 +191,6 @@ def draw_pictures(run, out_dir, methods, *, maps=MAPS, max_models: int = 24, ren
         the gallery's labels); ``note`` says why pictures are missing.
     """
     started = time.perf_counter()
-    own = jobs is None and renderer is None and not missing_reason(run)
-    if own:
-        renderer, why = open_renderer()
-        jobs = ReportJobs(1, renderer, why)
-    elif jobs is None:
-        jobs = ReportJobs(1, renderer, "" if renderer is not None else "no renderer")
-    try:
-        return collect_pictures(submit_pictures(run, out_dir, methods, jobs, maps=maps,
-                                                max_models=max_models), log=log,
-                                started=started)
-    finally:
-        if own and renderer is not None:
-            renderer.close()
-
-
-@dataclasses.dataclass
-class _Pending:
-    """Pictures being drawn: :func:`submit_pictures`'s futures and notes."""
-
-    methods: list
-    futures: list
-    notes: list
-
-
-def submit_pictures(run, out_dir, methods, jobs, *, maps=MAPS, max_models: int = 24):
-    """Start drawing the pictures (one piece of ``jobs`` per model); :func:`collect_pictures`
-    waits for them. What :func:`draw_pictures` does in two steps, so that a report can give
-    other work to the processes meanwhile."""
     records = group_records(run.records, QUALITY_GROUP)
     by_mesh = _cells(records, set(methods))
     meshes = list(by_mesh)
@@ -231,24 +198,21 @@ def submit_pictures(run, out_dir, methods, jobs, *, maps=MAPS, max_models: int =
     if len(meshes) > max_models:
         notes.append(f"pictures of the first {max_models} of {len(meshes)} models")
         meshes = meshes[:max_models]
-    why = missing_reason(run) or jobs.why
+    why = missing_reason(run)
+    own = renderer is None and not why
+    if own:
+        renderer, why = open_renderer()
     if why:
         notes.insert(0, f"no pictures of meshes: {why}")
-    futures = [jobs.submit(draw_model, run, Path(out_dir), mesh, by_mesh[mesh], methods, maps,
-                           None if why else RENDERER) for mesh in meshes]
-    return _Pending(list(methods), futures, notes)
-
-
-def collect_pictures(pending, *, log=None, started=None) -> PictureSet:
-    """The :class:`PictureSet` of :func:`submit_pictures`, once every model is drawn."""
-    started = time.perf_counter() if started is None else started
-    pictures = PictureSet([], pending.methods)
-    for future in pending.futures:
-        model, drawn, unreadable = future.result()
-        pictures.models.append(model)
-        pictures.drawn += drawn
-        pictures.unreadable.extend(unreadable)
-    notes = list(pending.notes)
+    out = Path(out_dir)
+    pictures = PictureSet([], list(methods))
+    try:
+        for mesh in meshes:
+            pictures.models.append(_model(run, out, mesh, by_mesh[mesh], methods, maps,
+                                          None if why else renderer, pictures))
+    finally:
+        if own and renderer is not None:
+            renderer.close()
     if pictures.unreadable:
         notes.append(f"{len(pictures.unreadable)} kept meshes could not be read and are not "
                      f"drawn (first: {pictures.unreadable[0]})")
@@ -258,14 +222,6 @@ def collect_pictures(pending, *, log=None, started=None) -> PictureSet:
         log(f"drew {pictures.drawn} pictures of {len(pictures.models)} models in "
             f"{pictures.seconds:.1f} s")
     return pictures
-
-
-def draw_model(run, out, mesh, parts, methods, maps, renderer):
-    """One model's cells and pictures (``renderer`` None: the cells alone), as one piece of a
-    report: ``(Model, pictures drawn, unreadable files)``."""
-    tally = PictureSet([], list(methods))
-    model = _model(run, out, mesh, parts, methods, maps, renderer, tally)
-    return model, tally.drawn, tally.unreadable
 
 
 def _read(loader, run, key, pictures):
