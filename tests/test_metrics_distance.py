@@ -131,3 +131,30 @@ def test_sampled_distances_agree_with_meshlab_metro():
     ours = distances(Surface(v, f), Surface(cv, cf), samples=50000)
     assert ours["Md_abs"] == pytest.approx(r2o["mean"], rel=0.01)
     assert ours["Hd_abs"] == pytest.approx(max(r2o["max"], o2r["max"]), rel=2e-3)
+
+
+def test_kept_original_samples_give_the_rows_of_a_fresh_original():
+    # the original keeps its samples per (count, seed) across evaluations: a row must equal the
+    # one of a freshly built original, whatever seeds and remeshes came before
+    v, f = _sphere(3)
+    wavy = v * (1 + 0.01 * np.sin(5 * v[:, :1]))
+    kept = Surface(v, f)
+    for seed, remesh in ((0, wavy), (1, wavy), (0, v * 1.01), (2, wavy), (0, wavy)):
+        fresh = distances(Surface(v, f), Surface(remesh, f), samples=3000, seed=seed)
+        assert distances(kept, Surface(remesh, f), samples=3000, seed=seed) == fresh
+    assert distances(kept, Surface(wavy, f), samples=2000, seed=0) \
+        == distances(Surface(v, f), Surface(wavy, f), samples=2000, seed=0)
+
+
+def test_closest_on_triangles_regions_in_order():
+    # a point in each Voronoi region of the triangle (0,0,0), (1,0,0), (0,1,0); the weights of a
+    # vertex region are exact unit vectors, of an edge region exact zeros off the edge
+    a, b, c = np.zeros(3), np.array([1.0, 0, 0]), np.array([0.0, 1, 0])
+    p = np.array([[-1.0, -1, 1], [2, -0.5, 0], [-0.5, 2, 0], [0.25, -1, 0], [-1, 0.5, 0],
+                  [1, 1, 0.5], [0.25, 0.25, 3]])
+    k = len(p)
+    closest, w = closest_on_triangles(p, *(np.tile(x, (k, 1)) for x in (a, b, c)))
+    assert np.array_equal(w[:3], np.eye(3))
+    assert np.array_equal(w[3], [0.75, 0.25, 0]) and np.array_equal(w[4], [0.5, 0, 0.5])
+    assert np.array_equal(w[5], [0, 0.5, 0.5]) and np.array_equal(w[6], [0.5, 0.25, 0.25])
+    assert np.array_equal(closest[6], [0.25, 0.25, 0])

@@ -45,6 +45,8 @@ class Surface:
         self.faces = np.asarray(faces, dtype=np.int64)
         self._o3c = o3d.core
         self._cdf = None
+        self._corners = None  # (a, b, c): each face's corners, contiguous, built on first query
+        self._samples: dict = {}  # (count, seed) -> samples of distances(); see own_samples
         self.scene = o3d.t.geometry.RaycastingScene()
         self.scene.add_triangles(o3d.core.Tensor(self.vertices.astype(np.float32)),
                                  o3d.core.Tensor(self.faces.astype(np.uint32)))
@@ -75,8 +77,10 @@ class Surface:
         if missed.any():
             raise SolverError(f"closest-point search found no triangle for {int(missed.sum())} "
                               f"points (first: point {int(np.argmax(missed))})")
-        tri = self.vertices[self.faces[face]]
-        closest, bary = closest_on_triangles(points, tri[:, 0], tri[:, 1], tri[:, 2])
+        if self._corners is None:
+            self._corners = tuple(self.vertices[self.faces[:, k]] for k in range(3))
+        a, b, c = (corner[face] for corner in self._corners)
+        closest, bary = closest_on_triangles(points, a, b, c)
         return np.linalg.norm(points - closest, axis=1), face, bary
 
     def sample(self, count: int, rng, *, return_faces: bool = False):
@@ -85,6 +89,22 @@ class Surface:
             self._cdf = np.cumsum(face_areas(self.vertices, self.faces))
         return sample_surface(self.vertices, self.faces, count, rng, cdf=self._cdf,
                               return_faces=return_faces)
+
+    def own_samples(self, count: int, seed: int, rng):
+        """This surface's samples in :func:`distances` with ``seed``, with the query points of
+        its direction (its vertices, then the samples), drawn from ``rng`` on the first call
+        and kept: the original of many evaluations draws the same samples for each remesh
+        with the same seed (the remesh's stream is independent of it). A few kept at a time."""
+        if not isinstance(seed, (int, np.integer)):  # a seed sequence: drawn, not kept
+            points, face = self.sample(count, rng, return_faces=True)
+            return points, face, np.concatenate([self.vertices, points])
+        key = (int(count), int(seed))
+        if key not in self._samples:
+            if len(self._samples) >= 4:
+                self._samples.pop(next(iter(self._samples)))
+            points, face = self.sample(count, rng, return_faces=True)
+            self._samples[key] = points, face, np.concatenate([self.vertices, points])
+        return self._samples[key]
 
 
 def closest_on_triangles(p, a, b, c):
@@ -112,29 +132,31 @@ def closest_on_triangles(p, a, b, c):
     vb = d5 * d2 - d1 * d6
     vc = d1 * d4 - d3 * d2
 
-    k = len(p)
-    w = np.zeros((k, 3))  # weights of (a, b, c)
-    done = np.zeros(k, bool)
-
-    def take(mask, wa, wb, wc):
-        m = mask & ~done
-        w[m, 0], w[m, 1], w[m, 2] = wa[m], wb[m], wc[m]
-        done[m] = True
-
-    one, zero = np.ones(k), np.zeros(k)
+    # the first region that holds, in this order: vertex a, b, c, edge ab, ac, bc, interior;
+    # each region's weights are computed on its own points only (the same elementwise
+    # arithmetic as over all points, so the same bits, without 7 full-length passes)
     with np.errstate(divide="ignore", invalid="ignore"):
-        take((d1 <= 0) & (d2 <= 0), one, zero, zero)                      # vertex a
-        take((d3 >= 0) & (d4 <= d3), zero, one, zero)                     # vertex b
-        take((d6 >= 0) & (d5 <= d6), zero, zero, one)                     # vertex c
-        t = d1 / (d1 - d3)
-        take((vc <= 0) & (d1 >= 0) & (d3 <= 0), 1 - t, t, zero)           # edge ab
-        t = d2 / (d2 - d6)
-        take((vb <= 0) & (d2 >= 0) & (d6 <= 0), 1 - t, zero, t)           # edge ac
-        t = (d4 - d3) / ((d4 - d3) + (d5 - d6))
-        take((va <= 0) & ((d4 - d3) >= 0) & ((d5 - d6) >= 0), zero, 1 - t, t)  # edge bc
-        denom = va + vb + vc
-        v, u = vb / denom, vc / denom
-        take(np.ones(k, bool), 1 - v - u, v, u)                           # interior
+        region = np.select(
+            [(d1 <= 0) & (d2 <= 0), (d3 >= 0) & (d4 <= d3), (d6 >= 0) & (d5 <= d6),
+             (vc <= 0) & (d1 >= 0) & (d3 <= 0), (vb <= 0) & (d2 >= 0) & (d6 <= 0),
+             (va <= 0) & ((d4 - d3) >= 0) & ((d5 - d6) >= 0)],
+            [0, 1, 2, 3, 4, 5], 6)
+        w = np.zeros((len(p), 3))  # weights of (a, b, c)
+        for corner in range(3):                                           # vertices a, b, c
+            w[region == corner, corner] = 1.0
+        i = np.flatnonzero(region == 3)                                   # edge ab
+        t = d1[i] / (d1[i] - d3[i])
+        w[i, 0], w[i, 1] = 1 - t, t
+        i = np.flatnonzero(region == 4)                                   # edge ac
+        t = d2[i] / (d2[i] - d6[i])
+        w[i, 0], w[i, 2] = 1 - t, t
+        i = np.flatnonzero(region == 5)                                   # edge bc
+        t = (d4[i] - d3[i]) / ((d4[i] - d3[i]) + (d5[i] - d6[i]))
+        w[i, 1], w[i, 2] = 1 - t, t
+        i = np.flatnonzero(region == 6)                                   # interior
+        denom = va[i] + vb[i] + vc[i]
+        v, u = vb[i] / denom, vc[i] / denom
+        w[i, 0], w[i, 1], w[i, 2] = 1 - v - u, v, u
     # A degenerate (zero-area) triangle can leave NaN weights: fall back to its nearest vertex.
     bad = ~np.all(np.isfinite(w), axis=1)
     if bad.any():
@@ -249,11 +271,11 @@ def distances(original: Surface, remeshed: Surface, *, samples: int = DEFAULT_SA
     if diagonal is None:
         diagonal = bbox_diagonal(original.vertices)
     rng_o, rng_r = (np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(2))
-    so, fo = original.sample(samples, rng_o, return_faces=True)
+    so, fo, queries_o = original.own_samples(samples, seed, rng_o)
     sr, fr = remeshed.sample(samples, rng_r, return_faces=True)
     no, nr = len(original.vertices), len(remeshed.vertices)
     # one query per direction: vertices first, then samples
-    d_o2r = remeshed.closest(np.concatenate([original.vertices, so]))[0]
+    d_o2r = remeshed.closest(queries_o)[0]
     d_r2o = original.closest(np.concatenate([remeshed.vertices, sr]))[0]
     dv_o2r, ds_o2r = d_o2r[:no], d_o2r[no:]
     dv_r2o, ds_r2o = d_r2o[:nr], d_r2o[nr:]
