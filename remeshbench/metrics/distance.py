@@ -77,9 +77,7 @@ class Surface:
         if missed.any():
             raise SolverError(f"closest-point search found no triangle for {int(missed.sum())} "
                               f"points (first: point {int(np.argmax(missed))})")
-        if self._corners is None:
-            self._corners = tuple(self.vertices[self.faces[:, k]] for k in range(3))
-        a, b, c = (corner[face] for corner in self._corners)
+        a, b, c = (corner[face] for corner in self.corners())
         closest, bary = closest_on_triangles(points, a, b, c)
         return np.linalg.norm(points - closest, axis=1), face, bary
 
@@ -88,7 +86,13 @@ class Surface:
         if self._cdf is None:
             self._cdf = np.cumsum(face_areas(self.vertices, self.faces))
         return sample_surface(self.vertices, self.faces, count, rng, cdf=self._cdf,
-                              return_faces=return_faces)
+                              return_faces=return_faces, corners=self.corners())
+
+    def corners(self):
+        """``(a, b, c)``: each face's three corners as contiguous (m, 3) arrays (kept)."""
+        if self._corners is None:
+            self._corners = tuple(self.vertices[self.faces[:, k]] for k in range(3))
+        return self._corners
 
     def own_samples(self, count: int, seed: int, rng):
         """This surface's samples in :func:`distances` with ``seed``, with the query points of
@@ -170,7 +174,8 @@ def _dot(x, y):
     return np.einsum("ij,ij->i", x, y)
 
 
-def sample_surface(vertices, faces, count: int, rng, *, cdf=None, return_faces: bool = False):
+def sample_surface(vertices, faces, count: int, rng, *, cdf=None, return_faces: bool = False,
+                   corners=None):
     """``count`` points uniformly distributed by area on the surface.
 
     Parameters
@@ -183,6 +188,8 @@ def sample_surface(vertices, faces, count: int, rng, *, cdf=None, return_faces: 
         Cumulative face areas, when already computed.
     return_faces : bool
         Also return the face of each sample.
+    corners : tuple of three (m, 3) float, optional
+        ``vertices[faces[:, k]]`` for k = 0, 1, 2, when already computed (the same points).
 
     Returns
     -------
@@ -201,8 +208,12 @@ def sample_surface(vertices, faces, count: int, rng, *, cdf=None, return_faces: 
     r1, r2 = rng.random(count), rng.random(count)
     s = np.sqrt(r1)
     wa, wb, wc = 1 - s, s * (1 - r2), s * r2
-    tri = vertices[faces[face]]
-    points = wa[:, None] * tri[:, 0] + wb[:, None] * tri[:, 1] + wc[:, None] * tri[:, 2]
+    if corners is None:
+        tri = vertices[faces[face]]
+        a, b, c = tri[:, 0], tri[:, 1], tri[:, 2]
+    else:
+        a, b, c = (corner[face] for corner in corners)
+    points = wa[:, None] * a + wb[:, None] * b + wc[:, None] * c
     return (points, face) if return_faces else points
 
 
