@@ -13,16 +13,11 @@ using namespace rb::bind;
 
 namespace {
 
-rb::Variant parse_variant(const std::string& v) {
-  if (v == "paper") return rb::Variant::Paper;
-  if (v == "authors-code") return rb::Variant::AuthorsCode;
-  throw rb::InvalidInput("unknown remesher variant '" + v + "' (expected 'paper' or 'authors-code')");
-}
 int tri(std::optional<bool> b) { return b ? (*b ? 1 : 0) : -1; }
 
 nb::dict params_dict(const rb::RemeshParams& p) {
   nb::dict d;
-  d["variant"] = p.variant == rb::Variant::Paper ? "paper" : "authors-code";
+  d["variant"] = rb::variant_name(p.variant);
   d["iterations"] = p.iterations;
   d["threads"] = p.threads;
   d["split_ratio"] = p.split_ratio;
@@ -98,7 +93,7 @@ void bind_remesher(nb::module_& m) {
               int64_t max_vertices, std::optional<int> relax_steps, double flip_max_angle,
               double graded_ratio) {
              rb::RemeshParams p;
-             p.variant = parse_variant(variant);
+             p.variant = rb::parse_variant(variant);
              p.iterations = iterations;
              p.threads = threads;
              p.split_ratio = split_ratio.value_or(-1);

@@ -12,16 +12,10 @@ using namespace rb::bind;
 
 namespace {
 
-rb::Variant parse_variant(const std::string& name) {
-  if (name == "paper") return rb::Variant::Paper;
-  if (name == "authors-code" || name == "authors_code") return rb::Variant::AuthorsCode;
-  throw rb::InvalidInput("unknown variant '" + name + "' (expected 'paper' or 'authors-code')");
-}
-
 nb::dict subremesh(const VertsIn& V, const FacesIn& F, const std::string& variant, double ratio,
                    int max_passes, double e_ave, double fan_max_angle) {
   rb::TriMesh mesh = mesh_from_arrays(V, F);
-  rb::Variant v = parse_variant(variant);
+  rb::Variant v = rb::parse_variant(variant);
   rb::SubremeshResult r;
   {
     nb::gil_scoped_release release;

@@ -379,6 +379,10 @@ Variant parse_variant(const std::string& name) {
   throw InvalidInput("unknown variant '" + name + "': expected 'paper' or 'authors-code'");
 }
 
+const char* variant_name(Variant variant) {
+  return variant == Variant::Paper ? "paper" : "authors-code";
+}
+
 void validate_field_params(const FieldParams& p) {
   validate_classes(p.k, p.factors, p.bins);
   if (!(p.mu > 0 && p.mu < 1)) throw InvalidInput("mu must lie in (0, 1), got " + std::to_string(p.mu));

@@ -20,8 +20,10 @@ namespace rb {
 
 enum class Variant { Paper, AuthorsCode };
 
-// "paper" / "authors-code"; anything else throws InvalidInput naming the accepted values.
+// "paper" / "authors-code"; anything else throws InvalidInput naming the accepted values. The one
+// spelling of a variant for every binding (field, sub-remeshing, remesher).
 Variant parse_variant(const std::string& name);
+const char* variant_name(Variant variant);  // the inverse of parse_variant
 
 struct FieldParams {
   Variant variant = Variant::Paper;

@@ -1137,7 +1137,7 @@ class RemeshRun {
 
 }  // namespace
 
-Remesher::Remesher(TriMesh input, std::vector<double> sizing, RemeshParams params) : impl_(nullptr) {
+Remesher::Remesher(TriMesh input, std::vector<double> sizing, RemeshParams params) {
   params = resolve(params);
   if (input.nf() == 0) throw InvalidInput("remesher input has no faces");
   if (static_cast<Index>(sizing.size()) != input.nv())
@@ -1151,13 +1151,13 @@ Remesher::Remesher(TriMesh input, std::vector<double> sizing, RemeshParams param
       throw InvalidInput("sizing at vertex " + std::to_string(v) + " is " + std::to_string(sizing[v]) +
                          " (must be finite and > 0)");
   }
-  impl_ = new Impl(std::move(input), std::move(sizing), params);
+  impl_ = std::make_unique<Impl>(std::move(input), std::move(sizing), params);
   impl_->vertex_face.assign(impl_->input.nv(), -1);
   for (Index f = impl_->input.nf() - 1; f >= 0; --f)
     for (int k = 0; k < 3; ++k) impl_->vertex_face[impl_->input.F[f][k]] = f;
 }
 
-Remesher::~Remesher() { delete impl_; }
+Remesher::~Remesher() = default;
 
 const TriMesh& Remesher::input() const { return impl_->input; }
 const RemeshParams& Remesher::params() const { return impl_->params; }

@@ -17,6 +17,7 @@
 // loops, components and genus as the input, no face flipped against the input surface's normal.
 // Deterministic: identical output for any `threads`.
 #pragma once
+#include <memory>
 #include <vector>
 
 #include "csf_field.h"
@@ -132,7 +133,7 @@ class Remesher {
   struct Impl;  // opaque (defined in remesher.cpp)
 
  private:
-  Impl* impl_;
+  std::unique_ptr<Impl> impl_;
 };
 
 }  // namespace rb
