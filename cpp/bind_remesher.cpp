@@ -4,6 +4,8 @@
 
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "bind_util.h"
 #include "remesher.h"
@@ -13,33 +15,45 @@ using namespace rb::bind;
 
 namespace {
 
-int tri(std::optional<bool> b) { return b ? (*b ? 1 : 0) : -1; }
+using P = rb::RemeshParams;
 
-nb::dict params_dict(const rb::RemeshParams& p) {
+// The bound fields of RemeshParams, in declaration order (the class's __dict__ keeps it): the
+// properties are the one list of parameter names, so Remesher(**kwargs) and .params go through them.
+std::vector<std::pair<std::string, nb::object>> param_properties() {
+  std::vector<std::pair<std::string, nb::object>> out;
+  nb::object items = nb::type<P>().attr("__dict__").attr("items")();
+  for (nb::handle item : items) {
+    nb::tuple kv = nb::borrow<nb::tuple>(item);
+    if (PyObject_IsInstance(kv[1].ptr(), reinterpret_cast<PyObject*>(&PyProperty_Type)) == 1)
+      out.emplace_back(nb::cast<std::string>(kv[0]), nb::borrow(kv[1]));
+  }
+  return out;
+}
+
+P params_from_kwargs(const nb::kwargs& kwargs) {
+  nb::object obj = nb::type<P>()();
+  const auto props = param_properties();
+  for (auto [key, value] : kwargs) {
+    const std::string name = nb::cast<std::string>(key);
+    bool known = false;
+    for (const auto& pr : props) known = known || pr.first == name;
+    if (!known)
+      throw nb::type_error(("Remesher() got an unexpected keyword argument '" + name + "'").c_str());
+    try {
+      nb::setattr(obj, key, value);
+    } catch (nb::python_error& e) {
+      if (!e.matches(PyExc_TypeError)) throw;
+      throw nb::type_error(("Remesher() parameter '" + name + "' does not take a " +
+                            nb::cast<std::string>(nb::str(value.type().attr("__name__")))).c_str());
+    }
+  }
+  return nb::cast<P>(obj);
+}
+
+nb::dict params_dict(const P& p) {
+  nb::object obj = nb::cast(p);  // a copy
   nb::dict d;
-  d["variant"] = rb::variant_name(p.variant);
-  d["iterations"] = p.iterations;
-  d["threads"] = p.threads;
-  d["split_ratio"] = p.split_ratio;
-  d["collapse_ratio"] = p.collapse_ratio;
-  d["relax_lambda"] = p.relax_lambda;
-  d["project"] = p.project == 1;
-  d["reject_obtuse_flips"] = p.reject_obtuse_flips == 1;
-  d["max_split_passes"] = p.max_split_passes;
-  d["max_collapse_passes"] = p.max_collapse_passes;
-  d["max_flip_passes"] = p.max_flip_passes;
-  d["relax_weighting"] = p.relax_weighting;
-  d["relax_steps"] = p.relax_steps;
-  d["graded_ratio"] = p.graded_ratio;
-  d["flip_max_angle"] = p.flip_max_angle;
-  d["min_normal_cos"] = p.min_normal_cos;
-  d["min_input_cos"] = p.min_input_cos;
-  d["collapse_min_quality"] = p.collapse_min_quality;
-  d["final_cleanup"] = p.final_cleanup == 1;
-  d["cleanup_quality"] = p.cleanup_quality;
-  d["collapse_no_worse"] = p.collapse_no_worse;
-  d["initial_collapse_ratio"] = p.initial_collapse_ratio;
-  d["max_vertices"] = p.max_vertices;
+  for (const auto& pr : param_properties()) d[pr.first.c_str()] = nb::getattr(obj, pr.first.c_str());
   return d;
 }
 
@@ -80,62 +94,51 @@ nb::dict result_dict(rb::RemeshResult&& r) {
 }  // namespace
 
 void bind_remesher(nb::module_& m) {
+  // Each field as it is in remesher.h (its default and meaning are there); None = the variant's
+  // default for the optional ones.
+  nb::class_<P>(m, "RemeshParams",
+                "The remesher's parameters (cpp/remesher.h documents each). Remesher(**kwargs) "
+                "sets these fields by name.")
+      .def(nb::init<>())
+      .def_prop_rw("variant", [](const P& p) { return std::string(rb::variant_name(p.variant)); },
+                   [](P& p, const std::string& v) { p.variant = rb::parse_variant(v); })
+      .def_rw("iterations", &P::iterations)
+      .def_rw("threads", &P::threads)
+      .def_rw("split_ratio", &P::split_ratio, nb::arg().none())
+      .def_rw("collapse_ratio", &P::collapse_ratio, nb::arg().none())
+      .def_rw("relax_lambda", &P::relax_lambda, nb::arg().none())
+      .def_rw("project", &P::project, nb::arg().none())
+      .def_rw("reject_obtuse_flips", &P::reject_obtuse_flips, nb::arg().none())
+      .def_rw("max_split_passes", &P::max_split_passes)
+      .def_rw("max_collapse_passes", &P::max_collapse_passes)
+      .def_rw("max_flip_passes", &P::max_flip_passes)
+      .def_rw("relax_weighting", &P::relax_weighting, nb::arg().none())
+      .def_rw("relax_steps", &P::relax_steps, nb::arg().none())
+      .def_rw("graded_ratio", &P::graded_ratio)
+      .def_rw("flip_max_angle", &P::flip_max_angle)
+      .def_rw("min_normal_cos", &P::min_normal_cos)
+      .def_rw("min_input_cos", &P::min_input_cos)
+      .def_rw("collapse_min_quality", &P::collapse_min_quality)
+      .def_rw("final_cleanup", &P::final_cleanup, nb::arg().none())
+      .def_rw("cleanup_quality", &P::cleanup_quality)
+      .def_rw("collapse_no_worse", &P::collapse_no_worse, nb::arg().none())
+      .def_rw("initial_collapse_ratio", &P::initial_collapse_ratio)
+      .def_rw("max_vertices", &P::max_vertices);
+
   nb::class_<rb::Remesher>(m, "Remesher")
       .def("__init__",
            [](rb::Remesher* self, const VertsIn& V, const FacesIn& F, const ScalarsIn& sizing,
-              const std::string& variant, int iterations, int threads, std::optional<double> split_ratio,
-              std::optional<double> collapse_ratio, std::optional<double> relax_lambda,
-              std::optional<bool> project, std::optional<bool> reject_obtuse_flips,
-              int max_split_passes, int max_collapse_passes, int max_flip_passes,
-              std::optional<int> relax_weighting, double min_normal_cos, double min_input_cos, double collapse_min_quality,
-              std::optional<bool> final_cleanup, double cleanup_quality,
-              std::optional<int> collapse_no_worse, double initial_collapse_ratio,
-              int64_t max_vertices, std::optional<int> relax_steps, double flip_max_angle,
-              double graded_ratio) {
-             rb::RemeshParams p;
-             p.variant = rb::parse_variant(variant);
-             p.iterations = iterations;
-             p.threads = threads;
-             p.split_ratio = split_ratio.value_or(-1);
-             p.collapse_ratio = collapse_ratio.value_or(-1);
-             p.relax_lambda = relax_lambda.value_or(-1);
-             p.project = tri(project);
-             p.reject_obtuse_flips = tri(reject_obtuse_flips);
-             p.max_split_passes = max_split_passes;
-             p.max_collapse_passes = max_collapse_passes;
-             p.max_flip_passes = max_flip_passes;
-             p.relax_weighting = relax_weighting.value_or(-1);
-             p.min_normal_cos = min_normal_cos;
-             p.min_input_cos = min_input_cos;
-             p.collapse_min_quality = collapse_min_quality;
-             p.final_cleanup = tri(final_cleanup);
-             p.cleanup_quality = cleanup_quality;
-             p.collapse_no_worse = collapse_no_worse.value_or(-1);
-             p.initial_collapse_ratio = initial_collapse_ratio;
-             p.max_vertices = max_vertices;
-             p.relax_steps = relax_steps.value_or(-1);
-             p.flip_max_angle = flip_max_angle;
-             p.graded_ratio = graded_ratio;
+              const nb::kwargs& kwargs) {
+             const P p = params_from_kwargs(kwargs);
              rb::TriMesh mesh = mesh_from_arrays(V, F);
              std::vector<double> s = vector_from_array(sizing);
              nb::gil_scoped_release release;
              new (self) rb::Remesher(std::move(mesh), std::move(s), p);
            },
-           nb::arg("vertices"), nb::arg("faces"), nb::arg("sizing"), nb::arg("variant") = "paper",
-           nb::arg("iterations") = 5, nb::arg("threads") = 0, nb::arg("split_ratio") = nb::none(),
-           nb::arg("collapse_ratio") = nb::none(), nb::arg("relax_lambda") = nb::none(),
-           nb::arg("project") = nb::none(), nb::arg("reject_obtuse_flips") = nb::none(),
-           nb::arg("max_split_passes") = 10, nb::arg("max_collapse_passes") = 10,
-           nb::arg("max_flip_passes") = 10, nb::arg("relax_weighting") = nb::none(),
-           nb::arg("min_normal_cos") = 0.5, nb::arg("min_input_cos") = 0.2,
-           nb::arg("collapse_min_quality") = 0.1,
-           nb::arg("final_cleanup") = nb::none(), nb::arg("cleanup_quality") = 0.5,
-           nb::arg("collapse_no_worse") = nb::none(), nb::arg("initial_collapse_ratio") = 0.5,
-           nb::arg("max_vertices") = 0,
-           nb::arg("relax_steps") = nb::none(), nb::arg("flip_max_angle") = 120.0,
-           nb::arg("graded_ratio") = 3.0,
+           nb::arg("vertices"), nb::arg("faces"), nb::arg("sizing"), nb::arg("kwargs"),
            "Edge-reconnection remesher over a fixed input surface and per-vertex sizing (scale 1). "
-           "None = the variant's default. Raises InvalidInputError / TopologyError.")
+           "Keyword arguments: the fields of RemeshParams (None = the variant's default). "
+           "Raises InvalidInputError / TopologyError; TypeError for an unknown keyword.")
       .def("run",
            [](const rb::Remesher& r, double scale, int64_t target_vertices, int adjust_iterations) {
              rb::RemeshResult res;

@@ -122,25 +122,25 @@ double seconds_since(Clock::time_point t0) {
 
 RemeshParams resolve(RemeshParams p) {
   const bool paper = p.variant == Variant::Paper;
-  if (p.split_ratio < 0) p.split_ratio = paper ? 5.0 / 3.0 : 4.0 / 3.0;
-  if (p.collapse_ratio < 0) p.collapse_ratio = paper ? 4.0 / 5.0 : 0.8;
-  if (p.relax_lambda < 0) p.relax_lambda = paper ? 1.0 : 0.6;
-  if (p.project < 0) p.project = paper ? 1 : 0;
-  if (p.reject_obtuse_flips < 0) p.reject_obtuse_flips = paper ? 1 : 0;
-  if (p.relax_weighting < 0) p.relax_weighting = paper ? 4 : 1;
-  if (p.relax_steps < 0) p.relax_steps = paper ? 3 : 1;
-  if (p.final_cleanup < 0) p.final_cleanup = 1;
-  if (p.collapse_no_worse < 0) p.collapse_no_worse = 1;
+  // The variant defaults (remesher.h says what each means).
+  if (!p.split_ratio) p.split_ratio = paper ? 5.0 / 3.0 : 4.0 / 3.0;
+  if (!p.collapse_ratio) p.collapse_ratio = paper ? 4.0 / 5.0 : 0.8;
+  if (!p.relax_lambda) p.relax_lambda = paper ? 1.0 : 0.6;
+  if (!p.project) p.project = paper;
+  if (!p.reject_obtuse_flips) p.reject_obtuse_flips = paper;
+  if (!p.relax_weighting) p.relax_weighting = paper ? 4 : 1;
+  if (!p.relax_steps) p.relax_steps = paper ? 3 : 1;
+  if (!p.final_cleanup) p.final_cleanup = true;
+  if (!p.collapse_no_worse) p.collapse_no_worse = 1;
   auto bad = [](const std::string& what) { throw InvalidInput("remesher parameter " + what); };
   if (p.iterations < 0 || p.iterations > 1000) bad("iterations must be in [0, 1000], got " + std::to_string(p.iterations));
-  if (!(p.split_ratio > 0) || !std::isfinite(p.split_ratio)) bad("split_ratio must be > 0");
-  if (!(p.collapse_ratio > 0) || !std::isfinite(p.collapse_ratio)) bad("collapse_ratio must be > 0");
-  if (!(p.collapse_ratio < p.split_ratio)) bad("collapse_ratio must be < split_ratio (else split and collapse undo each other)");
-  if (!(p.relax_lambda >= 0 && p.relax_lambda <= 1)) bad("relax_lambda must be in [0, 1]");
-  if (p.project > 1 || p.reject_obtuse_flips > 1 || p.final_cleanup > 1) bad("project / reject_obtuse_flips / final_cleanup must be -1, 0 or 1");
-  if (p.relax_weighting > 4) bad("relax_weighting must be -1, 0, 1, 2, 3 or 4");
+  if (!(*p.split_ratio > 0) || !std::isfinite(*p.split_ratio)) bad("split_ratio must be > 0");
+  if (!(*p.collapse_ratio > 0) || !std::isfinite(*p.collapse_ratio)) bad("collapse_ratio must be > 0");
+  if (!(*p.collapse_ratio < *p.split_ratio)) bad("collapse_ratio must be < split_ratio (else split and collapse undo each other)");
+  if (!(*p.relax_lambda >= 0 && *p.relax_lambda <= 1)) bad("relax_lambda must be in [0, 1]");
+  if (*p.relax_weighting < 0 || *p.relax_weighting > 4) bad("relax_weighting must be 0, 1, 2, 3 or 4");
   if (!(p.graded_ratio >= 1)) bad("graded_ratio must be >= 1");
-  if (p.relax_steps > 100) bad("relax_steps must be in [0, 100]");
+  if (*p.relax_steps < 0 || *p.relax_steps > 100) bad("relax_steps must be in [0, 100]");
   if (!(p.flip_max_angle >= 60 && p.flip_max_angle <= 180)) bad("flip_max_angle must be in [60, 180] degrees");
   if (p.max_split_passes < 0 || p.max_collapse_passes < 0 || p.max_flip_passes < 0) bad("pass counts must be >= 0");
   if (p.max_vertices < 0) bad("max_vertices must be >= 0 (0: no cap)");
@@ -148,7 +148,7 @@ RemeshParams resolve(RemeshParams p) {
   if (!(p.min_input_cos > -1 && p.min_input_cos < 1)) bad("min_input_cos must be in (-1, 1)");
   if (!(p.collapse_min_quality >= 0 && p.collapse_min_quality < 1)) bad("collapse_min_quality must be in [0, 1)");
   if (!(p.cleanup_quality >= 0 && p.cleanup_quality <= 1)) bad("cleanup_quality must be in [0, 1]");
-  if (p.collapse_no_worse > 2) bad("collapse_no_worse must be -1, 0, 1 or 2");
+  if (*p.collapse_no_worse < 0 || *p.collapse_no_worse > 2) bad("collapse_no_worse must be 0, 1 or 2");
   if (!(p.initial_collapse_ratio >= 0 && p.initial_collapse_ratio <= 1))
     bad("initial_collapse_ratio must be in [0, 1]");
   return p;
@@ -207,7 +207,7 @@ class RemeshRun {
       if (target_ > 0 && it < adjust_iterations_ && it + 1 < p_.iterations) rescale_towards_target(it);
     }
     res_.scale = scale_;
-    if (p_.final_cleanup && p_.iterations > 0)
+    if (*p_.final_cleanup && p_.iterations > 0)
       timed(res_.seconds_cleanup, [&] { final_cleanup(); return 0; });
     mesh_.garbage_collection_into(L_, hint_);
     res_.mesh = mesh_.to_trimesh();  // drops isolated input vertices: keep L in the same order
@@ -288,7 +288,7 @@ class RemeshRun {
   // create long edges that the next split undoes: -0.01 Q_avg on the torus knot.
   bool in_initial_collapse_ = false;
   bool no_worse_now() const {
-    return p_.collapse_no_worse == 2 || (p_.collapse_no_worse == 1 && in_initial_collapse_);
+    return *p_.collapse_no_worse == 2 || (*p_.collapse_no_worse == 1 && in_initial_collapse_);
   }
   bool first_split_ = true;        // the initial collapse runs before the first split only
   int64_t pending_collapses_ = 0;  // its count, reported with iteration 1's collapses
@@ -351,11 +351,11 @@ class RemeshRun {
 
   // Edge (a, b) is too long at length len (split test of the variant).
   bool too_long(double len, double La, double Lb) const {
-    double t = p_.split_ratio * std::min(La, Lb);
+    double t = *p_.split_ratio * std::min(La, Lb);
     return paper() ? len > t : len >= t;
   }
   bool too_short(double len, double La, double Lb) const {
-    return len < p_.collapse_ratio * (paper() ? std::max(La, Lb) : std::min(La, Lb));
+    return len < *p_.collapse_ratio * (paper() ? std::max(La, Lb) : std::min(La, Lb));
   }
 
   // ------------------------------------------------------------------ split
@@ -554,7 +554,7 @@ class RemeshRun {
         // collapse pulled the crease vertex off the crease (cad_box, Dunyach sizing: Q_avg 0.81
         // -> 0.67).
         const double len = distance(pos(a), pos(b)) / factor;
-        if (once_per_pass ? !(len < p_.collapse_ratio * std::min(L_[a], L_[b]))
+        if (once_per_pass ? !(len < *p_.collapse_ratio * std::min(L_[a], L_[b]))
                           : !too_short(len, L_[a], L_[b]))
           continue;
         const bool ba = mesh_.is_boundary_vertex(a), bb = mesh_.is_boundary_vertex(b);
@@ -692,7 +692,7 @@ class RemeshRun {
     const double q_new = std::min(triangle_quality(p3, p2, p1), triangle_quality(p2, p3, p0));
     if (q_new < 0.01 && q_new < std::min(triangle_quality(p1, p0, p2), triangle_quality(p0, p1, p3)))
       return false;
-    if (p_.reject_obtuse_flips) {
+    if (*p_.reject_obtuse_flips) {
       const double limit = p_.flip_max_angle * (M_PI / 180.0);
       double after = std::max(max_angle(p3, p2, p1), max_angle(p2, p3, p0));
       if (after > limit) {
@@ -741,8 +741,8 @@ class RemeshRun {
   }
 
   void tangential_relaxation() {
-    for (int step = 0; step < p_.relax_steps; ++step) relaxation_step();
-    if (!p_.project) update_sizing();
+    for (int step = 0; step < *p_.relax_steps; ++step) relaxation_step();
+    if (!*p_.project) update_sizing();
   }
 
   // One Jacobi step: every interior vertex moves towards its centroid (relax_weighting), in its
@@ -751,7 +751,7 @@ class RemeshRun {
     const Index nv = mesh_.vertices_capacity();
     const std::vector<Vec3> normal = vertex_normals();
     std::vector<double> varea;
-    if (p_.relax_weighting == 1) {  // vertex areas (one third of the incident faces' areas)
+    if (*p_.relax_weighting == 1) {  // vertex areas (one third of the incident faces' areas)
       varea.assign(nv, 0.0);
       parallel_for(0, nv, p_.threads, [&](int64_t v) {
         if (mesh_.is_deleted_vertex(v) || mesh_.is_isolated(v)) return;
@@ -777,7 +777,7 @@ class RemeshRun {
       // the 1-ring, the area-weighted one where it changes by more than graded_ratio: there the
       // uniform centroid pulls the vertex across the gradation (towards the far, coarse side),
       // and the next iteration's splits have to undo it (docs/remesher.md, "Relaxation").
-      int mode = p_.relax_weighting;
+      int mode = *p_.relax_weighting;
       if (mode == 4) {
         double lo = L_[v], hi = L_[v];
         do {
@@ -811,7 +811,7 @@ class RemeshRun {
       Vec3 u = c / ww - p;
       const Vec3& n = normal[v];
       u -= dot(u, n) * n;
-      out[v] = p + p_.relax_lambda * u;
+      out[v] = p + *p_.relax_lambda * u;
     }, 2048);
     std::vector<char> moved = guard_moves(out, normal);
     for (Index v = 0; v < nv; ++v)
@@ -883,7 +883,7 @@ class RemeshRun {
 
   // ------------------------------------------------------------------ projection
   void project_to_surface() {
-    if (!p_.project) return;
+    if (!*p_.project) return;
     const Index nv = mesh_.vertices_capacity();
     std::vector<ClosestHit> hits(nv);
     std::vector<Vec3> target(nv);
@@ -1019,7 +1019,7 @@ class RemeshRun {
     Vec3 p = 0.5 * (pos(a) + pos(b));
     Index hint = hint_[b];
     if (!cleanup_collapse_ok(a, b, p, q_floor)) return false;
-    if (p_.project) {
+    if (*p_.project) {
       const ClosestHit hit = in_.closest(p, hint);
       p = hit.point;
       hint = hit.face;

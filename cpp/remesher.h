@@ -18,6 +18,7 @@
 // Deterministic: identical output for any `threads`.
 #pragma once
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "csf_field.h"
@@ -25,29 +26,32 @@
 
 namespace rb {
 
+// Every default lives here only: the binding exposes the fields as they are (bind_remesher.cpp).
+// An empty optional is "the variant's default", which the Remesher resolves once (params()).
 struct RemeshParams {
   Variant variant = Variant::Paper;
   int iterations = 5;
   int threads = 0;
-  // Thresholds; a negative value means "the variant's default":
+  // Thresholds (empty: the variant's default):
   //   paper:        split if len > 5/3 * min(La, Lb); collapse if len < 4/5 * max(La, Lb)
   //   authors-code: split if len >= 4/3 * min(La, Lb); collapse if len < 0.8 * min(La, Lb)
-  double split_ratio = -1;
-  double collapse_ratio = -1;
+  std::optional<double> split_ratio;
+  std::optional<double> collapse_ratio;
   // Relocation step size (paper: 1.0 = move to the tangential centroid; authors-code: 0.6).
-  double relax_lambda = -1;
+  std::optional<double> relax_lambda;
   // Project moved/new vertices onto the input surface (paper: yes; authors-code: no, as released).
-  int project = -1;  // -1 default, 0 no, 1 yes
+  std::optional<bool> project;
   // Refuse flips that create an obtuse angle (paper's rule): a flip may not create an angle
   // wider than flip_max_angle (degrees) that is wider than the widest angle of the pair before.
   // 90 is the literal "obtuse"; the default 120 lets through the valence flips of a near-regular
   // mesh, whose angles the relocation that follows straightens (docs/remesher.md, "Flip").
-  int reject_obtuse_flips = -1;
+  // Default: paper yes, authors-code no.
+  std::optional<bool> reject_obtuse_flips;
   double flip_max_angle = 120;
   int max_split_passes = 10;
   int max_collapse_passes = 10;
   int max_flip_passes = 10;
-  // Relocation weights (-1 = the variant's default):
+  // Relocation weights (empty = the variant's default):
   //   0 area:         centroid of the 1-ring faces' centroids weighted by face area;
   //   1 area_size:    neighbour vertices weighted by their vertex area x target size (authors-code);
   //   2 area_density: face centroids weighted by area / mean(L)^2 (Dunyach et al., as in PMP);
@@ -55,12 +59,12 @@ struct RemeshParams {
   //                   neighborhood"; Botsch-Kobbelt);
   //   4 uniform_graded: 3, or 0 where the target length changes by more than graded_ratio over
   //                   the 1-ring (paper's default; docs/remesher.md says why).
-  int relax_weighting = -1;
+  std::optional<int> relax_weighting;
   double graded_ratio = 3.0;
-  // Relocation steps per iteration (-1 = the variant's default: paper 3, authors-code 1), each a
+  // Relocation steps per iteration (empty = the variant's default: paper 3, authors-code 1), each a
   // Jacobi update of every interior vertex from the previous step's positions; the projection
   // follows the last one.
-  int relax_steps = -1;
+  std::optional<int> relax_steps;
   // Collapse and flip refuse a face whose unit normal turns by more than acos(min_normal_cos)
   // against the face(s) it replaces.
   double min_normal_cos = 0.5;
@@ -71,17 +75,17 @@ struct RemeshParams {
   // the faces it replaces).
   double collapse_min_quality = 0.1;
   // After the loop: flip / collapse away the faces with quality < cleanup_quality, then one more
-  // relaxation + projection (-1 default: on for both variants; 0 off; 1 on).
-  int final_cleanup = -1;
+  // relaxation + projection (default: on for both variants).
+  std::optional<bool> final_cleanup;
   double cleanup_quality = 0.5;
   // CAD-like inputs (fans from a centre to a very dense rim; see docs/remesher.md "Dense fans"):
-  // collapse_no_worse (-1 default = 1): where it applies, a collapse may create an edge that
+  // collapse_no_worse (default 1 for both variants): where it applies, a collapse may create an edge that
   // passes the split test when it is no longer than 1.01 x the longest edge now at the
   // collapsed edge's two ends, and among faces already below collapse_min_quality it may keep the
   // worst quality around (up to 0.1 %) instead of reaching 0.01 -- "a collapse that does not
   // make things worse", so a dense rim whose vertices all carry a long spoke can be thinned.
   // 0: never; 1: in the initial collapse only (below); 2: in every collapse.
-  int collapse_no_worse = -1;
+  std::optional<int> collapse_no_worse;
   // initial_collapse_ratio: in the first iteration only, before the first split, collapse the
   // edges shorter than initial_collapse_ratio x the collapse threshold, each vertex at most once
   // per pass (0 = off: the literal loop). Without it, splitting fan spokes copies the rim's
@@ -127,7 +131,7 @@ class Remesher {
   // runs otherwise. Deterministic like every run.
   RemeshResult run(double scale, int64_t target_vertices = 0, int adjust_iterations = 2) const;
   const TriMesh& input() const;
-  // The parameters with every "-1 = variant default" resolved.
+  // The parameters with every variant default resolved (no optional left empty).
   const RemeshParams& params() const;
 
   struct Impl;  // opaque (defined in remesher.cpp)
