@@ -193,8 +193,9 @@ class RemeshRun {
     for (int it = 0; it < p_.iterations; ++it) {
       auto t0 = Clock::now();
       IterationStats st;
+      if (it == 0) st.collapses = timed(res_.seconds_collapse, [&] { return initial_collapse(); });
       st.splits = timed(res_.seconds_split, [&] { return split_long_edges(); });
-      st.collapses = timed(res_.seconds_collapse, [&] { return collapse_short_edges(); });
+      st.collapses += timed(res_.seconds_collapse, [&] { return collapse_short_edges(); });
       st.flips = timed(res_.seconds_flip, [&] { return flip_edges(); });
       timed(res_.seconds_relax, [&] { tangential_relaxation(); return 0; });
       timed(res_.seconds_project, [&] { project_to_surface(); return 0; });
@@ -290,8 +291,6 @@ class RemeshRun {
   bool no_worse_now() const {
     return *p_.collapse_no_worse == 2 || (*p_.collapse_no_worse == 1 && in_initial_collapse_);
   }
-  bool first_split_ = true;        // the initial collapse runs before the first split only
-  int64_t pending_collapses_ = 0;  // its count, reported with iteration 1's collapses
 
   template <class Fn>
   int64_t timed(double& acc, Fn&& fn) {
@@ -358,18 +357,20 @@ class RemeshRun {
     return len < *p_.collapse_ratio * (paper() ? std::max(La, Lb) : std::min(La, Lb));
   }
 
+  // ------------------------------------------------------------------ initial collapse
+  // Iteration 1 only, before the first split: thin the edges far below the collapse threshold
+  // (RemeshParams::initial_collapse_ratio), so that splitting a CAD fan's spokes does not copy its
+  // dense rim inward ring after ring. Counted with iteration 1's collapses.
+  int64_t initial_collapse() {
+    if (!(p_.initial_collapse_ratio > 0)) return 0;
+    in_initial_collapse_ = true;
+    const int64_t count = collapse_pass_loop(p_.initial_collapse_ratio, true);
+    in_initial_collapse_ = false;
+    return count;
+  }
+
   // ------------------------------------------------------------------ split
   int64_t split_long_edges() {
-    if (first_split_) {
-      // Iteration 1 only: thin edges far below the collapse threshold before anything is split
-      // (see RemeshParams::initial_collapse_ratio). Counted with this iteration's collapses.
-      first_split_ = false;
-      if (p_.initial_collapse_ratio > 0) {
-        in_initial_collapse_ = true;
-        pending_collapses_ += collapse_pass_loop(p_.initial_collapse_ratio, true);
-        in_initial_collapse_ = false;
-      }
-    }
     int64_t count = 0;
     for (int pass = 0; pass < p_.max_split_passes; ++pass) {
       int64_t before = count;
@@ -516,11 +517,7 @@ class RemeshRun {
     return false;
   }
 
-  int64_t collapse_short_edges() {
-    const int64_t pending = pending_collapses_;
-    pending_collapses_ = 0;
-    return pending + collapse_pass_loop(1.0);
-  }
+  int64_t collapse_short_edges() { return collapse_pass_loop(1.0); }
 
   // Collapse passes on the edges shorter than `factor` x the collapse threshold. once_per_pass:
   // a vertex takes part in at most one collapse per pass (the initial collapse: a midpoint that
