@@ -20,6 +20,96 @@
 
 namespace rb {
 
+namespace {
+
+// ------------------------------------------------------------------ variant rules
+// Where the paper's text and the authors' released code differ inside the loop, each variant is
+// one object, chosen once per Remesher (Remesher::Impl::rules): the stages call its rules by name
+// and never ask which variant they run. (Differences that are plain numbers -- ratios, relocation
+// weights and steps, projection -- are parameter defaults instead, see resolve().)
+class VariantRules {
+ public:
+  VariantRules(const RemeshParams& p, const TriMesh& input, const std::vector<double>& sizing)
+      : split_ratio_(*p.split_ratio), collapse_ratio_(*p.collapse_ratio), input_(input),
+        sizing_(sizing) {}
+  virtual ~VariantRules() = default;
+  // Split: is an edge of length len between vertices of target lengths La, Lb too long?
+  virtual bool too_long(double len, double La, double Lb) const = 0;
+  // Collapse (the loop's stage): is it too short?
+  virtual bool too_short(double len, double La, double Lb) const = 0;
+  // The target length at scale 1 for a vertex at p, whose closest input point is hit.
+  virtual double input_sizing(const ClosestHit& hit, const Vec3& p) const = 0;
+  // May a collapse take an edge with a boundary vertex (keeping the boundary where it is)?
+  virtual bool collapses_at_boundary() const = 0;
+  // After a midpoint collapse in the loop, is the target length re-read at the midpoint (true)
+  // or the mean of the two ends kept (false)?
+  virtual bool rereads_collapsed_sizing() const = 0;
+  // Flip: the cost of a vertex whose valence is off its ideal by d (summed over the quad).
+  virtual int valence_cost(int d) const = 0;
+  // Flip: may the new diagonal (c, d) exist, whatever the valences gain?
+  virtual bool flip_length_ok(const Vec3& c, const Vec3& d, double Lc, double Ld) const = 0;
+
+ protected:
+  const double split_ratio_, collapse_ratio_;
+  const TriMesh& input_;
+  const std::vector<double>& sizing_;
+};
+
+// What the paper states (csf-method.md, Sec. 4.2 steps 4-7).
+class PaperRules final : public VariantRules {
+ public:
+  using VariantRules::VariantRules;
+  bool too_long(double len, double La, double Lb) const override {
+    return len > split_ratio_ * std::min(La, Lb);
+  }
+  bool too_short(double len, double La, double Lb) const override {
+    return len < collapse_ratio_ * std::max(La, Lb);
+  }
+  // Linear interpolation of the input's per-vertex sizing on the closest input face.
+  double input_sizing(const ClosestHit& hit, const Vec3&) const override {
+    const auto& t = input_.F[hit.face];
+    return hit.bary[0] * sizing_[t[0]] + hit.bary[1] * sizing_[t[1]] + hit.bary[2] * sizing_[t[2]];
+  }
+  bool collapses_at_boundary() const override { return true; }
+  // The mean of the ends is what the interpolation would give up to the projection, which
+  // re-reads it at the end of the iteration (a tree query saved per collapse).
+  bool rereads_collapsed_sizing() const override { return false; }
+  int valence_cost(int d) const override { return d * d; }
+  bool flip_length_ok(const Vec3&, const Vec3&, double, double) const override { return true; }
+};
+
+// What the authors' released code does.
+class AuthorsCodeRules final : public VariantRules {
+ public:
+  AuthorsCodeRules(const RemeshParams& p, const TriMesh& input, const std::vector<double>& sizing,
+                   const PointKdTree& nearest)
+      : VariantRules(p, input, sizing), nearest_(nearest) {}
+  bool too_long(double len, double La, double Lb) const override {
+    return len >= split_ratio_ * std::min(La, Lb);
+  }
+  bool too_short(double len, double La, double Lb) const override {
+    return len < collapse_ratio_ * std::min(La, Lb);
+  }
+  // The sizing of the input vertex nearest to the vertex.
+  double input_sizing(const ClosestHit&, const Vec3& p) const override {
+    return sizing_[nearest_.nearest(p)];
+  }
+  bool collapses_at_boundary() const override { return false; }
+  // It never projects, so nothing else would refresh the kept vertex's length and hint.
+  bool rereads_collapsed_sizing() const override { return true; }
+  int valence_cost(int d) const override { return std::abs(d); }
+  // The new diagonal must lie in [0.8, 4/3] x the smaller target length of its ends.
+  bool flip_length_ok(const Vec3& c, const Vec3& d, double Lc, double Ld) const override {
+    const double len = distance(c, d), m = std::min(Lc, Ld);
+    return !(len < 0.8 * m || len > 4.0 / 3.0 * m);
+  }
+
+ private:
+  const PointKdTree& nearest_;
+};
+
+}  // namespace
+
 struct Remesher::Impl {
   TriMesh input;
   std::vector<double> sizing;
@@ -32,8 +122,13 @@ struct Remesher::Impl {
   std::vector<Index> vertex_face;  // one input face per input vertex (projection hint)
   // face_adj[f][k]: the input face across the edge opposite corner k of face f (-1: boundary).
   std::vector<std::array<Index, 3>> face_adj;
+  std::unique_ptr<const VariantRules> rules;  // the variant's rules, chosen here once
   Impl(TriMesh in, std::vector<double> s, const RemeshParams& p)
       : input(std::move(in)), sizing(std::move(s)), params(p), base(build_base()) {
+    if (params.variant == Variant::Paper)
+      rules = std::make_unique<PaperRules>(params, input, sizing);
+    else
+      rules = std::make_unique<AuthorsCodeRules>(params, input, sizing, *kd);
     face_adj.resize(input.nf());
     for (Index f = 0; f < input.nf(); ++f)
       for (int k = 0; k < 3; ++k) {
@@ -180,7 +275,7 @@ double max_angle(const Vec3& a, const Vec3& b, const Vec3& c) {
 class RemeshRun {
  public:
   RemeshRun(const Remesher::Impl& in, double scale, int64_t target = 0, int adjust_iterations = 0)
-      : in_(in), p_(in.params), scale_(scale), target_(target),
+      : in_(in), p_(in.params), rules_(*in.rules), scale_(scale), target_(target),
         adjust_iterations_(adjust_iterations), mesh_(in.base) {
     const Index nv = mesh_.vertices_capacity();
     L_.resize(nv);
@@ -221,6 +316,7 @@ class RemeshRun {
  private:
   const Remesher::Impl& in_;
   const RemeshParams& p_;
+  const VariantRules& rules_;
   double scale_;  // changes only between iterations, under in-loop target control
   const int64_t target_;
   const int adjust_iterations_;
@@ -304,25 +400,19 @@ class RemeshRun {
   // and the cleanup removes them with looser normal checks (see unfold_collapse_ok).
   static constexpr double kDegenerate = 0.2;
 
-  bool paper() const { return p_.variant == Variant::Paper; }
   const Vec3& pos(Index v) const { return mesh_.position(v); }
 
   // Target length at point p (input sizing x scale). Also updates the closest-face hint, which
   // the geometric checks use as the input normal near the vertex (so both variants query the
-  // tree; authors-code then reads the nearest input vertex's sizing).
+  // tree, whatever their rule for the sizing).
   double sizing_at(const Vec3& p, Index& hint) const {
     ClosestHit hit = in_.closest(p, hint);
     hint = hit.face;
     return sizing_of(hit, p);
   }
-  // p: the vertex position (authors-code takes the input vertex nearest to it).
+  // p: the vertex position, hit: its closest input point (VariantRules::input_sizing).
   double sizing_of(const ClosestHit& hit, const Vec3& p) const {
-    if (paper()) {
-      const auto& t = in_.input.F[hit.face];
-      return scale_ * (hit.bary[0] * in_.sizing[t[0]] + hit.bary[1] * in_.sizing[t[1]] +
-                       hit.bary[2] * in_.sizing[t[2]]);
-    }
-    return scale_ * in_.sizing[in_.kd->nearest(p)];
+    return scale_ * rules_.input_sizing(hit, p);
   }
 
   // Does a (new) face with unit normal n and centroid c face the input surface? Reference: the
@@ -348,15 +438,6 @@ class RemeshRun {
     return dot(n, in_.face_normal[hit.face]) > p_.min_input_cos;
   }
 
-  // Edge (a, b) is too long at length len (split test of the variant).
-  bool too_long(double len, double La, double Lb) const {
-    double t = *p_.split_ratio * std::min(La, Lb);
-    return paper() ? len > t : len >= t;
-  }
-  bool too_short(double len, double La, double Lb) const {
-    return len < *p_.collapse_ratio * (paper() ? std::max(La, Lb) : std::min(La, Lb));
-  }
-
   // ------------------------------------------------------------------ initial collapse
   // Iteration 1 only, before the first split: thin the edges far below the collapse threshold
   // (RemeshParams::initial_collapse_ratio), so that splitting a CAD fan's spokes does not copy its
@@ -378,7 +459,7 @@ class RemeshRun {
       for (Index e = 0; e < ne; ++e) {
         if (mesh_.is_deleted_edge(e)) continue;
         const Index a = mesh_.to_vertex(2 * e), b = mesh_.to_vertex(2 * e + 1);
-        if (!too_long(distance(pos(a), pos(b)), L_[a], L_[b])) continue;
+        if (!rules_.too_long(distance(pos(a), pos(b)), L_[a], L_[b])) continue;
         const Vec3 m = 0.5 * (pos(a) + pos(b));
         if (!split_quality_ok(e, m)) continue;
         Index h = hint_[a];
@@ -425,7 +506,7 @@ class RemeshRun {
   // CAD fan's dense rim (every rim vertex carries a long spoke) be thinned.
   bool new_edge_too_long(const Vec3& p, Index w, double Lp, Index v0, Index v1, double& longest) const {
     const double len = distance(p, pos(w));
-    if (!too_long(len, Lp, L_[w])) return false;
+    if (!rules_.too_long(len, Lp, L_[w])) return false;
     if (!no_worse_now()) return true;
     if (longest < 0) {
       double l2 = 0;
@@ -552,18 +633,18 @@ class RemeshRun {
         // -> 0.67).
         const double len = distance(pos(a), pos(b)) / factor;
         if (once_per_pass ? !(len < *p_.collapse_ratio * std::min(L_[a], L_[b]))
-                          : !too_short(len, L_[a], L_[b]))
+                          : !rules_.too_short(len, L_[a], L_[b]))
           continue;
         const bool ba = mesh_.is_boundary_vertex(a), bb = mesh_.is_boundary_vertex(b);
         Vec3 p;
         double Lp;
         bool midpoint = true;
         if (ba && bb) {
-          if (!paper() || !mesh_.is_boundary_edge(e)) continue;  // only along the boundary
+          if (!rules_.collapses_at_boundary() || !mesh_.is_boundary_edge(e)) continue;  // only along it
           p = 0.5 * (pos(a) + pos(b));
           Lp = 0.5 * (L_[a] + L_[b]);
         } else if (ba || bb) {
-          if (!paper()) continue;  // authors-code: never a boundary vertex
+          if (!rules_.collapses_at_boundary()) continue;
           if (ba) {                 // keep the boundary vertex where it is: remove b
             h ^= 1;
             std::swap(a, b);
@@ -585,16 +666,12 @@ class RemeshRun {
         mesh_.collapse(h, p);  // removes a, keeps b at p
         if (once_per_pass) touched[b] = 1;
         stamp_two_ring(b, pass + 1);
-        // L at the midpoint: paper interpolates linearly on the input surface, so the mean of the
-        // two ends is what the closest-point lookup would give up to the projection (which
-        // re-reads it exactly at the end of the iteration) -- and saves a tree query per
-        // collapse (half the collapse time); the kept vertex's hint stays a good seed.
-        // authors-code reads the nearest input vertex, and (never projecting) refreshes the hint.
-        // In the initial collapse authors-code takes the mean too: its tree + nearest-vertex
-        // queries doubled the cost there, and L is re-read everywhere after the relaxation
-        // that ends the iteration.
+        // L at the midpoint: the mean of the two ends unless the variant re-reads it
+        // (VariantRules::rereads_collapsed_sizing). The initial collapse always takes the mean:
+        // L is re-read everywhere after the relaxation that ends the iteration, and the queries
+        // would double its cost.
         if (midpoint) {
-          if (paper() || once_per_pass) {
+          if (!rules_.rereads_collapsed_sizing() || once_per_pass) {
             L_[b] = Lp;
           } else {
             Index hint = hint_[b];
@@ -644,7 +721,7 @@ class RemeshRun {
     }
     auto dev = [&](Index v, int delta) {
       int d = val[v] + delta - target[v];
-      return paper() ? d * d : std::abs(d);
+      return rules_.valence_cost(d);
     };
     int64_t count = 0;
     // As in collapse_pass_loop: an edge's test reads the valences, rings and positions of its
@@ -679,10 +756,7 @@ class RemeshRun {
   // Faces before: (v1, v0, v2) and (v0, v1, v3); after: (v3, v2, v1) and (v2, v3, v0).
   bool flip_geometry_ok(Index v0, Index v1, Index v2, Index v3) const {
     const Vec3 &p0 = pos(v0), &p1 = pos(v1), &p2 = pos(v2), &p3 = pos(v3);
-    if (!paper()) {
-      const double d = distance(p2, p3), m = std::min(L_[v2], L_[v3]);
-      if (d < 0.8 * m || d > 4.0 / 3.0 * m) return false;
-    }
+    if (!rules_.flip_length_ok(p2, p3, L_[v2], L_[v3])) return false;
     if (!flip_normals_ok(v0, v1, v2, v3)) return false;
     // No needle or cap below quality 0.01 unless the pair had one already (authors-code has no
     // angle rule; without this its valence flips slowly degrade flat regions to zero area).
