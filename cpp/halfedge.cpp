@@ -374,6 +374,7 @@ Index HalfedgeMesh::split(Index e, const Vec3& p) {
   pos_.push_back(p);
   vhalf_.push_back(-1);
   vdel_.push_back(0);
+  vprops_.grow();
   // h: a->m, n: m->b, nb = n^1: b->m, o: m->a.
   const Index hn_old = hnext_[h], hp_old = hprev_[h];
   const Index on_old = hnext_[o], op_old = hprev_[o];
@@ -456,6 +457,7 @@ std::vector<Index> HalfedgeMesh::garbage_collection() {
   vhalf_ = std::move(nvhalf);
   fhalf_ = std::move(nfhalf);
   pos_ = std::move(npos);
+  vprops_.compact(vmap, cv);
   vdel_.assign(cv, 0);
   edel_.assign(ce, 0);
   fdel_.assign(cf, 0);

@@ -14,7 +14,12 @@
 // Vertices referenced by no face are kept as isolated vertices (halfedge -1); to_trimesh() drops them.
 //
 // The topological operations are only valid when their is_*_ok() check passed; they do not re-check.
+//
+// Per-vertex data (add_vertex_property) is owned by the mesh, as in PMP: split() gives the new
+// vertex the property's initial value and garbage_collection() compacts the arrays with the
+// vertices, so data kept by vertex index needs no remapping by its user.
 #pragma once
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -25,6 +30,63 @@ namespace rb {
 
 // Throws the construction errors above for a face list; returns normally for a valid manifold.
 void check_manifold(const TriMesh& mesh);
+
+// The mesh's per-vertex property arrays, type-erased; copying a mesh copies them.
+class VertexProperties {
+ public:
+  VertexProperties() = default;
+  VertexProperties(const VertexProperties& other) {
+    for (const auto& a : other.arrays_) arrays_.push_back(a->clone());
+  }
+  VertexProperties& operator=(const VertexProperties& other) {
+    if (this != &other) {
+      VertexProperties copy(other);
+      arrays_.swap(copy.arrays_);
+    }
+    return *this;
+  }
+  VertexProperties(VertexProperties&&) = default;
+  VertexProperties& operator=(VertexProperties&&) = default;
+
+  // A new array of n values `init`. The vector lives as long as the owner (its address is stable);
+  // its user may change values but not its size.
+  template <class T>
+  std::vector<T>& add(size_t n, const T& init) {
+    auto a = std::make_unique<Array<T>>(n, init);
+    std::vector<T>& values = a->values;
+    arrays_.push_back(std::move(a));
+    return values;
+  }
+  void grow() {  // one more vertex
+    for (auto& a : arrays_) a->grow();
+  }
+  // vmap: per old vertex its new index or -1 (new indices increase with old ones); n kept.
+  void compact(const std::vector<Index>& vmap, Index n) {
+    for (auto& a : arrays_) a->compact(vmap, n);
+  }
+
+ private:
+  struct Base {
+    virtual ~Base() = default;
+    virtual std::unique_ptr<Base> clone() const = 0;
+    virtual void grow() = 0;
+    virtual void compact(const std::vector<Index>& vmap, Index n) = 0;
+  };
+  template <class T>
+  struct Array final : Base {
+    Array(size_t n, const T& init) : values(n, init), init(init) {}
+    std::vector<T> values;
+    T init;
+    std::unique_ptr<Base> clone() const override { return std::make_unique<Array>(*this); }
+    void grow() override { values.push_back(init); }
+    void compact(const std::vector<Index>& vmap, Index n) override {
+      for (size_t v = 0; v < vmap.size(); ++v)
+        if (vmap[v] >= 0) values[vmap[v]] = values[v];
+      values.resize(n);
+    }
+  };
+  std::vector<std::unique_ptr<Base>> arrays_;
+};
 
 class HalfedgeMesh {
  public:
@@ -66,6 +128,14 @@ class HalfedgeMesh {
   // The three vertices of face f, in order.
   void face_vertices(Index f, Index out[3]) const;
 
+  // ---- per-vertex properties: one value per vertex index (vertices_capacity() of them), initial
+  // value `init` for every vertex and for each vertex split() creates; garbage_collection()
+  // compacts them with the vertices.
+  template <class T>
+  std::vector<T>& add_vertex_property(const T& init = T()) {
+    return vprops_.add<T>(vhalf_.size(), init);
+  }
+
   // ---- geometry
   const Vec3& position(Index v) const { return pos_[v]; }
   Vec3& position(Index v) { return pos_[v]; }
@@ -90,7 +160,8 @@ class HalfedgeMesh {
   // Returns the new vertex. Halfedge 2e keeps its origin; afterwards it ends at the new vertex.
   Index split(Index e, const Vec3& p);
 
-  // Removes deleted elements. Returns, per old vertex index, its new index or -1 if it was deleted.
+  // Removes deleted elements (compacting the vertex properties with them). Returns, per old vertex
+  // index, its new index or -1 if it was deleted.
   std::vector<Index> garbage_collection();
   // Compact copy (deleted and isolated vertices dropped, vertex order kept).
   TriMesh to_trimesh() const;
@@ -103,6 +174,7 @@ class HalfedgeMesh {
   std::vector<Index> vhalf_, fhalf_;
   std::vector<Vec3> pos_;
   std::vector<char> vdel_, edel_, fdel_;
+  VertexProperties vprops_;
   Index n_deleted_v_ = 0, n_deleted_e_ = 0, n_deleted_f_ = 0;
 
   void link(Index h, Index n) { hnext_[h] = n; hprev_[n] = h; }

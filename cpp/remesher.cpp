@@ -270,16 +270,18 @@ double max_angle(const Vec3& a, const Vec3& b, const Vec3& c) {
   return std::max(corner_angle(a, b, c), std::max(corner_angle(b, c, a), corner_angle(c, a, b)));
 }
 
-// One remeshing run at one scale. Members are the mesh plus per-vertex target length L and
-// closest-input-face hint, kept parallel to the mesh's vertex indices.
+// One remeshing run at one scale. Members are the mesh plus its per-vertex properties: target
+// length L and closest-input-face hint (owned by the mesh, so splits and garbage collection keep
+// them in step with the vertex indices).
 class RemeshRun {
  public:
   RemeshRun(const Remesher::Impl& in, double scale, int64_t target = 0, int adjust_iterations = 0)
       : in_(in), p_(in.params), rules_(*in.rules), scale_(scale), target_(target),
-        adjust_iterations_(adjust_iterations), mesh_(in.base) {
+        adjust_iterations_(adjust_iterations), mesh_(in.base),
+        L_(mesh_.add_vertex_property<double>(0.0)), hint_(mesh_.add_vertex_property<Index>(-1)),
+        collapse_stamp_(mesh_.add_vertex_property<int>(0)) {
     const Index nv = mesh_.vertices_capacity();
-    L_.resize(nv);
-    hint_ = in.vertex_face;
+    hint_ = in.vertex_face;  // one per input vertex: the property's size
     for (Index v = 0; v < nv; ++v) L_[v] = in.sizing[v] * scale;
   }
 
@@ -305,7 +307,7 @@ class RemeshRun {
     res_.scale = scale_;
     if (*p_.final_cleanup && p_.iterations > 0)
       timed(res_.seconds_cleanup, [&] { final_cleanup(); return 0; });
-    mesh_.garbage_collection_into(L_, hint_);
+    collect_garbage();
     res_.mesh = mesh_.to_trimesh();  // drops isolated input vertices: keep L in the same order
     for (Index v = 0; v < mesh_.vertices_capacity(); ++v)
       if (!mesh_.is_isolated(v)) res_.target_length.push_back(L_[v]);
@@ -354,30 +356,18 @@ class RemeshRun {
     static constexpr double kCountDrift[] = {0.954, 0.985, 0.995, 0.995};
     return j < 4 ? kCountDrift[j] : 0.998;
   }
-  struct Mesh : HalfedgeMesh {
-    explicit Mesh(const HalfedgeMesh& m) : HalfedgeMesh(m) {}
-    // Compacts and remaps the per-vertex arrays with it.
-    void garbage_collection_into(std::vector<double>& L, std::vector<Index>& hint,
-                                 std::vector<int>* stamp = nullptr) {
-      if (n_vertices() == vertices_capacity() && n_faces() == faces_capacity() &&
-          n_edges() == edges_capacity())
-        return;
-      std::vector<Index> vmap = garbage_collection();
-      Index n = 0;
-      for (size_t v = 0; v < vmap.size(); ++v)
-        if (vmap[v] >= 0) {
-          L[vmap[v]] = L[v];
-          hint[vmap[v]] = hint[v];
-          if (stamp) (*stamp)[vmap[v]] = (*stamp)[v];
-          n = std::max(n, vmap[v] + 1);
-        }
-      L.resize(n);
-      hint.resize(n);
-      if (stamp) stamp->resize(n);
-    }
-  } mesh_;
-  std::vector<double> L_;
-  std::vector<Index> hint_;
+  HalfedgeMesh mesh_;
+  // Per-vertex properties of mesh_ (see the constructor).
+  std::vector<double>& L_;
+  std::vector<Index>& hint_;
+  std::vector<int>& collapse_stamp_;  // see collapse_pass_loop
+  // Compacts the mesh (and its vertex properties with it) when something was removed.
+  void collect_garbage() {
+    if (mesh_.n_vertices() == mesh_.vertices_capacity() && mesh_.n_faces() == mesh_.faces_capacity() &&
+        mesh_.n_edges() == mesh_.edges_capacity())
+      return;
+    mesh_.garbage_collection();
+  }
   RemeshResult res_;
   // The no-worse collapse rules apply in the initial collapse only (collapse_no_worse = 1), or
   // in every collapse (2). In the loop's own collapse stage the spokes have been split already,
@@ -464,9 +454,9 @@ class RemeshRun {
         if (!split_quality_ok(e, m)) continue;
         Index h = hint_[a];
         const double Lm = sizing_at(m, h);
-        mesh_.split(e, m);
-        L_.push_back(Lm);
-        hint_.push_back(h);
+        const Index vm = mesh_.split(e, m);
+        L_[vm] = Lm;
+        hint_[vm] = h;
         ++count;
         if (p_.max_vertices > 0 && mesh_.n_vertices() > p_.max_vertices) refuse_size();
       }
@@ -615,7 +605,7 @@ class RemeshRun {
     // edge neither of whose ends was stamped since the previous pass began failed its test then
     // and would fail it again: it is skipped (the same collapses, a fraction of the tests).
     std::vector<int>& stamp = collapse_stamp_;
-    stamp.assign(mesh_.vertices_capacity(), 0);
+    std::fill(stamp.begin(), stamp.end(), 0);
     for (int pass = 0; pass < p_.max_collapse_passes; ++pass) {
       int64_t before = count;
       const Index ne = mesh_.edges_capacity();
@@ -681,12 +671,11 @@ class RemeshRun {
         }
         ++count;
       }
-      mesh_.garbage_collection_into(L_, hint_, &stamp);
+      collect_garbage();
       if (count == before) break;
     }
     return count;
   }
-  std::vector<int> collapse_stamp_;  // see collapse_pass_loop
   // Marks v and its 1-ring with value (the pass-skipping stamps of collapse and flip passes).
   void stamp_one_ring(std::vector<int>& stamp, Index v, int value) const {
     stamp[v] = value;
@@ -991,7 +980,7 @@ class RemeshRun {
   void final_cleanup() {
     for (int round = 0; round < 3; ++round) {
       int64_t changed = cleanup_flips() + cleanup_collapses();
-      mesh_.garbage_collection_into(L_, hint_);
+      collect_garbage();
       if (changed == 0 && round > 0) break;
       tangential_relaxation();
       project_to_surface();
