@@ -180,8 +180,7 @@ struct Remesher::Impl {
     }
   }
   // The halfedge mesh, with the trees and face normals built meanwhile on a second thread when
-  // one is allowed (independent read-only work on `input`: the same result, a third of the
-  // build time saved). The halfedge mesh's errors take precedence, as when built in sequence.
+  // one is allowed (independent read-only work on `input`: the same result, built meanwhile). The halfedge mesh's errors take precedence, as when built in sequence.
   HalfedgeMesh build_base() {
     if (resolve_threads(params.threads) < 2) {
       HalfedgeMesh m(input);
@@ -341,8 +340,8 @@ class RemeshRun {
   // (an iteration that has not settled yet) from throwing the sizing far off. n_final is the
   // count now times the drift still to come: at a fixed scale the count keeps falling after
   // iteration k by the factor kCountDrift[k] per iteration (relaxation lengthens edges that the
-  // next collapse stage removes), so the uncorrected count overestimates the final one and every
-  // run landed 2-5 % under its target (docs/remesher.md, "Target count").
+  // next collapse stage removes), so the uncorrected count overestimates the final one and runs
+  // land under their target (docs/remesher.md, "Target count", has the measurements).
   void rescale_towards_target(int it) {
     double n_final = double(mesh_.n_vertices());
     for (int j = it; j + 1 < p_.iterations; ++j) n_final *= count_drift(j);
@@ -351,7 +350,7 @@ class RemeshRun {
     for (double& l : L_) l *= ratio;
   }
   // Median ratio n_{j+2} / n_{j+1} of vertex counts after consecutive iterations at a fixed
-  // scale (j = 0 after the first iteration), measured over 12 meshes x 3 sizings.
+  // scale (j = 0 after the first iteration): measured constants (docs/remesher.md, "Target count").
   static double count_drift(int j) {
     static constexpr double kCountDrift[] = {0.954, 0.985, 0.995, 0.995};
     return j < 4 ? kCountDrift[j] : 0.998;
@@ -372,7 +371,8 @@ class RemeshRun {
   // The no-worse collapse rules apply in the initial collapse only (collapse_no_worse = 1), or
   // in every collapse (2). In the loop's own collapse stage the spokes have been split already,
   // and there, on graded sizings (CSF jumps up to 3x between neighbours) they let collapses
-  // create long edges that the next split undoes: -0.01 Q_avg on the torus knot.
+  // create long edges that the next split undoes, which costs quality (docs/remesher.md,
+  // "Dense fans").
   bool in_initial_collapse_ = false;
   bool no_worse_now() const {
     return *p_.collapse_no_worse == 2 || (*p_.collapse_no_worse == 1 && in_initial_collapse_);
@@ -619,8 +619,7 @@ class RemeshRun {
         // The initial collapse (once_per_pass) takes edges far below the threshold at BOTH ends
         // (min L, for either variant): with paper's max(La, Lb) an edge from a crease (small L
         // under a curvature sizing) to a face interior (large L) qualified, and its midpoint
-        // collapse pulled the crease vertex off the crease (cad_box, Dunyach sizing: Q_avg 0.81
-        // -> 0.67).
+        // collapse pulled the crease vertex off the crease (docs/remesher.md, "Dense fans").
         const double len = distance(pos(a), pos(b)) / factor;
         if (once_per_pass ? !(len < *p_.collapse_ratio * std::min(L_[a], L_[b]))
                           : !rules_.too_short(len, L_[a], L_[b]))
@@ -646,9 +645,9 @@ class RemeshRun {
           p = 0.5 * (pos(a) + pos(b));
           Lp = 0.5 * (L_[a] + L_[b]);
         }
-        // Geometry first: both tests are pure and must pass, and on the torus knot ~80 % of the
-        // candidates fail the geometric one but only ~1 % the topological one (the same
-        // decisions, fewer link-condition walks).
+        // Geometry first: both tests are pure and must pass, and far more candidates fail the
+        // geometric one than the topological one (the same decisions, fewer link-condition
+        // walks; docs/remesher.md has the shares).
         if (!collapse_geometry_ok(a, b, p, Lp) &&
             !(edge_touches_degenerate(h) && unfold_collapse_ok(a, b, p, Lp)))
           continue;
@@ -1075,7 +1074,7 @@ class RemeshRun {
     // last projection). The checks run first at the plain midpoint, and only a candidate that
     // passes there is projected (a tree query) and checked again: on CAD inputs whose features
     // are finer than the target most faces are "bad", and querying the tree for every candidate
-    // made the cleanup 80 % of the run.
+    // made the cleanup most of the run (docs/remesher.md, "Dense fans").
     Vec3 p = 0.5 * (pos(a) + pos(b));
     Index hint = hint_[b];
     if (!cleanup_collapse_ok(a, b, p, q_floor)) return false;

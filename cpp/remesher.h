@@ -1,8 +1,14 @@
 // The edge-reconnection remesher (paper Sec. 4.2 steps 4-7), one engine for every sizing field:
 //
 //   for it in 1..iterations:
+//     if it == 1: initial_collapse();   // thins CAD fans' dense rims first (initial_collapse_ratio)
 //     split_long_edges(); collapse_short_edges(); flip_edges(); tangential_relaxation();
 //     project_to_surface();
+//   final_cleanup();
+//
+// Where the paper and the authors' released code differ inside the loop, the stages call the
+// variant's rule object (PaperRules / AuthorsCodeRules in remesher.cpp), chosen once; numeric
+// differences are defaults of RemeshParams. docs/remesher.md maps each stage to its function.
 //
 // The sizing is a per-vertex target length on the INPUT mesh at scale 1 (from csf_field,
 // uniform_sizing or dunyach_sizing); run(scale) multiplies it by scale. New vertices take their

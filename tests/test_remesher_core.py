@@ -159,6 +159,22 @@ def test_parameters_resolve_per_variant():
     assert q["relax_weighting"] == 1 and q["relax_steps"] == 1
 
 
+def test_parameters_are_the_bound_struct_fields():
+    """Remesher(**kwargs) sets RemeshParams fields by name (cpp/bind_remesher.cpp): one list of
+    names and defaults, so .params has exactly those fields and an unknown keyword is refused."""
+    v, f = grid(4)
+    s = np.ones(len(v))
+    fields = _core.RemeshParams()
+    assert fields.split_ratio is None and fields.project is None and fields.iterations == 5
+    assert set(_core.Remesher(v, f, s).params) == {
+        name for name in dir(_core.RemeshParams) if isinstance(getattr(_core.RemeshParams, name), property)}
+    assert _core.Remesher(v, f, s, project=False, relax_steps=2).params["relax_steps"] == 2
+    with pytest.raises(TypeError, match="'no_such_knob'"):
+        _core.Remesher(v, f, s, no_such_knob=1)
+    with pytest.raises(TypeError, match="'iterations'"):
+        _core.Remesher(v, f, s, iterations=2.5)
+
+
 def test_bad_parameters_raise_invalid_input():
     v, f = grid(4)
     s = np.ones(len(v))
