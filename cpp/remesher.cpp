@@ -20,6 +20,96 @@
 
 namespace rb {
 
+namespace {
+
+// ------------------------------------------------------------------ variant rules
+// Where the paper's text and the authors' released code differ inside the loop, each variant is
+// one object, chosen once per Remesher (Remesher::Impl::rules): the stages call its rules by name
+// and never ask which variant they run. (Differences that are plain numbers -- ratios, relocation
+// weights and steps, projection -- are parameter defaults instead, see resolve().)
+class VariantRules {
+ public:
+  VariantRules(const RemeshParams& p, const TriMesh& input, const std::vector<double>& sizing)
+      : split_ratio_(*p.split_ratio), collapse_ratio_(*p.collapse_ratio), input_(input),
+        sizing_(sizing) {}
+  virtual ~VariantRules() = default;
+  // Split: is an edge of length len between vertices of target lengths La, Lb too long?
+  virtual bool too_long(double len, double La, double Lb) const = 0;
+  // Collapse (the loop's stage): is it too short?
+  virtual bool too_short(double len, double La, double Lb) const = 0;
+  // The target length at scale 1 for a vertex at p, whose closest input point is hit.
+  virtual double input_sizing(const ClosestHit& hit, const Vec3& p) const = 0;
+  // May a collapse take an edge with a boundary vertex (keeping the boundary where it is)?
+  virtual bool collapses_at_boundary() const = 0;
+  // After a midpoint collapse in the loop, is the target length re-read at the midpoint (true)
+  // or the mean of the two ends kept (false)?
+  virtual bool rereads_collapsed_sizing() const = 0;
+  // Flip: the cost of a vertex whose valence is off its ideal by d (summed over the quad).
+  virtual int valence_cost(int d) const = 0;
+  // Flip: may the new diagonal (c, d) exist, whatever the valences gain?
+  virtual bool flip_length_ok(const Vec3& c, const Vec3& d, double Lc, double Ld) const = 0;
+
+ protected:
+  const double split_ratio_, collapse_ratio_;
+  const TriMesh& input_;
+  const std::vector<double>& sizing_;
+};
+
+// What the paper states (csf-method.md, Sec. 4.2 steps 4-7).
+class PaperRules final : public VariantRules {
+ public:
+  using VariantRules::VariantRules;
+  bool too_long(double len, double La, double Lb) const override {
+    return len > split_ratio_ * std::min(La, Lb);
+  }
+  bool too_short(double len, double La, double Lb) const override {
+    return len < collapse_ratio_ * std::max(La, Lb);
+  }
+  // Linear interpolation of the input's per-vertex sizing on the closest input face.
+  double input_sizing(const ClosestHit& hit, const Vec3&) const override {
+    const auto& t = input_.F[hit.face];
+    return hit.bary[0] * sizing_[t[0]] + hit.bary[1] * sizing_[t[1]] + hit.bary[2] * sizing_[t[2]];
+  }
+  bool collapses_at_boundary() const override { return true; }
+  // The mean of the ends is what the interpolation would give up to the projection, which
+  // re-reads it at the end of the iteration (a tree query saved per collapse).
+  bool rereads_collapsed_sizing() const override { return false; }
+  int valence_cost(int d) const override { return d * d; }
+  bool flip_length_ok(const Vec3&, const Vec3&, double, double) const override { return true; }
+};
+
+// What the authors' released code does.
+class AuthorsCodeRules final : public VariantRules {
+ public:
+  AuthorsCodeRules(const RemeshParams& p, const TriMesh& input, const std::vector<double>& sizing,
+                   const PointKdTree& nearest)
+      : VariantRules(p, input, sizing), nearest_(nearest) {}
+  bool too_long(double len, double La, double Lb) const override {
+    return len >= split_ratio_ * std::min(La, Lb);
+  }
+  bool too_short(double len, double La, double Lb) const override {
+    return len < collapse_ratio_ * std::min(La, Lb);
+  }
+  // The sizing of the input vertex nearest to the vertex.
+  double input_sizing(const ClosestHit&, const Vec3& p) const override {
+    return sizing_[nearest_.nearest(p)];
+  }
+  bool collapses_at_boundary() const override { return false; }
+  // It never projects, so nothing else would refresh the kept vertex's length and hint.
+  bool rereads_collapsed_sizing() const override { return true; }
+  int valence_cost(int d) const override { return std::abs(d); }
+  // The new diagonal must lie in [0.8, 4/3] x the smaller target length of its ends.
+  bool flip_length_ok(const Vec3& c, const Vec3& d, double Lc, double Ld) const override {
+    const double len = distance(c, d), m = std::min(Lc, Ld);
+    return !(len < 0.8 * m || len > 4.0 / 3.0 * m);
+  }
+
+ private:
+  const PointKdTree& nearest_;
+};
+
+}  // namespace
+
 struct Remesher::Impl {
   TriMesh input;
   std::vector<double> sizing;
@@ -32,8 +122,13 @@ struct Remesher::Impl {
   std::vector<Index> vertex_face;  // one input face per input vertex (projection hint)
   // face_adj[f][k]: the input face across the edge opposite corner k of face f (-1: boundary).
   std::vector<std::array<Index, 3>> face_adj;
+  std::unique_ptr<const VariantRules> rules;  // the variant's rules, chosen here once
   Impl(TriMesh in, std::vector<double> s, const RemeshParams& p)
       : input(std::move(in)), sizing(std::move(s)), params(p), base(build_base()) {
+    if (params.variant == Variant::Paper)
+      rules = std::make_unique<PaperRules>(params, input, sizing);
+    else
+      rules = std::make_unique<AuthorsCodeRules>(params, input, sizing, *kd);
     face_adj.resize(input.nf());
     for (Index f = 0; f < input.nf(); ++f)
       for (int k = 0; k < 3; ++k) {
@@ -85,8 +180,7 @@ struct Remesher::Impl {
     }
   }
   // The halfedge mesh, with the trees and face normals built meanwhile on a second thread when
-  // one is allowed (independent read-only work on `input`: the same result, a third of the
-  // build time saved). The halfedge mesh's errors take precedence, as when built in sequence.
+  // one is allowed (independent read-only work on `input`: the same result, built meanwhile). The halfedge mesh's errors take precedence, as when built in sequence.
   HalfedgeMesh build_base() {
     if (resolve_threads(params.threads) < 2) {
       HalfedgeMesh m(input);
@@ -122,25 +216,25 @@ double seconds_since(Clock::time_point t0) {
 
 RemeshParams resolve(RemeshParams p) {
   const bool paper = p.variant == Variant::Paper;
-  if (p.split_ratio < 0) p.split_ratio = paper ? 5.0 / 3.0 : 4.0 / 3.0;
-  if (p.collapse_ratio < 0) p.collapse_ratio = paper ? 4.0 / 5.0 : 0.8;
-  if (p.relax_lambda < 0) p.relax_lambda = paper ? 1.0 : 0.6;
-  if (p.project < 0) p.project = paper ? 1 : 0;
-  if (p.reject_obtuse_flips < 0) p.reject_obtuse_flips = paper ? 1 : 0;
-  if (p.relax_weighting < 0) p.relax_weighting = paper ? 4 : 1;
-  if (p.relax_steps < 0) p.relax_steps = paper ? 3 : 1;
-  if (p.final_cleanup < 0) p.final_cleanup = 1;
-  if (p.collapse_no_worse < 0) p.collapse_no_worse = 1;
+  // The variant defaults (remesher.h says what each means).
+  if (!p.split_ratio) p.split_ratio = paper ? 5.0 / 3.0 : 4.0 / 3.0;
+  if (!p.collapse_ratio) p.collapse_ratio = paper ? 4.0 / 5.0 : 0.8;
+  if (!p.relax_lambda) p.relax_lambda = paper ? 1.0 : 0.6;
+  if (!p.project) p.project = paper;
+  if (!p.reject_obtuse_flips) p.reject_obtuse_flips = paper;
+  if (!p.relax_weighting) p.relax_weighting = paper ? 4 : 1;
+  if (!p.relax_steps) p.relax_steps = paper ? 3 : 1;
+  if (!p.final_cleanup) p.final_cleanup = true;
+  if (!p.collapse_no_worse) p.collapse_no_worse = 1;
   auto bad = [](const std::string& what) { throw InvalidInput("remesher parameter " + what); };
   if (p.iterations < 0 || p.iterations > 1000) bad("iterations must be in [0, 1000], got " + std::to_string(p.iterations));
-  if (!(p.split_ratio > 0) || !std::isfinite(p.split_ratio)) bad("split_ratio must be > 0");
-  if (!(p.collapse_ratio > 0) || !std::isfinite(p.collapse_ratio)) bad("collapse_ratio must be > 0");
-  if (!(p.collapse_ratio < p.split_ratio)) bad("collapse_ratio must be < split_ratio (else split and collapse undo each other)");
-  if (!(p.relax_lambda >= 0 && p.relax_lambda <= 1)) bad("relax_lambda must be in [0, 1]");
-  if (p.project > 1 || p.reject_obtuse_flips > 1 || p.final_cleanup > 1) bad("project / reject_obtuse_flips / final_cleanup must be -1, 0 or 1");
-  if (p.relax_weighting > 4) bad("relax_weighting must be -1, 0, 1, 2, 3 or 4");
+  if (!(*p.split_ratio > 0) || !std::isfinite(*p.split_ratio)) bad("split_ratio must be > 0");
+  if (!(*p.collapse_ratio > 0) || !std::isfinite(*p.collapse_ratio)) bad("collapse_ratio must be > 0");
+  if (!(*p.collapse_ratio < *p.split_ratio)) bad("collapse_ratio must be < split_ratio (else split and collapse undo each other)");
+  if (!(*p.relax_lambda >= 0 && *p.relax_lambda <= 1)) bad("relax_lambda must be in [0, 1]");
+  if (*p.relax_weighting < 0 || *p.relax_weighting > 4) bad("relax_weighting must be 0, 1, 2, 3 or 4");
   if (!(p.graded_ratio >= 1)) bad("graded_ratio must be >= 1");
-  if (p.relax_steps > 100) bad("relax_steps must be in [0, 100]");
+  if (*p.relax_steps < 0 || *p.relax_steps > 100) bad("relax_steps must be in [0, 100]");
   if (!(p.flip_max_angle >= 60 && p.flip_max_angle <= 180)) bad("flip_max_angle must be in [60, 180] degrees");
   if (p.max_split_passes < 0 || p.max_collapse_passes < 0 || p.max_flip_passes < 0) bad("pass counts must be >= 0");
   if (p.max_vertices < 0) bad("max_vertices must be >= 0 (0: no cap)");
@@ -148,7 +242,7 @@ RemeshParams resolve(RemeshParams p) {
   if (!(p.min_input_cos > -1 && p.min_input_cos < 1)) bad("min_input_cos must be in (-1, 1)");
   if (!(p.collapse_min_quality >= 0 && p.collapse_min_quality < 1)) bad("collapse_min_quality must be in [0, 1)");
   if (!(p.cleanup_quality >= 0 && p.cleanup_quality <= 1)) bad("cleanup_quality must be in [0, 1]");
-  if (p.collapse_no_worse > 2) bad("collapse_no_worse must be -1, 0, 1 or 2");
+  if (*p.collapse_no_worse < 0 || *p.collapse_no_worse > 2) bad("collapse_no_worse must be 0, 1 or 2");
   if (!(p.initial_collapse_ratio >= 0 && p.initial_collapse_ratio <= 1))
     bad("initial_collapse_ratio must be in [0, 1]");
   return p;
@@ -175,16 +269,18 @@ double max_angle(const Vec3& a, const Vec3& b, const Vec3& c) {
   return std::max(corner_angle(a, b, c), std::max(corner_angle(b, c, a), corner_angle(c, a, b)));
 }
 
-// One remeshing run at one scale. Members are the mesh plus per-vertex target length L and
-// closest-input-face hint, kept parallel to the mesh's vertex indices.
+// One remeshing run at one scale. Members are the mesh plus its per-vertex properties: target
+// length L and closest-input-face hint (owned by the mesh, so splits and garbage collection keep
+// them in step with the vertex indices).
 class RemeshRun {
  public:
   RemeshRun(const Remesher::Impl& in, double scale, int64_t target = 0, int adjust_iterations = 0)
-      : in_(in), p_(in.params), scale_(scale), target_(target),
-        adjust_iterations_(adjust_iterations), mesh_(in.base) {
+      : in_(in), p_(in.params), rules_(*in.rules), scale_(scale), target_(target),
+        adjust_iterations_(adjust_iterations), mesh_(in.base),
+        L_(mesh_.add_vertex_property<double>(0.0)), hint_(mesh_.add_vertex_property<Index>(-1)),
+        collapse_stamp_(mesh_.add_vertex_property<int>(0)) {
     const Index nv = mesh_.vertices_capacity();
-    L_.resize(nv);
-    hint_ = in.vertex_face;
+    hint_ = in.vertex_face;  // one per input vertex: the property's size
     for (Index v = 0; v < nv; ++v) L_[v] = in.sizing[v] * scale;
   }
 
@@ -193,8 +289,9 @@ class RemeshRun {
     for (int it = 0; it < p_.iterations; ++it) {
       auto t0 = Clock::now();
       IterationStats st;
+      if (it == 0) st.collapses = timed(res_.seconds_collapse, [&] { return initial_collapse(); });
       st.splits = timed(res_.seconds_split, [&] { return split_long_edges(); });
-      st.collapses = timed(res_.seconds_collapse, [&] { return collapse_short_edges(); });
+      st.collapses += timed(res_.seconds_collapse, [&] { return collapse_short_edges(); });
       st.flips = timed(res_.seconds_flip, [&] { return flip_edges(); });
       timed(res_.seconds_relax, [&] { tangential_relaxation(); return 0; });
       timed(res_.seconds_project, [&] { project_to_surface(); return 0; });
@@ -207,9 +304,9 @@ class RemeshRun {
       if (target_ > 0 && it < adjust_iterations_ && it + 1 < p_.iterations) rescale_towards_target(it);
     }
     res_.scale = scale_;
-    if (p_.final_cleanup && p_.iterations > 0)
+    if (*p_.final_cleanup && p_.iterations > 0)
       timed(res_.seconds_cleanup, [&] { final_cleanup(); return 0; });
-    mesh_.garbage_collection_into(L_, hint_);
+    collect_garbage();
     res_.mesh = mesh_.to_trimesh();  // drops isolated input vertices: keep L in the same order
     for (Index v = 0; v < mesh_.vertices_capacity(); ++v)
       if (!mesh_.is_isolated(v)) res_.target_length.push_back(L_[v]);
@@ -220,6 +317,7 @@ class RemeshRun {
  private:
   const Remesher::Impl& in_;
   const RemeshParams& p_;
+  const VariantRules& rules_;
   double scale_;  // changes only between iterations, under in-loop target control
   const int64_t target_;
   const int adjust_iterations_;
@@ -242,8 +340,8 @@ class RemeshRun {
   // (an iteration that has not settled yet) from throwing the sizing far off. n_final is the
   // count now times the drift still to come: at a fixed scale the count keeps falling after
   // iteration k by the factor kCountDrift[k] per iteration (relaxation lengthens edges that the
-  // next collapse stage removes), so the uncorrected count overestimates the final one and every
-  // run landed 2-5 % under its target (docs/remesher.md, "Target count").
+  // next collapse stage removes), so the uncorrected count overestimates the final one and runs
+  // land under their target (docs/remesher.md, "Target count", has the measurements).
   void rescale_towards_target(int it) {
     double n_final = double(mesh_.n_vertices());
     for (int j = it; j + 1 < p_.iterations; ++j) n_final *= count_drift(j);
@@ -252,46 +350,33 @@ class RemeshRun {
     for (double& l : L_) l *= ratio;
   }
   // Median ratio n_{j+2} / n_{j+1} of vertex counts after consecutive iterations at a fixed
-  // scale (j = 0 after the first iteration), measured over 12 meshes x 3 sizings.
+  // scale (j = 0 after the first iteration): measured constants (docs/remesher.md, "Target count").
   static double count_drift(int j) {
     static constexpr double kCountDrift[] = {0.954, 0.985, 0.995, 0.995};
     return j < 4 ? kCountDrift[j] : 0.998;
   }
-  struct Mesh : HalfedgeMesh {
-    explicit Mesh(const HalfedgeMesh& m) : HalfedgeMesh(m) {}
-    // Compacts and remaps the per-vertex arrays with it.
-    void garbage_collection_into(std::vector<double>& L, std::vector<Index>& hint,
-                                 std::vector<int>* stamp = nullptr) {
-      if (n_vertices() == vertices_capacity() && n_faces() == faces_capacity() &&
-          n_edges() == edges_capacity())
-        return;
-      std::vector<Index> vmap = garbage_collection();
-      Index n = 0;
-      for (size_t v = 0; v < vmap.size(); ++v)
-        if (vmap[v] >= 0) {
-          L[vmap[v]] = L[v];
-          hint[vmap[v]] = hint[v];
-          if (stamp) (*stamp)[vmap[v]] = (*stamp)[v];
-          n = std::max(n, vmap[v] + 1);
-        }
-      L.resize(n);
-      hint.resize(n);
-      if (stamp) stamp->resize(n);
-    }
-  } mesh_;
-  std::vector<double> L_;
-  std::vector<Index> hint_;
+  HalfedgeMesh mesh_;
+  // Per-vertex properties of mesh_ (see the constructor).
+  std::vector<double>& L_;
+  std::vector<Index>& hint_;
+  std::vector<int>& collapse_stamp_;  // see collapse_pass_loop
+  // Compacts the mesh (and its vertex properties with it) when something was removed.
+  void collect_garbage() {
+    if (mesh_.n_vertices() == mesh_.vertices_capacity() && mesh_.n_faces() == mesh_.faces_capacity() &&
+        mesh_.n_edges() == mesh_.edges_capacity())
+      return;
+    mesh_.garbage_collection();
+  }
   RemeshResult res_;
   // The no-worse collapse rules apply in the initial collapse only (collapse_no_worse = 1), or
   // in every collapse (2). In the loop's own collapse stage the spokes have been split already,
   // and there, on graded sizings (CSF jumps up to 3x between neighbours) they let collapses
-  // create long edges that the next split undoes: -0.01 Q_avg on the torus knot.
+  // create long edges that the next split undoes, which costs quality (docs/remesher.md,
+  // "Dense fans").
   bool in_initial_collapse_ = false;
   bool no_worse_now() const {
-    return p_.collapse_no_worse == 2 || (p_.collapse_no_worse == 1 && in_initial_collapse_);
+    return *p_.collapse_no_worse == 2 || (*p_.collapse_no_worse == 1 && in_initial_collapse_);
   }
-  bool first_split_ = true;        // the initial collapse runs before the first split only
-  int64_t pending_collapses_ = 0;  // its count, reported with iteration 1's collapses
 
   template <class Fn>
   int64_t timed(double& acc, Fn&& fn) {
@@ -305,25 +390,19 @@ class RemeshRun {
   // and the cleanup removes them with looser normal checks (see unfold_collapse_ok).
   static constexpr double kDegenerate = 0.2;
 
-  bool paper() const { return p_.variant == Variant::Paper; }
   const Vec3& pos(Index v) const { return mesh_.position(v); }
 
   // Target length at point p (input sizing x scale). Also updates the closest-face hint, which
   // the geometric checks use as the input normal near the vertex (so both variants query the
-  // tree; authors-code then reads the nearest input vertex's sizing).
+  // tree, whatever their rule for the sizing).
   double sizing_at(const Vec3& p, Index& hint) const {
     ClosestHit hit = in_.closest(p, hint);
     hint = hit.face;
     return sizing_of(hit, p);
   }
-  // p: the vertex position (authors-code takes the input vertex nearest to it).
+  // p: the vertex position, hit: its closest input point (VariantRules::input_sizing).
   double sizing_of(const ClosestHit& hit, const Vec3& p) const {
-    if (paper()) {
-      const auto& t = in_.input.F[hit.face];
-      return scale_ * (hit.bary[0] * in_.sizing[t[0]] + hit.bary[1] * in_.sizing[t[1]] +
-                       hit.bary[2] * in_.sizing[t[2]]);
-    }
-    return scale_ * in_.sizing[in_.kd->nearest(p)];
+    return scale_ * rules_.input_sizing(hit, p);
   }
 
   // Does a (new) face with unit normal n and centroid c face the input surface? Reference: the
@@ -349,27 +428,20 @@ class RemeshRun {
     return dot(n, in_.face_normal[hit.face]) > p_.min_input_cos;
   }
 
-  // Edge (a, b) is too long at length len (split test of the variant).
-  bool too_long(double len, double La, double Lb) const {
-    double t = p_.split_ratio * std::min(La, Lb);
-    return paper() ? len > t : len >= t;
-  }
-  bool too_short(double len, double La, double Lb) const {
-    return len < p_.collapse_ratio * (paper() ? std::max(La, Lb) : std::min(La, Lb));
+  // ------------------------------------------------------------------ initial collapse
+  // Iteration 1 only, before the first split: thin the edges far below the collapse threshold
+  // (RemeshParams::initial_collapse_ratio), so that splitting a CAD fan's spokes does not copy its
+  // dense rim inward ring after ring. Counted with iteration 1's collapses.
+  int64_t initial_collapse() {
+    if (!(p_.initial_collapse_ratio > 0)) return 0;
+    in_initial_collapse_ = true;
+    const int64_t count = collapse_pass_loop(p_.initial_collapse_ratio, true);
+    in_initial_collapse_ = false;
+    return count;
   }
 
   // ------------------------------------------------------------------ split
   int64_t split_long_edges() {
-    if (first_split_) {
-      // Iteration 1 only: thin edges far below the collapse threshold before anything is split
-      // (see RemeshParams::initial_collapse_ratio). Counted with this iteration's collapses.
-      first_split_ = false;
-      if (p_.initial_collapse_ratio > 0) {
-        in_initial_collapse_ = true;
-        pending_collapses_ += collapse_pass_loop(p_.initial_collapse_ratio, true);
-        in_initial_collapse_ = false;
-      }
-    }
     int64_t count = 0;
     for (int pass = 0; pass < p_.max_split_passes; ++pass) {
       int64_t before = count;
@@ -377,14 +449,14 @@ class RemeshRun {
       for (Index e = 0; e < ne; ++e) {
         if (mesh_.is_deleted_edge(e)) continue;
         const Index a = mesh_.to_vertex(2 * e), b = mesh_.to_vertex(2 * e + 1);
-        if (!too_long(distance(pos(a), pos(b)), L_[a], L_[b])) continue;
+        if (!rules_.too_long(distance(pos(a), pos(b)), L_[a], L_[b])) continue;
         const Vec3 m = 0.5 * (pos(a) + pos(b));
         if (!split_quality_ok(e, m)) continue;
         Index h = hint_[a];
         const double Lm = sizing_at(m, h);
-        mesh_.split(e, m);
-        L_.push_back(Lm);
-        hint_.push_back(h);
+        const Index vm = mesh_.split(e, m);
+        L_[vm] = Lm;
+        hint_[vm] = h;
         ++count;
         if (p_.max_vertices > 0 && mesh_.n_vertices() > p_.max_vertices) refuse_size();
       }
@@ -424,7 +496,7 @@ class RemeshRun {
   // CAD fan's dense rim (every rim vertex carries a long spoke) be thinned.
   bool new_edge_too_long(const Vec3& p, Index w, double Lp, Index v0, Index v1, double& longest) const {
     const double len = distance(p, pos(w));
-    if (!too_long(len, Lp, L_[w])) return false;
+    if (!rules_.too_long(len, Lp, L_[w])) return false;
     if (!no_worse_now()) return true;
     if (longest < 0) {
       double l2 = 0;
@@ -516,11 +588,7 @@ class RemeshRun {
     return false;
   }
 
-  int64_t collapse_short_edges() {
-    const int64_t pending = pending_collapses_;
-    pending_collapses_ = 0;
-    return pending + collapse_pass_loop(1.0);
-  }
+  int64_t collapse_short_edges() { return collapse_pass_loop(1.0); }
 
   // Collapse passes on the edges shorter than `factor` x the collapse threshold. once_per_pass:
   // a vertex takes part in at most one collapse per pass (the initial collapse: a midpoint that
@@ -537,7 +605,7 @@ class RemeshRun {
     // edge neither of whose ends was stamped since the previous pass began failed its test then
     // and would fail it again: it is skipped (the same collapses, a fraction of the tests).
     std::vector<int>& stamp = collapse_stamp_;
-    stamp.assign(mesh_.vertices_capacity(), 0);
+    std::fill(stamp.begin(), stamp.end(), 0);
     for (int pass = 0; pass < p_.max_collapse_passes; ++pass) {
       int64_t before = count;
       const Index ne = mesh_.edges_capacity();
@@ -551,22 +619,21 @@ class RemeshRun {
         // The initial collapse (once_per_pass) takes edges far below the threshold at BOTH ends
         // (min L, for either variant): with paper's max(La, Lb) an edge from a crease (small L
         // under a curvature sizing) to a face interior (large L) qualified, and its midpoint
-        // collapse pulled the crease vertex off the crease (cad_box, Dunyach sizing: Q_avg 0.81
-        // -> 0.67).
+        // collapse pulled the crease vertex off the crease (docs/remesher.md, "Dense fans").
         const double len = distance(pos(a), pos(b)) / factor;
-        if (once_per_pass ? !(len < p_.collapse_ratio * std::min(L_[a], L_[b]))
-                          : !too_short(len, L_[a], L_[b]))
+        if (once_per_pass ? !(len < *p_.collapse_ratio * std::min(L_[a], L_[b]))
+                          : !rules_.too_short(len, L_[a], L_[b]))
           continue;
         const bool ba = mesh_.is_boundary_vertex(a), bb = mesh_.is_boundary_vertex(b);
         Vec3 p;
         double Lp;
         bool midpoint = true;
         if (ba && bb) {
-          if (!paper() || !mesh_.is_boundary_edge(e)) continue;  // only along the boundary
+          if (!rules_.collapses_at_boundary() || !mesh_.is_boundary_edge(e)) continue;  // only along it
           p = 0.5 * (pos(a) + pos(b));
           Lp = 0.5 * (L_[a] + L_[b]);
         } else if (ba || bb) {
-          if (!paper()) continue;  // authors-code: never a boundary vertex
+          if (!rules_.collapses_at_boundary()) continue;
           if (ba) {                 // keep the boundary vertex where it is: remove b
             h ^= 1;
             std::swap(a, b);
@@ -578,9 +645,9 @@ class RemeshRun {
           p = 0.5 * (pos(a) + pos(b));
           Lp = 0.5 * (L_[a] + L_[b]);
         }
-        // Geometry first: both tests are pure and must pass, and on the torus knot ~80 % of the
-        // candidates fail the geometric one but only ~1 % the topological one (the same
-        // decisions, fewer link-condition walks).
+        // Geometry first: both tests are pure and must pass, and far more candidates fail the
+        // geometric one than the topological one (the same decisions, fewer link-condition
+        // walks; docs/remesher.md has the shares).
         if (!collapse_geometry_ok(a, b, p, Lp) &&
             !(edge_touches_degenerate(h) && unfold_collapse_ok(a, b, p, Lp)))
           continue;
@@ -588,16 +655,12 @@ class RemeshRun {
         mesh_.collapse(h, p);  // removes a, keeps b at p
         if (once_per_pass) touched[b] = 1;
         stamp_two_ring(b, pass + 1);
-        // L at the midpoint: paper interpolates linearly on the input surface, so the mean of the
-        // two ends is what the closest-point lookup would give up to the projection (which
-        // re-reads it exactly at the end of the iteration) -- and saves a tree query per
-        // collapse (half the collapse time); the kept vertex's hint stays a good seed.
-        // authors-code reads the nearest input vertex, and (never projecting) refreshes the hint.
-        // In the initial collapse authors-code takes the mean too: its tree + nearest-vertex
-        // queries doubled the cost there, and L is re-read everywhere after the relaxation
-        // that ends the iteration.
+        // L at the midpoint: the mean of the two ends unless the variant re-reads it
+        // (VariantRules::rereads_collapsed_sizing). The initial collapse always takes the mean:
+        // L is re-read everywhere after the relaxation that ends the iteration, and the queries
+        // would double its cost.
         if (midpoint) {
-          if (paper() || once_per_pass) {
+          if (!rules_.rereads_collapsed_sizing() || once_per_pass) {
             L_[b] = Lp;
           } else {
             Index hint = hint_[b];
@@ -607,12 +670,11 @@ class RemeshRun {
         }
         ++count;
       }
-      mesh_.garbage_collection_into(L_, hint_, &stamp);
+      collect_garbage();
       if (count == before) break;
     }
     return count;
   }
-  std::vector<int> collapse_stamp_;  // see collapse_pass_loop
   // Marks v and its 1-ring with value (the pass-skipping stamps of collapse and flip passes).
   void stamp_one_ring(std::vector<int>& stamp, Index v, int value) const {
     stamp[v] = value;
@@ -647,7 +709,7 @@ class RemeshRun {
     }
     auto dev = [&](Index v, int delta) {
       int d = val[v] + delta - target[v];
-      return paper() ? d * d : std::abs(d);
+      return rules_.valence_cost(d);
     };
     int64_t count = 0;
     // As in collapse_pass_loop: an edge's test reads the valences, rings and positions of its
@@ -682,17 +744,14 @@ class RemeshRun {
   // Faces before: (v1, v0, v2) and (v0, v1, v3); after: (v3, v2, v1) and (v2, v3, v0).
   bool flip_geometry_ok(Index v0, Index v1, Index v2, Index v3) const {
     const Vec3 &p0 = pos(v0), &p1 = pos(v1), &p2 = pos(v2), &p3 = pos(v3);
-    if (!paper()) {
-      const double d = distance(p2, p3), m = std::min(L_[v2], L_[v3]);
-      if (d < 0.8 * m || d > 4.0 / 3.0 * m) return false;
-    }
+    if (!rules_.flip_length_ok(p2, p3, L_[v2], L_[v3])) return false;
     if (!flip_normals_ok(v0, v1, v2, v3)) return false;
     // No needle or cap below quality 0.01 unless the pair had one already (authors-code has no
     // angle rule; without this its valence flips slowly degrade flat regions to zero area).
     const double q_new = std::min(triangle_quality(p3, p2, p1), triangle_quality(p2, p3, p0));
     if (q_new < 0.01 && q_new < std::min(triangle_quality(p1, p0, p2), triangle_quality(p0, p1, p3)))
       return false;
-    if (p_.reject_obtuse_flips) {
+    if (*p_.reject_obtuse_flips) {
       const double limit = p_.flip_max_angle * (M_PI / 180.0);
       double after = std::max(max_angle(p3, p2, p1), max_angle(p2, p3, p0));
       if (after > limit) {
@@ -741,8 +800,8 @@ class RemeshRun {
   }
 
   void tangential_relaxation() {
-    for (int step = 0; step < p_.relax_steps; ++step) relaxation_step();
-    if (!p_.project) update_sizing();
+    for (int step = 0; step < *p_.relax_steps; ++step) relaxation_step();
+    if (!*p_.project) update_sizing();
   }
 
   // One Jacobi step: every interior vertex moves towards its centroid (relax_weighting), in its
@@ -751,7 +810,7 @@ class RemeshRun {
     const Index nv = mesh_.vertices_capacity();
     const std::vector<Vec3> normal = vertex_normals();
     std::vector<double> varea;
-    if (p_.relax_weighting == 1) {  // vertex areas (one third of the incident faces' areas)
+    if (*p_.relax_weighting == 1) {  // vertex areas (one third of the incident faces' areas)
       varea.assign(nv, 0.0);
       parallel_for(0, nv, p_.threads, [&](int64_t v) {
         if (mesh_.is_deleted_vertex(v) || mesh_.is_isolated(v)) return;
@@ -777,7 +836,7 @@ class RemeshRun {
       // the 1-ring, the area-weighted one where it changes by more than graded_ratio: there the
       // uniform centroid pulls the vertex across the gradation (towards the far, coarse side),
       // and the next iteration's splits have to undo it (docs/remesher.md, "Relaxation").
-      int mode = p_.relax_weighting;
+      int mode = *p_.relax_weighting;
       if (mode == 4) {
         double lo = L_[v], hi = L_[v];
         do {
@@ -811,7 +870,7 @@ class RemeshRun {
       Vec3 u = c / ww - p;
       const Vec3& n = normal[v];
       u -= dot(u, n) * n;
-      out[v] = p + p_.relax_lambda * u;
+      out[v] = p + *p_.relax_lambda * u;
     }, 2048);
     std::vector<char> moved = guard_moves(out, normal);
     for (Index v = 0; v < nv; ++v)
@@ -883,7 +942,7 @@ class RemeshRun {
 
   // ------------------------------------------------------------------ projection
   void project_to_surface() {
-    if (!p_.project) return;
+    if (!*p_.project) return;
     const Index nv = mesh_.vertices_capacity();
     std::vector<ClosestHit> hits(nv);
     std::vector<Vec3> target(nv);
@@ -920,7 +979,7 @@ class RemeshRun {
   void final_cleanup() {
     for (int round = 0; round < 3; ++round) {
       int64_t changed = cleanup_flips() + cleanup_collapses();
-      mesh_.garbage_collection_into(L_, hint_);
+      collect_garbage();
       if (changed == 0 && round > 0) break;
       tangential_relaxation();
       project_to_surface();
@@ -1015,11 +1074,11 @@ class RemeshRun {
     // last projection). The checks run first at the plain midpoint, and only a candidate that
     // passes there is projected (a tree query) and checked again: on CAD inputs whose features
     // are finer than the target most faces are "bad", and querying the tree for every candidate
-    // made the cleanup 80 % of the run.
+    // made the cleanup most of the run (docs/remesher.md, "Dense fans").
     Vec3 p = 0.5 * (pos(a) + pos(b));
     Index hint = hint_[b];
     if (!cleanup_collapse_ok(a, b, p, q_floor)) return false;
-    if (p_.project) {
+    if (*p_.project) {
       const ClosestHit hit = in_.closest(p, hint);
       p = hit.point;
       hint = hit.face;
@@ -1137,7 +1196,7 @@ class RemeshRun {
 
 }  // namespace
 
-Remesher::Remesher(TriMesh input, std::vector<double> sizing, RemeshParams params) : impl_(nullptr) {
+Remesher::Remesher(TriMesh input, std::vector<double> sizing, RemeshParams params) {
   params = resolve(params);
   if (input.nf() == 0) throw InvalidInput("remesher input has no faces");
   if (static_cast<Index>(sizing.size()) != input.nv())
@@ -1151,13 +1210,13 @@ Remesher::Remesher(TriMesh input, std::vector<double> sizing, RemeshParams param
       throw InvalidInput("sizing at vertex " + std::to_string(v) + " is " + std::to_string(sizing[v]) +
                          " (must be finite and > 0)");
   }
-  impl_ = new Impl(std::move(input), std::move(sizing), params);
+  impl_ = std::make_unique<Impl>(std::move(input), std::move(sizing), params);
   impl_->vertex_face.assign(impl_->input.nv(), -1);
   for (Index f = impl_->input.nf() - 1; f >= 0; --f)
     for (int k = 0; k < 3; ++k) impl_->vertex_face[impl_->input.F[f][k]] = f;
 }
 
-Remesher::~Remesher() { delete impl_; }
+Remesher::~Remesher() = default;
 
 const TriMesh& Remesher::input() const { return impl_->input; }
 const RemeshParams& Remesher::params() const { return impl_->params; }
