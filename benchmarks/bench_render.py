@@ -2,12 +2,12 @@
 pictures of a run directory (target for the quick suite x every method: < 60 s).
 
     nice python benchmarks/bench_render.py [--vertices 10000] [--repeat 5] [--run RUN_DIR]
-                                           [--jobs 1,2]
+                                           [--report-repeat 3]
 
 For each mesh: its size, the best-of-N seconds of one picture (plain, and coloured by Q with the
 face values computed), and the PNG's size. With ``--run``, ``remeshbench report`` of that run
-into a temporary folder with each ``--jobs`` count, in the same run: wall and CPU seconds and
-the pictures drawn. Wall times
+into a temporary folder, in fresh interpreters, best of ``--report-repeat``: wall and CPU
+seconds and the pictures drawn. Wall times
 on a shared machine move with its load (printed); CPU seconds are what an idle machine would
 see. A script printing times, not a timed test.
 """
@@ -43,18 +43,22 @@ def pictures(n_vertices: int, repeat: int, size) -> None:
                 v, f, camera, values=face_values("quality", v, f),
                 colormap=colormap("quality")), repeat)
             buffer = io.BytesIO()
-            png, _ = best_of(lambda: Image.fromarray(pixels).save(
-                buffer, format="PNG", compress_level=1), repeat)
+
+            def encode():
+                buffer.seek(0)
+                buffer.truncate()  # one PNG's size, not the sum of the repeats'
+                Image.fromarray(pixels).save(buffer, format="PNG", compress_level=1)
+
+            png, _ = best_of(encode, repeat)
             print(f"{name:11s} {len(v):6d} v {len(f):6d} f  {size[0]}x{size[1]}: plain "
                   f"{plain:.3f} s, quality map {coloured:.3f} s, PNG {png:.3f} s "
                   f"({buffer.tell() // 1024} kB)  [target < 0.5 s]")
 
 
-def report(run_dir: str, jobs: list) -> None:
-    """``remeshbench report`` of ``run_dir`` with each number of processes in ``jobs``, each in
-    a fresh interpreter (start-up and imports included, as a user sees it): wall seconds, CPU
-    seconds of every process (user + system, the workers' and Mesa's threads included), the
-    load average around it, and wall against the first entry's."""
+def report(run_dir: str, repeat: int) -> None:
+    """``remeshbench report`` of ``run_dir``, ``repeat`` times, each in a fresh interpreter
+    (start-up and imports included, as a user sees it): wall seconds, CPU seconds (user +
+    system, Mesa's rasteriser threads included) and the load average around each."""
     import os
     import resource
     import subprocess
@@ -63,28 +67,27 @@ def report(run_dir: str, jobs: list) -> None:
 
     # the child imports the same remeshbench as this script (_common's choice of tree)
     env = {**os.environ, "PYTHONPATH": str(Path(remeshbench.__file__).resolve().parent.parent)}
-    first = None
-    for n in jobs:
+    walls = []
+    for _ in range(repeat):
         with tempfile.TemporaryDirectory() as out:
             before = resource.getrusage(resource.RUSAGE_CHILDREN)
             load = os.getloadavg()[0]
             wall = time.perf_counter()
             done = subprocess.run([sys.executable, "-m", "remeshbench", "report", run_dir,
-                                   "--out", out, "--jobs", str(n)], capture_output=True,
-                                  text=True, env=env)
+                                   "--out", out], capture_output=True, text=True, env=env)
             wall = time.perf_counter() - wall
             after = resource.getrusage(resource.RUSAGE_CHILDREN)
             cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
             pngs = len(list(Path(out).rglob("*.png")))
         if done.returncode:
-            print(f"report --jobs {n} failed: {done.stderr[-800:]}")
-            continue
+            print(f"report failed: {done.stderr[-800:]}")
+            return
+        walls.append(wall)
         drawn = [line for line in done.stderr.splitlines() if line.startswith("drew ")]
-        first = first or wall
-        print(f"report --jobs {n} of {run_dir}: {wall:.1f} s wall ({wall / first:.2f} x the "
-              f"first), {cpu:.1f} s CPU of all processes, load {load:.1f} -> "
+        print(f"report of {run_dir}: {wall:.1f} s wall, {cpu:.1f} s CPU, load {load:.1f} -> "
               f"{os.getloadavg()[0]:.1f}, {pngs} PNG files; "
               f"{drawn[0] if drawn else 'no pictures'}  [target < 60 s]")
+    print(f"report: best of {len(walls)} {min(walls):.1f} s wall  [target < 60 s]")
 
 
 def main(argv=None) -> int:
@@ -93,13 +96,13 @@ def main(argv=None) -> int:
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--size", type=int, default=400, help="picture side in pixels")
     parser.add_argument("--run", help="a run directory to write a report of")
-    parser.add_argument("--jobs", default="1,2",
-                        help="report processes to time the report with, comma-separated")
+    parser.add_argument("--report-repeat", type=int, default=3,
+                        help="reports of --run to time (best of them printed)")
     args = parser.parse_args(argv)
     print(environment_line())
     pictures(args.vertices, args.repeat, (args.size, args.size))
     if args.run:
-        report(args.run, [int(n) for n in args.jobs.split(",") if n.strip()])
+        report(args.run, args.report_repeat)
     return 0
 
 
