@@ -19,7 +19,11 @@ so a picture and its colour bar always use the same map.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
+import struct
+import zlib
+from pathlib import Path
 
 import numpy as np
 
@@ -184,16 +188,21 @@ class ColorMap:
 
     def colors(self, values) -> np.ndarray:
         """``(k, 3)`` uint8 RGB of ``values``."""
-        from matplotlib import colormaps
-
-        rgba = colormaps[self.name](self.normalise(values))
+        rgba = _matplotlib_colormap(self.name)(self.normalise(values))
         return (rgba[:, :3] * 255).round().astype(np.uint8)
 
     def table(self, entries: int = 256) -> np.ndarray:
         """``(entries, 3)`` float RGB in [0, 1] from low to high."""
-        from matplotlib import colormaps
+        return _matplotlib_colormap(self.name)(np.linspace(0.0, 1.0, entries))[:, :3]
 
-        return colormaps[self.name](np.linspace(0.0, 1.0, entries))[:, :3]
+
+@functools.lru_cache(maxsize=None)
+def _matplotlib_colormap(name: str):
+    """One matplotlib colour map per name, used read-only: the registry hands out a copy per
+    lookup, which builds its lookup table again (~3 ms, six times per coloured picture)."""
+    from matplotlib import colormaps  # start-up cost: only the pictures need matplotlib here
+
+    return colormaps[name]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -318,6 +327,10 @@ class Renderer:
         self.frame.AddViewProp(self.title)
         self._pixels = vtkUnsignedCharArray()
         self._overlays = []
+        # ColorMap -> the pixels of its colour-bar band, drawn by VTK once: the band holds the
+        # bar alone (the scene's viewport starts above it), and VTK's bar with its text is
+        # half the cost of a coloured picture; a report draws each model's bar ~20 times
+        self._bands = {}
 
     @property
     def aspect(self) -> float:
@@ -358,12 +371,16 @@ class Renderer:
         from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
 
         faces = np.asarray(faces, dtype=np.int64)
-        if values is not None and colormap is not None:
+        coloured = values is not None and colormap is not None
+        band = self._bands.get(colormap) if coloured else None
+        if coloured:
             colors = colormap.colors(values)
-            self._bar(colormap)
         else:
             colors = (np.asarray(face_colors, dtype=np.uint8) if face_colors is not None else
                       np.tile((np.asarray(PLAIN_COLOR) * 255).astype(np.uint8), (len(faces), 1)))
+        if coloured and band is None:
+            self._bar(colormap)
+        else:  # no bar, or its band pasted from the first picture that drew it
             self.bar.SetVisibility(0)
             self.bar_title.SetVisibility(0)
         poly = _polydata(vertices, faces)
@@ -378,8 +395,15 @@ class Renderer:
         self.window.Render()
         width, height = self.size
         self.window.GetPixelData(0, 0, width - 1, height - 1, 0, self._pixels, 0)
-        pixels = vtk_to_numpy(self._pixels).reshape(height, width, -1)
-        return np.ascontiguousarray(pixels[::-1, :, :3])
+        pixels = np.ascontiguousarray(vtk_to_numpy(self._pixels).reshape(height, width, -1)
+                                      [::-1, :, :3])
+        if coloured:
+            rows = height - len(without_bar(pixels))
+            if band is None:
+                self._bands[colormap] = pixels[height - rows:].copy()
+            else:
+                pixels[height - rows:] = band
+        return pixels
 
     def _camera(self, camera: Camera):
         cam = self.scene.GetActiveCamera()
@@ -497,9 +521,25 @@ def without_bar(pixels) -> np.ndarray:
 
 
 def save_png(pixels, path, *, compress_level: int = 1) -> None:
-    """Write an ``(h, w, 3)`` uint8 picture as PNG (Pillow; no date or software stamp, so the
-    same picture gives the same file)."""
-    from PIL import Image
+    """Write an ``(h, w, 3)`` uint8 picture as an 8-bit RGB PNG (no date or software stamp, so
+    the same picture gives the same file).
 
-    Image.fromarray(np.asarray(pixels, dtype=np.uint8)).save(path, format="PNG",
-                                                             compress_level=compress_level)
+    Written here rather than by Pillow: rows unfiltered and deflated at ``compress_level``
+    take half of Pillow's time for these pictures (its per-row filters buy nothing on flat
+    shading against white) and the files are no larger; a report writes hundreds.
+    """
+    pixels = np.ascontiguousarray(pixels, dtype=np.uint8)
+    if pixels.ndim != 3 or pixels.shape[2] != 3:
+        raise ValueError(f"save_png: expected (h, w, 3) uint8 pixels, got {pixels.shape}")
+    height, width, _ = pixels.shape
+    rows = np.zeros((height, 1 + 3 * width), np.uint8)  # filter byte 0 ("none") per row
+    rows[:, 1:] = pixels.reshape(height, -1)
+
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        return (struct.pack(">I", len(data)) + kind + data
+                + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF))
+
+    header = struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)  # 8 bits, RGB, no interlace
+    Path(path).write_bytes(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header)
+                           + chunk(b"IDAT", zlib.compress(rows.tobytes(), compress_level))
+                           + chunk(b"IEND", b""))
