@@ -165,8 +165,7 @@ ClosestHit closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b
 }
 
 // ---------------------------------------------------------------------------------------------
-AABBTree::AABBTree(const std::vector<Vec3>& V, const std::vector<std::array<Index, 3>>& F)
-    : verts_(V), faces_(F) {
+AABBTree::AABBTree(const std::vector<Vec3>& V, const std::vector<std::array<Index, 3>>& F) {
   check_vertices(V, "vertex");
   const Index nv = static_cast<Index>(V.size());
   for (size_t f = 0; f < F.size(); ++f)
@@ -174,11 +173,13 @@ AABBTree::AABBTree(const std::vector<Vec3>& V, const std::vector<std::array<Inde
       if (F[f][k] < 0 || F[f][k] >= nv)
         throw InvalidInput("face " + std::to_string(f) + " has vertex index " + std::to_string(F[f][k]) +
                            " outside [0, " + std::to_string(nv) + ")");
-  const Index m = size();
+  const Index m = static_cast<Index>(F.size());
   if (m == 0) return;
 
+  // Per-face boxes and centroids, freed before tris_ is filled (at 1M vertices they are 160 MB,
+  // which used to sit next to tris_ at the build's peak).
   std::vector<Vec3> lo(m), hi(m), centroid(m);
-  std::vector<double> key(m);
+  std::vector<std::pair<double, Index>> key(m);  // (coordinate, face) of the range being split
   for (Index f = 0; f < m; ++f) {
     const Vec3 &a = V[F[f][0]], &b = V[F[f][1]], &c = V[F[f][2]];
     lo[f] = lo3(a, lo3(b, c));
@@ -223,9 +224,13 @@ AABBTree::AABBTree(const std::vector<Vec3>& V, const std::vector<std::array<Inde
     int axis = ext.x >= ext.y && ext.x >= ext.z ? 0 : (ext.y >= ext.z ? 1 : 2);
     if (t.end - t.begin > kLeafSize && ext[axis] > 0) {
       Index mid = t.begin + (t.end - t.begin) / 2;
-      for (Index i = t.begin; i < t.end; ++i) key[order_[i]] = centroid[order_[i]][axis];
-      std::nth_element(order_.begin() + t.begin, order_.begin() + mid, order_.begin() + t.end,
-                       [&](Index i, Index j) { return key[i] < key[j] || (key[i] == key[j] && i < j); });
+      // The median by (centroid coordinate, face index), a strict total order, so the two halves
+      // are the same sets whatever nth_element does; it runs on contiguous (key, face) pairs
+      // instead of face indices whose comparator read the keys scattered over the whole array
+      // (the build of a 1M-vertex input's tree went from ~2.4 s to ~... s of CPU).
+      for (Index i = t.begin; i < t.end; ++i) key[i] = {centroid[order_[i]][axis], order_[i]};
+      std::nth_element(key.begin() + t.begin, key.begin() + mid, key.begin() + t.end);
+      for (Index i = t.begin; i < t.end; ++i) order_[i] = key[i].second;
       nd.left = static_cast<Index>(nodes_.size());
       nd.right = nd.left + 1;
       nodes_.push_back(Node{});
@@ -235,10 +240,16 @@ AABBTree::AABBTree(const std::vector<Vec3>& V, const std::vector<std::array<Inde
     }
     nodes_[t.node] = nd;
   }
+  std::vector<Vec3>().swap(lo);
+  std::vector<Vec3>().swap(hi);
+  std::vector<Vec3>().swap(centroid);
+  std::vector<std::pair<double, Index>>().swap(key);
   tris_.resize(m);
+  slot_.resize(m);
   for (Index i = 0; i < m; ++i) {
     const auto& t = F[order_[i]];
     tris_[i] = {V[t[0]], V[t[1]], V[t[2]]};
+    slot_[order_[i]] = i;
   }
 }
 
@@ -290,9 +301,9 @@ ClosestHit AABBTree::closest(const Vec3& p, Index hint_face) const {
   best.sqdist = INFINITY;
   best.face = std::numeric_limits<Index>::max();
   if (hint_face >= 0 && hint_face < size()) {
-    const auto& t = faces_[hint_face];
-    best = closest_point_on_triangle(p, verts_[t[0]], verts_[t[1]], verts_[t[2]]);
-    // same corners as tris_ holds for this face, so the tie test later compares equal values
+    // the corners tris_ holds for this face, so the tie test later compares equal values
+    const auto& t = tris_[slot_[hint_face]];
+    best = closest_point_on_triangle(p, t[0], t[1], t[2]);
     best.face = hint_face;
   }
   query(0, p, best);

@@ -28,7 +28,7 @@ class AABBTree {
   // Same, seeded with a face that is probably close (prunes faster; the result is identical to
   // closest(p) up to ties between equidistant faces, which resolve to the lower face index).
   ClosestHit closest(const Vec3& p, Index hint_face) const;
-  Index size() const { return static_cast<Index>(faces_.size()); }
+  Index size() const { return static_cast<Index>(order_.size()); }
 
  private:
   struct Node {
@@ -36,9 +36,10 @@ class AABBTree {
     Index left = -1, right = -1;  // children (internal) or -1
     Index begin = 0, end = 0;     // range into order_ (leaves)
   };
-  std::vector<Vec3> verts_;
-  std::vector<std::array<Index, 3>> faces_;
+  // No copy of the vertex and face arrays (at 1M vertices they were 48 MB next to tris_): a hint
+  // face's corners are read from tris_ through slot_.
   std::vector<Index> order_;
+  std::vector<Index> slot_;                // slot_[f]: position of face f in order_ / tris_
   std::vector<std::array<Vec3, 3>> tris_;  // triangle corners in order_ (leaf-contiguous) order
   std::vector<Node> nodes_;
   void query(Index node, const Vec3& p, ClosestHit& best) const;

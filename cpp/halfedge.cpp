@@ -162,38 +162,6 @@ HalfedgeMesh::HalfedgeMesh(const TriMesh& mesh) {
   }
 }
 
-int HalfedgeMesh::valence(Index v) const {
-  Index h0 = vhalf_[v];
-  if (h0 < 0) return 0;
-  int c = 0;
-  Index h = h0;
-  do {
-    ++c;
-    h = rotate(h);
-  } while (h != h0);
-  return c;
-}
-
-Index HalfedgeMesh::find_halfedge(Index a, Index b) const {
-  Index h0 = vhalf_[a];
-  if (h0 < 0) return -1;
-  Index h = h0;
-  do {
-    if (hvert_[h] == b) return h;
-    h = rotate(h);
-  } while (h != h0);
-  return -1;
-}
-
-void HalfedgeMesh::face_vertices(Index f, Index out[3]) const {
-  Index h = fhalf_[f];
-  out[0] = hvert_[h];
-  h = hnext_[h];
-  out[1] = hvert_[h];
-  h = hnext_[h];
-  out[2] = hvert_[h];
-}
-
 Vec3 HalfedgeMesh::face_normal(Index f) const {
   Index v[3];
   face_vertices(f, v);

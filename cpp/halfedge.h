@@ -116,4 +116,38 @@ class HalfedgeMesh {
   void delete_face(Index f) { fdel_[f] = 1; ++n_deleted_f_; }
 };
 
+// Small queries the remesher calls millions of times: defined here so that they inline into its
+// loops (they were out-of-line calls from remesher.cpp; face_vertices alone was ~8 % of a 1M run).
+inline int HalfedgeMesh::valence(Index v) const {
+  Index h0 = vhalf_[v];
+  if (h0 < 0) return 0;
+  int c = 0;
+  Index h = h0;
+  do {
+    ++c;
+    h = rotate(h);
+  } while (h != h0);
+  return c;
+}
+
+inline Index HalfedgeMesh::find_halfedge(Index a, Index b) const {
+  Index h0 = vhalf_[a];
+  if (h0 < 0) return -1;
+  Index h = h0;
+  do {
+    if (hvert_[h] == b) return h;
+    h = rotate(h);
+  } while (h != h0);
+  return -1;
+}
+
+inline void HalfedgeMesh::face_vertices(Index f, Index out[3]) const {
+  Index h = fhalf_[f];
+  out[0] = hvert_[h];
+  h = hnext_[h];
+  out[1] = hvert_[h];
+  h = hnext_[h];
+  out[2] = hvert_[h];
+}
+
 }  // namespace rb

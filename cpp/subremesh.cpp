@@ -366,12 +366,64 @@ void check_params(double ratio, int max_passes) {
 
 }  // namespace
 
-bool has_long_edges(const TriMesh& mesh, double ratio) {
+// build_edges' walk over the unique edges, in its order (so the mean is the same sum, to the
+// bit) and with its error for an edge of more than two faces, without the table: no Edge records,
+// face-edge map or per-halfedge ids (at 1M vertices the table was ~300 MB for a yes/no answer).
+bool has_long_edges(const TriMesh& m, double ratio) {
   check_params(ratio, 0);
-  check_input(mesh);
-  EdgeTable t = build_edges(mesh);
-  double limit = ratio * mean_unique_edge(t);
-  return std::any_of(t.edges.begin(), t.edges.end(), [&](const Edge& e) { return e.length > limit; });
+  check_input(m);
+  const Index nf = m.nf(), nv = m.nv();
+  const size_t nh = 3 * static_cast<size_t>(nf);
+  auto lo_hi = [&](size_t h, Index& lo, Index& hi) {
+    Index a = m.F[h / 3][h % 3], b = m.F[h / 3][(h % 3 + 1) % 3];
+    lo = std::min(a, b);
+    hi = std::max(a, b);
+  };
+  std::vector<Index> start(static_cast<size_t>(nv) + 1, 0), slot(nh);
+  for (size_t h = 0; h < nh; ++h) {
+    Index lo, hi;
+    lo_hi(h, lo, hi);
+    ++start[lo + 1];
+  }
+  for (Index v = 0; v < nv; ++v) start[v + 1] += start[v];
+  {
+    std::vector<Index> fill(start.begin(), start.end() - 1);
+    for (size_t h = 0; h < nh; ++h) {
+      Index lo, hi;
+      lo_hi(h, lo, hi);
+      slot[fill[lo]++] = static_cast<Index>(h);
+    }
+  }
+  // Per edge (u, w) of the bucket of u, keyed by w: seen_by[w] == u once it exists, its uses and
+  // first two faces (for the error).
+  std::vector<Index> seen_by(nv, -1), uses(nv, 0), face0(nv, -1), face1(nv, -1);
+  double sum = 0, longest = 0;
+  int64_t count = 0;
+  for (Index u = 0; u < nv; ++u) {
+    for (Index s = start[u]; s < start[u + 1]; ++s) {
+      const Index h = slot[s];
+      Index lo, w;
+      lo_hi(h, lo, w);
+      if (seen_by[w] != u) {
+        seen_by[w] = u;
+        uses[w] = 0;
+        const double length = distance(m.V[u], m.V[w]);
+        sum += length;
+        longest = std::max(longest, length);
+        ++count;
+      }
+      if (uses[w] == 0) face0[w] = h / 3;
+      if (uses[w] == 1) face1[w] = h / 3;
+      if (++uses[w] > 2)
+        throw TopologyError("sub-remeshing needs an edge-manifold mesh: edge (" + std::to_string(u) + ", " +
+                            std::to_string(w) + ") is shared by more than two faces (faces " +
+                            std::to_string(face0[w]) + ", " + std::to_string(face1[w]) + ", " +
+                            std::to_string(h / 3) + ")");
+    }
+  }
+  // mean_unique_edge's arithmetic; "some edge > limit" is "the longest > limit"
+  const double limit = ratio * (count == 0 ? 0.0 : sum / static_cast<double>(count));
+  return longest > limit;
 }
 
 SubremeshResult subremesh(const TriMesh& mesh, Variant variant, double ratio, int max_passes, double e_ave,

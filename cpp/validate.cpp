@@ -114,6 +114,45 @@ class FanCheck {
   std::vector<Index> parent_;
 };
 
+// The common case of FanCheck::ok without its sort and union-find: true only when ok() would
+// return true without reporting a problem -- every b distinct, every c distinct (then the corners
+// form disjoint chains c_i == b_succ(i) and cycles), at most one boundary and a single chain or
+// cycle through all corners. Anything else (including fans of more than kMax corners) returns
+// false and the caller runs ok(), which decides and names the problems as it always did.
+bool simple_fan(const std::vector<std::pair<Index, Index>>& bc) {
+  constexpr int kMax = 32;
+  const int d = static_cast<int>(bc.size());
+  if (d > kMax) return false;
+  Index b[kMax], c[kMax];
+  for (int i = 0; i < d; ++i) b[i] = bc[i].first, c[i] = bc[i].second;
+  // Branch-free scans (d is about 6): succ[i] = the j with b_j == c_i (-1: none); `repeated`
+  // when two b or two c are equal.
+  int succ[kMax];
+  bool repeated = false;
+  for (int i = 0; i < d; ++i) {
+    int s = -1;
+    for (int j = 0; j < d; ++j) {
+      s = b[j] == c[i] ? j : s;
+      repeated |= (j > i) & ((b[j] == b[i]) | (c[j] == c[i]));
+    }
+    succ[i] = s;
+  }
+  if (repeated) return false;
+  bool has_pred[kMax] = {};
+  int open = 0;
+  for (int i = 0; i < d; ++i) {
+    open += succ[i] < 0;
+    if (succ[i] >= 0) has_pred[succ[i]] = true;
+  }
+  if (open > 1) return false;
+  int start = 0;
+  if (open == 1)
+    while (has_pred[start]) ++start;  // the chain's first corner (exactly one has no predecessor)
+  int seen = 1;
+  for (int i = succ[start]; i >= 0 && i != start && seen <= d; i = succ[i]) ++seen;
+  return seen == d;
+}
+
 class InputCleaner {
  public:
   InputCleaner(const MeshView& in, double area_eps) : in_(in), eps_(area_eps) {}
@@ -253,6 +292,7 @@ class InputCleaner {
         if (keep[c->face]) bc.emplace_back(c->dst, c->third);
       if (bc.empty()) continue;
       new_index[v] = next++;
+      if (simple_fan(bc)) continue;  // the common case, decided without sorting
       std::sort(bc.begin(), bc.end());
       fan.ok(v, bc, note);
     }

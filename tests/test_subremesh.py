@@ -418,3 +418,21 @@ def test_fuzz_random_meshes_and_parameters():
         fan = float(rng.choice([120.0, 160.0, 180.0]))
         res = _core.subremesh(V, F, ratio=ratio, e_ave=e_ave, fan_max_angle=fan)
         check_subremesh(V, F, res, ratio=ratio)
+
+
+def test_has_long_edges_is_subremesh_e_ave_test_at_the_threshold():
+    # has_long_edges walks the unique edges without building the edge table: its answer must be
+    # "some edge > ratio x the e_ave subremesh computes", also with the ratio a hair either side
+    # of the longest edge's own ratio (red if its mean or its longest edge were off)
+    from remeshbench.datasets.procedural import cad_cylinder as cylinder, torus_knot
+
+    for V, F in (torus_knot(3000, seed=1), cylinder(800, seed=0)):
+        V, F = np.ascontiguousarray(V, float), np.ascontiguousarray(F, np.int32)
+        e_ave = _core.subremesh(V, F, ratio=1e6)["e_ave"]  # no edge is long: only its mean
+        at = edge_lengths(V, F).max() / e_ave
+        assert _core.has_long_edges(V, F, ratio=at * (1 - 1e-9))
+        assert not _core.has_long_edges(V, F, ratio=at * (1 + 1e-9))
+    Vt = np.array([[0, 0, 0], [30, 0, 0], [1, 1, 0], [1, -1, 0], [1, 0, 1]], float)
+    Ft = np.array([[0, 1, 2], [1, 0, 3], [0, 1, 4]], np.int32)
+    with pytest.raises(TopologyError, match=r"edge \(0, 1\) is shared by more than two faces \(faces 0, 1, 2\)"):
+        _core.has_long_edges(Vt, Ft)

@@ -40,7 +40,6 @@ from ..errors import (InvalidInputError, MethodUnavailableError, OutputSizeError
                       TopologyError)
 from ..mesh.checks import validate_mesh
 from ..io import renumber
-from ..mesh.geometry import vertex_areas
 from .output_guard import OutputGuard
 from .size_search import TOLERANCE, one_try, search_size
 
@@ -273,10 +272,10 @@ def _sizing(core, v, f, sizing, variant, field_args, threads, info, smoothing=Tr
     return np.ascontiguousarray(lengths)
 
 
-def _initial_scale(v, f, lengths, target, variant):
-    """Scale whose predicted vertex count is ``target`` (area estimate, spec "Target control")."""
-    density = (vertex_areas(v, f) / lengths**2).sum()
-    return math.sqrt(_EQUILIBRIUM_DENSITY[variant] * 2.0 / math.sqrt(3.0) * density / target)
+def _initial_scale(area_density, target, variant):
+    """Scale whose predicted vertex count is ``target`` (area estimate, spec "Target control");
+    ``area_density`` is sum(area_v / L_v^2) at scale 1 (the output guard's, computed once)."""
+    return math.sqrt(_EQUILIBRIUM_DENSITY[variant] * 2.0 / math.sqrt(3.0) * area_density / target)
 
 
 def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_vertices=None,
@@ -398,7 +397,7 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
     if target_vertices is None:
         found = runs.given(scale, setup_seconds)
     else:
-        found = runs.search(_initial_scale(v, f, lengths, int(target_vertices), variant),
+        found = runs.search(_initial_scale(guard.area_density, int(target_vertices), variant),
                             target_strategy, target_tolerance, max_scale_runs, window,
                             setup_seconds)
     timings["remesh"] = time.perf_counter() - t

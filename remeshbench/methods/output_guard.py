@@ -63,8 +63,10 @@ class OutputGuard:
     def __init__(self, vertices, faces, lengths, density: float, cap, input_vertices: int):
         if cap is not None and (isinstance(cap, bool) or not isinstance(cap, int) or cap < 1):
             raise InvalidInputError(f"max_vertices must be a positive integer, got {cap!r}")
-        self.per_unit_scale = float(density) * float((vertex_areas(vertices, faces)
-                                                      / lengths**2).sum())
+        #: sum(area_v / L_v^2) at scale 1, kept for the caller's first scale (csf's
+        #: _initial_scale), so the vertex areas are computed once per call
+        self.area_density = float((vertex_areas(vertices, faces) / lengths**2).sum())
+        self.per_unit_scale = float(density) * self.area_density
         self.input_vertices = int(input_vertices)
         self.cap = int(cap) if cap is not None else default_cap(input_vertices)
         self.default = cap is None
