@@ -397,36 +397,47 @@ std::vector<Index> HalfedgeMesh::garbage_collection() {
   for (Index f = 0; f < nf; ++f)
     if (!fdel_[f]) fmap[f] = cf++;
   auto hmap = [&](Index h) { return h < 0 ? -1 : 2 * emap[h >> 1] + (h & 1); };
-  std::vector<Index> nnext(2 * ce), nvert(2 * ce), nface(2 * ce);
+  // In place, in increasing order: every kept element moves to an index no larger than its own,
+  // so it is read before its slot can be overwritten. The same arrays as building compacted
+  // copies, without holding a second mesh (at 1M input vertices the copies were ~100 MB on top
+  // of the mesh at the first collapse pass); each array is shrunk as soon as it is compacted.
+  auto shrink = [](auto& a, Index n) {
+    a.resize(n);
+    a.shrink_to_fit();
+  };
   for (Index e = 0; e < ne; ++e) {
     if (edel_[e]) continue;
     for (int k = 0; k < 2; ++k) {
-      Index oh = 2 * e + k, nh = 2 * emap[e] + k;
-      nnext[nh] = hmap(hnext_[oh]);
-      nvert[nh] = vmap[hvert_[oh]];
-      nface[nh] = hface_[oh] < 0 ? -1 : fmap[hface_[oh]];
+      const Index oh = 2 * e + k, nh = 2 * emap[e] + k;
+      const Index next = hmap(hnext_[oh]), vert = vmap[hvert_[oh]];
+      const Index face = hface_[oh] < 0 ? -1 : fmap[hface_[oh]];
+      hnext_[nh] = next;
+      hvert_[nh] = vert;
+      hface_[nh] = face;
     }
   }
-  std::vector<Index> nvhalf(cv), nfhalf(cf);
-  std::vector<Vec3> npos(cv);
+  shrink(hnext_, 2 * ce);
+  shrink(hvert_, 2 * ce);
+  shrink(hface_, 2 * ce);
   for (Index v = 0; v < nv; ++v)
     if (vmap[v] >= 0) {
-      nvhalf[vmap[v]] = hmap(vhalf_[v]);
-      npos[vmap[v]] = pos_[v];
+      vhalf_[vmap[v]] = hmap(vhalf_[v]);
+      pos_[vmap[v]] = pos_[v];
     }
+  shrink(vhalf_, cv);
+  shrink(pos_, cv);
   for (Index f = 0; f < nf; ++f)
-    if (fmap[f] >= 0) nfhalf[fmap[f]] = hmap(fhalf_[f]);
-  hnext_ = std::move(nnext);
-  hvert_ = std::move(nvert);
-  hface_ = std::move(nface);
+    if (fmap[f] >= 0) fhalf_[fmap[f]] = hmap(fhalf_[f]);
+  shrink(fhalf_, cf);
   hprev_.assign(hnext_.size(), -1);
+  hprev_.shrink_to_fit();
   for (Index h = 0; h < static_cast<Index>(hnext_.size()); ++h) hprev_[hnext_[h]] = h;
-  vhalf_ = std::move(nvhalf);
-  fhalf_ = std::move(nfhalf);
-  pos_ = std::move(npos);
   vdel_.assign(cv, 0);
   edel_.assign(ce, 0);
   fdel_.assign(cf, 0);
+  vdel_.shrink_to_fit();
+  edel_.shrink_to_fit();
+  fdel_.shrink_to_fit();
   n_deleted_v_ = n_deleted_e_ = n_deleted_f_ = 0;
   return vmap;
 }
