@@ -176,22 +176,24 @@ AABBTree::AABBTree(const std::vector<Vec3>& V, const std::vector<std::array<Inde
   const Index m = static_cast<Index>(F.size());
   if (m == 0) return;
 
-  // Per-face boxes and centroids, freed before tris_ is filled (at 1M vertices they are 160 MB,
-  // which used to sit next to tris_ at the build's peak).
-  std::vector<Vec3> lo(m), hi(m), centroid(m);
-  std::vector<std::pair<double, Index>> key(m);  // (coordinate, face) of the range being split
+  // The faces' centroids travel with them: rec[i] is the face at position i of order_, so every
+  // scan of a node's range and its median split run on contiguous memory (they used to read
+  // per-face boxes and centroids scattered over 160 MB at 1M vertices, level after level).
+  struct Rec {
+    Vec3 c;
+    Index f;
+  };
+  std::vector<Rec> rec(m);
   for (Index f = 0; f < m; ++f) {
     const Vec3 &a = V[F[f][0]], &b = V[F[f][1]], &c = V[F[f][2]];
-    lo[f] = lo3(a, lo3(b, c));
-    hi[f] = hi3(a, hi3(b, c));
-    centroid[f] = (a + b + c) / 3.0;
+    rec[f] = {(a + b + c) / 3.0, f};
   }
-  order_.resize(m);
-  std::iota(order_.begin(), order_.end(), 0);
   nodes_.reserve(2 * (m / kLeafSize + 1));
 
   // Top-down median split on the longest axis of the centroid bounds; explicit stack, children are
-  // created before being filled so that node indices do not depend on recursion order.
+  // created before being filled so that node indices do not depend on recursion order. The
+  // median is by (centroid coordinate, face index), a strict total order, so each node's set of
+  // faces is the same whatever order nth_element leaves inside the halves.
   struct Task {
     Index node, begin, end;
   };
@@ -201,36 +203,21 @@ AABBTree::AABBTree(const std::vector<Vec3>& V, const std::vector<std::array<Inde
     Task t = stack.back();
     stack.pop_back();
     Node nd;
-    nd.lo = lo[order_[t.begin]];
-    nd.hi = hi[order_[t.begin]];
-    Vec3 clo = centroid[order_[t.begin]], chi = clo;
+    Vec3 clo = rec[t.begin].c, chi = clo;
     for (Index i = t.begin; i < t.end; ++i) {
-      Index f = order_[i];
-      nd.lo = lo3(nd.lo, lo[f]);
-      nd.hi = hi3(nd.hi, hi[f]);
-      clo = lo3(clo, centroid[f]);
-      chi = hi3(chi, centroid[f]);
+      clo = lo3(clo, rec[i].c);
+      chi = hi3(chi, rec[i].c);
     }
-    // Pad by a few ulps of the scene scale, so a closest point computed with rounding never lies
-    // outside the box of its triangle (strict pruning then cannot drop a tied candidate).
-    double pad = 1e-12 * (1.0 + std::fmax(std::fabs(nd.lo.x), std::fmax(std::fabs(nd.hi.x),
-                          std::fmax(std::fmax(std::fabs(nd.lo.y), std::fabs(nd.hi.y)),
-                                    std::fmax(std::fabs(nd.lo.z), std::fabs(nd.hi.z))))));
-    nd.lo -= Vec3(pad, pad, pad);
-    nd.hi += Vec3(pad, pad, pad);
     nd.begin = t.begin;
     nd.end = t.end;
     Vec3 ext = chi - clo;
     int axis = ext.x >= ext.y && ext.x >= ext.z ? 0 : (ext.y >= ext.z ? 1 : 2);
     if (t.end - t.begin > kLeafSize && ext[axis] > 0) {
       Index mid = t.begin + (t.end - t.begin) / 2;
-      // The median by (centroid coordinate, face index), a strict total order, so the two halves
-      // are the same sets whatever nth_element does; it runs on contiguous (key, face) pairs
-      // instead of face indices whose comparator read the keys scattered over the whole array
-      // (the build of a 1M-vertex input's tree went from ~2.4 s to ~... s of CPU).
-      for (Index i = t.begin; i < t.end; ++i) key[i] = {centroid[order_[i]][axis], order_[i]};
-      std::nth_element(key.begin() + t.begin, key.begin() + mid, key.begin() + t.end);
-      for (Index i = t.begin; i < t.end; ++i) order_[i] = key[i].second;
+      std::nth_element(rec.begin() + t.begin, rec.begin() + mid, rec.begin() + t.end,
+                       [axis](const Rec& a, const Rec& b) {
+                         return a.c[axis] < b.c[axis] || (a.c[axis] == b.c[axis] && a.f < b.f);
+                       });
       nd.left = static_cast<Index>(nodes_.size());
       nd.right = nd.left + 1;
       nodes_.push_back(Node{});
@@ -240,16 +227,45 @@ AABBTree::AABBTree(const std::vector<Vec3>& V, const std::vector<std::array<Inde
     }
     nodes_[t.node] = nd;
   }
-  std::vector<Vec3>().swap(lo);
-  std::vector<Vec3>().swap(hi);
-  std::vector<Vec3>().swap(centroid);
-  std::vector<std::pair<double, Index>>().swap(key);
+  order_.resize(m);
+  for (Index i = 0; i < m; ++i) order_[i] = rec[i].f;
+  std::vector<Rec>().swap(rec);
   tris_.resize(m);
   slot_.resize(m);
   for (Index i = 0; i < m; ++i) {
     const auto& t = F[order_[i]];
     tris_[i] = {V[t[0]], V[t[1]], V[t[2]]};
     slot_[order_[i]] = i;
+  }
+  // Boxes bottom-up (children have larger indices than their parent): a leaf's is the bounds of
+  // its triangles' corners, a parent's the union of its children's -- the bounds of the same
+  // faces as a scan of the node's range gives. Then each is padded by a few ulps of its own
+  // scale, so a closest point computed with rounding never lies outside the box of its triangle
+  // (strict pruning then cannot drop a tied candidate).
+  std::vector<std::pair<Vec3, Vec3>> box(nodes_.size());
+  for (Index n = static_cast<Index>(nodes_.size()) - 1; n >= 0; --n) {
+    const Node& nd = nodes_[n];
+    if (nd.left < 0) {
+      Vec3 lo = tris_[nd.begin][0], hi = lo;
+      for (Index i = nd.begin; i < nd.end; ++i)
+        for (const Vec3& p : tris_[i]) {
+          lo = lo3(lo, p);
+          hi = hi3(hi, p);
+        }
+      box[n] = {lo, hi};
+    } else {
+      box[n] = {lo3(box[nd.left].first, box[nd.right].first), hi3(box[nd.left].second, box[nd.right].second)};
+    }
+  }
+  for (size_t n = 0; n < nodes_.size(); ++n) {
+    Node& nd = nodes_[n];
+    nd.lo = box[n].first;
+    nd.hi = box[n].second;
+    double pad = 1e-12 * (1.0 + std::fmax(std::fabs(nd.lo.x), std::fmax(std::fabs(nd.hi.x),
+                          std::fmax(std::fmax(std::fabs(nd.lo.y), std::fabs(nd.hi.y)),
+                                    std::fmax(std::fabs(nd.lo.z), std::fabs(nd.hi.z))))));
+    nd.lo -= Vec3(pad, pad, pad);
+    nd.hi += Vec3(pad, pad, pad);
   }
 }
 
