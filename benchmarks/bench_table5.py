@@ -3,6 +3,10 @@
 the paper's times. Also prints time per input vertex to show linear growth.
 
     python benchmarks/bench_table5.py [--variant paper|authors-code] [--cad]
+    python benchmarks/bench_table5.py --inputs 50000,100000,1000000 --outputs 10000,100000
+
+``--inputs`` / ``--outputs`` change the grid (issue 19: extended to 1M inputs, where the cost per
+input vertex should stay flat from 50k up).
 
 ``--cad`` adds the CAD-like inputs of docs/remesher.md ("Dense fans": fan caps, long slivers),
 which cost more per vertex: cad_cylinder(12000) -> 6k, cad_box(10000) -> 5k, cad_gear(20000) -> 10k.
@@ -45,15 +49,21 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--variant", default="paper", choices=["paper", "authors-code"])
     parser.add_argument("--cad", action="store_true", help="also the CAD-like inputs")
+    parser.add_argument("--inputs", default=",".join(map(str, INPUTS)),
+                        help="input sizes (torus knot), comma-separated")
+    parser.add_argument("--outputs", default=",".join(map(str, OUTPUTS)),
+                        help="target output sizes, comma-separated")
     args = parser.parse_args()
+    inputs = [int(x) for x in args.inputs.split(",")]
+    outputs = [int(x) for x in args.outputs.split(",")]
     print(environment_line())
     paper = paper_times()
     print("input -> output: ours seconds (vertices)  [paper]")
     warm = procedural.torus_knot(INPUTS[0])
     remesh(*warm, variant=args.variant, target_vertices=OUTPUTS[0])  # untimed warm-up
-    for n_in in INPUTS:
+    for n_in in inputs:
         v, f = procedural.torus_knot(n_in)
-        for n_out in OUTPUTS:
+        for n_out in outputs:
             if n_out > n_in:  # the paper leaves these cells empty too
                 continue
             seconds, (ov, _, _) = best_of(
