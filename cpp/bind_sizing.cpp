@@ -1,4 +1,7 @@
 // Python bindings for the sizing topic (thin wrappers only; logic lives in sizing.cpp).
+#include <cstdint>
+#include <string>
+
 #include "bind_util.h"
 #include "sizing.h"
 
@@ -39,4 +42,21 @@ void bind_sizing(nb::module_& m) {
       "V"_a, "F"_a, "error"_a = 0.0, "hmin"_a = 0.0, "hmax"_a = 0.0, "smoothing"_a = 1,
       "threads"_a = 0,
       "Dunyach et al. 2013 target lengths, clamped to [hmin, hmax]; <= 0 picks the defaults.");
+  m.def(
+      "vertex_areas",
+      [](const rb::bind::VertsIn& V, const rb::bind::FacesIn& F) {
+        const size_t nv = V.shape(0), nf = F.shape(0);
+        if (nv > static_cast<size_t>(INT32_MAX) || nf > static_cast<size_t>(INT32_MAX / 3))
+          throw rb::InvalidInput("mesh too large for 32-bit indices");
+        const int32_t* f = F.data();
+        for (size_t i = 0; i < 3 * nf; ++i)
+          if (f[i] < 0 || static_cast<size_t>(f[i]) >= nv)
+            throw rb::InvalidInput("face " + std::to_string(i / 3) + " has vertex index " +
+                                   std::to_string(f[i]) + " outside [0, " + std::to_string(nv) + ")");
+        return rb::bind::to_numpy(rb::vertex_areas(V.data(), static_cast<rb::Index>(nv), f,
+                                                   static_cast<rb::Index>(nf)));
+      },
+      "V"_a, "F"_a,
+      "Barycentric vertex areas, (n,): mesh.geometry.vertex_areas to the bit, without its "
+      "temporaries.");
 }

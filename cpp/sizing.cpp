@@ -179,4 +179,24 @@ std::vector<double> dunyach_sizing(const TriMesh& mesh, const DunyachParams& par
   return h;
 }
 
+std::vector<double> vertex_areas(const double* V, Index nv, const Index* F, Index nf) {
+  std::vector<double> out(static_cast<size_t>(nv), 0.0);
+  for (Index f = 0; f < nf; ++f) {
+    const Index* t = F + 3 * static_cast<size_t>(f);
+    const double *p0 = V + 3 * static_cast<size_t>(t[0]), *p1 = V + 3 * static_cast<size_t>(t[1]),
+                 *p2 = V + 3 * static_cast<size_t>(t[2]);
+    const double u0 = p1[0] - p0[0], u1 = p1[1] - p0[1], u2 = p1[2] - p0[2];
+    const double w0 = p2[0] - p0[0], w1 = p2[1] - p0[1], w2 = p2[2] - p0[2];
+    const double c0 = u1 * w2 - u2 * w1;
+    const double c1 = u2 * w0 - u0 * w2;
+    const double c2 = u0 * w1 - u1 * w0;
+    const double area = 0.5 * std::sqrt((c0 * c0 + c1 * c1) + c2 * c2);
+    const double third = area / 3.0;
+    out[t[0]] += third;
+    out[t[1]] += third;
+    out[t[2]] += third;
+  }
+  return out;
+}
+
 }  // namespace rb

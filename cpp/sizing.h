@@ -31,4 +31,12 @@ double dunyach_length(double kappa, double e);
 std::vector<double> max_abs_curvature(const TriMesh& mesh, int threads);
 std::vector<double> dunyach_sizing(const TriMesh& mesh, const DunyachParams& params);
 
+// One third of the incident faces' areas per vertex, on raw (nv, 3) / (nf, 3) arrays (indices
+// in range: the caller checks): the arithmetic of remeshbench.mesh.geometry.vertex_areas
+// operation for operation -- u = p1 - p0, w = p2 - p0, the cross product's components, 0.5 *
+// sqrt((c0^2 + c1^2) + c2^2), area / 3 added to the three corners in face order, as
+// numpy.bincount does -- so the result is the same to the bit, without numpy's ~10 temporary
+// (nf, 3) / (nf,) arrays (~300 MB at 1M vertices). The output guard's density estimate.
+std::vector<double> vertex_areas(const double* V, Index nv, const Index* F, Index nf);
+
 }  // namespace rb

@@ -100,3 +100,24 @@ def test_empty_mesh_raises():
         _core.max_abs_curvature(np.zeros((0, 3)), np.zeros((0, 3), np.int32), 0)
     with pytest.raises(InvalidInputError):
         _core.uniform_sizing(np.zeros((3, 3)), np.zeros((0, 3), np.int32))
+
+
+def test_core_vertex_areas_are_numpys_to_the_bit():
+    # the output guard's density (and so csf's first scale) uses the core's vertex_areas: it must
+    # be mesh.geometry.vertex_areas bit for bit (red on any reordering of the arithmetic)
+    from remeshbench import _core
+    from remeshbench.datasets import procedural
+    from remeshbench.mesh.geometry import vertex_areas
+    from remeshbench.methods.output_guard import _vertex_areas
+
+    rng = np.random.default_rng(3)
+    meshes = [procedural.torus_knot(5000, seed=1), procedural.sphere(3000, seed=2),
+              procedural.cad_gear(2000, seed=0), procedural.open_patch(2000, seed=4)]
+    v = rng.normal(size=(500, 3)) * 10.0 ** rng.integers(-6, 6, size=(500, 1))
+    meshes.append((v, rng.integers(0, 500, size=(900, 3))))
+    for v, f in meshes:
+        v, f = np.ascontiguousarray(v, np.float64), np.ascontiguousarray(f, np.int32)
+        ref = vertex_areas(v, f)
+        assert np.array_equal(_core.vertex_areas(v, f), ref)
+        assert np.array_equal(_vertex_areas(v, f), ref)
+        assert np.array_equal(_vertex_areas(v, f.astype(np.int64)), ref)  # numpy path

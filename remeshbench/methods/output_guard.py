@@ -21,6 +21,8 @@ a few-hundred-vertex input asked for a thousand times its density is.
 
 from __future__ import annotations
 
+import numpy as np
+
 from ..errors import InvalidInputError, OutputSizeError
 from ..mesh.geometry import vertex_areas
 
@@ -35,6 +37,22 @@ DEFAULT_GROWTH = 50
 def default_cap(input_vertices: int) -> int:
     """The default ``max_vertices`` for an input of that many (cleaned) vertices."""
     return max(DEFAULT_FLOOR, DEFAULT_GROWTH * int(input_vertices))
+
+
+def _vertex_areas(vertices, faces):
+    """:func:`~remeshbench.mesh.geometry.vertex_areas`, from the core when the arrays are the
+    engine's (float64 / int32, C-contiguous): the same bits (tests/test_sizing.py) in a fraction
+    of the time and without numpy's temporaries (~300 MB at 1M vertices)."""
+    v, f = np.asarray(vertices), np.asarray(faces)
+    if (v.dtype == np.float64 and f.dtype == np.int32 and v.flags.c_contiguous
+            and f.flags.c_contiguous and v.ndim == 2 and f.ndim == 2):
+        try:
+            from .. import _core  # optional: the compiled core may not be built
+        except ImportError:
+            pass
+        else:
+            return _core.vertex_areas(v, f)
+    return vertex_areas(v, f)
 
 
 class OutputGuard:
@@ -65,7 +83,7 @@ class OutputGuard:
             raise InvalidInputError(f"max_vertices must be a positive integer, got {cap!r}")
         #: sum(area_v / L_v^2) at scale 1, kept for the caller's first scale (csf's
         #: _initial_scale), so the vertex areas are computed once per call
-        self.area_density = float((vertex_areas(vertices, faces) / lengths**2).sum())
+        self.area_density = float((_vertex_areas(vertices, faces) / lengths**2).sum())
         self.per_unit_scale = float(density) * self.area_density
         self.input_vertices = int(input_vertices)
         self.cap = int(cap) if cap is not None else default_cap(input_vertices)
