@@ -56,6 +56,37 @@ def test_a_colour_map_differs_from_the_plain_picture(renderer):
     assert ((plain[..., 0] > 150) & (plain[..., 1] < 90) & (plain[..., 2] < 90)).mean() == 0
 
 
+def test_a_reused_colour_bar_gives_the_pixels_of_a_fresh_drawing(renderer):
+    """The bar band is drawn once per colour map and pasted afterwards: every picture must be
+    the one a fresh renderer draws (a band pasted from another map, or over the mesh, differs)."""
+    meshes = [procedural.torus_knot(1200), procedural.cad_box(800)]
+    camera = Camera.from_mesh(meshes[0][0], aspect=renderer.aspect)
+    maps = [colormap("quality"), colormap("area")]
+    shots = [(v, f, cmap, renderer.draw(v, f, camera, values=face_values(kind, v, f),
+                                       colormap=cmap))
+             for cmap, kind in zip(maps, ("quality", "area")) for v, f in meshes]
+    for v, f, cmap, pixels in shots:
+        kind = "quality" if cmap is maps[0] else "area"
+        with Renderer((320, 320)) as fresh:
+            assert np.array_equal(pixels, fresh.draw(v, f, camera, colormap=cmap,
+                                                     values=face_values(kind, v, f)))
+    assert not np.array_equal(shots[0][3][-40:], shots[2][3][-40:])  # two maps, two bars
+
+
+def test_pictures_are_written_as_pngs_any_reader_decodes(tmp_path):
+    from PIL import Image
+
+    from remeshbench.reports.render import save_png
+
+    rng = np.random.default_rng(0)
+    for shape in ((320, 320, 3), (7, 13, 3), (1, 1, 3)):
+        pixels = rng.integers(0, 256, size=shape, dtype=np.uint8)
+        save_png(pixels, tmp_path / "p.png")
+        assert np.array_equal(np.asarray(Image.open(tmp_path / "p.png")), pixels)
+    with pytest.raises(ValueError, match=r"expected \(h, w, 3\) uint8"):
+        save_png(np.zeros((4, 4)), tmp_path / "q.png")
+
+
 def test_one_camera_per_model_whatever_the_vertex_order():
     v, _ = procedural.torus(900)
     order = np.random.default_rng(1).permutation(len(v))
