@@ -243,6 +243,10 @@ class Renderer:
         why = vtk_missing()
         if why:
             raise RenderUnavailable(why)
+        # ColorMap -> the pixels of its colour-bar band, drawn by VTK once: the band holds the
+        # bar alone (the scene's viewport starts above it), and VTK's bar with its text is
+        # half the cost of a coloured picture; a report draws each model's bar ~20 times
+        self._bands = {}
         try:
             self._open(tuple(int(s) for s in size))
         except Exception as exc:  # noqa: BLE001 -- any VTK/driver failure: no pictures, a note
@@ -327,10 +331,6 @@ class Renderer:
         self.frame.AddViewProp(self.title)
         self._pixels = vtkUnsignedCharArray()
         self._overlays = []
-        # ColorMap -> the pixels of its colour-bar band, drawn by VTK once: the band holds the
-        # bar alone (the scene's viewport starts above it), and VTK's bar with its text is
-        # half the cost of a coloured picture; a report draws each model's bar ~20 times
-        self._bands = {}
 
     @property
     def aspect(self) -> float:
