@@ -35,33 +35,50 @@ struct EdgeTable {
   std::vector<std::array<Index, 3>> face_edge;
 };
 
-// Linear time: halfedges are bucketed by their smaller vertex (counting sort, stable), then each
-// bucket (a vertex's few edges) is scanned for equal larger vertices. Edge ids follow (smaller
-// vertex, first face using the edge), so the table depends only on the input arrays.
+// Side h % 3 of face h / 3 as (smaller, larger) vertex.
+void halfedge_ends(const TriMesh& m, size_t h, Index& lo, Index& hi) {
+  const Index a = m.F[h / 3][h % 3], b = m.F[h / 3][(h % 3 + 1) % 3];
+  lo = std::min(a, b);
+  hi = std::max(a, b);
+}
+
+// The halfedges bucketed by their smaller vertex (counting sort, stable): bucket v is
+// slot[start[v]] .. slot[start[v + 1] - 1], in increasing halfedge order.
+struct HalfedgeBuckets {
+  std::vector<Index> start, slot;
+};
+
+HalfedgeBuckets bucket_by_smaller_vertex(const TriMesh& m) {
+  const size_t nh = 3 * static_cast<size_t>(m.nf());
+  const Index nv = m.nv();
+  HalfedgeBuckets b{std::vector<Index>(static_cast<size_t>(nv) + 1, 0), std::vector<Index>(nh)};
+  Index lo, hi;
+  for (size_t h = 0; h < nh; ++h) {
+    halfedge_ends(m, h, lo, hi);
+    ++b.start[lo + 1];
+  }
+  for (Index v = 0; v < nv; ++v) b.start[v + 1] += b.start[v];
+  std::vector<Index> fill(b.start.begin(), b.start.end() - 1);
+  for (size_t h = 0; h < nh; ++h) {
+    halfedge_ends(m, h, lo, hi);
+    b.slot[fill[lo]++] = static_cast<Index>(h);
+  }
+  return b;
+}
+
+TopologyError shared_by_more_than_two(Index u, Index w, Index f0, Index f1, Index f2) {
+  return TopologyError("sub-remeshing needs an edge-manifold mesh: edge (" + std::to_string(u) + ", " +
+                       std::to_string(w) + ") is shared by more than two faces (faces " +
+                       std::to_string(f0) + ", " + std::to_string(f1) + ", " + std::to_string(f2) + ")");
+}
+
+// Linear time: halfedges are bucketed by their smaller vertex, then each bucket (a vertex's few
+// edges) is scanned for equal larger vertices. Edge ids follow (smaller vertex, first face using
+// the edge), so the table depends only on the input arrays.
 EdgeTable build_edges(const TriMesh& m) {
   const Index nf = m.nf(), nv = m.nv();
   const size_t nh = 3 * static_cast<size_t>(nf);
-  std::vector<Index> start(static_cast<size_t>(nv) + 1, 0), slot(nh), other(nh);
-  auto lo_hi = [&](size_t h, Index& lo, Index& hi) {
-    Index a = m.F[h / 3][h % 3], b = m.F[h / 3][(h % 3 + 1) % 3];
-    lo = std::min(a, b);
-    hi = std::max(a, b);
-  };
-  for (size_t h = 0; h < nh; ++h) {
-    Index lo, hi;
-    lo_hi(h, lo, hi);
-    ++start[lo + 1];
-    other[h] = hi;
-  }
-  for (Index v = 0; v < nv; ++v) start[v + 1] += start[v];
-  {
-    std::vector<Index> fill(start.begin(), start.end() - 1);
-    for (size_t h = 0; h < nh; ++h) {
-      Index lo, hi;
-      lo_hi(h, lo, hi);
-      slot[fill[lo]++] = static_cast<Index>(h);
-    }
-  }
+  const HalfedgeBuckets b = bucket_by_smaller_vertex(m);
   EdgeTable t;
   t.face_edge.resize(nf);
   t.edges.reserve(nh / 2 + 16);
@@ -70,8 +87,10 @@ EdgeTable build_edges(const TriMesh& m) {
   // around the high-valence centres of CAD fans)
   std::vector<Index> seen_by(nv, -1), seen_id(nv, -1), uses;
   for (Index u = 0; u < nv; ++u) {
-    for (Index s = start[u]; s < start[u + 1]; ++s) {
-      const Index h = slot[s], w = other[h];
+    for (Index s = b.start[u]; s < b.start[u + 1]; ++s) {
+      const Index h = b.slot[s];
+      Index lo, w;
+      halfedge_ends(m, h, lo, w);
       Index id;
       if (seen_by[w] == u) {
         id = seen_id[w];
@@ -89,11 +108,7 @@ EdgeTable build_edges(const TriMesh& m) {
       edge_of[h] = id;
       Edge& e = t.edges[id];
       if (uses[id] < 2) e.face[uses[id]] = h / 3;
-      if (++uses[id] > 2)
-        throw TopologyError("sub-remeshing needs an edge-manifold mesh: edge (" + std::to_string(e.u) + ", " +
-                            std::to_string(e.v) + ") is shared by more than two faces (faces " +
-                            std::to_string(e.face[0]) + ", " + std::to_string(e.face[1]) + ", " +
-                            std::to_string(h / 3) + ")");
+      if (++uses[id] > 2) throw shared_by_more_than_two(e.u, e.v, e.face[0], e.face[1], h / 3);
     }
   }
   for (size_t h = 0; h < nh; ++h) t.face_edge[h / 3][h % 3] = edge_of[h];
@@ -372,38 +387,18 @@ void check_params(double ratio, int max_passes) {
 bool has_long_edges(const TriMesh& m, double ratio) {
   check_params(ratio, 0);
   check_input(m);
-  const Index nf = m.nf(), nv = m.nv();
-  const size_t nh = 3 * static_cast<size_t>(nf);
-  auto lo_hi = [&](size_t h, Index& lo, Index& hi) {
-    Index a = m.F[h / 3][h % 3], b = m.F[h / 3][(h % 3 + 1) % 3];
-    lo = std::min(a, b);
-    hi = std::max(a, b);
-  };
-  std::vector<Index> start(static_cast<size_t>(nv) + 1, 0), slot(nh);
-  for (size_t h = 0; h < nh; ++h) {
-    Index lo, hi;
-    lo_hi(h, lo, hi);
-    ++start[lo + 1];
-  }
-  for (Index v = 0; v < nv; ++v) start[v + 1] += start[v];
-  {
-    std::vector<Index> fill(start.begin(), start.end() - 1);
-    for (size_t h = 0; h < nh; ++h) {
-      Index lo, hi;
-      lo_hi(h, lo, hi);
-      slot[fill[lo]++] = static_cast<Index>(h);
-    }
-  }
+  const Index nv = m.nv();
+  const HalfedgeBuckets b = bucket_by_smaller_vertex(m);
   // Per edge (u, w) of the bucket of u, keyed by w: seen_by[w] == u once it exists, its uses and
   // first two faces (for the error).
   std::vector<Index> seen_by(nv, -1), uses(nv, 0), face0(nv, -1), face1(nv, -1);
   double sum = 0, longest = 0;
   int64_t count = 0;
   for (Index u = 0; u < nv; ++u) {
-    for (Index s = start[u]; s < start[u + 1]; ++s) {
-      const Index h = slot[s];
+    for (Index s = b.start[u]; s < b.start[u + 1]; ++s) {
+      const Index h = b.slot[s];
       Index lo, w;
-      lo_hi(h, lo, w);
+      halfedge_ends(m, h, lo, w);
       if (seen_by[w] != u) {
         seen_by[w] = u;
         uses[w] = 0;
@@ -414,11 +409,7 @@ bool has_long_edges(const TriMesh& m, double ratio) {
       }
       if (uses[w] == 0) face0[w] = h / 3;
       if (uses[w] == 1) face1[w] = h / 3;
-      if (++uses[w] > 2)
-        throw TopologyError("sub-remeshing needs an edge-manifold mesh: edge (" + std::to_string(u) + ", " +
-                            std::to_string(w) + ") is shared by more than two faces (faces " +
-                            std::to_string(face0[w]) + ", " + std::to_string(face1[w]) + ", " +
-                            std::to_string(h / 3) + ")");
+      if (++uses[w] > 2) throw shared_by_more_than_two(u, w, face0[w], face1[w], h / 3);
     }
   }
   // mean_unique_edge's arithmetic; "some edge > limit" is "the longest > limit"
