@@ -67,7 +67,7 @@ def ours(v, f, target, **kw):
 def runs_per_call(v, f, target, **kw):
     """``(runs, in-loop error)``: remesher runs one csf call needed (1: the in-loop run landed
     within the tolerance) and the in-loop run's relative count error."""
-    attempts = remesh(v, f, target_vertices=target, **kw)[2]["scale_search"]
+    attempts = remesh(v, f, target_vertices=target, **kw)[2]["size_search"]["tries"]
     return len(attempts), attempts[0]["vertices"] / target - 1
 
 
