@@ -20,7 +20,7 @@ Two comparisons, and which target refers to which:
 - "defaults": pymeshlab at its default 10 iterations, ours at its default 5. The target
   "ours <= 0.15 x pymeshlab" (docs/benchmarks.md) refers to THIS comparison, as does the spec's
   speed table (pymeshlab, 50k knot, 10 iterations).
-Runs per call: the csf calls print how many remesher runs they needed (``info["scale_search"]``):
+Runs per call: the csf calls print how many remesher runs they needed (``info["size_search"]["tries"]``):
 1 when the in-loop run lands within the target tolerance, more when fixed-scale runs follow.
 
 Shape table (issue 19 item 3, ``--shape`` or after the timings): hand (../shared/data/hand.obj,
