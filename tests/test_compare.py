@@ -325,3 +325,43 @@ def test_markdown_names_both_runs(runs):
     text = render_markdown(comparison)
     assert "@ aaaa" in text and "@ bbbb" in text
     assert text.splitlines()[0].endswith(summary_line(comparison))
+
+
+_LIMITS = {"limits": {"groups": {"quality": {"cpu_seconds": 16.0, "wall_seconds": 160.0}}}}
+
+
+def test_a_flip_at_the_cpu_limit_is_marked_not_a_regression(tmp_path):
+    # The same work's CPU time moved by up to 1.7x between two runs on the development VM: a task
+    # that finished in 11.7 CPU s may time out at 16 s on a rerun. That flip is "at the limit"
+    # (it fails only --strict); far below the limit, or at another limit, it stays a regression.
+    timeout = {"status": "timeout", "error": "used 16.5 s of CPU, over the limit of 16 s"}
+    base = _write(tmp_path / "b", [
+        _record("near", "A", cpu_seconds=11.7),       # ok at 11.7 of 16: within x2
+        _record("far", "A", cpu_seconds=3.0),         # ok at 3 of 16: a real regression
+        _record("hang", "A", cpu_seconds=11.7),       # NEW ended by the wall backstop, 0.1 CPU s
+        _record("fixed", "A", **timeout, cpu_seconds=16.4),
+    ], **_LIMITS)
+    new = _write(tmp_path / "n", [
+        _record("near", "A", **timeout, cpu_seconds=16.5),
+        _record("far", "A", **timeout, cpu_seconds=16.3),
+        _record("hang", "A", status="timeout", error="wall backstop", cpu_seconds=0.1),
+        _record("fixed", "A", cpu_seconds=12.0),
+    ], **_LIMITS)
+    c = compare_runs(base, new)
+    marks = {e.key["mesh"]: e for e in c.entries}
+    assert marks["near"].mark == "at the limit" and "11.7 CPU s" in marks["near"].reason
+    assert marks["fixed"].mark == "at the limit"
+    assert marks["far"].mark == "newly failing" and marks["hang"].mark == "newly failing"
+    assert c.exit_code == 1 and "2 at the limit" in summary_line(c)
+    # only the flips: passes by default, fails strict, and limit_noise=1 turns the mark off
+    only = _write(tmp_path / "b2", [_record("near", "A", cpu_seconds=11.7)], **_LIMITS)
+    flip = _write(tmp_path / "n2", [_record("near", "A", **timeout, cpu_seconds=16.5)],
+                  **_LIMITS)
+    assert compare_runs(only, flip).exit_code == 0
+    assert compare_runs(only, flip, strict=True).exit_code == 1
+    assert compare_runs(only, flip, limit_noise=1.0).entries[0].mark == "newly failing"
+    assert main(["compare", str(only), str(flip), "--limit-noise", "1"]) == 1
+    # another limit in NEW (--timeout 600): the flip is the limit's doing, judged as usual
+    other = _write(tmp_path / "n3", [_record("near", "A", **timeout, cpu_seconds=8.1)],
+                   limits={"groups": {"quality": {"cpu_seconds": 8.0}}})
+    assert compare_runs(only, other).entries[0].mark == "newly failing"

@@ -83,3 +83,25 @@ def test_leaderboard_and_terminal_summary_use_the_common_meshes(tmp_path):
     rows = board.table.set_index("method")
     assert rows.loc["A", "Q_min"] == pytest.approx(0.6) and rows.loc["A", "front"]
     assert "2 of 3 meshes" in board.caption()
+
+
+def test_terminal_summary_counts_the_tasks_a_rerun_may_flip(tmp_path):
+    # ok tasks above limit / LIMIT_NOISE and the timeouts are named (their status may change on
+    # a rerun of the same work on this machine); tasks far below the limit are not
+    from remeshbench.bench import runner
+    from remeshbench.results import RunWriter
+
+    writer = RunWriter(tmp_path / "run")
+    writer.write_meta({"spec": {}, "methods": {"quality": [{"label": "A"}]},
+                       "limits": {"groups": {"quality": {"cpu_seconds": 16.0}}}})
+    for mesh, status, cpu in (("a", "ok", 2.0), ("b", "ok", 9.0), ("c", "ok", 12.0),
+                              ("d", "timeout", 16.2)):
+        writer.append({"task_key": mesh, "group": "quality", "mesh": mesh, "method": "A",
+                       "target_vertices": 100, "status": status, "Q_min": 0.5, "Hd": 0.01,
+                       "seconds": 1.0, "cpu_seconds": cpu})
+    text = runner.format_summary(runner.summarize(tmp_path / "run"))
+    assert "2 ok tasks used more than 8 of the 16 CPU s limit and 1 timed out" in text
+    writer.write_meta({"spec": {}, "methods": {"quality": [{"label": "A"}]},
+                       "limits": {"groups": {"quality": {"cpu_seconds": 600.0}}}})
+    text = runner.format_summary(runner.summarize(tmp_path / "run"))
+    assert "0 ok tasks used more than 300 of the 600 CPU s limit and 1 timed out" in text

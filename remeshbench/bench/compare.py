@@ -9,6 +9,10 @@ record it (records written by hand may leave it empty). Each task gets one mark:
 ``missing``        in BASE, not in NEW (a dropped mesh or method, an unfinished run);
 ``new``            in NEW, not in BASE (the runs cover different methods or meshes);
 ``worse``          a metric moved in its bad direction beyond its threshold;
+``at the limit``   ok in one run, ``timeout`` at the CPU limit in the other, where the ok run
+                   used more than the limit / :data:`LIMIT_NOISE` CPU seconds: within what the
+                   same work's CPU time moves between runs on one machine, so neither a
+                   regression nor a fix (it fails only ``strict``);
 ``fixed``          failing in BASE, ok in NEW;
 ``better``         a metric moved in its good direction beyond its threshold, none got worse;
 ``skipped``        the method version, parameters, input or seed changed and ``skip_changed``
@@ -41,6 +45,7 @@ from ..errors import InvalidInputError
 from ..results import (HIGHER, ID_COLUMNS, LOWER, METRIC_COLUMNS, METRICS, TIMES, RunData,
                        RunWriter, Status, load_run)
 from .compare_stats import judge_times
+from .limits import LIMIT_NOISE
 
 __all__ = ["Threshold", "parse_threshold", "default_thresholds", "compare_runs", "Comparison",
            "Entry", "MetricChange", "HEADLINE", "MARKS", "write_baseline"]
@@ -48,7 +53,8 @@ __all__ = ["Threshold", "parse_threshold", "default_thresholds", "compare_runs",
 #: Quality metrics summarised per method (mean difference NEW - BASE).
 HEADLINE = ("Q_min", "Q_avg", "Hd", "Md", "min_angle_deg")
 #: Marks, most urgent first (the order of the Markdown table).
-MARKS = ("newly failing", "missing", "new", "worse", "fixed", "better", "skipped", "unchanged")
+MARKS = ("newly failing", "missing", "new", "worse", "at the limit", "fixed", "better", "skipped",
+         "unchanged")
 #: Marks that fail a comparison (``missing`` and ``new`` unless missing tasks are allowed).
 FAILING = ("newly failing", "missing", "new", "worse")
 #: What a changed pair is changed in: (column, name in the note).
@@ -204,7 +210,7 @@ class Comparison:
     def failing_marks(self) -> tuple:
         """The marks that fail this comparison."""
         marks = [m for m in FAILING if not (self.allow_missing and m in ("missing", "new"))]
-        return tuple(marks + (["fixed", "better"] if self.strict else []))
+        return tuple(marks + (["at the limit", "fixed", "better"] if self.strict else []))
 
     @property
     def failed(self) -> bool:
@@ -313,13 +319,64 @@ def _changed(base_rows, new_rows) -> list[str]:
     return out
 
 
-def _judge_pair(entry: Entry, rb, rn, judged, thresholds, skip_changed: bool) -> None:
+def _cpu_limits(run: RunData) -> dict:
+    """run.json's CPU limit per group (``limits.groups.G.cpu_seconds``); {} when not recorded."""
+    groups = (((run.meta or {}).get("limits") or {}).get("groups")) or {}
+    out = {}
+    for name, g in groups.items():
+        value = g.get("cpu_seconds") if isinstance(g, dict) else None
+        if isinstance(value, (int, float)) and value > 0:
+            out[name] = float(value)
+    return out
+
+
+def _at_the_limit(keyd: dict, rb, rn, limits: tuple, noise: float) -> str:
+    """Why an ok <-> timeout pair is within the machine's noise of the CPU limit, or "".
+
+    Both runs must record the same CPU limit for the task's group; every failing row must be a
+    ``timeout`` that used the whole limit (not the wall-clock backstop of a hang); the ok rows'
+    largest CPU time times ``noise`` must reach the limit."""
+    lb, ln = (_group_limit(keyd, lim) for lim in limits)
+    if lb is None or lb != ln or not (math.isfinite(noise) and noise >= 1):
+        return ""
+    rows = [r for r in (rb, rn)]
+    if any("cpu_seconds" not in r.columns for r in rows):
+        return ""
+    ok, failing = [], []
+    for r in rows:
+        for status, cpu in zip(r["status"], r["cpu_seconds"]):
+            (ok if status == Status.OK else failing).append((status, float(cpu)))
+    if not ok or not failing:
+        return ""
+    # 0.98: the monitor samples /proc twice a second, the kill lands a tick past the limit
+    if any(s != Status.TIMEOUT or not (c >= 0.98 * lb) for s, c in failing):
+        return ""
+    used = max(c for _, c in ok)
+    if not (used * noise >= lb):
+        return ""
+    return (f"timeout at the {lb:g} CPU s limit; the ok run used {used:.1f} CPU s, within the "
+            f"machine's noise (x{noise:g}) of it")
+
+
+def _group_limit(keyd: dict, limits: dict):
+    if "group" in keyd:
+        return limits.get(keyd["group"])
+    return next(iter(limits.values())) if len(limits) == 1 else None
+
+
+def _judge_pair(entry: Entry, rb, rn, judged, thresholds, skip_changed: bool,
+                limits: tuple = ({}, {}), limit_noise: float = LIMIT_NOISE) -> None:
     """Set ``entry``'s mark, reason and metric changes from its BASE and NEW rows."""
     entry.changed = _changed(rb, rn)
     if entry.changed and skip_changed:
         entry.mark, entry.reason = "skipped", "left out (--skip-changed)"
         return
     base_ok, new_ok = (rb["status"] == Status.OK).all(), (rn["status"] == Status.OK).all()
+    if base_ok != new_ok:
+        why = _at_the_limit(entry.key, rb, rn, limits, limit_noise)
+        if why:
+            entry.mark, entry.reason = "at the limit", f"{entry.base_status} -> {entry.new_status}: {why}"
+            return
     if base_ok and not new_ok:
         failing = rn[rn["status"] != Status.OK].iloc[0]
         entry.mark = "newly failing"
@@ -376,7 +433,7 @@ def _unfinished(run: RunData, side: str) -> str:
 
 def compare_runs(base, new, *, thresholds: dict | None = None, metrics=None,
                  allow_missing: bool = False, skip_changed: bool = False,
-                 strict: bool = False) -> Comparison:
+                 strict: bool = False, limit_noise: float = LIMIT_NOISE) -> Comparison:
     """Compare run NEW against run BASE.
 
     Parameters
@@ -396,6 +453,10 @@ def compare_runs(base, new, *, thresholds: dict | None = None, metrics=None,
         changed (marked ``skipped``); by default they are judged, and marked as changed.
     strict : bool
         Bit-level: every metric column judged with a zero threshold, any difference fails.
+    limit_noise : float
+        An ok <-> timeout pair is ``at the limit`` (not ``newly failing`` / ``fixed``) when the
+        ok run used more than the CPU limit / ``limit_noise`` (default :data:`LIMIT_NOISE`;
+        1 turns the mark off).
     """
     base_run = base if isinstance(base, RunData) else load_run(base)
     new_run = new if isinstance(new, RunData) else load_run(new)
@@ -405,6 +466,7 @@ def compare_runs(base, new, *, thresholds: dict | None = None, metrics=None,
     for metric in judged:
         used.setdefault(metric, Threshold(absolute=0.0))
     ga, gb, key_columns = _tasks(base_run.records, new_run.records)
+    limits = (_cpu_limits(base_run), _cpu_limits(new_run))
     entries, pairs = [], []
     for key in list(ga) + [k for k in gb if k not in ga]:
         keyd = dict(zip(key_columns, key))
@@ -416,7 +478,7 @@ def compare_runs(base, new, *, thresholds: dict | None = None, metrics=None,
         rb, rn = ga[key], gb[key]
         entry = Entry(keyd, "unchanged", base_status="/".join(_uniq(rb, "status")),
                       new_status="/".join(_uniq(rn, "status")), n_base=len(rb), n_new=len(rn))
-        _judge_pair(entry, rb, rn, judged, used, skip_changed)
+        _judge_pair(entry, rb, rn, judged, used, skip_changed, limits, limit_noise)
         entries.append(entry)
         pairs.append((entry, rb, rn))
     comparison = Comparison(base_run.describe(), new_run.describe(), entries, [],
@@ -493,7 +555,8 @@ def _aggregate(entries, pairs, quality_metrics) -> list[dict]:
                                             "_log_ratios": [], "_diffs": {m: [] for m in headline}})
         agg["tasks"] += 1
         agg[entry.mark] += 1
-        if entry.mark in ("missing", "new", "skipped", "newly failing", "fixed") or entry.reason:
+        if entry.mark in ("missing", "new", "skipped", "newly failing", "at the limit",
+                          "fixed") or entry.reason:
             continue
         rb, rn = rows_of[id(entry)]
         if "seconds" in rb.columns:

@@ -64,7 +64,7 @@ def _run_line(side: str, d: dict) -> str:
 
 def _method_rows(comparison: Comparison):
     headline = list(comparison.methods[0]["mean_diff"]) if comparison.methods else []
-    marks = ("newly failing", "missing", "worse", "fixed", "better", "skipped")
+    marks = ("newly failing", "missing", "worse", "at the limit", "fixed", "better", "skipped")
     header = ["method", "tasks", *marks, "time (geomean ratio)"] + [f"mean d{m}"
                                                                     for m in headline]
     rows = []

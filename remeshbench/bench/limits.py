@@ -24,7 +24,7 @@ import signal
 import threading
 import time
 
-__all__ = ["WALL_BACKSTOP", "MEMORY_FRACTION", "TaskLimits", "default_memory_mb",
+__all__ = ["WALL_BACKSTOP", "LIMIT_NOISE", "MEMORY_FRACTION", "TaskLimits", "default_memory_mb",
            "machine_memory_mb", "GroupMonitor", "monitor", "kill_group"]
 
 #: Wall-clock backstop as a multiple of the CPU-time limit. It must never be what ends a task
@@ -33,6 +33,15 @@ __all__ = ["WALL_BACKSTOP", "MEMORY_FRACTION", "TaskLimits", "default_memory_mb"
 #: 4.8x (median 2.8x) their CPU time on the wall clock. 10x leaves room for twice that load and
 #: still ends a task that hangs without using CPU.
 WALL_BACKSTOP = 10.0
+
+#: How much the CPU time of the same work may move between two runs on one machine, as a
+#: factor. Measured on the 2-core development VM (docs/track-regressions.md, "At the limit"):
+#: the builtin main job run twice on an idle machine, 80 tasks ok in both with one try each,
+#: rerun / first CPU seconds median 1.20, range 0.83-1.72 (a KVM guest whose host is shared).
+#: A task whose ok run used more than limit / LIMIT_NOISE CPU seconds may time out on a rerun,
+#: and one that timed out may finish: such a flip is marked ``at the limit`` by ``compare``, and
+#: ``run``'s summary counts the tasks in that band.
+LIMIT_NOISE = 2.0
 
 #: Default memory cap of a task as a fraction of the machine's physical memory: a quarter, so two
 #: tasks at their caps (the default two jobs on two cores) still leave half of the machine.

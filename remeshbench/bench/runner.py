@@ -29,7 +29,7 @@ from ..results import RunWriter, Status, load_run, utc_timestamp
 from .environment import capture_environment
 from .executors import make_executor, unavailable_record
 from .knob_cache import KnobTable, knob_cache_path
-from .limits import MEMORY_FRACTION, default_memory_mb, machine_memory_mb
+from .limits import LIMIT_NOISE, MEMORY_FRACTION, default_memory_mb, machine_memory_mb
 from .plan import (BenchMesh, EmptySuiteError, Task, UnknownMethodError, build_tasks,
                    load_meshes, resolve_methods, resolve_suites, targets_for)
 from .progress import Progress
@@ -399,7 +399,7 @@ def summarize(run_dir):
         methods = [m for g, m in spec_order if g == group and m in present]
         methods += [m for m in dict.fromkeys(part["method"]) if m not in methods]
         medians, selection = common_medians(part, ["Q_min", "Hd", "seconds"], methods)
-        notes[group] = selection.note()
+        notes[group] = selection.note() + _near_limit_note(part, _cpu_limit(run.meta, group))
         tasks = part.groupby("method").size()
         valid = part[part["status"] == Status.OK].groupby("method").size()
         for r in medians.set_index("method").loc[methods].reset_index().itertuples(index=False):
@@ -411,6 +411,28 @@ def summarize(run_dir):
                                       "Q_min", "Hd", "seconds"])
     out.attrs["notes"] = notes
     return out
+
+
+def _cpu_limit(meta: dict, group: str):
+    limit = (((meta or {}).get("limits") or {}).get("groups") or {}).get(group, {})
+    value = limit.get("cpu_seconds") if isinstance(limit, dict) else None
+    return float(value) if isinstance(value, (int, float)) and value > 0 else None
+
+
+def _near_limit_note(part, limit) -> str:
+    """"; 3 ok tasks used more than 8 of the 16 CPU s limit, 5 timed out: ..." -- the tasks
+    whose status a rerun may flip (:data:`.limits.LIMIT_NOISE`); "" when there are none."""
+    if limit is None or "cpu_seconds" not in part.columns:
+        return ""
+    cpu = pd.to_numeric(part["cpu_seconds"], errors="coerce")
+    near = int(((part["status"] == Status.OK) & (cpu * LIMIT_NOISE >= limit)).sum())
+    timed_out = int((part["status"] == Status.TIMEOUT).sum())
+    if not near and not timed_out:
+        return ""
+    return (f"; {near} ok task{'s' * (near != 1)} used more than {limit / LIMIT_NOISE:g} of the "
+            f"{limit:g} CPU s limit and {timed_out} timed out: the same work's CPU time moves "
+            f"by up to x{LIMIT_NOISE:g} between runs here, so a rerun may flip their status "
+            "(`compare` marks such flips 'at the limit')")
 
 
 def format_summary(summary) -> str:

@@ -50,6 +50,10 @@ def register(sub) -> None:
     p.add_argument("--strict", action="store_true",
                    help="bit-level: every metric column with a zero threshold, any difference "
                         "(better included) fails; times are not judged")
+    p.add_argument("--limit-noise", type=float, default=None, metavar="FACTOR",
+                   help="an ok <-> timeout pair whose ok run used more than the CPU limit / "
+                        "FACTOR is 'at the limit', not a regression or a fix (default 2, the "
+                        "measured LIMIT_NOISE of remeshbench.bench.compare; 1 turns it off)")
     p.add_argument("--format", choices=("md", "json", "html"), default="md")
     p.add_argument("--out", help="write the output to this file instead of stdout")
     p.set_defaults(func=run)
@@ -64,7 +68,9 @@ def run(args) -> int:
         thresholds = dict(parse_threshold(t) for t in args.threshold)
         comparison = compare_runs(args.base, args.new, thresholds=thresholds, metrics=args.metric,
                                   allow_missing=args.allow_missing,
-                                  skip_changed=args.skip_changed, strict=args.strict)
+                                  skip_changed=args.skip_changed, strict=args.strict,
+                                  **({} if args.limit_noise is None
+                                     else {"limit_noise": args.limit_noise}))
     except RemeshError as err:
         print(f"remeshbench compare: {type(err).__name__}: {err}", file=sys.stderr)
         return 2
