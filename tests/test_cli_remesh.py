@@ -260,7 +260,7 @@ def test_params_reach_the_method_in_its_process(sphere_file, tmp_path, capsys):
 def test_what_reading_changed_is_reported(tmp_path, capsys):
     quads = tmp_path / "quads.obj"
     quads.write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\n"
-                     "f 1 2 3 4\nf 1 2 5\nf 2 3 5\nf 3 4 5\nf 4 1 5\n")
+                     "f 1 4 3 2\nf 1 2 5\nf 2 3 5\nf 3 4 5\nf 4 1 5\n")  # outward
     code, stdout, _ = run_main(capsys, "remesh", quads, tmp_path / "o.obj",
                                "--method", "_isolation_methods:Identity", "--json")
     record = last_record(stdout)

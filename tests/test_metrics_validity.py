@@ -109,3 +109,18 @@ def test_open_bowtie_vertex_and_single_fan_boundary_vertex():
     assert bowtie["edge_manifold"] and bowtie["components"] == 1
     fan = validity(v, np.array([[0, 1, 2], [0, 2, 3], [0, 3, 4]]))  # open fan around vertex 0
     assert fan["vertex_manifold"] and fan["boundary_loops"] == 1
+
+
+def test_inconsistent_winding_is_an_invalid_output_reason():
+    # the runner's and `remesh`'s invalid_output judgement (validity_problems) names faces wound
+    # against their neighbours; a consistently oriented mesh, either way round, is not judged
+    from remeshbench.metrics.validity import validity_problems
+
+    v, f = _ico()
+    assert validity_problems(validity(v, f)) == ""
+    assert validity_problems(validity(v, f[:, ::-1])) == ""  # all inward: consistent
+    mixed = f.copy()
+    mixed[::2] = mixed[::2, ::-1]
+    why = validity_problems(validity(v, mixed))
+    assert "edges between faces wound against each other" in why
+    assert why.split()[0] == str(validity(v, mixed)["orientation_errors"])

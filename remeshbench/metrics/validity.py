@@ -135,12 +135,16 @@ def _degenerate(vertices, faces, area_tol):
 
 def validity_problems(row: dict) -> str:
     """Why a metrics row (of :func:`validity` or :func:`~remeshbench.metrics.evaluate`) is not a
-    usable mesh, "" if it is: non-manifold edges or vertices, duplicate or zero-area faces. The
-    one judgement behind the ``invalid_output`` status of the runner and of ``remesh``."""
+    usable mesh, "" if it is: non-manifold edges or vertices, duplicate or zero-area faces,
+    faces wound against their neighbours (an inconsistently oriented surface has no outside:
+    its normals, and every method downstream of them, are wrong there). The one judgement behind
+    the ``invalid_output`` status of the runner and of ``remesh``."""
     problems = [name for name, bad in (
         ("non-manifold edges", not row.get("edge_manifold", False)),
         ("non-manifold vertices", not row.get("vertex_manifold", False)),
         (f"{row.get('duplicate_faces')} duplicate faces", (row.get("duplicate_faces") or 0) > 0),
         (f"{row.get('degenerate_faces')} zero-area faces", (row.get("degenerate_faces") or 0) > 0),
+        (f"{row.get('orientation_errors')} edges between faces wound against each other",
+         (row.get("orientation_errors") or 0) > 0),
     ) if bad]
     return ", ".join(problems)

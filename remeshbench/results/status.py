@@ -20,7 +20,8 @@ class Status(str, enum.Enum):
     #: a valid mesh outside the window (or the method said so): kept and evaluated
     TARGET_NOT_REACHED = "target_not_reached"
     #: not a usable mesh (wrong type, NaN, out-of-range indices, non-manifold, duplicate or
-    #: zero-area faces); evaluated when there is a mesh, never repaired
+    #: zero-area faces, faces wound against their neighbours); evaluated when there is a mesh,
+    #: never repaired
     INVALID_OUTPUT = "invalid_output"
     #: the method raised (or its evaluation failed)
     EXCEPTION = "exception"
