@@ -57,6 +57,11 @@ HAND = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "hand.ob
 SHAPE_MESHES = ("cgal/armadillo", "cgal/man", "cgal/camel", "pymeshlab/bunny",
                 "pymeshfix/stanford-bunny", "pymeshlab/airplane", "pymeshlab/face-rangemap")
 CSF_HAND = {"Q_avg": 0.90, "Q_min": 0.55, "Hd": 0.0025}  # issue 19 item 3
+#: Issue 19 item 3's "Hd no worse than today": ours-uniform's sampled Hd (/ bbox diagonal) at 5
+#: iterations as the issue measured it before the relaxation change, on the meshes it names;
+#: worse than that by more than Hd's declared noise (5 %) is "NOT met".
+UNIFORM_HD_BEFORE = {"hand": 0.0042, "armadillo": 0.0084, "man": 0.0066, "camel": 0.0153}
+HD_NOISE = 0.05
 
 
 def ours(v, f, target, **kw):
@@ -147,13 +152,18 @@ def shape_table() -> bool:
         text = "  ".join(f"{key} {r['Q_avg']:.3f} / {r['Q_min']:.3f} / {r['Hd']:.4f} "
                          f"{r['vertices']:>5}v" for key, r in cells.items())
         ok = cells["ours"]["Q_avg"] >= cells["botsch"]["Q_avg"]
+        before = UNIFORM_HD_BEFORE.get(name)
+        hd_ok = before is None or cells["ours"]["Hd"] <= before * (1 + HD_NOISE)
+        ok = ok and hd_ok
         if name == "hand":
             c = cells["csf"]
             ok = ok and (c["Q_avg"] >= CSF_HAND["Q_avg"] and c["Q_min"] >= CSF_HAND["Q_min"]
                          and c["Hd"] <= CSF_HAND["Hd"])
         met = met and ok
-        print(f"  {name:<16} {text}  {'met' if ok else 'NOT met'}")
-    print(f"  targets (ours Q_avg >= botsch on every mesh; csf on hand Q_avg >= "
+        hd_note = "" if hd_ok else f" (ours Hd {cells['ours']['Hd']:.4f} > before {before})"
+        print(f"  {name:<16} {text}  {'met' if ok else 'NOT met'}{hd_note}")
+    print(f"  targets (ours Q_avg >= botsch on every mesh, ours Hd no worse than before "
+          f"{UNIFORM_HD_BEFORE} + {HD_NOISE:.0%}; csf on hand Q_avg >= "
           f"{CSF_HAND['Q_avg']}, Q_min >= {CSF_HAND['Q_min']}, Hd <= {CSF_HAND['Hd']}): "
           f"{'met' if met else 'NOT met'}")
     return met
