@@ -670,9 +670,16 @@ class RemeshRun {
         }
         ++count;
       }
-      collect_garbage();
       if (count == before) break;
+      // Garbage collection only when a quarter of the edge slots are deleted, and once after
+      // the passes: it is stable (the kept edges and vertices keep their relative order, see
+      // HalfedgeMesh::garbage_collection) and the passes read no index but through the mesh and
+      // its vertex properties, so every pass visits the same edges in the same order whenever
+      // it runs (deleted ones are skipped). At 50k -> 10k one collection per pass was ~9 % of
+      // the run's instructions; the quarter bounds the deleted slots a pass walks over.
+      if (4 * (mesh_.edges_capacity() - mesh_.n_edges()) > mesh_.edges_capacity()) collect_garbage();
     }
+    collect_garbage();
     return count;
   }
   // Marks v and its 1-ring with value (the pass-skipping stamps of collapse and flip passes).
