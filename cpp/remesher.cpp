@@ -892,57 +892,92 @@ class RemeshRun {
   // vertices of bad faces keep their old position; repeat until no face is bad (at worst nobody
   // moves, which is the valid old mesh). Deterministic: each round reads only the previous one.
   // Returns, per vertex, whether it takes its new position.
+  //
+  // A face's badness is a function of the moved flags of its three corners (positions, targets,
+  // normals and hints are fixed here), so after the first round only the faces around the
+  // vertices just reset can change: the later rounds evaluate those alone (the same flags, round
+  // by round, as evaluating every face again).
   std::vector<char> guard_moves(std::vector<Vec3>& target, const std::vector<Vec3>& vnormal) const {
     const Index nf = mesh_.faces_capacity(), nv = mesh_.vertices_capacity();
     std::vector<char> moved(nv, 0), bad(nf, 0);
     for (Index v = 0; v < nv; ++v)
       if (!mesh_.is_deleted_vertex(v)) moved[v] = 1;
+    auto is_bad = [&](Index f) -> bool {
+      Index t[3];
+      mesh_.face_vertices(f, t);
+      if (!moved[t[0]] && !moved[t[1]] && !moved[t[2]]) return false;
+      auto at = [&](Index v) -> const Vec3& { return moved[v] ? target[v] : pos(v); };
+      const Vec3 n_old = triangle_cross(pos(t[0]), pos(t[1]), pos(t[2]));
+      const Vec3 n_new = triangle_cross(at(t[0]), at(t[1]), at(t[2]));
+      const double a_new = norm(n_new), a_old = norm(n_old);
+      if (degenerate(at(t[0]), at(t[1]), at(t[2]))) return true;
+      // Turning over: a face that agrees with its corners' vertex normals (the local majority
+      // orientation) must keep agreeing and must not turn by more than 90 degrees. A face that
+      // is folded already (a fold copied from a scanned input) may move any way, so that
+      // relaxation can unfold it.
+      const Vec3 ref = vnormal[t[0]] + vnormal[t[1]] + vnormal[t[2]];
+      if (dot(n_old, ref) > 0 && (dot(n_new, n_old) <= 0 || dot(n_new, ref) <= 0)) return true;
+      // Nor may a move make a needle or cap (projecting onto a fold of a scanned input would).
+      const double q_new = triangle_quality(at(t[0]), at(t[1]), at(t[2]));
+      if (q_new < kDegenerate && q_new < triangle_quality(pos(t[0]), pos(t[1]), pos(t[2])))
+        return true;
+      const Vec3 c_new = (at(t[0]) + at(t[1]) + at(t[2])) / 3.0;
+      const Vec3 c_old = (pos(t[0]) + pos(t[1]) + pos(t[2])) / 3.0;
+      return a_old > 0 && !faces_input(n_new / a_new, c_new, {hint_[t[0]], hint_[t[1]], hint_[t[2]]}) &&
+             faces_input(n_old / a_old, c_old, {hint_[t[0]], hint_[t[1]], hint_[t[2]]});
+    };
+    parallel_for(0, nf, p_.threads, [&](int64_t f) {
+      bad[f] = !mesh_.is_deleted_face(f) && is_bad(f);
+    });
+    std::vector<Index> faces;  // the faces evaluated in this round (all of them in round 0)
+    std::vector<Index> reset;  // the vertices the round reset
+    std::vector<int> seen(nf, -1);  // the last round a face was listed in
     for (int round = 0; round < 50; ++round) {
-      parallel_for(0, nf, p_.threads, [&](int64_t f) {
-        bad[f] = 0;
-        if (mesh_.is_deleted_face(f)) return;
+      reset.clear();
+      auto reset_corners = [&](Index f) {
         Index t[3];
         mesh_.face_vertices(f, t);
-        if (!moved[t[0]] && !moved[t[1]] && !moved[t[2]]) return;
-        auto at = [&](Index v) -> const Vec3& { return moved[v] ? target[v] : pos(v); };
-        const Vec3 n_old = triangle_cross(pos(t[0]), pos(t[1]), pos(t[2]));
-        const Vec3 n_new = triangle_cross(at(t[0]), at(t[1]), at(t[2]));
-        const double a_new = norm(n_new), a_old = norm(n_old);
-        if (degenerate(at(t[0]), at(t[1]), at(t[2]))) {
-          bad[f] = 1;
-          return;
-        }
-        // Turning over: a face that agrees with its corners' vertex normals (the local majority
-        // orientation) must keep agreeing and must not turn by more than 90 degrees. A face that
-        // is folded already (a fold copied from a scanned input) may move any way, so that
-        // relaxation can unfold it.
-        const Vec3 ref = vnormal[t[0]] + vnormal[t[1]] + vnormal[t[2]];
-        if (dot(n_old, ref) > 0 && (dot(n_new, n_old) <= 0 || dot(n_new, ref) <= 0)) {
-          bad[f] = 1;
-          return;
-        }
-        // Nor may a move make a needle or cap (projecting onto a fold of a scanned input would).
-        const double q_new = triangle_quality(at(t[0]), at(t[1]), at(t[2]));
-        if (q_new < kDegenerate && q_new < triangle_quality(pos(t[0]), pos(t[1]), pos(t[2]))) {
-          bad[f] = 1;
-          return;
-        }
-        const Vec3 c_new = (at(t[0]) + at(t[1]) + at(t[2])) / 3.0;
-        const Vec3 c_old = (pos(t[0]) + pos(t[1]) + pos(t[2])) / 3.0;
-        if (a_old > 0 && !faces_input(n_new / a_new, c_new, {hint_[t[0]], hint_[t[1]], hint_[t[2]]}) &&
-            faces_input(n_old / a_old, c_old, {hint_[t[0]], hint_[t[1]], hint_[t[2]]}))
-          bad[f] = 1;
-      });
+        for (Index v : t)
+          if (moved[v]) {
+            moved[v] = 0;
+            reset.push_back(v);
+          }
+      };
       bool any = false;
-      for (Index f = 0; f < nf; ++f) {
-        if (!bad[f]) continue;
-        Index t[3];
-        mesh_.face_vertices(f, t);
-        for (Index v : t) moved[v] = 0;
-        any = true;
+      if (round == 0) {
+        for (Index f = 0; f < nf; ++f)
+          if (bad[f]) {
+            reset_corners(f);
+            any = true;
+          }
+      } else {
+        for (size_t i = 0; i < faces.size(); ++i)
+          if (bad[i]) {
+            reset_corners(faces[i]);
+            any = true;
+          }
       }
       if (!any) break;
-      if (round == 49) std::fill(moved.begin(), moved.end(), 0);
+      if (round == 49) {
+        std::fill(moved.begin(), moved.end(), 0);
+        break;
+      }
+      faces.clear();
+      for (Index v : reset) {
+        const Index h0 = mesh_.halfedge(v);
+        Index h = h0;
+        do {
+          const Index f = mesh_.face(h);
+          if (f >= 0 && seen[f] != round) {
+            seen[f] = round;
+            faces.push_back(f);
+          }
+          h = mesh_.rotate(h);
+        } while (h != h0);
+      }
+      // bad[i]: face faces[i] of the next round (the array is reused, shorter from now on)
+      parallel_for(0, static_cast<int64_t>(faces.size()), p_.threads,
+                   [&](int64_t i) { bad[i] = is_bad(faces[i]); });
     }
     return moved;
   }
