@@ -129,12 +129,13 @@ struct Remesher::Impl {
       rules = std::make_unique<PaperRules>(params, input, sizing);
     else
       rules = std::make_unique<AuthorsCodeRules>(params, input, sizing, *kd);
+    // From the face's own halfedges (h0 ends at corner 0, so h0, h1, h2 lie opposite corners
+    // 1, 2, 0): the faces of their opposites, without a find_halfedge rotation per edge.
     face_adj.resize(input.nf());
-    for (Index f = 0; f < input.nf(); ++f)
-      for (int k = 0; k < 3; ++k) {
-        const Index h = base.find_halfedge(input.F[f][(k + 2) % 3], input.F[f][(k + 1) % 3]);
-        face_adj[f][k] = h < 0 ? -1 : base.face(h);
-      }
+    for (Index f = 0; f < input.nf(); ++f) {
+      const Index h0 = base.face_halfedge(f), h1 = base.next(h0), h2 = base.next(h1);
+      face_adj[f] = {base.face(h2 ^ 1), base.face(h0 ^ 1), base.face(h1 ^ 1)};
+    }
   }
 
   // The exact closest point of the input surface to p (as tree->closest(p)), seeded by a walk
