@@ -46,6 +46,15 @@ inline Vec3 vmax(const Vec3& a, const Vec3& b) {
   return {a.x > b.x ? a.x : b.x, a.y > b.y ? a.y : b.y, a.z > b.z ? a.z : b.z};
 }
 
+// std::fmax's value for every input, inline: GCC calls libm's fmax out of line (its NaN rule),
+// millions of times per run through triangle_quality. As glibc's x86-64 fmax (maxsd): a NaN
+// operand yields the other one, otherwise the larger, and the second when they compare equal.
+inline double fmax_exact(double a, double b) {
+  if (std::isnan(a)) return b;
+  if (std::isnan(b)) return a;
+  return a > b ? a : b;
+}
+
 // Twice the area vector of triangle (a, b, c): direction = normal, length = 2 * area.
 inline Vec3 triangle_cross(const Vec3& a, const Vec3& b, const Vec3& c) { return cross(b - a, c - a); }
 inline double triangle_area(const Vec3& a, const Vec3& b, const Vec3& c) {
@@ -68,7 +77,7 @@ inline double corner_angle(const Vec3& a, const Vec3& b, const Vec3& c) {
 inline double triangle_quality(const Vec3& a, const Vec3& b, const Vec3& c) {
   double la = distance(b, c), lb = distance(a, c), lc = distance(a, b);
   double p = 0.5 * (la + lb + lc);
-  double h = std::fmax(la, std::fmax(lb, lc));
+  double h = fmax_exact(la, fmax_exact(lb, lc));
   if (p <= 0 || h <= 0) return 0.0;
   return 6.0 / std::sqrt(3.0) * triangle_area(a, b, c) / (p * h);
 }

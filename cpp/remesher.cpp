@@ -261,7 +261,7 @@ bool degenerate(const Vec3& a, const Vec3& b, const Vec3& c) {
 // la = |bc|, lb = |ac|, lc = |ab| (the same arithmetic, for callers that have them already).
 inline double quality_from(double cross_norm, double la, double lb, double lc) {
   double p = 0.5 * (la + lb + lc);
-  double h = std::fmax(la, std::fmax(lb, lc));
+  double h = fmax_exact(la, fmax_exact(lb, lc));
   if (p <= 0 || h <= 0) return 0.0;
   return 6.0 / std::sqrt(3.0) * (0.5 * cross_norm) / (p * h);
 }
