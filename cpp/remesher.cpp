@@ -715,9 +715,14 @@ class RemeshRun {
       val[v] = mesh_.valence(v);
       target[v] = mesh_.is_boundary_vertex(v) ? 4 : 6;
     }
+    // The variant's valence cost (a virtual call, 8 per edge and pass) tabulated once for the
+    // usual deviations; the rare others (CAD fans' centres) ask the rule itself.
+    constexpr int kCostLo = -8, kCostHi = 56;
+    int cost[kCostHi - kCostLo + 1];
+    for (int d = kCostLo; d <= kCostHi; ++d) cost[d - kCostLo] = rules_.valence_cost(d);
     auto dev = [&](Index v, int delta) {
       int d = val[v] + delta - target[v];
-      return rules_.valence_cost(d);
+      return d >= kCostLo && d <= kCostHi ? cost[d - kCostLo] : rules_.valence_cost(d);
     };
     int64_t count = 0;
     // As in collapse_pass_loop: an edge's test reads the valences, rings and positions of its
