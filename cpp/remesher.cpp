@@ -913,10 +913,14 @@ class RemeshRun {
       mesh_.face_vertices(f, t);
       if (!moved[t[0]] && !moved[t[1]] && !moved[t[2]]) return false;
       auto at = [&](Index v) -> const Vec3& { return moved[v] ? target[v] : pos(v); };
+      const Vec3 &A = at(t[0]), &B = at(t[1]), &C = at(t[2]);
       const Vec3 n_old = triangle_cross(pos(t[0]), pos(t[1]), pos(t[2]));
-      const Vec3 n_new = triangle_cross(at(t[0]), at(t[1]), at(t[2]));
+      const Vec3 n_new = triangle_cross(A, B, C);
       const double a_new = norm(n_new), a_old = norm(n_old);
-      if (degenerate(at(t[0]), at(t[1]), at(t[2]))) return true;
+      // degenerate(A, B, C) and triangle_quality(A, B, C) from the cross product and squared
+      // edge lengths computed once (the same expressions, so the same bits).
+      const double s_ab = sqnorm(B - A), s_bc = sqnorm(C - B), s_ca = sqnorm(A - C);
+      if (!(a_new > 1e-6 * std::max(s_ab, std::max(s_bc, s_ca)))) return true;
       // Turning over: a face that agrees with its corners' vertex normals (the local majority
       // orientation) must keep agreeing and must not turn by more than 90 degrees. A face that
       // is folded already (a fold copied from a scanned input) may move any way, so that
@@ -924,10 +928,10 @@ class RemeshRun {
       const Vec3 ref = vnormal[t[0]] + vnormal[t[1]] + vnormal[t[2]];
       if (dot(n_old, ref) > 0 && (dot(n_new, n_old) <= 0 || dot(n_new, ref) <= 0)) return true;
       // Nor may a move make a needle or cap (projecting onto a fold of a scanned input would).
-      const double q_new = triangle_quality(at(t[0]), at(t[1]), at(t[2]));
+      const double q_new = quality_from(a_new, std::sqrt(s_bc), std::sqrt(s_ca), std::sqrt(s_ab));
       if (q_new < kDegenerate && q_new < triangle_quality(pos(t[0]), pos(t[1]), pos(t[2])))
         return true;
-      const Vec3 c_new = (at(t[0]) + at(t[1]) + at(t[2])) / 3.0;
+      const Vec3 c_new = (A + B + C) / 3.0;
       const Vec3 c_old = (pos(t[0]) + pos(t[1]) + pos(t[2])) / 3.0;
       return a_old > 0 && !faces_input(n_new / a_new, c_new, {hint_[t[0]], hint_[t[1]], hint_[t[2]]}) &&
              faces_input(n_old / a_old, c_old, {hint_[t[0]], hint_[t[1]], hint_[t[2]]});
