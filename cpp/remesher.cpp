@@ -129,12 +129,13 @@ struct Remesher::Impl {
       rules = std::make_unique<PaperRules>(params, input, sizing);
     else
       rules = std::make_unique<AuthorsCodeRules>(params, input, sizing, *kd);
+    // From the face's own halfedges (h0 ends at corner 0, so h0, h1, h2 lie opposite corners
+    // 1, 2, 0): the faces of their opposites, without a find_halfedge rotation per edge.
     face_adj.resize(input.nf());
-    for (Index f = 0; f < input.nf(); ++f)
-      for (int k = 0; k < 3; ++k) {
-        const Index h = base.find_halfedge(input.F[f][(k + 2) % 3], input.F[f][(k + 1) % 3]);
-        face_adj[f][k] = h < 0 ? -1 : base.face(h);
-      }
+    for (Index f = 0; f < input.nf(); ++f) {
+      const Index h0 = base.face_halfedge(f), h1 = base.next(h0), h2 = base.next(h1);
+      face_adj[f] = {base.face(h2 ^ 1), base.face(h0 ^ 1), base.face(h1 ^ 1)};
+    }
   }
 
   // The exact closest point of the input surface to p (as tree->closest(p)), seeded by a walk
@@ -260,7 +261,7 @@ bool degenerate(const Vec3& a, const Vec3& b, const Vec3& c) {
 // la = |bc|, lb = |ac|, lc = |ab| (the same arithmetic, for callers that have them already).
 inline double quality_from(double cross_norm, double la, double lb, double lc) {
   double p = 0.5 * (la + lb + lc);
-  double h = std::fmax(la, std::fmax(lb, lc));
+  double h = fmax_exact(la, fmax_exact(lb, lc));
   if (p <= 0 || h <= 0) return 0.0;
   return 6.0 / std::sqrt(3.0) * (0.5 * cross_norm) / (p * h);
 }
@@ -670,9 +671,16 @@ class RemeshRun {
         }
         ++count;
       }
-      collect_garbage();
       if (count == before) break;
+      // Garbage collection only when a quarter of the edge slots are deleted, and once after
+      // the passes: it is stable (the kept edges and vertices keep their relative order, see
+      // HalfedgeMesh::garbage_collection) and the passes read no index but through the mesh and
+      // its vertex properties, so every pass visits the same edges in the same order whenever
+      // it runs (deleted ones are skipped). At 50k -> 10k one collection per pass was ~9 % of
+      // the run's instructions; the quarter bounds the deleted slots a pass walks over.
+      if (4 * (mesh_.edges_capacity() - mesh_.n_edges()) > mesh_.edges_capacity()) collect_garbage();
     }
+    collect_garbage();
     return count;
   }
   // Marks v and its 1-ring with value (the pass-skipping stamps of collapse and flip passes).
@@ -707,9 +715,14 @@ class RemeshRun {
       val[v] = mesh_.valence(v);
       target[v] = mesh_.is_boundary_vertex(v) ? 4 : 6;
     }
+    // The variant's valence cost (a virtual call, 8 per edge and pass) tabulated once for the
+    // usual deviations; the rare others (CAD fans' centres) ask the rule itself.
+    constexpr int kCostLo = -8, kCostHi = 56;
+    int cost[kCostHi - kCostLo + 1];
+    for (int d = kCostLo; d <= kCostHi; ++d) cost[d - kCostLo] = rules_.valence_cost(d);
     auto dev = [&](Index v, int delta) {
       int d = val[v] + delta - target[v];
-      return rules_.valence_cost(d);
+      return d >= kCostLo && d <= kCostHi ? cost[d - kCostLo] : rules_.valence_cost(d);
     };
     int64_t count = 0;
     // As in collapse_pass_loop: an edge's test reads the valences, rings and positions of its
@@ -885,57 +898,96 @@ class RemeshRun {
   // vertices of bad faces keep their old position; repeat until no face is bad (at worst nobody
   // moves, which is the valid old mesh). Deterministic: each round reads only the previous one.
   // Returns, per vertex, whether it takes its new position.
+  //
+  // A face's badness is a function of the moved flags of its three corners (positions, targets,
+  // normals and hints are fixed here), so after the first round only the faces around the
+  // vertices just reset can change: the later rounds evaluate those alone (the same flags, round
+  // by round, as evaluating every face again).
   std::vector<char> guard_moves(std::vector<Vec3>& target, const std::vector<Vec3>& vnormal) const {
     const Index nf = mesh_.faces_capacity(), nv = mesh_.vertices_capacity();
     std::vector<char> moved(nv, 0), bad(nf, 0);
     for (Index v = 0; v < nv; ++v)
       if (!mesh_.is_deleted_vertex(v)) moved[v] = 1;
+    auto is_bad = [&](Index f) -> bool {
+      Index t[3];
+      mesh_.face_vertices(f, t);
+      if (!moved[t[0]] && !moved[t[1]] && !moved[t[2]]) return false;
+      auto at = [&](Index v) -> const Vec3& { return moved[v] ? target[v] : pos(v); };
+      const Vec3 &A = at(t[0]), &B = at(t[1]), &C = at(t[2]);
+      const Vec3 n_old = triangle_cross(pos(t[0]), pos(t[1]), pos(t[2]));
+      const Vec3 n_new = triangle_cross(A, B, C);
+      const double a_new = norm(n_new), a_old = norm(n_old);
+      // degenerate(A, B, C) and triangle_quality(A, B, C) from the cross product and squared
+      // edge lengths computed once (the same expressions, so the same bits).
+      const double s_ab = sqnorm(B - A), s_bc = sqnorm(C - B), s_ca = sqnorm(A - C);
+      if (!(a_new > 1e-6 * std::max(s_ab, std::max(s_bc, s_ca)))) return true;
+      // Turning over: a face that agrees with its corners' vertex normals (the local majority
+      // orientation) must keep agreeing and must not turn by more than 90 degrees. A face that
+      // is folded already (a fold copied from a scanned input) may move any way, so that
+      // relaxation can unfold it.
+      const Vec3 ref = vnormal[t[0]] + vnormal[t[1]] + vnormal[t[2]];
+      if (dot(n_old, ref) > 0 && (dot(n_new, n_old) <= 0 || dot(n_new, ref) <= 0)) return true;
+      // Nor may a move make a needle or cap (projecting onto a fold of a scanned input would).
+      const double q_new = quality_from(a_new, std::sqrt(s_bc), std::sqrt(s_ca), std::sqrt(s_ab));
+      if (q_new < kDegenerate && q_new < triangle_quality(pos(t[0]), pos(t[1]), pos(t[2])))
+        return true;
+      const Vec3 c_new = (A + B + C) / 3.0;
+      const Vec3 c_old = (pos(t[0]) + pos(t[1]) + pos(t[2])) / 3.0;
+      return a_old > 0 && !faces_input(n_new / a_new, c_new, {hint_[t[0]], hint_[t[1]], hint_[t[2]]}) &&
+             faces_input(n_old / a_old, c_old, {hint_[t[0]], hint_[t[1]], hint_[t[2]]});
+    };
+    parallel_for(0, nf, p_.threads, [&](int64_t f) {
+      bad[f] = !mesh_.is_deleted_face(f) && is_bad(f);
+    });
+    std::vector<Index> faces;  // the faces evaluated in this round (all of them in round 0)
+    std::vector<Index> reset;  // the vertices the round reset
+    std::vector<int> seen(nf, -1);  // the last round a face was listed in
     for (int round = 0; round < 50; ++round) {
-      parallel_for(0, nf, p_.threads, [&](int64_t f) {
-        bad[f] = 0;
-        if (mesh_.is_deleted_face(f)) return;
+      reset.clear();
+      auto reset_corners = [&](Index f) {
         Index t[3];
         mesh_.face_vertices(f, t);
-        if (!moved[t[0]] && !moved[t[1]] && !moved[t[2]]) return;
-        auto at = [&](Index v) -> const Vec3& { return moved[v] ? target[v] : pos(v); };
-        const Vec3 n_old = triangle_cross(pos(t[0]), pos(t[1]), pos(t[2]));
-        const Vec3 n_new = triangle_cross(at(t[0]), at(t[1]), at(t[2]));
-        const double a_new = norm(n_new), a_old = norm(n_old);
-        if (degenerate(at(t[0]), at(t[1]), at(t[2]))) {
-          bad[f] = 1;
-          return;
-        }
-        // Turning over: a face that agrees with its corners' vertex normals (the local majority
-        // orientation) must keep agreeing and must not turn by more than 90 degrees. A face that
-        // is folded already (a fold copied from a scanned input) may move any way, so that
-        // relaxation can unfold it.
-        const Vec3 ref = vnormal[t[0]] + vnormal[t[1]] + vnormal[t[2]];
-        if (dot(n_old, ref) > 0 && (dot(n_new, n_old) <= 0 || dot(n_new, ref) <= 0)) {
-          bad[f] = 1;
-          return;
-        }
-        // Nor may a move make a needle or cap (projecting onto a fold of a scanned input would).
-        const double q_new = triangle_quality(at(t[0]), at(t[1]), at(t[2]));
-        if (q_new < kDegenerate && q_new < triangle_quality(pos(t[0]), pos(t[1]), pos(t[2]))) {
-          bad[f] = 1;
-          return;
-        }
-        const Vec3 c_new = (at(t[0]) + at(t[1]) + at(t[2])) / 3.0;
-        const Vec3 c_old = (pos(t[0]) + pos(t[1]) + pos(t[2])) / 3.0;
-        if (a_old > 0 && !faces_input(n_new / a_new, c_new, {hint_[t[0]], hint_[t[1]], hint_[t[2]]}) &&
-            faces_input(n_old / a_old, c_old, {hint_[t[0]], hint_[t[1]], hint_[t[2]]}))
-          bad[f] = 1;
-      });
+        for (Index v : t)
+          if (moved[v]) {
+            moved[v] = 0;
+            reset.push_back(v);
+          }
+      };
       bool any = false;
-      for (Index f = 0; f < nf; ++f) {
-        if (!bad[f]) continue;
-        Index t[3];
-        mesh_.face_vertices(f, t);
-        for (Index v : t) moved[v] = 0;
-        any = true;
+      if (round == 0) {
+        for (Index f = 0; f < nf; ++f)
+          if (bad[f]) {
+            reset_corners(f);
+            any = true;
+          }
+      } else {
+        for (size_t i = 0; i < faces.size(); ++i)
+          if (bad[i]) {
+            reset_corners(faces[i]);
+            any = true;
+          }
       }
       if (!any) break;
-      if (round == 49) std::fill(moved.begin(), moved.end(), 0);
+      if (round == 49) {
+        std::fill(moved.begin(), moved.end(), 0);
+        break;
+      }
+      faces.clear();
+      for (Index v : reset) {
+        const Index h0 = mesh_.halfedge(v);
+        Index h = h0;
+        do {
+          const Index f = mesh_.face(h);
+          if (f >= 0 && seen[f] != round) {
+            seen[f] = round;
+            faces.push_back(f);
+          }
+          h = mesh_.rotate(h);
+        } while (h != h0);
+      }
+      // bad[i]: face faces[i] of the next round (the array is reused, shorter from now on)
+      parallel_for(0, static_cast<int64_t>(faces.size()), p_.threads,
+                   [&](int64_t i) { bad[i] = is_bad(faces[i]); });
     }
     return moved;
   }
