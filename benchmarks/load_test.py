@@ -9,8 +9,8 @@ stays flat (peak RSS growth from task 50 to the last task, target < 10 %), and t
 process or job temp directory is left behind. With ``--folder N``: N small mesh files are written
 to a temporary folder and run as the ``folder`` suite with one fast method (qem-fast), so the
 meshes are planned and read lazily as a user's folder would be; the checks are then the
-runner's peak RSS (target < 500 MB) and its growth from task 500 (or a tenth of the run) to the
-end (target < 5 %). Prints one line per executor and exits non-zero when a check fails.
+runner's peak RSS (target < 500 MB, the writing of the run after its last task included) and
+its growth from task 500 (or a tenth of the run) to the last task (target < 5 %). Prints one line per executor and exits non-zero when a check fails.
 tests/test_load.py runs the same checks on a small N in CI.
 """
 
@@ -162,13 +162,19 @@ def run_load(n_tasks: int, executor_kind: str, jobs: int, out: Path, *,
     keys = list(run.records["task_key"])
     at = lambda k: max([rss for done, rss in samples if done <= k] or [float("nan")])  # noqa: E731
     mark = min(500 if folder else 50, len(plan.tasks) // 10)
-    early, late = at(mark), at(len(plan.tasks))
+    # "late" is the RSS while tasks run (samples before the last record); what the runner does
+    # after its last task (writing the run's files and its report: pandas, pyarrow, matplotlib
+    # and VTK imported once) is a one-off, reported apart as rss_after_tasks_mb and counted in
+    # the peak, not as per-task growth
+    early, late = at(mark), at(len(plan.tasks) - 1)
+    after = max([rss for done, rss in samples if done >= len(plan.tasks)] or [float("nan")])
     return {"executor": executor_kind, "tasks": len(plan.tasks), "records": len(keys),
             "mark": mark, "rss_peak_mb": max(rss for _, rss in samples) if samples else float("nan"),
             "rss_planned_mb": planned_rss,
             "peak_meshes_loaded": (run.meta.get("phases") or {}).get("peak_meshes_loaded"),
             "unique": len(set(keys)), "ok": int((run.records["status"] == "ok").sum()),
             "seconds": seconds, "rss_early_mb": early, "rss_last_mb": late,
+            "rss_after_tasks_mb": after,
             "rss_growth": (late - early) / early if early else float("nan"),
             # multiprocessing's resource tracker lives as long as this process (Dask starts
             # it once); it is no per-task leftover
@@ -209,7 +215,8 @@ def main(argv=None) -> int:
         print(f"{kind:6s} {r['tasks']} tasks in {r['seconds']:.0f} s: records {r['records']} "
               f"(unique {r['unique']}, ok {r['ok']}); runner RSS {r['rss_planned_mb']:.0f} MB "
               f"after planning, {r['rss_early_mb']:.0f} MB at task {r['mark']} -> "
-              f"{r['rss_last_mb']:.0f} MB at the end ({100 * r['rss_growth']:+.1f} %), peak "
+              f"{r['rss_last_mb']:.0f} MB at the last task ({100 * r['rss_growth']:+.1f} %), "
+              f"{r['rss_after_tasks_mb']:.0f} MB writing the run after it, peak "
               f"{r['rss_peak_mb']:.0f} MB; meshes loaded at once: at most "
               f"{r['peak_meshes_loaded']}; leaked processes {len(r['leaked_processes'])}, "
               f"temp dirs {len(r['leaked_dirs'])}")

@@ -76,3 +76,26 @@ def test_a_parquet_that_cannot_be_written_keeps_the_csv(tmp_path):
         writer.write_parquet()
     assert len(load_run(tmp_path / "run").records) == 1
     assert not (tmp_path / "run" / "records.parquet.tmp").exists()
+
+
+def test_a_large_run_is_converted_in_a_child_process_to_the_same_file(tmp_path, monkeypatch):
+    # past PARQUET_IN_CHILD_BYTES the conversion runs in a child (its pyarrow import and table
+    # leave the runner's memory when it ends): the same frame, and its failure is the same error
+    from remeshbench.results import store
+
+    calls = []
+    child = store._parquet_in_child
+    monkeypatch.setattr(store, "_parquet_in_child", lambda *a: (calls.append(a), child(*a)))
+    monkeypatch.setattr(store, "PARQUET_IN_CHILD_BYTES", 0)
+    writer = RunWriter(tmp_path / "run")
+    writer.write_meta({"spec": {}, "notes": []})
+    for i, (params, info) in enumerate(PARAMS_AND_INFO):
+        writer.append(_record(i, params, info))
+    path = writer.write_parquet()
+    assert len(calls) == 1
+    pd.testing.assert_frame_equal(load_run(path).records, load_run(tmp_path / "run").records)
+    os.remove(path)
+    path.mkdir()
+    with pytest.raises(ResultStoreError, match="records.csv is intact"):
+        writer.write_parquet()
+    assert not path.with_name("records.parquet.tmp").exists()

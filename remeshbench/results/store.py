@@ -190,10 +190,10 @@ class RunWriter:
         out = self.path / "records.parquet"
         tmp = out.with_name(out.name + ".tmp")
         try:
-            # start-up cost (~0.3 s): every task's worker imports this layer for Status
-            import pyarrow  # noqa: F401  (pandas writes parquet through it)
-
-            _parquet_frame(self.records_path).to_parquet(tmp, index=False)
+            if self.records_path.stat().st_size > PARQUET_IN_CHILD_BYTES:
+                _parquet_in_child(self.records_path, tmp)
+            else:
+                _write_parquet_file(self.records_path, tmp)
             os.replace(tmp, out)
         except Exception as exc:  # noqa: BLE001 -- pyarrow's own errors too (ArrowException):
             # the records are all written, so the run must not end in a traceback here
@@ -202,6 +202,39 @@ class RunWriter:
                                    f"{self.records_path.name} is intact (pyarrow is a dependency:"
                                    " pip install pyarrow)") from None
         return out
+
+
+#: records.csv above this size is converted to parquet in a child process: pyarrow and the
+#: whole decoded table cost the runner ~90 MB at 5,000 records, a peak its tasks never reach
+#: (benchmarks/load_test.py --folder 5000: 363 MB while the tasks ran, 454 MB converting), and a
+#: child gives that memory back when it ends. Smaller runs convert in process (a child costs
+#: ~1 s of start-up).
+PARQUET_IN_CHILD_BYTES = 8 * 2**20
+
+
+def _write_parquet_file(records_csv, dest) -> None:
+    """records.csv -> a parquet file at ``dest`` (the conversion of :meth:`write_parquet`)."""
+    # start-up cost (~0.3 s): every task's worker imports this layer for Status
+    import pyarrow  # noqa: F401  (pandas writes parquet through it)
+
+    _parquet_frame(Path(records_csv)).to_parquet(dest, index=False)
+
+
+def _parquet_in_child(records_csv: Path, dest: Path) -> None:
+    """:func:`_write_parquet_file` in a child interpreter importing this same package."""
+    import subprocess
+    import sys
+
+    package_root = str(Path(__file__).resolve().parents[2])
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([package_root, env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
+    code = ("import sys; from remeshbench.results.store import _write_parquet_file; "
+            "_write_parquet_file(sys.argv[1], sys.argv[2])")
+    proc = subprocess.run([sys.executable, "-c", code, str(records_csv), str(dest)], env=env,
+                          capture_output=True, text=True)
+    if proc.returncode != 0:
+        tail = (proc.stderr.strip().splitlines() or ["no message"])[-1]
+        raise RuntimeError(f"the parquet conversion process exited {proc.returncode}: {tail}")
 
 
 def _nested(column: str) -> bool:
