@@ -26,6 +26,7 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+import _common  # noqa: E402,F401  -- a work tree with a built core measures its own code
 
 
 def rss_mb() -> float:
