@@ -45,7 +45,7 @@ from ..errors import InvalidInputError
 from ..results import (HIGHER, ID_COLUMNS, LOWER, METRIC_COLUMNS, METRICS, TIMES, RunData,
                        RunWriter, Status, load_run)
 from .compare_stats import judge_times
-from .limits import LIMIT_NOISE
+from .limits import LIMIT_NOISE, recorded_cpu_limits
 
 __all__ = ["Threshold", "parse_threshold", "default_thresholds", "compare_runs", "Comparison",
            "Entry", "MetricChange", "HEADLINE", "MARKS", "write_baseline"]
@@ -319,17 +319,6 @@ def _changed(base_rows, new_rows) -> list[str]:
     return out
 
 
-def _cpu_limits(run: RunData) -> dict:
-    """run.json's CPU limit per group (``limits.groups.G.cpu_seconds``); {} when not recorded."""
-    groups = (((run.meta or {}).get("limits") or {}).get("groups")) or {}
-    out = {}
-    for name, g in groups.items():
-        value = g.get("cpu_seconds") if isinstance(g, dict) else None
-        if isinstance(value, (int, float)) and value > 0:
-            out[name] = float(value)
-    return out
-
-
 def _at_the_limit(keyd: dict, rb, rn, limits: tuple, noise: float) -> str:
     """Why an ok <-> timeout pair is within the machine's noise of the CPU limit, or "".
 
@@ -339,11 +328,10 @@ def _at_the_limit(keyd: dict, rb, rn, limits: tuple, noise: float) -> str:
     lb, ln = (_group_limit(keyd, lim) for lim in limits)
     if lb is None or lb != ln or not (math.isfinite(noise) and noise >= 1):
         return ""
-    rows = [r for r in (rb, rn)]
-    if any("cpu_seconds" not in r.columns for r in rows):
+    if any("cpu_seconds" not in r.columns for r in (rb, rn)):
         return ""
     ok, failing = [], []
-    for r in rows:
+    for r in (rb, rn):
         for status, cpu in zip(r["status"], r["cpu_seconds"]):
             (ok if status == Status.OK else failing).append((status, float(cpu)))
     if not ok or not failing:
@@ -466,7 +454,7 @@ def compare_runs(base, new, *, thresholds: dict | None = None, metrics=None,
     for metric in judged:
         used.setdefault(metric, Threshold(absolute=0.0))
     ga, gb, key_columns = _tasks(base_run.records, new_run.records)
-    limits = (_cpu_limits(base_run), _cpu_limits(new_run))
+    limits = (recorded_cpu_limits(base_run.meta), recorded_cpu_limits(new_run.meta))
     entries, pairs = [], []
     for key in list(ga) + [k for k in gb if k not in ga]:
         keyd = dict(zip(key_columns, key))

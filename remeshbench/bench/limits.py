@@ -24,7 +24,8 @@ import signal
 import threading
 import time
 
-__all__ = ["WALL_BACKSTOP", "LIMIT_NOISE", "MEMORY_FRACTION", "TaskLimits", "default_memory_mb",
+__all__ = ["WALL_BACKSTOP", "LIMIT_NOISE", "recorded_cpu_limits", "MEMORY_FRACTION",
+           "TaskLimits", "default_memory_mb",
            "machine_memory_mb", "GroupMonitor", "monitor", "kill_group"]
 
 #: Wall-clock backstop as a multiple of the CPU-time limit. It must never be what ends a task
@@ -42,6 +43,18 @@ WALL_BACKSTOP = 10.0
 #: and one that timed out may finish: such a flip is marked ``at the limit`` by ``compare``, and
 #: ``run``'s summary counts the tasks in that band.
 LIMIT_NOISE = 2.0
+
+def recorded_cpu_limits(meta) -> dict:
+    """Group -> CPU-time limit in seconds, as a run's run.json records it
+    (``limits.groups.G.cpu_seconds``); groups without one are left out ({} for an older run)."""
+    groups = (((meta or {}).get("limits") or {}).get("groups")) or {}
+    out = {}
+    for name, g in groups.items():
+        value = g.get("cpu_seconds") if isinstance(g, dict) else None
+        if isinstance(value, (int, float)) and value > 0:
+            out[name] = float(value)
+    return out
+
 
 #: Default memory cap of a task as a fraction of the machine's physical memory: a quarter, so two
 #: tasks at their caps (the default two jobs on two cores) still leave half of the machine.

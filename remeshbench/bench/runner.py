@@ -29,7 +29,8 @@ from ..results import RunWriter, Status, load_run, utc_timestamp
 from .environment import capture_environment
 from .executors import make_executor, unavailable_record
 from .knob_cache import KnobTable, knob_cache_path
-from .limits import LIMIT_NOISE, MEMORY_FRACTION, default_memory_mb, machine_memory_mb
+from .limits import (LIMIT_NOISE, MEMORY_FRACTION, default_memory_mb, machine_memory_mb,
+                     recorded_cpu_limits)
 from .plan import (BenchMesh, EmptySuiteError, Task, UnknownMethodError, build_tasks,
                    load_meshes, resolve_methods, resolve_suites, targets_for)
 from .progress import Progress
@@ -391,6 +392,7 @@ def summarize(run_dir):
                   for m in ms]
     rows, notes = [], {}
     groups = list(dict.fromkeys([g for g, _ in spec_order] + frame["group"].tolist()))
+    cpu_limits = recorded_cpu_limits(run.meta)
     for group in groups:
         part = frame[frame["group"] == group]
         if not len(part):
@@ -399,7 +401,7 @@ def summarize(run_dir):
         methods = [m for g, m in spec_order if g == group and m in present]
         methods += [m for m in dict.fromkeys(part["method"]) if m not in methods]
         medians, selection = common_medians(part, ["Q_min", "Hd", "seconds"], methods)
-        notes[group] = selection.note() + _near_limit_note(part, _cpu_limit(run.meta, group))
+        notes[group] = selection.note() + _near_limit_note(part, cpu_limits.get(group))
         tasks = part.groupby("method").size()
         valid = part[part["status"] == Status.OK].groupby("method").size()
         for r in medians.set_index("method").loc[methods].reset_index().itertuples(index=False):
@@ -411,12 +413,6 @@ def summarize(run_dir):
                                       "Q_min", "Hd", "seconds"])
     out.attrs["notes"] = notes
     return out
-
-
-def _cpu_limit(meta: dict, group: str):
-    limit = (((meta or {}).get("limits") or {}).get("groups") or {}).get(group, {})
-    value = limit.get("cpu_seconds") if isinstance(limit, dict) else None
-    return float(value) if isinstance(value, (int, float)) and value > 0 else None
 
 
 def _near_limit_note(part, limit) -> str:

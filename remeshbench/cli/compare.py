@@ -53,7 +53,7 @@ def register(sub) -> None:
     p.add_argument("--limit-noise", type=float, default=None, metavar="FACTOR",
                    help="an ok <-> timeout pair whose ok run used more than the CPU limit / "
                         "FACTOR is 'at the limit', not a regression or a fix (default 2, the "
-                        "measured LIMIT_NOISE of remeshbench.bench.compare; 1 turns it off)")
+                        "measured LIMIT_NOISE of remeshbench.bench.limits; 1 turns it off)")
     p.add_argument("--format", choices=("md", "json", "html"), default="md")
     p.add_argument("--out", help="write the output to this file instead of stdout")
     p.set_defaults(func=run)
