@@ -427,3 +427,12 @@ def test_methods_as_rows_put_the_papers_value_beside_ours(run):
     assert not table.cell("hand", "adaptive-dunyach", "Hd").bold
     with pytest.raises(InvalidInputError, match="layout"):
         quality_table(run, 1, layout="sideways")
+
+
+def test_comparison_set_is_in_the_papers_order_whatever_order_the_records_came_in():
+    # records come in the order tasks finished, which moves between two runs of one spec; the
+    # claims name the rivals, so their text must not move with it
+    from remeshbench.reports.paper_values import comparison_set
+    finished = ["particle", "csf", "bcvt", "cvt-lloyd", "adaptive-dunyach", "particle"]
+    assert comparison_set(finished) == ["adaptive-dunyach", "cvt-lloyd", "particle"]
+    assert comparison_set(reversed(finished)) == ["adaptive-dunyach", "cvt-lloyd", "particle"]

@@ -133,8 +133,10 @@ def timing_header(label: str) -> str:
 
 def comparison_set(labels) -> list:
     """The labels of ``labels`` that stand for the paper's comparison set (:data:`PAPER_SET`),
-    in order."""
-    return [m for m in dict.fromkeys(labels) if m in PAPER_SET]
+    in the paper's order (not the order the records came in, which follows which task finished
+    first, so a report's text would change between two runs of the same spec)."""
+    present = set(labels)
+    return [m for m in PAPER_SET if m in present]
 
 
 def paper_model(mesh_id: str, meta: dict | None, models) -> str | None:
