@@ -9,10 +9,13 @@ from remeshbench.methods.base import Method, RemeshOutput
 
 
 class Slow(Method):
-    """Returns its input after ``sleep`` seconds: a task that is surely in flight when killed."""
+    """Returns its input after ``sleep`` seconds: a task that is surely in flight when killed.
+    $REMESHBENCH_TEST_HOLD (seconds), when set, overrides it: a test that interrupts a run sets it
+    long, so that on a loaded machine the tasks cannot all finish before its signal lands."""
 
     def remesh(self, vertices, faces, *, target_vertices=None):
-        time.sleep(float(self.params.get("sleep", 1.0)))
+        hold = os.environ.get("REMESHBENCH_TEST_HOLD")
+        time.sleep(float(hold) if hold else float(self.params.get("sleep", 1.0)))
         return RemeshOutput(vertices, faces, {"slept": self.params.get("sleep", 1.0)})
 
 

@@ -135,17 +135,18 @@ def test_ctrl_c_stops_a_run_at_once_leaving_no_process_and_resume_completes(tmp_
     env = child_environment()
     env["PYTHONPATH"] = str(Path(__file__).resolve().parent) + os.pathsep + env["PYTHONPATH"]
     env["REMESHBENCH_TEST_MARK"] = marker
+    held = dict(env, REMESHBENCH_TEST_HOLD="60")  # the Slow tasks are in flight at the signal
     argv = [sys.executable, "-m", "remeshbench", "run", "--suite", "folder", "--root",
             str(folder), "--methods", "_runner_support:Slow,csf", "--target-vertices", "150",
             "--samples", "1000", "--jobs", "2", "--no-report", "--out", str(tmp_path / "run")]
-    proc = subprocess.Popen(argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+    proc = subprocess.Popen(argv, env=held, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True)
     records = tmp_path / "run" / "records.csv"
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and not (records.exists()
                                                and len(records.read_text().splitlines()) >= 2):
         time.sleep(0.05)
-    time.sleep(0.5)  # the next tasks (Slow sleeps 1 s) are in flight
+    time.sleep(0.5)  # the next tasks (Slow, held) are in flight
     proc.send_signal(signal.SIGINT)
     start = time.monotonic()
     _, stderr = proc.communicate(timeout=60)

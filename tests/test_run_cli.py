@@ -156,6 +156,7 @@ def test_ctrl_c_stops_a_run_naming_resume_and_resume_completes_it(tmp_path, mesh
     pids.mkdir()
     env = _env()
     env["REMESHBENCH_TEST_PIDS"] = str(pids)
+    env["REMESHBENCH_TEST_HOLD"] = "60"  # no task can finish before the signal, however loaded
     proc = subprocess.Popen([sys.executable, "-m", "remeshbench", "run", *argv, "--out", "cut"],
                             cwd=tmp_path, env=env, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, start_new_session=True)
