@@ -142,3 +142,22 @@ class HogInChildren(Method):
             p.wait()
         return RemeshOutput(vertices, faces, {})
 
+
+
+class HangsWithTempFiles(Method):
+    """Makes a temporary folder as the competitors' adapters do (and a binary it runs would,
+    through $TMPDIR), names both in params["pathfile"], then hangs: killed by its limit, it
+    cannot remove them itself."""
+
+    def remesh(self, vertices, faces, *, target_vertices=None):
+        import subprocess
+        import sys
+        import tempfile
+
+        ours = tempfile.mkdtemp(prefix="remeshbench-test-")
+        theirs = subprocess.run([sys.executable, "-c", "import tempfile; "
+                                 "print(tempfile.mkdtemp(prefix='binary-'))"],
+                                capture_output=True, text=True, check=True).stdout.strip()
+        with open(self.params["pathfile"], "w") as fh:
+            fh.write(f"{ours}\n{theirs}")
+        time.sleep(60)

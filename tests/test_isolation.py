@@ -1,5 +1,6 @@
 """Every way a method can fail becomes a recorded status, never a dead run."""
 
+import os
 
 import numpy as np
 import pytest
@@ -32,6 +33,16 @@ def test_segfault_is_a_crash_with_its_signal(mesh):
 def test_hang_is_a_timeout(mesh):
     r = run_isolated("_isolation_methods:Hang", *mesh, timeout=1)  # no CPU: the wall backstop
     assert r.status == "timeout" and r.wall_seconds < 30
+
+
+def test_a_killed_methods_temporary_files_go_with_its_task(mesh, tmp_path):
+    pathfile = tmp_path / "paths"
+    r = run_isolated("_isolation_methods:HangsWithTempFiles", *mesh, timeout=1,
+                     params={"pathfile": str(pathfile)})
+    assert r.status == "timeout"
+    paths = pathfile.read_text().split()
+    assert len(paths) == 2 and all("remeshbench-job-" in p for p in paths), paths
+    assert not any(os.path.exists(p) for p in paths), "a killed task left files behind"
 
 
 def test_exception_is_recorded_with_its_message(mesh):

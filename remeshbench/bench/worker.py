@@ -6,7 +6,8 @@ or :func:`main` in a fresh fork of a fork server (:mod:`remeshbench.bench.forkse
 Reads ``JOB_DIR/job.json`` (method, params, target, knob hint) and ``JOB_DIR/vertices.npy``,
 ``faces.npy``; writes ``out_vertices.npy``, ``out_faces.npy``, ``result.json``, and each
 finished try of a size search to ``tries.jsonl`` as it happens (so that a task killed by its
-limit still shows its tries). Kept tiny: the parent judges crashes,
+limit still shows its tries). The method's temporary files go to ``JOB_DIR/tmp`` ($TMPDIR), so
+they go with the job folder even when the task is killed. Kept tiny: the parent judges crashes,
 timeouts and memory from outside. What the method returns is checked here (a plug-in may return
 anything): a wrong type, NaN coordinates or out-of-range indices give ``invalid_output`` with
 the reason, and no mesh is kept. Timing follows the protocol (docs/protocol.md): ``seconds`` is
@@ -95,9 +96,22 @@ def _die_with_parent(interval: float = 0.5) -> None:
     threading.Thread(target=watch, name="die-with-parent", daemon=True).start()
 
 
+def _private_tmp(job_path: Path) -> None:
+    """Temporary files of the method (and of the binaries it runs) go under the job folder, which
+    the parent removes when the task ends: a method killed by its limit cannot clean up after
+    itself, and each timed-out ACVD or MMG run used to leave its input copy in /tmp."""
+    import tempfile
+
+    tmp = job_path / "tmp"
+    tmp.mkdir(exist_ok=True)
+    os.environ["TMPDIR"] = str(tmp)
+    tempfile.tempdir = str(tmp)
+
+
 def main(job_dir: str) -> int:
     _die_with_parent()
     job_path = Path(job_dir)
+    _private_tmp(job_path)
     job = json.loads((job_path / "job.json").read_text())
     data = {"vertices": np.load(job_path / "vertices.npy"),
             "faces": np.load(job_path / "faces.npy")}
