@@ -40,6 +40,21 @@ def best_of(fn, repeat: int):
     return best, result
 
 
+def best_of_interleaved(tools: dict, repeat: int) -> dict:
+    """One untimed warm-up of each tool, then ``repeat`` rounds that time every tool once in
+    turn: {name: (min seconds, last result)}. On a VM whose speed drifts over minutes, timing one
+    tool's N runs and then the other's lets the drift land on one side of a ratio; rounds spread
+    it over both."""
+    results = {name: fn() for name, fn in tools.items()}
+    best = {name: math.inf for name in tools}
+    for _ in range(repeat):
+        for name, fn in tools.items():
+            t = time.perf_counter()
+            results[name] = fn()
+            best[name] = min(best[name], time.perf_counter() - t)
+    return {name: (best[name], results[name]) for name in tools}
+
+
 def peak_rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 

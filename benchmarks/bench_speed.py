@@ -9,7 +9,8 @@ Botsch-Kobbelt remesher, timed in one run; runs per call and the shape table.
 
 Fairness rules (issue 13): both tools get the same input, a target of the same size (ours:
 ``target_vertices``; pymeshlab: the equilateral edge length for that count over the same area),
-one untimed warm-up run each, then best of ``--repeat`` for each. Every row prints the output's
+one untimed warm-up run each, then best of ``--repeat`` rounds, each round timing every tool once
+in turn (so a drift of the VM's speed lands on both sides of a ratio). Every row prints the output's
 vertex count, Q_avg, Q_min and the sampled Hausdorff distance (remeshbench.metrics, / bbox
 diagonal) next to the time, so a faster but worse or smaller result shows as such.
 
@@ -32,8 +33,8 @@ mesh from remeshbench.metrics; the targets (ours' Q_avg >= botsch's on every mes
 Q_avg >= 0.90, Q_min >= 0.55, Hd <= 0.0025) are checked and printed.
 
 Absolute targets: 50k -> 10k under 1 s (ours, default threads); 100k -> 10k under 2 s; 1M -> 100k
-under 25 s with peak memory under 2 GB. pymeshlab runs on one thread; ours uses all cores unless
-``threads=1`` (also printed, the paper's "Ours" vs "Ours-P").
+under 5 s with peak memory under 1 GB (issue 19 item 5). pymeshlab runs on one thread; ours uses
+all cores unless ``threads=1`` (also printed, the paper's "Ours" vs "Ours-P").
 """
 
 from __future__ import annotations
@@ -45,7 +46,8 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import best_of, environment_line, isotropic_edge_for  # noqa: E402
+from _common import (best_of, best_of_interleaved, environment_line,  # noqa: E402
+                     isotropic_edge_for)
 
 from remeshbench.datasets import procedural  # noqa: E402
 from remeshbench.methods.csf import remesh  # noqa: E402
@@ -62,6 +64,7 @@ CSF_HAND = {"Q_avg": 0.90, "Q_min": 0.55, "Hd": 0.0025}  # issue 19 item 3
 #: worse than that by more than Hd's declared noise (5 %) is "NOT met".
 UNIFORM_HD_BEFORE = {"hand": 0.0042, "armadillo": 0.0084, "man": 0.0066, "camel": 0.0153}
 HD_NOISE = 0.05
+LARGE_TARGET = (5.0, 1024)  # 1M -> 100k: seconds, peak MB (issue 19 item 5)
 
 
 def ours(v, f, target, **kw):
@@ -180,12 +183,6 @@ def meshlab(v, f, target, iterations):
     return m.vertex_matrix(), m.face_matrix()
 
 
-def timed(fn, repeat):
-    """One untimed warm-up, then best of ``repeat`` (same rule for every tool)."""
-    fn()
-    return best_of(fn, repeat)
-
-
 def describe(v, f, out, seconds):
     """One row: time, vertex count, Q_avg, Q_min, Hd / diagonal, validity of the output."""
     from remeshbench.metrics import evaluate
@@ -227,48 +224,52 @@ def main() -> None:
         if args.shape:
             shape_table()
         return
-    print(f"best of {args.repeat} after one warm-up run, each tool")
+    print(f"best of {args.repeat} rounds after one warm-up run, each tool; every round times "
+          "each tool once, in turn")
     v, f = procedural.torus_knot(50000)
     n = 10000
-    t_ours, out = timed(lambda: ours(v, f, n), args.repeat)
-    print(f"50k knot -> {n}")
-    print(f"  ours, 5 iterations (default), all cores   {describe(v, f, out, t_ours)}")
-    t1, out1 = timed(lambda: ours(v, f, n, threads=1), args.repeat)
-    print(f"  ours, 5 iterations (default), 1 thread    {describe(v, f, out1, t1)}")
+    tools = {"ours": lambda: ours(v, f, n), "ours1": lambda: ours(v, f, n, threads=1)}
     try:
         import pymeshlab  # noqa: F401
     except ImportError:
         print("  pymeshlab not installed: no ratio")
     else:
-        t5, m5 = timed(lambda: meshlab(v, f, n, 5), args.repeat)
-        print(f"  pymeshlab, 5 iterations                   {describe(v, f, m5, t5)}")
-        t10, m10 = timed(lambda: meshlab(v, f, n, 10), args.repeat)
-        print(f"  pymeshlab, 10 iterations (default)        {describe(v, f, m10, t10)}")
-        print(f"  equal iterations (5 / 5): ours / pymeshlab = {t_ours / t5:.3f} "
-              f"(1 thread: {t1 / t5:.3f}); no target")
-        ratio = t_ours / t10
-        print(f"  defaults (ours 5 / pymeshlab 10): ours / pymeshlab = {ratio:.3f} "
-              f"(1 thread: {t1 / t10:.3f}); target <= {RATIO_TARGET} (all cores): "
-              f"{'met' if ratio <= RATIO_TARGET else 'NOT met'}")
+        tools["meshlab5"] = lambda: meshlab(v, f, n, 5)
+        tools["meshlab10"] = lambda: meshlab(v, f, n, 10)
     try:
         import gpytoolbox  # noqa: F401
     except ImportError:
         print("  gpytoolbox not installed: no botsch ratio")
     else:
         h = isotropic_edge_for(v, f, n)
-        tb, b5 = timed(lambda: botsch(v, f, h, 5), args.repeat)
+        tools["botsch"] = lambda: botsch(v, f, h, 5)
+    timed = best_of_interleaved(tools, args.repeat)
+    (t_ours, out), (t1, out1) = timed["ours"], timed["ours1"]
+    print(f"50k knot -> {n}")
+    print(f"  ours, 5 iterations (default), all cores   {describe(v, f, out, t_ours)}")
+    print(f"  ours, 5 iterations (default), 1 thread    {describe(v, f, out1, t1)}")
+    if "meshlab5" in timed:
+        (t5, m5), (t10, m10) = timed["meshlab5"], timed["meshlab10"]
+        print(f"  pymeshlab, 5 iterations                   {describe(v, f, m5, t5)}")
+        print(f"  pymeshlab, 10 iterations (default)        {describe(v, f, m10, t10)}")
+        print(f"  equal iterations (5 / 5): ours / pymeshlab = {t_ours / t5:.3f} "
+              f"(1 thread: {t1 / t5:.3f}); target <= {EQUAL_TARGETS['pymeshlab']}: "
+              f"{'met' if t_ours / t5 <= EQUAL_TARGETS['pymeshlab'] else 'NOT met'}")
+        ratio = t_ours / t10
+        print(f"  defaults (ours 5 / pymeshlab 10): ours / pymeshlab = {ratio:.3f} "
+              f"(1 thread: {t1 / t10:.3f}); target <= {RATIO_TARGET} (all cores): "
+              f"{'met' if ratio <= RATIO_TARGET else 'NOT met'}")
+    if "botsch" in timed:
+        tb, b5 = timed["botsch"]
         print(f"  gpytoolbox botsch, 5 iterations           {describe(v, f, b5, tb)}")
         print(f"  equal iterations (5 / 5): ours / botsch = {t_ours / tb:.3f} (1 thread: "
               f"{t1 / tb:.3f}); target <= {EQUAL_TARGETS['botsch']}: "
               f"{'met' if t_ours / tb <= EQUAL_TARGETS['botsch'] else 'NOT met'}")
-    if "t5" in locals():
-        print(f"  equal iterations target ours / pymeshlab <= {EQUAL_TARGETS['pymeshlab']}: "
-              f"{'met' if t_ours / t5 <= EQUAL_TARGETS['pymeshlab'] else 'NOT met'}")
     runs, err = runs_per_call(v, f, n)
     print(f"  csf runs per call: {runs} (in-loop run {100 * err:+.1f} % off the target)")
     print(f"  50k -> 10k under 1 s: {'met' if t_ours < 1 else 'NOT met'}")
     v, f = procedural.torus_knot(100000)
-    t100, out = timed(lambda: ours(v, f, n), args.repeat)
+    t100, out = best_of_interleaved({"ours": lambda: ours(v, f, n)}, args.repeat)["ours"]
     print(f"100k knot -> {n}")
     print(f"  ours, default                             {describe(v, f, out, t100)}")
     print(f"  under 2 s: {'met' if t100 < 2 else 'NOT met'}")
@@ -278,10 +279,11 @@ def main() -> None:
         res = subprocess.run([sys.executable, __file__, "--child", "1000000", "100000"],
                              capture_output=True, text=True, check=True).stdout
         r = json.loads(res.strip().splitlines()[-1])
+        met = r["seconds"] < LARGE_TARGET[0] and r["peak_rss_mb"] < LARGE_TARGET[1]
         print(f"1M knot -> 100k (one run, fresh process): {r['seconds']:.2f} s, {r['vertices']} v, "
               f"peak RSS {r['peak_rss_mb']:.0f} MB (input alone {r['rss_before_mb']:.0f} MB); "
-              f"targets < 25 s, < 2048 MB: "
-              f"{'met' if r['seconds'] < 25 and r['peak_rss_mb'] < 2048 else 'NOT met'}")
+              f"targets < {LARGE_TARGET[0]:g} s, < {LARGE_TARGET[1]} MB: "
+              f"{'met' if met else 'NOT met'}")
 
 
 if __name__ == "__main__":
