@@ -341,14 +341,37 @@ def load_run(path) -> RunData:
         else:
             raise InvalidInputError(f"{path}: no run.json, records.csv or results.json in it")
     elif path.name == "records.parquet":
-        return RunData(path.parent, _run_meta(path.parent), _from_parquet(path))
+        meta = _run_meta(path.parent)
+        return RunData(path.parent, meta, _in_plan_order(_from_parquet(path), meta))
     elif path.name in ("run.json", "records.csv"):
         run_dir = path.parent
     elif path.suffix == ".json" and path.exists():
         return _load_legacy(path)
     else:
         raise InvalidInputError(f"{path}: not a run directory or result file")
-    return RunData(run_dir, _run_meta(run_dir), _decode(_raw_frame(run_dir / "records.csv")))
+    meta = _run_meta(run_dir)
+    return RunData(run_dir, meta, _in_plan_order(_decode(_raw_frame(run_dir / "records.csv")), meta))
+
+
+def _in_plan_order(frame, meta: dict):
+    """The records in the order of the run's spec (methods as listed, meshes as loaded, then
+    group, target, repeat, seed; ties keep the file's order), not in the order the tasks finished: that order moves
+    between two runs of one spec (two workers, a knob cache, a resume), and every table, figure
+    and claim that lists methods or meshes in the order it meets them would move with it.
+    ``finished_at`` keeps the time order."""
+    if not len(frame) or "method" not in frame.columns:
+        return frame
+    labels = [m.get("label") for entries in (meta.get("methods") or {}).values()
+              for m in entries if isinstance(m, dict) and m.get("label")]
+    methods = {label: i for i, label in enumerate(dict.fromkeys(labels))}
+    meshes = {mesh: i for i, mesh in enumerate(meta.get("meshes") or {})}
+    keys = {"_method": [methods.get(m, len(methods)) for m in frame["method"]],
+            "_mesh": [meshes.get(m, len(meshes)) for m in frame.get("mesh", [""] * len(frame))]}
+    order = frame.assign(**keys)
+    by = ["_method", "method", "_mesh"] + [c for c in ("mesh", "group", "target_vertices",
+                                                      "repeat", "seed") if c in frame.columns]
+    order = order.sort_values(by, kind="stable", na_position="last")
+    return frame.loc[order.index].reset_index(drop=True)
 
 
 def _run_meta(run_dir: Path) -> dict:
