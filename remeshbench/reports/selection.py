@@ -14,6 +14,7 @@ import pandas as pd
 
 from ..errors import InvalidInputError
 from ..results import VALUE_STATUSES, Status
+from ..results.store import spec_method_labels
 from .paper_values import PAPER_METHOD_TITLES, paper_method
 
 __all__ = ["VALUE_STATUSES", "QUALITY_GROUP", "TIMING_GROUP", "group_records", "timing_groups",
@@ -183,8 +184,7 @@ def method_order(labels, *, paper_first: bool = True) -> list[str]:
 def run_methods(run) -> list:
     """Every method label of a run: run.json's method lists (spec order), then any other label
     of the records."""
-    labels = [m.get("label") for entries in ((run.meta or {}).get("methods") or {}).values()
-              for m in entries if isinstance(m, dict) and m.get("label")]
+    labels = spec_method_labels(run.meta)
     records = run.records
     return list(dict.fromkeys(labels + (records["method"].tolist() if len(records) else [])))
 

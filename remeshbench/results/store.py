@@ -39,7 +39,8 @@ from .columns import JSON_COLUMNS, record_columns
 from .legacy import legacy_records
 from .outputs import OutputKeeper
 
-__all__ = ["RUN_SCHEMA", "RunWriter", "RunData", "load_run", "write_json_atomic", "MIN_FREE_MB"]
+__all__ = ["RUN_SCHEMA", "RunWriter", "RunData", "load_run", "write_json_atomic", "MIN_FREE_MB",
+           "spec_method_labels"]
 
 RUN_SCHEMA = "remeshbench.run/2"
 
@@ -353,6 +354,13 @@ def load_run(path) -> RunData:
     return RunData(run_dir, meta, _in_plan_order(_decode(_raw_frame(run_dir / "records.csv")), meta))
 
 
+def spec_method_labels(meta: dict) -> list:
+    """The method labels of a run's ``run.json`` (``meta``), in the spec's order, each once."""
+    labels = [m.get("label") for entries in ((meta or {}).get("methods") or {}).values()
+              for m in entries if isinstance(m, dict) and m.get("label")]
+    return list(dict.fromkeys(labels))
+
+
 def _in_plan_order(frame, meta: dict):
     """The records in the order of the run's spec (methods as listed, meshes as loaded, then
     group, target, repeat, seed; ties keep the file's order), not in the order the tasks finished: that order moves
@@ -361,9 +369,7 @@ def _in_plan_order(frame, meta: dict):
     ``finished_at`` keeps the time order."""
     if not len(frame) or "method" not in frame.columns:
         return frame
-    labels = [m.get("label") for entries in (meta.get("methods") or {}).values()
-              for m in entries if isinstance(m, dict) and m.get("label")]
-    methods = {label: i for i, label in enumerate(dict.fromkeys(labels))}
+    methods = {label: i for i, label in enumerate(spec_method_labels(meta))}
     meshes = {mesh: i for i, mesh in enumerate(meta.get("meshes") or {})}
     keys = {"_method": [methods.get(m, len(methods)) for m in frame["method"]],
             "_mesh": [meshes.get(m, len(meshes)) for m in frame.get("mesh", [""] * len(frame))]}
