@@ -236,6 +236,8 @@ RemeshParams resolve(RemeshParams p) {
   if (*p.relax_weighting < 0 || *p.relax_weighting > 4) bad("relax_weighting must be 0, 1, 2, 3 or 4");
   if (!(p.graded_ratio >= 1)) bad("graded_ratio must be >= 1");
   if (*p.relax_steps < 0 || *p.relax_steps > 100) bad("relax_steps must be in [0, 100]");
+  if (!(p.relax_turn_start >= 0 && p.relax_turn_start <= p.relax_turn_stop && p.relax_turn_stop <= 180))
+    bad("relax_turn_start / relax_turn_stop must satisfy 0 <= start <= stop <= 180 degrees");
   if (!(p.flip_max_angle >= 60 && p.flip_max_angle <= 180)) bad("flip_max_angle must be in [60, 180] degrees");
   if (p.max_split_passes < 0 || p.max_collapse_passes < 0 || p.max_flip_passes < 0) bad("pass counts must be >= 0");
   if (p.max_vertices < 0) bad("max_vertices must be >= 0 (0: no cap)");
@@ -813,7 +815,10 @@ class RemeshRun {
   }
 
   void tangential_relaxation() {
-    for (int step = 0; step < *p_.relax_steps; ++step) relaxation_step();
+    for (int step = 0; step < *p_.relax_steps; ++step) {
+      relaxation_step();
+      if (p_.relax_project_each && step + 1 < *p_.relax_steps) project_to_surface();
+    }
     if (!*p_.project) update_sizing();
   }
 
@@ -837,6 +842,10 @@ class RemeshRun {
         varea[v] = a / 3.0;
       });
     }
+    const double kPi = 3.14159265358979323846;
+    const bool turn_on = p_.relax_turn_start < 180;
+    const double cos_start = std::cos(p_.relax_turn_start * kPi / 180.0);
+    const double cos_stop = std::cos(p_.relax_turn_stop * kPi / 180.0);
     std::vector<Vec3> out(nv);
     parallel_for(0, nv, p_.threads, [&](int64_t v) {
       out[v] = pos(v);
@@ -883,7 +892,18 @@ class RemeshRun {
       Vec3 u = c / ww - p;
       const Vec3& n = normal[v];
       u -= dot(u, n) * n;
-      out[v] = p + *p_.relax_lambda * u;
+      double lambda = *p_.relax_lambda;
+      if (turn_on) {
+        double cmin = 1.0;
+        h = h0;
+        do {
+          cmin = std::min(cmin, dot(n, normal[mesh_.to_vertex(h)]));
+          h = mesh_.rotate(h);
+        } while (h != h0);
+        if (cmin <= cos_stop) lambda = 0;
+        else if (cmin < cos_start) lambda *= (cmin - cos_stop) / (cos_start - cos_stop);
+      }
+      out[v] = p + lambda * u;
     }, 2048);
     std::vector<char> moved = guard_moves(out, normal);
     for (Index v = 0; v < nv; ++v)
