@@ -225,6 +225,9 @@ RemeshParams resolve(RemeshParams p) {
   if (!p.reject_obtuse_flips) p.reject_obtuse_flips = paper;
   if (!p.relax_weighting) p.relax_weighting = paper ? 4 : 1;
   if (!p.relax_steps) p.relax_steps = paper ? 3 : 1;
+  if (!p.relax_turn_start) p.relax_turn_start = paper ? 45.0 : 180.0;
+  if (!p.relax_turn_stop) p.relax_turn_stop = paper ? 90.0 : 180.0;
+  if (!p.relax_project_each) p.relax_project_each = paper;
   if (!p.final_cleanup) p.final_cleanup = true;
   if (!p.collapse_no_worse) p.collapse_no_worse = 1;
   auto bad = [](const std::string& what) { throw InvalidInput("remesher parameter " + what); };
@@ -236,7 +239,7 @@ RemeshParams resolve(RemeshParams p) {
   if (*p.relax_weighting < 0 || *p.relax_weighting > 4) bad("relax_weighting must be 0, 1, 2, 3 or 4");
   if (!(p.graded_ratio >= 1)) bad("graded_ratio must be >= 1");
   if (*p.relax_steps < 0 || *p.relax_steps > 100) bad("relax_steps must be in [0, 100]");
-  if (!(p.relax_turn_start >= 0 && p.relax_turn_start <= p.relax_turn_stop && p.relax_turn_stop <= 180))
+  if (!(*p.relax_turn_start >= 0 && *p.relax_turn_start <= *p.relax_turn_stop && *p.relax_turn_stop <= 180))
     bad("relax_turn_start / relax_turn_stop must satisfy 0 <= start <= stop <= 180 degrees");
   if (!(p.flip_max_angle >= 60 && p.flip_max_angle <= 180)) bad("flip_max_angle must be in [60, 180] degrees");
   if (p.max_split_passes < 0 || p.max_collapse_passes < 0 || p.max_flip_passes < 0) bad("pass counts must be >= 0");
@@ -817,7 +820,7 @@ class RemeshRun {
   void tangential_relaxation() {
     for (int step = 0; step < *p_.relax_steps; ++step) {
       relaxation_step();
-      if (p_.relax_project_each && step + 1 < *p_.relax_steps) project_to_surface();
+      if (*p_.relax_project_each && step + 1 < *p_.relax_steps) project_to_surface();
     }
     if (!*p_.project) update_sizing();
   }
@@ -843,9 +846,9 @@ class RemeshRun {
       });
     }
     const double kPi = 3.14159265358979323846;
-    const bool turn_on = p_.relax_turn_start < 180;
-    const double cos_start = std::cos(p_.relax_turn_start * kPi / 180.0);
-    const double cos_stop = std::cos(p_.relax_turn_stop * kPi / 180.0);
+    const bool turn_on = *p_.relax_turn_start < 180;
+    const double cos_start = std::cos(*p_.relax_turn_start * kPi / 180.0);
+    const double cos_stop = std::cos(*p_.relax_turn_stop * kPi / 180.0);
     std::vector<Vec3> out(nv);
     parallel_for(0, nv, p_.threads, [&](int64_t v) {
       out[v] = pos(v);

@@ -74,12 +74,14 @@ struct RemeshParams {
   // Where the surface turns fast across the 1-ring (thin tips, ridges), the relocation step
   // shrinks: with c = min over the 1-ring neighbours w of dot(n_v, n_w) (vertex normals), the step
   // is relax_lambda where c >= cos(relax_turn_start), 0 where c <= cos(relax_turn_stop), linear in
-  // c between (degrees; 180 / 180: off). A tangential step at a tip slides the vertex off it, and
-  // the projection cannot bring the tip back (docs/remesher.md, "Tangential relaxation").
-  double relax_turn_start = 180;
-  double relax_turn_stop = 180;
-  // Project onto the input after every relocation step, not only after the last (paper only).
-  bool relax_project_each = false;
+  // c between (degrees; empty = the variant's default: paper 45 / 90, authors-code 180 / 180 =
+  // off). A tangential step at a thin tip slides the vertex off it, and the projection cannot
+  // bring the tip back (docs/remesher.md, "Tangential relaxation").
+  std::optional<double> relax_turn_start;
+  std::optional<double> relax_turn_stop;
+  // Project onto the input after every relocation step, not only after the last (empty = the
+  // variant's default: paper yes; authors-code does not project at all).
+  std::optional<bool> relax_project_each;
   // Collapse and flip refuse a face whose unit normal turns by more than acos(min_normal_cos)
   // against the face(s) it replaces.
   double min_normal_cos = 0.5;
