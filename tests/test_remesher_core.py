@@ -157,6 +157,8 @@ def test_parameters_resolve_per_variant():
     q = _core.Remesher(v, f, s, variant="authors-code").params
     assert q["split_ratio"] == pytest.approx(4 / 3) and not q["project"] and q["relax_lambda"] == 0.6
     assert q["relax_weighting"] == 1 and q["relax_steps"] == 1
+    assert p["relax_turn_start"] == 45.0 and p["relax_turn_stop"] == 90.0 and p["relax_project_each"]
+    assert q["relax_turn_start"] == 180.0 and q["relax_turn_stop"] == 180.0 and not q["relax_project_each"]
 
 
 def test_parameters_are_the_bound_struct_fields():
@@ -194,6 +196,36 @@ def test_bad_parameters_raise_invalid_input():
     bad[3, 1] = np.nan
     with pytest.raises(InvalidInputError, match="vertex 3"):
         _core.Remesher(bad, f, s)
+
+
+def test_bad_turn_angles_raise_invalid_input():
+    v, f = grid(4)
+    s = np.ones(len(v))
+    with pytest.raises(InvalidInputError, match="relax_turn"):
+        _core.Remesher(v, f, s, relax_turn_start=90.0, relax_turn_stop=45.0)
+    with pytest.raises(InvalidInputError, match="relax_turn"):
+        _core.Remesher(v, f, s, relax_turn_stop=200.0)
+
+
+def test_thin_tips_of_man_stay_covered():
+    """Issue 19 item 3: uniform-sizing remeshing of cgal/man (thin fingers) at 5 iterations keeps
+    its sampled Hausdorff distance (/ bbox diagonal) within 0.0069 (0.0066 before the uniform-
+    centroid relaxation + 5 %). Its maximum sits at a finger tip, input -> remeshed: without the
+    turn-limited step and the per-step projection (docs/remesher.md, "Tangential relaxation") the
+    relocation slides the tip vertices off and the distance is 0.0095 (measured 2026-12-24)."""
+    from remeshbench.datasets import suites
+    from remeshbench.methods.csf import remesh as csf_remesh
+    from remeshbench.metrics import evaluate
+
+    entry = suites.get("cgal/man")
+    if entry.unavailable:
+        pytest.skip(f"cgal/man unavailable: {entry.unavailable}")
+    m = entry.load()
+    out_v, out_f, _ = csf_remesh(m.vertices, m.faces, target_vertices=min(10000, len(m.vertices) // 2),
+                                 sizing="uniform", iterations=5)
+    r = evaluate((m.vertices, m.faces), (out_v, out_f))
+    assert r["Hd"] <= 0.0069, r["Hd"]
+    assert r["Q_avg"] >= 0.917, r["Q_avg"]  # botsch at the same edge length: 0.917
 
 
 def test_non_manifold_input_raises_topology_error():
