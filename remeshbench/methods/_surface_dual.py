@@ -175,6 +175,27 @@ def boundary_loops(faces, edges=None):
     return loops
 
 
+def _coarse(v_, f_, spacing0):
+    """Whether faces whose longest edge exceeds ``spacing0`` cover more than 1 % of the area.
+
+    Per coordinate instead of np.linalg.norm / np.cross on (m, 3, 3) gathers: the same
+    arithmetic in the same order (squares summed x, y, z; the cross product's components as
+    np.cross forms them), so the same bits as the norms of (m, 3, 3) gathers (tested), in less
+    time."""
+    p0, p1, p2 = v_[f_[:, 0]], v_[f_[:, 1]], v_[f_[:, 2]]
+    longest = None
+    for d in (p1 - p0, p2 - p1, p0 - p2):  # the edges of t[:, [1, 2, 0]] - t
+        sq = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2]
+        longest = sq if longest is None else np.maximum(longest, sq)
+    longest = np.sqrt(longest)
+    u, w = p1 - p0, p2 - p0
+    c0 = u[:, 1] * w[:, 2] - u[:, 2] * w[:, 1]
+    c1 = u[:, 2] * w[:, 0] - u[:, 0] * w[:, 2]
+    c2 = u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0]
+    area = np.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
+    return area[longest > spacing0].sum() > 0.01 * area.sum()
+
+
 class Domain:
     """The surface the sites live on (see the module docstring).
 
@@ -221,21 +242,22 @@ class Domain:
         # the site spacing of a uniform distribution: faces whose longest edge exceeds it may
         # cover at most 1 % of the area, or whole cells can miss samples (CAD caps made of a
         # few large fans); slivers, long but of little area, do not count
-        spacing0 = math.sqrt(2.0 * vertex_areas(rv, rf).sum() / (math.sqrt(3.0) * n_sites))
+        self._level_areas = {0: vertex_areas(rv, rf)}  # vertex areas per level, once known
+        spacing0 = math.sqrt(2.0 * self._level_areas[0].sum() / (math.sqrt(3.0) * n_sites))
 
         def coarse(v_, f_):
-            t = v_[f_]
-            longest = np.linalg.norm(t[:, [1, 2, 0]] - t, axis=2).max(axis=1)
-            area = np.linalg.norm(np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]), axis=1)
-            return area[longest > spacing0].sum() > 0.01 * area.sum()
+            return _coarse(v_, f_, spacing0)
 
-        while ((len(rv) < samples_per_site * n_sites or coarse(rv, rf))
-               and len(rv) + 3 * len(rf) // 2 <= max_samples):
+        # the size cap first: at the last level it spares the (costly, side-effect free) test
+        while (len(rv) + 3 * len(rf) // 2 <= max_samples
+               and (len(rv) < samples_per_site * n_sites or coarse(rv, rf))):
             rv, rf, rh = subdivide(rv, rf, rh)
             self.levels.append((rv, rf, rh))
             self.subdivisions += 1
         self.rv, self.rf, self.rh = rv, rf, rh
-        self.area_weights = vertex_areas(rv, rf)
+        if self.subdivisions not in self._level_areas:
+            self._level_areas[self.subdivisions] = vertex_areas(rv, rf)
+        self.area_weights = self._level_areas[self.subdivisions]
         self.area = float(self.area_weights.sum())
         if not self.area > 0:
             raise InvalidInputError("the input has zero surface area")
@@ -469,9 +491,12 @@ def _connect_cells(lab, edges, m, keep=(), anchors=None, max_rounds=100):
     a, b = edges[:, 0], edges[:, 1]
     same = lab[a] == lab[b]
     g = coo_matrix((np.ones(int(same.sum())), (a[same], b[same])), shape=(m, m))
-    _, comp = connected_components(g, directed=False)
-    pairs, size = np.unique(np.stack([lab, comp], 1), axis=0, return_counts=True)
-    if len(pairs) == len(np.unique(lab)):
+    n_comp, comp = connected_components(g, directed=False)
+    # the distinct (label, piece) pairs in lexicographic order, as int64 keys (a row-wise
+    # np.unique(axis=0) sorts a structured view, several times slower, same result)
+    keys, size = np.unique(lab * np.int64(n_comp) + comp, return_counts=True)
+    pairs = np.stack([keys // n_comp, keys % n_comp], 1)
+    if len(pairs) == np.count_nonzero(np.bincount(lab)):
         return lab  # every cell is one piece
     order = np.lexsort((-size, pairs[:, 0]))  # per label, the largest piece first
     first = np.ones(len(order), bool)
