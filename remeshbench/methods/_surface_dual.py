@@ -225,6 +225,7 @@ class Domain:
         self.lengths = lengths  # (n,) sizing on the input's vertices, or None
         self.n_sites = int(n_sites)
         self.rng = np.random.default_rng(seed)
+        self._pick_p = None  # random_points' probabilities, once known
 
         t = time.perf_counter()
         self.scene = o3d.t.geometry.RaycastingScene()
@@ -354,17 +355,22 @@ class Domain:
     def samples(self, per_site: float):
         """The coarsest refinement level with at least ``per_site`` vertices per site (the finest
         when none has): vertices (k, 3), their area weights (k,) and sizing (k,) or None."""
-        for lv, lf, lh in self.levels:
+        for level, (lv, lf, lh) in enumerate(self.levels):
             if len(lv) >= per_site * self.n_sites:
                 break
-        return lv, vertex_areas(lv, lf), lh
+        if level not in self._level_areas:
+            self._level_areas[level] = vertex_areas(lv, lf)
+        return lv, self._level_areas[level], lh
 
     def random_points(self, k: int):
         """(k, 3) distinct interior refined vertices drawn with probability proportional to
         area x number density (from the domain's seeded generator)."""
-        p = self.area_weights * self.number_density
-        p[self.boundary_vertices] = 0.0
-        pick = self.rng.choice(len(self.rv), size=k, replace=False, p=p / p.sum())
+        if self._pick_p is None:  # the same every call (a reseeding step asks many times)
+            p = self.area_weights * self.number_density
+            p[self.boundary_vertices] = 0.0
+            self._pick_p = p / p.sum()
+            self._pick_p.setflags(write=False)
+        pick = self.rng.choice(len(self.rv), size=k, replace=False, p=self._pick_p)
         return self.rv[np.sort(pick)]
 
     def initial_sites(self):
