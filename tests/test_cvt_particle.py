@@ -294,3 +294,92 @@ def test_cvt_polish_option_runs_and_rebuilds_the_dual(meshes):
     assert "final_dual_label" in res.info["seconds"]
     assert_valid_like(res.vertices, res.faces, summary(v, f))
     assert _quality(res.vertices, res.faces).mean() > 0.85
+
+
+# --- the speed-ups of branch cvt-speed, each against the formulation it replaced (bit for bit)
+
+def _coarse_as_first_written(v, f, spacing0):
+    t = v[f]
+    longest = np.linalg.norm(t[:, [1, 2, 0]] - t, axis=2).max(axis=1)
+    area = np.linalg.norm(np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]), axis=1)
+    return area[longest > spacing0].sum() > 0.01 * area.sum(), longest, area
+
+
+def test_coarse_test_matches_the_norm_formulation():
+    from remeshbench.methods import _surface_dual
+
+    v, f = procedural.cad_cylinder(2000)
+    _, longest, area = _coarse_as_first_written(v, f, 1.0)
+    # thresholds on both sides of the 1 % decision, and at edge lengths that occur exactly
+    order = np.argsort(-longest)
+    cum = np.cumsum(area[order]) / area.sum()
+    at = longest[order][np.searchsorted(cum, 0.01)]
+    thresholds = [at * (1 - 1e-12), at, at * (1 + 1e-12), longest.max(), 0.5 * longest.min(),
+                  float(np.median(longest))]
+    for s0 in thresholds:
+        assert _surface_dual._coarse(v, f, s0) == _coarse_as_first_written(v, f, s0)[0]
+    assert {_surface_dual._coarse(v, f, s0) for s0 in thresholds} == {True, False}
+
+
+def test_twins_and_edge_lookup_match_halfedge_twins_and_isin():
+    from remeshbench.mesh.edges import halfedge_twins, halfedges, pair_keys
+    from remeshbench.methods._surface_dual import _has_key, _twins
+
+    v, f = procedural.make("open_patch", 500)
+    n = len(v)
+    a, b = halfedges(f)
+    twin, sorted_keys = _twins(a, b, n)
+    assert np.array_equal(twin, halfedge_twins(f, n)) and (twin < 0).any()
+    rng = np.random.default_rng(0)
+    c, d = rng.integers(0, n, 5000), rng.integers(0, n, 5000)
+    c[:500], d[:500] = b[:500], a[:500]  # existing edges, both directions
+    c[500:1000], d[500:1000] = a[500:1000], b[500:1000]
+    undirected = pair_keys(np.minimum(a, b), np.maximum(a, b), n)
+    expected = np.isin(pair_keys(np.minimum(c, d), np.maximum(c, d), n), undirected)
+    got = _has_key(sorted_keys, pair_keys(c, d, n)) | _has_key(sorted_keys, pair_keys(d, c, n))
+    assert np.array_equal(got, expected) and expected[:1000].all() and not expected.all()
+
+
+def test_connect_cells_matches_row_unique():
+    """The (label, piece) pairs as int64 keys give the pieces np.unique(axis=0) gave: the thin
+    plate's Euclidean cells are cut the same way as labelled with the row-wise pairs."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+    from scipy.spatial import cKDTree
+
+    from remeshbench.methods._surface_dual import Domain
+
+    v, f = procedural.cad_box(1000, size=(2.0, 1.0, 0.02))
+    dom = Domain(v.astype(np.float64), f.astype(np.int64), 300, seed=1)
+    sites, _ = dom.project(dom.initial_sites())
+    _, lab = cKDTree(sites).query(dom.rv)
+    lab = np.asarray(lab, np.int64)
+    a, b = dom.edges[:, 0], dom.edges[:, 1]
+    same = lab[a] == lab[b]
+    g = coo_matrix((np.ones(int(same.sum())), (a[same], b[same])), shape=(len(lab),) * 2)
+    n_comp, comp = connected_components(g, directed=False)
+    rows, size = np.unique(np.stack([lab, comp], 1), axis=0, return_counts=True)
+    keys, size2 = np.unique(lab * np.int64(n_comp) + comp, return_counts=True)
+    assert np.array_equal(rows, np.stack([keys // n_comp, keys % n_comp], 1))
+    assert np.array_equal(size, size2) and len(rows) > len(np.unique(lab))
+    # and the clean-up built on them gives cells of one piece each
+    out = dom.label(sites, mode="connected")
+    same = out[a] == out[b]
+    g = coo_matrix((np.ones(int(same.sum())), (a[same], b[same])), shape=(len(out),) * 2)
+    _, comp = connected_components(g, directed=False)
+    assert len(np.unique(np.stack([out, comp], 1), axis=0)) == len(np.unique(out))
+
+
+def test_random_points_probabilities_are_cached_unchanged():
+    from remeshbench.methods._surface_dual import Domain
+
+    v, f = procedural.make("open_patch", 1000)
+    dom, again = (Domain(v, f, 200, seed=3) for _ in range(2))
+    first = dom.random_points(50)
+    p = again.area_weights * again.number_density
+    p[again.boundary_vertices] = 0.0
+    expected = again.rv[np.sort(again.rng.choice(len(again.rv), size=50, replace=False,
+                                                 p=p / p.sum()))]
+    assert np.array_equal(first, expected)
+    assert np.array_equal(dom.random_points(50), again.random_points(50))  # the cache, reused
+    assert not dom._pick_p.flags.writeable

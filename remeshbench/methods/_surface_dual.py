@@ -691,11 +691,12 @@ def delaunay_flips(vertices, faces, *, max_rounds: int = 30, min_cos_dihedral: f
     for _ in range(max_rounds):
         a, b = halfedges(f)
         c = f[:, [2, 0, 1]].ravel()  # opposite corner of half-edge a -> b
-        twin = halfedge_twins(f, n)
+        twin, sorted_keys = _twins(a, b, n)
         h = np.flatnonzero((twin >= 0) & (a < b))
         if len(h) == 0:
             break
-        h, t, excess, new_key = _flip_candidates(vertices, f, a, b, c, twin, h, min_cos_dihedral)
+        h, t, excess, new_key = _flip_candidates(vertices, f, a, b, c, twin, h, min_cos_dihedral,
+                                                 sorted_keys)
         if len(h) == 0:
             break
         h, t = _independent(h, t, excess, new_key, len(f))
@@ -704,6 +705,25 @@ def delaunay_flips(vertices, faces, *, max_rounds: int = 30, min_cos_dihedral: f
         f[t // 3] = np.stack([vd, vb, vc], 1)
         total += len(h)
     return f, total
+
+
+def _twins(src, dst, n):
+    """:func:`remeshbench.mesh.edges.halfedge_twins` of the half-edges src -> dst (the same
+    computation), and the sorted keys of the directed half-edges it builds on the way (so an
+    edge lookup needs no second sort)."""
+    key = pair_keys(src, dst, n)
+    order = np.argsort(key)
+    sorted_keys = key[order]
+    reverse = pair_keys(dst, src, n)
+    pos = np.minimum(np.searchsorted(sorted_keys, reverse), max(len(key) - 1, 0))
+    found = sorted_keys[pos] == reverse if len(key) else np.zeros(0, bool)
+    return np.where(found, order[pos], -1), sorted_keys
+
+
+def _has_key(sorted_keys, q):
+    """(k,) bool: which keys q occur in the sorted (non-empty) array ``sorted_keys``."""
+    pos = np.minimum(np.searchsorted(sorted_keys, q), len(sorted_keys) - 1)
+    return sorted_keys[pos] == q
 
 
 def _angle(p, q, r):
@@ -720,10 +740,11 @@ def _cosine(x, y):
         np.linalg.norm(x, axis=1) * np.linalg.norm(y, axis=1), 1e-300)
 
 
-def _flip_candidates(vertices, f, a, b, c, twin, h, min_cos_dihedral):
+def _flip_candidates(vertices, f, a, b, c, twin, h, min_cos_dihedral, sorted_keys=None):
     """The interior half-edges ``h`` (one per edge) whose flip :func:`delaunay_flips` allows:
     opposite angles summing to more than pi, both faces and both new faces nearly coplanar and
     facing the same way, both endpoints keeping enough faces, the new edge not already there.
+    ``sorted_keys``: the sorted directed keys of (a, b) (from :func:`_twins`), or None.
     Returns ``(h, twin, excess angle, new edge key)`` of those."""
     n = len(vertices)
     t = twin[h]
@@ -744,11 +765,16 @@ def _flip_candidates(vertices, f, a, b, c, twin, h, min_cos_dihedral):
     least[a[twin < 0]] = 1
     va, vb, vc, vd = a[h], b[h], c[h], c[t]
     new_key = pair_keys(np.minimum(vc, vd), np.maximum(vc, vd), n)
-    undirected = pair_keys(np.minimum(a, b), np.maximum(a, b), n)
+    if sorted_keys is None:
+        sorted_keys = np.sort(pair_keys(a, b, n))
+    # the edge c-d exists when a half-edge runs c -> d or d -> c (the same as np.isin of the
+    # undirected keys, without sorting every edge again)
+    exists = _has_key(sorted_keys, pair_keys(vc, vd, n)) | _has_key(sorted_keys,
+                                                                   pair_keys(vd, vc, n))
     ok = ((_cosine(old1, old2) >= min_cos_dihedral) & (_cosine(n1, n2) >= min_cos_dihedral)
           & (_cosine(n1, old1 + old2) > 0) & (_cosine(n2, old1 + old2) > 0)
           & (valence[va] > least[va]) & (valence[vb] > least[vb]) & (vc != vd)
-          & ~np.isin(new_key, undirected))
+          & ~exists)
     return h[ok], t[ok], excess[ok], new_key[ok]
 
 
