@@ -62,8 +62,9 @@ def dual_cell_centroids(vertices, faces, density=None):
     mass = np.zeros(n)
     moment = np.zeros((n, 3))
     rho_f = None if density is None else density[faces]
+    corners = (a, b, c)  # vertices[faces[:, k]], gathered once
     for k in range(3):
-        p, q, r = (vertices[faces[:, (k + j) % 3]] for j in range(3))
+        p, q, r = (corners[(k + j) % 3] for j in range(3))
         mq, mr = 0.5 * (p + q), 0.5 * (p + r)
         for x, y in ((mq, cc), (cc, mr)):
             area = 0.5 * np.einsum("ij,ij->i", np.cross(x - p, y - p), unit)
@@ -85,12 +86,12 @@ def _sample_lloyd(dom, sites, x, weights, fixed, iterations, relaxation, tol, me
     """Lloyd iterations on the samples x (k, 3) with weights (k,), in place on ``sites``
     (the first ``fixed`` do not move); appends to ``energy`` and ``movement``."""
     n = len(sites)
+    wx = [weights * x[:, k] for k in range(3)]  # the same every iteration
     for _ in range(int(iterations)):
         d, lab = cKDTree(sites).query(x, workers=workers)
         energy.append(float((weights * d * d).sum()))
         mass = np.bincount(lab, weights=weights, minlength=n)
-        centroid = np.stack([np.bincount(lab, weights=weights * x[:, k], minlength=n)
-                             for k in range(3)], 1)
+        centroid = np.stack([np.bincount(lab, weights=wx[k], minlength=n) for k in range(3)], 1)
         filled = mass > 0
         goal = sites.copy()
         goal[filled] = sites[filled] + relaxation * (centroid[filled] / mass[filled, None]
