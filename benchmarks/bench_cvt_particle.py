@@ -35,6 +35,9 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import environment_line  # noqa: E402
 
+if "--root" in sys.argv:  # an --ab worker: import the package from that checkout (old or new)
+    sys.path.insert(0, str(Path(sys.argv[sys.argv.index("--root") + 1]).resolve()))
+
 from remeshbench.datasets import procedural  # noqa: E402
 from remeshbench.methods import registry  # noqa: E402
 
