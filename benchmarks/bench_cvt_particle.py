@@ -178,8 +178,10 @@ def identity_main(args, methods) -> int:
                     if (key, "old") in last and (key, "new") in last:
                         diff = _differs(last[key, "old"], last[key, "new"])
                         bad += bool(diff)
-                        if diff:
-                            print(f"{key[0]} {key[1]}: DIFFERS ({', '.join(diff)})", flush=True)
+                        print(f"round {r + 1} {key[0]:9} {key[1]:19} old {last[key, 'old'][2]:6.2f}"
+                              f" new {last[key, 'new'][2]:6.2f} CPU s  "
+                              + (f"DIFFERS ({', '.join(diff)})" if diff else "identical"),
+                              flush=True)
     header = f"{'mesh':9} {'method':19} {'old cpu s':>9} {'new cpu s':>9} {'new/old':>7}"
     print(f"\nmin CPU seconds over {args.repeat} interleaved rounds")
     print(header + "\n" + "-" * len(header))
