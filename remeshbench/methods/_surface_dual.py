@@ -175,6 +175,27 @@ def boundary_loops(faces, edges=None):
     return loops
 
 
+def _coarse(v_, f_, spacing0):
+    """Whether faces whose longest edge exceeds ``spacing0`` cover more than 1 % of the area.
+
+    Per coordinate instead of np.linalg.norm / np.cross on (m, 3, 3) gathers: the same
+    arithmetic in the same order (squares summed x, y, z; the cross product's components as
+    np.cross forms them), so the same bits as the norms of (m, 3, 3) gathers (tested), in less
+    time."""
+    p0, p1, p2 = v_[f_[:, 0]], v_[f_[:, 1]], v_[f_[:, 2]]
+    longest = None
+    for d in (p1 - p0, p2 - p1, p0 - p2):  # the edges of t[:, [1, 2, 0]] - t
+        sq = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2]
+        longest = sq if longest is None else np.maximum(longest, sq)
+    longest = np.sqrt(longest)
+    u, w = p1 - p0, p2 - p0
+    c0 = u[:, 1] * w[:, 2] - u[:, 2] * w[:, 1]
+    c1 = u[:, 2] * w[:, 0] - u[:, 0] * w[:, 2]
+    c2 = u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0]
+    area = np.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
+    return area[longest > spacing0].sum() > 0.01 * area.sum()
+
+
 class Domain:
     """The surface the sites live on (see the module docstring).
 
@@ -204,6 +225,7 @@ class Domain:
         self.lengths = lengths  # (n,) sizing on the input's vertices, or None
         self.n_sites = int(n_sites)
         self.rng = np.random.default_rng(seed)
+        self._pick_p = None  # random_points' probabilities, once known
 
         t = time.perf_counter()
         self.scene = o3d.t.geometry.RaycastingScene()
@@ -221,21 +243,22 @@ class Domain:
         # the site spacing of a uniform distribution: faces whose longest edge exceeds it may
         # cover at most 1 % of the area, or whole cells can miss samples (CAD caps made of a
         # few large fans); slivers, long but of little area, do not count
-        spacing0 = math.sqrt(2.0 * vertex_areas(rv, rf).sum() / (math.sqrt(3.0) * n_sites))
+        self._level_areas = {0: vertex_areas(rv, rf)}  # vertex areas per level, once known
+        spacing0 = math.sqrt(2.0 * self._level_areas[0].sum() / (math.sqrt(3.0) * n_sites))
 
         def coarse(v_, f_):
-            t = v_[f_]
-            longest = np.linalg.norm(t[:, [1, 2, 0]] - t, axis=2).max(axis=1)
-            area = np.linalg.norm(np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]), axis=1)
-            return area[longest > spacing0].sum() > 0.01 * area.sum()
+            return _coarse(v_, f_, spacing0)
 
-        while ((len(rv) < samples_per_site * n_sites or coarse(rv, rf))
-               and len(rv) + 3 * len(rf) // 2 <= max_samples):
+        # the size cap first: at the last level it spares the (costly, side-effect free) test
+        while (len(rv) + 3 * len(rf) // 2 <= max_samples
+               and (len(rv) < samples_per_site * n_sites or coarse(rv, rf))):
             rv, rf, rh = subdivide(rv, rf, rh)
             self.levels.append((rv, rf, rh))
             self.subdivisions += 1
         self.rv, self.rf, self.rh = rv, rf, rh
-        self.area_weights = vertex_areas(rv, rf)
+        if self.subdivisions not in self._level_areas:
+            self._level_areas[self.subdivisions] = vertex_areas(rv, rf)
+        self.area_weights = self._level_areas[self.subdivisions]
         self.area = float(self.area_weights.sum())
         if not self.area > 0:
             raise InvalidInputError("the input has zero surface area")
@@ -332,17 +355,22 @@ class Domain:
     def samples(self, per_site: float):
         """The coarsest refinement level with at least ``per_site`` vertices per site (the finest
         when none has): vertices (k, 3), their area weights (k,) and sizing (k,) or None."""
-        for lv, lf, lh in self.levels:
+        for level, (lv, lf, lh) in enumerate(self.levels):
             if len(lv) >= per_site * self.n_sites:
                 break
-        return lv, vertex_areas(lv, lf), lh
+        if level not in self._level_areas:
+            self._level_areas[level] = vertex_areas(lv, lf)
+        return lv, self._level_areas[level], lh
 
     def random_points(self, k: int):
         """(k, 3) distinct interior refined vertices drawn with probability proportional to
         area x number density (from the domain's seeded generator)."""
-        p = self.area_weights * self.number_density
-        p[self.boundary_vertices] = 0.0
-        pick = self.rng.choice(len(self.rv), size=k, replace=False, p=p / p.sum())
+        if self._pick_p is None:  # the same every call (a reseeding step asks many times)
+            p = self.area_weights * self.number_density
+            p[self.boundary_vertices] = 0.0
+            self._pick_p = p / p.sum()
+            self._pick_p.setflags(write=False)
+        pick = self.rng.choice(len(self.rv), size=k, replace=False, p=self._pick_p)
         return self.rv[np.sort(pick)]
 
     def initial_sites(self):
@@ -469,9 +497,12 @@ def _connect_cells(lab, edges, m, keep=(), anchors=None, max_rounds=100):
     a, b = edges[:, 0], edges[:, 1]
     same = lab[a] == lab[b]
     g = coo_matrix((np.ones(int(same.sum())), (a[same], b[same])), shape=(m, m))
-    _, comp = connected_components(g, directed=False)
-    pairs, size = np.unique(np.stack([lab, comp], 1), axis=0, return_counts=True)
-    if len(pairs) == len(np.unique(lab)):
+    n_comp, comp = connected_components(g, directed=False)
+    # the distinct (label, piece) pairs in lexicographic order, as int64 keys (a row-wise
+    # np.unique(axis=0) sorts a structured view, several times slower, same result)
+    keys, size = np.unique(lab * np.int64(n_comp) + comp, return_counts=True)
+    pairs = np.stack([keys // n_comp, keys % n_comp], 1)
+    if len(pairs) == np.count_nonzero(np.bincount(lab)):
         return lab  # every cell is one piece
     order = np.lexsort((-size, pairs[:, 0]))  # per label, the largest piece first
     first = np.ones(len(order), bool)
@@ -660,11 +691,12 @@ def delaunay_flips(vertices, faces, *, max_rounds: int = 30, min_cos_dihedral: f
     for _ in range(max_rounds):
         a, b = halfedges(f)
         c = f[:, [2, 0, 1]].ravel()  # opposite corner of half-edge a -> b
-        twin = halfedge_twins(f, n)
+        twin, sorted_keys = _twins(a, b, n)
         h = np.flatnonzero((twin >= 0) & (a < b))
         if len(h) == 0:
             break
-        h, t, excess, new_key = _flip_candidates(vertices, f, a, b, c, twin, h, min_cos_dihedral)
+        h, t, excess, new_key = _flip_candidates(vertices, f, a, b, c, twin, h, min_cos_dihedral,
+                                                 sorted_keys)
         if len(h) == 0:
             break
         h, t = _independent(h, t, excess, new_key, len(f))
@@ -673,6 +705,25 @@ def delaunay_flips(vertices, faces, *, max_rounds: int = 30, min_cos_dihedral: f
         f[t // 3] = np.stack([vd, vb, vc], 1)
         total += len(h)
     return f, total
+
+
+def _twins(src, dst, n):
+    """:func:`remeshbench.mesh.edges.halfedge_twins` of the half-edges src -> dst (the same
+    computation), and the sorted keys of the directed half-edges it builds on the way (so an
+    edge lookup needs no second sort)."""
+    key = pair_keys(src, dst, n)
+    order = np.argsort(key)
+    sorted_keys = key[order]
+    reverse = pair_keys(dst, src, n)
+    pos = np.minimum(np.searchsorted(sorted_keys, reverse), max(len(key) - 1, 0))
+    found = sorted_keys[pos] == reverse if len(key) else np.zeros(0, bool)
+    return np.where(found, order[pos], -1), sorted_keys
+
+
+def _has_key(sorted_keys, q):
+    """(k,) bool: which keys q occur in the sorted (non-empty) array ``sorted_keys``."""
+    pos = np.minimum(np.searchsorted(sorted_keys, q), len(sorted_keys) - 1)
+    return sorted_keys[pos] == q
 
 
 def _angle(p, q, r):
@@ -689,10 +740,11 @@ def _cosine(x, y):
         np.linalg.norm(x, axis=1) * np.linalg.norm(y, axis=1), 1e-300)
 
 
-def _flip_candidates(vertices, f, a, b, c, twin, h, min_cos_dihedral):
+def _flip_candidates(vertices, f, a, b, c, twin, h, min_cos_dihedral, sorted_keys=None):
     """The interior half-edges ``h`` (one per edge) whose flip :func:`delaunay_flips` allows:
     opposite angles summing to more than pi, both faces and both new faces nearly coplanar and
     facing the same way, both endpoints keeping enough faces, the new edge not already there.
+    ``sorted_keys``: the sorted directed keys of (a, b) (from :func:`_twins`), or None.
     Returns ``(h, twin, excess angle, new edge key)`` of those."""
     n = len(vertices)
     t = twin[h]
@@ -713,11 +765,16 @@ def _flip_candidates(vertices, f, a, b, c, twin, h, min_cos_dihedral):
     least[a[twin < 0]] = 1
     va, vb, vc, vd = a[h], b[h], c[h], c[t]
     new_key = pair_keys(np.minimum(vc, vd), np.maximum(vc, vd), n)
-    undirected = pair_keys(np.minimum(a, b), np.maximum(a, b), n)
+    if sorted_keys is None:
+        sorted_keys = np.sort(pair_keys(a, b, n))
+    # the edge c-d exists when a half-edge runs c -> d or d -> c (the same as np.isin of the
+    # undirected keys, without sorting every edge again)
+    exists = _has_key(sorted_keys, pair_keys(vc, vd, n)) | _has_key(sorted_keys,
+                                                                   pair_keys(vd, vc, n))
     ok = ((_cosine(old1, old2) >= min_cos_dihedral) & (_cosine(n1, n2) >= min_cos_dihedral)
           & (_cosine(n1, old1 + old2) > 0) & (_cosine(n2, old1 + old2) > 0)
           & (valence[va] > least[va]) & (valence[vb] > least[vb]) & (vc != vd)
-          & ~np.isin(new_key, undirected))
+          & ~exists)
     return h[ok], t[ok], excess[ok], new_key[ok]
 
 
