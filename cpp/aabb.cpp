@@ -12,6 +12,12 @@
 #include <numeric>
 #include <string>
 
+#ifdef RB_AABB_STATS
+#include <atomic>
+#include <cstdio>
+#include <cstdlib>
+#endif
+
 #include "errors.h"
 #include "parallel.h"
 
@@ -19,7 +25,36 @@ namespace rb {
 
 namespace {
 
-constexpr Index kLeafSize = 8;  // max triangles per BVH leaf (median split: leaves hold 4-8)
+#ifdef RB_AABB_STATS
+// Instrumented build only (cmake -DCMAKE_CXX_FLAGS=-DRB_AABB_STATS): counts tree queries, leaves
+// scanned and point-triangle tests, printed to stderr at exit. Not compiled into release builds.
+std::atomic<long long> g_queries{0}, g_leaves{0}, g_tests{0};
+std::atomic<long long> g_dq[8], g_dt[8];  // queries / tests by final distance class
+struct StatsPrinter {
+  ~StatsPrinter() {
+    long long q = g_queries, l = g_leaves, t = g_tests;
+    std::fprintf(stderr, "aabb-stats queries %lld leaves %lld tests %lld tests/query %.2f\n", q, l, t,
+                 q ? double(t) / double(q) : 0.0);
+    for (int i = 0; i < 8; ++i)
+      std::fprintf(stderr, "aabb-dist class %d queries %lld tests %lld\n", i, (long long)g_dq[i], (long long)g_dt[i]);
+  }
+} g_stats_printer;
+#define RB_STAT(counter, n) (counter).fetch_add((n), std::memory_order_relaxed)
+#else
+#define RB_STAT(counter, n) ((void)0)
+#endif
+
+constexpr Index kLeafSize = 8;  // max entries per BVH leaf (median split: leaves hold 4-8)
+
+// Early split clipping (Ernst & Greiner 2007): a triangle whose box's half surface area is more
+// than kSplitRatio times its own area is cut, by planes across the longest axis of its box, into
+// pieces, each entered in the tree with the box of the triangle's part between its two planes.
+// Cutting in k pieces divides that ratio by about k for a sliver lying diagonally, so k =
+// ceil(ratio / threshold), at most kMaxPieces; the threshold is raised until the total stays
+// within the reference budget. A well-shaped triangle has a ratio of 2-6, so smooth meshes are
+// left as they are.
+constexpr double kSplitRatio = 8.0;
+constexpr int kMaxPieces = 64;
 
 // Branch-free min/max (std::fmin is a library call on some targets and dominated the build).
 inline Vec3 lo3(const Vec3& a, const Vec3& b) {
@@ -165,7 +200,8 @@ ClosestHit closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b
 }
 
 // ---------------------------------------------------------------------------------------------
-AABBTree::AABBTree(const std::vector<Vec3>& V, const std::vector<std::array<Index, 3>>& F) {
+AABBTree::AABBTree(const std::vector<Vec3>& V, const std::vector<std::array<Index, 3>>& F,
+                   double max_refs_per_face) {
   check_vertices(V, "vertex");
   const Index nv = static_cast<Index>(V.size());
   for (size_t f = 0; f < F.size(); ++f)
@@ -182,13 +218,109 @@ AABBTree::AABBTree(const std::vector<Vec3>& V, const std::vector<std::array<Inde
   struct Rec {
     Vec3 c;
     Index f;
+    Index piece;  // -1: the whole triangle; else its box is pieces[piece]
   };
-  std::vector<Rec> rec(m);
-  for (Index f = 0; f < m; ++f) {
-    const Vec3 &a = V[F[f][0]], &b = V[F[f][1]], &c = V[F[f][2]];
-    rec[f] = {(a + b + c) / 3.0, f};
+  // Pieces per face (early split clipping, see kSplitRatio).
+  std::vector<uint8_t> npieces(m, 1);
+  std::vector<float> ratio;
+#ifdef RB_AABB_STATS
+  if (const char* env = std::getenv("RB_AABB_REFS")) max_refs_per_face = std::atof(env);
+#endif
+  const double budget = std::fmax(1.0, max_refs_per_face) * static_cast<double>(m);
+  if (budget > m) {
+    // The expected number of leaf boxes containing a query point on the surface grows with the
+    // sum of the boxes' areas. Cutting a sliver whose box has half area A into k pieces leaves
+    // about A / k in all (each piece's box shrinks in both directions across which the sliver
+    // lies), so the k - 1 -> k step gains A / (k (k - 1)): one common threshold lambda on that
+    // gain, k = sqrt(A / lambda), is the best use of the reference budget. A piece's box cannot
+    // be smaller than the piece, so k <= ratio / kSplitRatio (well-shaped triangles: k = 1).
+    std::vector<float> box_area(m);
+    ratio.resize(m);
+    double amax = 0;
+    for (Index f = 0; f < m; ++f) {
+      const Vec3 &a = V[F[f][0]], &b = V[F[f][1]], &c = V[F[f][2]];
+      Vec3 e = hi3(hi3(a, b), c) - lo3(lo3(a, b), c);
+      double ba = e.x * e.y + e.y * e.z + e.z * e.x;
+      double area = 0.5 * std::sqrt(sqnorm(cross(b - a, c - a)));
+      double r = area > 0 ? ba / area : (ba > 0 ? 1e30 : 0.0);
+      ratio[f] = static_cast<float>(std::fmin(r, 1e30));
+      box_area[f] = static_cast<float>(ba);
+      amax = std::fmax(amax, ba);
+    }
+    auto pieces_at = [&](Index f, double lambda) -> int {
+      if (!(ratio[f] > 2 * kSplitRatio)) return 1;
+      double k = std::fmin(ratio[f] / kSplitRatio, static_cast<double>(kMaxPieces));
+      if (lambda > 0) k = std::fmin(k, std::sqrt(box_area[f] / lambda));
+      return k < 2 ? 1 : static_cast<int>(k);
+    };
+    auto total_at = [&](double lambda) {
+      double t = 0;
+      for (Index f = 0; f < m; ++f) t += pieces_at(f, lambda);
+      return t;
+    };
+    double lambda = 0;
+    if (total_at(0) > budget && amax > 0) {  // bisect lambda (in log scale) to fit the budget
+      double lo_l = amax * 1e-12, hi_l = amax;
+      for (int it = 0; it < 30; ++it) {
+        double mid = std::sqrt(lo_l * hi_l);
+        (total_at(mid) > budget ? lo_l : hi_l) = mid;
+      }
+      lambda = hi_l;
+    }
+    for (Index f = 0; f < m; ++f) npieces[f] = static_cast<uint8_t>(pieces_at(f, lambda));
+    std::vector<float>().swap(ratio);
   }
-  nodes_.reserve(2 * (m / kLeafSize + 1));
+  size_t nrefs = 0;
+  for (Index f = 0; f < m; ++f) nrefs += npieces[f];
+  std::vector<Rec> rec(nrefs);
+  std::vector<std::pair<Vec3, Vec3>> pieces;
+  pieces.reserve(nrefs - m);
+  {
+    size_t r = 0;
+    for (Index f = 0; f < m; ++f) {
+      const Vec3 &a = V[F[f][0]], &b = V[F[f][1]], &c = V[F[f][2]];
+      const int k = npieces[f];
+      if (k == 1) {
+        rec[r++] = {(a + b + c) / 3.0, f, -1};
+        continue;
+      }
+      // Cut across the longest axis of the box into k slabs; each piece's box is the bounds of
+      // the triangle's corners inside the slab and of its edges' crossings of the slab's planes.
+      const Vec3 lo = lo3(lo3(a, b), c), hi = hi3(hi3(a, b), c);
+      const Vec3 e = hi - lo;
+      const int ax = e.x >= e.y && e.x >= e.z ? 0 : (e.y >= e.z ? 1 : 2);
+      const Vec3* corner[3] = {&a, &b, &c};
+      for (int j = 0; j < k; ++j) {
+        const double s0 = j == 0 ? lo[ax] : lo[ax] + e[ax] * j / k;
+        const double s1 = j == k - 1 ? hi[ax] : lo[ax] + e[ax] * (j + 1) / k;
+        Vec3 plo(INFINITY, INFINITY, INFINITY), phi(-INFINITY, -INFINITY, -INFINITY);
+        auto add = [&](const Vec3& q) {
+          plo = lo3(plo, q);
+          phi = hi3(phi, q);
+        };
+        for (int i = 0; i < 3; ++i) {
+          const Vec3 &u = *corner[i], &v = *corner[(i + 1) % 3];
+          if (u[ax] >= s0 && u[ax] <= s1) add(u);
+          for (double s : {s0, s1}) {
+            if ((u[ax] < s && v[ax] > s) || (u[ax] > s && v[ax] < s)) {
+              Vec3 q = u + (v - u) * ((s - u[ax]) / (v[ax] - u[ax]));
+              // keep the crossing inside the edge's own bounds (rounding)
+              q = hi3(lo3(q, hi3(u, v)), lo3(u, v));
+              add(q);
+            }
+          }
+        }
+        if (!(plo.x <= phi.x)) continue;  // cannot happen (the slab meets the triangle)
+        pieces.push_back({plo, phi});
+        rec[r++] = {(plo + phi) * 0.5, f, static_cast<Index>(pieces.size() - 1)};
+      }
+    }
+    rec.resize(r);
+    nrefs = r;
+  }
+  std::vector<uint8_t>().swap(npieces);
+  Index nr = static_cast<Index>(nrefs);
+  nodes_.reserve(2 * (nr / kLeafSize + 1));
 
   // Top-down median split on the longest axis of the centroid bounds; explicit stack, children are
   // created before being filled so that node indices do not depend on recursion order. The
@@ -198,7 +330,7 @@ AABBTree::AABBTree(const std::vector<Vec3>& V, const std::vector<std::array<Inde
     Index node, begin, end;
   };
   nodes_.push_back(Node{});
-  std::vector<Task> stack{{0, 0, m}};
+  std::vector<Task> stack{{0, 0, nr}};
   while (!stack.empty()) {
     Task t = stack.back();
     stack.pop_back();
@@ -216,7 +348,8 @@ AABBTree::AABBTree(const std::vector<Vec3>& V, const std::vector<std::array<Inde
       Index mid = t.begin + (t.end - t.begin) / 2;
       std::nth_element(rec.begin() + t.begin, rec.begin() + mid, rec.begin() + t.end,
                        [axis](const Rec& a, const Rec& b) {
-                         return a.c[axis] < b.c[axis] || (a.c[axis] == b.c[axis] && a.f < b.f);
+                         if (a.c[axis] != b.c[axis]) return a.c[axis] < b.c[axis];
+                         return a.f < b.f || (a.f == b.f && a.piece < b.piece);
                        });
       nd.left = static_cast<Index>(nodes_.size());
       nd.right = nd.left + 1;
@@ -227,15 +360,57 @@ AABBTree::AABBTree(const std::vector<Vec3>& V, const std::vector<std::array<Inde
     }
     nodes_[t.node] = nd;
   }
-  order_.resize(m);
-  for (Index i = 0; i < m; ++i) order_[i] = rec[i].f;
+  Index nr_kept = nr;
+  if (!pieces.empty()) {
+    // Pieces of one face that ended in the same leaf become one entry with the union of their
+    // boxes (the face would be tested twice). Leaves are compacted in range order; only leaves
+    // read begin/end.
+    std::vector<Index> leaves;
+    for (Index n = 0; n < static_cast<Index>(nodes_.size()); ++n)
+      if (nodes_[n].left < 0) leaves.push_back(n);
+    std::sort(leaves.begin(), leaves.end(),
+              [&](Index a, Index b) { return nodes_[a].begin < nodes_[b].begin; });
+    Index w = 0;
+    for (Index n : leaves) {
+      Node& nd = nodes_[n];
+      std::sort(rec.begin() + nd.begin, rec.begin() + nd.end, [](const Rec& a, const Rec& b) {
+        return a.f < b.f || (a.f == b.f && a.piece < b.piece);
+      });
+      const Index begin = w;
+      for (Index i = nd.begin; i < nd.end; ++i) {
+        if (w > begin && rec[w - 1].f == rec[i].f) {
+          auto& u = pieces[rec[w - 1].piece];
+          const auto& v = pieces[rec[i].piece];
+          u = {lo3(u.first, v.first), hi3(u.second, v.second)};
+          continue;
+        }
+        rec[w++] = rec[i];
+      }
+      nd.begin = begin;
+      nd.end = w;
+    }
+    nr_kept = w;
+    rec.resize(w);
+  }
+  const Index nr_all = nr;
+  (void)nr_all;
+  nr = nr_kept;
+  order_.resize(nr);
+  std::vector<Index> piece_of(pieces.empty() ? 0 : nr);
+  for (Index i = 0; i < nr; ++i) {
+    order_[i] = rec[i].f;
+    if (!pieces.empty()) piece_of[i] = rec[i].piece;
+  }
   std::vector<Rec>().swap(rec);
-  tris_.resize(m);
-  slot_.resize(m);
-  for (Index i = 0; i < m; ++i) {
+  tris_.resize(nr);
+  slot_.assign(m, -1);
+#ifdef RB_AABB_STATS
+  std::fprintf(stderr, "aabb-build faces %d refs %d (before merging %d)\n", m, nr, nr_all);
+#endif
+  for (Index i = 0; i < nr; ++i) {
     const auto& t = F[order_[i]];
     tris_[i] = {V[t[0]], V[t[1]], V[t[2]]};
-    slot_[order_[i]] = i;
+    if (slot_[order_[i]] < 0) slot_[order_[i]] = i;
   }
   // Boxes bottom-up (children have larger indices than their parent): a leaf's is the bounds of
   // its triangles' corners, a parent's the union of its children's -- the bounds of the same
@@ -247,11 +422,18 @@ AABBTree::AABBTree(const std::vector<Vec3>& V, const std::vector<std::array<Inde
     const Node& nd = nodes_[n];
     if (nd.left < 0) {
       Vec3 lo = tris_[nd.begin][0], hi = lo;
-      for (Index i = nd.begin; i < nd.end; ++i)
+      if (!piece_of.empty() && piece_of[nd.begin] >= 0) lo = hi = pieces[piece_of[nd.begin]].first;
+      for (Index i = nd.begin; i < nd.end; ++i) {
+        if (!piece_of.empty() && piece_of[i] >= 0) {
+          lo = lo3(lo, pieces[piece_of[i]].first);
+          hi = hi3(hi, pieces[piece_of[i]].second);
+          continue;
+        }
         for (const Vec3& p : tris_[i]) {
           lo = lo3(lo, p);
           hi = hi3(hi, p);
         }
+      }
       box[n] = {lo, hi};
     } else {
       box[n] = {lo3(box[nd.left].first, box[nd.right].first), hi3(box[nd.left].second, box[nd.right].second)};
@@ -284,6 +466,8 @@ void AABBTree::query(Index root, const Vec3& p, ClosestHit& best) const {
     if (e.d2 > best.sqdist) continue;
     const Node& nd = nodes_[e.node];
     if (nd.left < 0) {
+      RB_STAT(g_leaves, 1);
+      RB_STAT(g_tests, nd.end - nd.begin);
       for (Index i = nd.begin; i < nd.end; ++i) {
         const auto& t = tris_[i];
         ClosestHit h = closest_point_on_triangle(p, t[0], t[1], t[2]);
@@ -322,7 +506,19 @@ ClosestHit AABBTree::closest(const Vec3& p, Index hint_face) const {
     best = closest_point_on_triangle(p, t[0], t[1], t[2]);
     best.face = hint_face;
   }
+  RB_STAT(g_queries, 1);
+#ifdef RB_AABB_STATS
+  long long t0 = g_tests;
+#endif
   query(0, p, best);
+#ifdef RB_AABB_STATS
+  {
+    double d = std::sqrt(best.sqdist);
+    int c = d == 0 ? 0 : d < 1e-12 ? 1 : d < 1e-8 ? 2 : d < 1e-4 ? 3 : d < 1e-3 ? 4 : d < 1e-2 ? 5 : d < 1e-1 ? 6 : 7;
+    g_dq[c] += 1;
+    g_dt[c] += g_tests - t0;
+  }
+#endif
   return best;
 }
 

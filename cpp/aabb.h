@@ -22,13 +22,21 @@ struct ClosestHit {
 class AABBTree {
  public:
   // Builds a bounding-volume hierarchy over the triangles (V, F). O(m log m).
-  AABBTree(const std::vector<Vec3>& V, const std::vector<std::array<Index, 3>>& F);
+  // max_refs_per_face bounds the early split clipping (see aabb.cpp): a triangle whose
+  // axis-aligned box is much larger than the triangle (CAD fan spokes, diagonal slivers) is
+  // referenced by several leaves, each with the box of its piece between two parallel planes; the
+  // total reference count stays <= max_refs_per_face * m. 1 turns it off. Results do not depend on
+  // it (only the pruning does).
+  AABBTree(const std::vector<Vec3>& V, const std::vector<std::array<Index, 3>>& F,
+           double max_refs_per_face = kDefaultMaxRefsPerFace);
+  static constexpr double kDefaultMaxRefsPerFace = 4.0;
   // Exact closest point on the triangle set. Throws InvalidInput if the tree is empty.
   ClosestHit closest(const Vec3& p) const;
   // Same, seeded with a face that is probably close (prunes faster; the result is identical to
   // closest(p) up to ties between equidistant faces, which resolve to the lower face index).
   ClosestHit closest(const Vec3& p, Index hint_face) const;
-  Index size() const { return static_cast<Index>(order_.size()); }
+  Index size() const { return static_cast<Index>(slot_.size()); }  // number of faces
+  Index references() const { return static_cast<Index>(order_.size()); }  // leaf entries (>= size())
 
  private:
   struct Node {
@@ -38,9 +46,9 @@ class AABBTree {
   };
   // No copy of the vertex and face arrays (at 1M vertices they were 48 MB next to tris_): a hint
   // face's corners are read from tris_ through slot_.
-  std::vector<Index> order_;
-  std::vector<Index> slot_;                // slot_[f]: position of face f in order_ / tris_
-  std::vector<std::array<Vec3, 3>> tris_;  // triangle corners in order_ (leaf-contiguous) order
+  std::vector<Index> order_;                // face of each leaf entry (a face may have several)
+  std::vector<Index> slot_;                 // slot_[f]: a position of face f in order_ / tris_
+  std::vector<std::array<Vec3, 3>> tris_;   // triangle corners in order_ (leaf-contiguous) order
   std::vector<Node> nodes_;
   void query(Index node, const Vec3& p, ClosestHit& best) const;
 };

@@ -22,7 +22,7 @@ std::vector<rb::Vec3> points_from_array(const VertsIn& P) {
 using IndicesIn = nb::ndarray<const int32_t, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
 
 nb::tuple closest_points(const VertsIn& V, const FacesIn& F, const VertsIn& P, int threads,
-                         std::optional<IndicesIn> hints) {
+                         std::optional<IndicesIn> hints, double max_refs_per_face) {
   rb::TriMesh mesh = mesh_from_arrays(V, F);
   std::vector<rb::Vec3> queries = points_from_array(P);
   std::vector<rb::Index> hint_faces;
@@ -30,7 +30,7 @@ nb::tuple closest_points(const VertsIn& V, const FacesIn& F, const VertsIn& P, i
   std::vector<rb::ClosestHit> hits;
   {
     nb::gil_scoped_release release;
-    rb::AABBTree tree(mesh.V, mesh.F);
+    rb::AABBTree tree(mesh.V, mesh.F, max_refs_per_face);
     hits = rb::closest_points(tree, queries, threads, hint_faces);
   }
   size_t k = hits.size();
@@ -46,6 +46,12 @@ nb::tuple closest_points(const VertsIn& V, const FacesIn& F, const VertsIn& P, i
   }
   return nb::make_tuple(to_numpy(std::move(pts), {k, 3}), to_numpy(std::move(faces)),
                         to_numpy(std::move(bary), {k, 3}), to_numpy(std::move(d2)));
+}
+
+int aabb_references(const VertsIn& V, const FacesIn& F, double max_refs_per_face) {
+  rb::TriMesh mesh = mesh_from_arrays(V, F);
+  nb::gil_scoped_release release;
+  return rb::AABBTree(mesh.V, mesh.F, max_refs_per_face).references();
 }
 
 I32Array nearest_vertices(const VertsIn& V, const VertsIn& P, int threads) {
@@ -64,10 +70,17 @@ I32Array nearest_vertices(const VertsIn& V, const VertsIn& P, int threads) {
 void bind_aabb(nb::module_& m) {
   m.def("closest_points", &closest_points, nb::arg("V"), nb::arg("F"), nb::arg("P"),
         nb::arg("threads") = 0, nb::arg("hints") = nb::none(),
+        nb::arg("max_refs_per_face") = rb::AABBTree::kDefaultMaxRefsPerFace,
         "Closest points on the triangles (V, F) to the query points P (k, 3).\n"
         "Returns (points (k, 3), faces (k,) int32, bary (k, 3), sqdist (k,)); ties resolve to the\n"
         "lowest face index. hints (k,) int32 optionally seeds each query with a nearby face (same\n"
-        "result, faster). Raises InvalidInputError on an empty F or non-finite input.");
+        "result, faster). max_refs_per_face bounds the tree's split clipping of long triangles\n"
+        "(1: off; the result does not depend on it). Raises InvalidInputError on an empty F or\n"
+        "non-finite input.");
+  m.def("aabb_references", &aabb_references, nb::arg("V"), nb::arg("F"),
+        nb::arg("max_refs_per_face") = rb::AABBTree::kDefaultMaxRefsPerFace,
+        "Number of leaf entries of the closest-point tree over (V, F) (>= the face count; more\n"
+        "when long triangles are split across leaves).");
   m.def("nearest_vertices", &nearest_vertices, nb::arg("V"), nb::arg("P"), nb::arg("threads") = 0,
         "Index (k,) int32 of the nearest point of V to each query point (ties: lowest index).");
 }

@@ -139,3 +139,70 @@ def test_exact_on_slivers():
     P = np.ascontiguousarray(np.einsum("kj,kjd->kd", w, V[F]))
     _, _, _, d2 = _core.closest_points(V, F, P)
     assert np.sqrt(d2.max()) < 1e-14
+
+
+def _fan_and_strip(rng):
+    """A dense planar fan (long spokes at every angle) and a strip of near-parallel slivers, both
+    turned to a random orientation so that no sliver lies along an axis."""
+    n = 400
+    ang = np.sort(rng.uniform(0, 2 * np.pi, n))
+    rim = np.stack([np.cos(ang), np.sin(ang), np.zeros(n)], 1)
+    V = [np.zeros((1, 3)), rim]
+    F = [np.stack([np.zeros(n, int), 1 + np.arange(n), 1 + (np.arange(n) + 1) % n], 1)]
+    # strip: two rows of points 2 apart, unevenly spaced, joined as quads split into slivers
+    k = 300
+    t0 = np.sort(rng.uniform(0, 1, k)); t1 = np.sort(rng.uniform(0, 1, k))
+    a = np.stack([3 + 0.2 * t0, -1 + 0.5 * t0, np.zeros(k)], 1)
+    b = np.stack([5 + 0.2 * t1, 0.5 * t1, np.zeros(k)], 1)
+    base = 1 + n
+    V += [a, b]
+    i = np.arange(k - 1)
+    F += [np.stack([base + i, base + k + i, base + i + 1], 1),
+          np.stack([base + i + 1, base + k + i, base + k + i + 1], 1)]
+    V = np.vstack(V)
+    q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    V = V @ q.T + rng.normal(size=3)
+    return np.ascontiguousarray(V), np.ascontiguousarray(np.vstack(F), dtype=np.int32)
+
+
+@pytest.mark.parametrize("which", ["fan_strip", "cad_box"])
+def test_split_clipping_gives_the_same_bits(which):
+    """The tree's split clipping (long triangles entered in several leaves with clipped boxes)
+    changes only the pruning: on fans and slivers, with queries on the surface, at shared
+    vertices (ties between many faces at distance 0) and off it, every output is bit-identical
+    to the unsplit tree's, whatever the budget; ties go to the lowest incident face; results
+    agree with brute force."""
+    rng = np.random.default_rng(11)
+    if which == "cad_box":
+        from remeshbench.datasets import procedural
+
+        V, F = procedural.cad_box(1000)
+        V, F = np.ascontiguousarray(V, dtype=float), np.ascontiguousarray(F, dtype=np.int32)
+    else:
+        V, F = _fan_and_strip(rng)
+    # the split path is exercised: most of these faces get several entries
+    assert _core.aabb_references(V, F, max_refs_per_face=1.0) == len(F)
+    assert _core.aabb_references(V, F, max_refs_per_face=4.0) > 3 * len(F)
+    w = rng.dirichlet([1, 1, 1], size=400)
+    f = rng.integers(0, len(F), 400)
+    on = np.einsum("kj,kjd->kd", w, V[F[f]])
+    verts = rng.integers(0, len(V), 200)
+    P = np.ascontiguousarray(np.vstack([on, V[verts], on + 0.01 * rng.normal(size=on.shape),
+                                        _queries(rng, V, 100)]))
+    ref = _core.closest_points(V, F, P, max_refs_per_face=1.0)
+    for budget in (1.3, 4.0, 64.0):
+        got = _core.closest_points(V, F, P, max_refs_per_face=budget)
+        for a, b in zip(ref, got):
+            assert a.tobytes() == b.tobytes(), budget
+    got = _core.closest_points(V, F, P, hints=np.ascontiguousarray(f[rng.integers(0, 400, len(P))], dtype=np.int32))
+    for a, b in zip(ref, got):
+        assert a.tobytes() == b.tobytes()
+    # ties at a vertex: distance 0 on every incident face, the lowest one wins
+    lowest = np.full(len(V), len(F))
+    np.minimum.at(lowest, F.ravel(), np.repeat(np.arange(len(F)), 3))
+    vq = slice(400, 600)
+    assert np.all(ref[3][vq] == 0)
+    np.testing.assert_array_equal(ref[1][vq], lowest[verts])
+    sub = np.concatenate([np.arange(0, 400, 8), np.arange(600, len(P), 8)])
+    _, d2 = _brute_closest(V, F, P[sub])
+    np.testing.assert_allclose(ref[3][sub], d2, rtol=1e-9, atol=1e-12)  # trimesh: eps * aspect^2
