@@ -55,6 +55,9 @@ constexpr Index kLeafSize = 8;  // max entries per BVH leaf (median split: leave
 // left as they are.
 constexpr double kSplitRatio = 8.0;
 constexpr int kMaxPieces = 64;
+// Whatever the budget per face, at most this many extra entries (~100 bytes each with their
+// share of nodes, plus 80 during the build): a huge CAD input must not multiply the tree's memory.
+constexpr double kMaxExtraRefs = 2e6;
 
 // Branch-free min/max (std::fmin is a library call on some targets and dominated the build).
 inline Vec3 lo3(const Vec3& a, const Vec3& b) {
@@ -226,7 +229,8 @@ AABBTree::AABBTree(const std::vector<Vec3>& V, const std::vector<std::array<Inde
 #ifdef RB_AABB_STATS
   if (const char* env = std::getenv("RB_AABB_REFS")) max_refs_per_face = std::atof(env);
 #endif
-  const double budget = std::fmax(1.0, max_refs_per_face) * static_cast<double>(m);
+  const double budget =
+      m + std::fmin((std::fmax(1.0, max_refs_per_face) - 1.0) * static_cast<double>(m), kMaxExtraRefs);
   if (budget > m) {
     // The expected number of leaf boxes containing a query point on the surface grows with the
     // sum of the boxes' areas. Cutting a sliver whose box has half area A into k pieces leaves

@@ -25,8 +25,8 @@ class AABBTree {
   // max_refs_per_face bounds the early split clipping (see aabb.cpp): a triangle whose
   // axis-aligned box is much larger than the triangle (CAD fan spokes, diagonal slivers) is
   // referenced by several leaves, each with the box of its piece between two parallel planes; the
-  // total reference count stays <= max_refs_per_face * m. 1 turns it off. Results do not depend on
-  // it (only the pruning does).
+  // total reference count stays <= max_refs_per_face * m, and <= m + 2M. 1 turns it off. Results
+  // do not depend on it (only the pruning does).
   AABBTree(const std::vector<Vec3>& V, const std::vector<std::array<Index, 3>>& F,
            double max_refs_per_face = kDefaultMaxRefsPerFace);
   static constexpr double kDefaultMaxRefsPerFace = 4.0;
