@@ -323,13 +323,14 @@ def test_coarse_test_matches_the_norm_formulation():
 
 def test_twins_and_edge_lookup_match_halfedge_twins_and_isin():
     from remeshbench.mesh.edges import halfedge_twins, halfedges, pair_keys
-    from remeshbench.methods._surface_dual import _has_key, _twins
+    from remeshbench.methods._surface_dual import _has_key
 
     v, f = procedural.make("open_patch", 500)
     n = len(v)
     a, b = halfedges(f)
-    twin, sorted_keys = _twins(a, b, n)
+    twin, sorted_keys = halfedge_twins(f, n, return_sorted_keys=True)
     assert np.array_equal(twin, halfedge_twins(f, n)) and (twin < 0).any()
+    assert np.array_equal(sorted_keys, np.sort(pair_keys(a, b, n)))
     rng = np.random.default_rng(0)
     c, d = rng.integers(0, n, 5000), rng.integers(0, n, 5000)
     c[:500], d[:500] = b[:500], a[:500]  # existing edges, both directions

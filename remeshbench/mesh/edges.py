@@ -67,19 +67,23 @@ def edge_ids(faces):
     return face_edge.reshape(-1), counts
 
 
-def halfedge_twins(faces, n_vertices: int):
+def halfedge_twins(faces, n_vertices: int, *, return_sorted_keys: bool = False):
     """(3m,) int64: a half-edge running the other way on the same edge, -1 where there is none.
 
     Where several half-edges qualify (a non-manifold or inconsistently oriented edge) one of them
-    is returned, always the same for the same input.
+    is returned, always the same for the same input. With ``return_sorted_keys`` also the sorted
+    :func:`pair_keys` of the directed half-edges, built on the way (an edge lookup by
+    ``np.searchsorted`` then needs no second sort).
     """
     src, dst = halfedges(faces)
     key = pair_keys(src, dst, n_vertices)
     order = np.argsort(key)
+    sorted_keys = key[order]
     reverse = pair_keys(dst, src, n_vertices)
-    pos = np.minimum(np.searchsorted(key[order], reverse), max(len(key) - 1, 0))
-    found = key[order][pos] == reverse if len(key) else np.zeros(0, bool)
-    return np.where(found, order[pos], -1)
+    pos = np.minimum(np.searchsorted(sorted_keys, reverse), max(len(key) - 1, 0))
+    found = sorted_keys[pos] == reverse if len(key) else np.zeros(0, bool)
+    twins = np.where(found, order[pos], -1)
+    return (twins, sorted_keys) if return_sorted_keys else twins
 
 
 def glued_pairs(eid, glue):

@@ -691,7 +691,7 @@ def delaunay_flips(vertices, faces, *, max_rounds: int = 30, min_cos_dihedral: f
     for _ in range(max_rounds):
         a, b = halfedges(f)
         c = f[:, [2, 0, 1]].ravel()  # opposite corner of half-edge a -> b
-        twin, sorted_keys = _twins(a, b, n)
+        twin, sorted_keys = halfedge_twins(f, n, return_sorted_keys=True)
         h = np.flatnonzero((twin >= 0) & (a < b))
         if len(h) == 0:
             break
@@ -705,19 +705,6 @@ def delaunay_flips(vertices, faces, *, max_rounds: int = 30, min_cos_dihedral: f
         f[t // 3] = np.stack([vd, vb, vc], 1)
         total += len(h)
     return f, total
-
-
-def _twins(src, dst, n):
-    """:func:`remeshbench.mesh.edges.halfedge_twins` of the half-edges src -> dst (the same
-    computation), and the sorted keys of the directed half-edges it builds on the way (so an
-    edge lookup needs no second sort)."""
-    key = pair_keys(src, dst, n)
-    order = np.argsort(key)
-    sorted_keys = key[order]
-    reverse = pair_keys(dst, src, n)
-    pos = np.minimum(np.searchsorted(sorted_keys, reverse), max(len(key) - 1, 0))
-    found = sorted_keys[pos] == reverse if len(key) else np.zeros(0, bool)
-    return np.where(found, order[pos], -1), sorted_keys
 
 
 def _has_key(sorted_keys, q):
@@ -744,7 +731,7 @@ def _flip_candidates(vertices, f, a, b, c, twin, h, min_cos_dihedral, sorted_key
     """The interior half-edges ``h`` (one per edge) whose flip :func:`delaunay_flips` allows:
     opposite angles summing to more than pi, both faces and both new faces nearly coplanar and
     facing the same way, both endpoints keeping enough faces, the new edge not already there.
-    ``sorted_keys``: the sorted directed keys of (a, b) (from :func:`_twins`), or None.
+    ``sorted_keys``: the sorted directed keys of (a, b) (from :func:`halfedge_twins`), or None.
     Returns ``(h, twin, excess angle, new edge key)`` of those."""
     n = len(vertices)
     t = twin[h]
