@@ -102,8 +102,7 @@ def write_report(run_dir, out_dir=None, formats=FORMATS, log=None, *, distance: 
     run = load_run(run_dir)
     styles = method_styles(method_order(run_methods(run)))
     run = only_methods(run, methods)
-    present = set(run.records["method"]) if len(run.records) else set()
-    shown = [m for m in method_order(run_methods(run)) if m in present]  # spec order, not finish
+    shown = method_order(list(dict.fromkeys(run.records["method"])))  # load_run: spec order
     base = run.path if run.path.is_dir() else run.path.parent
     out = Path(out_dir) if out_dir is not None else base / "report"
     try:

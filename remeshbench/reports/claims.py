@@ -24,8 +24,8 @@ from ..bench.summary import common_medians
 from .claim_counts import compare, data_text, paper_share, wide, wins
 from .figures import PAPER_TRACE_LINE, timing_points, traces
 from .paper_values import PAPER_SET, comparison_set
-from .selection import (QUALITY_GROUP, VALUE_STATUSES, finite, group_records, run_methods,
-                        summarise, timing_records)
+from .selection import (QUALITY_GROUP, VALUE_STATUSES, finite, group_records, summarise,
+                        timing_records)
 from .tables import DISTANCE_COLUMNS, table5
 
 __all__ = ["Claim", "PAPER_SECTION", "ALL_SECTION", "SECTION_TITLES", "paper_claims",
@@ -100,10 +100,7 @@ def paper_claims(run, *, ours: str = "csf", adaptive: str = "adaptive-dunyach",
     records = group_records(run.records, group)
     summary = summarise(records, metrics, value_statuses=value_statuses) if len(records) else None
     inputs = _Inputs(run, records, summary, ours, hd, md, distance)
-    # the spec's order, not the records' (that is the order tasks finished, which moves between
-    # two runs of one spec and would move the claims' text with it)
-    present = set(records["method"]) if len(records) else set()
-    methods = [m for m in run_methods(run) if m in present]
+    methods = list(dict.fromkeys(records["method"])) if len(records) else []  # spec order
     paper_set = comparison_set(methods) or list(PAPER_SET)
     everyone = [m for m in methods if m != ours]
     claims = [
