@@ -45,7 +45,7 @@ def main() -> None:
     print(f"{'limit':>7} {'task CPU':>9} {'metrics':>8} {'wall':>8} {'timeouts':>9} {'results':>8}")
     for limit in limits:
         over = timed_out | (cpu > limit)
-        task_cpu = cpu.where(~over, limit).where(~timed_out | (limit <= base), limit).sum()
+        task_cpu = cpu.where(~over, limit).sum()  # a timeout at the run's limit is in `over`
         metrics = evals[gave_mesh & ~over].sum()
         wall = (task_cpu + metrics) / cores
         note = " (above the run's limit: its timeouts counted at the limit, status unknown)" \

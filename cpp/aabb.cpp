@@ -47,7 +47,7 @@ struct StatsPrinter {
 constexpr Index kLeafSize = 8;  // max entries per BVH leaf (median split: leaves hold 4-8)
 
 // Early split clipping (Ernst & Greiner 2007): a triangle whose box's half surface area is more
-// than kSplitRatio times its own area is cut, by planes across the longest axis of its box, into
+// than 2 kSplitRatio times its own area is cut, by planes across the longest axis of its box, into
 // pieces, each entered in the tree with the box of the triangle's part between its two planes.
 // Cutting in k pieces divides that ratio by about k for a sliver lying diagonally, so k =
 // ceil(ratio / threshold), at most kMaxPieces; the threshold is raised until the total stays
@@ -225,7 +225,6 @@ AABBTree::AABBTree(const std::vector<Vec3>& V, const std::vector<std::array<Inde
   };
   // Pieces per face (early split clipping, see kSplitRatio).
   std::vector<uint8_t> npieces(m, 1);
-  std::vector<float> ratio;
 #ifdef RB_AABB_STATS
   if (const char* env = std::getenv("RB_AABB_REFS")) max_refs_per_face = std::atof(env);
 #endif
@@ -238,8 +237,7 @@ AABBTree::AABBTree(const std::vector<Vec3>& V, const std::vector<std::array<Inde
     // lies), so the k - 1 -> k step gains A / (k (k - 1)): one common threshold lambda on that
     // gain, k = sqrt(A / lambda), is the best use of the reference budget. A piece's box cannot
     // be smaller than the piece, so k <= ratio / kSplitRatio (well-shaped triangles: k = 1).
-    std::vector<float> box_area(m);
-    ratio.resize(m);
+    std::vector<float> box_area(m), ratio(m);
     double amax = 0;
     for (Index f = 0; f < m; ++f) {
       const Vec3 &a = V[F[f][0]], &b = V[F[f][1]], &c = V[F[f][2]];
@@ -272,7 +270,6 @@ AABBTree::AABBTree(const std::vector<Vec3>& V, const std::vector<std::array<Inde
       lambda = hi_l;
     }
     for (Index f = 0; f < m; ++f) npieces[f] = static_cast<uint8_t>(pieces_at(f, lambda));
-    std::vector<float>().swap(ratio);
   }
   size_t nrefs = 0;
   for (Index f = 0; f < m; ++f) nrefs += npieces[f];
@@ -396,8 +393,9 @@ AABBTree::AABBTree(const std::vector<Vec3>& V, const std::vector<std::array<Inde
     nr_kept = w;
     rec.resize(w);
   }
-  const Index nr_all = nr;
-  (void)nr_all;
+#ifdef RB_AABB_STATS
+  std::fprintf(stderr, "aabb-build faces %d refs %d (before merging %d)\n", m, nr_kept, nr);
+#endif
   nr = nr_kept;
   order_.resize(nr);
   std::vector<Index> piece_of(pieces.empty() ? 0 : nr);
@@ -408,9 +406,6 @@ AABBTree::AABBTree(const std::vector<Vec3>& V, const std::vector<std::array<Inde
   std::vector<Rec>().swap(rec);
   tris_.resize(nr);
   slot_.assign(m, -1);
-#ifdef RB_AABB_STATS
-  std::fprintf(stderr, "aabb-build faces %d refs %d (before merging %d)\n", m, nr, nr_all);
-#endif
   for (Index i = 0; i < nr; ++i) {
     const auto& t = F[order_[i]];
     tris_[i] = {V[t[0]], V[t[1]], V[t[2]]};

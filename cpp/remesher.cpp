@@ -845,10 +845,9 @@ class RemeshRun {
         varea[v] = a / 3.0;
       });
     }
-    const double kPi = 3.14159265358979323846;
     const bool turn_on = *p_.relax_turn_start < 180;
-    const double cos_start = std::cos(*p_.relax_turn_start * kPi / 180.0);
-    const double cos_stop = std::cos(*p_.relax_turn_stop * kPi / 180.0);
+    const double cos_start = std::cos(*p_.relax_turn_start * M_PI / 180.0);
+    const double cos_stop = std::cos(*p_.relax_turn_stop * M_PI / 180.0);
     std::vector<Vec3> out(nv);
     parallel_for(0, nv, p_.threads, [&](int64_t v) {
       out[v] = pos(v);

@@ -363,10 +363,10 @@ def spec_method_labels(meta: dict) -> list:
 
 def _in_plan_order(frame, meta: dict):
     """The records in the order of the run's spec (methods as listed, meshes as loaded, then
-    group, target, repeat, seed; ties keep the file's order), not in the order the tasks finished: that order moves
-    between two runs of one spec (two workers, a knob cache, a resume), and every table, figure
-    and claim that lists methods or meshes in the order it meets them would move with it.
-    ``finished_at`` keeps the time order."""
+    group, target, repeat, seed; ties keep the file's order), not in the order the tasks
+    finished: that order moves between two runs of one spec (two workers, a knob cache, a
+    resume), and every table, figure and claim that lists methods or meshes in the order it
+    meets them would move with it. ``finished_at`` keeps the time order."""
     if not len(frame) or "method" not in frame.columns:
         return frame
     methods = {label: i for i, label in enumerate(spec_method_labels(meta))}
