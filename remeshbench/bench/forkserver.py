@@ -46,6 +46,7 @@ import threading
 import time
 
 from ..methods import get_info
+from . import tempdirs
 
 __all__ = ["SHARED_PRELOADS", "preloads", "ForkServer", "ForkServerPool", "Spawned",
            "default_pool", "ForkServerError"]
@@ -131,17 +132,17 @@ def _child(job: str, memory_mb, keep: set) -> None:
 
 def serve(response_fd: int, log: str, modules) -> int:
     """The server's loop: preload ``modules``, answer ``ready``, then fork one child per request
-    read on stdin until stdin closes; then kill what is still running, remove ``log`` (and its
-    folder when empty) and exit."""
+    read on stdin until stdin closes; then kill what is still running, remove ``log`` (and the
+    pool's folder, when its runner is gone and no other server's log is left) and exit."""
     server = _Server(response_fd)
     server.ready(_preload(modules))
     while server.open or server.closing_children():
         server.step()
-    for remove in (os.unlink, os.rmdir):
-        try:
-            remove(log if remove is os.unlink else os.path.dirname(log))
-        except OSError:
-            pass  # another server's log is still there
+    try:
+        os.unlink(log)
+    except OSError:
+        pass
+    tempdirs.remove_if_orphaned(os.path.dirname(log))
     return 0
 
 
@@ -405,6 +406,16 @@ def _env_key(env: dict) -> tuple:
     return tuple(sorted(env.items()))
 
 
+_SWEPT = False
+
+
+def _sweep_once() -> None:
+    global _SWEPT
+    if not _SWEPT:
+        _SWEPT = True
+        tempdirs.sweep_stale()
+
+
 class ForkServerPool:
     """Fork servers keyed by (preloads, environment), started on first use.
 
@@ -423,7 +434,9 @@ class ForkServerPool:
         self._refused: dict = {}  # key -> why no server can serve it (tasks then run fresh)
         self._lock = threading.Lock()
         self._pid = os.getpid()
+        _sweep_once()  # folders of runners that were killed before they could remove them
         self.workdir = tempfile.mkdtemp(prefix="remeshbench-forkservers-")
+        tempdirs.mark_owned(self.workdir)
         self.started = 0  # servers started over the pool's life (for the benchmark)
 
     def server(self, method: str, env: dict) -> ForkServer:

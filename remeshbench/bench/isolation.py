@@ -30,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from ..results import Status
+from . import tempdirs
 from .forkserver import ForkServerError, default_pool
 from .limits import TaskLimits, default_memory_mb, kill_group, monitor
 
@@ -238,6 +239,7 @@ def run_isolated(method: str, vertices, faces, *, params: dict | None = None,
         limits = dataclasses.replace(limits, wall_seconds=float(wall_timeout))
     with tempfile.TemporaryDirectory(prefix="remeshbench-job-") as tmp:
         job = Path(tmp)
+        tempdirs.mark_owned(job)  # removed by a later runner if this one is killed (tempdirs.py)
         np.save(job / "vertices.npy", np.asarray(vertices, dtype=np.float64))
         np.save(job / "faces.npy", np.asarray(faces, dtype=np.int64))
         (job / "job.json").write_text(json.dumps(
