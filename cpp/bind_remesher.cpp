@@ -16,6 +16,7 @@ using namespace rb::bind;
 namespace {
 
 using P = rb::RemeshParams;
+using I32In = nb::ndarray<const int32_t, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
 
 // The bound fields of RemeshParams, in declaration order (the class's __dict__ keeps it): the
 // properties are the one list of parameter names, so Remesher(**kwargs) and .params go through them.
@@ -156,6 +157,34 @@ void bind_remesher(nb::module_& m) {
            "(see remesher.h). Returns a dict: vertices (n, 3) float64, faces (m, 3) int32, "
            "target_length (n,), iterations (list of dicts), seconds (dict per stage), scale, "
            "scale_trace.")
+      .def("closest_points",
+           [](const rb::Remesher& r, const VertsIn& P, const I32In& hints) {
+             const size_t k = P.shape(0);
+             if (hints.shape(0) != k)
+               throw rb::InvalidInput("closest_points: " + std::to_string(hints.shape(0)) +
+                                      " hints for " + std::to_string(k) + " points");
+             std::vector<double> pts(3 * k), bary(3 * k), d2(k);
+             std::vector<int32_t> faces(k);
+             {
+               nb::gil_scoped_release release;
+               for (size_t i = 0; i < k; ++i) {
+                 const double* q = P.data() + 3 * i;
+                 const rb::ClosestHit h = r.closest(rb::Vec3(q[0], q[1], q[2]), hints.data()[i]);
+                 for (int c = 0; c < 3; ++c) {
+                   pts[3 * i + c] = h.point[c];
+                   bary[3 * i + c] = h.bary[c];
+                 }
+                 faces[i] = h.face;
+                 d2[i] = h.sqdist;
+               }
+             }
+             return nb::make_tuple(to_numpy(std::move(pts), {k, 3}), to_numpy(std::move(faces)),
+                                   to_numpy(std::move(bary), {k, 3}), to_numpy(std::move(d2)));
+           },
+           nb::arg("points"), nb::arg("hints"),
+           "Closest input points as the runs query them (walk from each hint face, -1 = none; "
+           "ties at distance 0 answered locally; else the tree): (points, faces, bary, sqdist) "
+           "like closest_points. For tests.")
       .def_prop_ro("params", [](const rb::Remesher& r) { return params_dict(r.params()); },
                    "The parameters with every variant default resolved.");
 }

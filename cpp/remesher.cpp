@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <limits>
 #include <memory>
 #include <string>
 #include <thread>
@@ -122,6 +123,10 @@ struct Remesher::Impl {
   std::vector<Index> vertex_face;  // one input face per input vertex (projection hint)
   // face_adj[f][k]: the input face across the edge opposite corner k of face f (-1: boundary).
   std::vector<std::array<Index, 3>> face_adj;
+  // Squared distance within which a face may compute a closest point that rounds to the query
+  // point (closest_at_zero): (64 eps (largest |coordinate| + longest edge))^2, generous over the
+  // few ulps closest_point_on_triangle loses.
+  double zero_tol2_ = 0;
   std::unique_ptr<const VariantRules> rules;  // the variant's rules, chosen here once
   Impl(TriMesh in, std::vector<double> s, const RemeshParams& p)
       : input(std::move(in)), sizing(std::move(s)), params(p), base(build_base()) {
@@ -136,6 +141,13 @@ struct Remesher::Impl {
       const Index h0 = base.face_halfedge(f), h1 = base.next(h0), h2 = base.next(h1);
       face_adj[f] = {base.face(h2 ^ 1), base.face(h0 ^ 1), base.face(h1 ^ 1)};
     }
+    double coord = 0, edge2 = 0;
+    for (const Vec3& v : input.V)
+      coord = std::max(coord, std::max(std::fabs(v.x), std::max(std::fabs(v.y), std::fabs(v.z))));
+    for (const auto& t : input.F)
+      for (int k = 0; k < 3; ++k) edge2 = std::max(edge2, sqnorm(input.V[t[k]] - input.V[t[(k + 1) % 3]]));
+    const double tol = 64 * std::numeric_limits<double>::epsilon() * (coord + std::sqrt(edge2));
+    zero_tol2_ = tol * tol;
   }
 
   // The exact closest point of the input surface to p (as tree->closest(p)), seeded by a walk
@@ -166,8 +178,74 @@ struct Remesher::Impl {
         hint = next;
         cur = best;
       }
+      if (cur.sqdist == 0) {
+        const ClosestHit local = closest_at_zero(p, hint, cur);
+        if (local.face >= 0) return local;
+      }
     }
     return tree->closest(p, hint);
+  }
+
+  // Exact ties at distance 0, answered locally (the same bits as tree->closest(p)). The walk
+  // ended on face f with p exactly on it (sqdist 0: the minimum), and the tree's answer is then
+  // the lowest-index face whose computed closest point is p itself. A face can compute exactly p
+  // only if it passes within rounding of p (closest_point_on_triangle's point is within a few
+  // ulps of the scale of its corners from a point of the triangle), so within zero_tol_ of p,
+  // and the faces that do are found by a flood from f across the edges that pass within
+  // zero_tol_ of p: a point inside f far from its edges stops at f; one on an edge (or within
+  // rounding of it) adds the face across; one at a corner, its fan. Which of these applies is not
+  // read from f's barycentrics: a point exactly on an edge may be classed as inside f with a
+  // weight of 1e-17 and the neighbour's edge projection may still round to p, or not. Among the
+  // faces reached, the lowest index at distance 0 wins, as in the tree.
+  // Returns face -1 (the caller asks the tree) when the flood meets a boundary edge (an unwelded
+  // seam: the faces across are another component at the same place) or more than kMaxFlood faces
+  // (a fan's centre).
+  // Inputs where the answer can differ from the tree's: another part of the surface within
+  // zero_tol_ of p that the flood does not reach -- overlapping or self-intersecting faces
+  // through p, two components or two sheets touching at p (or passing within ~1e-13 x the
+  // coordinates of each other there). The result is then still an exact closest point at distance
+  // 0, on f or a face around it, but the lowest index among those rather than among all faces at
+  // distance 0; the tree would give another face (and barycentrics) at the same point.
+  static constexpr int kMaxFlood = 24;
+  ClosestHit closest_at_zero(const Vec3& p, Index f, const ClosestHit& on_f) const {
+    ClosestHit best = on_f;
+    best.face = f;
+    Index seen[kMaxFlood];
+    int n = 0, head = 0;
+    seen[n++] = f;
+    while (head < n) {
+      const Index g = seen[head++];
+      const auto& t = input.F[g];
+      for (int k = 0; k < 3; ++k) {
+        const Vec3 &a = input.V[t[(k + 1) % 3]], &b = input.V[t[(k + 2) % 3]];
+        const Vec3 ab = b - a;
+        const double l2 = sqnorm(ab);
+        const double u = l2 > 0 ? std::clamp(dot(p - a, ab) / l2, 0.0, 1.0) : 0.0;
+        if (sqnorm(p - (a + ab * u)) > zero_tol2_) continue;  // p is not on this edge
+        const Index h = face_adj[g][k];
+        if (h < 0) {
+          best.face = -1;
+          return best;
+        }
+        bool known = false;
+        for (int i = 0; i < n; ++i) known = known || seen[i] == h;
+        if (known) continue;
+        if (n == kMaxFlood) {
+          best.face = -1;
+          return best;
+        }
+        seen[n++] = h;
+        if (h < best.face) {
+          const auto& th = input.F[h];
+          ClosestHit hit = closest_point_on_triangle(p, input.V[th[0]], input.V[th[1]], input.V[th[2]]);
+          if (hit.sqdist == 0) {
+            hit.face = h;
+            best = hit;
+          }
+        }
+      }
+    }
+    return best;
   }
 
  private:
@@ -1294,6 +1372,12 @@ Remesher::~Remesher() = default;
 
 const TriMesh& Remesher::input() const { return impl_->input; }
 const RemeshParams& Remesher::params() const { return impl_->params; }
+ClosestHit Remesher::closest(const Vec3& p, Index hint) const {
+  if (hint < -1 || hint >= impl_->input.nf())
+    throw InvalidInput("closest: hint face " + std::to_string(hint) + " outside [-1, " +
+                       std::to_string(impl_->input.nf()) + ")");
+  return impl_->closest(p, hint);
+}
 
 RemeshResult Remesher::run(double scale, int64_t target_vertices, int adjust_iterations) const {
   if (!(scale > 0) || !std::isfinite(scale))

@@ -27,6 +27,7 @@
 #include <optional>
 #include <vector>
 
+#include "aabb.h"
 #include "csf_field.h"
 #include "geometry.h"
 
@@ -148,6 +149,11 @@ class Remesher {
   // runs otherwise. Deterministic like every run.
   RemeshResult run(double scale, int64_t target_vertices = 0, int adjust_iterations = 2) const;
   const TriMesh& input() const;
+  // The closest input point to p as the runs query it: a walk from input face `hint` (-1: none)
+  // over adjacent faces, then exact ties at distance 0 answered from the faces around the walk's
+  // face, else the AABB tree. Equal to AABBTree::closest(p) on inputs without self-intersections
+  // (remesher.cpp, Impl::closest_at_zero, says where it can differ). For tests.
+  ClosestHit closest(const Vec3& p, Index hint) const;
   // The parameters with every variant default resolved (no optional left empty).
   const RemeshParams& params() const;
 

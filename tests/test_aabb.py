@@ -206,3 +206,90 @@ def test_split_clipping_gives_the_same_bits(which):
     sub = np.concatenate([np.arange(0, 400, 8), np.arange(600, len(P), 8)])
     _, d2 = _brute_closest(V, F, P[sub])
     np.testing.assert_allclose(ref[3][sub], d2, rtol=1e-9, atol=1e-12)  # trimesh: eps * aspect^2
+
+
+def _ring_zipper(a_idx, a_ang, b_idx, b_ang):
+    """Faces joining an inner ring a to an outer ring b (angles sorted, both starting at 0),
+    counter-clockwise seen from +z: long thin triangles when the rings' spacings differ."""
+    na, nb = len(a_idx), len(b_idx)
+    out, i, j = [], 0, 0
+    while i < na or j < nb:
+        nxt_a = a_ang[(i + 1) % na] + (2 * np.pi if i + 1 >= na else 0) if i < na else np.inf
+        nxt_b = b_ang[(j + 1) % nb] + (2 * np.pi if j + 1 >= nb else 0) if j < nb else np.inf
+        if nxt_a <= nxt_b:
+            out.append((a_idx[i % na], b_idx[j % nb], a_idx[(i + 1) % na]))
+            i += 1
+        else:
+            out.append((a_idx[i % na], b_idx[j % nb], b_idx[(j + 1) % nb]))
+            j += 1
+    return out
+
+
+def _flat_fan_in_slivers(rng):
+    """A dense fan (2000 spokes) on the plane z = 0 inside two rings of slivers (aspect up to
+    ~1e3), so that the fan's corners are interior vertices and points on it are at distance
+    exactly 0 (the CAD case: a flat, axis-aligned face)."""
+    radii, counts = (1.0, 2.0, 2.3), (2000, 90, 130)
+    V, rings = [np.zeros(3)], []
+    for r, n in zip(radii, counts):
+        ang = np.concatenate([[0.0], np.sort(rng.uniform(0, 2 * np.pi, n - 1))])
+        rings.append((len(V) + np.arange(n), ang))
+        V += list(np.stack([r * np.cos(ang), r * np.sin(ang), np.zeros(n)], 1))
+    rim = rings[0][0]
+    F = [(0, rim[k], rim[(k + 1) % len(rim)]) for k in range(len(rim))]
+    F += _ring_zipper(*rings[0], *rings[1]) + _ring_zipper(*rings[1], *rings[2])
+    return np.ascontiguousarray(np.array(V)), np.ascontiguousarray(np.array(F), dtype=np.int32)
+
+
+def _brute_exact(V, F, P):
+    """Per query the lowest face index at the smallest distance, each face's distance computed
+    by the core's own point-triangle test (one-face trees): the tree's rule, by brute force."""
+    d2 = np.stack([_core.closest_points(V, F[[g]], P)[3] for g in range(len(F))], 1)
+    return np.argmin(d2, axis=1), d2.min(axis=1)  # argmin: the first (lowest) of equal minima
+
+
+@pytest.mark.parametrize("which", ["flat_fan", "cad_box"])
+def test_ties_at_distance_zero_answered_locally(which):
+    """The remesher's closest-point query (a walk from a hint face; a walk that ends at distance
+    exactly 0 is answered from the faces around it, not the tree) gives the tree's bits: points
+    inside faces, exactly on edges (midpoints, where one face may class the point as interior and
+    its neighbour's edge projection round to it, or not), one ulp off edges, at corners (ties over
+    a whole fan, 2000 faces at the fan's centre) -- the lowest index at distance 0, as brute force
+    says. Fails when the local answer keeps the walk's face instead of the lowest index, or looks
+    only across the edge with a zero weight."""
+    rng = np.random.default_rng(19)
+    if which == "cad_box":
+        from remeshbench.datasets import procedural
+
+        V, F = procedural.cad_box(1000)
+        V, F = np.ascontiguousarray(V, dtype=float), np.ascontiguousarray(F, dtype=np.int32)
+    else:
+        V, F = _flat_fan_in_slivers(rng)
+    r = _core.Remesher(V, F, np.ones(len(V)))
+    n = 300
+    f = rng.integers(0, len(F), n)
+    inside = np.einsum("kj,kjd->kd", rng.dirichlet([1, 1, 1], size=n), V[F[f]])
+    k = rng.integers(0, 3, n)
+    a, b = V[F[f, k]], V[F[f, (k + 1) % 3]]
+    mid = 0.5 * (a + b)
+    t = rng.uniform(0, 1, n)[:, None]
+    on_edge = a + t * (b - a)
+    off_edge = np.nextafter(mid, mid + rng.normal(size=mid.shape))  # one ulp off, any side
+    corner = V[F[f, k]]
+    P = np.ascontiguousarray(np.vstack([inside, mid, on_edge, off_edge, corner, V[:1]]))
+    hint_face = np.concatenate([f, f, f, f, f, f[:1]])
+    ref = _core.closest_points(V, F, P)
+    best_face, best_d2 = _brute_exact(V, F, P)
+    np.testing.assert_array_equal(ref[1], best_face)
+    np.testing.assert_array_equal(ref[3], best_d2)
+    zero = ref[3] == 0
+    assert zero.sum() > 0.5 * len(P)  # most queries are exact ties at 0, the case under test
+    # the walk's face is not the answer for many of them (the rule has work to do)
+    assert np.sum(zero & (ref[1] != hint_face)) > 0.2 * len(P)
+    # hints: the face the point was made on, a random face of its corner's fan, and none
+    fan_face = np.array([rng.choice(np.flatnonzero((F == F[g, kk]).any(1))) for g, kk in
+                         zip(np.concatenate([f] * 5 + [f[:1]]), np.concatenate([k] * 5 + [k[:1]]))])
+    for hints in (hint_face, fan_face, np.full(len(P), -1)):
+        got = r.closest_points(P, np.ascontiguousarray(hints, dtype=np.int32))
+        for x, y in zip(ref, got):
+            assert x.tobytes() == y.tobytes()
