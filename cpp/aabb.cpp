@@ -451,7 +451,9 @@ AABBTree::AABBTree(const std::vector<Vec3>& V, const std::vector<std::array<Inde
 }
 
 // Nearest-first depth-first traversal with an explicit stack; a subtree is skipped only when its
-// box is strictly farther than the best candidate found so far.
+// box is strictly farther than the best candidate found so far. kStopAtZero: return as soon as
+// the best is at distance 0 (closest_or_first_zero).
+template <bool kStopAtZero>
 void AABBTree::query(Index root, const Vec3& p, ClosestHit& best) const {
   struct Entry {
     Index node;
@@ -476,6 +478,7 @@ void AABBTree::query(Index root, const Vec3& p, ClosestHit& best) const {
           best = h;
         }
       }
+      if (kStopAtZero && best.sqdist == 0) return;
       continue;
     }
     const Node &l = nodes_[nd.left], &r = nodes_[nd.right];
@@ -491,9 +494,14 @@ void AABBTree::query(Index root, const Vec3& p, ClosestHit& best) const {
   }
 }
 
-ClosestHit AABBTree::closest(const Vec3& p) const { return closest(p, -1); }
+ClosestHit AABBTree::closest(const Vec3& p) const { return search<false>(p, -1); }
+ClosestHit AABBTree::closest(const Vec3& p, Index hint_face) const { return search<false>(p, hint_face); }
+ClosestHit AABBTree::closest_or_first_zero(const Vec3& p, Index hint_face) const {
+  return search<true>(p, hint_face);
+}
 
-ClosestHit AABBTree::closest(const Vec3& p, Index hint_face) const {
+template <bool kStopAtZero>
+ClosestHit AABBTree::search(const Vec3& p, Index hint_face) const {
   if (nodes_.empty()) throw InvalidInput("closest-point query on an empty triangle set");
   if (!finite(p)) throw InvalidInput("closest-point query at a non-finite point");
   ClosestHit best;
@@ -504,12 +512,13 @@ ClosestHit AABBTree::closest(const Vec3& p, Index hint_face) const {
     const auto& t = tris_[slot_[hint_face]];
     best = closest_point_on_triangle(p, t[0], t[1], t[2]);
     best.face = hint_face;
+    if (kStopAtZero && best.sqdist == 0) return best;
   }
   RB_STAT(g_queries, 1);
 #ifdef RB_AABB_STATS
   long long t0 = g_tests;
 #endif
-  query(0, p, best);
+  query<kStopAtZero>(0, p, best);
 #ifdef RB_AABB_STATS
   {
     double d = std::sqrt(best.sqdist);

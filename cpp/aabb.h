@@ -35,6 +35,11 @@ class AABBTree {
   // Same, seeded with a face that is probably close (prunes faster; the result is identical to
   // closest(p) up to ties between equidistant faces, which resolve to the lower face index).
   ClosestHit closest(const Vec3& p, Index hint_face) const;
+  // Same as closest(p, hint_face), except that the search stops at the first face it meets at
+  // distance exactly 0 and returns that face, which need not be the lowest-index one (the caller
+  // resolves the tie from the mesh's adjacency: Remesher's closest_at_zero). A result at a
+  // positive distance is closest(p, hint_face)'s, bit for bit.
+  ClosestHit closest_or_first_zero(const Vec3& p, Index hint_face) const;
   Index size() const { return static_cast<Index>(slot_.size()); }  // number of faces
   Index references() const { return static_cast<Index>(order_.size()); }  // leaf entries (>= size())
 
@@ -50,7 +55,10 @@ class AABBTree {
   std::vector<Index> slot_;                 // slot_[f]: a position of face f in order_ / tris_
   std::vector<std::array<Vec3, 3>> tris_;   // triangle corners in order_ (leaf-contiguous) order
   std::vector<Node> nodes_;
+  template <bool kStopAtZero>
   void query(Index node, const Vec3& p, ClosestHit& best) const;
+  template <bool kStopAtZero>
+  ClosestHit search(const Vec3& p, Index hint_face) const;
 };
 
 class PointKdTree {

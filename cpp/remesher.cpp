@@ -181,9 +181,16 @@ struct Remesher::Impl {
       if (cur.sqdist == 0) {
         const ClosestHit local = closest_at_zero(p, hint, cur);
         if (local.face >= 0) return local;
+        return tree->closest(p, hint);
       }
     }
-    return tree->closest(p, hint);
+    // The tree stops at the first face at distance 0 it meets (a point on a flat face is inside
+    // the boxes of 50-450 slivers, each of which a full search must test for a lower index); the
+    // tie is then resolved around that face as above.
+    const ClosestHit hit = tree->closest_or_first_zero(p, hint);
+    if (hit.sqdist > 0) return hit;
+    const ClosestHit local = closest_at_zero(p, hit.face, hit);
+    return local.face >= 0 ? local : tree->closest(p, hint);
   }
 
   // Exact ties at distance 0, answered locally (the same bits as tree->closest(p)). The walk
