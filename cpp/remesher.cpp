@@ -155,6 +155,9 @@ struct Remesher::Impl {
   // so the tree query starts with a near-final bound and visits one or two leaves instead of
   // every leaf within the distance to the hint face (a vertex that moved by a third of an output
   // edge is several input faces away from its old closest face). Same result for any hint.
+  // Steps of the walk: 16 crossed a few slivers of a CAD strip (1e-4 wide) and left half the
+  // queries whose answer is at distance 0 to the tree; 64 finds 3/4 of them on cad_box.
+  static constexpr int kMaxWalk = 64;
   ClosestHit closest(const Vec3& p, Index hint) const {
     if (hint >= 0) {
       auto on = [&](Index f) {
@@ -162,7 +165,7 @@ struct Remesher::Impl {
         return closest_point_on_triangle(p, input.V[t[0]], input.V[t[1]], input.V[t[2]]);
       };
       ClosestHit cur = on(hint);
-      for (int step = 0; step < 16; ++step) {
+      for (int step = 0; step < kMaxWalk; ++step) {
         Index next = -1;
         ClosestHit best = cur;
         for (int k = 0; k < 3; ++k) {
