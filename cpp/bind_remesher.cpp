@@ -118,6 +118,7 @@ void bind_remesher(nb::module_& m) {
       .def_rw("relax_turn_start", &P::relax_turn_start, nb::arg().none())
       .def_rw("relax_turn_stop", &P::relax_turn_stop, nb::arg().none())
       .def_rw("relax_project_each", &P::relax_project_each, nb::arg().none())
+      .def_rw("relax_project_turn", &P::relax_project_turn)
       .def_rw("flip_max_angle", &P::flip_max_angle)
       .def_rw("min_normal_cos", &P::min_normal_cos)
       .def_rw("min_input_cos", &P::min_input_cos)

@@ -241,6 +241,8 @@ RemeshParams resolve(RemeshParams p) {
   if (*p.relax_steps < 0 || *p.relax_steps > 100) bad("relax_steps must be in [0, 100]");
   if (!(*p.relax_turn_start >= 0 && *p.relax_turn_start <= *p.relax_turn_stop && *p.relax_turn_stop <= 180))
     bad("relax_turn_start / relax_turn_stop must satisfy 0 <= start <= stop <= 180 degrees");
+  if (!(p.relax_project_turn >= 0 && p.relax_project_turn <= 180))
+    bad("relax_project_turn must be in [0, 180] degrees");
   if (!(p.flip_max_angle >= 60 && p.flip_max_angle <= 180)) bad("flip_max_angle must be in [60, 180] degrees");
   if (p.max_split_passes < 0 || p.max_collapse_passes < 0 || p.max_flip_passes < 0) bad("pass counts must be >= 0");
   if (p.max_vertices < 0) bad("max_vertices must be >= 0 (0: no cap)");
@@ -817,17 +819,50 @@ class RemeshRun {
     return vn;
   }
 
+  // The vertex normals vertex_normals() gives (the same sums in the same order, so the same
+  // bits), for the vertices flagged in `which` only; the others are left zero.
+  std::vector<Vec3> vertex_normals_at(const std::vector<char>& which) const {
+    const Index nv = mesh_.vertices_capacity();
+    std::vector<Vec3> vn(nv);
+    parallel_for(0, nv, p_.threads, [&](int64_t v) {
+      if (!which[v] || mesh_.is_deleted_vertex(v) || mesh_.is_isolated(v)) return;
+      Vec3 n;
+      Index h0 = mesh_.halfedge(v), h = h0;
+      do {
+        const Index f = mesh_.face(h);
+        if (f >= 0) {
+          Index t[3];
+          mesh_.face_vertices(f, t);
+          n += triangle_cross(pos(t[0]), pos(t[1]), pos(t[2]));
+        }
+        h = mesh_.rotate(h);
+      } while (h != h0);
+      vn[v] = normalized(n);
+    }, 2048);
+    return vn;
+  }
+
+  // relax_steps Jacobi steps; with relax_project_each, a projection between steps: of every
+  // vertex when relax_project_turn is 0, else of the vertices whose 1-ring turns by more than
+  // relax_project_turn (flagged by the step) and those up to kProjectRings edges from one.
   void tangential_relaxation() {
+    const bool all = p_.relax_project_turn == 0;
+    std::vector<char> turned;
     for (int step = 0; step < *p_.relax_steps; ++step) {
-      relaxation_step();
-      if (*p_.relax_project_each && step + 1 < *p_.relax_steps) project_to_surface();
+      const bool between = *p_.relax_project_each && step + 1 < *p_.relax_steps;
+      relaxation_step(between && !all ? &turned : nullptr);
+      if (between) {
+        if (all) project_to_surface();
+        else project_to_surface(&turned);
+      }
     }
     if (!*p_.project) update_sizing();
   }
 
   // One Jacobi step: every interior vertex moves towards its centroid (relax_weighting), in its
-  // tangent plane, from the positions before the step.
-  void relaxation_step() {
+  // tangent plane, from the positions before the step. turned (if given): set to 1 where the
+  // 1-ring's normals turn by more than relax_project_turn (c < cos), 0 elsewhere.
+  void relaxation_step(std::vector<char>* turned = nullptr) {
     const Index nv = mesh_.vertices_capacity();
     const std::vector<Vec3> normal = vertex_normals();
     std::vector<double> varea;
@@ -848,6 +883,8 @@ class RemeshRun {
     const bool turn_on = *p_.relax_turn_start < 180;
     const double cos_start = std::cos(*p_.relax_turn_start * M_PI / 180.0);
     const double cos_stop = std::cos(*p_.relax_turn_stop * M_PI / 180.0);
+    const double cos_project = std::cos(p_.relax_project_turn * M_PI / 180.0);
+    if (turned) turned->assign(nv, 0);
     std::vector<Vec3> out(nv);
     parallel_for(0, nv, p_.threads, [&](int64_t v) {
       out[v] = pos(v);
@@ -895,15 +932,18 @@ class RemeshRun {
       const Vec3& n = normal[v];
       u -= dot(u, n) * n;
       double lambda = *p_.relax_lambda;
-      if (turn_on) {
+      if (turn_on || turned) {
         double cmin = 1.0;
         h = h0;
         do {
           cmin = std::min(cmin, dot(n, normal[mesh_.to_vertex(h)]));
           h = mesh_.rotate(h);
         } while (h != h0);
-        if (cmin <= cos_stop) lambda = 0;
-        else if (cmin < cos_start) lambda *= (cmin - cos_stop) / (cos_start - cos_stop);
+        if (turned) (*turned)[v] = cmin < cos_project;
+        if (turn_on) {
+          if (cmin <= cos_stop) lambda = 0;
+          else if (cmin < cos_start) lambda *= (cmin - cos_stop) / (cos_start - cos_stop);
+        }
       }
       out[v] = p + lambda * u;
     }, 2048);
@@ -925,11 +965,15 @@ class RemeshRun {
   // normals and hints are fixed here), so after the first round only the faces around the
   // vertices just reset can change: the later rounds evaluate those alone (the same flags, round
   // by round, as evaluating every face again).
-  std::vector<char> guard_moves(std::vector<Vec3>& target, const std::vector<Vec3>& vnormal) const {
+  //
+  // only (if given): the vertices that get a target at all; the others keep their position, so
+  // only the faces around these are evaluated (vnormal is needed at their corners only).
+  std::vector<char> guard_moves(std::vector<Vec3>& target, const std::vector<Vec3>& vnormal,
+                                const std::vector<char>* only = nullptr) const {
     const Index nf = mesh_.faces_capacity(), nv = mesh_.vertices_capacity();
     std::vector<char> moved(nv, 0), bad(nf, 0);
     for (Index v = 0; v < nv; ++v)
-      if (!mesh_.is_deleted_vertex(v)) moved[v] = 1;
+      if (!mesh_.is_deleted_vertex(v) && (!only || (*only)[v])) moved[v] = 1;
     auto is_bad = [&](Index f) -> bool {
       Index t[3];
       mesh_.face_vertices(f, t);
@@ -958,12 +1002,31 @@ class RemeshRun {
       return a_old > 0 && !faces_input(n_new / a_new, c_new, {hint_[t[0]], hint_[t[1]], hint_[t[2]]}) &&
              faces_input(n_old / a_old, c_old, {hint_[t[0]], hint_[t[1]], hint_[t[2]]});
     };
-    parallel_for(0, nf, p_.threads, [&](int64_t f) {
-      bad[f] = !mesh_.is_deleted_face(f) && is_bad(f);
-    });
     std::vector<Index> faces;  // the faces evaluated in this round (all of them in round 0)
     std::vector<Index> reset;  // the vertices the round reset
     std::vector<int> seen(nf, -1);  // the last round a face was listed in
+    auto list_faces_around = [&](Index v, int mark) {
+      const Index h0 = mesh_.halfedge(v);
+      Index h = h0;
+      do {
+        const Index f = mesh_.face(h);
+        if (f >= 0 && seen[f] != mark) {
+          seen[f] = mark;
+          faces.push_back(f);
+        }
+        h = mesh_.rotate(h);
+      } while (h != h0);
+    };
+    if (only) {  // round 0 over the faces around the candidates (listed, as in later rounds)
+      for (Index v = 0; v < nv; ++v)
+        if (moved[v] && !mesh_.is_isolated(v)) list_faces_around(v, -2);
+      parallel_for(0, static_cast<int64_t>(faces.size()), p_.threads,
+                   [&](int64_t i) { bad[i] = is_bad(faces[i]); });
+    } else {
+      parallel_for(0, nf, p_.threads, [&](int64_t f) {
+        bad[f] = !mesh_.is_deleted_face(f) && is_bad(f);
+      });
+    }
     for (int round = 0; round < 50; ++round) {
       reset.clear();
       auto reset_corners = [&](Index f) {
@@ -976,7 +1039,7 @@ class RemeshRun {
           }
       };
       bool any = false;
-      if (round == 0) {
+      if (round == 0 && !only) {
         for (Index f = 0; f < nf; ++f)
           if (bad[f]) {
             reset_corners(f);
@@ -995,18 +1058,7 @@ class RemeshRun {
         break;
       }
       faces.clear();
-      for (Index v : reset) {
-        const Index h0 = mesh_.halfedge(v);
-        Index h = h0;
-        do {
-          const Index f = mesh_.face(h);
-          if (f >= 0 && seen[f] != round) {
-            seen[f] = round;
-            faces.push_back(f);
-          }
-          h = mesh_.rotate(h);
-        } while (h != h0);
-      }
+      for (Index v : reset) list_faces_around(v, round);
       // bad[i]: face faces[i] of the next round (the array is reused, shorter from now on)
       parallel_for(0, static_cast<int64_t>(faces.size()), p_.threads,
                    [&](int64_t i) { bad[i] = is_bad(faces[i]); });
@@ -1015,17 +1067,62 @@ class RemeshRun {
   }
 
   // ------------------------------------------------------------------ projection
-  void project_to_surface() {
+  // Between relaxation steps, the vertices flagged in turned and those up to kProjectRings edges
+  // from one are projected (RemeshParams::relax_project_turn); one ring was not enough on cgal/man
+  // (sampled Hd 0.0071 against 0.0067 with every vertex, two rings: 0.0067; docs/remesher.md).
+  static constexpr int kProjectRings = 2;
+  // Every vertex; or (turned given) the vertices near a turned one only (kProjectRings).
+  void project_to_surface(const std::vector<char>* turned = nullptr) {
     if (!*p_.project) return;
     const Index nv = mesh_.vertices_capacity();
+    std::vector<char> sel;  // with turned: the vertices projected
+    if (turned) {
+      sel = *turned;
+      for (int ring = 0; ring < kProjectRings; ++ring) {  // grow by one ring, Jacobi
+        const std::vector<char> inner = sel;
+        parallel_for(0, nv, p_.threads, [&](int64_t v) {
+          if (inner[v] || mesh_.is_deleted_vertex(v) || mesh_.is_isolated(v)) return;
+          const Index h0 = mesh_.halfedge(v);
+          Index h = h0;
+          do {
+            if (inner[mesh_.to_vertex(h)]) {
+              sel[v] = 1;
+              return;
+            }
+            h = mesh_.rotate(h);
+          } while (h != h0);
+        }, 2048);
+      }
+    }
     std::vector<ClosestHit> hits(nv);
     std::vector<Vec3> target(nv);
     parallel_for(0, nv, p_.threads, [&](int64_t v) {
       if (mesh_.is_deleted_vertex(v)) return;
+      if (turned && !sel[v]) {
+        target[v] = pos(v);
+        return;
+      }
       hits[v] = in_.closest(pos(v), hint_[v]);
       target[v] = hits[v].point;
     }, 1024);
-    std::vector<char> moved = guard_moves(target, vertex_normals());
+    std::vector<char> moved;
+    if (turned) {
+      // normals at the corners of the faces around the projected vertices: those and their rings
+      std::vector<char> corner(nv, 0);
+      for (Index v = 0; v < nv; ++v) {
+        if (!sel[v]) continue;
+        corner[v] = 1;
+        const Index h0 = mesh_.halfedge(v);
+        Index h = h0;
+        do {
+          corner[mesh_.to_vertex(h)] = 1;
+          h = mesh_.rotate(h);
+        } while (h != h0);
+      }
+      moved = guard_moves(target, vertex_normals_at(corner), &sel);
+    } else {
+      moved = guard_moves(target, vertex_normals());
+    }
     parallel_for(0, nv, p_.threads, [&](int64_t v) {
       if (!moved[v]) return;
       hint_[v] = hits[v].face;

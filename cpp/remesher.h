@@ -82,6 +82,13 @@ struct RemeshParams {
   // Project onto the input after every relocation step, not only after the last (empty = the
   // variant's default: paper yes; authors-code does not project at all).
   std::optional<bool> relax_project_each;
+  // ... but those projections in between move only the vertices where the 1-ring turns by more
+  // than relax_project_turn degrees (c < cos(relax_project_turn), c as above: thin tips, ridges)
+  // and the vertices up to two edges from one; the projection after the last step moves every
+  // vertex. Elsewhere a tangential step leaves the vertex close to the input, and projecting it
+  // in between cost ~40 % of the loop for no measured gain (docs/remesher.md, "Tangential
+  // relaxation"). 0: every vertex, every step (the outputs before relax_project_turn existed).
+  double relax_project_turn = 45;
   // Collapse and flip refuse a face whose unit normal turns by more than acos(min_normal_cos)
   // against the face(s) it replaces.
   double min_normal_cos = 0.5;

@@ -207,6 +207,39 @@ def test_bad_turn_angles_raise_invalid_input():
         _core.Remesher(v, f, s, relax_turn_stop=200.0)
 
 
+def test_bad_project_turn_raises_invalid_input():
+    v, f = grid(4)
+    s = np.ones(len(v))
+    assert _core.Remesher(v, f, s).params["relax_project_turn"] == 45.0
+    for bad in (-1.0, 181.0, float("nan")):
+        with pytest.raises(InvalidInputError, match="relax_project_turn"):
+            _core.Remesher(v, f, s, relax_project_turn=bad)
+
+
+def test_projection_between_relaxation_steps_takes_the_turned_vertices():
+    """relax_project_turn (cpp/remesher.h): between the relaxation steps only the vertices whose
+    1-ring turns by more than it, and those within two edges, are projected. Everything selected
+    (a tiny angle) must give the bits of projecting every vertex (0, the path without the
+    selection, the restricted guard and the local normals); nothing selected (180) must give what
+    no projection in between gives on a smooth surface whose rings all turn by less than 45
+    degrees, which the default (45) then matches too; and the projection in between must matter
+    (0 and 180 differ), or the first two checks prove nothing."""
+    v, f = shape("sphere", 2000)
+    s = uniform_sizing(v, f, 1000)
+
+    def run(**kw):
+        out = _core.Remesher(v, f, s, threads=2, **kw).run(1.0)
+        return np.asarray(out["vertices"]), np.asarray(out["faces"])
+
+    every, tiny = run(relax_project_turn=0.0), run(relax_project_turn=1e-6)
+    assert np.array_equal(every[1], tiny[1]) and np.array_equal(every[0], tiny[0])
+    none, default = run(relax_project_turn=180.0), run()
+    assert np.array_equal(none[1], default[1]) and np.array_equal(none[0], default[0])
+    between_off = run(relax_project_each=False)
+    assert np.array_equal(none[0], between_off[0])
+    assert not (len(every[0]) == len(none[0]) and np.array_equal(every[0], none[0]))
+
+
 def test_thin_tips_of_man_stay_covered():
     """Issue 19 item 3: uniform-sizing remeshing of cgal/man (thin fingers) at 5 iterations keeps
     its sampled Hausdorff distance (/ bbox diagonal) within 0.0069 (0.0066 before the uniform-
