@@ -530,9 +530,24 @@ class RemeshRun {
   // check_input = false (cleanup of a near-degenerate face only): skip the input-normal bound.
   bool collapse_geometry_ok(Index v0, Index v1, const Vec3& p, double Lp, bool check_input = true) const {
     double worst_old = 1.0, worst_new = 1.0, longest = -1;
+    // The result is the AND of pure tests, so their order does not change it; the cheapest go
+    // first. Every new edge's length first: most candidates that fail, fail there (in the
+    // loop's collapse stage at 1M -> 100k, ~90 % of the geometric failures), and then no face
+    // of either ring is computed.
+    for (Index v : {v0, v1}) {
+      const Index other = v == v0 ? v1 : v0;
+      const Index h0 = mesh_.halfedge(v);
+      Index h = h0;
+      do {
+        const Index w = mesh_.to_vertex(h);
+        if (w != other && new_edge_too_long(p, w, Lp, v0, v1, longest)) return false;
+        h = mesh_.rotate(h);
+      } while (h != h0);
+    }
     // The input-facing test may query the tree (at creases): run it last, only for candidates
-    // that passed every cheap test (same result, a fraction of the queries).
-    struct Deferred { Vec3 n, c; Index w, x; };
+    // that passed every cheap test (same result, a fraction of the queries). Its unit normal
+    // and centroid are computed there too, from the same expressions.
+    struct Deferred { Vec3 n; double a; Index w, x; };
     thread_local std::vector<Deferred> deferred;
     deferred.clear();
     for (Index v : {v0, v1}) {
@@ -541,27 +556,24 @@ class RemeshRun {
       Index h = h0;
       do {
         const Index w = mesh_.to_vertex(h);
-        if (w != other) {
-          if (new_edge_too_long(p, w, Lp, v0, v1, longest)) return false;
-          const Index f = mesh_.face(h);
-          if (f >= 0) {
-            const Index x = mesh_.to_vertex(mesh_.next(h));
-            if (x != other) {
-              const Vec3 &pw = pos(w), &px = pos(x), &pv = pos(v);
-              Vec3 n_old = triangle_cross(pv, pw, px), n_new = triangle_cross(p, pw, px);
-              double a_old = norm(n_old), a_new = norm(n_new);
-              // degenerate() and triangle_quality() of both faces from the cross products and
-              // squared edge lengths computed once (the same expressions, so the same bits).
-              const double s_wx = sqnorm(px - pw);
-              const double s_pw = sqnorm(pw - p), s_px = sqnorm(px - p);
-              if (!(a_new > 1e-6 * std::max(s_pw, std::max(s_wx, s_px))) ||
-                  dot(n_old, n_new) < p_.min_normal_cos * a_old * a_new)
-                return false;
-              if (check_input) deferred.push_back({n_new / a_new, (p + pw + px) / 3.0, w, x});
-              const double l_wx = std::sqrt(s_wx);
-              worst_old = std::min(worst_old, quality_from(a_old, l_wx, distance(pv, px), distance(pv, pw)));
-              worst_new = std::min(worst_new, quality_from(a_new, l_wx, std::sqrt(s_px), std::sqrt(s_pw)));
-            }
+        const Index f = mesh_.face(h);
+        if (w != other && f >= 0) {
+          const Index x = mesh_.to_vertex(mesh_.next(h));
+          if (x != other) {
+            const Vec3 &pw = pos(w), &px = pos(x), &pv = pos(v);
+            Vec3 n_old = triangle_cross(pv, pw, px), n_new = triangle_cross(p, pw, px);
+            double a_old = norm(n_old), a_new = norm(n_new);
+            // degenerate() and triangle_quality() of both faces from the cross products and
+            // squared edge lengths computed once (the same expressions, so the same bits).
+            const double s_wx = sqnorm(px - pw);
+            const double s_pw = sqnorm(pw - p), s_px = sqnorm(px - p);
+            if (!(a_new > 1e-6 * std::max(s_pw, std::max(s_wx, s_px))) ||
+                dot(n_old, n_new) < p_.min_normal_cos * a_old * a_new)
+              return false;
+            if (check_input) deferred.push_back({n_new, a_new, w, x});
+            const double l_wx = std::sqrt(s_wx);
+            worst_old = std::min(worst_old, quality_from(a_old, l_wx, distance(pv, px), distance(pv, pw)));
+            worst_new = std::min(worst_new, quality_from(a_new, l_wx, std::sqrt(s_px), std::sqrt(s_pw)));
           }
         }
         h = mesh_.rotate(h);
@@ -571,7 +583,9 @@ class RemeshRun {
     // undo it, as in authors-code on a CAD face) the rule alone let caps degrade to zero area.
     if (!quality_ok(worst_old, worst_new)) return false;
     for (const Deferred& d : deferred)
-      if (!faces_input(d.n, d.c, {hint_[v0], hint_[v1], hint_[d.w], hint_[d.x]})) return false;
+      if (!faces_input(d.n / d.a, (p + pos(d.w) + pos(d.x)) / 3.0,
+                       {hint_[v0], hint_[v1], hint_[d.w], hint_[d.x]}))
+        return false;
     return true;
   }
 
