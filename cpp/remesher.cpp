@@ -529,7 +529,7 @@ class RemeshRun {
   // unflipped, non-degenerate, and every new edge not too long?
   // check_input = false (cleanup of a near-degenerate face only): skip the input-normal bound.
   bool collapse_geometry_ok(Index v0, Index v1, const Vec3& p, double Lp, bool check_input = true) const {
-    double worst_old = 1.0, worst_new = 1.0, longest = -1;
+    double worst_new = 1.0, longest = -1;
     // The result is the AND of pure tests, so their order does not change it; the cheapest go
     // first. Every new edge's length first: most candidates that fail, fail there (in the
     // loop's collapse stage at 1M -> 100k, ~90 % of the geometric failures), and then no face
@@ -571,9 +571,7 @@ class RemeshRun {
                 dot(n_old, n_new) < p_.min_normal_cos * a_old * a_new)
               return false;
             if (check_input) deferred.push_back({n_new, a_new, w, x});
-            const double l_wx = std::sqrt(s_wx);
-            worst_old = std::min(worst_old, quality_from(a_old, l_wx, distance(pv, px), distance(pv, pw)));
-            worst_new = std::min(worst_new, quality_from(a_new, l_wx, std::sqrt(s_px), std::sqrt(s_pw)));
+            worst_new = std::min(worst_new, quality_from(a_new, std::sqrt(s_wx), std::sqrt(s_px), std::sqrt(s_pw)));
           }
         }
         h = mesh_.rotate(h);
@@ -581,7 +579,10 @@ class RemeshRun {
     }
     // Never below 0.01 though: with midpoints of midpoints on a flat region (no relaxation to
     // undo it, as in authors-code on a CAD face) the rule alone let caps degrade to zero area.
-    if (!quality_ok(worst_old, worst_new)) return false;
+    // The quality rule reads the replaced faces' worst quality only when worst_new is below
+    // collapse_min_quality (quality_ok): for most candidates it is not computed at all.
+    if (!(worst_new >= p_.collapse_min_quality) && !quality_ok(worst_old_quality(v0, v1), worst_new))
+      return false;
     for (const Deferred& d : deferred)
       if (!faces_input(d.n / d.a, (p + pos(d.w) + pos(d.x)) / 3.0,
                        {hint_[v0], hint_[v1], hint_[d.w], hint_[d.x]}))
@@ -589,7 +590,33 @@ class RemeshRun {
     return true;
   }
 
-  // The collapse's quality rule (see collapse_geometry_ok).
+  // The worst quality of the faces a collapse of v0-v1 replaces (those of either ring but the
+  // edge's own), each from the ring's vertex as collapse_geometry_ok sees it (the same bits).
+  double worst_old_quality(Index v0, Index v1) const {
+    double worst_old = 1.0;
+    for (Index v : {v0, v1}) {
+      const Index other = v == v0 ? v1 : v0;
+      const Index h0 = mesh_.halfedge(v);
+      Index h = h0;
+      do {
+        const Index w = mesh_.to_vertex(h);
+        if (w != other && mesh_.face(h) >= 0) {
+          const Index x = mesh_.to_vertex(mesh_.next(h));
+          if (x != other) {
+            const Vec3 &pw = pos(w), &px = pos(x), &pv = pos(v);
+            const double a_old = norm(triangle_cross(pv, pw, px));
+            const double l_wx = std::sqrt(sqnorm(px - pw));
+            worst_old = std::min(worst_old, quality_from(a_old, l_wx, distance(pv, px), distance(pv, pw)));
+          }
+        }
+        h = mesh_.rotate(h);
+      } while (h != h0);
+    }
+    return worst_old;
+  }
+
+  // The collapse's quality rule (see collapse_geometry_ok). True whenever worst_new >=
+  // collapse_min_quality, whatever worst_old.
   bool quality_ok(double worst_old, double worst_new) const {
     if (worst_new >= std::min(p_.collapse_min_quality, std::max(worst_old, 0.01))) return true;
     // collapse_no_worse: among slivers already below that floor (a CAD sliver strip, whose faces
