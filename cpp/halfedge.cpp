@@ -38,6 +38,9 @@ HalfedgeMesh::HalfedgeMesh(const TriMesh& mesh) {
   // Group the 3*nf face halfedges by undirected edge, ordered by (min vertex, max vertex, face
   // halfedge id): a counting sort on the min vertex, then an insertion sort inside each (small)
   // bucket on (max vertex, id). O(n), and the order does not depend on anything but the input.
+  // Face halfedge fh = 3 f + k runs from corner k of face f to corner k + 1 (mod 3). The bulk
+  // loops walk faces and corners directly (the divisions of src / dst were ~40 % of this
+  // constructor's instructions); src / dst serve the per-edge steps.
   auto src = [&](Index fh) { return mesh.F[fh / 3][fh % 3]; };
   auto dst = [&](Index fh) { return mesh.F[fh / 3][(fh % 3 + 1) % 3]; };
   struct Key {
@@ -46,14 +49,20 @@ HalfedgeMesh::HalfedgeMesh(const TriMesh& mesh) {
   };
   const size_t nfh = 3 * static_cast<size_t>(nf);
   std::vector<Index> start(static_cast<size_t>(nv) + 1, 0);
-  for (size_t fh = 0; fh < nfh; ++fh) ++start[std::min(src(fh), dst(fh)) + 1];
+  for (Index f = 0; f < nf; ++f) {
+    const auto& t = mesh.F[f];
+    for (int k = 0; k < 3; ++k) ++start[std::min(t[k], t[k == 2 ? 0 : k + 1]) + 1];
+  }
   for (Index v = 0; v < nv; ++v) start[v + 1] += start[v];
   std::vector<Key> keys(nfh);
   {
     std::vector<Index> fill(start.begin(), start.end() - 1);
-    for (size_t fh = 0; fh < nfh; ++fh) {
-      Index a = src(fh), b = dst(fh);
-      keys[fill[std::min(a, b)]++] = {std::max(a, b), static_cast<Index>(fh)};
+    for (Index f = 0; f < nf; ++f) {
+      const auto& t = mesh.F[f];
+      for (int k = 0; k < 3; ++k) {
+        const Index a = t[k], b = t[k == 2 ? 0 : k + 1];
+        keys[fill[std::min(a, b)]++] = {std::max(a, b), 3 * f + k};
+      }
     }
   }
   for (Index v = 0; v < nv; ++v) {
@@ -68,39 +77,39 @@ HalfedgeMesh::HalfedgeMesh(const TriMesh& mesh) {
       keys[j] = k;
     }
   }
-  auto same_edge = [&](size_t i, size_t j) {
-    return keys[i].other == keys[j].other &&
-           std::min(src(keys[i].fh), dst(keys[i].fh)) == std::min(src(keys[j].fh), dst(keys[j].fh));
-  };
-
+  // The halfedges of one undirected edge are consecutive keys of one bucket (every key of
+  // bucket v has min vertex v) with the same larger vertex.
   std::vector<Index> fh2h(keys.size());
   hvert_.reserve(nfh + nfh / 8 + 64);
   hface_.reserve(nfh + nfh / 8 + 64);
-  size_t i = 0;
-  while (i < keys.size()) {
-    size_t j = i + 1;
-    while (j < keys.size() && same_edge(i, j)) ++j;
-    const Index f0 = keys[i].fh;
-    if (j - i > 2)
-      throw TopologyError("non-manifold edge " + edge_str(src(f0), dst(f0)) + " shared by " +
-                          std::to_string(j - i) + " faces");
-    Index e = static_cast<Index>(hvert_.size() / 2);
-    hvert_.push_back(dst(f0));
-    hvert_.push_back(src(f0));
-    hface_.push_back(f0 / 3);
-    fh2h[f0] = 2 * e;
-    if (j - i == 2) {
-      const Index f1 = keys[i + 1].fh;
-      if (src(f1) != dst(f0))
-        throw TopologyError("inconsistent orientation at edge " + edge_str(src(f0), dst(f0)) +
-                            " (faces " + std::to_string(f0 / 3) + " and " + std::to_string(f1 / 3) +
-                            ")");
-      hface_.push_back(f1 / 3);
-      fh2h[f1] = 2 * e + 1;
-    } else {
-      hface_.push_back(-1);
+  for (Index v = 0; v < nv; ++v) {
+    const size_t end = static_cast<size_t>(start[v + 1]);
+    size_t i = static_cast<size_t>(start[v]);
+    while (i < end) {
+      size_t j = i + 1;
+      while (j < end && keys[j].other == keys[i].other) ++j;
+      const Index f0 = keys[i].fh;
+      const Index a0 = src(f0), b0 = dst(f0);
+      if (j - i > 2)
+        throw TopologyError("non-manifold edge " + edge_str(a0, b0) + " shared by " +
+                            std::to_string(j - i) + " faces");
+      Index e = static_cast<Index>(hvert_.size() / 2);
+      hvert_.push_back(b0);
+      hvert_.push_back(a0);
+      hface_.push_back(f0 / 3);
+      fh2h[f0] = 2 * e;
+      if (j - i == 2) {
+        const Index f1 = keys[i + 1].fh;
+        if (src(f1) != b0)
+          throw TopologyError("inconsistent orientation at edge " + edge_str(a0, b0) + " (faces " +
+                              std::to_string(f0 / 3) + " and " + std::to_string(f1 / 3) + ")");
+        hface_.push_back(f1 / 3);
+        fh2h[f1] = 2 * e + 1;
+      } else {
+        hface_.push_back(-1);
+      }
+      i = j;
     }
-    i = j;
   }
   const Index nh = static_cast<Index>(hvert_.size());
   hnext_.assign(nh, -1);
