@@ -410,11 +410,11 @@ std::vector<Index> HalfedgeMesh::garbage_collection() {
   // In place, in increasing order: every kept element moves to an index no larger than its own,
   // so it is read before its slot can be overwritten. The same arrays as building compacted
   // copies, without holding a second mesh (at 1M input vertices the copies were ~100 MB on top
-  // of the mesh at the first collapse pass); each array is shrunk as soon as it is compacted.
-  auto shrink = [](auto& a, Index n) {
-    a.resize(n);
-    a.shrink_to_fit();
-  };
+  // of the mesh at the first collapse pass). The arrays keep their capacity: shrink_to_fit
+  // reallocated and copied each of them here, and the next split's push_back copied them again
+  // to grow (13 collections per 200k -> 20k run; without it -1 % of the run's instructions, and
+  // the 1M -> 100k run's peak RSS 698 -> 686 MB, no array being copied at the peak).
+  auto shrink = [](auto& a, Index n) { a.resize(n); };
   for (Index e = 0; e < ne; ++e) {
     if (edel_[e]) continue;
     for (int k = 0; k < 2; ++k) {
@@ -440,15 +440,11 @@ std::vector<Index> HalfedgeMesh::garbage_collection() {
     if (fmap[f] >= 0) fhalf_[fmap[f]] = hmap(fhalf_[f]);
   shrink(fhalf_, cf);
   hprev_.assign(hnext_.size(), -1);
-  hprev_.shrink_to_fit();
   for (Index h = 0; h < static_cast<Index>(hnext_.size()); ++h) hprev_[hnext_[h]] = h;
   vprops_.compact(vmap, cv);  // the mesh-owned vertex properties, in the same order
   vdel_.assign(cv, 0);
   edel_.assign(ce, 0);
   fdel_.assign(cf, 0);
-  vdel_.shrink_to_fit();
-  edel_.shrink_to_fit();
-  fdel_.shrink_to_fit();
   n_deleted_v_ = n_deleted_e_ = n_deleted_f_ = 0;
   return vmap;
 }
