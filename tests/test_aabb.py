@@ -141,6 +141,16 @@ def test_exact_on_slivers():
     assert np.sqrt(d2.max()) < 1e-14
 
 
+def _cad_box_or(which, make, rng):
+    """procedural cad_box(1000) when ``which`` is "cad_box", else ``make(rng)``: (V, F)."""
+    if which == "cad_box":
+        from remeshbench.datasets import procedural
+
+        V, F = procedural.cad_box(1000)
+        return np.ascontiguousarray(V, dtype=float), np.ascontiguousarray(F, dtype=np.int32)
+    return make(rng)
+
+
 def _fan_and_strip(rng):
     """A dense planar fan (long spokes at every angle) and a strip of near-parallel slivers, both
     turned to a random orientation so that no sliver lies along an axis."""
@@ -173,13 +183,7 @@ def test_split_clipping_gives_the_same_bits(which):
     to the unsplit tree's, whatever the budget; ties go to the lowest incident face; results
     agree with brute force."""
     rng = np.random.default_rng(11)
-    if which == "cad_box":
-        from remeshbench.datasets import procedural
-
-        V, F = procedural.cad_box(1000)
-        V, F = np.ascontiguousarray(V, dtype=float), np.ascontiguousarray(F, dtype=np.int32)
-    else:
-        V, F = _fan_and_strip(rng)
+    V, F = _cad_box_or(which, _fan_and_strip, rng)
     # the split path is exercised: most of these faces get several entries
     assert _core.aabb_references(V, F, max_refs_per_face=1.0) == len(F)
     assert _core.aabb_references(V, F, max_refs_per_face=4.0) > 3 * len(F)
@@ -258,13 +262,7 @@ def test_ties_at_distance_zero_answered_locally(which):
     says. Fails when the local answer keeps the walk's face instead of the lowest index, or looks
     only across the edge with a zero weight."""
     rng = np.random.default_rng(19)
-    if which == "cad_box":
-        from remeshbench.datasets import procedural
-
-        V, F = procedural.cad_box(1000)
-        V, F = np.ascontiguousarray(V, dtype=float), np.ascontiguousarray(F, dtype=np.int32)
-    else:
-        V, F = _flat_fan_in_slivers(rng)
+    V, F = _cad_box_or(which, _flat_fan_in_slivers, rng)
     r = _core.Remesher(V, F, np.ones(len(V)))
     n = 300
     f = rng.integers(0, len(F), n)
