@@ -640,33 +640,22 @@ class RemeshRun {
     struct Deferred { Vec3 n; double a; Index w, x; };
     thread_local std::vector<Deferred> deferred;
     deferred.clear();
-    for (Index v : {v0, v1}) {
-      const Index other = v == v0 ? v1 : v0;
-      const Index h0 = mesh_.halfedge(v);
-      Index h = h0;
-      do {
-        const Index w = mesh_.to_vertex(h);
-        const Index f = mesh_.face(h);
-        if (w != other && f >= 0) {
-          const Index x = mesh_.to_vertex(mesh_.next(h));
-          if (x != other) {
-            const Vec3 &pw = pos(w), &px = pos(x), &pv = pos(v);
-            Vec3 n_old = triangle_cross(pv, pw, px), n_new = triangle_cross(p, pw, px);
-            double a_old = norm(n_old), a_new = norm(n_new);
-            // degenerate() and triangle_quality() of both faces from the cross products and
-            // squared edge lengths computed once (the same expressions, so the same bits).
-            const double s_wx = sqnorm(px - pw);
-            const double s_pw = sqnorm(pw - p), s_px = sqnorm(px - p);
-            if (!(a_new > 1e-6 * std::max(s_pw, std::max(s_wx, s_px))) ||
-                dot(n_old, n_new) < p_.min_normal_cos * a_old * a_new)
-              return false;
-            if (check_input) deferred.push_back({n_new, a_new, w, x});
-            worst_new = std::min(worst_new, quality_from(a_new, std::sqrt(s_wx), std::sqrt(s_px), std::sqrt(s_pw)));
-          }
-        }
-        h = mesh_.rotate(h);
-      } while (h != h0);
-    }
+    const bool faces_ok = each_replaced_face(v0, v1, [&](Index v, Index w, Index x) {
+      const Vec3 &pw = pos(w), &px = pos(x), &pv = pos(v);
+      Vec3 n_old = triangle_cross(pv, pw, px), n_new = triangle_cross(p, pw, px);
+      double a_old = norm(n_old), a_new = norm(n_new);
+      // degenerate() and triangle_quality() of both faces from the cross products and
+      // squared edge lengths computed once (the same expressions, so the same bits).
+      const double s_wx = sqnorm(px - pw);
+      const double s_pw = sqnorm(pw - p), s_px = sqnorm(px - p);
+      if (!(a_new > 1e-6 * std::max(s_pw, std::max(s_wx, s_px))) ||
+          dot(n_old, n_new) < p_.min_normal_cos * a_old * a_new)
+        return false;
+      if (check_input) deferred.push_back({n_new, a_new, w, x});
+      worst_new = std::min(worst_new, quality_from(a_new, std::sqrt(s_wx), std::sqrt(s_px), std::sqrt(s_pw)));
+      return true;
+    });
+    if (!faces_ok) return false;
     // Never below 0.01 though: with midpoints of midpoints on a flat region (no relaxation to
     // undo it, as in authors-code on a CAD face) the rule alone let caps degrade to zero area.
     // The quality rule reads the replaced faces' worst quality only when worst_new is below
@@ -684,6 +673,21 @@ class RemeshRun {
   // edge's own), each from the ring's vertex as collapse_geometry_ok sees it (the same bits).
   double worst_old_quality(Index v0, Index v1) const {
     double worst_old = 1.0;
+    each_replaced_face(v0, v1, [&](Index v, Index w, Index x) {
+      const Vec3 &pw = pos(w), &px = pos(x), &pv = pos(v);
+      const double a_old = norm(triangle_cross(pv, pw, px));
+      const double l_wx = std::sqrt(sqnorm(px - pw));
+      worst_old = std::min(worst_old, quality_from(a_old, l_wx, distance(pv, px), distance(pv, pw)));
+      return true;
+    });
+    return worst_old;
+  }
+
+  // fn(v, w, x) for each face (v, w, x) a collapse of v0-v1 replaces: the faces of either ring
+  // but the edge's own, v the ring's centre, in ring order (v0's first). Stops, returning false,
+  // at the first face for which fn returns false.
+  template <class Fn>
+  bool each_replaced_face(Index v0, Index v1, Fn&& fn) const {
     for (Index v : {v0, v1}) {
       const Index other = v == v0 ? v1 : v0;
       const Index h0 = mesh_.halfedge(v);
@@ -692,17 +696,12 @@ class RemeshRun {
         const Index w = mesh_.to_vertex(h);
         if (w != other && mesh_.face(h) >= 0) {
           const Index x = mesh_.to_vertex(mesh_.next(h));
-          if (x != other) {
-            const Vec3 &pw = pos(w), &px = pos(x), &pv = pos(v);
-            const double a_old = norm(triangle_cross(pv, pw, px));
-            const double l_wx = std::sqrt(sqnorm(px - pw));
-            worst_old = std::min(worst_old, quality_from(a_old, l_wx, distance(pv, px), distance(pv, pw)));
-          }
+          if (x != other && !fn(v, w, x)) return false;
         }
         h = mesh_.rotate(h);
       } while (h != h0);
     }
-    return worst_old;
+    return true;
   }
 
   // The collapse's quality rule (see collapse_geometry_ok). True whenever worst_new >=
@@ -937,15 +936,22 @@ class RemeshRun {
     std::vector<Vec3> vn(nv);
     parallel_for(0, nv, p_.threads, [&](int64_t v) {
       if (mesh_.is_deleted_vertex(v) || mesh_.is_isolated(v)) return;
-      Vec3 n;
-      Index h0 = mesh_.halfedge(v), h = h0;
-      do {
-        if (mesh_.face(h) >= 0) n += fn[mesh_.face(h)];
-        h = mesh_.rotate(h);
-      } while (h != h0);
-      vn[v] = normalized(n);
+      vn[v] = ring_normal(v, [&](Index f) { return fn[f]; });
     });
     return vn;
+  }
+
+  // The normalised sum of cross(f) over the faces around v, in rotation order.
+  template <class FaceCross>
+  Vec3 ring_normal(Index v, FaceCross&& cross) const {
+    Vec3 n;
+    Index h0 = mesh_.halfedge(v), h = h0;
+    do {
+      const Index f = mesh_.face(h);
+      if (f >= 0) n += cross(f);
+      h = mesh_.rotate(h);
+    } while (h != h0);
+    return normalized(n);
   }
 
   // The vertex normals vertex_normals() gives (the same sums in the same order, so the same
@@ -955,18 +961,11 @@ class RemeshRun {
     std::vector<Vec3> vn(nv);
     parallel_for(0, nv, p_.threads, [&](int64_t v) {
       if (!which[v] || mesh_.is_deleted_vertex(v) || mesh_.is_isolated(v)) return;
-      Vec3 n;
-      Index h0 = mesh_.halfedge(v), h = h0;
-      do {
-        const Index f = mesh_.face(h);
-        if (f >= 0) {
-          Index t[3];
-          mesh_.face_vertices(f, t);
-          n += triangle_cross(pos(t[0]), pos(t[1]), pos(t[2]));
-        }
-        h = mesh_.rotate(h);
-      } while (h != h0);
-      vn[v] = normalized(n);
+      vn[v] = ring_normal(v, [&](Index f) {
+        Index t[3];
+        mesh_.face_vertices(f, t);
+        return triangle_cross(pos(t[0]), pos(t[1]), pos(t[2]));
+      });
     }, 2048);
     return vn;
   }
@@ -1200,6 +1199,23 @@ class RemeshRun {
   // from one are projected (RemeshParams::relax_project_turn); one ring was not enough on cgal/man
   // (sampled Hd 0.0071 against 0.0067 with every vertex, two rings: 0.0067; docs/remesher.md).
   static constexpr int kProjectRings = 2;
+  // `in` and the vertices one edge from a vertex of it.
+  std::vector<char> with_ring(const std::vector<char>& in) const {
+    std::vector<char> out = in;
+    parallel_for(0, static_cast<int64_t>(in.size()), p_.threads, [&](int64_t v) {
+      if (in[v] || mesh_.is_deleted_vertex(v) || mesh_.is_isolated(v)) return;
+      const Index h0 = mesh_.halfedge(v);
+      Index h = h0;
+      do {
+        if (in[mesh_.to_vertex(h)]) {
+          out[v] = 1;
+          return;
+        }
+        h = mesh_.rotate(h);
+      } while (h != h0);
+    }, 2048);
+    return out;
+  }
   // Every vertex; or (turned given) the vertices near a turned one only (kProjectRings).
   void project_to_surface(const std::vector<char>* turned = nullptr) {
     if (!*p_.project) return;
@@ -1207,21 +1223,7 @@ class RemeshRun {
     std::vector<char> sel;  // with turned: the vertices projected
     if (turned) {
       sel = *turned;
-      for (int ring = 0; ring < kProjectRings; ++ring) {  // grow by one ring, Jacobi
-        const std::vector<char> inner = sel;
-        parallel_for(0, nv, p_.threads, [&](int64_t v) {
-          if (inner[v] || mesh_.is_deleted_vertex(v) || mesh_.is_isolated(v)) return;
-          const Index h0 = mesh_.halfedge(v);
-          Index h = h0;
-          do {
-            if (inner[mesh_.to_vertex(h)]) {
-              sel[v] = 1;
-              return;
-            }
-            h = mesh_.rotate(h);
-          } while (h != h0);
-        }, 2048);
-      }
+      for (int ring = 0; ring < kProjectRings; ++ring) sel = with_ring(sel);
     }
     std::vector<ClosestHit> hits(nv);
     std::vector<Vec3> target(nv);
@@ -1237,18 +1239,7 @@ class RemeshRun {
     std::vector<char> moved;
     if (turned) {
       // normals at the corners of the faces around the projected vertices: those and their rings
-      std::vector<char> corner(nv, 0);
-      for (Index v = 0; v < nv; ++v) {
-        if (!sel[v]) continue;
-        corner[v] = 1;
-        const Index h0 = mesh_.halfedge(v);
-        Index h = h0;
-        do {
-          corner[mesh_.to_vertex(h)] = 1;
-          h = mesh_.rotate(h);
-        } while (h != h0);
-      }
-      moved = guard_moves(target, vertex_normals_at(corner), &sel);
+      moved = guard_moves(target, vertex_normals_at(with_ring(sel)), &sel);
     } else {
       moved = guard_moves(target, vertex_normals());
     }

@@ -2,7 +2,7 @@
 
 A runner keeps two kinds of folder in the system's temp directory: one per task
 (``remeshbench-job-*``: the input arrays, the task's own ``TMPDIR``) and one per fork-server pool
-(``remeshbench-forkservers-*``: the servers' sockets). Both are removed when the task or the pool
+(``remeshbench-forkservers-*``: the servers' logs). Both are removed when the task or the pool
 ends, which a runner that is SIGKILLed (or OOM-killed) never reaches. Each folder therefore holds
 an ``owner`` file naming the process that made it (pid; on Linux that process's start time, so a
 reused pid is not taken for the owner; and the host name, so that a folder shared with another
@@ -62,11 +62,11 @@ def _owner_alive(text: str) -> bool:
     except PermissionError:
         return True  # exists, owned by another user
     fields = _stat(pid)
-    if fields and fields[0] in ("Z", "X"):
+    if fields is None or len(fields) <= 19:
+        return True  # exists, and nothing more is known (not Linux)
+    if fields[0] in ("Z", "X"):
         return False  # killed, not yet reaped by its parent
-    started = parts[1] if len(parts) > 1 else "-"
-    now = _start_time(pid)
-    return started == "-" or now is None or now == started
+    return parts[1] in ("-", fields[19])  # another start time: the pid was reused
 
 
 def remove_if_orphaned(folder: str | os.PathLike) -> bool:
