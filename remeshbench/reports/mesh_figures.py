@@ -64,8 +64,9 @@ FIGURE_CAPTIONS = {
              "our implementations after [13], [49] and [43]; csf is ours. " + _CAMERA_TEXT
              + "."),
     "fig11": ("Figure 11. Triangle quality Q (Eq. 9) per face, red = sliver, on [0, 1]: the "
-              "original, the best competitor of each model by Q_min (not one of ours), and "
-              "ours (csf). " + _CAMERA_TEXT + "."),
+              "original, the best competitor of each model by Q_min (any method but the csf variants; "
+              "isotropic-ours and adaptive-dunyach are baselines built on our engine and count "
+              "as competitors), and ours (csf). " + _CAMERA_TEXT + "."),
     "fig13": ("Figure 13. Adaptive remeshing after [13] (adaptive-dunyach, our implementation) "
               "against ours (csf): each "
               "model's two results and, under each, its interior-angle histogram (share of "
