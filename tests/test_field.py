@@ -141,6 +141,25 @@ def test_flat_plane_has_zero_curvature_and_one_class(variant):
         np.testing.assert_allclose(r["target_length"], r["mean_edge"])
 
 
+
+@pytest.mark.parametrize("variant", ["paper", "authors-code"])
+def test_classes_are_relative_so_a_sphere_gets_every_factor(variant):
+    """The classes of Eqs. 5-6 are ranks, not curvature levels: on a sphere, where Eq. 1 varies by
+    ~2 % (the icosphere's own irregularity), the field still spans the whole factor range (1.8 to
+    0.6, a 3x spread of target lengths). This is the paper's rule, not a bug of ours
+    (docs/csf-field.md, "Constant curvature"); an absolute rule would make this test fail."""
+    import trimesh
+
+    m = trimesh.creation.icosphere(subdivisions=4)
+    V, F = np.asarray(m.vertices), np.asarray(m.faces, dtype=np.int32)
+    r = _core.csf_field(V, F, variant=variant)
+    raw = np.asarray(r["raw"])
+    assert raw.std() / raw.mean() < 0.03
+    assert np.asarray(r["class_counts"]).min() > 0.1 * len(V)  # every class well populated
+    tl = np.asarray(r["target_length"])
+    assert np.isclose(tl.max() / tl.min(), 1.8 / 0.6)
+
+
 # ---------------------------------------------------------------------------------------------
 # Eqs. 2-4 on a generic graph
 def test_smoothing_on_path_graph_matches_numpy():
