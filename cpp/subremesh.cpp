@@ -163,13 +163,17 @@ class SubRemesher {
     for (int pass = 0; pass < max_passes && !done; ++pass) {
       request_points(table);  // lines 4-9: faces with long edges ask for points
       insert_points(table);   // line 8
-      retriangulate(table);   // lines 11-16
+      // lines 11-16; line 14, "check the new edges": a long edge can only be a side of a face
+      // just cut (a face left as it was had no point on any side, so no long side), so those
+      // sides alone are checked, and the edge table is rebuilt only for another pass (or the
+      // count of what is left): most inputs need one pass, and the table of the cut mesh was
+      // ~1/3 of the sub-remeshing's time (docs/benchmarks.md, "Knot ratio").
+      done = !retriangulate(table);
       ++r.passes;
-      table = build_edges(mesh_);  // line 14: check the new edges
-      done = std::none_of(table.edges.begin(), table.edges.end(),
-                          [&](const Edge& e) { return e.length > threshold_; });
+      if (!done) table = build_edges(mesh_);
     }
-    for (const Edge& e : table.edges) r.remaining_long_edges += e.length > threshold_;
+    if (!done)
+      for (const Edge& e : table.edges) r.remaining_long_edges += e.length > threshold_;
     r.inserted_vertices = mesh_.nv() - nv0;
     r.mesh = std::move(mesh_);
     return r;
@@ -286,8 +290,10 @@ class SubRemesher {
       for (int k = e.count - 1; k >= 0; --k) out.push_back(e.first_point + k);
   }
 
-  // Step (2): triangulate every face given the points on its sides.
-  void retriangulate(const EdgeTable& t) {
+  // Step (2): triangulate every face given the points on its sides. Returns whether a side of a
+  // new face is longer than the threshold (the same lengths as build_edges computes).
+  bool retriangulate(const EdgeTable& t) {
+    bool long_side = false;
     std::vector<std::array<Index, 3>> out;
     out.reserve(mesh_.F.size() * 2);
     std::vector<Index> P, Q;
@@ -315,9 +321,16 @@ class SubRemesher {
       Q.push_back(B);
       side_points(t.edges[fe[(base + 1) % 3]], B, Q);
       Q.push_back(C);
+      const size_t first = out.size();
       zipper(P, Q, out);
+      for (size_t k = first; k < out.size() && !long_side; ++k)
+        for (int j = 0; j < 3; ++j) {
+          const Index a = out[k][j], b = out[k][(j + 1) % 3];
+          if (distance(mesh_.V[std::min(a, b)], mesh_.V[std::max(a, b)]) > threshold_) long_side = true;
+        }
     }
     mesh_.F = std::move(out);
+    return long_side;
   }
 
   // Triangulates the region between chains P and Q (shared end points, P[0] = Q[0], P.back() =
