@@ -126,6 +126,7 @@ void bind_remesher(nb::module_& m) {
       .def_rw("collapse_min_quality", &P::collapse_min_quality)
       .def_rw("final_cleanup", &P::final_cleanup, nb::arg().none())
       .def_rw("cleanup_quality", &P::cleanup_quality)
+      .def_rw("cleanup_round_share", &P::cleanup_round_share)
       .def_rw("collapse_no_worse", &P::collapse_no_worse, nb::arg().none())
       .def_rw("initial_collapse_ratio", &P::initial_collapse_ratio)
       .def_rw("max_vertices", &P::max_vertices);

@@ -338,6 +338,7 @@ RemeshParams resolve(RemeshParams p) {
   if (!(p.min_input_cos > -1 && p.min_input_cos < 1)) bad("min_input_cos must be in (-1, 1)");
   if (!(p.collapse_min_quality >= 0 && p.collapse_min_quality < 1)) bad("collapse_min_quality must be in [0, 1)");
   if (!(p.cleanup_quality >= 0 && p.cleanup_quality <= 1)) bad("cleanup_quality must be in [0, 1]");
+  if (!(p.cleanup_round_share >= 0 && p.cleanup_round_share <= 1)) bad("cleanup_round_share must be in [0, 1]");
   if (*p.collapse_no_worse < 0 || *p.collapse_no_worse > 2) bad("collapse_no_worse must be 0, 1 or 2");
   if (!(p.initial_collapse_ratio >= 0 && p.initial_collapse_ratio <= 1))
     bad("initial_collapse_ratio must be in [0, 1]");
@@ -1266,12 +1267,15 @@ class RemeshRun {
   // Removes the few bad triangles the loop leaves (PMP-like post-processing, see docs): flips an
   // edge of a bad face when that raises the worse quality of its two faces, else collapses an edge
   // of the bad face (or of its obtuse corner) when every resulting face beats it; then relaxes and
-  // projects again. Rounds stop when nothing changes.
+  // projects again. Rounds stop when nothing changes, or when a round after the first changed
+  // less than cleanup_round_share of the faces (its few fixes are kept; the last flips and
+  // collapses below follow as after any round).
   void final_cleanup() {
     for (int round = 0; round < 3; ++round) {
-      int64_t changed = cleanup_flips() + cleanup_collapses();
+      const int64_t changed = cleanup_flips() + cleanup_collapses();
       collect_garbage();
-      if (changed == 0 && round > 0) break;
+      if (round > 0 && (changed == 0 || double(changed) < p_.cleanup_round_share * double(mesh_.n_faces())))
+        break;
       tangential_relaxation();
       project_to_surface();
     }

@@ -103,6 +103,11 @@ struct RemeshParams {
   // relaxation + projection (default: on for both variants).
   std::optional<bool> final_cleanup;
   double cleanup_quality = 0.5;
+  // The cleanup's rounds after the first relax and project the whole mesh again only when their
+  // flips + collapses changed at least this share of the faces (0: whenever they changed
+  // anything, the rule before 2026-12-24). A handful of flips does not need a relaxation of every
+  // vertex: on the 50k torus knot that round was ~40 % of the cleanup (docs/remesher.md).
+  double cleanup_round_share = 1e-3;
   // CAD-like inputs (fans from a centre to a very dense rim; see docs/remesher.md "Dense fans"):
   // collapse_no_worse (default 1 for both variants): where it applies, a collapse may create an edge that
   // passes the split test when it is no longer than 1.01 x the longest edge now at the

@@ -216,6 +216,36 @@ def test_bad_project_turn_raises_invalid_input():
             _core.Remesher(v, f, s, relax_project_turn=bad)
 
 
+def test_bad_cleanup_round_share_raises_invalid_input():
+    v, f = grid(4)
+    s = np.ones(len(v))
+    assert _core.Remesher(v, f, s).params["cleanup_round_share"] == 1e-3
+    for bad in (-0.1, 1.5, float("nan")):
+        with pytest.raises(InvalidInputError, match="cleanup_round_share"):
+            _core.Remesher(v, f, s, cleanup_round_share=bad)
+
+
+def test_cleanup_rounds_after_the_first_relax_only_past_the_share():
+    """cleanup_round_share (cpp/remesher.h): a cleanup round after the first relaxes and projects
+    the whole mesh only when its flips + collapses changed at least that share of the faces. On
+    a CAD box at Dunyach sizing the second round changes a few per cent of the faces: share 0
+    (any change) runs its relaxation, share 1 never does, and the outputs differ; the default
+    (1e-3) runs it here. Both stay valid."""
+    from remeshbench.datasets import procedural
+
+    v, f = procedural.cad_box(1000)
+    sub = _core.subremesh(np.ascontiguousarray(v, float), np.ascontiguousarray(f, np.int32))
+    v, f = sub["vertices"], sub["faces"]
+    s = np.asarray(_core.dunyach_sizing(v, f))
+    out = {share: _core.Remesher(v, f, s, cleanup_round_share=share).run(1.0) for share in (0.0, 1.0)}
+    default = _core.Remesher(v, f, s).run(1.0)
+    assert not np.array_equal(out[0.0]["vertices"], out[1.0]["vertices"])
+    assert out[1.0]["cleanup_flips"] < out[0.0]["cleanup_flips"]
+    assert np.array_equal(default["vertices"], out[0.0]["vertices"])
+    for r in out.values():
+        assert_valid_like(r["vertices"], r["faces"], summary(v, f))
+
+
 def test_projection_between_relaxation_steps_takes_the_turned_vertices():
     """relax_project_turn (cpp/remesher.h): between the relaxation steps only the vertices whose
     1-ring turns by more than it, and those within two edges, are projected. Everything selected
