@@ -133,18 +133,30 @@ void bind_remesher(nb::module_& m) {
 
   nb::class_<rb::Remesher>(m, "Remesher")
       .def("__init__",
-           [](rb::Remesher* self, const VertsIn& V, const FacesIn& F, const ScalarsIn& sizing,
-              const nb::kwargs& kwargs) {
+           [](rb::Remesher* self, const VertsIn& V, const FacesIn& F,
+              const std::optional<ScalarsIn>& sizing, const nb::kwargs& kwargs) {
              const P p = params_from_kwargs(kwargs);
              rb::TriMesh mesh = mesh_from_arrays(V, F);
-             std::vector<double> s = vector_from_array(sizing);
+             if (!sizing) {
+               nb::gil_scoped_release release;
+               new (self) rb::Remesher(std::move(mesh), p);
+               return;
+             }
+             std::vector<double> s = vector_from_array(*sizing);
              nb::gil_scoped_release release;
              new (self) rb::Remesher(std::move(mesh), std::move(s), p);
            },
-           nb::arg("vertices"), nb::arg("faces"), nb::arg("sizing"), nb::arg("kwargs"),
+           nb::arg("vertices"), nb::arg("faces"), nb::arg("sizing").none(), nb::arg("kwargs"),
            "Edge-reconnection remesher over a fixed input surface and per-vertex sizing (scale 1). "
+           "sizing None: the same structures, set_sizing() to follow before run() (the GIL is "
+           "released meanwhile, so the sizing can be computed on another thread). "
            "Keyword arguments: the fields of RemeshParams (None = the variant's default). "
            "Raises InvalidInputError / TopologyError; TypeError for an unknown keyword.")
+      .def("set_sizing",
+           [](rb::Remesher& r, const ScalarsIn& sizing) { r.set_sizing(vector_from_array(sizing)); },
+           nb::arg("sizing"),
+           "Target length per input vertex at scale 1 (finite, > 0), replacing any set before. "
+           "Raises InvalidInputError.")
       .def("run",
            [](const rb::Remesher& r, double scale, int64_t target_vertices, int adjust_iterations) {
              rb::RemeshResult res;

@@ -127,13 +127,9 @@ struct Remesher::Impl {
   // point (closest_at_zero): (64 eps (largest |coordinate| + longest edge))^2, generous over the
   // few ulps closest_point_on_triangle loses.
   double zero_tol2_ = 0;
-  std::unique_ptr<const VariantRules> rules;  // the variant's rules, chosen here once
-  Impl(TriMesh in, std::vector<double> s, const RemeshParams& p)
-      : input(std::move(in)), sizing(std::move(s)), params(p), base(build_base()) {
-    if (params.variant == Variant::Paper)
-      rules = std::make_unique<PaperRules>(params, input, sizing);
-    else
-      rules = std::make_unique<AuthorsCodeRules>(params, input, sizing, *kd);
+  std::unique_ptr<const VariantRules> rules;  // the variant's rules (set_sizing); none before
+  // Everything but the sizing (the rules read it): set_sizing() completes the Impl.
+  Impl(TriMesh in, const RemeshParams& p) : input(std::move(in)), params(p), base(build_base()) {
     // From the face's own halfedges (h0 ends at corner 0, so h0, h1, h2 lie opposite corners
     // 1, 2, 0): the faces of their opposites, without a find_halfedge rotation per edge.
     face_adj.resize(input.nf());
@@ -148,6 +144,15 @@ struct Remesher::Impl {
       for (int k = 0; k < 3; ++k) edge2 = std::max(edge2, sqnorm(input.V[t[k]] - input.V[t[(k + 1) % 3]]));
     const double tol = 64 * std::numeric_limits<double>::epsilon() * (coord + std::sqrt(edge2));
     zero_tol2_ = tol * tol;
+  }
+  // The sizing (checked by the caller) and the variant's rules, which read it.
+  void set_sizing(std::vector<double> s) {
+    rules.reset();
+    sizing = std::move(s);
+    if (params.variant == Variant::Paper)
+      rules = std::make_unique<PaperRules>(params, input, sizing);
+    else
+      rules = std::make_unique<AuthorsCodeRules>(params, input, sizing, *kd);
   }
 
   // The exact closest point of the input surface to p (as tree->closest(p)), seeded by a walk
@@ -1491,24 +1496,56 @@ class RemeshRun {
 
 }  // namespace
 
-Remesher::Remesher(TriMesh input, std::vector<double> sizing, RemeshParams params) {
-  params = resolve(params);
+namespace {
+
+// The checks of a Remesher's input (and sizing, if given), in the order of their messages: the
+// face count, the sizing's length, then per vertex its coordinates and its sizing.
+void check_remesher_input(const TriMesh& input, const std::vector<double>* sizing) {
   if (input.nf() == 0) throw InvalidInput("remesher input has no faces");
-  if (static_cast<Index>(sizing.size()) != input.nv())
-    throw InvalidInput("sizing has " + std::to_string(sizing.size()) + " values for " +
+  if (sizing && static_cast<Index>(sizing->size()) != input.nv())
+    throw InvalidInput("sizing has " + std::to_string(sizing->size()) + " values for " +
                        std::to_string(input.nv()) + " vertices");
   for (Index v = 0; v < input.nv(); ++v) {
     const Vec3& p = input.V[v];
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
       throw InvalidInput("vertex " + std::to_string(v) + " has a non-finite coordinate");
-    if (!(sizing[v] > 0) || !std::isfinite(sizing[v]))
-      throw InvalidInput("sizing at vertex " + std::to_string(v) + " is " + std::to_string(sizing[v]) +
-                         " (must be finite and > 0)");
+    if (sizing && (!((*sizing)[v] > 0) || !std::isfinite((*sizing)[v])))
+      throw InvalidInput("sizing at vertex " + std::to_string(v) + " is " +
+                         std::to_string((*sizing)[v]) + " (must be finite and > 0)");
   }
-  impl_ = std::make_unique<Impl>(std::move(input), std::move(sizing), params);
+}
+
+}  // namespace
+
+Remesher::Remesher(TriMesh input, std::vector<double> sizing, RemeshParams params) {
+  params = resolve(params);
+  check_remesher_input(input, &sizing);  // before building anything, as always
+  impl_ = std::make_unique<Impl>(std::move(input), params);
+  impl_->set_sizing(std::move(sizing));
   impl_->vertex_face.assign(impl_->input.nv(), -1);
   for (Index f = impl_->input.nf() - 1; f >= 0; --f)
     for (int k = 0; k < 3; ++k) impl_->vertex_face[impl_->input.F[f][k]] = f;
+}
+
+Remesher::Remesher(TriMesh input, RemeshParams params) {
+  params = resolve(params);
+  check_remesher_input(input, nullptr);
+  impl_ = std::make_unique<Impl>(std::move(input), params);
+  impl_->vertex_face.assign(impl_->input.nv(), -1);
+  for (Index f = impl_->input.nf() - 1; f >= 0; --f)
+    for (int k = 0; k < 3; ++k) impl_->vertex_face[impl_->input.F[f][k]] = f;
+}
+
+void Remesher::set_sizing(std::vector<double> sizing) {
+  const Index nv = impl_->input.nv();
+  if (static_cast<Index>(sizing.size()) != nv)
+    throw InvalidInput("sizing has " + std::to_string(sizing.size()) + " values for " +
+                       std::to_string(nv) + " vertices");
+  for (Index v = 0; v < nv; ++v)
+    if (!(sizing[v] > 0) || !std::isfinite(sizing[v]))
+      throw InvalidInput("sizing at vertex " + std::to_string(v) + " is " + std::to_string(sizing[v]) +
+                         " (must be finite and > 0)");
+  impl_->set_sizing(std::move(sizing));
 }
 
 Remesher::~Remesher() = default;
@@ -1527,6 +1564,7 @@ RemeshResult Remesher::run(double scale, int64_t target_vertices, int adjust_ite
     throw InvalidInput("scale must be finite and > 0, got " + std::to_string(scale));
   if (target_vertices < 0 || adjust_iterations < 0)
     throw InvalidInput("target_vertices and adjust_iterations must be >= 0");
+  if (!impl_->rules) throw InvalidInput("run: no sizing yet (Remesher built without one: call set_sizing first)");
   RemeshRun r(*impl_, scale, target_vertices, adjust_iterations);
   return r.run();
 }

@@ -149,6 +149,13 @@ class Remesher {
   // Builds the halfedge check of the input, the AABB tree and the nearest-vertex tree once, so that
   // run() can be called for several scales (the target-count search) without rebuilding them.
   Remesher(TriMesh input, std::vector<double> sizing, RemeshParams params);
+  // The same structures without a sizing: set_sizing() must follow before run(). So that a caller
+  // can compute the sizing meanwhile on another core (methods/csf.py: the CSF field while the
+  // trees are built); the result is that of Remesher(input, sizing, params).
+  Remesher(TriMesh input, RemeshParams params);
+  // Target lengths per input vertex at scale 1 (finite, > 0; one per input vertex). Replaces any
+  // sizing set before. Not while a run is under way.
+  void set_sizing(std::vector<double> sizing);
   ~Remesher();
   Remesher(const Remesher&) = delete;
   Remesher& operator=(const Remesher&) = delete;

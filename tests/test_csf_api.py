@@ -67,6 +67,31 @@ def test_identical_output_for_any_thread_count():
     assert np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1])
 
 
+def test_sizing_is_computed_on_a_second_thread_while_the_engine_is_built(monkeypatch):
+    """With two threads the engine is built without a sizing while the sizing is computed on a
+    second thread (methods/csf.py, _sizing_and_remesher); one thread keeps the sequence. Same
+    outputs either way, and an error of the sizing still comes out as itself."""
+    import threading
+
+    import remeshbench.methods.csf as csf_module
+
+    ran_on = []
+    real = csf_module._sizing
+
+    def spy(*args, **kwargs):
+        ran_on.append(threading.current_thread().name)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(csf_module, "_sizing", spy)
+    v, f = procedural.torus_knot(3000)
+    a = remesh(v, f, target_vertices=1000, threads=1)
+    b = remesh(v, f, target_vertices=1000, threads=2)
+    assert ran_on == ["MainThread", "csf-sizing"]
+    assert np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1])
+    with pytest.raises(InvalidInputError, match="curvy"):
+        remesh(v, f, target_vertices=1000, threads=2, sizing="curvy")
+
+
 def test_info_reports_stages_field_and_operations():
     v, f = procedural.sphere(2000)
     _, _, info = remesh(v, f, scale=1.0, iterations=3, subremesh=False)

@@ -216,6 +216,29 @@ def test_bad_project_turn_raises_invalid_input():
             _core.Remesher(v, f, s, relax_project_turn=bad)
 
 
+@pytest.mark.parametrize("variant", ["paper", "authors-code"])
+def test_remesher_built_without_sizing_then_given_one_runs_the_same(variant):
+    """Remesher(v, f, None) builds the structures only (methods/csf.py computes the sizing
+    meanwhile); run() needs set_sizing() first, which checks the sizing and may replace one."""
+    v, f = shape("torus_knot", 3000)
+    s = varying_sizing(v, f, 1000)
+    direct = _core.Remesher(v, f, s, variant=variant).run(1.0, 800, 2)
+    r = _core.Remesher(v, f, None, variant=variant)
+    with pytest.raises(InvalidInputError, match="set_sizing"):
+        r.run(1.0)
+    with pytest.raises(InvalidInputError, match="sizing has 3 values"):
+        r.set_sizing(np.ones(3))
+    bad = s.copy()
+    bad[5] = 0.0
+    with pytest.raises(InvalidInputError, match="sizing at vertex 5"):
+        r.set_sizing(bad)
+    r.set_sizing(2 * s)
+    r.set_sizing(s)
+    later = r.run(1.0, 800, 2)
+    for key in ("vertices", "faces", "target_length"):
+        assert np.array_equal(direct[key], later[key])
+
+
 def test_bad_cleanup_round_share_raises_invalid_input():
     v, f = grid(4)
     s = np.ones(len(v))

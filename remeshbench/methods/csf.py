@@ -32,6 +32,8 @@ ablation registered as method ``csf-nosmooth``.
 from __future__ import annotations
 
 import math
+import os
+import threading
 import time
 
 import numpy as np
@@ -40,7 +42,7 @@ from ..errors import (InvalidInputError, MethodUnavailableError, OutputSizeError
                       TopologyError)
 from ..mesh.checks import validate_mesh
 from ..io import renumber
-from .output_guard import OutputGuard
+from .output_guard import OutputGuard, checked_cap
 from .size_search import TOLERANCE, one_try, search_size
 
 __all__ = ["remesh", "csf_field", "check_input", "VARIANTS", "SIZINGS"]
@@ -378,18 +380,17 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
     n_input = len(v)
     v, f = _subremeshed(core, v, f, sizing, subremesh, variant, threads, info, timings)
 
-    t = time.perf_counter()
-    lengths = _sizing(core, v, f, sizing, variant, (k, factors, mu, tol, max_iter), threads, info,
-                      smoothing=bool(smoothing))
-    timings["sizing"] = time.perf_counter() - t
-
+    lengths, remesher = _sizing_and_remesher(
+        core, v, f, threads, timings,
+        lambda: _sizing(core, v, f, sizing, variant, (k, factors, mu, tol, max_iter), threads,
+                        info, smoothing=bool(smoothing)),
+        dict(variant=variant, iterations=int(iterations), threads=threads,
+             max_vertices=checked_cap(max_vertices, n_input)))
     t = time.perf_counter()
     guard = OutputGuard(v, f, lengths, _EQUILIBRIUM_DENSITY[variant] * 2.0 / math.sqrt(3.0),
                         max_vertices, n_input)
-    remesher = core.Remesher(v, f, lengths, variant=variant, iterations=int(iterations),
-                             threads=threads, max_vertices=guard.cap)
     run = _guarded_run(remesher, guard, target_vertices, info)
-    timings["build"] = time.perf_counter() - t
+    timings["build"] += time.perf_counter() - t
 
     t = time.perf_counter()
     setup_seconds = t - t_total  # checks, sub-remeshing, field and sizing: shared by every try
@@ -402,6 +403,66 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
                             setup_seconds)
     timings["remesh"] = time.perf_counter() - t
     return _finished(found, target_vertices, info, timings, t_total)
+
+
+def _cores(threads: int) -> int:
+    """The worker threads ``threads`` stands for (0: every core the process may use)."""
+    if threads > 0:
+        return threads
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on every platform
+        return os.cpu_count() or 1
+
+
+def _sizing_and_remesher(core, v, f, threads, timings, sizing_fn, params):
+    """The per-vertex sizing (``sizing_fn()``) and the engine built on (v, f) with ``params``.
+
+    The engine's structures (halfedge mesh, AABB tree, face normals) do not depend on the sizing,
+    so with two cores or more they are built while the sizing (the CSF field: most of it) is
+    computed on a second thread -- both in the core with the GIL released -- and the sizing is
+    set once both are done: the same engine, so the same results, as building it after the
+    sizing (docs/remesher.md, "Pre-loop overlap"). An error of the sizing is raised first, as
+    when it ran first. ``timings``: ``sizing`` (the sizing's own seconds) and ``build`` (the
+    engine's; the two overlap when parallel)."""
+    if _cores(threads) < 2:
+        t = time.perf_counter()
+        lengths = sizing_fn()
+        timings["sizing"] = time.perf_counter() - t
+        t = time.perf_counter()
+        remesher = core.Remesher(v, f, lengths, **params)
+        timings["build"] = time.perf_counter() - t
+        return lengths, remesher
+    box: dict = {}
+
+    def sizing_thread():
+        t0 = time.perf_counter()
+        try:
+            box["lengths"] = sizing_fn()
+        except BaseException as exc:  # re-raised in the caller's thread
+            box["error"] = exc
+        box["seconds"] = time.perf_counter() - t0
+
+    worker = threading.Thread(target=sizing_thread, name="csf-sizing", daemon=True)
+    worker.start()
+    t = time.perf_counter()
+    try:
+        remesher = core.Remesher(v, f, None, **params)
+    except BaseException:
+        worker.join()
+        if "error" in box:
+            raise box["error"] from None
+        raise
+    timings["build"] = time.perf_counter() - t
+    worker.join()
+    timings["sizing"] = box["seconds"]
+    if "error" in box:
+        raise box["error"]
+    lengths = box["lengths"]
+    t = time.perf_counter()
+    remesher.set_sizing(lengths)
+    timings["build"] += time.perf_counter() - t
+    return lengths, remesher
 
 
 def _check_remesh_args(variant, k, factors, mu, tol, max_iter, iterations, target_vertices,

@@ -26,7 +26,7 @@ import numpy as np
 from ..errors import InvalidInputError, OutputSizeError
 from ..mesh.geometry import vertex_areas
 
-__all__ = ["OutputGuard", "DEFAULT_FLOOR", "DEFAULT_GROWTH", "default_cap"]
+__all__ = ["OutputGuard", "DEFAULT_FLOOR", "DEFAULT_GROWTH", "default_cap", "checked_cap"]
 
 #: The smallest default cap (vertices).
 DEFAULT_FLOOR = 200_000
@@ -37,6 +37,20 @@ DEFAULT_GROWTH = 50
 def default_cap(input_vertices: int) -> int:
     """The default ``max_vertices`` for an input of that many (cleaned) vertices."""
     return max(DEFAULT_FLOOR, DEFAULT_GROWTH * int(input_vertices))
+
+
+def checked_cap(cap, input_vertices: int) -> int:
+    """The cap a guard of ``max_vertices=cap`` holds (:func:`default_cap` when None), known
+    before the sizing is (csf builds the engine with it while the sizing is computed).
+
+    Raises
+    ------
+    InvalidInputError
+        ``cap`` is not a positive integer.
+    """
+    if cap is not None and (isinstance(cap, bool) or not isinstance(cap, int) or cap < 1):
+        raise InvalidInputError(f"max_vertices must be a positive integer, got {cap!r}")
+    return int(cap) if cap is not None else default_cap(input_vertices)
 
 
 def _vertex_areas(vertices, faces):
@@ -79,14 +93,12 @@ class OutputGuard:
     """
 
     def __init__(self, vertices, faces, lengths, density: float, cap, input_vertices: int):
-        if cap is not None and (isinstance(cap, bool) or not isinstance(cap, int) or cap < 1):
-            raise InvalidInputError(f"max_vertices must be a positive integer, got {cap!r}")
+        self.cap = checked_cap(cap, input_vertices)
         #: sum(area_v / L_v^2) at scale 1, kept for the caller's first scale (csf's
         #: _initial_scale), so the vertex areas are computed once per call
         self.area_density = float((_vertex_areas(vertices, faces) / lengths**2).sum())
         self.per_unit_scale = float(density) * self.area_density
         self.input_vertices = int(input_vertices)
-        self.cap = int(cap) if cap is not None else default_cap(input_vertices)
         self.default = cap is None
 
     def settled(self, scale: float) -> int:
