@@ -103,6 +103,11 @@ struct RemeshParams {
   // relaxation + projection (default: on for both variants).
   std::optional<bool> final_cleanup;
   double cleanup_quality = 0.5;
+  // The cleanup's rounds after the first relax and project the whole mesh again only when their
+  // flips + collapses changed at least this share of the faces (0: whenever they changed
+  // anything, the rule before 2026-12-24). A handful of flips does not need a relaxation of every
+  // vertex: on the 50k torus knot that round was ~40 % of the cleanup (docs/remesher.md).
+  double cleanup_round_share = 1e-3;
   // CAD-like inputs (fans from a centre to a very dense rim; see docs/remesher.md "Dense fans"):
   // collapse_no_worse (default 1 for both variants): where it applies, a collapse may create an edge that
   // passes the split test when it is no longer than 1.01 x the longest edge now at the
@@ -144,6 +149,13 @@ class Remesher {
   // Builds the halfedge check of the input, the AABB tree and the nearest-vertex tree once, so that
   // run() can be called for several scales (the target-count search) without rebuilding them.
   Remesher(TriMesh input, std::vector<double> sizing, RemeshParams params);
+  // The same structures without a sizing: set_sizing() must follow before run(). So that a caller
+  // can compute the sizing meanwhile on another core (methods/csf.py: the CSF field while the
+  // trees are built); the result is that of Remesher(input, sizing, params).
+  Remesher(TriMesh input, RemeshParams params);
+  // Target lengths per input vertex at scale 1 (finite, > 0; one per input vertex). Replaces any
+  // sizing set before. Not while a run is under way.
+  void set_sizing(std::vector<double> sizing);
   ~Remesher();
   Remesher(const Remesher&) = delete;
   Remesher& operator=(const Remesher&) = delete;

@@ -216,6 +216,59 @@ def test_bad_project_turn_raises_invalid_input():
             _core.Remesher(v, f, s, relax_project_turn=bad)
 
 
+@pytest.mark.parametrize("variant", ["paper", "authors-code"])
+def test_remesher_built_without_sizing_then_given_one_runs_the_same(variant):
+    """Remesher(v, f, None) builds the structures only (methods/csf.py computes the sizing
+    meanwhile); run() needs set_sizing() first, which checks the sizing and may replace one."""
+    v, f = shape("torus_knot", 3000)
+    s = varying_sizing(v, f, 1000)
+    direct = _core.Remesher(v, f, s, variant=variant).run(1.0, 800, 2)
+    r = _core.Remesher(v, f, None, variant=variant)
+    with pytest.raises(InvalidInputError, match="set_sizing"):
+        r.run(1.0)
+    with pytest.raises(InvalidInputError, match="sizing has 3 values"):
+        r.set_sizing(np.ones(3))
+    bad = s.copy()
+    bad[5] = 0.0
+    with pytest.raises(InvalidInputError, match="sizing at vertex 5"):
+        r.set_sizing(bad)
+    r.set_sizing(2 * s)
+    r.set_sizing(s)
+    later = r.run(1.0, 800, 2)
+    for key in ("vertices", "faces", "target_length"):
+        assert np.array_equal(direct[key], later[key])
+
+
+def test_bad_cleanup_round_share_raises_invalid_input():
+    v, f = grid(4)
+    s = np.ones(len(v))
+    assert _core.Remesher(v, f, s).params["cleanup_round_share"] == 1e-3
+    for bad in (-0.1, 1.5, float("nan")):
+        with pytest.raises(InvalidInputError, match="cleanup_round_share"):
+            _core.Remesher(v, f, s, cleanup_round_share=bad)
+
+
+def test_cleanup_rounds_after_the_first_relax_only_past_the_share():
+    """cleanup_round_share (cpp/remesher.h): a cleanup round after the first relaxes and projects
+    the whole mesh only when its flips + collapses changed at least that share of the faces. On
+    a CAD box at Dunyach sizing the second round changes a few per cent of the faces: share 0
+    (any change) runs its relaxation, share 1 never does, and the outputs differ; the default
+    (1e-3) runs it here. Both stay valid."""
+    from remeshbench.datasets import procedural
+
+    v, f = procedural.cad_box(1000)
+    sub = _core.subremesh(np.ascontiguousarray(v, float), np.ascontiguousarray(f, np.int32))
+    v, f = sub["vertices"], sub["faces"]
+    s = np.asarray(_core.dunyach_sizing(v, f))
+    out = {share: _core.Remesher(v, f, s, cleanup_round_share=share).run(1.0) for share in (0.0, 1.0)}
+    default = _core.Remesher(v, f, s).run(1.0)
+    assert not np.array_equal(out[0.0]["vertices"], out[1.0]["vertices"])
+    assert out[1.0]["cleanup_flips"] < out[0.0]["cleanup_flips"]
+    assert np.array_equal(default["vertices"], out[0.0]["vertices"])
+    for r in out.values():
+        assert_valid_like(r["vertices"], r["faces"], summary(v, f))
+
+
 def test_projection_between_relaxation_steps_takes_the_turned_vertices():
     """relax_project_turn (cpp/remesher.h): between the relaxation steps only the vertices whose
     1-ring turns by more than it, and those within two edges, are projected. Everything selected
