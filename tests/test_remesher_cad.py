@@ -56,6 +56,18 @@ def test_dense_gear_first_iteration_is_bounded_and_valid(variant):
     assert 1000 < len(out["vertices"]) < 2 * len(v)  # coarser than the input, not ballooned
 
 
+def test_gear_faces_face_the_input_at_its_creases():
+    """faces_input's crease branch (hints more than 60 degrees apart) decides from bounds on the
+    hints' faces and planes where it can, the closest input face elsewhere (docs/remesher.md,
+    "Where a CAD run's time goes"). On cad_gear every tooth is a crease narrower than the target
+    length; with the crease test answering "faces the input" unasked, 2 of csf's output faces
+    here point against the input (tried, 2026-12-24)."""
+    v, f = procedural.cad_gear(4000)
+    vo, fo, _ = remesh(v, f, target_vertices=2000, threads=1)
+    assert_valid_like(vo, fo, summary(v, f))
+    assert flipped_faces(v, f, vo, fo) == 0
+
+
 @pytest.mark.parametrize("variant", ["paper", "authors-code"])
 def test_literal_loop_still_available_and_valid(variant):
     """initial_collapse_ratio=0 and collapse_no_worse=0 give the literal loop (slow on fans):
