@@ -1415,8 +1415,23 @@ class RemeshRun {
   // faces are compared with the area-weighted mean normal of the whole neighbourhood (the
   // majority orientation) instead, and the worst quality around must strictly improve.
   bool unfold_collapse_ok(Index v0, Index v1, const Vec3& p, double Lp) const {
-    Vec3 ring;
     double worst_old = 1.0, worst_new = 1.0, longest = -1;
+    // The result is the AND of pure tests, so their order does not change it: the new edges'
+    // lengths and the new faces' degeneracy first, before the two rings are summed (a CAD fan's
+    // centre has thousands of neighbours, and most candidates there fail on length).
+    for (Index v : {v0, v1}) {
+      const Index other = v == v0 ? v1 : v0;
+      const Index h0 = mesh_.halfedge(v);
+      Index h = h0;
+      do {
+        const Index w = mesh_.to_vertex(h), x = mesh_.to_vertex(mesh_.next(h));
+        if (w != other && new_edge_too_long(p, w, Lp, v0, v1, longest)) return false;
+        if (mesh_.face(h) >= 0 && w != other && x != other && degenerate(p, pos(w), pos(x)))
+          return false;
+        h = mesh_.rotate(h);
+      } while (h != h0);
+    }
+    Vec3 ring;
     for (Index v : {v0, v1}) {
       const Index h0 = mesh_.halfedge(v);
       Index h = h0;
@@ -1436,12 +1451,10 @@ class RemeshRun {
       Index h = h0;
       do {
         const Index w = mesh_.to_vertex(h), x = mesh_.to_vertex(mesh_.next(h));
-        if (w != other && new_edge_too_long(p, w, Lp, v0, v1, longest)) return false;
         if (mesh_.face(h) >= 0 && w != other && x != other) {
           const Vec3 n_new = triangle_cross(p, pos(w), pos(x));
           const Vec3 n_old = triangle_cross(pos(v), pos(w), pos(x));
           const double a = norm(n_new);
-          if (degenerate(p, pos(w), pos(x))) return false;
           // A face that agreed with the majority must still agree; one that was folded already
           // may stay folded (a later step can unfold it).
           if (dot(n_new, n_ring) < p_.min_normal_cos * a &&
