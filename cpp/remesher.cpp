@@ -1445,27 +1445,18 @@ class RemeshRun {
       } while (h != h0);
     }
     const Vec3 n_ring = normalized(ring);
-    for (Index v : {v0, v1}) {
-      const Index other = v == v0 ? v1 : v0;
-      const Index h0 = mesh_.halfedge(v);
-      Index h = h0;
-      do {
-        const Index w = mesh_.to_vertex(h), x = mesh_.to_vertex(mesh_.next(h));
-        if (mesh_.face(h) >= 0 && w != other && x != other) {
-          const Vec3 n_new = triangle_cross(p, pos(w), pos(x));
-          const Vec3 n_old = triangle_cross(pos(v), pos(w), pos(x));
-          const double a = norm(n_new);
-          // A face that agreed with the majority must still agree; one that was folded already
-          // may stay folded (a later step can unfold it).
-          if (dot(n_new, n_ring) < p_.min_normal_cos * a &&
-              dot(n_old, n_ring) >= p_.min_normal_cos * norm(n_old))
-            return false;
-          worst_new = std::min(worst_new, triangle_quality(p, pos(w), pos(x)));
-        }
-        h = mesh_.rotate(h);
-      } while (h != h0);
-    }
-    return worst_new > worst_old;
+    const bool faces_ok = each_replaced_face(v0, v1, [&](Index v, Index w, Index x) {
+      const Vec3 n_new = triangle_cross(p, pos(w), pos(x));
+      const Vec3 n_old = triangle_cross(pos(v), pos(w), pos(x));
+      // A face that agreed with the majority must still agree; one that was folded already may
+      // stay folded (a later step can unfold it).
+      if (dot(n_new, n_ring) < p_.min_normal_cos * norm(n_new) &&
+          dot(n_old, n_ring) >= p_.min_normal_cos * norm(n_old))
+        return false;
+      worst_new = std::min(worst_new, triangle_quality(p, pos(w), pos(x)));
+      return true;
+    });
+    return faces_ok && worst_new > worst_old;
   }
 
   int64_t cleanup_collapses() {
