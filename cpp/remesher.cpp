@@ -1445,18 +1445,41 @@ class RemeshRun {
       } while (h != h0);
     }
     const Vec3 n_ring = normalized(ring);
+    struct Replaced { Index v, w, x; };
+    thread_local std::vector<Replaced> replaced;
+    replaced.clear();
     const bool faces_ok = each_replaced_face(v0, v1, [&](Index v, Index w, Index x) {
       const Vec3 n_new = triangle_cross(p, pos(w), pos(x));
       const Vec3 n_old = triangle_cross(pos(v), pos(w), pos(x));
       // A face that agreed with the majority must still agree; one that was folded already may
       // stay folded (a later step can unfold it).
-      if (dot(n_new, n_ring) < p_.min_normal_cos * norm(n_new) &&
-          dot(n_old, n_ring) >= p_.min_normal_cos * norm(n_old))
-        return false;
+      const bool agreed = dot(n_old, n_ring) >= p_.min_normal_cos * norm(n_old);
+      if (agreed && dot(n_new, n_ring) < p_.min_normal_cos * norm(n_new)) return false;
       worst_new = std::min(worst_new, triangle_quality(p, pos(w), pos(x)));
+      if (!agreed && dot(n_new, n_old) < p_.min_normal_cos * norm(n_new) * norm(n_old))
+        replaced.push_back({v, w, x});
       return true;
     });
-    return faces_ok && worst_new > worst_old;
+    if (!faces_ok || !(worst_new > worst_old)) return false;
+    // At a crease the ring's mean normal lies between the two sides, so the faces of the side
+    // with fewer faces count as "folded" above and could turn over freely (a random sizing on
+    // cad_box left faces standing across its edges). So a face exempted there that turns by
+    // more than acos(min_normal_cos) (`replaced`) must keep facing the input if it did (the
+    // rule guard_moves applies to every vertex move); one folded against the input may still
+    // move any way.
+    // Not for the faces that turn less: on a thin part (cgal/man's fingers) the input face
+    // closest to a face's centroid can be the far side, and refusing those collapses cost 5 %
+    // of man's Hd. Last, as it may query the tree.
+    for (const Replaced& r : replaced) {
+      const Vec3 &pw = pos(r.w), &px = pos(r.x), &pv = pos(r.v);
+      const Vec3 n_old = triangle_cross(pv, pw, px), n_new = triangle_cross(p, pw, px);
+      const double a_old = norm(n_old), a_new = norm(n_new);
+      if (a_old > 0 &&
+          !faces_input(n_new / a_new, (p + pw + px) / 3.0, {hint_[v0], hint_[v1], hint_[r.w], hint_[r.x]}) &&
+          faces_input(n_old / a_old, (pv + pw + px) / 3.0, {hint_[r.v], hint_[r.w], hint_[r.x]}))
+        return false;
+    }
+    return true;
   }
 
   int64_t cleanup_collapses() {

@@ -401,3 +401,37 @@ def test_random_sizing_fields_keep_the_output_valid(name, variant, seed, spread,
     assert_valid_like(out["vertices"], out["faces"], summary(v, f))
     if variant == "paper" and target >= 800:  # coarser: the genus-3 plate's bars are thinner than L
         assert flipped_faces(v, f, out["vertices"], out["faces"]) == 0
+
+
+@pytest.mark.parametrize("seed, spread, target", [(3885415, 1.0625, 933), (1563888925, 1.2469, 1365)])
+def test_collapse_at_a_crease_keeps_the_faces_facing_the_input(seed, spread, target):
+    """Two random sizings that the property test above drew on cad_box (2026-12-24). A collapse
+    near one of the box's edges took the looser test for needles and caps, whose reference is the
+    ring's mean normal. At a crease that normal lies between the two sides, so the faces of the
+    side with fewer faces counted as folded and turned over (2 and 3 faces, standing across the
+    edge). Such a face, when it turns by more than 60 degrees, must keep facing the input if it
+    did (docs/remesher.md, "Collapse")."""
+    v, f = SMALL["cad_box"]
+    s = uniform_sizing(v, f, target) * np.exp(spread * np.random.default_rng(seed).uniform(-1, 1, len(v)))
+    out = remesh(v, f, s, variant="paper")
+    assert_valid_like(out["vertices"], out["faces"], summary(v, f))
+    assert flipped_faces(v, f, out["vertices"], out["faces"]) == 0
+
+
+@pytest.mark.xfail(strict=True, reason="known limit (docs/remesher.md, Collapse): a midpoint collapse "
+                   "across a crease leaves a vertex inside the box that the guarded projection cannot "
+                   "bring back")
+def test_a_coarse_random_sizing_on_a_box_keeps_its_vertices_on_the_surface():
+    """One of the 3 draws in 600 on cad_box that still fail after the fix above (2026-12-24; 25 in
+    600 before it): a coarse target (318) and a 3.8x random spread. A midpoint collapse across the
+    box's bottom edge leaves a vertex 0.008 inside the solid, and a face beside it ends turned
+    (normal +z on the bottom). Every projection of that vertex would turn a neighbour over, so
+    guard_moves keeps it where it is. Strict: it goes red when the limit is fixed, so that the
+    mark is removed."""
+    v, f = SMALL["cad_box"]
+    s = uniform_sizing(v, f, 318) * np.exp(1.3361 * np.random.default_rng(441048089).uniform(-1, 1, len(v)))
+    out = remesh(v, f, s, variant="paper")
+    assert_valid_like(out["vertices"], out["faces"], summary(v, f))
+    nearest = _core.closest_points(v, f, np.ascontiguousarray(out["vertices"]))[0]
+    assert np.linalg.norm(nearest - out["vertices"], axis=1).max() < 1e-6
+    assert flipped_faces(v, f, out["vertices"], out["faces"]) == 0
