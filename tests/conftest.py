@@ -4,8 +4,16 @@ import os
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
 
 TESTS = str(Path(__file__).resolve().parent)
+
+# Property tests draw the same examples in every run (CI is repeatable: a red CI is a change of
+# the code, not of the draw). REMESHBENCH_HYPOTHESIS=explore draws new ones at random, to look
+# for cases; a case found so is then pinned by a named test (docs/testing.md, "Property tests").
+settings.register_profile("repeatable", derandomize=True, database=None)
+settings.register_profile("explore", derandomize=False)
+settings.load_profile("explore" if os.environ.get("REMESHBENCH_HYPOTHESIS") == "explore" else "repeatable")
 
 
 @pytest.fixture
