@@ -1414,33 +1414,50 @@ class RemeshRun {
   // checks keep the fold: undoing it turns some face over w.r.t. its old self. So here the new
   // faces are compared with the area-weighted mean normal of the whole neighbourhood (the
   // majority orientation) instead, and the worst quality around must strictly improve.
+  // Has a face of v0's or v1's ring (the edge's own faces included) a quality below q? The
+  // collapse's "worst quality around strictly improves" (worst_new > min over the old faces,
+  // each quality <= 1 and worst_new <= 1), answered at the first such face: the edge's own
+  // needle or cap, below kDegenerate, is one of them.
+  bool some_face_worse_than(Index v0, Index v1, double q) const {
+    for (Index v : {v0, v1}) {
+      const Index h0 = mesh_.halfedge(v);
+      Index h = h0;
+      do {
+        if (mesh_.face(h) >= 0 &&
+            triangle_quality(pos(v), pos(mesh_.to_vertex(h)), pos(mesh_.to_vertex(mesh_.next(h)))) < q)
+          return true;
+        h = mesh_.rotate(h);
+      } while (h != h0);
+    }
+    return false;
+  }
+
   bool unfold_collapse_ok(Index v0, Index v1, const Vec3& p, double Lp) const {
-    double worst_old = 1.0, worst_new = 1.0, longest = -1;
-    // The result is the AND of pure tests, so their order does not change it: the new edges'
-    // lengths and the new faces' degeneracy first, before the two rings are summed (a CAD fan's
-    // centre has thousands of neighbours, and most candidates there fail on length).
+    double worst_new = 1.0, longest = -1;
+    // The result is the AND of pure tests, so their order does not change it. Cheapest first: the
+    // new edges' lengths (a CAD fan's centre has thousands of neighbours, and most candidates
+    // there fail on length), then the new faces' degeneracy, then the ring's normal.
     for (Index v : {v0, v1}) {
       const Index other = v == v0 ? v1 : v0;
       const Index h0 = mesh_.halfedge(v);
       Index h = h0;
       do {
-        const Index w = mesh_.to_vertex(h), x = mesh_.to_vertex(mesh_.next(h));
+        const Index w = mesh_.to_vertex(h);
         if (w != other && new_edge_too_long(p, w, Lp, v0, v1, longest)) return false;
-        if (mesh_.face(h) >= 0 && w != other && x != other && degenerate(p, pos(w), pos(x)))
-          return false;
         h = mesh_.rotate(h);
       } while (h != h0);
     }
+    const bool any_degenerate = !each_replaced_face(v0, v1, [&](Index, Index w, Index x) {
+      return !degenerate(p, pos(w), pos(x));
+    });
+    if (any_degenerate) return false;
     Vec3 ring;
     for (Index v : {v0, v1}) {
       const Index h0 = mesh_.halfedge(v);
       Index h = h0;
       do {
-        if (mesh_.face(h) >= 0) {
-          const Vec3 &pw = pos(mesh_.to_vertex(h)), &px = pos(mesh_.to_vertex(mesh_.next(h)));
-          ring += triangle_cross(pos(v), pw, px);
-          worst_old = std::min(worst_old, triangle_quality(pos(v), pw, px));
-        }
+        if (mesh_.face(h) >= 0)
+          ring += triangle_cross(pos(v), pos(mesh_.to_vertex(h)), pos(mesh_.to_vertex(mesh_.next(h))));
         h = mesh_.rotate(h);
       } while (h != h0);
     }
@@ -1460,7 +1477,7 @@ class RemeshRun {
         replaced.push_back({v, w, x});
       return true;
     });
-    if (!faces_ok || !(worst_new > worst_old)) return false;
+    if (!faces_ok || !some_face_worse_than(v0, v1, worst_new)) return false;
     // At a crease the ring's mean normal lies between the two sides, so the faces of the side
     // with fewer faces count as "folded" above and could turn over freely (a random sizing on
     // cad_box left faces standing across its edges). So a face exempted there that turns by
