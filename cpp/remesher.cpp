@@ -1414,29 +1414,12 @@ class RemeshRun {
   // checks keep the fold: undoing it turns some face over w.r.t. its old self. So here the new
   // faces are compared with the area-weighted mean normal of the whole neighbourhood (the
   // majority orientation) instead, and the worst quality around must strictly improve.
-  // Has a face of v0's or v1's ring (the edge's own faces included) a quality below q? The
-  // collapse's "worst quality around strictly improves" (worst_new > min over the old faces,
-  // each quality <= 1 and worst_new <= 1), answered at the first such face: the edge's own
-  // needle or cap, below kDegenerate, is one of them.
-  bool some_face_worse_than(Index v0, Index v1, double q) const {
-    for (Index v : {v0, v1}) {
-      const Index h0 = mesh_.halfedge(v);
-      Index h = h0;
-      do {
-        if (mesh_.face(h) >= 0 &&
-            triangle_quality(pos(v), pos(mesh_.to_vertex(h)), pos(mesh_.to_vertex(mesh_.next(h)))) < q)
-          return true;
-        h = mesh_.rotate(h);
-      } while (h != h0);
-    }
-    return false;
-  }
-
   bool unfold_collapse_ok(Index v0, Index v1, const Vec3& p, double Lp) const {
-    double worst_new = 1.0, longest = -1;
+    double worst_old = 1.0, worst_new = 1.0, longest = -1;
     // The result is the AND of pure tests, so their order does not change it. Cheapest first: the
     // new edges' lengths (a CAD fan's centre has thousands of neighbours, and most candidates
-    // there fail on length), then the new faces' degeneracy, then the ring's normal.
+    // there fail on length). Then one pass over the old faces (the ring's normal and their worst
+    // quality), one over the new faces, and the crease test.
     for (Index v : {v0, v1}) {
       const Index other = v == v0 ? v1 : v0;
       const Index h0 = mesh_.halfedge(v);
@@ -1447,17 +1430,18 @@ class RemeshRun {
         h = mesh_.rotate(h);
       } while (h != h0);
     }
-    const bool any_degenerate = !each_replaced_face(v0, v1, [&](Index, Index w, Index x) {
-      return !degenerate(p, pos(w), pos(x));
-    });
-    if (any_degenerate) return false;
     Vec3 ring;
     for (Index v : {v0, v1}) {
       const Index h0 = mesh_.halfedge(v);
       Index h = h0;
       do {
-        if (mesh_.face(h) >= 0)
-          ring += triangle_cross(pos(v), pos(mesh_.to_vertex(h)), pos(mesh_.to_vertex(mesh_.next(h))));
+        if (mesh_.face(h) >= 0) {
+          const Vec3 &pv = pos(v), &pw = pos(mesh_.to_vertex(h)), &px = pos(mesh_.to_vertex(mesh_.next(h)));
+          const Vec3 c = triangle_cross(pv, pw, px);
+          ring += c;
+          // triangle_quality(pv, pw, px), its cross product computed once (the same bits)
+          worst_old = std::min(worst_old, quality_from(norm(c), distance(pw, px), distance(pv, px), distance(pv, pw)));
+        }
         h = mesh_.rotate(h);
       } while (h != h0);
     }
@@ -1466,18 +1450,27 @@ class RemeshRun {
     thread_local std::vector<Replaced> replaced;
     replaced.clear();
     const bool faces_ok = each_replaced_face(v0, v1, [&](Index v, Index w, Index x) {
-      const Vec3 n_new = triangle_cross(p, pos(w), pos(x));
-      const Vec3 n_old = triangle_cross(pos(v), pos(w), pos(x));
+      const Vec3 &pw = pos(w), &px = pos(x);
+      const Vec3 n_new = triangle_cross(p, pw, px);
+      const double a_new = norm(n_new);
+      // degenerate(p, pw, px) and triangle_quality(p, pw, px) from that cross product (the
+      // same expressions, so the same bits)
+      const double s_pw = sqnorm(pw - p), s_wx = sqnorm(px - pw), s_xp = sqnorm(p - px);
+      if (!(a_new > 1e-6 * std::max(s_pw, std::max(s_wx, s_xp)))) return false;
+      const double q_new = quality_from(a_new, distance(pw, px), distance(p, px), distance(p, pw));
+      // The worst quality around must strictly improve: no new face at or below the old worst.
+      if (q_new <= worst_old) return false;
+      worst_new = std::min(worst_new, q_new);
+      const Vec3 n_old = triangle_cross(pos(v), pw, px);
       // A face that agreed with the majority must still agree; one that was folded already may
       // stay folded (a later step can unfold it).
       const bool agreed = dot(n_old, n_ring) >= p_.min_normal_cos * norm(n_old);
-      if (agreed && dot(n_new, n_ring) < p_.min_normal_cos * norm(n_new)) return false;
-      worst_new = std::min(worst_new, triangle_quality(p, pos(w), pos(x)));
-      if (!agreed && dot(n_new, n_old) < p_.min_normal_cos * norm(n_new) * norm(n_old))
+      if (agreed && dot(n_new, n_ring) < p_.min_normal_cos * a_new) return false;
+      if (!agreed && dot(n_new, n_old) < p_.min_normal_cos * a_new * norm(n_old))
         replaced.push_back({v, w, x});
       return true;
     });
-    if (!faces_ok || !some_face_worse_than(v0, v1, worst_new)) return false;
+    if (!faces_ok || !(worst_new > worst_old)) return false;
     // At a crease the ring's mean normal lies between the two sides, so the faces of the side
     // with fewer faces count as "folded" above and could turn over freely (a random sizing on
     // cad_box left faces standing across its edges). So a face exempted there that turns by
