@@ -353,9 +353,14 @@ RemeshParams resolve(RemeshParams p) {
 // A face whose doubled area |cross| is below 1e-6 x its longest edge squared (quality ~1e-6) counts
 // as zero-area: operations may not create one. (An absolute "area > 0" test lets float noise
 // through.)
+// degenerate() given the cross product's norm and the squared edge lengths (for callers that
+// have them already; each caller keeps its argument order, so the same bits).
+inline bool degenerate_from(double cross_norm, double s1, double s2, double s3) {
+  return !(cross_norm > 1e-6 * std::max(s1, std::max(s2, s3)));
+}
+
 bool degenerate(const Vec3& a, const Vec3& b, const Vec3& c) {
-  const double l2 = std::max(sqnorm(b - a), std::max(sqnorm(c - b), sqnorm(a - c)));
-  return !(norm(triangle_cross(a, b, c)) > 1e-6 * l2);
+  return degenerate_from(norm(triangle_cross(a, b, c)), sqnorm(b - a), sqnorm(c - b), sqnorm(a - c));
 }
 
 // triangle_quality(a, b, c) given norm(triangle_cross(a, b, c)) and the edge lengths
@@ -654,7 +659,7 @@ class RemeshRun {
       // squared edge lengths computed once (the same expressions, so the same bits).
       const double s_wx = sqnorm(px - pw);
       const double s_pw = sqnorm(pw - p), s_px = sqnorm(px - p);
-      if (!(a_new > 1e-6 * std::max(s_pw, std::max(s_wx, s_px))) ||
+      if (degenerate_from(a_new, s_pw, s_wx, s_px) ||
           dot(n_old, n_new) < p_.min_normal_cos * a_old * a_new)
         return false;
       if (check_input) deferred.push_back({n_new, a_new, w, x});
@@ -1120,7 +1125,7 @@ class RemeshRun {
       // degenerate(A, B, C) and triangle_quality(A, B, C) from the cross product and squared
       // edge lengths computed once (the same expressions, so the same bits).
       const double s_ab = sqnorm(B - A), s_bc = sqnorm(C - B), s_ca = sqnorm(A - C);
-      if (!(a_new > 1e-6 * std::max(s_ab, std::max(s_bc, s_ca)))) return true;
+      if (degenerate_from(a_new, s_ab, s_bc, s_ca)) return true;
       // Turning over: a face that agrees with its corners' vertex normals (the local majority
       // orientation) must keep agreeing and must not turn by more than 90 degrees. A face that
       // is folded already (a fold copied from a scanned input) may move any way, so that
@@ -1446,7 +1451,7 @@ class RemeshRun {
       } while (h != h0);
     }
     const Vec3 n_ring = normalized(ring);
-    struct Replaced { Index v, w, x; };
+    struct Replaced { Vec3 n_old, n_new, c_old, c_new; double a_old, a_new; Index v, w, x; };
     thread_local std::vector<Replaced> replaced;
     replaced.clear();
     const bool faces_ok = each_replaced_face(v0, v1, [&](Index v, Index w, Index x) {
@@ -1456,18 +1461,19 @@ class RemeshRun {
       // degenerate(p, pw, px) and triangle_quality(p, pw, px) from that cross product (the
       // same expressions, so the same bits)
       const double s_pw = sqnorm(pw - p), s_wx = sqnorm(px - pw), s_xp = sqnorm(p - px);
-      if (!(a_new > 1e-6 * std::max(s_pw, std::max(s_wx, s_xp)))) return false;
+      if (degenerate_from(a_new, s_pw, s_wx, s_xp)) return false;
       const double q_new = quality_from(a_new, distance(pw, px), distance(p, px), distance(p, pw));
       // The worst quality around must strictly improve: no new face at or below the old worst.
       if (q_new <= worst_old) return false;
       worst_new = std::min(worst_new, q_new);
       const Vec3 n_old = triangle_cross(pos(v), pw, px);
+      const double a_old = norm(n_old);
       // A face that agreed with the majority must still agree; one that was folded already may
       // stay folded (a later step can unfold it).
-      const bool agreed = dot(n_old, n_ring) >= p_.min_normal_cos * norm(n_old);
+      const bool agreed = dot(n_old, n_ring) >= p_.min_normal_cos * a_old;
       if (agreed && dot(n_new, n_ring) < p_.min_normal_cos * a_new) return false;
-      if (!agreed && dot(n_new, n_old) < p_.min_normal_cos * a_new * norm(n_old))
-        replaced.push_back({v, w, x});
+      if (!agreed && dot(n_new, n_old) < p_.min_normal_cos * a_new * a_old)
+        replaced.push_back({n_old, n_new, (pos(v) + pw + px) / 3.0, (p + pw + px) / 3.0, a_old, a_new, v, w, x});
       return true;
     });
     if (!faces_ok || !(worst_new > worst_old)) return false;
@@ -1480,15 +1486,11 @@ class RemeshRun {
     // Not for the faces that turn less: on a thin part (cgal/man's fingers) the input face
     // closest to a face's centroid can be the far side, and refusing those collapses cost 5 %
     // of man's Hd. Last, as it may query the tree.
-    for (const Replaced& r : replaced) {
-      const Vec3 &pw = pos(r.w), &px = pos(r.x), &pv = pos(r.v);
-      const Vec3 n_old = triangle_cross(pv, pw, px), n_new = triangle_cross(p, pw, px);
-      const double a_old = norm(n_old), a_new = norm(n_new);
-      if (a_old > 0 &&
-          !faces_input(n_new / a_new, (p + pw + px) / 3.0, {hint_[v0], hint_[v1], hint_[r.w], hint_[r.x]}) &&
-          faces_input(n_old / a_old, (pv + pw + px) / 3.0, {hint_[r.v], hint_[r.w], hint_[r.x]}))
+    for (const Replaced& r : replaced)
+      if (r.a_old > 0 &&
+          !faces_input(r.n_new / r.a_new, r.c_new, {hint_[v0], hint_[v1], hint_[r.w], hint_[r.x]}) &&
+          faces_input(r.n_old / r.a_old, r.c_old, {hint_[r.v], hint_[r.w], hint_[r.x]}))
         return false;
-    }
     return true;
   }
 
