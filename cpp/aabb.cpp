@@ -29,14 +29,11 @@ namespace {
 // Instrumented build only (cmake -DCMAKE_CXX_FLAGS=-DRB_AABB_STATS): counts tree queries, leaves
 // scanned and point-triangle tests, printed to stderr at exit. Not compiled into release builds.
 std::atomic<long long> g_queries{0}, g_leaves{0}, g_tests{0};
-std::atomic<long long> g_dq[8], g_dt[8];  // queries / tests by final distance class
 struct StatsPrinter {
   ~StatsPrinter() {
     long long q = g_queries, l = g_leaves, t = g_tests;
     std::fprintf(stderr, "aabb-stats queries %lld leaves %lld tests %lld tests/query %.2f\n", q, l, t,
                  q ? double(t) / double(q) : 0.0);
-    for (int i = 0; i < 8; ++i)
-      std::fprintf(stderr, "aabb-dist class %d queries %lld tests %lld\n", i, (long long)g_dq[i], (long long)g_dt[i]);
   }
 } g_stats_printer;
 #define RB_STAT(counter, n) (counter).fetch_add((n), std::memory_order_relaxed)
@@ -78,6 +75,18 @@ inline double box_sqdist(const Vec3& p, const Vec3& lo, const Vec3& hi) {
     d2 += d * d;
   }
   return d2;
+}
+
+// Squared distance from p to the box of triangle t, padded as the nodes' boxes are (by 1e-12 x its
+// scale, far more than the rounding of a computed closest point), so a triangle farther than
+// that from p cannot compute a closest point at or below it: a lower bound at ~1/5 of
+// closest_point_on_triangle's cost.
+inline double triangle_box_sqdist(const Vec3& p, const std::array<Vec3, 3>& t) {
+  const Vec3 lo = lo3(lo3(t[0], t[1]), t[2]), hi = hi3(hi3(t[0], t[1]), t[2]);
+  const Vec3 m = hi3(hi3(lo, -lo), hi3(hi, -hi));  // the larger |coordinate| of either end
+  const double scale = m.x > m.y ? (m.x > m.z ? m.x : m.z) : (m.y > m.z ? m.y : m.z);
+  const double pad = 1e-12 * (1.0 + scale);
+  return box_sqdist(p, lo - Vec3(pad, pad, pad), hi + Vec3(pad, pad, pad));
 }
 
 // Candidate c beats best: strictly closer, or equally close with a lower face index.
@@ -448,6 +457,37 @@ AABBTree::AABBTree(const std::vector<Vec3>& V, const std::vector<std::array<Inde
     nd.lo -= Vec3(pad, pad, pad);
     nd.hi += Vec3(pad, pad, pad);
   }
+  parent_.assign(nodes_.size(), -1);
+  leaf_of_.assign(m, -1);
+  for (size_t n = 0; n < nodes_.size(); ++n) {
+    const Node& nd = nodes_[n];
+    if (nd.left >= 0) {
+      parent_[nd.left] = parent_[nd.right] = static_cast<Index>(n);
+      continue;
+    }
+    for (Index i = nd.begin; i < nd.end; ++i)
+      if (slot_[order_[i]] == i) leaf_of_[order_[i]] = static_cast<Index>(n);
+  }
+}
+
+// The closest point on each triangle of a leaf, kept in best when it beats it (`skip`: an entry
+// already tested).
+template <bool kStopAtZero>
+void AABBTree::scan_leaf(const Node& nd, const Vec3& p, ClosestHit& best, Index skip) const {
+  RB_STAT(g_leaves, 1);
+  RB_STAT(g_tests, nd.end - nd.begin);
+  for (Index i = nd.begin; i < nd.end; ++i) {
+    if (i == skip) continue;
+    const auto& t = tris_[i];
+    if (triangle_box_sqdist(p, t) > best.sqdist) continue;  // then so is its closest point
+    ClosestHit h = closest_point_on_triangle(p, t[0], t[1], t[2]);
+    Index f = order_[i];
+    if (better(h.sqdist, f, best)) {
+      h.face = f;
+      best = h;
+      if (kStopAtZero && best.sqdist == 0) return;
+    }
+  }
 }
 
 // Nearest-first depth-first traversal with an explicit stack; a subtree is skipped only when its
@@ -467,17 +507,7 @@ void AABBTree::query(Index root, const Vec3& p, ClosestHit& best) const {
     if (e.d2 > best.sqdist) continue;
     const Node& nd = nodes_[e.node];
     if (nd.left < 0) {
-      RB_STAT(g_leaves, 1);
-      RB_STAT(g_tests, nd.end - nd.begin);
-      for (Index i = nd.begin; i < nd.end; ++i) {
-        const auto& t = tris_[i];
-        ClosestHit h = closest_point_on_triangle(p, t[0], t[1], t[2]);
-        Index f = order_[i];
-        if (better(h.sqdist, f, best)) {
-          h.face = f;
-          best = h;
-        }
-      }
+      scan_leaf<kStopAtZero>(nd, p, best);
       if (kStopAtZero && best.sqdist == 0) return;
       continue;
     }
@@ -507,26 +537,32 @@ ClosestHit AABBTree::search(const Vec3& p, Index hint_face) const {
   ClosestHit best;
   best.sqdist = INFINITY;
   best.face = std::numeric_limits<Index>::max();
-  if (hint_face >= 0 && hint_face < size()) {
-    // the corners tris_ holds for this face, so the tie test later compares equal values
-    const auto& t = tris_[slot_[hint_face]];
-    best = closest_point_on_triangle(p, t[0], t[1], t[2]);
-    best.face = hint_face;
-    if (kStopAtZero && best.sqdist == 0) return best;
-  }
   RB_STAT(g_queries, 1);
-#ifdef RB_AABB_STATS
-  long long t0 = g_tests;
-#endif
-  query<kStopAtZero>(0, p, best);
-#ifdef RB_AABB_STATS
-  {
-    double d = std::sqrt(best.sqdist);
-    int c = d == 0 ? 0 : d < 1e-12 ? 1 : d < 1e-8 ? 2 : d < 1e-4 ? 3 : d < 1e-3 ? 4 : d < 1e-2 ? 5 : d < 1e-1 ? 6 : 7;
-    g_dq[c] += 1;
-    g_dt[c] += g_tests - t0;
+  if (hint_face < 0 || hint_face >= size()) {
+    query<kStopAtZero>(0, p, best);
+    return best;
   }
-#endif
+  // Seeded: the hint face first (the corners tris_ holds for it, so the tie test later compares
+  // equal values), then the rest of its leaf, then, walking up to the root, each sibling subtree
+  // whose box is not strictly farther than the best so far. Every leaf lies in the hint's leaf or
+  // in one of those siblings, and a subtree is skipped only when strictly farther than the best,
+  // so the answer is the same (sqdist, face) minimum as a descent from the root gives (the order
+  // of the candidates does not matter: `better` is a strict total order), with about half the box
+  // tests when the answer is near the hint -- as it is for the remesher's queries.
+  const Index hint_slot = slot_[hint_face];
+  const auto& t = tris_[hint_slot];
+  best = closest_point_on_triangle(p, t[0], t[1], t[2]);
+  best.face = hint_face;
+  if (kStopAtZero && best.sqdist == 0) return best;
+  Index child = leaf_of_[hint_face];
+  scan_leaf<kStopAtZero>(nodes_[child], p, best, hint_slot);
+  for (Index parent = parent_[child]; parent >= 0; child = parent, parent = parent_[child]) {
+    if (kStopAtZero && best.sqdist == 0) return best;
+    const Node& nd = nodes_[parent];
+    const Index sibling = nd.left == child ? nd.right : nd.left;
+    if (box_sqdist(p, nodes_[sibling].lo, nodes_[sibling].hi) <= best.sqdist)
+      query<kStopAtZero>(sibling, p, best);
+  }
   return best;
 }
 

@@ -55,8 +55,13 @@ class AABBTree {
   std::vector<Index> slot_;                 // slot_[f]: a position of face f in order_ / tris_
   std::vector<std::array<Vec3, 3>> tris_;   // triangle corners in order_ (leaf-contiguous) order
   std::vector<Node> nodes_;
+  // For the seeded queries, which start at the hint face's leaf and walk up (see search()):
+  std::vector<Index> parent_;   // parent_[n]: the node whose child n is (-1 for the root)
+  std::vector<Index> leaf_of_;  // leaf_of_[f]: the leaf holding face f's entry slot_[f]
   template <bool kStopAtZero>
   void query(Index node, const Vec3& p, ClosestHit& best) const;
+  template <bool kStopAtZero>
+  void scan_leaf(const Node& leaf, const Vec3& p, ClosestHit& best, Index skip = -1) const;
   template <bool kStopAtZero>
   ClosestHit search(const Vec3& p, Index hint_face) const;
 };

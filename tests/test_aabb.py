@@ -63,9 +63,14 @@ def test_closest_matches_brute_force(which):
     np.testing.assert_allclose(((P - pts) ** 2).sum(axis=1), d2, rtol=1e-12, atol=1e-15)
 
 
-def test_hint_gives_identical_result_and_threads_do_not_matter():
+@pytest.mark.parametrize("which", ["icosphere", "soup", "fan_strip"])
+def test_hint_gives_identical_result_and_threads_do_not_matter(which):
+    """A seeded query starts at the hint's leaf and walks up the tree (aabb.cpp, search): on a
+    sphere, on a soup of overlapping triangles and on split-clipped fans and slivers (faces with
+    several leaf entries), with random, exact and no hints, its bits are the unseeded query's."""
     rng = np.random.default_rng(2)
-    V, F = _icosphere()
+    V, F = {"icosphere": _icosphere, "soup": lambda: _soup(rng),
+            "fan_strip": lambda: _fan_and_strip(rng)}[which]()
     # enough queries that the query loop really splits over 2 threads (cpp/parallel.h)
     P = _queries(rng, V, 3 * PARALLEL_MIN_PER_THREAD)
     ref = _core.closest_points(V, F, P, threads=1)
