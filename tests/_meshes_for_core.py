@@ -56,6 +56,15 @@ def uniform_sizing(vertices, faces, target_vertices: int):
     return np.full(len(vertices), np.sqrt(2 * area / (np.sqrt(3) * target_vertices)))
 
 
+def random_sizing(vertices, faces, target_vertices: int, spread: float, seed: int):
+    """The uniform sizing for ``target_vertices`` times ``exp(spread * u)``, u uniform in [-1, 1]
+    per vertex from ``seed``: up to ``exp(2 spread)`` contrast between neighbours. The property
+    test of random sizings draws it, and the regression tests pin its failing draws by
+    ``(seed, spread, target)``."""
+    u = np.random.default_rng(seed).uniform(-1, 1, len(vertices))
+    return uniform_sizing(vertices, faces, target_vertices) * np.exp(spread * u)
+
+
 def quality(vertices, faces):
     """Eq. 9 triangle quality per face, (m,) float."""
     t = np.asarray(vertices)[faces]

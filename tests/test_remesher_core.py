@@ -15,8 +15,8 @@ from remeshbench import _core
 from remeshbench.errors import InvalidInputError, TopologyError
 
 from _mesh_checks import assert_valid_like, summary
-from _meshes_for_core import (PARALLEL_MIN_PER_THREAD, flipped_faces, grid, quality, shape, tetrahedron, tube,
-                              two_spheres_and_a_stray_vertex, uniform_sizing)
+from _meshes_for_core import (PARALLEL_MIN_PER_THREAD, flipped_faces, grid, quality, random_sizing, shape,
+                              tetrahedron, tube, two_spheres_and_a_stray_vertex, uniform_sizing)
 
 SHARED = Path(__file__).resolve().parents[1].parent / "shared"
 
@@ -395,8 +395,7 @@ def test_random_sizing_fields_keep_the_output_valid(name, variant, seed, spread,
     if variant == "authors-code" and name.startswith("cad_"):
         name = "sphere"
     v, f = SMALL[name]
-    rng = np.random.default_rng(seed)
-    s = uniform_sizing(v, f, target) * np.exp(spread * rng.uniform(-1, 1, len(v)))
+    s = random_sizing(v, f, target, spread, seed)
     out = remesh(v, f, s, variant=variant)
     assert_valid_like(out["vertices"], out["faces"], summary(v, f))
     if variant == "paper" and target >= 800:  # coarser: the genus-3 plate's bars are thinner than L
@@ -412,7 +411,7 @@ def test_collapse_at_a_crease_keeps_the_faces_facing_the_input(seed, spread, tar
     edge). Such a face, when it turns by more than 60 degrees, must keep facing the input if it
     did (docs/remesher.md, "Collapse")."""
     v, f = SMALL["cad_box"]
-    s = uniform_sizing(v, f, target) * np.exp(spread * np.random.default_rng(seed).uniform(-1, 1, len(v)))
+    s = random_sizing(v, f, target, spread, seed)
     out = remesh(v, f, s, variant="paper")
     assert_valid_like(out["vertices"], out["faces"], summary(v, f))
     assert flipped_faces(v, f, out["vertices"], out["faces"]) == 0
@@ -429,7 +428,7 @@ def test_a_coarse_random_sizing_on_a_box_keeps_its_vertices_on_the_surface():
     guard_moves keeps it where it is. Strict: it goes red when the limit is fixed, so that the
     mark is removed."""
     v, f = SMALL["cad_box"]
-    s = uniform_sizing(v, f, 318) * np.exp(1.3361 * np.random.default_rng(441048089).uniform(-1, 1, len(v)))
+    s = random_sizing(v, f, 318, 1.3361, 441048089)
     out = remesh(v, f, s, variant="paper")
     assert_valid_like(out["vertices"], out["faces"], summary(v, f))
     nearest = _core.closest_points(v, f, np.ascontiguousarray(out["vertices"]))[0]
