@@ -10,6 +10,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <stdexcept>
 #include <string>
 
 #ifdef RB_AABB_STATS
@@ -462,6 +463,8 @@ AABBTree::AABBTree(const std::vector<Vec3>& V, const std::vector<std::array<Inde
   for (size_t n = 0; n < nodes_.size(); ++n) {
     const Node& nd = nodes_[n];
     if (nd.left >= 0) {
+      if (!(nd.left & 1) || nd.right != nd.left + 1)
+        throw std::logic_error("AABBTree: children must be created in (odd, odd + 1) pairs");
       parent_[nd.left] = parent_[nd.right] = static_cast<Index>(n);
       continue;
     }
@@ -558,8 +561,9 @@ ClosestHit AABBTree::search(const Vec3& p, Index hint_face) const {
   scan_leaf<kStopAtZero>(nodes_[child], p, best, hint_slot);
   for (Index parent = parent_[child]; parent >= 0; child = parent, parent = parent_[child]) {
     if (kStopAtZero && best.sqdist == 0) return best;
-    const Node& nd = nodes_[parent];
-    const Index sibling = nd.left == child ? nd.right : nd.left;
+    // children are created in pairs (left odd, right = left + 1; see the build), so the sibling
+    // is found without reading the parent's node (a cache miss per level)
+    const Index sibling = (child & 1) ? child + 1 : child - 1;
     if (box_sqdist(p, nodes_[sibling].lo, nodes_[sibling].hi) <= best.sqdist)
       query<kStopAtZero>(sibling, p, best);
   }
