@@ -11,8 +11,10 @@
 #include <exception>
 #include <limits>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <thread>
+#include <unordered_map>
 
 #include "aabb.h"
 #include "errors.h"
@@ -345,6 +347,7 @@ RemeshParams resolve(RemeshParams p) {
   if (!(p.cleanup_quality >= 0 && p.cleanup_quality <= 1)) bad("cleanup_quality must be in [0, 1]");
   if (!(p.cleanup_round_share >= 0 && p.cleanup_round_share <= 1)) bad("cleanup_round_share must be in [0, 1]");
   if (*p.collapse_no_worse < 0 || *p.collapse_no_worse > 2) bad("collapse_no_worse must be 0, 1 or 2");
+  if (p.cache_ring_sums < 0 || p.cache_ring_sums > 2) bad("cache_ring_sums must be 0, 1 or 2");
   if (!(p.initial_collapse_ratio >= 0 && p.initial_collapse_ratio <= 1))
     bad("initial_collapse_ratio must be in [0, 1]");
   return p;
@@ -753,6 +756,8 @@ class RemeshRun {
     // and would fail it again: it is skipped (the same collapses, a fraction of the tests).
     std::vector<int>& stamp = collapse_stamp_;
     std::fill(stamp.begin(), stamp.end(), 0);
+    ring_cache_.clear();
+    ring_cache_on_ = p_.cache_ring_sums != 0;
     for (int pass = 0; pass < p_.max_collapse_passes; ++pass) {
       int64_t before = count;
       const Index ne = mesh_.edges_capacity();
@@ -800,6 +805,8 @@ class RemeshRun {
           continue;
         if (!mesh_.is_collapse_ok(h)) continue;
         mesh_.collapse(h, p);  // removes a, keeps b at p
+        ring_cache_.erase(a);
+        forget_ring_sums_around(b);
         if (once_per_pass) touched[b] = 1;
         stamp_two_ring(b, pass + 1);
         // L at the midpoint: the mean of the two ends unless the variant re-reads it
@@ -824,8 +831,13 @@ class RemeshRun {
       // its vertex properties, so every pass visits the same edges in the same order whenever
       // it runs (deleted ones are skipped). At 50k -> 10k one collection per pass was ~9 % of
       // the run's instructions; the quarter bounds the deleted slots a pass walks over.
-      if (4 * (mesh_.edges_capacity() - mesh_.n_edges()) > mesh_.edges_capacity()) collect_garbage();
+      if (4 * (mesh_.edges_capacity() - mesh_.n_edges()) > mesh_.edges_capacity()) {
+        collect_garbage();
+        ring_cache_.clear();  // renumbered
+      }
     }
+    ring_cache_on_ = false;
+    ring_cache_.clear();
     collect_garbage();
     return count;
   }
@@ -1435,22 +1447,9 @@ class RemeshRun {
         h = mesh_.rotate(h);
       } while (h != h0);
     }
-    Vec3 ring;
-    for (Index v : {v0, v1}) {
-      const Index h0 = mesh_.halfedge(v);
-      Index h = h0;
-      do {
-        if (mesh_.face(h) >= 0) {
-          const Vec3 &pv = pos(v), &pw = pos(mesh_.to_vertex(h)), &px = pos(mesh_.to_vertex(mesh_.next(h)));
-          const Vec3 c = triangle_cross(pv, pw, px);
-          ring += c;
-          // triangle_quality(pv, pw, px), its cross product computed once (the same bits)
-          worst_old = std::min(worst_old, quality_from(norm(c), distance(pw, px), distance(pv, px), distance(pv, pw)));
-        }
-        h = mesh_.rotate(h);
-      } while (h != h0);
-    }
-    const Vec3 n_ring = normalized(ring);
+    const RingSums s0 = ring_sums(v0), s1 = ring_sums(v1);
+    worst_old = std::min(s0.worst, s1.worst);
+    const Vec3 n_ring = normalized(s0.cross + s1.cross);
     struct Replaced { Vec3 n_old, n_new, c_old, c_new; double a_old, a_new; Index v, w, x; };
     thread_local std::vector<Replaced> replaced;
     replaced.clear();
@@ -1493,6 +1492,73 @@ class RemeshRun {
         return false;
     return true;
   }
+
+  // What unfold_collapse_ok reads of the faces around v: the sum of their cross products (in
+  // ring order from v's halfedge) and their worst quality with v as the centre.
+  struct RingSums {
+    Vec3 cross;
+    double worst = 1.0;
+  };
+  // A CAD fan's centre has thousands of faces, every spoke there is a needle edge, and each of
+  // their tests walked them all (16M face visits in adaptive-dunyach's cad_gear(5000) run, 27 %
+  // of its instructions). So inside a collapse pass the sums of vertices with at least
+  // kCachedRing faces are kept until a collapse changes them (collapse_pass_loop erases the
+  // kept vertex and its ring): the same values, computed once per change. (The ring normal is
+  // now S(v0) + S(v1); it was v1's crosses added one by one onto S(v0), another rounding. The
+  // outputs of engine-outputs' 136 arrays and of 12 CAD runs stayed bit-identical.)
+  static constexpr int kCachedRing = 32;
+  RingSums ring_sums(Index v) const {
+    if (ring_cache_on_) {
+      const auto it = ring_cache_.find(v);
+      if (it != ring_cache_.end()) {
+        if (p_.cache_ring_sums == 2) {
+          int faces = 0;
+          const RingSums fresh = computed_ring_sums(v, faces);
+          const RingSums& kept = it->second;
+          if (!(fresh.cross.x == kept.cross.x && fresh.cross.y == kept.cross.y &&
+                fresh.cross.z == kept.cross.z && fresh.worst == kept.worst))
+            throw std::logic_error("kept ring sums of vertex " + std::to_string(v) + " are stale");
+        }
+        return it->second;
+      }
+    }
+    int faces = 0;
+    const RingSums s = computed_ring_sums(v, faces);
+    if (ring_cache_on_ && faces >= kCachedRing) ring_cache_.emplace(v, s);
+    return s;
+  }
+  RingSums computed_ring_sums(Index v, int& faces) const {
+    RingSums s;
+    faces = 0;
+    const Index h0 = mesh_.halfedge(v);
+    Index h = h0;
+    do {
+      if (mesh_.face(h) >= 0) {
+        const Vec3 &pv = pos(v), &pw = pos(mesh_.to_vertex(h)), &px = pos(mesh_.to_vertex(mesh_.next(h)));
+        const Vec3 c = triangle_cross(pv, pw, px);
+        s.cross += c;
+        // triangle_quality(pv, pw, px), its cross product computed once (the same bits)
+        s.worst = std::min(s.worst, quality_from(norm(c), distance(pw, px), distance(pv, px), distance(pv, pw)));
+        ++faces;
+      }
+      h = mesh_.rotate(h);
+    } while (h != h0);
+    return s;
+  }
+  // Drops the kept sums that a collapse keeping b changed: b's and its ring's (the collapsed
+  // vertex's former neighbours are in it now).
+  void forget_ring_sums_around(Index b) {
+    if (ring_cache_.empty()) return;
+    ring_cache_.erase(b);
+    const Index h0 = mesh_.halfedge(b);
+    Index h = h0;
+    do {
+      ring_cache_.erase(mesh_.to_vertex(h));
+      h = mesh_.rotate(h);
+    } while (h != h0);
+  }
+  bool ring_cache_on_ = false;  // true inside collapse_pass_loop only, which keeps it up to date
+  mutable std::unordered_map<Index, RingSums> ring_cache_;
 
   int64_t cleanup_collapses() {
     int64_t count = 0;

@@ -121,6 +121,11 @@ struct RemeshParams {
   // per pass (0 = off: the literal loop). Without it, splitting fan spokes copies the rim's
   // density inward ring after ring (millions of splits).
   double initial_collapse_ratio = 0.5;
+  // Speed only: inside a collapse pass, keep the face sums of vertices with many faces (a CAD
+  // fan's centre) between the collapse tests that read them (RemeshRun::ring_sums). 1: on; 0:
+  // off (the same outputs); 2: on, and every kept sum is recomputed where it is read and must
+  // be equal bit for bit (else std::logic_error): for the tests of the invalidation.
+  int cache_ring_sums = 1;
   // Output-size guard: the run stops with OutputSizeError as soon as the mesh has more than
   // max_vertices vertices (checked at every split; 0 = no cap). methods/output_guard.py.
   int64_t max_vertices = 0;

@@ -79,3 +79,18 @@ def test_literal_loop_still_available_and_valid(variant):
     assert new["iterations"][0]["splits"] * 3 < lit["iterations"][0]["splits"]
     for out in (lit, new):
         assert_valid_like(out["vertices"], out["faces"], summary(sv, sf))
+
+
+@pytest.mark.parametrize("variant", ["paper", "authors-code"])
+@pytest.mark.parametrize("name,n,target", [("cad_gear", 3000, 1500), ("cad_box", 2000, 1000),
+                                           ("cad_cylinder", 3000, 600)])
+def test_kept_fan_sums_give_the_same_output(name, n, target, variant):
+    """Inside a collapse pass the needle test keeps the face sums of vertices with many faces (a
+    fan's centre) between the tests that read them, and a collapse drops the sums it changes
+    (RemeshRun::ring_sums, `cache_ring_sums`, speed only). With 2 every kept sum is recomputed
+    where it is read and must be equal (else the run raises): it fails when a collapse leaves
+    the sums of its ring in place. The output is bit-identical without the kept sums (0)."""
+    v, f = getattr(procedural, name)(n)
+    outs = [_core_run(v, f, variant, target, cache_ring_sums=keep)[2] for keep in (2, 0)]
+    for key in ("vertices", "faces"):
+        assert np.asarray(outs[0][key]).tobytes() == np.asarray(outs[1][key]).tobytes(), key

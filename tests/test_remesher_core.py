@@ -216,6 +216,15 @@ def test_bad_project_turn_raises_invalid_input():
             _core.Remesher(v, f, s, relax_project_turn=bad)
 
 
+def test_bad_cache_ring_sums_raises_invalid_input():
+    v, f = grid(4)
+    s = np.ones(len(v))
+    assert _core.Remesher(v, f, s).params["cache_ring_sums"] == 1
+    for bad in (-1, 3):
+        with pytest.raises(InvalidInputError, match="cache_ring_sums must be 0, 1 or 2"):
+            _core.Remesher(v, f, s, cache_ring_sums=bad)
+
+
 @pytest.mark.parametrize("variant", ["paper", "authors-code"])
 def test_remesher_built_without_sizing_then_given_one_runs_the_same(variant):
     """Remesher(v, f, None) builds the structures only (methods/csf.py computes the sizing
