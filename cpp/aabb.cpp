@@ -478,11 +478,11 @@ AABBTree::AABBTree(const std::vector<Vec3>& V, const std::vector<std::array<Inde
 template <bool kStopAtZero>
 void AABBTree::scan_leaf(const Node& nd, const Vec3& p, ClosestHit& best, Index skip) const {
   RB_STAT(g_leaves, 1);
-  RB_STAT(g_tests, nd.end - nd.begin);
   for (Index i = nd.begin; i < nd.end; ++i) {
     if (i == skip) continue;
     const auto& t = tris_[i];
     if (triangle_box_sqdist(p, t) > best.sqdist) continue;  // then so is its closest point
+    RB_STAT(g_tests, 1);  // point-triangle tests, as before the box test
     ClosestHit h = closest_point_on_triangle(p, t[0], t[1], t[2]);
     Index f = order_[i];
     if (better(h.sqdist, f, best)) {

@@ -805,8 +805,7 @@ class RemeshRun {
           continue;
         if (!mesh_.is_collapse_ok(h)) continue;
         mesh_.collapse(h, p);  // removes a, keeps b at p
-        ring_cache_.erase(a);
-        forget_ring_sums_around(b);
+        forget_ring_sums_around(a, b);
         if (once_per_pass) touched[b] = 1;
         stamp_two_ring(b, pass + 1);
         // L at the midpoint: the mean of the two ends unless the variant re-reads it
@@ -1498,6 +1497,7 @@ class RemeshRun {
   struct RingSums {
     Vec3 cross;
     double worst = 1.0;
+    int faces = 0;  // how many faces (whether the sums are worth keeping)
   };
   // A CAD fan's centre has thousands of faces, every spoke there is a needle edge, and each of
   // their tests walked them all (16M face visits in adaptive-dunyach's cad_gear(5000) run, 27 %
@@ -1512,8 +1512,7 @@ class RemeshRun {
       const auto it = ring_cache_.find(v);
       if (it != ring_cache_.end()) {
         if (p_.cache_ring_sums == 2) {
-          int faces = 0;
-          const RingSums fresh = computed_ring_sums(v, faces);
+          const RingSums fresh = computed_ring_sums(v);
           const RingSums& kept = it->second;
           if (!(fresh.cross.x == kept.cross.x && fresh.cross.y == kept.cross.y &&
                 fresh.cross.z == kept.cross.z && fresh.worst == kept.worst))
@@ -1522,14 +1521,12 @@ class RemeshRun {
         return it->second;
       }
     }
-    int faces = 0;
-    const RingSums s = computed_ring_sums(v, faces);
-    if (ring_cache_on_ && faces >= kCachedRing) ring_cache_.emplace(v, s);
+    const RingSums s = computed_ring_sums(v);
+    if (ring_cache_on_ && s.faces >= kCachedRing) ring_cache_.emplace(v, s);
     return s;
   }
-  RingSums computed_ring_sums(Index v, int& faces) const {
+  RingSums computed_ring_sums(Index v) const {
     RingSums s;
-    faces = 0;
     const Index h0 = mesh_.halfedge(v);
     Index h = h0;
     do {
@@ -1539,16 +1536,17 @@ class RemeshRun {
         s.cross += c;
         // triangle_quality(pv, pw, px), its cross product computed once (the same bits)
         s.worst = std::min(s.worst, quality_from(norm(c), distance(pw, px), distance(pv, px), distance(pv, pw)));
-        ++faces;
+        ++s.faces;
       }
       h = mesh_.rotate(h);
     } while (h != h0);
     return s;
   }
-  // Drops the kept sums that a collapse keeping b changed: b's and its ring's (the collapsed
-  // vertex's former neighbours are in it now).
-  void forget_ring_sums_around(Index b) {
+  // Drops the kept sums that a collapse of a into b changed: a's, b's and b's ring's (a's former
+  // neighbours are in it now).
+  void forget_ring_sums_around(Index a, Index b) {
     if (ring_cache_.empty()) return;
+    ring_cache_.erase(a);
     ring_cache_.erase(b);
     const Index h0 = mesh_.halfedge(b);
     Index h = h0;
