@@ -119,13 +119,12 @@ void check_vertices(const std::vector<Vec3>& V, const char* what) {
       throw InvalidInput(std::string(what) + " " + std::to_string(i) + " has a non-finite coordinate");
 }
 
-// Query order along a Morton (Z-order) curve: consecutive queries then visit the same tree nodes,
-// which keeps them in cache (about 2x on large random batches). Each query's result does not
-// depend on the order, so batch results are unchanged.
+}  // namespace
+
 std::vector<Index> spatial_order(const std::vector<Vec3>& P) {
   std::vector<Index> order(P.size());
   std::iota(order.begin(), order.end(), 0);
-  if (P.size() < 2048) return order;
+  if (P.size() < kSpatialOrderMin) return order;
   Vec3 lo = P[0], hi = P[0];
   for (const Vec3& p : P) {
     lo = lo3(lo, p);
@@ -154,8 +153,6 @@ std::vector<Index> spatial_order(const std::vector<Vec3>& P) {
   for (size_t i = 0; i < P.size(); ++i) order[i] = keys[i].second;
   return order;
 }
-
-}  // namespace
 
 // ---------------------------------------------------------------------------------------------
 ClosestHit closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {

@@ -91,6 +91,14 @@ class PointKdTree {
 // to the closest point on their three edges, so the result is always finite for finite input.
 ClosestHit closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
 
+// The points in order along a Morton (Z-order) curve of their bounding box (21 bits per axis; ties:
+// lower index first), or in index order when there are fewer than 2048 (they fit in cache
+// anyway). Points close in space come close in the order: batch queries taken in it visit the
+// same tree nodes one after another (about 2x on large random batches, the results unchanged),
+// and the remesher numbers its mesh by it (RemeshRun::renumber_for_locality).
+std::vector<Index> spatial_order(const std::vector<Vec3>& P);
+constexpr size_t kSpatialOrderMin = 2048;  // spatial_order's threshold
+
 // Batch queries, parallel over the points with rb::parallel_for (results do not depend on the
 // thread count). Throws InvalidInput naming the first non-finite query point (checked before any
 // thread starts, so no exception escapes a worker).

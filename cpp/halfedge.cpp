@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <numeric>
+#include <stdexcept>
 
 namespace rb {
 
@@ -447,6 +448,67 @@ std::vector<Index> HalfedgeMesh::garbage_collection() {
   fdel_.assign(cf, 0);
   n_deleted_v_ = n_deleted_e_ = n_deleted_f_ = 0;
   return vmap;
+}
+
+void HalfedgeMesh::reorder(const std::vector<Index>& order) {
+  const Index nv = vertices_capacity(), ne = edges_capacity(), nf = faces_capacity();
+  if (n_deleted_v_ || n_deleted_e_ || n_deleted_f_)
+    throw std::logic_error("HalfedgeMesh::reorder: deleted elements left (collect garbage first)");
+  if (static_cast<Index>(order.size()) != nv)
+    throw std::logic_error("HalfedgeMesh::reorder: order has the wrong size");
+  std::vector<Index> vmap(nv, -1);
+  for (Index k = 0; k < nv; ++k) {
+    const Index v = order[k];
+    if (v < 0 || v >= nv || vmap[v] >= 0) throw std::logic_error("HalfedgeMesh::reorder: not a permutation");
+    vmap[v] = k;
+  }
+  // Counting sorts (stable, so ties keep the old order): edges by larger then smaller new end,
+  // faces by smallest new corner.
+  auto counting_order = [&](Index n, auto key) {
+    std::vector<Index> start(static_cast<size_t>(nv) + 1, 0), out(n);
+    for (Index i = 0; i < n; ++i) ++start[key(i) + 1];
+    for (Index v = 0; v < nv; ++v) start[v + 1] += start[v];
+    for (Index i = 0; i < n; ++i) out[start[key(i)]++] = i;
+    return out;
+  };
+  auto lo_end = [&](Index e) { return std::min(vmap[hvert_[2 * e]], vmap[hvert_[2 * e + 1]]); };
+  auto hi_end = [&](Index e) { return std::max(vmap[hvert_[2 * e]], vmap[hvert_[2 * e + 1]]); };
+  const std::vector<Index> by_hi = counting_order(ne, hi_end);
+  std::vector<Index> eorder = counting_order(ne, [&](Index i) { return lo_end(by_hi[i]); });
+  for (Index& e : eorder) e = by_hi[e];
+  const std::vector<Index> forder = counting_order(nf, [&](Index f) {
+    Index t[3];
+    face_vertices(f, t);
+    return std::min(vmap[t[0]], std::min(vmap[t[1]], vmap[t[2]]));
+  });
+  std::vector<Index> emap(ne), fmap(nf);
+  for (Index k = 0; k < ne; ++k) emap[eorder[k]] = k;
+  for (Index k = 0; k < nf; ++k) fmap[forder[k]] = k;
+  auto hmap = [&](Index h) { return h < 0 ? -1 : 2 * emap[h >> 1] + (h & 1); };
+  std::vector<Index> next(hnext_.size()), vert(hvert_.size()), face(hface_.size());
+  for (Index e = 0; e < ne; ++e)
+    for (int k = 0; k < 2; ++k) {
+      const Index oh = 2 * e + k, nh = hmap(oh);
+      next[nh] = hmap(hnext_[oh]);
+      vert[nh] = vmap[hvert_[oh]];
+      face[nh] = hface_[oh] < 0 ? -1 : fmap[hface_[oh]];
+    }
+  hnext_.swap(next);
+  hvert_.swap(vert);
+  hface_.swap(face);
+  for (Index h = 0; h < static_cast<Index>(hnext_.size()); ++h) hprev_[hnext_[h]] = h;
+  std::vector<Index> vhalf(nv);
+  std::vector<Vec3> pos(nv);
+  for (Index k = 0; k < nv; ++k) {
+    vhalf[k] = hmap(vhalf_[order[k]]);
+    pos[k] = pos_[order[k]];
+  }
+  vhalf_.swap(vhalf);
+  pos_.swap(pos);
+  std::vector<Index> fhalf(nf);
+  for (Index k = 0; k < nf; ++k) fhalf[k] = hmap(fhalf_[forder[k]]);
+  fhalf_.swap(fhalf);
+  vprops_.permute(order);
 }
 
 TriMesh HalfedgeMesh::to_trimesh() const {

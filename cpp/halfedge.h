@@ -64,6 +64,10 @@ class VertexProperties {
   void compact(const std::vector<Index>& vmap, Index n) {
     for (auto& a : arrays_) a->compact(vmap, n);
   }
+  // order[k]: the old vertex that becomes vertex k (a permutation).
+  void permute(const std::vector<Index>& order) {
+    for (auto& a : arrays_) a->permute(order);
+  }
 
  private:
   struct Base {
@@ -71,6 +75,7 @@ class VertexProperties {
     virtual std::unique_ptr<Base> clone() const = 0;
     virtual void grow() = 0;
     virtual void compact(const std::vector<Index>& vmap, Index n) = 0;
+    virtual void permute(const std::vector<Index>& order) = 0;
   };
   template <class T>
   struct Array final : Base {
@@ -83,6 +88,11 @@ class VertexProperties {
       for (size_t v = 0; v < vmap.size(); ++v)
         if (vmap[v] >= 0) values[vmap[v]] = values[v];
       values.resize(n);
+    }
+    void permute(const std::vector<Index>& order) override {
+      std::vector<T> out(order.size());
+      for (size_t k = 0; k < order.size(); ++k) out[k] = values[order[k]];
+      values.swap(out);
     }
   };
   std::vector<std::unique_ptr<Base>> arrays_;
@@ -163,6 +173,15 @@ class HalfedgeMesh {
   // Removes deleted elements (compacting the vertex properties with them). Returns, per old vertex
   // index, its new index or -1 if it was deleted.
   std::vector<Index> garbage_collection();
+  // Renumbers the elements for locality: vertex k becomes old vertex order[k] (a permutation of
+  // the vertices), the edges follow in order of their smaller new end vertex, then larger, the
+  // faces in order of their smallest new corner (ties: old order); each edge keeps its
+  // orientation (halfedge 2e's origin), each face its corner order and start halfedge, each vertex
+  // its outgoing halfedge, and the vertex properties move with their vertices. The mesh is the
+  // same; only the indices, and with them the order in which index loops visit the elements,
+  // change. Precondition: no deleted element (right after garbage_collection()); throws
+  // std::logic_error otherwise or if order is not a permutation of the vertices.
+  void reorder(const std::vector<Index>& order);
   // Compact copy (deleted and isolated vertices dropped, vertex order kept).
   TriMesh to_trimesh() const;
   // Full consistency check. Returns an empty list when valid, else one line per problem found

@@ -399,6 +399,7 @@ class RemeshRun {
     for (int it = 0; it < p_.iterations; ++it) {
       auto t0 = Clock::now();
       IterationStats st;
+      if (it > 0 && p_.spatial_renumbering) renumber_for_locality();
       if (it == 0) st.collapses = timed(res_.seconds_collapse, [&] { return initial_collapse(); });
       st.splits = timed(res_.seconds_split, [&] { return split_long_edges(); });
       st.collapses += timed(res_.seconds_collapse, [&] { return collapse_short_edges(); });
@@ -470,6 +471,15 @@ class RemeshRun {
   std::vector<double>& L_;
   std::vector<Index>& hint_;
   std::vector<int>& collapse_stamp_;  // see collapse_pass_loop
+  // RemeshParams::spatial_renumbering. Between iterations nothing but the mesh and its vertex
+  // properties refers to an element index, so renumbering the mesh is all it takes. A small mesh
+  // fits in cache whatever its numbering and is left as it is (its edges too: reorder would sort
+  // them even under the identity order).
+  void renumber_for_locality() {
+    collect_garbage();
+    if (mesh_.positions().size() < kSpatialOrderMin) return;
+    mesh_.reorder(spatial_order(mesh_.positions()));
+  }
   // Compacts the mesh (and its vertex properties with it) when something was removed.
   void collect_garbage() {
     if (mesh_.n_vertices() == mesh_.vertices_capacity() && mesh_.n_faces() == mesh_.faces_capacity() &&

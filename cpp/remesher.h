@@ -126,6 +126,15 @@ struct RemeshParams {
   // off (the same outputs); 2: on, and every kept sum is recomputed where it is read and must
   // be equal bit for bit (else std::logic_error): for the tests of the invalidation.
   int cache_ring_sums = 1;
+  // Before every iteration but the first, renumber the mesh's vertices along a Morton curve
+  // (spatial_order; edges and faces follow, HalfedgeMesh::reorder), so that elements close on
+  // the surface are close in memory. The splits of each iteration append their vertices at the
+  // end, and after a few iterations a 100k-vertex mesh was numbered about as badly as a random
+  // permutation (its relaxation 2.4x, its projection 1.7x slower than in Morton order). The
+  // split / collapse / flip passes visit edges in index order, so the outputs differ from those
+  // without it (equally good, deterministic, the same for any `threads`); meshes of fewer than
+  // 2048 vertices keep their order. false: the numbering the operations leave.
+  bool spatial_renumbering = true;
   // Output-size guard: the run stops with OutputSizeError as soon as the mesh has more than
   // max_vertices vertices (checked at every split; 0 = no cap). methods/output_guard.py.
   int64_t max_vertices = 0;

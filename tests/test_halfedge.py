@@ -153,7 +153,7 @@ MESHES = {"icosphere": icosphere(1), "grid": grid(5), "torus": torus(200)}
 
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(name=st.sampled_from(sorted(MESHES)),
-       ops=st.lists(st.tuples(st.sampled_from(["split", "collapse", "flip", "gc"]),
+       ops=st.lists(st.tuples(st.sampled_from(["split", "collapse", "flip", "gc", "reorder"]),
                               st.integers(0, 10**6)), min_size=1, max_size=60))
 def test_random_operations_keep_the_mesh_valid(name, ops):
     v0, f0 = MESHES[name]
@@ -164,6 +164,11 @@ def test_random_operations_keep_the_mesh_valid(name, ops):
     for op, k in ops:
         if op == "gc":
             m.garbage_collection()
+            continue
+        if op == "reorder":
+            m.garbage_collection()
+            m.reorder(list(np.random.default_rng(k).permutation(m.n_vertices())))
+            assert m.is_valid() == []
             continue
         live = [e for e in range(m.edges_capacity()) if not m.is_deleted_edge(e)]
         e = live[k % len(live)]
@@ -188,3 +193,47 @@ def test_random_operations_keep_the_mesh_valid(name, ops):
     for key in ("euler", "boundary_loops", "components"):
         assert s[key] == ref[key], key
     assert m.n_vertices() - m.n_edges() + m.n_faces() == ref["euler"]
+
+
+def _cyclic_rows(f):
+    """Faces as rows rotated to start at their smallest index (orientation kept), sorted."""
+    f = np.asarray(f)
+    r = np.argmin(f, axis=1)
+    rows = np.stack([f[np.arange(len(f)), (r + k) % 3] for k in range(3)], 1)
+    return rows[np.lexsort(rows.T[::-1])]
+
+
+def test_reorder_renumbers_the_same_mesh_in_the_new_order():
+    """HalfedgeMesh::reorder (the remesher's spatial_renumbering): vertex k becomes old vertex
+    order[k], the edges follow in order of their (smaller, larger) new end, the faces in order of
+    their smallest new corner; the faces and their orientation are the same."""
+    m = _core.HalfedgeMesh(*torus(200))
+    rng = np.random.default_rng(3)
+    for e in rng.choice(m.edges_capacity(), 20, replace=False):  # appended vertices, as splits leave
+        a, b = m.edge_vertices(int(e))
+        m.split_edge(int(e), tuple(0.5 * (m.positions()[a] + m.positions()[b])))
+    m.garbage_collection()
+    v0, f0 = m.to_arrays()
+    order = rng.permutation(m.n_vertices())
+    m.reorder(list(order))
+    assert m.is_valid() == []
+    v1, f1 = m.to_arrays()
+    np.testing.assert_array_equal(v1, v0[order])
+    np.testing.assert_array_equal(_cyclic_rows(order[f1]), _cyclic_rows(f0))
+    assert np.all(np.diff(f1.min(axis=1)) >= 0)
+    ends = np.array([sorted(m.edge_vertices(e)) for e in range(m.edges_capacity())])
+    assert np.all(np.lexsort(ends.T[::-1]) == np.arange(len(ends)))
+
+
+def test_reorder_validates_its_order():
+    m = _core.HalfedgeMesh(*grid(4))
+    n = m.n_vertices()
+    with pytest.raises(InvalidInputError, match="entries for"):
+        m.reorder(list(range(n - 1)))
+    with pytest.raises(InvalidInputError, match="appears twice"):
+        m.reorder([0] + list(range(n - 1)))
+    with pytest.raises(InvalidInputError, match="is not a vertex"):
+        m.reorder(list(range(1, n + 1)))
+    m.collapse(next(h for h in range(2 * m.edges_capacity()) if m.collapse_ok(h)), (0.5, 0.5, 0.0))
+    with pytest.raises(InvalidInputError, match="garbage_collection"):
+        m.reorder(list(range(n)))

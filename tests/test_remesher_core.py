@@ -62,6 +62,33 @@ def test_identical_output_for_one_and_two_threads():
     np.testing.assert_array_equal(a["target_length"], b["target_length"])
 
 
+def test_spatial_renumbering_changes_the_order_not_the_quality():
+    """RemeshParams::spatial_renumbering renumbers the mesh along a Morton curve before every
+    iteration but the first (speed: locality). On an input numbered at random, the output's
+    neighbours must then have close indices (without it they keep the random input's numbers);
+    the passes visit edges in index order, so the output differs, but it is valid and of the same
+    size and quality."""
+    v, f = shape("torus_knot", 20000)
+    perm = np.random.default_rng(0).permutation(len(v))  # vertex k of the shuffled mesh is v[perm[k]]
+    inv = np.argsort(perm)
+    v, f = v[perm], inv[f].astype(np.int32)[np.random.default_rng(1).permutation(len(f))]
+    s = uniform_sizing(v, f, 8000)
+    on, off = (remesh(v, f, s, spatial_renumbering=flag) for flag in (True, False))
+    assert not np.array_equal(on["faces"], off["faces"])
+    ref = summary(v, f)
+    for out in (on, off):
+        assert_valid_like(out["vertices"], out["faces"], ref)
+    assert abs(len(on["vertices"]) / len(off["vertices"]) - 1) < 0.02
+    q_on, q_off = quality(on["vertices"], on["faces"]), quality(off["vertices"], off["faces"])
+    assert abs(q_on.mean() - q_off.mean()) < 0.003 and q_on.min() > 0.5 * q_off.min()
+
+    def index_gap(out):  # median |i - j| over the edges (i, j), as a share of the vertex count
+        fo = out["faces"]
+        return np.median(np.abs(fo - np.roll(fo, 1, axis=1))) / len(out["vertices"])
+
+    assert index_gap(on) < 0.01 < 0.1 < index_gap(off), (index_gap(on), index_gap(off))
+
+
 def test_smaller_scale_gives_more_vertices():
     v, f = shape("sphere", 3000)
     r = _core.Remesher(v, f, uniform_sizing(v, f, 1000))
