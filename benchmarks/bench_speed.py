@@ -6,6 +6,8 @@ Botsch-Kobbelt remesher, timed in one run; runs per call and the shape table.
     python benchmarks/bench_speed.py --large    # also 1M -> 100k with peak memory (ours)
     python benchmarks/bench_speed.py --shape    # only the shape table (equal iterations)
     python benchmarks/bench_speed.py --runs --suite real   # only runs per call, over a suite
+    python benchmarks/bench_speed.py --shape --numberings 5  # and each mesh's spread over 5
+                                                # random renumberings of its input
 
 Fairness rules (issue 13): both tools get the same input, a target of the same size (ours:
 ``target_vertices``; pymeshlab: the equilateral edge length for that count over the same area),
@@ -130,10 +132,53 @@ def shape_meshes():
         yield mesh_id.split("/", 1)[1], m.vertices, m.faces
 
 
-def shape_table() -> bool:
-    """Q_avg / Q_min / Hd at equal iterations, same target length; True if the targets are met."""
+def shape_row(v, f, ref_v, ref_f):
+    """ours-uniform, botsch at ours' edge length and csf on (v, f) at the shape table's count and
+    iterations, each evaluated against (ref_v, ref_f): {method: metrics row}."""
     from remeshbench.metrics import evaluate
 
+    it, n = SHAPE_ITERATIONS, min(10000, len(v) // 2)
+    uni = ours(v, f, n, sizing="uniform", iterations=it)
+    outs = {"ours": uni, "botsch": botsch(v, f, isotropic_edge_for(v, f, len(uni[0])), it),
+            "csf": ours(v, f, n, iterations=it)}
+    return {key: evaluate((ref_v, ref_f), out) for key, out in outs.items()}
+
+
+def renumbered(v, f, seed: int):
+    """The same surface with its vertices and its faces numbered at random (``seed``)."""
+    import numpy as np
+
+    rng = np.random.default_rng(seed)
+    perm = rng.permutation(len(v))
+    inv = np.argsort(perm)
+    return np.asarray(v)[perm], inv[np.asarray(f)][rng.permutation(len(f))]
+
+
+def numbering_table(k: int) -> None:
+    """The spread that the input's numbering alone gives each method's Q_avg / Q_min / Hd on the
+    shape table's meshes: k random renumberings of the same surface, every output evaluated
+    against the mesh as stored (so the metrics' own sampling is the same for all). Greedy passes
+    in index order decide which vertex survives at a thin tip or a sliver, so a single-mesh
+    difference inside this spread says nothing (docs/benchmarks.md, "Numbering for locality")."""
+    try:
+        import gpytoolbox  # noqa: F401
+    except ImportError:
+        print("numbering spread: gpytoolbox not installed, skipped")
+        return
+    print(f"numbering spread over {k} random renumberings (min-max, median), "
+          f"{SHAPE_ITERATIONS} iterations: Q_avg / Q_min / Hd")
+    for name, v, f in shape_meshes():
+        rows = [shape_row(*renumbered(v, f, seed), v, f) for seed in range(k)]
+        for key in rows[0]:
+            cells = []
+            for metric, fmt in (("Q_avg", ".3f"), ("Q_min", ".3f"), ("Hd", ".4f")):
+                vals = sorted(r[key][metric] for r in rows)
+                cells.append(f"{vals[0]:{fmt}}-{vals[-1]:{fmt}} ({vals[len(vals) // 2]:{fmt}})")
+            print(f"  {name:<16} {key:<7} " + " / ".join(cells))
+
+
+def shape_table() -> bool:
+    """Q_avg / Q_min / Hd at equal iterations, same target length; True if the targets are met."""
     try:
         import gpytoolbox  # noqa: F401
     except ImportError:
@@ -144,14 +189,7 @@ def shape_table() -> bool:
           "Q_avg / Q_min / Hd, vertices")
     met = True
     for name, v, f in shape_meshes():
-        n = min(10000, len(v) // 2)
-        cells = {}
-        uni = ours(v, f, n, sizing="uniform", iterations=it)
-        bot = botsch(v, f, isotropic_edge_for(v, f, len(uni[0])), it)
-        for key, out in (("ours", uni), ("botsch", bot),
-                         ("csf", ours(v, f, n, iterations=it))):
-            row = evaluate((v, f), out)
-            cells[key] = row
+        cells = shape_row(v, f, v, f)
         text = "  ".join(f"{key} {r['Q_avg']:.3f} / {r['Q_min']:.3f} / {r['Hd']:.4f} "
                          f"{r['vertices']:>5}v" for key, r in cells.items())
         ok = cells["ours"]["Q_avg"] >= cells["botsch"]["Q_avg"]
@@ -211,6 +249,9 @@ def main() -> None:
     parser.add_argument("--shape", action="store_true", help="only the shape table")
     parser.add_argument("--runs", action="store_true", help="only the runs-per-call table")
     parser.add_argument("--suite", default="builtin", help="suite of the runs-per-call table")
+    parser.add_argument("--numberings", type=int, default=0, metavar="K",
+                        help="with the shape table: also the spread over K random renumberings "
+                             "of each input (about 3 x K remeshings per mesh)")
     parser.add_argument("--repeat", type=int, default=5, help="best of N after one warm-up")
     parser.add_argument("--child", nargs=2, type=int, help=argparse.SUPPRESS)
     args = parser.parse_args()
@@ -223,6 +264,8 @@ def main() -> None:
             runs_table(args.suite)
         if args.shape:
             shape_table()
+            if args.numberings > 0:
+                numbering_table(args.numberings)
         return
     print(f"best of {args.repeat} rounds after one warm-up run, each tool; every round times "
           "each tool once, in turn")
@@ -275,6 +318,8 @@ def main() -> None:
     print(f"  under 2 s: {'met' if t100 < 2 else 'NOT met'}")
     runs_table("builtin")
     shape_table()
+    if args.numberings > 0:
+        numbering_table(args.numberings)
     if args.large:
         res = subprocess.run([sys.executable, __file__, "--child", "1000000", "100000"],
                              capture_output=True, text=True, check=True).stdout
