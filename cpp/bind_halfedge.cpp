@@ -25,17 +25,6 @@ void check_halfedge(const HalfedgeMesh& m, Index h) {
   if (h < 0) throw rb::InvalidInput("halfedge " + std::to_string(h) + " is not a live halfedge");
   check_edge(m, HalfedgeMesh::edge(h));
 }
-void check_permutation(const std::vector<Index>& order, Index n) {
-  if (static_cast<Index>(order.size()) != n)
-    throw rb::InvalidInput("order has " + std::to_string(order.size()) + " entries for " + std::to_string(n) +
-                           " vertices");
-  std::vector<char> seen(n, 0);
-  for (size_t k = 0; k < order.size(); ++k) {
-    const Index v = order[k];
-    if (v < 0 || v >= n) throw rb::InvalidInput("order[" + std::to_string(k) + "] = " + std::to_string(v) + " is not a vertex");
-    if (seen[v]++) throw rb::InvalidInput("vertex " + std::to_string(v) + " appears twice in order");
-  }
-}
 rb::Vec3 point(const std::tuple<double, double, double>& p) {
   return {std::get<0>(p), std::get<1>(p), std::get<2>(p)};
 }
@@ -82,13 +71,7 @@ void bind_halfedge(nb::module_& m) {
             s.flip(e);
           })
       .def("garbage_collection", [](HalfedgeMesh& s) { s.garbage_collection(); })
-      .def("reorder", [](HalfedgeMesh& s, const std::vector<Index>& order) {
-            if (s.n_vertices() != s.vertices_capacity() || s.n_edges() != s.edges_capacity() ||
-                s.n_faces() != s.faces_capacity())
-              throw rb::InvalidInput("reorder needs a mesh without deleted elements (call garbage_collection first)");
-            check_permutation(order, s.vertices_capacity());
-            s.reorder(order);
-          }, nb::arg("order"),
+      .def("reorder", &HalfedgeMesh::reorder, nb::arg("order"),
           "Renumbers the mesh: vertex k becomes old vertex order[k]; edges and faces follow "
           "(HalfedgeMesh::reorder).")
       .def("positions", [](const HalfedgeMesh& s) { return verts_to_numpy(s.positions()); },

@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <numeric>
-#include <stdexcept>
+#include <string>
 
 namespace rb {
 
@@ -453,13 +453,16 @@ std::vector<Index> HalfedgeMesh::garbage_collection() {
 void HalfedgeMesh::reorder(const std::vector<Index>& order) {
   const Index nv = vertices_capacity(), ne = edges_capacity(), nf = faces_capacity();
   if (n_deleted_v_ || n_deleted_e_ || n_deleted_f_)
-    throw std::logic_error("HalfedgeMesh::reorder: deleted elements left (collect garbage first)");
+    throw InvalidInput("reorder needs a mesh without deleted elements (call garbage_collection first)");
   if (static_cast<Index>(order.size()) != nv)
-    throw std::logic_error("HalfedgeMesh::reorder: order has the wrong size");
+    throw InvalidInput("order has " + std::to_string(order.size()) + " entries for " + std::to_string(nv) +
+                       " vertices");
   std::vector<Index> vmap(nv, -1);
   for (Index k = 0; k < nv; ++k) {
     const Index v = order[k];
-    if (v < 0 || v >= nv || vmap[v] >= 0) throw std::logic_error("HalfedgeMesh::reorder: not a permutation");
+    if (v < 0 || v >= nv)
+      throw InvalidInput("order[" + std::to_string(k) + "] = " + std::to_string(v) + " is not a vertex");
+    if (vmap[v] >= 0) throw InvalidInput("vertex " + std::to_string(v) + " appears twice in order");
     vmap[v] = k;
   }
   // Counting sorts (stable, so ties keep the old order): edges by larger then smaller new end,

@@ -180,7 +180,7 @@ class HalfedgeMesh {
   // its outgoing halfedge, and the vertex properties move with their vertices. The mesh is the
   // same; only the indices, and with them the order in which index loops visit the elements,
   // change. Precondition: no deleted element (right after garbage_collection()); throws
-  // std::logic_error otherwise or if order is not a permutation of the vertices.
+  // InvalidInput otherwise or if order is not a permutation of the vertices (naming the entry).
   void reorder(const std::vector<Index>& order);
   // Compact copy (deleted and isolated vertices dropped, vertex order kept).
   TriMesh to_trimesh() const;
