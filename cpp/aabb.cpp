@@ -68,25 +68,27 @@ inline Vec3 hi3(const Vec3& a, const Vec3& b) {
 bool finite(const Vec3& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }
 
 // Squared distance from p to the axis-aligned box [lo, hi] (0 inside).
+// Branch-free: with lo <= hi at most one of lo - v, v - hi is positive, and that one is the gap.
 inline double box_sqdist(const Vec3& p, const Vec3& lo, const Vec3& hi) {
   double d2 = 0;
   for (int k = 0; k < 3; ++k) {
-    double v = p[k];
-    double d = v < lo[k] ? lo[k] - v : (v > hi[k] ? v - hi[k] : 0.0);
+    const double v = p[k], below = lo[k] - v, above = v - hi[k];
+    const double gap = below > above ? below : above;
+    const double d = gap > 0.0 ? gap : 0.0;
     d2 += d * d;
   }
   return d2;
 }
 
-// Squared distance from p to the box of triangle t, padded as the nodes' boxes are (by 1e-12 x its
-// scale, far more than the rounding of a computed closest point), so a triangle farther than
-// that from p cannot compute a closest point at or below it: a lower bound at ~1/5 of
-// closest_point_on_triangle's cost.
-inline double triangle_box_sqdist(const Vec3& p, const std::array<Vec3, 3>& t) {
+// Squared distance from p to the box of triangle t, padded by `pad` (the tree's entry_pad_: 1e-12
+// x the largest |coordinate| of the whole set, at least what the nodes' boxes are padded by and
+// far more than the rounding of a computed closest point), so a triangle farther than that from
+// p cannot compute a closest point at or below it: a lower bound at a fraction of
+// closest_point_on_triangle's cost. One pad for the set, not the triangle's own scale: a larger
+// pad only lets a few more triangles through to the exact test (the result is the same), and
+// the per-triangle scale was a third of this test's cost in the remesher's projections.
+inline double triangle_box_sqdist(const Vec3& p, const std::array<Vec3, 3>& t, double pad) {
   const Vec3 lo = lo3(lo3(t[0], t[1]), t[2]), hi = hi3(hi3(t[0], t[1]), t[2]);
-  const Vec3 m = hi3(hi3(lo, -lo), hi3(hi, -hi));  // the larger |coordinate| of either end
-  const double scale = m.x > m.y ? (m.x > m.z ? m.x : m.z) : (m.y > m.z ? m.y : m.z);
-  const double pad = 1e-12 * (1.0 + scale);
   return box_sqdist(p, lo - Vec3(pad, pad, pad), hi + Vec3(pad, pad, pad));
 }
 
@@ -418,6 +420,10 @@ AABBTree::AABBTree(const std::vector<Vec3>& V, const std::vector<std::array<Inde
     tris_[i] = {V[t[0]], V[t[1]], V[t[2]]};
     if (slot_[order_[i]] < 0) slot_[order_[i]] = i;
   }
+  double scale = 0;
+  for (const auto& t : tris_)
+    for (const Vec3& c : t) scale = std::fmax(scale, std::fmax(std::fabs(c.x), std::fmax(std::fabs(c.y), std::fabs(c.z))));
+  entry_pad_ = 1e-12 * (1.0 + scale);
   // Boxes bottom-up (children have larger indices than their parent): a leaf's is the bounds of
   // its triangles' corners, a parent's the union of its children's -- the bounds of the same
   // faces as a scan of the node's range gives. Then each is padded by a few ulps of its own
@@ -478,7 +484,7 @@ void AABBTree::scan_leaf(const Node& nd, const Vec3& p, ClosestHit& best, Index 
   for (Index i = nd.begin; i < nd.end; ++i) {
     if (i == skip) continue;
     const auto& t = tris_[i];
-    if (triangle_box_sqdist(p, t) > best.sqdist) continue;  // then so is its closest point
+    if (triangle_box_sqdist(p, t, entry_pad_) > best.sqdist) continue;  // then so is its closest point
     RB_STAT(g_tests, 1);  // point-triangle tests, as before the box test
     ClosestHit h = closest_point_on_triangle(p, t[0], t[1], t[2]);
     Index f = order_[i];

@@ -58,6 +58,7 @@ class AABBTree {
   // For the seeded queries, which start at the hint face's leaf and walk up (see search()):
   std::vector<Index> parent_;   // parent_[n]: the node whose child n is (-1 for the root)
   std::vector<Index> leaf_of_;  // leaf_of_[f]: the leaf holding face f's entry slot_[f]
+  double entry_pad_ = 0;        // the leaf scan's box padding (aabb.cpp, triangle_box_sqdist)
   template <bool kStopAtZero>
   void query(Index node, const Vec3& p, ClosestHit& best) const;
   template <bool kStopAtZero>
