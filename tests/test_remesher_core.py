@@ -62,6 +62,34 @@ def test_identical_output_for_one_and_two_threads():
     np.testing.assert_array_equal(a["target_length"], b["target_length"])
 
 
+def test_split_stage_reads_the_target_length_at_each_new_midpoint():
+    """The split stage alone (no collapse, flip, relaxation or cleanup; one iteration) on a flat
+    grid whose sizing falls linearly across it: the passes must go on until every edge passes
+    the paper's split test against the target lengths of its ends, read where the ends are. The
+    first pass reads its candidates' sizing before splitting (cpp/remesher.cpp,
+    split_long_edges): a new vertex given another point's length (an end's instead of its
+    midpoint's) stops the later passes early, and edges stay longer than the test allows. On 1
+    and 2 threads, identically (the pass-0 queries run in parallel)."""
+    v, f = grid(40)  # unit edges; thousands of them too long at the start: pass 0 over 2 threads
+    x = v[:, 0] / v[:, 0].max()
+    s = 0.3 * 10.0 ** x  # 0.3 .. 3 input edges, 6 % per edge: the ends' lengths differ from the midpoint's
+    kw = dict(iterations=1, max_collapse_passes=0, max_flip_passes=0, relax_steps=0,
+              final_cleanup=False, initial_collapse_ratio=0.0)
+    outs = [remesh(v, f, s, threads=t, **kw) for t in (1, 2)]
+    np.testing.assert_array_equal(outs[0]["vertices"], outs[1]["vertices"])
+    out = outs[0]
+    vo, fo, L = out["vertices"], out["faces"], out["target_length"]
+    assert out["iterations"][0]["splits"] > len(f)
+    # the paper variant's sizing: the input's per-vertex values interpolated on the closest face
+    # (here, linearly between grid columns)
+    columns = np.unique(v[:, 0])
+    np.testing.assert_allclose(L, np.interp(vo[:, 0], columns, 0.3 * 10.0 ** (columns / columns[-1])), rtol=1e-9)
+    e = np.unique(np.sort(np.concatenate([fo[:, [0, 1]], fo[:, [1, 2]], fo[:, [2, 0]]]), 1), axis=0)
+    length = np.linalg.norm(vo[e[:, 0]] - vo[e[:, 1]], axis=1)
+    allowed = 5.0 / 3.0 * np.minimum(L[e[:, 0]], L[e[:, 1]])
+    assert (length <= allowed * (1 + 1e-9)).all(), (length / allowed).max()
+
+
 def test_spatial_renumbering_changes_the_order_not_the_quality():
     """RemeshParams::spatial_renumbering renumbers the mesh along a Morton curve before every
     iteration but the first (speed: locality). On an input numbered at random, the output's
