@@ -325,6 +325,7 @@ RemeshParams resolve(RemeshParams p) {
   if (!p.relax_project_each) p.relax_project_each = paper;
   if (!p.final_cleanup) p.final_cleanup = true;
   if (!p.collapse_no_worse) p.collapse_no_worse = 1;
+  if (!p.collapse_max_deviation) p.collapse_max_deviation = paper ? 0.25 : 0.0;
   auto bad = [](const std::string& what) { throw InvalidInput("remesher parameter " + what); };
   if (p.iterations < 0 || p.iterations > 1000) bad("iterations must be in [0, 1000], got " + std::to_string(p.iterations));
   if (!(*p.split_ratio > 0) || !std::isfinite(*p.split_ratio)) bad("split_ratio must be > 0");
@@ -343,6 +344,8 @@ RemeshParams resolve(RemeshParams p) {
   if (p.max_vertices < 0) bad("max_vertices must be >= 0 (0: no cap)");
   if (!(p.min_normal_cos > -1 && p.min_normal_cos < 1)) bad("min_normal_cos must be in (-1, 1)");
   if (!(p.min_input_cos > -1 && p.min_input_cos < 1)) bad("min_input_cos must be in (-1, 1)");
+  if (!(*p.collapse_max_deviation >= 0) || !std::isfinite(*p.collapse_max_deviation))
+    bad("collapse_max_deviation must be finite and >= 0 (0: off)");
   if (!(p.collapse_min_quality >= 0 && p.collapse_min_quality < 1)) bad("collapse_min_quality must be in [0, 1)");
   if (!(p.cleanup_quality >= 0 && p.cleanup_quality <= 1)) bad("cleanup_quality must be in [0, 1]");
   if (!(p.cleanup_round_share >= 0 && p.cleanup_round_share <= 1)) bad("cleanup_round_share must be in [0, 1]");
@@ -715,6 +718,26 @@ class RemeshRun {
       if (!faces_input(d.n / d.a, (p + pos(d.w) + pos(d.x)) / 3.0,
                        {hint_[v0], hint_[v1], hint_[d.w], hint_[d.x]}))
         return false;
+    return check_input ? keeps_features(v0, v1, p, Lp) : true;
+  }
+
+  // RemeshParams::collapse_max_deviation: do the old positions of v0 and v1 lie within the bound
+  // of the new faces around p? p is a corner of each, so an end within the bound of p needs no
+  // face test: every interior initial collapse (edges < 0.4 L, ends within 0.2 L of the midpoint)
+  // and most loop collapses pass there.
+  bool keeps_features(Index v0, Index v1, const Vec3& p, double Lp) const {
+    const double bound = *p_.collapse_max_deviation * Lp, bound2 = bound * bound;
+    if (!(bound > 0)) return true;
+    for (Index q : {v0, v1}) {
+      const Vec3& pq = pos(q);
+      if (sqnorm(pq - p) <= bound2) continue;
+      double nearest = INFINITY;
+      each_replaced_face(v0, v1, [&](Index, Index w, Index x) {
+        nearest = std::min(nearest, closest_point_on_triangle(pq, p, pos(w), pos(x)).sqdist);
+        return nearest > bound2;  // stop at the first face within the bound
+      });
+      if (nearest > bound2) return false;
+    }
     return true;
   }
 

@@ -135,6 +135,13 @@ struct RemeshParams {
   // without it (equally good, deterministic, the same for any `threads`); meshes of fewer than
   // 2048 vertices keep their order. false: the numbering the operations leave.
   bool spatial_renumbering = true;
+  // Feature guard of the collapses (not in the paper): a loop or initial collapse of v0-v1 to p
+  // may not leave v0 or v1 farther than collapse_max_deviation x the kept vertex's target length
+  // from the new faces around p. Without it, which tip of a feature about one edge wide survives
+  // was decided by the order of the passes (cgal/man's feet: sampled Hd 0.0062-0.0086 over seven
+  // numberings of the input; with 0.25: 0.0048-0.0058; docs/remesher.md, "Collapse"). 0 = off.
+  // Default: 0.25 for paper, 0 for authors-code (the released code has no such test).
+  std::optional<double> collapse_max_deviation;
   // Output-size guard: the run stops with OutputSizeError as soon as the mesh has more than
   // max_vertices vertices (checked at every split; 0 = no cap). methods/output_guard.py.
   int64_t max_vertices = 0;

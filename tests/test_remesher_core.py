@@ -90,6 +90,28 @@ def test_split_stage_reads_the_target_length_at_each_new_midpoint():
     assert (length <= allowed * (1 + 1e-9)).all(), (length / allowed).max()
 
 
+@pytest.mark.parametrize("target", [990, 1500])
+def test_feature_guard_keeps_the_tips_of_thin_features(target):
+    """RemeshParams::collapse_max_deviation (paper default 0.25): a collapse may not leave either
+    end farther than 0.25 x L from the new faces around the kept vertex. On open_patch (bumps
+    about one output edge wide) the farthest input vertex from the output stays within 0.2 L;
+    without the guard (0) the passes swallow bump tips and it is 1.5x farther or more."""
+    v, f = shape("open_patch", 2000)
+    s = uniform_sizing(v, f, target)
+
+    def farthest_input_vertex(**kw):
+        out = remesh(v, f, s, **kw)
+        assert_valid_like(out["vertices"], out["faces"], summary(v, f))
+        return np.sqrt(_core.closest_points(out["vertices"], out["faces"], v)[3]).max()
+
+    guarded, unguarded = farthest_input_vertex(), farthest_input_vertex(collapse_max_deviation=0.0)
+    assert guarded < 0.2 * s[0], (guarded, s[0])
+    assert unguarded > 1.5 * guarded, (unguarded, guarded)
+    # authors-code keeps the released code's collapses: off unless asked for
+    params = _core.Remesher(v, f, s, variant="authors-code").params
+    assert params["collapse_max_deviation"] == 0.0
+
+
 def test_spatial_renumbering_changes_the_order_not_the_quality():
     """RemeshParams::spatial_renumbering renumbers the mesh along a Morton curve before every
     iteration but the first (speed: locality). On an input numbered at random, the output's
@@ -214,6 +236,7 @@ def test_parameters_resolve_per_variant():
     assert q["relax_weighting"] == 1 and q["relax_steps"] == 1
     assert p["relax_turn_start"] == 45.0 and p["relax_turn_stop"] == 90.0 and p["relax_project_each"]
     assert q["relax_turn_start"] == 180.0 and q["relax_turn_stop"] == 180.0 and not q["relax_project_each"]
+    assert p["collapse_max_deviation"] == 0.25 and q["collapse_max_deviation"] == 0.0
 
 
 def test_parameters_are_the_bound_struct_fields():
@@ -245,6 +268,9 @@ def test_bad_parameters_raise_invalid_input():
         _core.Remesher(v, f, s, split_ratio=1.0, collapse_ratio=1.2)
     with pytest.raises(InvalidInputError, match="iterations"):
         _core.Remesher(v, f, s, iterations=-1)
+    for deviation in (-0.1, float("inf"), float("nan")):
+        with pytest.raises(InvalidInputError, match="collapse_max_deviation"):
+            _core.Remesher(v, f, s, collapse_max_deviation=deviation)
     with pytest.raises(InvalidInputError, match="scale"):
         _core.Remesher(v, f, s).run(0.0)
     bad = v.copy()
@@ -485,14 +511,16 @@ def test_collapse_at_a_crease_keeps_the_faces_facing_the_input(seed, spread, tar
                    "across a crease leaves a vertex inside the box that the guarded projection cannot "
                    "bring back")
 def test_a_coarse_random_sizing_on_a_box_keeps_its_vertices_on_the_surface():
-    """One of the 3 draws in 600 on cad_box that still fail after the fix above (2026-12-24; 25 in
-    600 before it): a coarse target (318) and a 3.8x random spread. A midpoint collapse across the
-    box's bottom edge leaves a vertex 0.008 inside the solid, and a face beside it ends turned
-    (normal +z on the bottom). Every projection of that vertex would turn a neighbour over, so
-    guard_moves keeps it where it is. Strict: it goes red when the limit is fixed, so that the
-    mark is removed."""
+    """One of the draws on cad_box that still fail (docs/remesher.md, Collapse: with the default
+    feature guard, collapse_max_deviation 0.25, 4 of 601 draws leave a face turned and 14 a vertex
+    off the surface; 3 and 9 without it): a target of 1330 and a nearly uniform sizing. A
+    collapse across one of the box's edges leaves a vertex 0.03 inside the solid, with a face
+    beside it turned; every projection of that vertex would turn a neighbour over, so guard_moves
+    keeps it where it is. (The draw pinned here before, target 318 with a 3.8x spread, passes
+    since the feature guard.) Strict: it goes red when the limit is fixed, so that the mark is
+    removed."""
     v, f = SMALL["cad_box"]
-    s = random_sizing(v, f, 318, 1.3361, 441048089)
+    s = random_sizing(v, f, 1330, 0.030842912685389745, 1573644504)
     out = remesh(v, f, s, variant="paper")
     assert_valid_like(out["vertices"], out["faces"], summary(v, f))
     nearest = _core.closest_points(v, f, np.ascontiguousarray(out["vertices"]))[0]
