@@ -385,10 +385,13 @@ def test_projection_between_relaxation_steps_takes_the_turned_vertices():
 
 def test_thin_tips_of_man_stay_covered():
     """Issue 19 item 3: uniform-sizing remeshing of cgal/man (thin fingers) at 5 iterations keeps
-    its sampled Hausdorff distance (/ bbox diagonal) within 0.0069 (0.0066 before the uniform-
-    centroid relaxation + 5 %). Its maximum sits at a finger tip, input -> remeshed: without the
-    turn-limited step and the per-step projection (docs/remesher.md, "Tangential relaxation") the
-    relocation slides the tip vertices off and the distance is 0.0095 (measured 2026-12-24)."""
+    its sampled Hausdorff distance (/ bbox diagonal) within the issue's 0.0069 (0.0066 before the
+    uniform-centroid relaxation + 5 %), and since the collapses' feature guard within 0.0058 (the
+    highest of its renumberings in docs/benchmarks.md; measured 0.00525). Its maximum sits at a
+    finger or toe tip, input -> remeshed: without the turn-limited relaxation step
+    (docs/remesher.md, "Tangential relaxation") the relocation slides tip vertices off and the
+    distance is 0.0063 with the guard, 0.0069 without it (measured 2026-12-25; 0.0095 on
+    2026-12-24, before the per-step projection changed)."""
     from remeshbench.datasets import suites
     from remeshbench.methods.csf import remesh as csf_remesh
     from remeshbench.metrics import evaluate
@@ -400,7 +403,7 @@ def test_thin_tips_of_man_stay_covered():
     out_v, out_f, _ = csf_remesh(m.vertices, m.faces, target_vertices=min(10000, len(m.vertices) // 2),
                                  sizing="uniform", iterations=5)
     r = evaluate((m.vertices, m.faces), (out_v, out_f))
-    assert r["Hd"] <= 0.0069, r["Hd"]
+    assert r["Hd"] <= 0.0058, r["Hd"]
     assert r["Q_avg"] >= 0.917, r["Q_avg"]  # botsch at the same edge length: 0.917
 
 
