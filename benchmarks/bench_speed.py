@@ -132,6 +132,16 @@ def shape_meshes():
         yield mesh_id.split("/", 1)[1], m.vertices, m.faces
 
 
+def gpytoolbox_missing(what: str) -> bool:
+    """True (after saying so) when botsch's package is absent: the shape tables need it."""
+    try:
+        import gpytoolbox  # noqa: F401
+    except ImportError:
+        print(f"{what}: gpytoolbox not installed, skipped")
+        return True
+    return False
+
+
 def shape_row(v, f, ref_v, ref_f):
     """ours-uniform, botsch at ours' edge length and csf on (v, f) at the shape table's count and
     iterations, each evaluated against (ref_v, ref_f): {method: metrics row}."""
@@ -160,10 +170,7 @@ def numbering_table(k: int) -> None:
     against the mesh as stored (so the metrics' own sampling is the same for all). Greedy passes
     in index order decide which vertex survives at a thin tip or a sliver, so a single-mesh
     difference inside this spread says nothing (docs/benchmarks.md, "Numbering for locality")."""
-    try:
-        import gpytoolbox  # noqa: F401
-    except ImportError:
-        print("numbering spread: gpytoolbox not installed, skipped")
+    if gpytoolbox_missing("numbering spread"):
         return
     print(f"numbering spread over {k} random renumberings (min-max, median), "
           f"{SHAPE_ITERATIONS} iterations: Q_avg / Q_min / Hd")
@@ -179,10 +186,7 @@ def numbering_table(k: int) -> None:
 
 def shape_table() -> bool:
     """Q_avg / Q_min / Hd at equal iterations, same target length; True if the targets are met."""
-    try:
-        import gpytoolbox  # noqa: F401
-    except ImportError:
-        print("shape table: gpytoolbox not installed, skipped")
+    if gpytoolbox_missing("shape table"):
         return True
     it = SHAPE_ITERATIONS
     print(f"shape at {it} iterations (ours-uniform / botsch at ours' edge length / csf): "

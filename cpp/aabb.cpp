@@ -420,10 +420,6 @@ AABBTree::AABBTree(const std::vector<Vec3>& V, const std::vector<std::array<Inde
     tris_[i] = {V[t[0]], V[t[1]], V[t[2]]};
     if (slot_[order_[i]] < 0) slot_[order_[i]] = i;
   }
-  double scale = 0;
-  for (const auto& t : tris_)
-    for (const Vec3& c : t) scale = std::fmax(scale, std::fmax(std::fabs(c.x), std::fmax(std::fabs(c.y), std::fabs(c.z))));
-  entry_pad_ = 1e-12 * (1.0 + scale);
   // Boxes bottom-up (children have larger indices than their parent): a leaf's is the bounds of
   // its triangles' corners, a parent's the union of its children's -- the bounds of the same
   // faces as a scan of the node's range gives. Then each is padded by a few ulps of its own
@@ -460,6 +456,8 @@ AABBTree::AABBTree(const std::vector<Vec3>& V, const std::vector<std::array<Inde
                                     std::fmax(std::fabs(nd.lo.z), std::fabs(nd.hi.z))))));
     nd.lo -= Vec3(pad, pad, pad);
     nd.hi += Vec3(pad, pad, pad);
+    // the root's box bounds every corner, so its pad is 1e-12 x the set's largest |coordinate|
+    if (n == 0) entry_pad_ = pad;
   }
   parent_.assign(nodes_.size(), -1);
   leaf_of_.assign(m, -1);

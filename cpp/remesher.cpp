@@ -564,49 +564,37 @@ class RemeshRun {
   }
 
   // ------------------------------------------------------------------ split
-  // Pass 0 reads the sizing at the midpoints of all its candidates first, in parallel (a tree
+  // Each pass reads the sizing at the midpoints of all its candidates first, in parallel (a tree
   // query each: ~3/4 of the stage on one thread). A split changes no existing vertex and no
   // other edge's ends, so every candidate later in the pass has the same ends, length, midpoint
-  // and hint as before the pass, and the queries' results are those the serial loop would get
+  // and hint as at the pass's start, and the queries' results are those a serial loop would get
   // (the same splits, bit for bit, for any thread count). The quality test reads the faces,
-  // which earlier splits do change: it stays in the loop. Later passes (edges a split made,
-  // a few percent) query as they go.
+  // which earlier splits of the pass do change: it stays in the loop.
   int64_t split_long_edges() {
+    struct Candidate { Index e, a, b, hint; double L; };
+    std::vector<Candidate> cand;
     int64_t count = 0;
     for (int pass = 0; pass < p_.max_split_passes; ++pass) {
-      int64_t before = count;
+      const int64_t before = count;
       const Index ne = mesh_.edges_capacity();
-      auto candidate = [&](Index e, Index& a, Index& b) {
-        if (mesh_.is_deleted_edge(e)) return false;
-        a = mesh_.to_vertex(2 * e);
-        b = mesh_.to_vertex(2 * e + 1);
-        return rules_.too_long(distance(pos(a), pos(b)), L_[a], L_[b]);
-      };
-      auto split = [&](Index e, Index a, Index b, auto&& sizing) {
-        const Vec3 m = 0.5 * (pos(a) + pos(b));
-        if (!split_quality_ok(e, m)) return;
-        Index h = hint_[a];
-        const double Lm = sizing(m, h);
-        const Index vm = mesh_.split(e, m);
-        L_[vm] = Lm;
-        hint_[vm] = h;
+      cand.clear();
+      for (Index e = 0; e < ne; ++e) {
+        if (mesh_.is_deleted_edge(e)) continue;
+        const Index a = mesh_.to_vertex(2 * e), b = mesh_.to_vertex(2 * e + 1);
+        if (rules_.too_long(distance(pos(a), pos(b)), L_[a], L_[b])) cand.push_back({e, a, b, hint_[a], 0.0});
+      }
+      parallel_for(0, static_cast<int64_t>(cand.size()), p_.threads, [&](int64_t i) {
+        Candidate& c = cand[i];
+        c.L = sizing_at(0.5 * (pos(c.a) + pos(c.b)), c.hint);
+      }, 256);
+      for (const Candidate& c : cand) {
+        const Vec3 m = 0.5 * (pos(c.a) + pos(c.b));
+        if (!split_quality_ok(c.e, m)) continue;
+        const Index vm = mesh_.split(c.e, m);
+        L_[vm] = c.L;
+        hint_[vm] = c.hint;
         ++count;
         if (p_.max_vertices > 0 && mesh_.n_vertices() > p_.max_vertices) refuse_size();
-      };
-      if (pass == 0) {
-        struct Candidate { Index e, a, b, hint; double L; };
-        std::vector<Candidate> cand;
-        for (Index e = 0, a, b; e < ne; ++e)
-          if (candidate(e, a, b)) cand.push_back({e, a, b, hint_[a], 0.0});
-        parallel_for(0, static_cast<int64_t>(cand.size()), p_.threads, [&](int64_t i) {
-          Candidate& c = cand[i];
-          c.L = sizing_at(0.5 * (pos(c.a) + pos(c.b)), c.hint);
-        }, 256);
-        for (const Candidate& c : cand)
-          split(c.e, c.a, c.b, [&](const Vec3&, Index& h) { h = c.hint; return c.L; });
-      } else {
-        for (Index e = 0, a, b; e < ne; ++e)
-          if (candidate(e, a, b)) split(e, a, b, [&](const Vec3& m, Index& h) { return sizing_at(m, h); });
       }
       if (count == before) break;
     }

@@ -65,11 +65,11 @@ def test_identical_output_for_one_and_two_threads():
 def test_split_stage_reads_the_target_length_at_each_new_midpoint():
     """The split stage alone (no collapse, flip, relaxation or cleanup; one iteration) on a flat
     grid whose sizing falls linearly across it: the passes must go on until every edge passes
-    the paper's split test against the target lengths of its ends, read where the ends are. The
-    first pass reads its candidates' sizing before splitting (cpp/remesher.cpp,
-    split_long_edges): a new vertex given another point's length (an end's instead of its
-    midpoint's) stops the later passes early, and edges stay longer than the test allows. On 1
-    and 2 threads, identically (the pass-0 queries run in parallel)."""
+    the paper's split test against the target lengths of its ends, read where the ends are. Each
+    pass reads its candidates' sizing before splitting (cpp/remesher.cpp, split_long_edges): a
+    new vertex given another point's length (an end's instead of its midpoint's) stops the later
+    passes early, and edges stay longer than the test allows. On 1 and 2 threads, identically
+    (the queries run in parallel)."""
     v, f = grid(40)  # unit edges; thousands of them too long at the start: pass 0 over 2 threads
     x = v[:, 0] / v[:, 0].max()
     s = 0.3 * 10.0 ** x  # 0.3 .. 3 input edges, 6 % per edge: the ends' lengths differ from the midpoint's
