@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <unordered_map>
 
 #include "errors.h"
 
@@ -23,16 +24,11 @@ constexpr int64_t kMaxVertices = 200'000'000;
 
 struct Edge {
   Index u = 0, v = 0;  // u < v: points are stored from u towards v
+  Index first_half = 0;  // its first halfedge in u's bucket: (u, first_half) is the edge's rank
   double length = 0;
   int count = 0;          // interior points this pass
   Index first_point = 0;  // vertex id of the first interior point (then consecutive)
   Index face[2] = {-1, -1};  // the one or two faces using it
-};
-
-// Unique edges of a face list; side k of face f is (F[f][k], F[f][k+1]).
-struct EdgeTable {
-  std::vector<Edge> edges;
-  std::vector<std::array<Index, 3>> face_edge;
 };
 
 // Side h % 3 of face h / 3 as (smaller, larger) vertex.
@@ -72,54 +68,102 @@ TopologyError shared_by_more_than_two(Index u, Index w, Index f0, Index f1, Inde
                        std::to_string(f0) + ", " + std::to_string(f1) + ", " + std::to_string(f2) + ")");
 }
 
-// Linear time: halfedges are bucketed by their smaller vertex, then each bucket (a vertex's few
-// edges) is scanned for equal larger vertices. Edge ids follow (smaller vertex, first face using
-// the edge), so the table depends only on the input arrays.
-EdgeTable build_edges(const TriMesh& m) {
-  const Index nf = m.nf(), nv = m.nv();
-  const size_t nh = 3 * static_cast<size_t>(nf);
-  const HalfedgeBuckets b = bucket_by_smaller_vertex(m);
-  EdgeTable t;
-  t.face_edge.resize(nf);
-  t.edges.reserve(nh / 2 + 16);
-  std::vector<Index> edge_of(nh, -1);
-  // seen_by[w] == u  <=>  edge (u, w) already exists, with id seen_id[w] (O(1) per halfedge even
-  // around the high-valence centres of CAD fans)
-  std::vector<Index> seen_by(nv, -1), seen_id(nv, -1), uses;
+// Linear time, no table: each bucket (a vertex's few edges) is scanned for equal larger
+// vertices, and fn(u, w, h, length) is called once per unique edge (u < w, h its first
+// halfedge), in the order of (u, h): the edges' rank everywhere below, so that sums over them
+// (E_ave) and the order of inserted points depend only on the input arrays. Throws the error
+// for an edge of more than two faces at the first such edge in that order.
+// seen_by[w] == u <=> edge (u, w) already met (O(1) per halfedge even around the high-valence
+// centres of CAD fans).
+template <class Fn>
+void each_unique_edge(const TriMesh& m, const HalfedgeBuckets& b, Fn&& fn) {
+  const Index nv = m.nv();
+  std::vector<Index> seen_by(nv, -1), uses(nv, 0), face0(nv, -1), face1(nv, -1);
   for (Index u = 0; u < nv; ++u) {
     for (Index s = b.start[u]; s < b.start[u + 1]; ++s) {
       const Index h = b.slot[s];
       Index lo, w;
       halfedge_ends(m, h, lo, w);
-      Index id;
-      if (seen_by[w] == u) {
-        id = seen_id[w];
-      } else {
-        id = static_cast<Index>(t.edges.size());
+      if (seen_by[w] != u) {
         seen_by[w] = u;
-        seen_id[w] = id;
-        Edge e;
-        e.u = u;
-        e.v = w;
-        e.length = distance(m.V[u], m.V[w]);
-        t.edges.push_back(e);
-        uses.push_back(0);
+        uses[w] = 0;
+        fn(u, w, h, distance(m.V[u], m.V[w]));
       }
-      edge_of[h] = id;
-      Edge& e = t.edges[id];
-      if (uses[id] < 2) e.face[uses[id]] = h / 3;
-      if (++uses[id] > 2) throw shared_by_more_than_two(e.u, e.v, e.face[0], e.face[1], h / 3);
+      if (uses[w] == 0) face0[w] = h / 3;
+      if (uses[w] == 1) face1[w] = h / 3;
+      if (++uses[w] > 2) throw shared_by_more_than_two(u, w, face0[w], face1[w], h / 3);
     }
   }
-  for (size_t h = 0; h < nh; ++h) t.face_edge[h / 3][h % 3] = edge_of[h];
-  return t;
 }
 
-double mean_unique_edge(const EdgeTable& t) {
-  double sum = 0;
-  for (const Edge& e : t.edges) sum += e.length;
-  return t.edges.empty() ? 0.0 : sum / static_cast<double>(t.edges.size());
+// Mean unique edge length (summed in rank order) and the longest.
+struct EdgeStats {
+  double mean = 0, longest = 0;
+};
+
+EdgeStats edge_stats(const TriMesh& m, const HalfedgeBuckets& b) {
+  double sum = 0, longest = 0;
+  int64_t count = 0;
+  each_unique_edge(m, b, [&](Index, Index, Index, double length) {
+    sum += length;
+    longest = std::max(longest, length);
+    ++count;
+  });
+  return {count == 0 ? 0.0 : sum / static_cast<double>(count), longest};
 }
+
+// The edges a pass reads: those of the faces next to a cut, found on demand from the buckets
+// (each edge's record is built the first time a face asks for it). Smooth inputs have a few
+// dozen long edges among millions: a table of every edge was most of the sub-remeshing's time
+// and memory (docs/subremesh.md, "On the cut only").
+class EdgeLookup {
+ public:
+  EdgeLookup(const TriMesh& m, HalfedgeBuckets b) : m_(m), b_(std::move(b)) {}
+
+  // The record of edge (a, b) (either order), built on first use.
+  Index of(Index a, Index b) {
+    const Index lo = std::min(a, b), hi = std::max(a, b);
+    const uint64_t key = static_cast<uint64_t>(static_cast<uint32_t>(lo)) << 32 | static_cast<uint32_t>(hi);
+    const auto [it, added] = index_.try_emplace(key, static_cast<Index>(edges.size()));
+    if (!added) return it->second;
+    Edge e;
+    e.u = lo;
+    e.v = hi;
+    e.first_half = -1;
+    int uses = 0;
+    for (Index s = b_.start[lo]; s < b_.start[lo + 1]; ++s) {
+      const Index h = b_.slot[s];
+      Index x, y;
+      halfedge_ends(m_, h, x, y);
+      if (y != hi) continue;
+      if (uses == 0) e.first_half = h;
+      if (uses < 2) e.face[uses] = h / 3;
+      ++uses;
+    }
+    e.length = distance(m_.V[lo], m_.V[hi]);
+    edges.push_back(e);
+    return it->second;
+  }
+  // The three edges of face f, side k being (F[f][k], F[f][k + 1]).
+  std::array<Index, 3> of_face(Index f) {
+    const auto& t = m_.F[f];
+    return {of(t[0], t[1]), of(t[1], t[2]), of(t[2], t[0])};
+  }
+  // a ranks before b (build order of the old full table: smaller vertex, then first halfedge).
+  bool before(Index a, Index b) const {
+    const Edge &x = edges[a], &y = edges[b];
+    return x.u < y.u || (x.u == y.u && x.first_half < y.first_half);
+  }
+
+  const HalfedgeBuckets& buckets() const { return b_; }
+
+  std::vector<Edge> edges;
+
+ private:
+  const TriMesh& m_;
+  HalfedgeBuckets b_;
+  std::unordered_map<uint64_t, Index> index_;
+};
 
 void check_input(const TriMesh& m) {
   if (m.nf() == 0) throw InvalidInput("sub-remeshing needs at least one face");
@@ -153,27 +197,34 @@ class SubRemesher {
       : mesh_(input), e_ave_(e_ave), threshold_(ratio * e_ave),
         cos_fan_max_(std::cos(fan_max_angle_deg * M_PI / 180.0)) {}
 
-  // `table` is the edge table of the input (already built by the caller for E_ave).
-  SubremeshResult run(EdgeTable table, int max_passes) {
+  // `buckets`: the input's halfedge buckets (already built by the caller for E_ave).
+  SubremeshResult run(HalfedgeBuckets buckets, int max_passes) {
     SubremeshResult r;
     r.e_ave = e_ave_;
-    for (const Edge& e : table.edges) r.long_edges += e.length > threshold_;  // Alg. 1 line 3
     const Index nv0 = mesh_.nv();
-    bool done = r.long_edges == 0;
-    for (int pass = 0; pass < max_passes && !done; ++pass) {
-      request_points(table);  // lines 4-9: faces with long edges ask for points
-      insert_points(table);   // line 8
+    for (int pass = 0;; ++pass) {
+      EdgeLookup look(mesh_, std::move(buckets));
+      // Alg. 1 line 3: the long edges, in rank order (so is a too-many-points error)
+      std::vector<Index> seeds;
+      each_unique_edge(mesh_, look.buckets(), [&](Index u, Index w, Index, double length) {
+        if (length > threshold_) seeds.push_back(look.of(u, w));
+      });
+      if (pass == 0) r.long_edges = static_cast<int64_t>(seeds.size());
+      if (seeds.empty()) break;
+      if (pass == max_passes) {
+        r.remaining_long_edges = static_cast<int64_t>(seeds.size());
+        break;
+      }
+      request_points(look, seeds);  // lines 4-9: faces with long edges ask for points
+      insert_points(look);          // line 8
+      ++r.passes;
       // lines 11-16; line 14, "check the new edges": a long edge can only be a side of a face
       // just cut (a face left as it was had no point on any side, so no long side), so those
-      // sides alone are checked, and the edge table is rebuilt only for another pass (or the
-      // count of what is left): most inputs need one pass, and the table of the cut mesh was
-      // ~1/3 of the sub-remeshing's time (docs/benchmarks.md, "Knot ratio").
-      done = !retriangulate(table);
-      ++r.passes;
-      if (!done) table = build_edges(mesh_);
+      // sides alone are checked, and the edges are walked again only for another pass (or the
+      // count of what is left): most inputs need one pass.
+      if (!retriangulate(look)) break;
+      buckets = bucket_by_smaller_vertex(mesh_);
     }
-    if (!done)
-      for (const Edge& e : table.edges) r.remaining_long_edges += e.length > threshold_;
     r.inserted_vertices = mesh_.nv() - nv0;
     r.mesh = std::move(mesh_);
     return r;
@@ -204,12 +255,19 @@ class SubRemesher {
   //     through it. This spreads the cut through CAD fans of slivers and stops at faces where a
   //     fan is acceptable.
   // Every rule is monotone in the counts and bounded by the largest own(e), so the worklist
-  // terminates, and its result does not depend on the order faces are visited.
-  void request_points(EdgeTable& t) const {
-    for (Edge& e : t.edges) e.count = e.length > threshold_ ? points_for_length(e.length) : 0;
-    std::vector<Index> queue(mesh_.nf());
-    for (Index f = 0; f < mesh_.nf(); ++f) queue[f] = f;
-    std::vector<char> queued(mesh_.nf(), 1);
+  // terminates, and its result does not depend on the order faces are visited. A face with no
+  // long edge and no point on a side asks for nothing, so the worklist starts from the faces of
+  // the long edges (`seeds`) and reaches the others only through the edges it raises.
+  void request_points(EdgeLookup& t, const std::vector<Index>& seeds) const {
+    for (Index id : seeds) t.edges[id].count = points_for_length(t.edges[id].length);
+    std::vector<Index> queue;
+    for (Index id : seeds)
+      for (Index g : t.edges[id].face)
+        if (g >= 0) queue.push_back(g);
+    std::sort(queue.begin(), queue.end());
+    queue.erase(std::unique(queue.begin(), queue.end()), queue.end());
+    std::vector<char> queued(mesh_.nf(), 0);
+    for (Index f : queue) queued[f] = 1;
     auto raise = [&](Index id, int n) {
       Edge& e = t.edges[id];
       if (n <= e.count) return;
@@ -231,11 +289,11 @@ class SubRemesher {
     for (size_t head = 0; head < queue.size(); ++head) {
       const Index f = queue[head];
       queued[f] = 0;
-      std::array<Index, 3> e = t.face_edge[f];
-      // longest first; equal lengths by edge id, so both faces of an edge agree on the order
+      std::array<Index, 3> e = t.of_face(f);  // builds any record first: no reference is held
+      // longest first; equal lengths by rank, so both faces of an edge agree on the order
       std::sort(e.begin(), e.end(), [&](Index a, Index b) {
         double la = t.edges[a].length, lb = t.edges[b].length;
-        return la > lb || (la == lb && a < b);
+        return la > lb || (la == lb && t.before(a, b));
       });
       if (t.edges[e[0]].length > threshold_) {
         if (t.edges[e[1]].length > threshold_)
@@ -263,16 +321,22 @@ class SubRemesher {
     return std::min(cos_largest_angle(A, p1, B), cos_largest_angle(pn, C, B)) < cos_fan_max_;
   }
 
-  // Equally spaced points on every edge with count > 0, appended in edge order.
-  void insert_points(EdgeTable& t) {
+  // Equally spaced points on every edge with count > 0, appended in rank order.
+  void insert_points(EdgeLookup& t) {
+    std::vector<Index> cut;
     int64_t total = mesh_.nv();
-    for (const Edge& e : t.edges) total += e.count;
+    for (Index id = 0; id < static_cast<Index>(t.edges.size()); ++id)
+      if (t.edges[id].count > 0) {
+        cut.push_back(id);
+        total += t.edges[id].count;
+      }
     if (total > kMaxVertices)
       throw InvalidInput("sub-remeshing would create " + std::to_string(total) + " vertices (limit " +
                          std::to_string(kMaxVertices) + "): E_ave is tiny against the longest edges");
+    std::sort(cut.begin(), cut.end(), [&](Index a, Index b) { return t.before(a, b); });
     mesh_.V.reserve(total);
-    for (Edge& e : t.edges) {
-      if (e.count == 0) continue;
+    for (Index id : cut) {
+      Edge& e = t.edges[id];
       e.first_point = mesh_.nv();
       const Vec3 a = mesh_.V[e.u], b = mesh_.V[e.v];
       for (int k = 1; k <= e.count; ++k) {
@@ -291,15 +355,24 @@ class SubRemesher {
   }
 
   // Step (2): triangulate every face given the points on its sides. Returns whether a side of a
-  // new face is longer than the threshold (the same lengths as build_edges computes).
-  bool retriangulate(const EdgeTable& t) {
+  // new face is longer than the threshold (the same lengths as the edge walk computes).
+  bool retriangulate(EdgeLookup& t) {
     bool long_side = false;
+    std::vector<char> cut(mesh_.nf(), 0);  // the faces with a point on a side
+    for (const Edge& e : t.edges)
+      if (e.count > 0)
+        for (Index g : e.face)
+          if (g >= 0) cut[g] = 1;
     std::vector<std::array<Index, 3>> out;
     out.reserve(mesh_.F.size() * 2);
     std::vector<Index> P, Q;
     for (Index f = 0; f < mesh_.nf(); ++f) {
       const auto& tri = mesh_.F[f];
-      const auto& fe = t.face_edge[f];
+      if (!cut[f]) {
+        out.push_back(tri);
+        continue;
+      }
+      const std::array<Index, 3> fe = t.of_face(f);  // known already: every cut face was visited
       int base = 0;
       for (int k = 1; k < 3; ++k) {
         const Edge &ek = t.edges[fe[k]], &eb = t.edges[fe[base]];
@@ -394,57 +467,34 @@ void check_params(double ratio, int max_passes) {
 
 }  // namespace
 
-// build_edges' walk over the unique edges, in its order (so the mean is the same sum, to the
-// bit) and with its error for an edge of more than two faces, without the table: no Edge records,
-// face-edge map or per-halfedge ids (at 1M vertices the table was ~300 MB for a yes/no answer).
 bool has_long_edges(const TriMesh& m, double ratio) {
   check_params(ratio, 0);
   check_input(m);
-  const Index nv = m.nv();
-  const HalfedgeBuckets b = bucket_by_smaller_vertex(m);
-  // Per edge (u, w) of the bucket of u, keyed by w: seen_by[w] == u once it exists, its uses and
-  // first two faces (for the error).
-  std::vector<Index> seen_by(nv, -1), uses(nv, 0), face0(nv, -1), face1(nv, -1);
-  double sum = 0, longest = 0;
-  int64_t count = 0;
-  for (Index u = 0; u < nv; ++u) {
-    for (Index s = b.start[u]; s < b.start[u + 1]; ++s) {
-      const Index h = b.slot[s];
-      Index lo, w;
-      halfedge_ends(m, h, lo, w);
-      if (seen_by[w] != u) {
-        seen_by[w] = u;
-        uses[w] = 0;
-        const double length = distance(m.V[u], m.V[w]);
-        sum += length;
-        longest = std::max(longest, length);
-        ++count;
-      }
-      if (uses[w] == 0) face0[w] = h / 3;
-      if (uses[w] == 1) face1[w] = h / 3;
-      if (++uses[w] > 2) throw shared_by_more_than_two(u, w, face0[w], face1[w], h / 3);
-    }
-  }
-  // mean_unique_edge's arithmetic; "some edge > limit" is "the longest > limit"
-  const double limit = ratio * (count == 0 ? 0.0 : sum / static_cast<double>(count));
-  return longest > limit;
+  const EdgeStats st = edge_stats(m, bucket_by_smaller_vertex(m));
+  return st.longest > ratio * st.mean;  // "some edge > ratio x mean" is "the longest > it"
 }
 
 SubremeshResult subremesh(const TriMesh& mesh, Variant variant, double ratio, int max_passes, double e_ave,
-                          double fan_max_angle) {
+                          double fan_max_angle, double only_if_longer) {
   check_params(ratio, max_passes);
   if (!(fan_max_angle > 60 && fan_max_angle <= 180))
     throw InvalidInput("fan_max_angle must be in (60, 180] degrees, got " + std::to_string(fan_max_angle));
   if (!std::isfinite(e_ave) || e_ave < 0)
     throw InvalidInput("e_ave must be finite and >= 0 (0 = the variant's default), got " + std::to_string(e_ave));
+  if (!std::isfinite(only_if_longer) || only_if_longer < 0)
+    throw InvalidInput("only_if_longer must be finite and >= 0 (0 = always run), got " +
+                       std::to_string(only_if_longer));
   check_input(mesh);
-  EdgeTable t = build_edges(mesh);
-  if (e_ave == 0) {
-    double mean = mean_unique_edge(t);
-    e_ave = variant == Variant::AuthorsCode ? 0.75 * mean : mean;
+  HalfedgeBuckets b = bucket_by_smaller_vertex(mesh);
+  const EdgeStats st = edge_stats(mesh, b);
+  if (only_if_longer > 0 && !(st.longest > only_if_longer * st.mean)) {
+    SubremeshResult r;  // has_long_edges(mesh, only_if_longer) is false: nothing runs
+    r.ran = false;
+    return r;
   }
+  if (e_ave == 0) e_ave = variant == Variant::AuthorsCode ? 0.75 * st.mean : st.mean;
   if (!(e_ave > 0)) throw InvalidInput("all edges have zero length: sub-remeshing needs E_ave > 0");
-  return SubRemesher(mesh, e_ave, ratio, fan_max_angle).run(std::move(t), max_passes);
+  return SubRemesher(mesh, e_ave, ratio, fan_max_angle).run(std::move(b), max_passes);
 }
 
 }  // namespace rb

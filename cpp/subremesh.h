@@ -30,6 +30,7 @@
 namespace rb {
 
 struct SubremeshResult {
+  bool ran = true;  // false: only_if_longer found no edge that long (mesh empty, nothing else set)
   TriMesh mesh;
   double e_ave = 0;
   int64_t long_edges = 0;      // edges longer than ratio * E_ave in the input
@@ -44,9 +45,11 @@ bool has_long_edges(const TriMesh& mesh, double ratio = 2.0);
 // fan_max_angle (degrees): a face whose side carries points that a fan from the opposite corner
 // would turn into triangles with a larger angle passes the points on to its other two sides
 // (180 = never: the paper's literal rule, which leaves needle fans in CAD fans of slivers).
-// Throws InvalidInput if ratio <= 0 or not finite, max_passes < 0, e_ave is not finite or < 0, or
-// fan_max_angle is outside (60, 180].
+// only_if_longer > 0: the "auto" trigger in the same walk over the edges: unless
+// has_long_edges(mesh, only_if_longer), return at once with ran = false (no copy of the mesh).
+// Throws InvalidInput if ratio <= 0 or not finite, max_passes < 0, e_ave or only_if_longer is not
+// finite or < 0, or fan_max_angle is outside (60, 180].
 SubremeshResult subremesh(const TriMesh& mesh, Variant variant, double ratio = 2.0, int max_passes = 8,
-                          double e_ave = 0, double fan_max_angle = 160);
+                          double e_ave = 0, double fan_max_angle = 160, double only_if_longer = 0);
 
 }  // namespace rb

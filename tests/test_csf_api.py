@@ -39,6 +39,25 @@ def test_output_is_valid_and_keeps_topology(name, variant):
         assert info["subremesh"]["ran"] and info["subremesh"]["inserted_vertices"] > 0
 
 
+def test_subremesh_auto_runs_exactly_where_an_edge_is_over_twice_the_mean():
+    # "auto" asks the core to decide in its own walk over the edges (only_if_longer): the same
+    # decision as has_long_edges(v, f, 2), True and False alike, and True and False modes are kept
+    from remeshbench import _core
+
+    expects = []
+    for v, f in (procedural.genus3(1500), procedural.cad_cylinder(1500), procedural.sphere(800)):
+        expect = _core.has_long_edges(np.ascontiguousarray(v, float), np.ascontiguousarray(f, np.int32))
+        expects.append(expect)
+        for mode, ran in (("auto", expect), (True, True), (False, False)):
+            _, _, info = remesh(v, f, scale=1.0, iterations=1, subremesh=mode)
+            assert info["subremesh"]["ran"] == ran, (mode, expect)
+            assert ("inserted_vertices" in info["subremesh"]) == ran
+    assert set(expects) == {True, False}  # both decisions were exercised
+    v, f = procedural.cad_cylinder(1500)
+    with pytest.raises(InvalidInputError, match="refers to the input vertices"):
+        remesh(v, f, scale=1.0, iterations=1, sizing=np.full(len(v), 0.3))
+
+
 @pytest.mark.parametrize("target", [800, 2500])
 def test_target_vertices_within_five_percent(target):
     v, f = procedural.torus_knot(8000, seed=2)

@@ -436,3 +436,26 @@ def test_has_long_edges_is_subremesh_e_ave_test_at_the_threshold():
     Ft = np.array([[0, 1, 2], [1, 0, 3], [0, 1, 4]], np.int32)
     with pytest.raises(TopologyError, match=r"edge \(0, 1\) is shared by more than two faces \(faces 0, 1, 2\)"):
         _core.has_long_edges(Vt, Ft)
+
+
+def test_only_if_longer_is_has_long_edges_in_the_same_walk():
+    # the "auto" trigger inside subremesh: ran=False, and nothing else, exactly when
+    # has_long_edges is false at that ratio (a hair either side of the longest edge's own ratio),
+    # and otherwise the same output as an unconditional call
+    from remeshbench.datasets.procedural import cad_cylinder as cylinder, torus_knot
+
+    for V, F in (torus_knot(3000, seed=1), cylinder(800, seed=0)):
+        V, F = np.ascontiguousarray(V, float), np.ascontiguousarray(F, np.int32)
+        mean = edge_lengths(V, F).mean()
+        at = edge_lengths(V, F).max() / mean
+        skipped = _core.subremesh(V, F, only_if_longer=at * (1 + 1e-9))
+        assert skipped == {"ran": False}
+        ran = _core.subremesh(V, F, only_if_longer=at * (1 - 1e-9))
+        always = _core.subremesh(V, F)
+        assert ran["ran"] and always["ran"]
+        assert np.array_equal(ran["vertices"], always["vertices"])
+        assert np.array_equal(ran["faces"], always["faces"])
+    for bad in (-1.0, float("nan"), float("inf")):
+        with pytest.raises(InvalidInputError, match="only_if_longer"):
+            _core.subremesh(V, F, only_if_longer=bad)
+

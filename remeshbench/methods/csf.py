@@ -502,17 +502,23 @@ def _subremeshed(core, v, f, sizing, subremesh, variant, threads, info, timings)
     user_lengths = not (sizing is None or isinstance(sizing, str))
     if user_lengths:  # checked before sub-remeshing, which would renumber the vertices
         _sizing(core, v, f, sizing, variant, None, threads, info)
-    run_sub = subremesh is True or (subremesh == "auto" and core.has_long_edges(v, f, 2.0))
-    info["subremesh"] = {"ran": bool(run_sub)}
-    if run_sub:
-        if user_lengths:
+    info["subremesh"] = {"ran": False}
+    if subremesh is False:
+        pass
+    elif user_lengths:
+        if subremesh is True or core.has_long_edges(v, f, 2.0):
             raise InvalidInputError("a per-vertex sizing array refers to the input vertices; "
                                     "pass subremesh=False to use it on a mesh with long edges")
-        sub = core.subremesh(v, f, variant=variant, ratio=2.0, max_passes=8)
-        v = np.ascontiguousarray(sub["vertices"], dtype=np.float64)
-        f = np.ascontiguousarray(sub["faces"], dtype=np.int32)
-        info["subremesh"].update({key: sub[key] for key in
-                                  ("e_ave", "long_edges", "inserted_vertices", "passes")})
+    else:
+        # "auto": the trigger (some edge > 2 x the mean edge) in the core's own walk over the
+        # edges, so a mesh without long edges costs that walk alone
+        sub = core.subremesh(v, f, variant=variant, ratio=2.0, max_passes=8,
+                             only_if_longer=2.0 if subremesh == "auto" else 0.0)
+        if sub["ran"]:
+            v = np.ascontiguousarray(sub["vertices"], dtype=np.float64)
+            f = np.ascontiguousarray(sub["faces"], dtype=np.int32)
+            info["subremesh"] = {"ran": True, **{key: sub[key] for key in
+                                 ("e_ave", "long_edges", "inserted_vertices", "passes")}}
     timings["subremesh"] = time.perf_counter() - t
     return v, f
 
