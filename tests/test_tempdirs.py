@@ -93,6 +93,20 @@ def test_the_next_runner_removes_what_a_killed_runner_left(tmp_path):
     assert list(root.iterdir()) == [], "the next runner left the killed runner's folders"
 
 
+def test_an_owner_that_has_begun_to_exit_counts_as_gone(monkeypatch):
+    # The kernel flags a process PF_EXITING before it closes its files: a fork server that sees
+    # its pipe close may still see the killed runner running, and must not keep its folder then.
+    # Faked stat fields (the window is too short to hit on purpose); red without the flag test.
+    pid = os.getpid()
+    owner = f"{pid} {tempdirs._start_time(pid) or '-'} {HOST}"
+    fields = tempdirs._stat(pid)
+    assert tempdirs._owner_alive(owner)
+    exiting = list(fields)
+    exiting[6] = str(int(fields[6]) | tempdirs._PF_EXITING)
+    monkeypatch.setattr(tempdirs, "_stat", lambda p: exiting if p == pid else fields)
+    assert not tempdirs._owner_alive(owner)
+
+
 def test_a_killed_owner_not_yet_reaped_counts_as_gone():
     proc = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
     try:

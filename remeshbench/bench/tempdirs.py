@@ -25,6 +25,10 @@ PREFIXES = ("remeshbench-job-", "remeshbench-forkservers-")
 OWNER_FILE = "owner"
 
 
+# PF_EXITING in the flags of /proc/<pid>/stat (field 9): set when the process begins to exit
+_PF_EXITING = 0x4
+
+
 def _stat(pid: int) -> list[str] | None:
     """Fields 3... of /proc/<pid>/stat (state first), ``None`` where unknown (not Linux, gone)."""
     try:
@@ -66,6 +70,12 @@ def _owner_alive(text: str) -> bool:
         return True  # exists, and nothing more is known (not Linux)
     if fields[0] in ("Z", "X"):
         return False  # killed, not yet reaped by its parent
+    if int(fields[6]) & _PF_EXITING:
+        # exiting: the kernel sets the flag before it closes the process's files, so a fork
+        # server that saw its pipe close because the runner was killed may see the runner still
+        # running for a moment; it left the folder in place then (test_forkserver's killed
+        # runner, under load)
+        return False
     return parts[1] in ("-", fields[19])  # another start time: the pid was reused
 
 
