@@ -97,11 +97,13 @@ void normalize_rows(WeightedGraph& g, int threads) {
 std::vector<double> max_normal_angle(const TriMesh& mesh, const WeightedGraph& g, int threads) {
   std::vector<Vec3> N = vertex_normals(mesh, true, threads);
   std::vector<double> s(mesh.nv(), 0.0);
+  // The largest angle is the acos of the smallest cosine (acos decreases): one acos per vertex
+  // instead of one per neighbour (6 per vertex), the same values.
   parallel_for(0, mesh.nv(), threads, [&](int64_t i) {
-    double best = 0;
+    double least = 1.0;
     for (int64_t p = g.indptr[i]; p < g.indptr[i + 1]; ++p)
-      best = std::max(best, safe_acos(dot(N[i], N[g.indices[p]])));
-    s[i] = best;
+      least = std::min(least, dot(N[i], N[g.indices[p]]));
+    s[i] = safe_acos(least);
   });
   return s;
 }
@@ -143,14 +145,20 @@ class HistogramClassifier {
 
  private:
   // Rank order: by value, ties by vertex index (std::sort on (value, index) pairs is then total).
+  // Sorted as (value, index) pairs side by side: the same order as sorting indices by those
+  // keys, without a scattered read of the values per comparison (~1/3 of the time at 1M).
   void sort_values() {
-    order_.resize(s_.size());
-    std::iota(order_.begin(), order_.end(), Index(0));
-    std::sort(order_.begin(), order_.end(), [&](Index a, Index b) {
-      return s_[a] < s_[b] || (s_[a] == s_[b] && a < b);
+    std::vector<std::pair<double, Index>> keyed(s_.size());
+    for (size_t i = 0; i < s_.size(); ++i) keyed[i] = {s_[i], static_cast<Index>(i)};
+    std::sort(keyed.begin(), keyed.end(), [](const std::pair<double, Index>& a, const std::pair<double, Index>& b) {
+      return a.first < b.first || (a.first == b.first && a.second < b.second);
     });
+    order_.resize(s_.size());
     sorted_.resize(s_.size());
-    for (size_t r = 0; r < s_.size(); ++r) sorted_[r] = s_[order_[r]];
+    for (size_t r = 0; r < s_.size(); ++r) {
+      sorted_[r] = keyed[r].first;
+      order_[r] = keyed[r].second;
+    }
   }
 
   // `bins` equal-width bins on [min, max], closed at both ends (the max lands in the last bin).
@@ -635,15 +643,16 @@ std::vector<Index> fixed_pair_per_component(const WeightedGraph& g, const std::v
           stack.push_back(g.indices[p]);
         }
     }
-    std::sort(members.begin(), members.end());
+    // The first maximum and the first minimum in index order, ties to the lower index (as a
+    // scan of the sorted members; sorting a 1M-vertex component was 1/20 of the field's time).
     Index vmax = members.front();
     for (Index v : members)
-      if (s[v] > s[vmax]) vmax = v;
+      if (s[v] > s[vmax] || (s[v] == s[vmax] && v < vmax)) vmax = v;
     near_max[vmax] = 1;
     for (int64_t p = g.indptr[vmax]; p < g.indptr[vmax + 1]; ++p) near_max[g.indices[p]] = 1;
     Index vmin = -1;
     for (Index v : members)
-      if (!near_max[v] && (vmin < 0 || s[v] < s[vmin])) vmin = v;
+      if (!near_max[v] && (vmin < 0 || s[v] < s[vmin] || (s[v] == s[vmin] && v < vmin))) vmin = v;
     fixed.push_back(vmax);
     if (vmin >= 0) fixed.push_back(vmin);
   }
