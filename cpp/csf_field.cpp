@@ -144,15 +144,13 @@ class HistogramClassifier {
   }
 
  private:
-  // Rank order: by value, ties by vertex index (std::sort on (value, index) pairs is then total).
-  // Sorted as (value, index) pairs side by side: the same order as sorting indices by those
-  // keys, without a scattered read of the values per comparison (~1/3 of the time at 1M).
+  // Rank order: by value, ties by vertex index. (value, index) pairs, sorted side by side (the
+  // values are finite, so the pairs' order is total), not indices read through the values (a
+  // scattered read per comparison: ~1/3 of the time at 1M).
   void sort_values() {
     std::vector<std::pair<double, Index>> keyed(s_.size());
     for (size_t i = 0; i < s_.size(); ++i) keyed[i] = {s_[i], static_cast<Index>(i)};
-    std::sort(keyed.begin(), keyed.end(), [](const std::pair<double, Index>& a, const std::pair<double, Index>& b) {
-      return a.first < b.first || (a.first == b.first && a.second < b.second);
-    });
+    std::sort(keyed.begin(), keyed.end());
     order_.resize(s_.size());
     sorted_.resize(s_.size());
     for (size_t r = 0; r < s_.size(); ++r) {

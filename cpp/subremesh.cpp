@@ -24,7 +24,7 @@ constexpr int64_t kMaxVertices = 200'000'000;
 
 struct Edge {
   Index u = 0, v = 0;  // u < v: points are stored from u towards v
-  Index first_half = 0;  // its first halfedge in u's bucket: (u, first_half) is the edge's rank
+  Index first_half = -1;  // its first halfedge in u's bucket: (u, first_half) is the edge's rank
   double length = 0;
   int count = 0;          // interior points this pass
   Index first_point = 0;  // vertex id of the first interior point (then consecutive)
@@ -99,6 +99,8 @@ void each_unique_edge(const TriMesh& m, const HalfedgeBuckets& b, Fn&& fn) {
 // Mean unique edge length (summed in rank order) and the longest.
 struct EdgeStats {
   double mean = 0, longest = 0;
+  // Is some edge longer than ratio x the mean (has_long_edges, the "auto" trigger)?
+  bool some_longer_than(double ratio) const { return longest > ratio * mean; }
 };
 
 EdgeStats edge_stats(const TriMesh& m, const HalfedgeBuckets& b) {
@@ -129,7 +131,6 @@ class EdgeLookup {
     Edge e;
     e.u = lo;
     e.v = hi;
-    e.first_half = -1;
     int uses = 0;
     for (Index s = b_.start[lo]; s < b_.start[lo + 1]; ++s) {
       const Index h = b_.slot[s];
@@ -470,8 +471,7 @@ void check_params(double ratio, int max_passes) {
 bool has_long_edges(const TriMesh& m, double ratio) {
   check_params(ratio, 0);
   check_input(m);
-  const EdgeStats st = edge_stats(m, bucket_by_smaller_vertex(m));
-  return st.longest > ratio * st.mean;  // "some edge > ratio x mean" is "the longest > it"
+  return edge_stats(m, bucket_by_smaller_vertex(m)).some_longer_than(ratio);
 }
 
 SubremeshResult subremesh(const TriMesh& mesh, Variant variant, double ratio, int max_passes, double e_ave,
@@ -487,7 +487,7 @@ SubremeshResult subremesh(const TriMesh& mesh, Variant variant, double ratio, in
   check_input(mesh);
   HalfedgeBuckets b = bucket_by_smaller_vertex(mesh);
   const EdgeStats st = edge_stats(mesh, b);
-  if (only_if_longer > 0 && !(st.longest > only_if_longer * st.mean)) {
+  if (only_if_longer > 0 && !st.some_longer_than(only_if_longer)) {
     SubremeshResult r;  // has_long_edges(mesh, only_if_longer) is false: nothing runs
     r.ran = false;
     return r;

@@ -503,13 +503,11 @@ def _subremeshed(core, v, f, sizing, subremesh, variant, threads, info, timings)
     if user_lengths:  # checked before sub-remeshing, which would renumber the vertices
         _sizing(core, v, f, sizing, variant, None, threads, info)
     info["subremesh"] = {"ran": False}
-    if subremesh is False:
-        pass
-    elif user_lengths:
+    if subremesh is not False and user_lengths:
         if subremesh is True or core.has_long_edges(v, f, 2.0):
             raise InvalidInputError("a per-vertex sizing array refers to the input vertices; "
                                     "pass subremesh=False to use it on a mesh with long edges")
-    else:
+    elif subremesh is not False:
         # "auto": the trigger (some edge > 2 x the mean edge) in the core's own walk over the
         # edges, so a mesh without long edges costs that walk alone
         sub = core.subremesh(v, f, variant=variant, ratio=2.0, max_passes=8,
