@@ -80,6 +80,9 @@ class Use:
     kind: str  # plain | documented | variant | adapter
     call: str  # the call, as a user would write it
     run: Callable
+    #: False for a call whose output changes from run to run (a threaded solver): one run of it
+    #: is one draw, and a comparison with it takes the median of several draws.
+    repeatable: bool = True
 
 
 # --- helpers: the plain calls' size, found the way the adapters find their own ---------------
@@ -317,9 +320,9 @@ def instant_uses():
     m, call = "instant-meshes", "remesh(V, F, vertex_count=n, rosy=6, posy=3"
     return [
         Use(m, "plain", "plain", call + ")  # triangles; smooth_iter 0, threaded (not "
-            "deterministic)", searched(m, _instant_once())),
+            "deterministic)", searched(m, _instant_once()), repeatable=False),
         Use(m, "smooth_iter=2", "documented", call + ", smooth_iter=2)  # the Instant Meshes "
-            "CLI's default -S 2", searched(m, _instant_once(smooth_iter=2))),
+            "CLI's default -S 2", searched(m, _instant_once(smooth_iter=2)), repeatable=False),
         adapter_use(m)]
 
 

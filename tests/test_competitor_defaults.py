@@ -23,6 +23,10 @@ from remeshbench.methods.size_search import in_window
 
 ROOT = Path(__file__).resolve().parents[1]
 TARGET = 400
+#: Draws of a plain call whose output changes from run to run (instant-meshes' threaded solver:
+#: Q_min 0.35-0.67 over 13 runs on this sphere), compared by their median: one draw above the
+#: adapter's 0.65 made a CI red.
+PLAIN_DRAWS = 7
 
 
 def q_min(vertices, faces) -> float:
@@ -119,7 +123,16 @@ def test_adapter_not_worse_than_its_plain_call(bench, sphere, name):
     if status == "target_not_reached":  # e.g. MMG's absolute hausd 0.01 stops it at ~1,100
         assert not in_window(len(pv_), TARGET)
         return
-    assert q_min(out.vertices, out.faces) >= q_min(pv_, pf) - 0.01, name
+    if plain[0].repeatable:
+        _, again_v, again_f, _, _, _ = bench.call_in_child(plain[0], v, f, TARGET)
+        assert np.array_equal(again_v, pv_) and np.array_equal(again_f, pf), \
+            f"{name}: the plain call changed between two runs; mark its Use repeatable=False"
+        theirs = q_min(pv_, pf)
+    else:
+        theirs = float(np.median([q_min(pv_, pf)] + [
+            q_min(*bench.call_in_child(plain[0], v, f, TARGET)[1:3])
+            for _ in range(PLAIN_DRAWS - 1)]))
+    assert q_min(out.vertices, out.faces) >= theirs - 0.01, (name, theirs)
 
 
 # --- pymeshlab: a run does not depend on the previous call's parameters ----------------------
