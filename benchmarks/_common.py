@@ -59,6 +59,59 @@ def peak_rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
+def _spin(n: int) -> float:
+    """A fixed pure-Python workload; returns its own seconds."""
+    t = time.perf_counter()
+    x = 0
+    for i in range(n):
+        x += i * i
+    return time.perf_counter() - t
+
+
+def _spin_child(n: int, conn) -> None:
+    conn.send(_spin(n))
+    conn.close()
+
+
+def cpu_probe(n: int = 2_000_000) -> dict:
+    """How fast one core is now, and how much of all cores' speed the machine gives at once.
+
+    The same workload runs in this process (twice before and once after the rest; the best is
+    ``single`` seconds), and in ``os.cpu_count()`` forked processes together, each timing
+    itself. ``throughput`` is the sum
+    of single / own seconds over them: the number of cores' worth of work done at once (about
+    the core count on a quiet machine; this 2-core VM has shown 1.1-1.9 within the hour, and a
+    single core's speed varying 2.6x). A multi-threaded time, and its ratio to a
+    single-threaded tool, can only be read beside it.
+    """
+    import multiprocessing as mp
+    import os
+
+    single = min(_spin(n), _spin(n))
+    cores = os.cpu_count() or 1
+    ctx = mp.get_context("fork")
+    pipes, procs = [], []
+    for _ in range(cores):
+        parent, child = ctx.Pipe(duplex=False)
+        proc = ctx.Process(target=_spin_child, args=(n, child))
+        pipes.append(parent)
+        procs.append(proc)
+    for proc in procs:
+        proc.start()
+    own = [pipe.recv() for pipe in pipes]
+    for proc in procs:
+        proc.join()
+    single = min(single, _spin(n))  # the best of before and after: a drift lands on neither side
+    return {"single_seconds": single, "cores": cores,
+            "throughput": sum(single / max(t, 1e-9) for t in own)}
+
+
+def cpu_probe_text(probe: dict | None = None) -> str:
+    probe = probe or cpu_probe()
+    return (f"cpu probe: one core {probe['single_seconds'] * 1000:.0f} ms, "
+            f"{probe['cores']} at once x{probe['throughput']:.2f} of {probe['cores']}")
+
+
 def environment_line() -> str:
     try:
         commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
@@ -74,7 +127,7 @@ def environment_line() -> str:
     except OSError:
         load = "load average unknown"
     return (f"remeshbench {__version__} (git {commit}), Python {platform.python_version()}, "
-            f"{platform.machine()}, {os.cpu_count()} cores, {load}, "
+            f"{platform.machine()}, {os.cpu_count()} cores, {load}, {cpu_probe_text()}, "
             f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}")
 
 
