@@ -571,6 +571,93 @@ ClosestHit AABBTree::search(const Vec3& p, Index hint_face) const {
   return best;
 }
 
+void AABBTree::set_face_normals(const std::vector<Vec3>& face_normal) {
+  if (face_normal.size() != slot_.size())
+    throw InvalidInput("set_face_normals: " + std::to_string(face_normal.size()) + " normals for " +
+                       std::to_string(slot_.size()) + " faces");
+  const size_t nn = nodes_.size();
+  cone_axis_.assign(nn, Vec3());
+  cone_cos_.assign(nn, -2.0);
+  cone_sin_.assign(nn, 0.0);
+  // A slack on every half-angle (radians): the cones only have to contain the normals, and a
+  // decision from a cone is taken only with a margin (side_near), so rounding cannot flip it.
+  constexpr double kSlack = 1e-9;
+  std::vector<double> angle(nn, 4.0);  // > pi: no cone
+  for (Index k = static_cast<Index>(nn) - 1; k >= 0; --k) {  // children after their parent
+    const Node& nd = nodes_[k];
+    Vec3 axis;
+    double half = 0;
+    if (nd.left < 0) {
+      for (Index i = nd.begin; i < nd.end; ++i) axis += face_normal[order_[i]];
+      const double len = norm(axis);
+      if (!(len > 0)) continue;
+      axis = axis / len;
+      for (Index i = nd.begin; i < nd.end; ++i)
+        half = std::max(half, std::acos(std::min(1.0, std::max(-1.0, dot(axis, face_normal[order_[i]])))));
+    } else {
+      const Index l = nd.left, r = nd.right;
+      if (angle[l] > M_PI_2 || angle[r] > M_PI_2) continue;
+      axis = cone_axis_[l] + cone_axis_[r];
+      const double len = norm(axis);
+      if (!(len > 0)) continue;
+      axis = axis / len;
+      for (Index c : {l, r})
+        half = std::max(half, std::acos(std::min(1.0, std::max(-1.0, dot(axis, cone_axis_[c])))) + angle[c]);
+    }
+    half += kSlack;
+    if (!(half < M_PI_2)) continue;
+    angle[k] = half;
+    cone_axis_[k] = axis;
+    cone_cos_[k] = std::cos(half);
+    cone_sin_[k] = std::sin(half);
+  }
+}
+
+int AABBTree::side_near(const Vec3& p, double bound_sqdist, const Vec3& n, double cos_min,
+                        const std::vector<Vec3>& face_normal) const {
+  if (cone_cos_.size() != nodes_.size() || nodes_.empty())
+    throw std::logic_error("AABBTree::side_near before set_face_normals");
+  // A cone decides a node only this far from the test's threshold (cosines): far above the
+  // rounding of the cone's angles and of dot(n, m), so every normal in it is on that side.
+  constexpr double kMargin = 1e-7;
+  bool pass = false, fail = false;
+  Index stack[128];  // as in query: depth < 64, two entries per level
+  int top = 0;
+  if (box_sqdist(p, nodes_[0].lo, nodes_[0].hi) <= bound_sqdist) stack[top++] = 0;
+  while (top > 0) {
+    const Index k = stack[--top];
+    const Node& nd = nodes_[k];
+    if (cone_cos_[k] >= -1) {
+      // theta: the angle of n from the axis; every normal is within theta + half and beyond
+      // theta - half of n (half < 90 degrees)
+      const double c = std::min(1.0, std::max(-1.0, dot(n, cone_axis_[k])));
+      const double s = std::sqrt(std::max(0.0, 1.0 - c * c));
+      const double co = cone_cos_[k], si = cone_sin_[k];
+      if (c > 0 && c * co - s * si > cos_min + kMargin) {  // cos(theta + half): all pass
+        pass = true;
+        if (fail) return 0;
+        continue;
+      }
+      if (c < co && c * co + s * si < cos_min - kMargin) {  // cos(theta - half): all fail
+        fail = true;
+        if (pass) return 0;
+        continue;
+      }
+    }
+    if (nd.left < 0) {
+      for (Index i = nd.begin; i < nd.end; ++i) {
+        if (triangle_box_sqdist(p, tris_[i], entry_pad_) > bound_sqdist) continue;
+        (dot(n, face_normal[order_[i]]) > cos_min ? pass : fail) = true;
+        if (pass && fail) return 0;
+      }
+      continue;
+    }
+    for (Index child : {nd.left, nd.right})
+      if (box_sqdist(p, nodes_[child].lo, nodes_[child].hi) <= bound_sqdist) stack[top++] = child;
+  }
+  return pass ? 1 : fail ? -1 : 0;
+}
+
 std::vector<ClosestHit> closest_points(const AABBTree& tree, const std::vector<Vec3>& P, int threads,
                                        const std::vector<Index>& hints) {
   if (tree.size() == 0) throw InvalidInput("closest-point query on an empty triangle set");
@@ -584,6 +671,24 @@ std::vector<ClosestHit> closest_points(const AABBTree& tree, const std::vector<V
     const Index i = order[k];
     out[i] = hints.empty() ? tree.closest(P[i]) : tree.closest(P[i], hints[i]);
   }, 1024);
+  return out;
+}
+
+std::vector<int> sides_near(AABBTree& tree, const std::vector<Vec3>& P, const std::vector<Vec3>& N,
+                            const std::vector<double>& bound_sqdist, double cos_min,
+                            const std::vector<Vec3>& face_normal) {
+  if (tree.size() == 0) throw InvalidInput("side query on an empty triangle set");
+  check_vertices(P, "query point");
+  check_vertices(N, "test normal");
+  check_vertices(face_normal, "face normal");
+  if (N.size() != P.size() || bound_sqdist.size() != P.size())
+    throw InvalidInput("sides_near: " + std::to_string(N.size()) + " normals and " +
+                       std::to_string(bound_sqdist.size()) + " bounds for " +
+                       std::to_string(P.size()) + " query points");
+  tree.set_face_normals(face_normal);
+  std::vector<int> out(P.size());
+  for (size_t i = 0; i < P.size(); ++i)
+    out[i] = tree.side_near(P[i], bound_sqdist[i], N[i], cos_min, face_normal);
   return out;
 }
 

@@ -40,6 +40,18 @@ class AABBTree {
   // resolves the tie from the mesh's adjacency: Remesher's closest_at_zero). A result at a
   // positive distance is closest(p, hint_face)'s, bit for bit.
   ClosestHit closest_or_first_zero(const Vec3& p, Index hint_face) const;
+  // Which side of a normal test the faces near p are on, for a caller that needs only the
+  // closest face's side (Remesher's crease test): +1 when every face that could lie within
+  // sqrt(bound_sqdist) of p has a normal m with dot(n, m) > cos_min, -1 when none does, 0 when
+  // both kinds may be there (then only the closest point decides). bound_sqdist must be some
+  // face's closest_point_on_triangle sqdist from p, so the closest face is among those looked
+  // at. `face_normal` (one unit normal per face) must be the array given to set_face_normals;
+  // whole subtrees are decided by their normal cones, single faces by dot(n, face_normal[f]).
+  // Throws std::logic_error when set_face_normals was not called.
+  int side_near(const Vec3& p, double bound_sqdist, const Vec3& n, double cos_min,
+                const std::vector<Vec3>& face_normal) const;
+  // Builds the per-node normal cones of side_near. Not thread-safe: call before any query.
+  void set_face_normals(const std::vector<Vec3>& face_normal);
   Index size() const { return static_cast<Index>(slot_.size()); }  // number of faces
   Index references() const { return static_cast<Index>(order_.size()); }  // leaf entries (>= size())
 
@@ -59,6 +71,10 @@ class AABBTree {
   std::vector<Index> parent_;   // parent_[n]: the node whose child n is (-1 for the root)
   std::vector<Index> leaf_of_;  // leaf_of_[f]: the leaf holding face f's entry slot_[f]
   double entry_pad_ = 0;        // the leaf scan's box padding (aabb.cpp, triangle_box_sqdist)
+  // Normal cones of side_near, per node: unit axis, cos and sin of a half-angle that bounds
+  // every face normal of the node (cone_cos_ < -1: none, the node is never decided whole).
+  std::vector<Vec3> cone_axis_;
+  std::vector<double> cone_cos_, cone_sin_;
   template <bool kStopAtZero>
   void query(Index node, const Vec3& p, ClosestHit& best) const;
   template <bool kStopAtZero>
@@ -108,5 +124,11 @@ constexpr size_t kSpatialOrderMin = 2048;  // spatial_order's threshold
 std::vector<ClosestHit> closest_points(const AABBTree& tree, const std::vector<Vec3>& P, int threads,
                                        const std::vector<Index>& hints = {});
 std::vector<Index> nearest_points(const PointKdTree& tree, const std::vector<Vec3>& P, int threads);
+// side_near for every query point P[i] with its own normal N[i] and bound bound_sqdist[i], after
+// tree.set_face_normals(face_normal). Throws InvalidInput on non-finite points or normals, on
+// sizes that do not match P's, or on face_normal's size not matching the tree's faces.
+std::vector<int> sides_near(AABBTree& tree, const std::vector<Vec3>& P, const std::vector<Vec3>& N,
+                            const std::vector<double>& bound_sqdist, double cos_min,
+                            const std::vector<Vec3>& face_normal);
 
 }  // namespace rb

@@ -65,6 +65,21 @@ I32Array nearest_vertices(const VertsIn& V, const VertsIn& P, int threads) {
   return to_numpy(std::move(idx));
 }
 
+I32Array sides_near(const VertsIn& V, const FacesIn& F, const VertsIn& P, const VertsIn& N,
+                    const ScalarsIn& bound_sqdist, double cos_min, const VertsIn& face_normals) {
+  rb::TriMesh mesh = mesh_from_arrays(V, F);
+  std::vector<rb::Vec3> queries = points_from_array(P), normals = points_from_array(N),
+                        face_normal = points_from_array(face_normals);
+  std::vector<double> bounds(bound_sqdist.data(), bound_sqdist.data() + bound_sqdist.shape(0));
+  std::vector<int> sides;
+  {
+    nb::gil_scoped_release release;
+    rb::AABBTree tree(mesh.V, mesh.F);
+    sides = rb::sides_near(tree, queries, normals, bounds, cos_min, face_normal);
+  }
+  return to_numpy(std::vector<int32_t>(sides.begin(), sides.end()));
+}
+
 }  // namespace
 
 void bind_aabb(nb::module_& m) {
@@ -77,6 +92,13 @@ void bind_aabb(nb::module_& m) {
         "result, faster). max_refs_per_face bounds the tree's split clipping of long triangles\n"
         "(1: off; the result does not depend on it). Raises InvalidInputError on an empty F or\n"
         "non-finite input.");
+  m.def("sides_near", &sides_near, nb::arg("V"), nb::arg("F"), nb::arg("P"), nb::arg("N"),
+        nb::arg("bound_sqdist"), nb::arg("cos_min"), nb::arg("face_normals"),
+        "For each query point P[i] (k, 3) with test normal N[i] (k, 3): +1 when every triangle of\n"
+        "(V, F) that may lie within sqrt(bound_sqdist[i]) of P[i] has dot(N[i], face_normals[f]) >\n"
+        "cos_min, -1 when none has, 0 when both kinds may be there (the remesher's crease test;\n"
+        "face_normals (m, 3) unit normals). Returns (k,) int32. Raises InvalidInputError on\n"
+        "non-finite input or sizes that do not match.");
   m.def("aabb_references", &aabb_references, nb::arg("V"), nb::arg("F"),
         nb::arg("max_refs_per_face") = rb::AABBTree::kDefaultMaxRefsPerFace,
         "Number of leaf entries of the closest-point tree over (V, F) (>= the face count; more\n"

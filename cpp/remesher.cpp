@@ -274,6 +274,7 @@ struct Remesher::Impl {
       const auto& t = input.F[f];
       face_normal[f] = normalized(triangle_cross(input.V[t[0]], input.V[t[1]], input.V[t[2]]));
     }
+    tree->set_face_normals(face_normal);
   }
   // The halfedge mesh, with the trees and face normals built meanwhile on a second thread when
   // one is allowed (independent read-only work on `input`: the same result, built meanwhile). The halfedge mesh's errors take precedence, as when built in sequence.
@@ -547,7 +548,24 @@ class RemeshRun {
         if (*b >= 0 && *b != *a) agree = std::min(agree, dot(na, in_.face_normal[*b]));
     }
     if (agree > 0.5) return best > p_.min_input_cos;
-    const ClosestHit hit = in_.closest(c, first);
+    // Only the side of the closest face matters. The closest face is no farther than the
+    // nearest hint face; where every input face that could lie that near is on the same side of
+    // the test, that is the answer, without the closest point (AABBTree::side_near: the same
+    // decisions, ~70 % of them without the query, -20 to -28 % of a CAD run's instructions;
+    // docs/remesher.md). Else the closest point decides, its search seeded with the nearest hint
+    // (any seed gives the same face).
+    double bound = INFINITY;
+    Index nearest = first;
+    for (const Index* a = hints.begin(); a != hints.end(); ++a) {
+      if (*a < 0) continue;
+      const auto& t = in_.input.F[*a];
+      const double d2 =
+          closest_point_on_triangle(c, in_.input.V[t[0]], in_.input.V[t[1]], in_.input.V[t[2]]).sqdist;
+      if (d2 < bound) bound = d2, nearest = *a;
+    }
+    const int side = in_.tree->side_near(c, bound, n, p_.min_input_cos, in_.face_normal);
+    if (side != 0) return side > 0;
+    const ClosestHit hit = in_.closest(c, nearest);
     return dot(n, in_.face_normal[hit.face]) > p_.min_input_cos;
   }
 

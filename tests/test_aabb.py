@@ -296,3 +296,68 @@ def test_ties_at_distance_zero_answered_locally(which):
         got = r.closest_points(P, np.ascontiguousarray(hints, dtype=np.int32))
         for x, y in zip(ref, got):
             assert x.tobytes() == y.tobytes()
+
+
+def _unit_face_normals(V, F):
+    n = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
+    return np.ascontiguousarray(n / np.linalg.norm(n, axis=1)[:, None])
+
+
+@pytest.mark.parametrize("which", ["cad_box", "cad_gear"])
+def test_sides_near_agree_with_the_closest_faces_side(which):
+    # The remesher's crease test asks only which side of dot(n, m) > cos_min the closest input
+    # face is on; sides_near answers from the faces that may lie within a bound (some face's
+    # distance), deciding whole subtrees by their normal cones. Wherever it answers, the answer
+    # must be the closest face's side; where it cannot (both sides near), it says 0.
+    from remeshbench.datasets import procedural
+
+    rng = np.random.default_rng(7)
+    V, F = getattr(procedural, which)(1500)
+    V, F = np.ascontiguousarray(V, np.float64), np.ascontiguousarray(F, np.int32)
+    FN = _unit_face_normals(V, F)
+    k = 3000
+    scale = np.linalg.norm(V.max(0) - V.min(0))
+    P = np.ascontiguousarray(V[rng.integers(0, len(V), k)] + 0.01 * scale * rng.normal(size=(k, 3)))
+    _, closest, _, d2 = _core.closest_points(V, F, P)
+    # the bound: the distance to a hint face near the closest one (as the remesher's hints are)
+    _, hint, _, _ = _core.closest_points(V, F, P + 0.002 * scale * rng.normal(size=(k, 3)))
+    hint_d2 = ((trimesh.triangles.closest_point(V[F[hint]], P) - P) ** 2).sum(axis=1)
+    bound = np.ascontiguousarray(np.maximum(hint_d2, d2))
+    # test normals: a face normal near the point, tilted at random (both sides occur)
+    N = FN[hint] + 1.5 * rng.normal(size=(k, 3))
+    N = np.ascontiguousarray(N / np.linalg.norm(N, axis=1)[:, None])
+    for cos_min in (0.2, 0.7):
+        side = _core.sides_near(V, F, P, N, bound, cos_min, FN)
+        assert side.shape == (k,) and side.dtype == np.int32
+        dots = np.einsum("ij,ij->i", N, FN[closest])
+        clear = np.abs(dots - cos_min) > 1e-9  # rounding of numpy's dot aside
+        truth = np.where(dots > cos_min, 1, -1)
+        decided = (side != 0) & clear
+        np.testing.assert_array_equal(side[decided], truth[decided])
+        # every kind of answer occurs, and most points are decided (else the test is idle)
+        assert (side == 1).sum() > k // 20 and (side == -1).sum() > k // 20
+        assert 0 < (side == 0).sum() < k // 2
+        # a bound that takes in every face sees both sides on these closed meshes (a face's own
+        # normal passes, the opposite face's fails)
+        own = np.ascontiguousarray(FN[hint[:50]])
+        everything = _core.sides_near(V, F, P[:50], own, np.full(50, 4 * scale * scale), cos_min, FN)
+        assert (everything == 0).all()
+
+
+def test_sides_near_rejects_bad_input():
+    V, F = _icosphere()
+    FN = _unit_face_normals(V, F)
+    P, N = V[:3].copy(), np.ascontiguousarray(FN[:3])
+    b = np.ones(3)
+    with pytest.raises(InvalidInputError, match="3 faces|normals for"):
+        _core.sides_near(V, F, P, N, b, 0.2, np.ascontiguousarray(FN[:3]))
+    with pytest.raises(InvalidInputError, match="bounds for 3 query points"):
+        _core.sides_near(V, F, P, N, b[:2], 0.2, FN)
+    with pytest.raises(InvalidInputError, match="bounds for 3 query points"):
+        _core.sides_near(V, F, P, np.ascontiguousarray(N[:1]), b, 0.2, FN)
+    Nb = N.copy()
+    Nb[2, 0] = np.nan
+    with pytest.raises(InvalidInputError, match="test normal 2"):
+        _core.sides_near(V, F, P, Nb, b, 0.2, FN)
+    with pytest.raises(InvalidInputError, match="empty"):
+        _core.sides_near(V, np.zeros((0, 3), np.int32), P, N, b, 0.2, FN[:0])

@@ -56,14 +56,19 @@ def test_dense_gear_first_iteration_is_bounded_and_valid(variant):
     assert 1000 < len(out["vertices"]) < 2 * len(v)  # coarser than the input, not ballooned
 
 
-def test_gear_faces_face_the_input_at_its_creases():
-    """faces_input's crease branch (hints more than 60 degrees apart) decides from bounds on the
-    hints' faces and planes where it can, the closest input face elsewhere (docs/remesher.md,
-    "Where a CAD run's time goes"). On cad_gear every tooth is a crease narrower than the target
-    length; with the crease test answering "faces the input" unasked, 2 of csf's output faces
-    here point against the input (tried, 2026-12-24)."""
-    v, f = procedural.cad_gear(4000)
-    vo, fo, _ = remesh(v, f, target_vertices=2000, threads=1)
+@pytest.mark.parametrize("n,target,sizing", [(4000, 2000, None), (3000, 750, None),
+                                             (4000, 1000, "uniform")])
+def test_gear_faces_face_the_input_at_its_creases(n, target, sizing):
+    """faces_input's crease branch (hints more than 60 degrees apart) takes the side of the test
+    from the tree's normal cones where every face near enough is on one side, from the closest
+    input face elsewhere (docs/remesher.md, "The crease test's side without its closest point").
+    On cad_gear every tooth is a crease narrower than the target length. With the crease test
+    answering "faces the input" unasked, 2 of csf's output faces of the first case point against
+    the input (tried, 2026-12-24); with the tree's decided "no" taken as yes, 4 of each of the
+    other two (tried, 2026-12-25). Not listed: cad_gear(6000) -> 1500, where 1 face ends turned
+    with this test exact (the same before the cones; not explained yet)."""
+    v, f = procedural.cad_gear(n)
+    vo, fo, _ = remesh(v, f, target_vertices=target, threads=1, sizing=sizing)
     assert_valid_like(vo, fo, summary(v, f))
     assert flipped_faces(v, f, vo, fo) == 0
 
