@@ -257,7 +257,7 @@ bool HalfedgeMesh::is_collapse_ok(Index h) const {
   // An interior opposite vertex of valence 3 would end with valence 2: its two faces would coincide
   // (this also keeps every closed component at least a tetrahedron).
   for (Index w : {vl, vr})
-    if (w >= 0 && !is_boundary_vertex(w) && valence(w) <= 3) return false;
+    if (w >= 0 && !is_boundary_vertex(w) && valence_at_most(w, 3)) return false;
   return true;
 }
 
@@ -289,13 +289,23 @@ void HalfedgeMesh::remove_loop_helper(Index h) {
   const Index o0 = h0 ^ 1, o1 = h1 ^ 1;
   const Index v0 = hvert_[h0], v1 = hvert_[h1];
   const Index fh = hface_[h0], fo = hface_[o0];
+  // What adjust_outgoing would find, without walking the rings (an opposite vertex of a
+  // collapse may be a fan centre with thousands of edges). v0 keeps h1 (to be in face fo) and
+  // loses o0; v1 keeps o1 and loses h0. A manifold vertex has at most one outgoing boundary
+  // halfedge, and halfedge(v) is it when there is one (the invariant adjust_outgoing keeps). So
+  // if the old halfedge(v) is a boundary one and neither kept nor lost, it is still the only
+  // one; else the only one can be the kept halfedge (h1 is one exactly when o0 was, fo < 0), or
+  // there is none, and the walk from the kept halfedge would end where it started.
+  const auto outgoing = [&](Index v, Index kept, Index lost) {
+    const Index old = vhalf_[v];
+    return old >= 0 && old != kept && old != lost && hface_[old] < 0 ? old : kept;
+  };
+  const Index out0 = outgoing(v0, h1, o0), out1 = outgoing(v1, o1, h0);
   link(h1, hnext_[o0]);
   link(hprev_[o0], h1);
   hface_[h1] = fo;
-  vhalf_[v0] = h1;
-  adjust_outgoing(v0);
-  vhalf_[v1] = o1;
-  adjust_outgoing(v1);
+  vhalf_[v0] = out0;
+  vhalf_[v1] = out1;
   if (fo >= 0 && fhalf_[fo] == o0) fhalf_[fo] = h1;
   if (fh >= 0) delete_face(fh);
   delete_edge(edge(h0));
@@ -320,7 +330,7 @@ bool HalfedgeMesh::is_flip_ok(Index e) const {
   const Index v2 = hvert_[hnext_[h0]], v3 = hvert_[hnext_[h1]];
   if (v2 == v3) return false;
   if (find_halfedge(v2, v3) >= 0) return false;
-  if (valence(v0) <= 3 || valence(v1) <= 3) return false;
+  if (valence_at_most(v0, 3) || valence_at_most(v1, 3)) return false;
   return true;
 }
 

@@ -133,6 +133,9 @@ class HalfedgeMesh {
   bool is_boundary_vertex(Index v) const { return vhalf_[v] < 0 || hface_[vhalf_[v]] < 0; }
   bool is_isolated(Index v) const { return vhalf_[v] < 0; }
   int valence(Index v) const;
+  // valence(v) <= k, stopping after k + 1 steps (a fan centre's ring has thousands: the
+  // collapse and flip tests ask this of every opposite vertex, and valence() walked it whole).
+  bool valence_at_most(Index v, int k) const;
   // Halfedge from a to b, or -1.
   Index find_halfedge(Index a, Index b) const;
   // The three vertices of face f, in order.
@@ -219,6 +222,18 @@ inline int HalfedgeMesh::valence(Index v) const {
     h = rotate(h);
   } while (h != h0);
   return c;
+}
+
+inline bool HalfedgeMesh::valence_at_most(Index v, int k) const {
+  const Index h0 = vhalf_[v];
+  if (h0 < 0) return true;
+  int c = 0;
+  Index h = h0;
+  do {
+    if (++c > k) return false;
+    h = rotate(h);
+  } while (h != h0);
+  return true;
 }
 
 inline Index HalfedgeMesh::find_halfedge(Index a, Index b) const {

@@ -84,6 +84,53 @@ def test_tetrahedron_cannot_collapse_and_boundary_cannot_flip():
         g.flip(10_000)
 
 
+def _octahedron():
+    v = np.array([[1, 0, 0], [0, 1, 0], [-1, 0, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], float)
+    f = faces(*[[i, (i + 1) % 4, 4] for i in range(4)], *[[(i + 1) % 4, i, 5] for i in range(4)])
+    return _core.HalfedgeMesh(v, f)
+
+
+def _flip_rule(v, f, a, b):
+    """is_flip_ok from the face list: an interior edge whose new diagonal does not exist yet and
+    whose ends both keep valence >= 3 (have > 3 now)."""
+    rows = [r for r in f.tolist() if a in r and b in r]
+    if len(rows) != 2:
+        return False
+    c, d = ({x for x in rows[0]} - {a, b}).pop(), ({x for x in rows[1]} - {a, b}).pop()
+    edges = {frozenset(e) for r in f.tolist() for e in ((r[0], r[1]), (r[1], r[2]), (r[2], r[0]))}
+    valence = {x: sum(1 for e in edges if x in e) for x in (a, b)}
+    return c != d and frozenset((c, d)) not in edges and valence[a] > 3 and valence[b] > 3
+
+
+@pytest.mark.parametrize("which", ["octahedron", "grid"])
+def test_flip_ok_follows_the_valence_rule(which):
+    # On the octahedron every vertex has valence 4 (each edge may flip, its ends keep 3); after
+    # one flip two vertices have valence 3. A grid's boundary vertices have valence 2-4, so its
+    # interior edges from them test the limit where the diagonal check does not decide.
+    m = _octahedron() if which == "octahedron" else _core.HalfedgeMesh(*grid(5))
+    if which == "octahedron":
+        assert all(m.flip_ok(e) for e in range(m.edges_capacity()))
+        m.flip(0)
+        assert m.is_valid() == []
+    v, f = m.to_arrays()
+    decided_by_valence = 0
+    for e in range(m.edges_capacity()):
+        a, b = (int(x) for x in m.edge_vertices(e))
+        assert m.flip_ok(e) == _flip_rule(v, f, a, b), (a, b)
+    if which == "octahedron":
+        return  # a closed mesh's valence-3 vertex has its ring's diagonal: that check decides
+    # the cases that only the valence rule refuses exist (else the test could not fail there)
+    for e in range(m.edges_capacity()):
+        a, b = (int(x) for x in m.edge_vertices(e))
+        rows = [r for r in f.tolist() if a in r and b in r]
+        edges = {frozenset(x) for r in f.tolist() for x in ((r[0], r[1]), (r[1], r[2]), (r[2], r[0]))}
+        if len(rows) == 2:
+            c, d = ({x for x in rows[0]} - {a, b}).pop(), ({x for x in rows[1]} - {a, b}).pop()
+            if frozenset((c, d)) not in edges and not m.flip_ok(e):
+                decided_by_valence += 1
+    assert decided_by_valence > 0
+
+
 def _ring_torus(rings=3, around=3):
     """Closed torus of ``rings`` rings of ``around`` vertices (triangular cross-section at 3):
     each ring is a cycle of edges bounding no face."""
