@@ -130,6 +130,7 @@ void bind_remesher(nb::module_& m) {
       .def_rw("collapse_no_worse", &P::collapse_no_worse, nb::arg().none())
       .def_rw("initial_collapse_ratio", &P::initial_collapse_ratio)
       .def_rw("cache_ring_sums", &P::cache_ring_sums)
+      .def_rw("collapse_skip_unchanged", &P::collapse_skip_unchanged)
       .def_rw("spatial_renumbering", &P::spatial_renumbering)
       .def_rw("collapse_max_deviation", &P::collapse_max_deviation, nb::arg().none())
       .def_rw("max_vertices", &P::max_vertices);

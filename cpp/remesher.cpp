@@ -813,11 +813,16 @@ class RemeshRun {
     int64_t count = 0;
     std::vector<char> touched;
     // Skipping edges whose outcome cannot have changed: a candidate's test reads positions, L
-    // and hints of its ends and their neighbours, and the connectivity within two rings of its
-    // ends; a collapse changes only such data within two rings of the kept vertex. So after each
-    // collapse the kept vertex's two-ring is stamped with the pass number, and in a later pass an
-    // edge neither of whose ends was stamped since the previous pass began failed its test then
-    // and would fail it again: it is skipped (the same collapses, a fraction of the tests).
+    // and hints of its ends and their neighbours, the faces around its ends, and of the
+    // connectivity beyond: the valence of its two opposite vertices. A collapse of a into b moves
+    // b, changes L and hint of b only, and the faces and neighbours only of vertices now in b's
+    // one-ring (a's ring joined b's); the only valences it changes outside b are those of its
+    // own two opposite vertices, each down by one, which can only turn an edge's topology test
+    // from pass to fail, never back. So an edge with neither end in b's one-ring fails its test
+    // again if it failed before: after each collapse that one-ring is stamped with the pass
+    // number, and in a later pass an edge neither of whose ends was stamped since the previous
+    // pass began is skipped (the same collapses, a fraction of the tests; the two-ring this
+    // stamped before walked a fan centre's thousands of edges at every rim collapse).
     std::vector<int>& stamp = collapse_stamp_;
     std::fill(stamp.begin(), stamp.end(), 0);
     ring_cache_.clear();
@@ -830,7 +835,7 @@ class RemeshRun {
         if (mesh_.is_deleted_edge(e)) continue;
         Index h = 2 * e;
         Index a = mesh_.from_vertex(h), b = mesh_.to_vertex(h);
-        if (pass > 0 && stamp[a] < pass && stamp[b] < pass) continue;
+        if (p_.collapse_skip_unchanged && pass > 0 && stamp[a] < pass && stamp[b] < pass) continue;
         if (once_per_pass && (touched[a] || touched[b])) continue;
         // The initial collapse (once_per_pass) takes edges far below the threshold at BOTH ends
         // (min L, for either variant): with paper's max(La, Lb) an edge from a crease (small L
@@ -871,7 +876,7 @@ class RemeshRun {
         mesh_.collapse(h, p);  // removes a, keeps b at p
         forget_ring_sums_around(a, b);
         if (once_per_pass) touched[b] = 1;
-        stamp_two_ring(b, pass + 1);
+        stamp_one_ring(collapse_stamp_, b, pass + 1);
         // L at the midpoint: the mean of the two ends unless the variant re-reads it
         // (VariantRules::rereads_collapsed_sizing). The initial collapse always takes the mean:
         // L is re-read everywhere after the relaxation that ends the iteration, and the queries
@@ -912,17 +917,6 @@ class RemeshRun {
     Index h = h0;
     do {
       stamp[mesh_.to_vertex(h)] = value;
-      h = mesh_.rotate(h);
-    } while (h != h0);
-  }
-  // Marks v's 2-ring: the 1-rings of v and of each of its neighbours.
-  void stamp_two_ring(Index v, int value) {
-    stamp_one_ring(collapse_stamp_, v, value);
-    const Index h0 = mesh_.halfedge(v);
-    if (h0 < 0) return;
-    Index h = h0;
-    do {
-      stamp_one_ring(collapse_stamp_, mesh_.to_vertex(h), value);
       h = mesh_.rotate(h);
     } while (h != h0);
   }

@@ -126,6 +126,11 @@ struct RemeshParams {
   // off (the same outputs); 2: on, and every kept sum is recomputed where it is read and must
   // be equal bit for bit (else std::logic_error): for the tests of the invalidation.
   int cache_ring_sums = 1;
+  // Speed only: a collapse pass after the first skips the edges whose test cannot have changed
+  // since they failed it (no collapse since then had either end in its kept vertex's one-ring;
+  // collapse_pass_loop has the argument). false: every candidate is tested in every pass (the
+  // same outputs; for the tests of that argument).
+  bool collapse_skip_unchanged = true;
   // Before every iteration but the first, renumber the mesh's vertices along a Morton curve
   // (spatial_order; edges and faces follow, HalfedgeMesh::reorder), so that elements close on
   // the surface are close in memory. The splits of each iteration append their vertices at the

@@ -99,3 +99,19 @@ def test_kept_fan_sums_give_the_same_output(name, n, target, variant):
     outs = [_core_run(v, f, variant, target, cache_ring_sums=keep)[2] for keep in (2, 0)]
     for key in ("vertices", "faces"):
         assert np.asarray(outs[0][key]).tobytes() == np.asarray(outs[1][key]).tobytes(), key
+
+
+@pytest.mark.parametrize("variant", ["paper", "authors-code"])
+@pytest.mark.parametrize("name,n,target", [("cad_gear", 3000, 1500), ("cad_cylinder", 3000, 600),
+                                           ("open_patch", 3000, 1000), ("torus_knot", 4000, 1500)])
+def test_collapse_passes_skip_only_edges_that_would_fail_again(name, n, target, variant):
+    """A collapse pass after the first skips an edge when no collapse since it failed had either
+    end in its kept vertex's one-ring (collapse_pass_loop: a rim collapse changes the fan
+    centre's valence, which can only make others fail). Testing every candidate in every pass
+    (`collapse_skip_unchanged=False`) must give the same bits: it fails when a collapse stamps
+    only its kept vertex (tried, 2026-12-25)."""
+    v, f = getattr(procedural, name)(n)
+    outs = [_core_run(v, f, variant, target, collapse_skip_unchanged=skip)[2] for skip in (True, False)]
+    for key in ("vertices", "faces"):
+        assert np.asarray(outs[0][key]).tobytes() == np.asarray(outs[1][key]).tobytes(), key
+    assert [it["collapses"] for it in outs[0]["iterations"]] == [it["collapses"] for it in outs[1]["iterations"]]
