@@ -620,42 +620,46 @@ int AABBTree::side_near(const Vec3& p, double bound_sqdist, const Vec3& n, doubl
   // A cone decides a node only this far from the test's threshold (cosines): far above the
   // rounding of the cone's angles and of dot(n, m), so every normal in it is on that side.
   constexpr double kMargin = 1e-7;
-  bool pass = false, fail = false;
+  // 1: every normal of node k passes, -1: none does, 0: its cone cannot tell (or it has none).
+  const auto cone_side = [&](Index k) {
+    if (!(cone_cos_[k] >= -1)) return 0;
+    // theta: the angle of n from the axis; every normal is within theta + half and beyond
+    // theta - half of n (half < 90 degrees)
+    const double c = std::min(1.0, std::max(-1.0, dot(n, cone_axis_[k])));
+    const double s = std::sqrt(std::max(0.0, 1.0 - c * c));
+    const double co = cone_cos_[k], si = cone_sin_[k];
+    if (c > 0 && c * co - s * si > cos_min + kMargin) return 1;   // cos(theta + half): all pass
+    if (c < co && c * co + s * si < cos_min - kMargin) return -1;  // cos(theta - half): all fail
+    return 0;
+  };
+  // Only a side not seen yet can change the answer, so a face or a subtree known to be on a
+  // seen side is passed over whether it lies within the bound or not (the same answer, fewer
+  // distance tests).
+  bool seen[2] = {false, false};  // [0]: a failing face, [1]: a passing one
   Index stack[128];  // as in query: depth < 64, two entries per level
   int top = 0;
   if (box_sqdist(p, nodes_[0].lo, nodes_[0].hi) <= bound_sqdist) stack[top++] = 0;
   while (top > 0) {
     const Index k = stack[--top];
     const Node& nd = nodes_[k];
-    if (cone_cos_[k] >= -1) {
-      // theta: the angle of n from the axis; every normal is within theta + half and beyond
-      // theta - half of n (half < 90 degrees)
-      const double c = std::min(1.0, std::max(-1.0, dot(n, cone_axis_[k])));
-      const double s = std::sqrt(std::max(0.0, 1.0 - c * c));
-      const double co = cone_cos_[k], si = cone_sin_[k];
-      if (c > 0 && c * co - s * si > cos_min + kMargin) {  // cos(theta + half): all pass
-        pass = true;
-        if (fail) return 0;
-        continue;
-      }
-      if (c < co && c * co + s * si < cos_min - kMargin) {  // cos(theta - half): all fail
-        fail = true;
-        if (pass) return 0;
-        continue;
-      }
+    if (const int side = cone_side(k)) {
+      seen[side > 0] = true;
+      if (seen[0] && seen[1]) return 0;
+      continue;
     }
     if (nd.left < 0) {
       for (Index i = nd.begin; i < nd.end; ++i) {
-        if (triangle_box_sqdist(p, tris_[i], entry_pad_) > bound_sqdist) continue;
-        (dot(n, face_normal[order_[i]]) > cos_min ? pass : fail) = true;
-        if (pass && fail) return 0;
+        const bool pass = dot(n, face_normal[order_[i]]) > cos_min;
+        if (seen[pass] || triangle_box_sqdist(p, tris_[i], entry_pad_) > bound_sqdist) continue;
+        seen[pass] = true;
+        if (seen[0] && seen[1]) return 0;
       }
       continue;
     }
     for (Index child : {nd.left, nd.right})
       if (box_sqdist(p, nodes_[child].lo, nodes_[child].hi) <= bound_sqdist) stack[top++] = child;
   }
-  return pass ? 1 : fail ? -1 : 0;
+  return seen[1] ? 1 : seen[0] ? -1 : 0;
 }
 
 std::vector<ClosestHit> closest_points(const AABBTree& tree, const std::vector<Vec3>& P, int threads,
