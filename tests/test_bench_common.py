@@ -1,21 +1,16 @@
 """benchmarks/_common.py: the environment line every benchmark prints first, with its CPU probe
 (how fast one core is now, and how much of all cores the machine gives at once)."""
 
-import importlib.util
 import os
-from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
+from _benchmark_modules import load_benchmark
 
 
 @pytest.fixture(scope="module")
 def common():
-    spec = importlib.util.spec_from_file_location("bench_common", ROOT / "benchmarks" / "_common.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_benchmark("_common.py", "bench_common")
 
 
 def test_cpu_probe_sums_each_process_share_of_one_core(common, monkeypatch):

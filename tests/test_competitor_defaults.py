@@ -7,10 +7,8 @@ in a fresh interpreter as there (pymeshlab remembers a filter's parameters betwe
 """
 
 import importlib
-import importlib.util
 import math
 import re
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +18,8 @@ from remeshbench.datasets import procedural
 from remeshbench.methods import is_available, load
 from remeshbench.methods.registry import COMPETITORS
 from remeshbench.methods.size_search import in_window
+
+from _benchmark_modules import load_benchmark
 
 ROOT = Path(__file__).resolve().parents[1]
 TARGET = 400
@@ -45,12 +45,7 @@ def need(name):
 
 @pytest.fixture(scope="module")
 def bench():
-    path = ROOT / "benchmarks" / "bench_competitor_uses.py"
-    spec = importlib.util.spec_from_file_location("bench_competitor_uses", path)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # its dataclasses look their module up there
-    spec.loader.exec_module(module)
-    return module
+    return load_benchmark("bench_competitor_uses.py", "bench_competitor_uses")
 
 
 @pytest.fixture(scope="module")

@@ -2,22 +2,17 @@
 (every record present once, runner memory flat, no leftover process or job folder). The 500-task
 run is the benchmark script's (docs/reliability.md)."""
 
-import importlib.util
 import os
 import tempfile
-from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
+from _benchmark_modules import load_benchmark
 
 
 @pytest.fixture(scope="module")
 def load_test():
-    spec = importlib.util.spec_from_file_location("load_test", ROOT / "benchmarks" / "load_test.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_benchmark("load_test.py", "load_test")
 
 
 @pytest.mark.parametrize("executor", ["local", "dask"])
