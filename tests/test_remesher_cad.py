@@ -66,7 +66,8 @@ def test_gear_faces_face_the_input_at_its_creases(n, target, sizing):
     answering "faces the input" unasked, 2 of csf's output faces of the first case point against
     the input (tried, 2026-12-24); with the tree's decided "no" taken as yes, 4 of each of the
     other two (tried, 2026-12-25). Not listed: cad_gear(6000) -> 1500, where 1 face ends turned
-    with this test exact (the same before the cones; not explained yet)."""
+    with this test exact (the same before the cones): it spans a tooth tip narrower than its
+    edges, its corners on both side walls (docs/remesher.md, known limits: no feature detection)."""
     v, f = procedural.cad_gear(n)
     vo, fo, _ = remesh(v, f, target_vertices=target, threads=1, sizing=sizing)
     assert_valid_like(vo, fo, summary(v, f))
