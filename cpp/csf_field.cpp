@@ -7,6 +7,8 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <utility>
+#include <vector>
 
 #include "errors.h"
 #include "parallel.h"
@@ -492,21 +494,36 @@ WeightedGraph edge_graph(const TriMesh& mesh, const std::vector<double>& corner_
       wt[out++] = corner_weights.empty() ? 0.0 : corner_weights[3 * f + c1];
     }
   });
-  // Per row: stable insertion sort by column (rows are short), merge duplicates (sum in face
-  // order), drop self loops. In place, no allocation.
+  // Per row: stable sort by column, merge duplicates (sum in face order), drop self loops.
+  // Insertion sort in place for the usual short rows; a long row (a CAD fan's centre: thousands
+  // of entries, where insertion sort was quadratic, 43 % of cad_box(10000)'s field) is sorted
+  // stably through a scratch copy. Both are stable, so the sums are the same bits.
+  constexpr int64_t kInsertionSortMax = 64;
   std::vector<int64_t> unique(n, 0);
   parallel_for(0, n, threads, [&](int64_t i) {
     const int64_t b = start[i], e = start[i + 1];
-    for (int64_t p = b + 1; p < e; ++p) {
-      Index c = col[p];
-      double w = wt[p];
-      int64_t q = p;
-      for (; q > b && col[q - 1] > c; --q) {
-        col[q] = col[q - 1];
-        wt[q] = wt[q - 1];
+    if (e - b > kInsertionSortMax) {
+      thread_local std::vector<std::pair<Index, double>> row;
+      row.clear();
+      for (int64_t p = b; p < e; ++p) row.emplace_back(col[p], wt[p]);
+      std::stable_sort(row.begin(), row.end(),
+                       [](const auto& x, const auto& y) { return x.first < y.first; });
+      for (int64_t p = b; p < e; ++p) {
+        col[p] = row[p - b].first;
+        wt[p] = row[p - b].second;
       }
-      col[q] = c;
-      wt[q] = w;
+    } else {
+      for (int64_t p = b + 1; p < e; ++p) {
+        Index c = col[p];
+        double w = wt[p];
+        int64_t q = p;
+        for (; q > b && col[q - 1] > c; --q) {
+          col[q] = col[q - 1];
+          wt[q] = wt[q - 1];
+        }
+        col[q] = c;
+        wt[q] = w;
+      }
     }
     int64_t out = b;
     for (int64_t p = b; p < e; ++p) {

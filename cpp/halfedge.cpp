@@ -66,12 +66,21 @@ HalfedgeMesh::HalfedgeMesh(const TriMesh& mesh) {
       }
     }
   }
+  // Each bucket sorted by (larger vertex, face halfedge), a total order, so any sort gives the
+  // same keys: insertion sort for the usual few entries, std::sort for a CAD fan centre's
+  // thousands (insertion sort was quadratic there: most of cad_box(10000)'s mesh build).
+  const auto before = [](const Key& x, const Key& y) {
+    return x.other < y.other || (x.other == y.other && x.fh < y.fh);
+  };
   for (Index v = 0; v < nv; ++v) {
+    if (start[v + 1] - start[v] > 64) {
+      std::sort(keys.begin() + start[v], keys.begin() + start[v + 1], before);
+      continue;
+    }
     for (Index i = start[v] + 1; i < start[v + 1]; ++i) {
       Key k = keys[i];
       Index j = i;
-      while (j > start[v] && (keys[j - 1].other > k.other ||
-                              (keys[j - 1].other == k.other && keys[j - 1].fh > k.fh))) {
+      while (j > start[v] && before(k, keys[j - 1])) {
         keys[j] = keys[j - 1];
         --j;
       }

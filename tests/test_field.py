@@ -393,6 +393,40 @@ def test_eq3_weights_on_a_right_triangle_grid():
     assert np.array_equal(np.diff(indptr) > 0, np.ones(len(V), bool))
 
 
+def _cotan_reference(V, F, eta):
+    """Eq. 3's weights from the face list: (cot a + cot b) / 2 per edge, eta where not positive."""
+    from collections import defaultdict
+    w = defaultdict(float)
+    for tri in F:
+        for c in range(3):
+            i, j, k = tri[c], tri[(c + 1) % 3], tri[(c + 2) % 3]
+            u, v = V[j] - V[i], V[k] - V[i]
+            cot = np.dot(u, v) / np.linalg.norm(np.cross(u, v))
+            for a, b in ((j, k), (k, j)):
+                w[a, b] += 0.5 * cot
+    return {key: (x if x > 0 else eta) for key, x in w.items()}
+
+
+def test_cotan_graph_rows_of_a_dense_fan():
+    # A fan of 600 spokes (a CAD cap's centre): its row has 1200 entries before the merge, far
+    # beyond the short rows the insertion sort is for. Every row must still come out sorted,
+    # merged and equal to the reference.
+    m = 600
+    a = 2 * np.pi * np.arange(m) / m
+    V = np.vstack([[0.0, 0.0, 0.0], np.c_[np.cos(a), np.sin(a), 0.1 * np.sin(3 * a)]])
+    F = np.array([[0, 1 + i, 1 + (i + 1) % m] for i in range(m)], np.int32)
+    eta = 1e-4
+    indptr, indices, w = _core.cotan_graph(V, F, eta, 2)
+    ref = _cotan_reference(V, F, eta)
+    assert indptr[-1] == len(ref)
+    for i in range(len(V)):
+        row = indices[indptr[i]:indptr[i + 1]]
+        assert np.all(np.diff(row) > 0) and i not in row, i
+        got = w[indptr[i]:indptr[i + 1]]
+        np.testing.assert_allclose(got, [ref[i, j] for j in row], rtol=1e-10, atol=0)
+    assert indptr[1] - indptr[0] == m  # the centre's row: every spoke once
+
+
 def test_classes_invariants_on_random_inputs():
     from hypothesis import given, settings, strategies as st
 
