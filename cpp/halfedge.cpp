@@ -37,8 +37,9 @@ HalfedgeMesh::HalfedgeMesh(const TriMesh& mesh) {
   fdel_.assign(nf, 0);
 
   // Group the 3*nf face halfedges by undirected edge, ordered by (min vertex, max vertex, face
-  // halfedge id): a counting sort on the min vertex, then an insertion sort inside each (small)
-  // bucket on (max vertex, id). O(n), and the order does not depend on anything but the input.
+  // halfedge id): a counting sort on the min vertex, then a sort inside each bucket on (max
+  // vertex, id), below. O(n log n) at worst (a fan centre's bucket), and the order does not
+  // depend on anything but the input.
   // Face halfedge fh = 3 f + k runs from corner k of face f to corner k + 1 (mod 3). The bulk
   // loops walk faces and corners directly (the divisions of src / dst were ~40 % of this
   // constructor's instructions); src / dst serve the per-edge steps.

@@ -876,7 +876,7 @@ class RemeshRun {
         mesh_.collapse(h, p);  // removes a, keeps b at p
         forget_ring_sums_around(a, b);
         if (once_per_pass) touched[b] = 1;
-        stamp_one_ring(collapse_stamp_, b, pass + 1);
+        stamp_one_ring(stamp, b, pass + 1);
         // L at the midpoint: the mean of the two ends unless the variant re-reads it
         // (VariantRules::rereads_collapsed_sizing). The initial collapse always takes the mean:
         // L is re-read everywhere after the relaxation that ends the iteration, and the queries
