@@ -472,10 +472,68 @@ AABBTree::AABBTree(const std::vector<Vec3>& V, const std::vector<std::array<Inde
     for (Index i = nd.begin; i < nd.end; ++i)
       if (slot_[order_[i]] == i) leaf_of_[order_[i]] = static_cast<Index>(n);
   }
+  build_capsules(piece_of);
 }
 
-// The closest point on each triangle of a leaf, kept in best when it beats it (`skip`: an entry
-// already tested).
+// A sliver (height over its longest edge below kSliverHeight) lies in the capsule of radius
+// `height` around that edge: every point of the triangle is a convex combination of its corners,
+// and the distance to a segment is convex, so at most its largest value at a corner (0, 0 and
+// the third corner's). A query point at distance d from the segment is then at least d - height
+// from the triangle. Where a point lies on a sliver strip (a CAD face cut into long thin faces)
+// it is inside the axis-aligned boxes of most of the strip, and the box test keeps them all; the
+// capsule prunes every sliver that does not pass within its own height of the point.
+namespace {
+constexpr double kSliverHeight = 0.25;
+}
+
+void AABBTree::build_capsules(const std::vector<Index>& piece_of) {
+  if (piece_of.empty()) return;
+  const Index nr = static_cast<Index>(tris_.size());
+  std::vector<Index> of(nr, -1);
+  std::vector<Capsule> caps;
+  for (Index i = 0; i < nr; ++i) {
+    if (piece_of[i] < 0) continue;
+    const auto& t = tris_[i];
+    int e = 0;
+    double l2 = sqnorm(t[1] - t[0]);
+    for (int k = 1; k < 3; ++k) {
+      const double s = sqnorm(t[(k + 1) % 3] - t[k]);
+      if (s > l2) l2 = s, e = k;
+    }
+    if (!(l2 > 0)) continue;
+    double w;
+    const Vec3& c = t[(e + 2) % 3];
+    const double h = distance(c, closest_on_segment(c, t[e], t[(e + 1) % 3], w));
+    const double len = std::sqrt(l2);
+    if (!(h < kSliverHeight * len)) continue;
+    of[i] = static_cast<Index>(caps.size());
+    caps.push_back({t[e], (t[(e + 1) % 3] - t[e]) / len, len, h});
+  }
+  if (caps.empty()) return;
+  capsules_.swap(caps);
+  capsule_of_.swap(of);
+}
+
+// Is entry i certainly farther from p than `reach` (the square root of a best sqdist, plus 4
+// entry pads: 1e-12 of the coordinates' scale each, far above the rounding of the segment
+// distance below, of the radius, and of the closest point closest_point_on_triangle computes, a
+// few ulps of the same scale, so a face whose computed distance could tie or beat the best is
+// never passed over)? The distance to the segment from the cross product with its unit direction
+// (no cancellation near the segment, where it matters), or to its nearer end beyond it.
+bool AABBTree::capsule_farther(Index i, const Vec3& p, double reach) const {
+  const Index k = capsule_of_[i];
+  if (k < 0) return false;
+  const Capsule& c = capsules_[k];
+  const Vec3 v = p - c.a;
+  const double t = dot(v, c.u);
+  double d2;
+  if (t <= 0) d2 = sqnorm(v);
+  else if (t >= c.len) d2 = sqnorm(v - c.len * c.u);
+  else d2 = sqnorm(cross(v, c.u));
+  const double r = reach + c.radius;
+  return d2 > r * r;
+}
+
 template <bool kStopAtZero>
 void AABBTree::scan_leaf(const Node& nd, const Vec3& p, ClosestHit& best, Index skip) const {
   RB_STAT(g_leaves, 1);
@@ -483,6 +541,7 @@ void AABBTree::scan_leaf(const Node& nd, const Vec3& p, ClosestHit& best, Index 
     if (i == skip) continue;
     const auto& t = tris_[i];
     if (triangle_box_sqdist(p, t, entry_pad_) > best.sqdist) continue;  // then so is its closest point
+    if (!capsule_of_.empty() && capsule_farther(i, p, std::sqrt(best.sqdist) + 4 * entry_pad_)) continue;
     RB_STAT(g_tests, 1);  // point-triangle tests, as before the box test
     ClosestHit h = closest_point_on_triangle(p, t[0], t[1], t[2]);
     Index f = order_[i];

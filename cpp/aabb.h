@@ -71,6 +71,18 @@ class AABBTree {
   std::vector<Index> parent_;   // parent_[n]: the node whose child n is (-1 for the root)
   std::vector<Index> leaf_of_;  // leaf_of_[f]: the leaf holding face f's entry slot_[f]
   double entry_pad_ = 0;        // the leaf scan's box padding (aabb.cpp, triangle_box_sqdist)
+  // The slivers' capsules (aabb.cpp, build_capsules): capsule_of_[i] is leaf entry i's index into
+  // capsules_, or -1 (not a sliver); both empty when the set has no sliver. A lower bound on the
+  // distance where the box test cannot prune: a point on a sliver strip lies inside the boxes of
+  // most of its slivers.
+  struct Capsule {
+    Vec3 a, u;      // the longest edge: from corner a, unit direction u, length len
+    double len, radius;  // radius >= the third corner's distance from the edge
+  };
+  std::vector<Capsule> capsules_;
+  std::vector<Index> capsule_of_;
+  bool capsule_farther(Index entry, const Vec3& p, double reach) const;
+  void build_capsules(const std::vector<Index>& piece_of);
   // Normal cones of side_near, per node: unit axis, cos and sin of a half-angle that bounds
   // every face normal of the node (cone_cos_ < -1: none, the node is never decided whole).
   std::vector<Vec3> cone_axis_;

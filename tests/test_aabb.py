@@ -217,6 +217,54 @@ def test_split_clipping_gives_the_same_bits(which):
     np.testing.assert_allclose(ref[3][sub], d2, rtol=1e-9, atol=1e-12)  # trimesh: eps * aspect^2
 
 
+def _near_slivers(rng, V, F, n=600):
+    """Query points around the thinnest faces of (V, F), at the scale of their own height: on the
+    face, across its long edge by up to 3 heights (in the plane: the nearest face is often a
+    neighbouring sliver), and off the plane by 0 to half a height, plus one ulp off the face."""
+    a, b, c = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
+    e = np.stack([b - a, c - b, a - c], 1)
+    longest = np.linalg.norm(e, axis=2).max(1)
+    height = np.linalg.norm(np.cross(b - a, c - a), axis=1) / longest
+    thin = np.argsort(height / longest)[: max(50, len(F) // 4)]
+    f = thin[rng.integers(0, len(thin), n)]
+    on = np.einsum("kj,kjd->kd", rng.dirichlet([1, 1, 1], size=n), V[F[f]])
+    k = np.argmax(np.linalg.norm(e[f], axis=2), 1)
+    u = e[f, k] / np.linalg.norm(e[f, k], axis=1)[:, None]
+    nrm = np.cross(b[f] - a[f], c[f] - a[f])
+    nrm /= np.linalg.norm(nrm, axis=1)[:, None]
+    across = np.cross(nrm, u)
+    h = height[f][:, None]
+    P = [on, on + rng.uniform(-3, 3, (n, 1)) * h * across,
+         on + rng.uniform(-3, 3, (n, 1)) * h * across + rng.choice([0, 1e-6, 1e-3, 0.5], (n, 1)) * h * nrm,
+         np.nextafter(on, on + rng.normal(size=on.shape))]
+    return np.ascontiguousarray(np.vstack(P))
+
+
+@pytest.mark.parametrize("which", ["fan_strip", "cad_box"])
+def test_sliver_capsules_prune_without_changing_a_bit(which):
+    """The leaf scan passes over a sliver piece whose capsule (around its longest edge, of its
+    height as radius) is farther than the best so far. Around slivers, at the scale of their
+    height (where a bound that forgot the radius or the rounding pad would drop the answer or a
+    tie), every output of the split tree (with capsules) equals the unsplit tree's (none) and the
+    brute force's faces and distances."""
+    rng = np.random.default_rng(23)
+    V, F = _cad_box_or(which, _fan_and_strip, rng)
+    P = _near_slivers(rng, V, F)
+    ref = _core.closest_points(V, F, P, max_refs_per_face=1.0)
+    got = _core.closest_points(V, F, P)
+    for a, b in zip(ref, got):
+        assert a.tobytes() == b.tobytes()
+    sub = np.arange(0, len(P), 7)
+    best_face, best_d2 = _brute_exact(V, F, P[sub])
+    np.testing.assert_array_equal(got[1][sub], best_face)
+    np.testing.assert_array_equal(got[3][sub], best_d2)
+    # the remesher's seeded queries too (walk, tree from the hint's leaf)
+    r = _core.Remesher(V, F, np.ones(len(V)))
+    hints = np.ascontiguousarray(rng.integers(0, len(F), len(P)), dtype=np.int32)
+    for a, b in zip(ref, r.closest_points(P, hints)):
+        assert a.tobytes() == b.tobytes()
+
+
 def _ring_zipper(a_idx, a_ang, b_idx, b_ang):
     """Faces joining an inner ring a to an outer ring b (angles sorted, both starting at 0),
     counter-clockwise seen from +z: long thin triangles when the rings' spacings differ."""
