@@ -537,17 +537,27 @@ class RemeshRun {
   // INPUT, not the face replaced, so that successive operations cannot turn a face over step by
   // step; exact at creases, where that matters, and cheap elsewhere.
   bool faces_input(const Vec3& n, const Vec3& c, std::initializer_list<Index> hints) const {
-    double best = -1, agree = 1;
+    // Where the hint faces agree (every pair within 60 degrees), the answer is whether any of
+    // them passes; the first pair that does not agree sends the test to the closest face's side.
+    // (The max of the dot products against the threshold, as before: the same answer from the
+    // same products, without the ones after the first that passes.)
+    bool agree = true;
     Index first = -1;
-    for (const Index* a = hints.begin(); a != hints.end(); ++a) {
+    for (const Index* a = hints.begin(); a != hints.end() && agree; ++a) {
       if (*a < 0) continue;
       if (first < 0) first = *a;
       const Vec3& na = in_.face_normal[*a];
-      best = std::max(best, dot(n, na));
       for (const Index* b = a + 1; b != hints.end(); ++b)
-        if (*b >= 0 && *b != *a) agree = std::min(agree, dot(na, in_.face_normal[*b]));
+        if (*b >= 0 && *b != *a && dot(na, in_.face_normal[*b]) <= 0.5) {  // (a NaN agrees, as before)
+          agree = false;
+          break;
+        }
     }
-    if (agree > 0.5) return best > p_.min_input_cos;
+    if (agree) {
+      for (const Index* a = hints.begin(); a != hints.end(); ++a)
+        if (*a >= 0 && dot(n, in_.face_normal[*a]) > p_.min_input_cos) return true;
+      return false;
+    }
     // Only the side of the closest face matters. The closest face is no farther than the
     // nearest hint face; where every input face that could lie that near is on the same side of
     // the test, that is the answer, without the closest point (AABBTree::side_near: the same
