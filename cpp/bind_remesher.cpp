@@ -131,6 +131,7 @@ void bind_remesher(nb::module_& m) {
       .def_rw("initial_collapse_ratio", &P::initial_collapse_ratio)
       .def_rw("cache_ring_sums", &P::cache_ring_sums)
       .def_rw("collapse_skip_unchanged", &P::collapse_skip_unchanged)
+      .def_rw("guard_skip_still", &P::guard_skip_still)
       .def_rw("spatial_renumbering", &P::spatial_renumbering)
       .def_rw("collapse_max_deviation", &P::collapse_max_deviation, nb::arg().none())
       .def_rw("max_vertices", &P::max_vertices);

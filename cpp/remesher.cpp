@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <exception>
 #include <limits>
 #include <memory>
@@ -365,6 +366,9 @@ RemeshParams resolve(RemeshParams p) {
 inline bool degenerate_from(double cross_norm, double s1, double s2, double s3) {
   return !(cross_norm > 1e-6 * std::max(s1, std::max(s2, s3)));
 }
+
+// Bit-for-bit equal (unlike ==, which takes -0.0 for 0.0).
+inline bool same_bits(const Vec3& a, const Vec3& b) { return std::memcmp(&a, &b, sizeof(Vec3)) == 0; }
 
 bool degenerate(const Vec3& a, const Vec3& b, const Vec3& c) {
   return degenerate_from(norm(triangle_cross(a, b, c)), sqnorm(b - a), sqnorm(c - b), sqnorm(a - c));
@@ -1215,6 +1219,12 @@ class RemeshRun {
       const double q_new = quality_from(a_new, std::sqrt(s_bc), std::sqrt(s_ca), std::sqrt(s_ab));
       if (q_new < kDegenerate && q_new < triangle_quality(pos(t[0]), pos(t[1]), pos(t[2])))
         return true;
+      // A face none of whose corners moves (a crease vertex the relaxation holds, a vertex
+      // already on the surface) faces the input after exactly as before: the same bits in, the
+      // same answer from both tests below, which then cannot differ.
+      if (p_.guard_skip_still && same_bits(A, pos(t[0])) && same_bits(B, pos(t[1])) &&
+          same_bits(C, pos(t[2])))
+        return false;
       const Vec3 c_new = (A + B + C) / 3.0;
       const Vec3 c_old = (pos(t[0]) + pos(t[1]) + pos(t[2])) / 3.0;
       return a_old > 0 && !faces_input(n_new / a_new, c_new, {hint_[t[0]], hint_[t[1]], hint_[t[2]]}) &&

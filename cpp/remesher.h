@@ -131,6 +131,10 @@ struct RemeshParams {
   // collapse_pass_loop has the argument). false: every candidate is tested in every pass (the
   // same outputs; for the tests of that argument).
   bool collapse_skip_unchanged = true;
+  // Speed only: the move guard (relaxation, projection) does not ask whether a face none of
+  // whose corners moves still faces the input (the same bits in, so the same answer before and
+  // after: RemeshRun::guard_moves). false: it asks (the same outputs; for the test of that).
+  bool guard_skip_still = true;
   // Before every iteration but the first, renumber the mesh's vertices along a Morton curve
   // (spatial_order; edges and faces follow, HalfedgeMesh::reorder), so that elements close on
   // the surface are close in memory. The splits of each iteration append their vertices at the

@@ -103,6 +103,27 @@ def test_kept_fan_sums_give_the_same_output(name, n, target, variant):
 
 
 @pytest.mark.parametrize("variant", ["paper", "authors-code"])
+@pytest.mark.parametrize("name,n", [("cad_box", 1500), ("cad_gear", 3000), ("open_patch", 3000)])
+@pytest.mark.parametrize("sizing", ["uniform", "dunyach", "csf"])
+def test_guard_skips_only_still_faces_input_test(name, n, sizing, variant):
+    """The move guard does not run the input-facing test on a face none of whose corners moves
+    (bit for bit: a crease vertex the relaxation holds, a vertex the projection leaves in place):
+    the test would see the same bits before and after. Running it on every face
+    (`guard_skip_still=False`) must give the same outputs: it fails when a face with one or two
+    still corners is taken for a still one (graded sizings at creases are where it shows)."""
+    v, f = getattr(procedural, name)(n)
+    sub = _core.subremesh(v, f.astype(np.int32), variant=variant)
+    sv, sf = sub["vertices"], sub["faces"]
+    lengths = {"uniform": lambda: _core.uniform_sizing(sv, sf),
+               "dunyach": lambda: _core.dunyach_sizing(sv, sf),
+               "csf": lambda: _core.csf_field(sv, sf, variant=variant)["target_length"]}[sizing]()
+    outs = [_core.Remesher(sv, sf, lengths, variant=variant, guard_skip_still=skip).run(0.8, len(v) // 2, 2)
+            for skip in (True, False)]
+    for key in ("vertices", "faces"):
+        assert np.asarray(outs[0][key]).tobytes() == np.asarray(outs[1][key]).tobytes(), key
+
+
+@pytest.mark.parametrize("variant", ["paper", "authors-code"])
 @pytest.mark.parametrize("name,n,target", [("cad_gear", 3000, 1500), ("cad_cylinder", 3000, 600),
                                            ("open_patch", 3000, 1000), ("torus_knot", 4000, 1500)])
 def test_collapse_passes_skip_only_edges_that_would_fail_again(name, n, target, variant):
