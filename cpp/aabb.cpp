@@ -534,6 +534,8 @@ bool AABBTree::capsule_farther(Index i, const Vec3& p, double reach) const {
   return d2 > r * r;
 }
 
+// The closest point on each triangle of a leaf, kept in best when it beats it (`skip`: an entry
+// already tested).
 template <bool kStopAtZero>
 void AABBTree::scan_leaf(const Node& nd, const Vec3& p, ClosestHit& best, Index skip) const {
   RB_STAT(g_leaves, 1);
