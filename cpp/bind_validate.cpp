@@ -25,14 +25,15 @@ rb::MeshView view_of(const VertsIn& V, const FacesIn& F) {
   return m;
 }
 
-nb::dict clean_and_check(const VertsIn& V, const FacesIn& F, double area_eps, const std::string& merge) {
+nb::dict clean_and_check(const VertsIn& V, const FacesIn& F, double area_eps, const std::string& merge,
+                         int threads) {
   const rb::MergeMode mode = rb::merge_mode_from(merge);
   if (!(area_eps >= 0 && std::isfinite(area_eps))) throw rb::InvalidInput("area_eps must be finite and >= 0");
   const rb::MeshView mesh = view_of(V, F);
   rb::CleanResult r;
   {
     nb::gil_scoped_release release;
-    r = rb::clean_and_check(mesh, area_eps, mode);
+    r = rb::clean_and_check(mesh, area_eps, mode, threads);
   }
   nb::dict out;
   out["duplicate_vertices"] = r.duplicate_vertices;
@@ -60,9 +61,12 @@ nb::dict clean_and_check(const VertsIn& V, const FacesIn& F, double area_eps, co
 
 void bind_validate(nb::module_& m) {
   m.def("clean_and_check", &clean_and_check, "vertices"_a, "faces"_a, "area_eps"_a, "merge"_a,
+        "threads"_a = 0,
         "Cleans a validated mesh (coincident vertices merged per `merge`: 'safe', 'all' or "
         "'none'; repeated-corner, zero-area and duplicate faces and unreferenced vertices dropped) "
         "and checks it is manifold and oriented. Returns the counts, `changed`, when changed "
         "`faces`, `vertex_map`, `face_origin` and (if renumbered) `vertices`, and when not "
-        "manifold `topology_error` (check_manifold's message, in the result's numbering).");
+        "manifold `topology_error` (check_manifold's message, in the result's numbering). "
+        "threads (<= 0: all cores) parallelises the per-face and per-vertex stages; the result "
+        "does not depend on it.");
 }

@@ -13,6 +13,7 @@
 
 #include "errors.h"
 #include "halfedge.h"
+#include "parallel.h"
 
 namespace rb {
 
@@ -155,7 +156,8 @@ bool simple_fan(const std::vector<std::pair<Index, Index>>& bc) {
 
 class InputCleaner {
  public:
-  InputCleaner(const MeshView& in, double area_eps) : in_(in), eps_(area_eps) {}
+  InputCleaner(const MeshView& in, double area_eps, int threads)
+      : in_(in), eps_(area_eps), threads_(threads) {}
 
   // The first vertex of equal coordinates for every vertex; `any` says whether one is not itself.
   std::vector<Index> coincident(bool& any) const {
@@ -188,20 +190,23 @@ class InputCleaner {
     CleanResult r;
     const Index n = in_.nv, nf = in_.nf;
     for (Index i = 0; i < n; ++i) r.duplicate_vertices += rep[i] != i;
-    std::vector<char> keep(nf, 1);
-    for (Index f = 0; f < nf; ++f) {
+    // Per face in parallel (1: repeated corner, 2: zero area), counted after.
+    std::vector<char> drop(nf, 0), keep(nf, 1);
+    parallel_for(0, nf, threads_, [&](int64_t f) {
       const Index* t = in_.F + 3 * static_cast<size_t>(f);
       const Index a = rep[t[0]], b = rep[t[1]], c = rep[t[2]];
-      if (a == b || b == c || c == a) {
-        keep[f] = 0, ++r.repeated_index_faces;
-      } else if (zero_area(a, b, c)) {
-        keep[f] = 0, ++r.zero_area_faces;
-      }
+      drop[f] = (a == b || b == c || c == a) ? 1 : zero_area(a, b, c) ? 2 : 0;
+    });
+    for (Index f = 0; f < nf; ++f) {
+      if (!drop[f]) continue;
+      keep[f] = 0;
+      ++(drop[f] == 1 ? r.repeated_index_faces : r.zero_area_faces);
     }
+    std::vector<char>().swap(drop);
     CornerLists lists(in_.F, nf, n, r.duplicate_vertices ? &rep : nullptr, &keep);
     std::vector<Index> new_index(n, -1);
     Index next = 0;
-    r.duplicate_faces = duplicates_and_fans(lists, keep, new_index, next, manifold, problems);
+    r.duplicate_faces = duplicates_and_fans(lists, keep, new_index, next, manifold, problems, threads_);
     r.unreferenced_vertices = n - next - r.duplicate_vertices;
     const Index kept = nf - static_cast<Index>(r.repeated_index_faces + r.zero_area_faces + r.duplicate_faces);
     r.changed = r.duplicate_vertices || kept != nf || next != n;
@@ -257,14 +262,43 @@ class InputCleaner {
     return sq(cr) <= bound * bound;
   }
 
-  // One pass over the vertices in increasing order. At v: first the faces whose smallest vertex
-  // is v and that repeat an earlier kept face's three vertices are dropped (every other face at
-  // v has its smallest vertex below v, so it was decided before); then v is numbered if a kept
-  // face uses it, and its fan is checked. Returns the duplicate faces dropped; `manifold` the
-  // verdict.
+  // Duplicates first: a face is decided at its smallest vertex v -- dropped when it repeats the
+  // three vertices of an earlier (lower-index) kept face there -- and only there, so the vertices
+  // are independent and run in parallel. Then every vertex's fan of kept faces (all decided now):
+  // a vertex used by a kept face is numbered in increasing order, and its fan checked -- the
+  // common simple fan in parallel, the others (which name problems, in vertex order) after, on
+  // the calling thread. The same decisions and problems as one pass in vertex order, where each
+  // fan read only faces decided at smaller or equal vertices. Returns the duplicate faces
+  // dropped; `manifold` the verdict.
   static int64_t duplicates_and_fans(const CornerLists& lists, std::vector<char>& keep,
                                      std::vector<Index>& new_index, Index& next, bool& manifold,
-                                     std::vector<Index>* problems) {
+                                     std::vector<Index>* problems, int threads) {
+    const Index nv = static_cast<Index>(lists.start.size()) - 1;
+    auto corners_of = [&](Index v) {
+      return std::make_pair(lists.corners.data() + lists.start[v], lists.corners.data() + lists.start[v + 1]);
+    };
+    std::vector<Index> dropped_at(nv, 0);
+    parallel_for(0, nv, threads, [&](int64_t v) {
+      thread_local std::vector<std::array<Index, 3>> keys;  // (smaller, larger other vertex, face)
+      keys.clear();
+      const auto [begin, end] = corners_of(static_cast<Index>(v));
+      for (const Corner* c = begin; c < end; ++c)
+        if (c->dst > v && c->third > v) keys.push_back({std::min(c->dst, c->third), std::max(c->dst, c->third), c->face});
+      if (keys.size() < 2) return;
+      std::sort(keys.begin(), keys.end());
+      for (size_t i = 1; i < keys.size(); ++i)
+        if (keys[i][0] == keys[i - 1][0] && keys[i][1] == keys[i - 1][1]) keep[keys[i][2]] = 0, ++dropped_at[v];
+    }, 4096);
+    // fan[v]: 0 no kept face, 1 a simple fan, 2 to be checked by FanCheck
+    std::vector<char> fan(nv, 0);
+    parallel_for(0, nv, threads, [&](int64_t v) {
+      thread_local std::vector<std::pair<Index, Index>> bc;
+      bc.clear();
+      const auto [begin, end] = corners_of(static_cast<Index>(v));
+      for (const Corner* c = begin; c < end; ++c)
+        if (keep[c->face]) bc.emplace_back(c->dst, c->third);
+      fan[v] = bc.empty() ? 0 : simple_fan(bc) ? 1 : 2;
+    }, 4096);
     int64_t dropped = 0;
     manifold = true;
     auto problem = [&](Index v) {
@@ -272,29 +306,19 @@ class InputCleaner {
       if (problems) problems->push_back(v);
     };
     std::function<void(Index)> note = problem;
-    FanCheck fan;
-    std::vector<std::array<Index, 3>> keys;  // (smaller, larger other vertex, face)
+    FanCheck check;
     std::vector<std::pair<Index, Index>> bc;
-    const Index nv = static_cast<Index>(lists.start.size()) - 1;
     for (Index v = 0; v < nv; ++v) {
-      const Corner* begin = lists.corners.data() + lists.start[v];
-      const Corner* end = lists.corners.data() + lists.start[v + 1];
-      keys.clear();
-      for (const Corner* c = begin; c < end; ++c)
-        if (c->dst > v && c->third > v) keys.push_back({std::min(c->dst, c->third), std::max(c->dst, c->third), c->face});
-      if (keys.size() > 1) {
-        std::sort(keys.begin(), keys.end());
-        for (size_t i = 1; i < keys.size(); ++i)
-          if (keys[i][0] == keys[i - 1][0] && keys[i][1] == keys[i - 1][1]) keep[keys[i][2]] = 0, ++dropped;
-      }
+      dropped += dropped_at[v];
+      if (!fan[v]) continue;
+      new_index[v] = next++;
+      if (fan[v] == 1) continue;
       bc.clear();
+      const auto [begin, end] = corners_of(v);
       for (const Corner* c = begin; c < end; ++c)
         if (keep[c->face]) bc.emplace_back(c->dst, c->third);
-      if (bc.empty()) continue;
-      new_index[v] = next++;
-      if (simple_fan(bc)) continue;  // the common case, decided without sorting
       std::sort(bc.begin(), bc.end());
-      fan.ok(v, bc, note);
+      check.ok(v, bc, note);
     }
     return dropped;
   }
@@ -321,6 +345,7 @@ class InputCleaner {
 
   const MeshView& in_;
   double eps_;
+  int threads_;
 };
 
 // Safe mode: at the coincident groups where the merged mesh has a problem, merge less, round by
@@ -411,8 +436,8 @@ class KeepApart {
 
 }  // namespace
 
-CleanResult clean_and_check(const MeshView& in, double area_eps, MergeMode mode) {
-  InputCleaner cleaner(in, area_eps);
+CleanResult clean_and_check(const MeshView& in, double area_eps, MergeMode mode, int threads) {
+  InputCleaner cleaner(in, area_eps, threads);
   bool any = false, manifold = false;
   std::vector<Index> rep = cleaner.coincident(any);
   if (any && mode == MergeMode::None) {

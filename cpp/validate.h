@@ -58,7 +58,8 @@ struct CleanResult {
 // A result that is not manifold carries check_manifold's message in topology_error, in the
 // result's numbering (for Safe: the fully merged mesh's, so a mesh rejected by All is rejected
 // with the same words); vertex_map and face_origin name the input's elements. A result with no
-// face is returned as is (the caller says "all faces are degenerate").
-CleanResult clean_and_check(const MeshView& in, double area_eps, MergeMode mode);
+// face is returned as is (the caller says "all faces are degenerate"). threads (<= 0: all cores)
+// runs the per-face and per-vertex stages in parallel; the result does not depend on it.
+CleanResult clean_and_check(const MeshView& in, double area_eps, MergeMode mode, int threads = 0);
 
 }  // namespace rb

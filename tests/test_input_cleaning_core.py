@@ -251,3 +251,52 @@ def test_a_topology_error_names_the_callers_own_elements():
     flipped = np.array([[1, 1, 2], [1, 2, 3], [1, 2, 4]])  # faces 1 and 2 run the edge one way
     with pytest.raises(TopologyError, match=r"edge \(1, 2\) \(faces 1 and 2\)"):
         csf.check_input(v, flipped, {})
+
+
+def _large_broken(rng):
+    """A 20k-vertex sphere with what cleaning must find spread over the whole numbering (so that
+    every parallel chunk meets some): duplicate faces both ways round, repeated-index and
+    zero-area faces, unreferenced vertices, coincident copies of vertices; the sphere's faces
+    shuffled, the extra ones after them (so the kept copy of a duplicate is the original)."""
+    v, f = procedural.sphere(20000)
+    v, f = np.asarray(v, float), np.asarray(f, np.int64)
+    picks = rng.choice(len(f), 40, replace=False)
+    extra = [f[picks[:10]], f[picks[10:20], ::-1]]                          # duplicates
+    extra.append(np.c_[f[picks[20:25], 0], f[picks[20:25], 0], f[picks[20:25], 1]])  # repeated index
+    mids = (v[f[picks[25:30], 0]] + v[f[picks[25:30], 1]]) / 2               # zero-area faces
+    mid_idx = len(v) + np.arange(5)
+    extra.append(np.c_[f[picks[25:30], 0], f[picks[25:30], 1], mid_idx])
+    copies = v[f[picks[30:35], 2]]                                           # coincident copies
+    copy_idx = len(v) + 5 + np.arange(5)
+    g = f.copy()
+    g[picks[30:35], 2] = copy_idx
+    v = np.vstack([v, mids, copies, rng.normal(size=(7, 3)) + 9])            # 7 unreferenced
+    return v, np.vstack([g[rng.permutation(len(g))]] + extra)
+
+
+@pytest.mark.parametrize("merge", ["safe", "all", "none"])
+def test_cleaning_does_not_depend_on_the_thread_count(merge):
+    """The per-face and per-vertex stages run in parallel (cpp/validate.cpp): a face is decided
+    at its smallest vertex only, the fans are checked once every face is decided, the numbering
+    and the problems follow the vertex order. Every output, for 1, 2 and 3 threads, on a large
+    mesh with every kind of defect (and the same with a non-manifold edge added, which names its
+    vertices), equals the one-thread result; merge="all" also equals the numpy reference."""
+    rng = np.random.default_rng(3)
+    v, f = _large_broken(rng)
+    assert len(v) > 3 * 4096  # the parallel loops split it (parallel_for's grain)
+    broken = np.vstack([f, [[f[7, 0], f[7, 1], len(v) - 1]]])  # a third face on an edge
+    for faces in (f, broken):
+        vv, ff = validate_mesh(v, faces)
+        outs = [core.clean_and_check(vv, ff, area_eps=csf.CLEAN_AREA_EPS, merge=merge, threads=t)
+                for t in (1, 2, 3)]
+        for other in outs[1:]:
+            assert other.keys() == outs[0].keys()
+            for key, val in outs[0].items():
+                assert np.array_equal(np.asarray(other[key]), np.asarray(val)), key
+        assert ("topology_error" in outs[0]) == (faces is broken)
+        counts = {k: outs[0][k] for k in COUNTS}
+        assert counts["duplicate_faces"] == 20 and counts["repeated_index_faces"] == 5
+        assert counts["zero_area_faces"] >= 5 and counts["unreferenced_vertices"] >= 7
+    if merge == "all":
+        assert_same(outcome(core_all, v, f), outcome(reference, v, f), True)
+        assert_same(outcome(core_all, v, broken), outcome(reference, v, broken), True)

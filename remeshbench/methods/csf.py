@@ -100,7 +100,7 @@ def _check_field_params(k, factors, mu, tol, max_iter):
     return factors
 
 
-def check_input(vertices, faces, timings, merge: str = "safe"):
+def check_input(vertices, faces, timings, merge: str = "safe", threads: int = 0):
     """Validate, clean and check manifoldness, as every method built on our engine does.
 
     Parameters
@@ -113,6 +113,8 @@ def check_input(vertices, faces, timings, merge: str = "safe"):
         Vertices of identical coordinates: "safe" merges them except where merging would make
         the mesh non-manifold or inconsistently oriented (a valid input stays valid); "all"
         merges every one (before: a manifold input could be pinched); "none" merges none.
+    threads : int
+        Threads of the core's cleaning (<= 0: all cores); the result does not depend on it.
 
     Returns
     -------
@@ -137,7 +139,8 @@ def check_input(vertices, faces, timings, merge: str = "safe"):
     v, f = validate_mesh(vertices, faces)
     # the core's one-pass cleaning (cpp/validate.cpp): the decisions of mesh.checks.clean_mesh
     # (tests/test_input_cleaning_core.py), in a fraction of its time
-    out = dict(_core().clean_and_check(v, f, area_eps=CLEAN_AREA_EPS, merge=merge))
+    out = dict(_core().clean_and_check(v, f, area_eps=CLEAN_AREA_EPS, merge=merge,
+                                       threads=int(threads or 0)))
     if "topology_error" in out:
         raise TopologyError(_in_input_numbering(out))
     out.pop("face_origin", None)
@@ -238,7 +241,7 @@ def csf_field(vertices, faces, *, variant: str = "paper", k: int = 5,
     _check_variant(variant)
     factors = _check_field_params(k, factors, mu, tol, max_iter)
     timings: dict[str, float] = {}
-    v, f, report = check_input(vertices, faces, timings, merge_vertices)
+    v, f, report = check_input(vertices, faces, timings, merge_vertices, threads or 0)
     t = time.perf_counter()
     field = dict(_field(_core(), v, f, variant, k, factors, mu, tol, max_iter, threads or 0,
                         smoothing=bool(smoothing)))
@@ -375,7 +378,7 @@ def remesh(vertices, faces, *, variant: str = "paper", sizing=None, target_verti
     info: dict = {"variant": variant, "sizing": sizing if isinstance(sizing, str) or sizing is None
                   else "array", "threads": threads, "smoothing": bool(smoothing),
                   "seconds": timings}
-    v, f, report = check_input(vertices, faces, timings, merge_vertices)
+    v, f, report = check_input(vertices, faces, timings, merge_vertices, threads)
     info["cleaning"] = {key: val for key, val in report.items() if key != "vertex_map"}
     n_input = len(v)
     v, f = _subremeshed(core, v, f, sizing, subremesh, variant, threads, info, timings)
