@@ -291,12 +291,16 @@ class InputCleaner {
     }, 4096);
     // fan[v]: 0 no kept face, 1 a simple fan, 2 to be checked by FanCheck
     std::vector<char> fan(nv, 0);
-    parallel_for(0, nv, threads, [&](int64_t v) {
-      thread_local std::vector<std::pair<Index, Index>> bc;
+    // (b, c) of every kept face (v, b, c) around v
+    auto kept_fan = [&](Index v, std::vector<std::pair<Index, Index>>& bc) {
       bc.clear();
-      const auto [begin, end] = corners_of(static_cast<Index>(v));
+      const auto [begin, end] = corners_of(v);
       for (const Corner* c = begin; c < end; ++c)
         if (keep[c->face]) bc.emplace_back(c->dst, c->third);
+    };
+    parallel_for(0, nv, threads, [&](int64_t v) {
+      thread_local std::vector<std::pair<Index, Index>> bc;
+      kept_fan(static_cast<Index>(v), bc);
       fan[v] = bc.empty() ? 0 : simple_fan(bc) ? 1 : 2;
     }, 4096);
     int64_t dropped = 0;
@@ -313,10 +317,7 @@ class InputCleaner {
       if (!fan[v]) continue;
       new_index[v] = next++;
       if (fan[v] == 1) continue;
-      bc.clear();
-      const auto [begin, end] = corners_of(v);
-      for (const Corner* c = begin; c < end; ++c)
-        if (keep[c->face]) bc.emplace_back(c->dst, c->third);
+      kept_fan(v, bc);
       std::sort(bc.begin(), bc.end());
       check.ok(v, bc, note);
     }
