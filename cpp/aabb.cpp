@@ -514,15 +514,15 @@ void AABBTree::build_capsules(const std::vector<Index>& piece_of) {
   capsule_of_.swap(of);
 }
 
-// Is entry i certainly farther from p than `reach` (the square root of a best sqdist, plus 4
-// entry pads: 1e-12 of the coordinates' scale each, far above the rounding of the segment
-// distance below, of the radius, and of the closest point closest_point_on_triangle computes, a
-// few ulps of the same scale, so a face whose computed distance could tie or beat the best is
-// never passed over)? The distance to the segment from the cross product with its unit direction
+// Is entry i certainly farther from p than the best so far (`best_sqdist`), by more than 4 entry
+// pads (1e-12 of the coordinates' scale each, far above the rounding of the segment distance
+// below, of the radius, and of the closest point closest_point_on_triangle computes, a few ulps
+// of the same scale, so a face whose computed distance could tie or beat the best is never
+// passed over)? The distance to the segment from the cross product with its unit direction
 // (no cancellation near the segment, where it matters), or to its nearer end beyond it.
-bool AABBTree::capsule_farther(Index i, const Vec3& p, double reach) const {
+bool AABBTree::capsule_farther(Index i, const Vec3& p, double best_sqdist) const {
   const Index k = capsule_of_[i];
-  if (k < 0) return false;
+  if (k < 0) return false;  // not a sliver: no square root spent on it
   const Capsule& c = capsules_[k];
   const Vec3 v = p - c.a;
   const double t = dot(v, c.u);
@@ -530,7 +530,7 @@ bool AABBTree::capsule_farther(Index i, const Vec3& p, double reach) const {
   if (t <= 0) d2 = sqnorm(v);
   else if (t >= c.len) d2 = sqnorm(v - c.len * c.u);
   else d2 = sqnorm(cross(v, c.u));
-  const double r = reach + c.radius;
+  const double r = std::sqrt(best_sqdist) + 4 * entry_pad_ + c.radius;
   return d2 > r * r;
 }
 
@@ -543,7 +543,7 @@ void AABBTree::scan_leaf(const Node& nd, const Vec3& p, ClosestHit& best, Index 
     if (i == skip) continue;
     const auto& t = tris_[i];
     if (triangle_box_sqdist(p, t, entry_pad_) > best.sqdist) continue;  // then so is its closest point
-    if (!capsule_of_.empty() && capsule_farther(i, p, std::sqrt(best.sqdist) + 4 * entry_pad_)) continue;
+    if (!capsule_of_.empty() && capsule_farther(i, p, best.sqdist)) continue;
     RB_STAT(g_tests, 1);  // point-triangle tests, as before the box test
     ClosestHit h = closest_point_on_triangle(p, t[0], t[1], t[2]);
     Index f = order_[i];

@@ -81,7 +81,7 @@ class AABBTree {
   };
   std::vector<Capsule> capsules_;
   std::vector<Index> capsule_of_;
-  bool capsule_farther(Index entry, const Vec3& p, double reach) const;
+  bool capsule_farther(Index entry, const Vec3& p, double best_sqdist) const;
   void build_capsules(const std::vector<Index>& piece_of);
   // Normal cones of side_near, per node: unit axis, cos and sin of a half-angle that bounds
   // every face normal of the node (cone_cos_ < -1: none, the node is never decided whole).
