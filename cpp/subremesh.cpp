@@ -11,6 +11,7 @@
 #include <cmath>
 #include <string>
 #include <unordered_map>
+#include <utility>
 
 #include "errors.h"
 
@@ -74,12 +75,14 @@ TopologyError shared_by_more_than_two(Index u, Index w, Index f0, Index f1, Inde
 // (E_ave) and the order of inserted points depend only on the input arrays. Throws the error
 // for an edge of more than two faces at the first such edge in that order.
 // seen_by[w] == u <=> edge (u, w) already met (O(1) per halfedge even around the high-valence
-// centres of CAD fans).
-template <class Fn>
-void each_unique_edge(const TriMesh& m, const HalfedgeBuckets& b, Fn&& fn) {
+// centres of CAD fans). visit(u) == false skips the edges whose smaller vertex is u (their
+// state is per u, so the other edges come as without it).
+template <class Fn, class Visit>
+void each_unique_edge(const TriMesh& m, const HalfedgeBuckets& b, Fn&& fn, Visit&& visit) {
   const Index nv = m.nv();
   std::vector<Index> seen_by(nv, -1), uses(nv, 0), face0(nv, -1), face1(nv, -1);
   for (Index u = 0; u < nv; ++u) {
+    if (!visit(u)) continue;
     for (Index s = b.start[u]; s < b.start[u + 1]; ++s) {
       const Index h = b.slot[s];
       Index lo, w;
@@ -95,20 +98,28 @@ void each_unique_edge(const TriMesh& m, const HalfedgeBuckets& b, Fn&& fn) {
     }
   }
 }
+template <class Fn>
+void each_unique_edge(const TriMesh& m, const HalfedgeBuckets& b, Fn&& fn) {
+  each_unique_edge(m, b, std::forward<Fn>(fn), [](Index) { return true; });
+}
 
-// Mean unique edge length (summed in rank order) and the longest.
+// Mean unique edge length (summed in rank order) and the longest; with longest_from, per vertex
+// u the longest edge (u, w) with u < w (0 if none), so that a later walk for the edges over a
+// length visits only the vertices that have one (SubRemesher::run).
 struct EdgeStats {
   double mean = 0, longest = 0;
   // Is some edge longer than ratio x the mean (has_long_edges, the "auto" trigger)?
   bool some_longer_than(double ratio) const { return longest > ratio * mean; }
 };
 
-EdgeStats edge_stats(const TriMesh& m, const HalfedgeBuckets& b) {
+EdgeStats edge_stats(const TriMesh& m, const HalfedgeBuckets& b, std::vector<double>* longest_from = nullptr) {
   double sum = 0, longest = 0;
   int64_t count = 0;
-  each_unique_edge(m, b, [&](Index, Index, Index, double length) {
+  if (longest_from) longest_from->assign(m.nv(), 0.0);
+  each_unique_edge(m, b, [&](Index u, Index, Index, double length) {
     sum += length;
     longest = std::max(longest, length);
+    if (longest_from) (*longest_from)[u] = std::max((*longest_from)[u], length);
     ++count;
   });
   return {count == 0 ? 0.0 : sum / static_cast<double>(count), longest};
@@ -198,18 +209,22 @@ class SubRemesher {
       : mesh_(input), e_ave_(e_ave), threshold_(ratio * e_ave),
         cos_fan_max_(std::cos(fan_max_angle_deg * M_PI / 180.0)) {}
 
-  // `buckets`: the input's halfedge buckets (already built by the caller for E_ave).
-  SubremeshResult run(HalfedgeBuckets buckets, int max_passes) {
+  // `buckets`: the input's halfedge buckets, and `longest_from` its per-vertex longest edges
+  // (edge_stats), both already built by the caller for E_ave.
+  SubremeshResult run(HalfedgeBuckets buckets, const std::vector<double>& longest_from, int max_passes) {
     SubremeshResult r;
     r.e_ave = e_ave_;
     const Index nv0 = mesh_.nv();
     for (int pass = 0;; ++pass) {
       EdgeLookup look(mesh_, std::move(buckets));
-      // Alg. 1 line 3: the long edges, in rank order (so is a too-many-points error)
+      // Alg. 1 line 3: the long edges, in rank order (so is a too-many-points error). On the
+      // input only the vertices with a long edge are walked (the same edges, in the same order:
+      // a smooth mesh has a few dozen among millions; the walk was ~1/4 of a 1M input's
+      // sub-remeshing); the mesh of a later pass is walked whole.
       std::vector<Index> seeds;
       each_unique_edge(mesh_, look.buckets(), [&](Index u, Index w, Index, double length) {
         if (length > threshold_) seeds.push_back(look.of(u, w));
-      });
+      }, [&](Index u) { return pass > 0 || longest_from[u] > threshold_; });
       if (pass == 0) r.long_edges = static_cast<int64_t>(seeds.size());
       if (seeds.empty()) break;
       if (pass == max_passes) {
@@ -486,7 +501,8 @@ SubremeshResult subremesh(const TriMesh& mesh, Variant variant, double ratio, in
                        std::to_string(only_if_longer));
   check_input(mesh);
   HalfedgeBuckets b = bucket_by_smaller_vertex(mesh);
-  const EdgeStats st = edge_stats(mesh, b);
+  std::vector<double> longest_from;
+  const EdgeStats st = edge_stats(mesh, b, &longest_from);
   if (only_if_longer > 0 && !st.some_longer_than(only_if_longer)) {
     SubremeshResult r;  // has_long_edges(mesh, only_if_longer) is false: nothing runs
     r.ran = false;
@@ -494,7 +510,7 @@ SubremeshResult subremesh(const TriMesh& mesh, Variant variant, double ratio, in
   }
   if (e_ave == 0) e_ave = variant == Variant::AuthorsCode ? 0.75 * st.mean : st.mean;
   if (!(e_ave > 0)) throw InvalidInput("all edges have zero length: sub-remeshing needs E_ave > 0");
-  return SubRemesher(mesh, e_ave, ratio, fan_max_angle).run(std::move(b), max_passes);
+  return SubRemesher(mesh, e_ave, ratio, fan_max_angle).run(std::move(b), longest_from, max_passes);
 }
 
 }  // namespace rb
