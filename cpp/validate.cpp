@@ -160,27 +160,49 @@ class InputCleaner {
       : in_(in), eps_(area_eps), threads_(threads) {}
 
   // The first vertex of equal coordinates for every vertex; `any` says whether one is not itself.
+  // Equal coordinates hash alike, so the vertices are split by the top bits of their hash into
+  // kParts lists (each in vertex order) and every list gets its own table, the lists in parallel:
+  // each table is small enough to stay in cache (the one table of a 1M mesh was 8 MB of random
+  // probes, ~65 ms), and within a list the first equal vertex is the lowest index, as in one table.
   std::vector<Index> coincident(bool& any) const {
+    constexpr int kPartBits = 6, kParts = 1 << kPartBits;
     const Index n = in_.nv;
     std::vector<Index> rep(n);
-    const size_t mask = table_size(n) - 1;
-    std::vector<Index> slot(mask + 1, -1);
-    any = false;
-    for (Index i = 0; i < n; ++i) {
+    std::vector<uint64_t> hash(n);
+    parallel_for(0, n, threads_, [&](int64_t i) {
       const double* p = in_.V + 3 * static_cast<size_t>(i);
-      size_t h = mix(bits_of(p[0]) ^ mix(bits_of(p[1]) ^ mix(bits_of(p[2])))) & mask;
-      rep[i] = i;
-      while (slot[h] >= 0) {
-        const double* q = in_.V + 3 * static_cast<size_t>(slot[h]);
-        if (p[0] == q[0] && p[1] == q[1] && p[2] == q[2]) {
-          rep[i] = slot[h];
-          any = true;
-          break;
-        }
-        h = (h + 1) & mask;
-      }
-      if (rep[i] == i) slot[h] = i;
+      hash[i] = mix(bits_of(p[0]) ^ mix(bits_of(p[1]) ^ mix(bits_of(p[2]))));
+    });
+    std::vector<Index> start(kParts + 1, 0), order(n);
+    for (Index i = 0; i < n; ++i) ++start[(hash[i] >> (64 - kPartBits)) + 1];
+    for (int k = 0; k < kParts; ++k) start[k + 1] += start[k];
+    {
+      std::vector<Index> fill(start.begin(), start.end() - 1);
+      for (Index i = 0; i < n; ++i) order[fill[hash[i] >> (64 - kPartBits)]++] = i;
     }
+    std::vector<char> found(kParts, 0);
+    parallel_tasks(kParts, threads_, [&](int64_t k) {
+      const Index b = start[k], e = start[k + 1];
+      const size_t mask = table_size(static_cast<size_t>(e - b)) - 1;
+      std::vector<Index> slot(mask + 1, -1);
+      for (Index s = b; s < e; ++s) {
+        const Index i = order[s];
+        const double* p = in_.V + 3 * static_cast<size_t>(i);
+        size_t h = hash[i] & mask;
+        rep[i] = i;
+        while (slot[h] >= 0) {
+          const double* q = in_.V + 3 * static_cast<size_t>(slot[h]);
+          if (p[0] == q[0] && p[1] == q[1] && p[2] == q[2]) {
+            rep[i] = slot[h];
+            found[k] = 1;
+            break;
+          }
+          h = (h + 1) & mask;
+        }
+        if (rep[i] == i) slot[h] = i;
+      }
+    });
+    any = std::find(found.begin(), found.end(), 1) != found.end();
     return rep;
   }
 
