@@ -653,8 +653,15 @@ void AABBTree::set_face_normals(const std::vector<Vec3>& face_normal) {
       const double len = norm(axis);
       if (!(len > 0)) continue;
       axis = axis / len;
-      for (Index i = nd.begin; i < nd.end; ++i)
-        half = std::max(half, std::acos(std::min(1.0, std::max(-1.0, dot(axis, face_normal[order_[i]])))));
+      // The widest normal is the one of the smallest dot, clamped to [-1, 1] as before (a NaN
+      // counts as -1): one acos per leaf (acos decreases), not one per face.
+      double lowest = 1.0;
+      for (Index i = nd.begin; i < nd.end; ++i) {
+        const double d = dot(axis, face_normal[order_[i]]);
+        lowest = d > -1.0 ? std::min(lowest, d) : -1.0;
+        if (lowest == -1.0) break;
+      }
+      half = std::acos(lowest);
     } else {
       const Index l = nd.left, r = nd.right;
       if (angle[l] > M_PI_2 || angle[r] > M_PI_2) continue;
