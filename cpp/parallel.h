@@ -3,7 +3,6 @@
 // fixed order must be done afterwards, serially, over per-index results.
 #pragma once
 #include <algorithm>
-#include <atomic>
 #include <cstdint>
 #include <exception>
 #include <thread>
@@ -48,38 +47,6 @@ void parallel_for(int64_t begin, int64_t end, int threads, Fn&& fn, int64_t min_
     pool.emplace_back(run_chunk, k);
   }
   run_chunk(0);
-  for (auto& th : pool) th.join();
-  for (auto& err : errors)
-    if (err) std::rethrow_exception(err);
-}
-
-// Calls fn(k) for every task k in [0, n), each on one thread, the threads taking the next task
-// as they finish one (tasks of uneven cost balance themselves). The caller makes the tasks
-// independent (each writes only its own outputs), so the order they run in does not matter.
-// Exceptions as in parallel_for: rethrown after the join, the lowest task's first.
-template <class Fn>
-void parallel_tasks(int64_t n, int threads, Fn&& fn) {
-  if (n <= 0) return;
-  const int t = static_cast<int>(std::min<int64_t>(resolve_threads(threads), n));
-  if (t <= 1) {
-    for (int64_t k = 0; k < n; ++k) fn(k);
-    return;
-  }
-  std::atomic<int64_t> next{0};
-  std::vector<std::exception_ptr> errors(n);
-  auto worker = [&] {
-    for (int64_t k; (k = next.fetch_add(1, std::memory_order_relaxed)) < n;) {
-      try {
-        fn(k);
-      } catch (...) {
-        errors[k] = std::current_exception();
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  pool.reserve(t - 1);
-  for (int k = 1; k < t; ++k) pool.emplace_back(worker);
-  worker();
   for (auto& th : pool) th.join();
   for (auto& err : errors)
     if (err) std::rethrow_exception(err);

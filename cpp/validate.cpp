@@ -181,7 +181,7 @@ class InputCleaner {
       for (Index i = 0; i < n; ++i) order[fill[hash[i] >> (64 - kPartBits)]++] = i;
     }
     std::vector<char> found(kParts, 0);
-    parallel_tasks(kParts, threads_, [&](int64_t k) {
+    parallel_for(0, kParts, threads_, [&](int64_t k) {
       const Index b = start[k], e = start[k + 1];
       const size_t mask = table_size(static_cast<size_t>(e - b)) - 1;
       std::vector<Index> slot(mask + 1, -1);
@@ -201,7 +201,7 @@ class InputCleaner {
         }
         if (rep[i] == i) slot[h] = i;
       }
-    });
+    }, 1);  // a hash's top bits split the vertices evenly: equal chunks of lists balance
     any = std::find(found.begin(), found.end(), 1) != found.end();
     return rep;
   }
