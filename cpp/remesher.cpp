@@ -12,6 +12,7 @@
 #include <exception>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -131,6 +132,8 @@ struct Remesher::Impl {
   // few ulps closest_point_on_triangle loses.
   double zero_tol2_ = 0;
   std::unique_ptr<const VariantRules> rules;  // the variant's rules (set_sizing); none before
+  std::mutex base_mutex_;
+  bool base_taken_ = false;  // base moved into the first run (take_base)
   // Everything but the sizing (the rules read it): set_sizing() completes the Impl.
   Impl(TriMesh in, const RemeshParams& p) : input(std::move(in)), params(p), base(build_base()) {
     // From the face's own halfedges (h0 ends at corner 0, so h0, h1, h2 lie opposite corners
@@ -147,6 +150,22 @@ struct Remesher::Impl {
       for (int k = 0; k < 3; ++k) edge2 = std::max(edge2, sqnorm(input.V[t[k]] - input.V[t[(k + 1) % 3]]));
     const double tol = 64 * std::numeric_limits<double>::epsilon() * (coord + std::sqrt(edge2));
     zero_tol2_ = tol * tol;
+  }
+  // The mesh a run starts from. The first run takes `base` itself: a csf call usually makes one
+  // run (the in-loop target control lands within the size window), so copying base for it
+  // doubled the mesh in memory (~140 MB at 1M input vertices) and cost a pass over every array
+  // for nothing. A later run rebuilds it from `input`: the same constructor on the same input,
+  // so the same mesh, bit for bit. The mutex: the binding releases the GIL during run(), so two
+  // runs may start at once.
+  HalfedgeMesh take_base() {
+    {
+      std::lock_guard<std::mutex> lock(base_mutex_);
+      if (!base_taken_) {
+        base_taken_ = true;
+        return std::move(base);
+      }
+    }
+    return HalfedgeMesh(input);
   }
   // The sizing (checked by the caller) and the variant's rules, which read it.
   void set_sizing(std::vector<double> s) {
@@ -392,9 +411,11 @@ double max_angle(const Vec3& a, const Vec3& b, const Vec3& c) {
 // them in step with the vertex indices).
 class RemeshRun {
  public:
-  RemeshRun(const Remesher::Impl& in, double scale, int64_t target = 0, int adjust_iterations = 0)
+  // `mesh`: the input's halfedge mesh (Impl::take_base), which the run rebuilds in place.
+  RemeshRun(const Remesher::Impl& in, HalfedgeMesh mesh, double scale, int64_t target = 0,
+            int adjust_iterations = 0)
       : in_(in), p_(in.params), rules_(*in.rules), scale_(scale), target_(target),
-        adjust_iterations_(adjust_iterations), mesh_(in.base),
+        adjust_iterations_(adjust_iterations), mesh_(std::move(mesh)),
         L_(mesh_.add_vertex_property<double>(0.0)), hint_(mesh_.add_vertex_property<Index>(-1)),
         collapse_stamp_(mesh_.add_vertex_property<int>(0)) {
     const Index nv = mesh_.vertices_capacity();
@@ -1746,7 +1767,7 @@ RemeshResult Remesher::run(double scale, int64_t target_vertices, int adjust_ite
   if (target_vertices < 0 || adjust_iterations < 0)
     throw InvalidInput("target_vertices and adjust_iterations must be >= 0");
   if (!impl_->rules) throw InvalidInput("run: no sizing yet (Remesher built without one: call set_sizing first)");
-  RemeshRun r(*impl_, scale, target_vertices, adjust_iterations);
+  RemeshRun r(*impl_, impl_->take_base(), scale, target_vertices, adjust_iterations);
   return r.run();
 }
 

@@ -329,6 +329,30 @@ def test_remesher_built_without_sizing_then_given_one_runs_the_same(variant):
         assert np.array_equal(direct[key], later[key])
 
 
+@pytest.mark.parametrize("name,n", [("open_patch", 2000), ("cad_box", 300)])
+def test_later_runs_of_one_remesher_equal_fresh_ones(name, n):
+    """The first run takes the engine's input mesh itself (no copy) and a later one rebuilds it
+    from the input: every run of one Remesher, in any order and from two threads at once, gives
+    what a fresh Remesher gives at that scale."""
+    import threading
+
+    v, f = shape(name, n)
+    s = varying_sizing(v, f, max(len(v) // 2, 100))
+    fresh = {scale: _core.Remesher(v, f, s).run(scale, 0, 0) for scale in (0.7, 1.0)}
+    r = _core.Remesher(v, f, s)
+    runs = [(1.0, r.run(1.0)), (0.7, r.run(0.7)), (1.0, r.run(1.0))]
+    out = {}
+    threads = [threading.Thread(target=lambda k=k: out.__setitem__(k, r.run(k))) for k in (0.7, 1.0)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    runs += sorted(out.items())
+    for scale, got in runs:
+        for key in ("vertices", "faces", "target_length"):
+            assert np.array_equal(got[key], fresh[scale][key]), (scale, key)
+
+
 def test_bad_cleanup_round_share_raises_invalid_input():
     v, f = grid(4)
     s = np.ones(len(v))
