@@ -561,7 +561,10 @@ class RemeshRun {
   // closest to c is looked up and n must be within acos(min_input_cos) of it. A bound against the
   // INPUT, not the face replaced, so that successive operations cannot turn a face over step by
   // step; exact at creases, where that matters, and cheap elsewhere.
-  bool faces_input(const Vec3& n, const Vec3& c, std::initializer_list<Index> hints) const {
+  // The face's corners q0, q1, q2: its centroid (q0 + q1 + q2) / 3 is needed only at a crease,
+  // so it is computed there (the callers' expressions, in their order: the same bits).
+  bool faces_input(const Vec3& n, const Vec3& q0, const Vec3& q1, const Vec3& q2,
+                   std::initializer_list<Index> hints) const {
     // Where the hint faces agree (every pair within 60 degrees), the answer is whether any of
     // them passes; the first pair that does not agree sends the test to the closest face's side.
     // (The max of the dot products against the threshold, as before: the same answer from the
@@ -589,6 +592,7 @@ class RemeshRun {
     // decisions, ~70 % of them without the query, -20 to -28 % of a CAD run's instructions;
     // docs/remesher.md). Else the closest point decides, its search seeded with the nearest hint
     // (any seed gives the same face).
+    const Vec3 c = (q0 + q1 + q2) / 3.0;
     double bound = INFINITY;
     Index nearest = first;
     for (const Index* a = hints.begin(); a != hints.end(); ++a) {
@@ -756,7 +760,7 @@ class RemeshRun {
     if (!(worst_new >= p_.collapse_min_quality) && !quality_ok(worst_old_quality(v0, v1), worst_new))
       return false;
     for (const Deferred& d : deferred)
-      if (!faces_input(d.n / d.a, (p + pos(d.w) + pos(d.x)) / 3.0,
+      if (!faces_input(d.n / d.a, p, pos(d.w), pos(d.x),
                        {hint_[v0], hint_[v1], hint_[d.w], hint_[d.x]}))
         return false;
     return check_input ? keeps_features(v0, v1, p, Lp) : true;
@@ -1246,10 +1250,8 @@ class RemeshRun {
       if (p_.guard_skip_still && same_bits(A, pos(t[0])) && same_bits(B, pos(t[1])) &&
           same_bits(C, pos(t[2])))
         return false;
-      const Vec3 c_new = (A + B + C) / 3.0;
-      const Vec3 c_old = (pos(t[0]) + pos(t[1]) + pos(t[2])) / 3.0;
-      return a_old > 0 && !faces_input(n_new / a_new, c_new, {hint_[t[0]], hint_[t[1]], hint_[t[2]]}) &&
-             faces_input(n_old / a_old, c_old, {hint_[t[0]], hint_[t[1]], hint_[t[2]]});
+      return a_old > 0 && !faces_input(n_new / a_new, A, B, C, {hint_[t[0]], hint_[t[1]], hint_[t[2]]}) &&
+             faces_input(n_old / a_old, pos(t[0]), pos(t[1]), pos(t[2]), {hint_[t[0]], hint_[t[1]], hint_[t[2]]});
     };
     std::vector<Index> faces;  // the faces evaluated in this round (all of them in round 0)
     std::vector<Index> reset;  // the vertices the round reset
@@ -1435,8 +1437,8 @@ class RemeshRun {
       double a = norm(n);
       if (!(a > 0) || dot(n, n_old) < p_.min_normal_cos * a) return false;
     }
-    return faces_input(normalized(nC), (p3 + p2 + p1) / 3.0, {hint_[v3], hint_[v2], hint_[v1]}) &&
-           faces_input(normalized(nD), (p2 + p3 + p0) / 3.0, {hint_[v2], hint_[v3], hint_[v0]});
+    return faces_input(normalized(nC), p3, p2, p1, {hint_[v3], hint_[v2], hint_[v1]}) &&
+           faces_input(normalized(nD), p2, p3, p0, {hint_[v2], hint_[v3], hint_[v0]});
   }
 
   int64_t cleanup_flips() {
@@ -1548,7 +1550,7 @@ class RemeshRun {
     const RingSums s0 = ring_sums(v0), s1 = ring_sums(v1);
     worst_old = std::min(s0.worst, s1.worst);
     const Vec3 n_ring = normalized(s0.cross + s1.cross);
-    struct Replaced { Vec3 n_old, n_new, c_old, c_new; double a_old, a_new; Index v, w, x; };
+    struct Replaced { Vec3 n_old, n_new; double a_old, a_new; Index v, w, x; };
     thread_local std::vector<Replaced> replaced;
     replaced.clear();
     const bool faces_ok = each_replaced_face(v0, v1, [&](Index v, Index w, Index x) {
@@ -1570,7 +1572,7 @@ class RemeshRun {
       const bool agreed = dot(n_old, n_ring) >= p_.min_normal_cos * a_old;
       if (agreed && dot(n_new, n_ring) < p_.min_normal_cos * a_new) return false;
       if (!agreed && dot(n_new, n_old) < p_.min_normal_cos * a_new * a_old)
-        replaced.push_back({n_old, n_new, (pos(v) + pw + px) / 3.0, (p + pw + px) / 3.0, a_old, a_new, v, w, x});
+        replaced.push_back({n_old, n_new, a_old, a_new, v, w, x});
       return true;
     });
     if (!faces_ok || !(worst_new > worst_old)) return false;
@@ -1585,8 +1587,8 @@ class RemeshRun {
     // of man's Hd. Last, as it may query the tree.
     for (const Replaced& r : replaced)
       if (r.a_old > 0 &&
-          !faces_input(r.n_new / r.a_new, r.c_new, {hint_[v0], hint_[v1], hint_[r.w], hint_[r.x]}) &&
-          faces_input(r.n_old / r.a_old, r.c_old, {hint_[r.v], hint_[r.w], hint_[r.x]}))
+          !faces_input(r.n_new / r.a_new, p, pos(r.w), pos(r.x), {hint_[v0], hint_[v1], hint_[r.w], hint_[r.x]}) &&
+          faces_input(r.n_old / r.a_old, pos(r.v), pos(r.w), pos(r.x), {hint_[r.v], hint_[r.w], hint_[r.x]}))
         return false;
     return true;
   }
