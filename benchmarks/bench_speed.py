@@ -3,7 +3,8 @@ Botsch-Kobbelt remesher, timed in one run; runs per call and the shape table.
 
     python benchmarks/bench_speed.py            # 50k -> 10k (all tools), 100k -> 10k (ours),
                                                 # runs per call (builtin), the shape table
-    python benchmarks/bench_speed.py --large    # also 1M -> 100k with peak memory (ours)
+    python benchmarks/bench_speed.py --large    # also 1M -> 100k with peak memory (ours),
+                                                # best of --large-runs fresh processes
     python benchmarks/bench_speed.py --shape    # only the shape table (equal iterations)
     python benchmarks/bench_speed.py --runs --suite real   # only runs per call, over a suite
     python benchmarks/bench_speed.py --shape --numberings 5  # and each mesh's spread over 5
@@ -48,7 +49,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import (best_of, best_of_interleaved, environment_line,  # noqa: E402
+from _common import (best_of, best_of_interleaved, cpu_probe_text, environment_line,  # noqa: E402
                      isotropic_edge_for)
 
 from remeshbench.datasets import procedural  # noqa: E402
@@ -247,9 +248,32 @@ def _large_child(n_in: int, n_out: int) -> None:
                       "rss_before_mb": base}))
 
 
+def large_table(runs: int) -> None:
+    """1M -> 100k, each run in a fresh process (so its peak RSS is the call's own): the best
+    time and the largest peak of ``runs`` runs, each run's numbers and the VM's CPU probe before
+    it (one run alone moved by 20-40 % with the VM's speed mode, docs/benchmarks.md)."""
+    rows = []
+    for _ in range(runs):
+        probe = cpu_probe_text()
+        res = subprocess.run([sys.executable, __file__, "--child", "1000000", "100000"],
+                             capture_output=True, text=True, check=True).stdout
+        rows.append((json.loads(res.strip().splitlines()[-1]), probe))
+    best = min(r["seconds"] for r, _ in rows)
+    peak = max(r["peak_rss_mb"] for r, _ in rows)
+    met = best < LARGE_TARGET[0] and peak < LARGE_TARGET[1]
+    print(f"1M knot -> 100k (best of {runs} fresh processes): {best:.2f} s, peak RSS {peak:.0f} MB; "
+          f"targets < {LARGE_TARGET[0]:g} s, < {LARGE_TARGET[1]} MB: {'met' if met else 'NOT met'}")
+    for r, probe in rows:
+        print(f"  {r['seconds']:.2f} s, {r['vertices']} v, peak RSS {r['peak_rss_mb']:.0f} MB "
+              f"(input alone {r['rss_before_mb']:.0f} MB); before it: {probe}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--large", action="store_true", help="also 1M -> 100k (about a minute)")
+    parser.add_argument("--large", action="store_true",
+                        help="also 1M -> 100k (about 15 s per run, --large-runs runs)")
+    parser.add_argument("--large-runs", type=int, default=3, metavar="N",
+                        help="fresh processes of the 1M -> 100k check (best time, largest peak)")
     parser.add_argument("--shape", action="store_true", help="only the shape table")
     parser.add_argument("--runs", action="store_true", help="only the runs-per-call table")
     parser.add_argument("--suite", default="builtin", help="suite of the runs-per-call table")
@@ -325,14 +349,7 @@ def main() -> None:
     if args.numberings > 0:
         numbering_table(args.numberings)
     if args.large:
-        res = subprocess.run([sys.executable, __file__, "--child", "1000000", "100000"],
-                             capture_output=True, text=True, check=True).stdout
-        r = json.loads(res.strip().splitlines()[-1])
-        met = r["seconds"] < LARGE_TARGET[0] and r["peak_rss_mb"] < LARGE_TARGET[1]
-        print(f"1M knot -> 100k (one run, fresh process): {r['seconds']:.2f} s, {r['vertices']} v, "
-              f"peak RSS {r['peak_rss_mb']:.0f} MB (input alone {r['rss_before_mb']:.0f} MB); "
-              f"targets < {LARGE_TARGET[0]:g} s, < {LARGE_TARGET[1]} MB: "
-              f"{'met' if met else 'NOT met'}")
+        large_table(args.large_runs)
 
 
 if __name__ == "__main__":
