@@ -6,6 +6,7 @@
 #include "remesher.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -120,7 +121,14 @@ struct Remesher::Impl {
   std::vector<double> sizing;
   RemeshParams params;
   // Declared before `base`: build_base fills them (on a second thread) while it builds `base`.
+  // The AABB tree: read it through search_tree() (see start_tree_build). Its build's state is
+  // declared here too, before `base`, since build_base sets it with one thread.
   std::unique_ptr<AABBTree> tree;
+  mutable std::mutex tree_mutex_;
+  mutable std::thread tree_thread_;
+  mutable std::atomic<bool> tree_ready_{false};
+  std::exception_ptr tree_error_;
+  bool tree_started_ = false;
   std::unique_ptr<PointKdTree> kd;  // nearest input vertex; built for authors-code only
   std::vector<Vec3> face_normal;    // unit normals of the input faces
   HalfedgeMesh base;  // the input's connectivity, built once (throws TopologyError first)
@@ -151,6 +159,38 @@ struct Remesher::Impl {
     const double tol = 64 * std::numeric_limits<double>::epsilon() * (coord + std::sqrt(edge2));
     zero_tol2_ = tol * tol;
   }
+  ~Impl() {
+    if (tree_thread_.joinable()) tree_thread_.join();
+  }
+
+  // With two threads or more the AABB tree (and its normal cones) is not built by the
+  // constructor but on a thread of its own that the first run starts: the constructor's caller
+  // computes the sizing meanwhile on the other core (methods/csf.py), and the run's first stage,
+  // iteration 1's collapse passes, runs on one core and asks the tree only at creases. So the
+  // tree (~0.7 s of CPU at 1M input faces) is built on a core that would be idle, instead of
+  // competing with the sizing before the run. The first query waits for it (search_tree); the
+  // tree is the same, so every result is the same bits. With one thread it is built in the
+  // constructor, as before.
+  void start_tree_build() {
+    if (tree_ready_.load(std::memory_order_acquire)) return;
+    std::lock_guard<std::mutex> lock(tree_mutex_);
+    if (tree_started_ || tree_ready_.load(std::memory_order_relaxed)) return;
+    tree_started_ = true;
+    tree_thread_ = std::thread([this] {
+      try {
+        build_tree();
+      } catch (...) {
+        tree_error_ = std::current_exception();
+      }
+    });
+  }
+  // The AABB tree, waiting for its build (started by run() or closest() first). A failure of
+  // the build is thrown to every caller.
+  const AABBTree& search_tree() const {
+    if (!tree_ready_.load(std::memory_order_acquire)) wait_for_tree();
+    return *tree;
+  }
+
   // The mesh a run starts from. The first run takes `base` itself: a csf call usually makes one
   // run (the in-loop target control lands within the size window), so copying base for it
   // doubled the mesh in memory (~140 MB at 1M input vertices) and cost a pass over every array
@@ -211,16 +251,17 @@ struct Remesher::Impl {
       if (cur.sqdist == 0) {
         const ClosestHit local = closest_at_zero(p, hint, cur);
         if (local.face >= 0) return local;
-        return tree->closest(p, hint);
+        return search_tree().closest(p, hint);
       }
     }
     // The tree stops at the first face at distance 0 it meets (a point on a flat face is inside
     // the boxes of 50-450 slivers, each of which a full search must test for a lower index); the
     // tie is then resolved around that face as above.
-    const ClosestHit hit = tree->closest_or_first_zero(p, hint);
+    const AABBTree& t = search_tree();
+    const ClosestHit hit = t.closest_or_first_zero(p, hint);
     if (hit.sqdist > 0) return hit;
     const ClosestHit local = closest_at_zero(p, hit.face, hit);
-    return local.face >= 0 ? local : tree->closest(p, hint);
+    return local.face >= 0 ? local : t.closest(p, hint);
   }
 
   // Exact ties at distance 0, answered locally (the same bits as tree->closest(p)). The walk
@@ -286,28 +327,45 @@ struct Remesher::Impl {
   }
 
  private:
-  void build_search_structures() {
-    tree = std::make_unique<AABBTree>(input.V, input.F);
+  // The kd-tree and the face normals; the AABB tree too with one thread (else start_tree_build).
+  void build_search_structures(bool with_tree) {
     if (params.variant == Variant::AuthorsCode) kd = std::make_unique<PointKdTree>(input.V);
     face_normal.resize(input.nf());
     for (Index f = 0; f < input.nf(); ++f) {
       const auto& t = input.F[f];
       face_normal[f] = normalized(triangle_cross(input.V[t[0]], input.V[t[1]], input.V[t[2]]));
     }
+    if (with_tree) {
+      build_tree();
+      tree_ready_.store(true, std::memory_order_release);
+    }
+  }
+  // After the face normals (their cones are the tree's).
+  void build_tree() {
+    tree = std::make_unique<AABBTree>(input.V, input.F);
     tree->set_face_normals(face_normal);
   }
-  // The halfedge mesh, with the trees and face normals built meanwhile on a second thread when
-  // one is allowed (independent read-only work on `input`: the same result, built meanwhile). The halfedge mesh's errors take precedence, as when built in sequence.
+  void wait_for_tree() const {
+    std::lock_guard<std::mutex> lock(tree_mutex_);
+    if (tree_ready_.load(std::memory_order_relaxed)) return;
+    if (tree_thread_.joinable()) tree_thread_.join();
+    if (tree_error_) std::rethrow_exception(tree_error_);
+    if (!tree) throw std::logic_error("Remesher: the tree was asked for before its build started");
+    tree_ready_.store(true, std::memory_order_release);
+  }
+  // The halfedge mesh, with the kd-tree and face normals built meanwhile on a second thread when
+  // one is allowed (independent read-only work on `input`: the same result, built meanwhile).
+  // The halfedge mesh's errors take precedence, as when built in sequence.
   HalfedgeMesh build_base() {
     if (resolve_threads(params.threads) < 2) {
       HalfedgeMesh m(input);
-      build_search_structures();
+      build_search_structures(true);
       return m;
     }
     std::exception_ptr side_error;
     std::thread side([&] {
       try {
-        build_search_structures();
+        build_search_structures(false);
       } catch (...) {
         side_error = std::current_exception();
       }
@@ -602,7 +660,7 @@ class RemeshRun {
           closest_point_on_triangle(c, in_.input.V[t[0]], in_.input.V[t[1]], in_.input.V[t[2]]).sqdist;
       if (d2 < bound) bound = d2, nearest = *a;
     }
-    const int side = in_.tree->side_near(c, bound, n, p_.min_input_cos, in_.face_normal);
+    const int side = in_.search_tree().side_near(c, bound, n, p_.min_input_cos, in_.face_normal);
     if (side != 0) return side > 0;
     const ClosestHit hit = in_.closest(c, nearest);
     return dot(n, in_.face_normal[hit.face]) > p_.min_input_cos;
@@ -1760,6 +1818,7 @@ ClosestHit Remesher::closest(const Vec3& p, Index hint) const {
   if (hint < -1 || hint >= impl_->input.nf())
     throw InvalidInput("closest: hint face " + std::to_string(hint) + " outside [-1, " +
                        std::to_string(impl_->input.nf()) + ")");
+  impl_->start_tree_build();
   return impl_->closest(p, hint);
 }
 
@@ -1769,6 +1828,7 @@ RemeshResult Remesher::run(double scale, int64_t target_vertices, int adjust_ite
   if (target_vertices < 0 || adjust_iterations < 0)
     throw InvalidInput("target_vertices and adjust_iterations must be >= 0");
   if (!impl_->rules) throw InvalidInput("run: no sizing yet (Remesher built without one: call set_sizing first)");
+  impl_->start_tree_build();  // a no-op after the first run, or with one thread
   RemeshRun r(*impl_, impl_->take_base(), scale, target_vertices, adjust_iterations);
   return r.run();
 }

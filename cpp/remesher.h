@@ -178,6 +178,9 @@ class Remesher {
  public:
   // Builds the halfedge check of the input, the AABB tree and the nearest-vertex tree once, so that
   // run() can be called for several scales (the target-count search) without rebuilding them.
+  // With two threads or more the AABB tree is built on a thread of its own that the first run()
+  // or closest() starts, beside that run's first stage (remesher.cpp, Impl::start_tree_build):
+  // the same tree, so the same results.
   Remesher(TriMesh input, std::vector<double> sizing, RemeshParams params);
   // The same structures without a sizing: set_sizing() must follow before run(). So that a caller
   // can compute the sizing meanwhile on another core (methods/csf.py: the CSF field while the
