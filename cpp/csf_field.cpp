@@ -132,10 +132,10 @@ class HistogramClassifier {
       : s_(s), k_(k), factors_(factors), bins_(bins), variant_(variant) {}
 
   Classification run() {
-    sort_values();
     build_histogram();
     pick_base();
     std::vector<int64_t> ranks = boundary_ranks();
+    select_ranks(ranks);
     if (variant_ == Variant::Paper)
       assign_by_rank(ranks);
     else
@@ -146,25 +146,33 @@ class HistogramClassifier {
   }
 
  private:
-  // Rank order: by value, ties by vertex index. (value, index) pairs, sorted side by side (the
-  // values are finite, so the pairs' order is total), not indices read through the values (a
-  // scattered read per comparison: ~1/3 of the time at 1M).
-  void sort_values() {
-    std::vector<std::pair<double, Index>> keyed(s_.size());
-    for (size_t i = 0; i < s_.size(); ++i) keyed[i] = {s_[i], static_cast<Index>(i)};
-    std::sort(keyed.begin(), keyed.end());
-    order_.resize(s_.size());
-    sorted_.resize(s_.size());
-    for (size_t r = 0; r < s_.size(); ++r) {
-      sorted_[r] = keyed[r].first;
-      order_[r] = keyed[r].second;
+  // Rank order: by value, ties by vertex index ((value, index) pairs: the values are finite, so
+  // the order is total). Only the k - 1 boundary ranks are read, so the pairs there are selected
+  // (nth_element, rank after rank on what lies above the last) instead of sorting all of them:
+  // the sort was ~0.1 s of the field's ~0.65 s at 1M vertices, on the pre-loop's critical path.
+  // key_[c]: the pair at ranks[c] (none past the end).
+  void select_ranks(const std::vector<int64_t>& ranks) {
+    const int64_t n = static_cast<int64_t>(s_.size());
+    std::vector<std::pair<double, Index>> keyed(n);
+    for (int64_t i = 0; i < n; ++i) keyed[i] = {s_[i], static_cast<Index>(i)};
+    key_.assign(ranks.size(), {0.0, -1});
+    int64_t from = 0;  // [0, from) holds the pairs below the last rank selected, in no order
+    for (size_t c = 0; c < ranks.size(); ++c) {
+      const int64_t r = ranks[c];
+      if (r >= n) continue;
+      if (r >= from) {
+        std::nth_element(keyed.begin() + from, keyed.begin() + r, keyed.end());
+        from = r + 1;
+      }
+      key_[c] = keyed[r];
     }
   }
 
   // `bins` equal-width bins on [min, max], closed at both ends (the max lands in the last bin).
   void build_histogram() {
-    lo_ = sorted_.front();
-    double hi = sorted_.back();
+    lo_ = *std::min_element(s_.begin(), s_.end());
+    hi_ = *std::max_element(s_.begin(), s_.end());
+    const double hi = hi_;
     width_ = (hi - lo_) / bins_;
     out_.histogram.assign(bins_, 0);
     for (double v : s_) ++out_.histogram[bin_of(v)];
@@ -184,8 +192,8 @@ class HistogramClassifier {
       if (out_.histogram[b] == best) tied.push_back(b);
     out_.base_bin = variant_ == Variant::Paper ? tied[(tied.size() - 1) / 2] : tied.front();
     out_.base_value = lo_ + (out_.base_bin + 0.5) * width_;
-    out_.base_rank =
-        std::lower_bound(sorted_.begin(), sorted_.end(), out_.base_value) - sorted_.begin();
+    // the rank of the first value >= the base value: the count of values below it
+    out_.base_rank = std::count_if(s_.begin(), s_.end(), [&](double v) { return v < out_.base_value; });
   }
 
   // k-1 ascending ranks where classes 1..k-1 start.
@@ -196,8 +204,7 @@ class HistogramClassifier {
       // T_l values below the base, T_r above; each outer class takes 2T/k of its side, the middle
       // class the rest (T_l/k + the values equal to the base + T_r/k). Cumulative floors.
       int64_t tl = idx;
-      int64_t tr = n - (std::upper_bound(sorted_.begin(), sorted_.end(), out_.base_value) -
-                        sorted_.begin());
+      int64_t tr = std::count_if(s_.begin(), s_.end(), [&](double v) { return v > out_.base_value; });
       for (int64_t g = 1; g <= h; ++g) r.push_back(g * 2 * tl / k_);
       for (int64_t g = h; g >= 1; --g) r.push_back(n - g * 2 * tr / k_);
     } else {
@@ -208,29 +215,32 @@ class HistogramClassifier {
     return r;
   }
 
-  double value_at_rank(int64_t r) const {
-    return r < static_cast<int64_t>(sorted_.size()) ? sorted_[r] : sorted_.back();
+  // The value at rank r (the largest past the end).
+  double value_at_rank(size_t c, int64_t r) const {
+    return r < static_cast<int64_t>(s_.size()) ? key_[c].first : hi_;
   }
 
   // Paper: classes are rank intervals, so the counts are exactly the quantiles; equal values
   // that straddle a boundary are split by vertex index. thresholds = first value of each class.
+  // A vertex's rank is at or past ranks[c] exactly when its pair is not below key_[c].
   void assign_by_rank(const std::vector<int64_t>& ranks) {
     const int64_t n = static_cast<int64_t>(s_.size());
     out_.vertex_class.assign(n, 0);
     out_.class_counts.assign(k_, 0);
-    int c = 0;
-    for (int64_t r = 0; r < n; ++r) {
-      while (c < k_ - 1 && r >= ranks[c]) ++c;
-      out_.vertex_class[order_[r]] = c;
+    for (int64_t v = 0; v < n; ++v) {
+      const std::pair<double, Index> key{s_[v], static_cast<Index>(v)};
+      int c = 0;
+      while (c < k_ - 1 && ranks[c] < n && !(key < key_[c])) ++c;
+      out_.vertex_class[v] = c;
       ++out_.class_counts[c];
     }
-    for (int64_t r : ranks) out_.thresholds.push_back(value_at_rank(r));
+    for (size_t c = 0; c < ranks.size(); ++c) out_.thresholds.push_back(value_at_rank(c, ranks[c]));
   }
 
   // Authors' code: thresholds are the values at the ranks; a vertex's class is the number of
   // thresholds <= its value.
   void assign_by_value(const std::vector<int64_t>& ranks) {
-    for (int64_t r : ranks) out_.thresholds.push_back(value_at_rank(r));
+    for (size_t c = 0; c < ranks.size(); ++c) out_.thresholds.push_back(value_at_rank(c, ranks[c]));
     out_.vertex_class.resize(s_.size());
     out_.class_counts.assign(k_, 0);
     for (size_t i = 0; i < s_.size(); ++i) {
@@ -247,9 +257,8 @@ class HistogramClassifier {
   const std::vector<double>& factors_;
   int bins_;
   Variant variant_;
-  std::vector<Index> order_;
-  std::vector<double> sorted_;
-  double lo_ = 0, width_ = 0;
+  std::vector<std::pair<double, Index>> key_;  // select_ranks
+  double lo_ = 0, hi_ = 0, width_ = 0;
   Classification out_;
 };
 

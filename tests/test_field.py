@@ -427,6 +427,36 @@ def test_cotan_graph_rows_of_a_dense_fan():
     assert indptr[1] - indptr[0] == m  # the centre's row: every spoke once
 
 
+@pytest.mark.parametrize("variant", ["paper", "authors-code"])
+@pytest.mark.parametrize("k", [3, 5, 7])
+def test_classes_equal_a_full_sort_with_ties(variant, k):
+    """The classes and thresholds from the boundary ranks alone (the core selects them) equal a
+    full (value, index) sort's: values with many exact ties across the class boundaries, so the
+    vertex-index order inside a tie decides classes."""
+    rng = np.random.default_rng(11 + k)
+    values = np.round(rng.gamma(2.0, 1.0, 5003), 1)  # ~100 distinct values
+    factors = list(np.linspace(2.0, 0.5, k))
+    r = _core.classify(values, k, factors, 40, variant)
+    n = len(values)
+    order = np.lexsort((np.arange(n), values))  # by value, ties by index
+    s = values[order]
+    idx = int(np.searchsorted(s, r["base_value"]))
+    h = (k - 1) // 2
+    if variant == "paper":
+        tl, tr = idx, n - int(np.searchsorted(s, r["base_value"], side="right"))
+        ranks = [g * 2 * tl // k for g in range(1, h + 1)] + [n - g * 2 * tr // k for g in range(h, 0, -1)]
+        rank_of = np.empty(n, int)
+        rank_of[order] = np.arange(n)
+        expected = np.searchsorted(ranks, rank_of, side="right")
+    else:
+        ranks = [idx // k * 2 * g for g in range(1, h + 1)] + [idx + (n - idx) // k * (2 * g - 1) for g in range(1, h + 1)]
+        expected = np.searchsorted(s[np.minimum(ranks, n - 1)], values, side="right")
+    assert r["base_rank"] == idx
+    np.testing.assert_array_equal(r["thresholds"], s[np.minimum(ranks, n - 1)])
+    np.testing.assert_array_equal(r["vertex_class"], expected)
+    np.testing.assert_array_equal(r["class_counts"], np.bincount(expected, minlength=k))
+
+
 def test_classes_invariants_on_random_inputs():
     from hypothesis import given, settings, strategies as st
 
