@@ -425,8 +425,9 @@ def _sizing_and_remesher(core, v, f, threads, timings, sizing_fn, params):
     so with two cores or more they are built while the sizing (the CSF field: most of it) is
     computed on a second thread -- both in the core with the GIL released -- and the sizing is
     set once both are done: the same engine, so the same results, as building it after the
-    sizing (docs/remesher.md, "Pre-loop overlap"). An error of the sizing is raised first, as
-    when it ran first. ``timings``: ``sizing`` (the sizing's own seconds) and ``build`` (the
+    sizing (docs/remesher.md, "Pre-loop overlap"; there the AABB tree is built beside the first
+    run instead, so its time is in ``remesh``). An error of the sizing is raised first, as when
+    it ran first. ``timings``: ``sizing`` (the sizing's own seconds) and ``build`` (the
     engine's; the two overlap when parallel)."""
     if _cores(threads) < 2:
         t = time.perf_counter()
