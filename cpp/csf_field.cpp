@@ -134,12 +134,11 @@ class HistogramClassifier {
   Classification run() {
     build_histogram();
     pick_base();
-    std::vector<int64_t> ranks = boundary_ranks();
-    select_ranks(ranks);
+    select_ranks(boundary_ranks());
     if (variant_ == Variant::Paper)
-      assign_by_rank(ranks);
+      assign_by_rank();
     else
-      assign_by_value(ranks);
+      assign_by_value();
     out_.factor.resize(s_.size());
     for (size_t i = 0; i < s_.size(); ++i) out_.factor[i] = factors_[out_.vertex_class[i]];
     return std::move(out_);
@@ -150,7 +149,7 @@ class HistogramClassifier {
   // the order is total). Only the k - 1 boundary ranks are read, so the pairs there are selected
   // (nth_element, rank after rank on what lies above the last) instead of sorting all of them:
   // the sort was ~0.1 s of the field's ~0.65 s at 1M vertices, on the pre-loop's critical path.
-  // key_[c]: the pair at ranks[c] (none past the end).
+  // key_[c]: the pair at ranks[c]; index -1 for a rank past the end (no vertex is that far).
   void select_ranks(const std::vector<int64_t>& ranks) {
     const int64_t n = static_cast<int64_t>(s_.size());
     std::vector<std::pair<double, Index>> keyed(n);
@@ -170,10 +169,10 @@ class HistogramClassifier {
 
   // `bins` equal-width bins on [min, max], closed at both ends (the max lands in the last bin).
   void build_histogram() {
-    lo_ = *std::min_element(s_.begin(), s_.end());
-    hi_ = *std::max_element(s_.begin(), s_.end());
-    const double hi = hi_;
-    width_ = (hi - lo_) / bins_;
+    const auto [lo, hi] = std::minmax_element(s_.begin(), s_.end());
+    lo_ = *lo;
+    hi_ = *hi;
+    width_ = (hi_ - lo_) / bins_;
     out_.histogram.assign(bins_, 0);
     for (double v : s_) ++out_.histogram[bin_of(v)];
   }
@@ -215,32 +214,31 @@ class HistogramClassifier {
     return r;
   }
 
-  // The value at rank r (the largest past the end).
-  double value_at_rank(size_t c, int64_t r) const {
-    return r < static_cast<int64_t>(s_.size()) ? key_[c].first : hi_;
-  }
+  // Is there a vertex at ranks[c]? The value there (the largest when past the end).
+  bool at_a_vertex(size_t c) const { return key_[c].second >= 0; }
+  double value_at_rank(size_t c) const { return at_a_vertex(c) ? key_[c].first : hi_; }
 
   // Paper: classes are rank intervals, so the counts are exactly the quantiles; equal values
   // that straddle a boundary are split by vertex index. thresholds = first value of each class.
-  // A vertex's rank is at or past ranks[c] exactly when its pair is not below key_[c].
-  void assign_by_rank(const std::vector<int64_t>& ranks) {
+  // A vertex's rank is at or past the boundary rank c exactly when its pair is not below key_[c].
+  void assign_by_rank() {
     const int64_t n = static_cast<int64_t>(s_.size());
     out_.vertex_class.assign(n, 0);
     out_.class_counts.assign(k_, 0);
     for (int64_t v = 0; v < n; ++v) {
       const std::pair<double, Index> key{s_[v], static_cast<Index>(v)};
       int c = 0;
-      while (c < k_ - 1 && ranks[c] < n && !(key < key_[c])) ++c;
+      while (c < k_ - 1 && at_a_vertex(c) && !(key < key_[c])) ++c;
       out_.vertex_class[v] = c;
       ++out_.class_counts[c];
     }
-    for (size_t c = 0; c < ranks.size(); ++c) out_.thresholds.push_back(value_at_rank(c, ranks[c]));
+    for (size_t c = 0; c < key_.size(); ++c) out_.thresholds.push_back(value_at_rank(c));
   }
 
   // Authors' code: thresholds are the values at the ranks; a vertex's class is the number of
   // thresholds <= its value.
-  void assign_by_value(const std::vector<int64_t>& ranks) {
-    for (size_t c = 0; c < ranks.size(); ++c) out_.thresholds.push_back(value_at_rank(c, ranks[c]));
+  void assign_by_value() {
+    for (size_t c = 0; c < key_.size(); ++c) out_.thresholds.push_back(value_at_rank(c));
     out_.vertex_class.resize(s_.size());
     out_.class_counts.assign(k_, 0);
     for (size_t i = 0; i < s_.size(); ++i) {
